@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# The test command: setup, formatting, lints, every Rust test, and the cross-checks against Pinocchio.
+# Everything builds once, in the release profile.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+VENV="${ASSIST_VENV:-.venv}"
+
+echo "== cargo fmt --check"
+cargo fmt --all -- --check
+echo "== cargo clippy"
+cargo clippy --release --workspace --all-targets -- -D warnings
+echo "== cargo test"
+cargo test --release --workspace
+echo "== Pinocchio cross-check (frame poses, LOCAL_WORLD_ALIGNED Jacobians, gravity torques)"
+cargo build --release -p assist-models
+"$VENV/bin/python" scripts/pinocchio/check_models.py --dump-bin target/release/assist-models --samples 50 \
+    calibration/human_1.75m_75kg_male.urdf:floating \
+    calibration/robot/bimanual_iiwa14.urdf \
+    calibration/objects/table.urdf calibration/objects/bottle.urdf \
+    calibration/objects/glass.urdf calibration/objects/mug.urdf:floating
+echo "== all tests passed"

@@ -1,0 +1,66 @@
+//! Forward kinematics: joint and frame placements in the world.
+
+use nalgebra::{Point3, Rotation3, Translation3};
+
+use crate::data::Data;
+use crate::error::Result;
+use crate::model::{FrameId, JointKind, Model};
+use crate::spatial::{rotation_about, Pose};
+
+/// Places every joint frame for configuration `q` (rad / m), with the root at the world origin.
+/// Fills `t_world_joint` and `axis_world`. Checks q's length and finiteness; never allocates.
+pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
+    forward_kinematics_with_base(model, data, &Pose::identity(), q)
+}
+
+/// As [`forward_kinematics`], with the root link placed at `t_world_root`.
+pub fn forward_kinematics_with_base(
+    model: &Model,
+    data: &mut Data,
+    t_world_root: &Pose,
+    q: &[f64],
+) -> Result<()> {
+    model.check_configuration(q)?;
+    data.t_world_root = *t_world_root;
+    for (id, joint) in model.joints.iter().enumerate() {
+        let t_world_parent = match joint.parent {
+            Some(p) => data.t_world_joint[p],
+            None => *t_world_root,
+        };
+        let motion = match joint.kind {
+            JointKind::Revolute => {
+                Pose::from_parts(Translation3::identity(), rotation_about(&joint.axis, q[id]))
+            }
+            JointKind::Prismatic => {
+                Pose::from_parts(Translation3::from(joint.axis * q[id]), Rotation3::identity())
+            }
+        };
+        let t = t_world_parent * joint.t_parent_joint * motion;
+        data.axis_world[id] = t.rotation * joint.axis;
+        data.t_world_joint[id] = t;
+    }
+    Ok(())
+}
+
+/// World pose of every frame from the joint placements (call after forward kinematics).
+pub fn update_frame_placements(model: &Model, data: &mut Data) {
+    for fid in 0..model.frames.len() {
+        data.t_world_frame[fid] = frame_placement(model, data, fid);
+    }
+}
+
+/// World pose of one frame from the joint placements (call after forward kinematics).
+#[inline]
+pub fn frame_placement(model: &Model, data: &Data, frame: FrameId) -> Pose {
+    let f = &model.frames[frame];
+    match f.parent {
+        Some(j) => data.t_world_joint[j] * f.t_joint_frame,
+        None => data.t_world_root * f.t_joint_frame,
+    }
+}
+
+/// World position of a point given in a frame's coordinates (call after forward kinematics).
+#[inline]
+pub fn point_in_world(model: &Model, data: &Data, frame: FrameId, p_frame_m: &Point3<f64>) -> Point3<f64> {
+    frame_placement(model, data, frame) * p_frame_m
+}

@@ -17,6 +17,6 @@ cargo build --release -p assist-models
 "$VENV/bin/python" scripts/pinocchio/check_models.py --dump-bin target/release/assist-models --samples 50 \
     calibration/human_1.75m_75kg_male.urdf:floating \
     calibration/robot/bimanual_iiwa14.urdf \
-    calibration/objects/table.urdf calibration/objects/bottle.urdf \
-    calibration/objects/glass.urdf calibration/objects/mug.urdf:floating
+    calibration/objects/table.urdf calibration/objects/bottle.urdf:floating \
+    calibration/objects/glass.urdf:floating calibration/objects/mug.urdf:floating
 echo "== all tests passed"

@@ -86,7 +86,7 @@ def check(dump_bin, urdf, floating, samples, seed):
         m0, c0 = model.inertias[0].mass, model.inertias[0].lever
         if m0 > 0:
             total = data.mass[0]
-            com = (total * com + m0 * c0) / (total + m0)
+            com = c0 if total == 0 else (total * com + m0 * c0) / (total + m0)
         err["gravity"] = max(err["gravity"], maxabs(g[iv] - np.array(s["gravity"])))
         err["com"] = max(err["com"], maxabs(com - np.array(s["com"])))
         for f in s["frames"]:
@@ -102,6 +102,9 @@ def check(dump_bin, urdf, floating, samples, seed):
             M = data.oMf[fid]
             R = np.array(f["R"]).reshape(3, 3)
             err["pose"] = max(err["pose"], maxabs(M.rotation - R), maxabs(M.translation - np.array(f["t"])))
+            if model.nv == 0:  # Pinocchio's getFrameJacobian crashes on a model without DoF
+                nframes += 1
+                continue
             J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
             err["jacobian"] = max(err["jacobian"], maxabs(J[:, iv] - np.array(f["J"])))
             nframes += 1

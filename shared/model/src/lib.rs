@@ -17,6 +17,7 @@ mod kinematics;
 mod model;
 mod spatial;
 mod statics;
+mod statics_derivatives;
 mod urdf;
 
 pub use com::{center_of_mass, center_of_mass_jacobian};
@@ -30,4 +31,7 @@ pub use kinematics::{
 pub use model::{Frame, FrameId, FrameKind, Joint, JointId, JointKind, JointLimits, Model};
 pub use spatial::{pose_from_xyz_rpy, rotation_about, Inertia, Pose, Wrench};
 pub use statics::{add_wrench_torques, gravity_torques, static_torques};
+pub use statics_derivatives::{
+    add_wrench_torque_derivatives, gravity_torque_derivatives, static_torque_derivatives,
+};
 pub use urdf::{load_urdf_file, load_urdf_str, RootJoint, FLOATING_BASE_JOINTS};

@@ -108,3 +108,58 @@ fn com_jacobian_and_gravity_match_finite_differences() {
         }
     }
 }
+
+#[test]
+fn static_torque_derivatives_match_finite_differences() {
+    use assist_model::{static_torque_derivatives, static_torques, Wrench};
+    use nalgebra::DMatrix;
+    for model in [common::human(), common::robot()] {
+        let mut data = Data::new(&model);
+        let frame = ["r_power_grasp", "right_tcp"]
+            .iter()
+            .find_map(|n| model.frame_id(n).ok())
+            .unwrap();
+        let head = ["head_com", "left_tcp"]
+            .iter()
+            .find_map(|n| model.frame_id(n).ok())
+            .unwrap();
+        let wrenches = [
+            (frame, Wrench::force(Vector3::new(0.0, 0.0, -9.81 * 1.5))),
+            (
+                head,
+                Wrench {
+                    force_n: Vector3::new(3.0, -2.0, -40.0),
+                    moment_nm: Vector3::new(0.5, 1.0, -0.3),
+                },
+            ),
+        ];
+        let n = model.nq();
+        let mut d = DMatrix::zeros(n, n);
+        let torques = |data: &mut Data, q: &[f64]| {
+            forward_kinematics(&model, data, q).unwrap();
+            center_of_mass(&model, data);
+            let mut tau = vec![0.0; n];
+            static_torques(&model, data, &wrenches, &mut tau);
+            tau
+        };
+        for q in common::random_qs(&model, 5, 21) {
+            torques(&mut data, &q);
+            static_torque_derivatives(&model, &data, &wrenches, &mut d);
+            for k in 0..n {
+                let (mut qp, mut qm) = (q.clone(), q.clone());
+                qp[k] += H;
+                qm[k] -= H;
+                let (tp, tm) = (torques(&mut data, &qp), torques(&mut data, &qm));
+                for j in 0..n {
+                    let fd = (tp[j] - tm[j]) / (2.0 * H);
+                    assert!(
+                        (d[(j, k)] - fd).abs() < 1e-5 * (1.0 + fd.abs()),
+                        "{}: dτ[{j}]/dq[{k}] = {} vs {fd}",
+                        model.name,
+                        d[(j, k)]
+                    );
+                }
+            }
+        }
+    }
+}

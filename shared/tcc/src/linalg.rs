@@ -1,0 +1,245 @@
+//! Sparse linear algebra of one TCC iteration: the constraint Jacobian in compressed rows, and the
+//! damped normal matrix `H = Jᵀ W_r J + λ W` factorised with faer's sparse Cholesky.
+//!
+//! The sparsity pattern of J is fixed by the scenario (inactive rows get weight 0 instead of leaving
+//! the pattern), so the pattern of H, its symbolic factorisation (AMD ordering) and the map from
+//! J's entry pairs to H's entries are computed once; every iteration only assembles values,
+//! factorises numerically and solves, without allocating.
+
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+};
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+use faer::{Conj, MatMut, Par, Side};
+use thiserror::Error;
+
+/// Failures of the sparse factorisation.
+#[derive(Debug, Error)]
+pub enum LinalgError {
+    /// faer could not analyse the pattern.
+    #[error("symbolic Cholesky analysis failed: {0:?}")]
+    Symbolic(faer::sparse::FaerError),
+    /// The normal matrix is not numerically positive definite (λ or the metric too small).
+    #[error("the damped normal matrix is not positive definite (λ = {lambda:e})")]
+    NotPositiveDefinite {
+        /// Damping in use.
+        lambda: f64,
+    },
+}
+
+/// A sparse m×n matrix in compressed rows with a fixed pattern (each row's columns sorted, unique).
+#[derive(Debug, Clone)]
+pub struct SparseRows {
+    n_cols: usize,
+    row_ptr: Vec<usize>,
+    cols: Vec<usize>,
+    /// Values, row by row in the order of `cols`.
+    pub vals: Vec<f64>,
+}
+
+impl SparseRows {
+    /// A matrix with the given column pattern per row (columns are sorted and deduplicated), values 0.
+    pub fn from_pattern(n_cols: usize, rows: &[Vec<usize>]) -> Self {
+        let mut row_ptr = vec![0];
+        let mut cols = Vec::new();
+        for r in rows {
+            let mut c = r.clone();
+            c.sort_unstable();
+            c.dedup();
+            assert!(c.last().is_none_or(|&l| l < n_cols), "column index out of range");
+            cols.extend(c);
+            row_ptr.push(cols.len());
+        }
+        let nnz = cols.len();
+        Self {
+            n_cols,
+            row_ptr,
+            cols,
+            vals: vec![0.0; nnz],
+        }
+    }
+
+    /// Number of rows.
+    pub fn nrows(&self) -> usize {
+        self.row_ptr.len() - 1
+    }
+
+    /// Number of columns.
+    pub fn ncols(&self) -> usize {
+        self.n_cols
+    }
+
+    /// Column indices of row `r`.
+    pub fn row_cols(&self, r: usize) -> &[usize] {
+        &self.cols[self.row_ptr[r]..self.row_ptr[r + 1]]
+    }
+
+    /// Values of row `r` (same order as [`Self::row_cols`]).
+    pub fn row_vals(&self, r: usize) -> &[f64] {
+        &self.vals[self.row_ptr[r]..self.row_ptr[r + 1]]
+    }
+
+    /// Mutable values of row `r` (same order as [`Self::row_cols`]).
+    pub fn row_vals_mut(&mut self, r: usize) -> &mut [f64] {
+        &mut self.vals[self.row_ptr[r]..self.row_ptr[r + 1]]
+    }
+
+    /// `y = J x`.
+    pub fn mul(&self, x: &[f64], y: &mut [f64]) {
+        for (r, yr) in y.iter_mut().enumerate() {
+            let span = self.row_ptr[r]..self.row_ptr[r + 1];
+            *yr = self.cols[span.clone()]
+                .iter()
+                .zip(&self.vals[span])
+                .map(|(&c, v)| v * x[c])
+                .sum();
+        }
+    }
+
+    /// `x = Jᵀ (w ⊙ y)`, row weights `w`.
+    pub fn tmul_weighted(&self, w: &[f64], y: &[f64], x: &mut [f64]) {
+        x.fill(0.0);
+        for r in 0..self.nrows() {
+            let wy = w[r] * y[r];
+            if wy == 0.0 {
+                continue;
+            }
+            for k in self.row_ptr[r]..self.row_ptr[r + 1] {
+                x[self.cols[k]] += self.vals[k] * wy;
+            }
+        }
+    }
+}
+
+/// `H = Jᵀ W_r J + λ W` for a fixed pattern of J, its sparse Cholesky factor and solves with it.
+pub struct NormalSolver {
+    n: usize,
+    h: SparseColMat<usize, f64>,
+    /// For each row of J, for each pair (a ≤ b) of its entries: index of H\[max, min\] in `h`'s values.
+    pair_index: Vec<usize>,
+    diag_index: Vec<usize>,
+    symbolic: SymbolicCholesky<usize>,
+    l_values: Vec<f64>,
+    mem: MemBuffer,
+    factorised: bool,
+}
+
+impl NormalSolver {
+    /// Analyses the pattern of `jacobian` (symbolic factorisation, done once per pattern).
+    pub fn new(jacobian: &SparseRows) -> Result<Self, LinalgError> {
+        let n = jacobian.ncols();
+        // Lower-triangle pattern of H, column by column, with the diagonal always present.
+        let mut col_rows: Vec<Vec<usize>> = (0..n).map(|c| vec![c]).collect();
+        for r in 0..jacobian.nrows() {
+            let cols = jacobian.row_cols(r);
+            for (i, &a) in cols.iter().enumerate() {
+                col_rows[a].extend_from_slice(&cols[i..]);
+            }
+        }
+        let mut col_ptr = vec![0usize];
+        let mut row_idx = Vec::new();
+        for rows in &mut col_rows {
+            rows.sort_unstable();
+            rows.dedup();
+            row_idx.extend_from_slice(rows);
+            col_ptr.push(row_idx.len());
+        }
+        let find =
+            |row: usize, col: usize| col_ptr[col] + col_rows[col].binary_search(&row).expect("in pattern");
+        let mut pair_index = Vec::new();
+        for r in 0..jacobian.nrows() {
+            let cols = jacobian.row_cols(r);
+            for (i, &a) in cols.iter().enumerate() {
+                for &b in &cols[i..] {
+                    pair_index.push(find(b, a));
+                }
+            }
+        }
+        let diag_index = (0..n).map(|c| find(c, c)).collect();
+        let nnz = row_idx.len();
+        let symbolic_h = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        let symbolic = factorize_symbolic_cholesky(
+            symbolic_h.as_ref(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(LinalgError::Symbolic)?;
+        let mem = MemBuffer::new(StackReq::any_of(&[
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]));
+        let l_values = vec![0.0; symbolic.len_val()];
+        Ok(Self {
+            n,
+            h: SparseColMat::new(symbolic_h, vec![0.0; nnz]),
+            pair_index,
+            diag_index,
+            symbolic,
+            l_values,
+            mem,
+            factorised: false,
+        })
+    }
+
+    /// Number of unknowns.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Assembles `Jᵀ diag(row_weights) J + λ diag(metric)` and factorises it.
+    pub fn factorize(
+        &mut self,
+        jacobian: &SparseRows,
+        row_weights: &[f64],
+        lambda: f64,
+        metric: &[f64],
+    ) -> Result<(), LinalgError> {
+        self.factorised = false;
+        let vals = self.h.val_mut();
+        vals.fill(0.0);
+        let mut p = 0;
+        for (r, &w) in row_weights.iter().enumerate().take(jacobian.nrows()) {
+            let span = jacobian.row_ptr[r]..jacobian.row_ptr[r + 1];
+            let v = &jacobian.vals[span];
+            let pairs = v.len() * (v.len() + 1) / 2;
+            if w != 0.0 {
+                let mut k = p;
+                for (i, &a) in v.iter().enumerate() {
+                    let wa = w * a;
+                    for &b in &v[i..] {
+                        vals[self.pair_index[k]] += wa * b;
+                        k += 1;
+                    }
+                }
+            }
+            p += pairs;
+        }
+        for (c, &d) in self.diag_index.iter().enumerate() {
+            vals[d] += lambda * metric[c];
+        }
+        self.symbolic
+            .factorize_numeric_llt::<f64>(
+                &mut self.l_values,
+                self.h.as_ref(),
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut self.mem),
+                Default::default(),
+            )
+            .map_err(|_| LinalgError::NotPositiveDefinite { lambda })?;
+        self.factorised = true;
+        Ok(())
+    }
+
+    /// Solves `H x = b` in place (`x` holds b on entry). Call after a successful [`Self::factorize`].
+    pub fn solve_in_place(&mut self, x: &mut [f64]) {
+        assert!(self.factorised, "solve before a successful factorisation");
+        let llt = LltRef::new(&self.symbolic, &self.l_values);
+        let rhs = MatMut::from_column_major_slice_mut(x, self.n, 1);
+        llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.mem));
+    }
+}

@@ -1,0 +1,100 @@
+//! The sparse hierarchical step against dense linear algebra, and the null-space property.
+
+use assist_tcc::linalg::{NormalSolver, SparseRows};
+use assist_tcc::step::{hierarchical_step, StepWorkspace};
+use nalgebra::{DMatrix, DVector};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A random sparse problem shaped like keyframe chains: rows touch a block of columns, some rows
+/// couple two neighbouring blocks (constancy), some columns are touched by no row.
+fn problem(seed: u64) -> (SparseRows, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (blocks, per) = (5, 12);
+    let n = blocks * per + 3;
+    let mut pattern = Vec::new();
+    for b in 0..blocks {
+        for _ in 0..6 {
+            pattern.push(
+                (0..5)
+                    .map(|_| b * per + rng.random_range(0..per))
+                    .collect::<Vec<_>>(),
+            );
+        }
+        if b + 1 < blocks {
+            pattern.push(vec![b * per + 1, (b + 1) * per + 1]);
+        }
+    }
+    let mut j = SparseRows::from_pattern(n, &pattern);
+    for v in &mut j.vals {
+        *v = rng.random_range(-1.0..1.0);
+    }
+    let m = j.nrows();
+    let e: Vec<f64> = (0..m).map(|_| rng.random_range(-0.1..0.1)).collect();
+    let w: Vec<f64> = (0..m)
+        .map(|r| {
+            if r % 7 == 3 {
+                0.0
+            } else {
+                rng.random_range(0.5..2.0)
+            }
+        })
+        .collect();
+    let metric: Vec<f64> = (0..n).map(|_| rng.random_range(0.5..2.0)).collect();
+    let g: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+    (j, e, w, metric, g)
+}
+
+fn dense(j: &SparseRows) -> DMatrix<f64> {
+    let mut d = DMatrix::zeros(j.nrows(), j.ncols());
+    for r in 0..j.nrows() {
+        for (c, v) in j.row_cols(r).iter().zip(j.row_vals(r)) {
+            d[(r, *c)] = *v;
+        }
+    }
+    d
+}
+
+#[test]
+fn sparse_step_matches_dense_formulas() {
+    for seed in 0..5 {
+        let (j, e, w, metric, g) = problem(seed);
+        let lambda = 1e-2;
+        let mut solver = NormalSolver::new(&j).unwrap();
+        let mut ws = StepWorkspace::new(j.ncols(), j.nrows());
+        hierarchical_step(&mut solver, &j, &e, &w, &metric, lambda, &g, &mut ws).unwrap();
+        let jd = dense(&j);
+        let wr = DMatrix::from_diagonal(&DVector::from_vec(w.clone()));
+        let wm = DMatrix::from_diagonal(&DVector::from_vec(metric.clone()));
+        let h = jd.transpose() * &wr * &jd + &wm * lambda;
+        let hinv = h.try_inverse().unwrap();
+        let dx1 = &hinv * jd.transpose() * &wr * DVector::from_vec(e);
+        let winv_g = DVector::from_iterator(g.len(), g.iter().zip(&metric).map(|(g, m)| g / m));
+        let pg = &winv_g - &hinv * jd.transpose() * &wr * &jd * &winv_g;
+        assert!((dx1 - DVector::from_vec(ws.dx_primary.clone())).amax() < 1e-10);
+        assert!((pg - DVector::from_vec(ws.projected_gradient.clone())).amax() < 1e-10);
+    }
+}
+
+#[test]
+fn secondary_step_lies_in_the_null_space_of_weighted_rows() {
+    for seed in 10..15 {
+        let (j, e, w, metric, g) = problem(seed);
+        let mut solver = NormalSolver::new(&j).unwrap();
+        let mut ws = StepWorkspace::new(j.ncols(), j.nrows());
+        hierarchical_step(&mut solver, &j, &e, &w, &metric, 1e-10, &g, &mut ws).unwrap();
+        let mut jpg = vec![0.0; j.nrows()];
+        j.mul(&ws.projected_gradient, &mut jpg);
+        let step_norm = ws.projected_gradient.iter().map(|v| v * v).sum::<f64>().sqrt();
+        for (r, (&jr, &wr)) in jpg.iter().zip(&w).enumerate() {
+            if wr > 0.0 {
+                assert!(
+                    jr.abs() <= 1e-6 * step_norm,
+                    "row {r}: J·Pg = {jr:e}, |Pg| = {step_norm:e}"
+                );
+            }
+        }
+        // The step is not trivially zero: the random problem leaves a null space.
+        assert!(step_norm > 1e-3);
+    }
+}

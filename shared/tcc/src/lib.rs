@@ -2,10 +2,17 @@
 //! constancy constraints, and a hierarchical Levenberg–Marquardt iteration whose secondary
 //! (assistance) step lies in the null space of the primary (prediction) constraints.
 //!
-//! So far: the keyframe graph ([`graph`]), the sparse normal-matrix machinery ([`linalg`]) and the
-//! hierarchical step ([`step`]); constraints, the variable layout, scenarios and the anytime solver
-//! loop are the rest of issue 3.
+//! - [`graph`]: the keyframe tree; [`scene`]: bodies and sites; [`layout`]: unknowns, metric and
+//!   selection; [`state`]: keyframe configurations and the manifold update; [`kinematics`]: site
+//!   poses and twists; [`rows`]: constraint rows and their Jacobians; [`problem`]: assembly of the
+//!   sparse system; [`linalg`] and [`step`]: the sparse normal matrix and the hierarchical step.
 
 pub mod graph;
+pub mod kinematics;
+pub mod layout;
 pub mod linalg;
+pub mod problem;
+pub mod rows;
+pub mod scene;
+pub mod state;
 pub mod step;

@@ -81,9 +81,10 @@ impl SparseRows {
         &self.vals[self.row_ptr[r]..self.row_ptr[r + 1]]
     }
 
-    /// Mutable values of row `r` (same order as [`Self::row_cols`]).
-    pub fn row_vals_mut(&mut self, r: usize) -> &mut [f64] {
-        &mut self.vals[self.row_ptr[r]..self.row_ptr[r + 1]]
+    /// Column indices and mutable values of row `r`.
+    pub fn row_mut(&mut self, r: usize) -> (&[usize], &mut [f64]) {
+        let span = self.row_ptr[r]..self.row_ptr[r + 1];
+        (&self.cols[span.clone()], &mut self.vals[span])
     }
 
     /// `y = J x`.

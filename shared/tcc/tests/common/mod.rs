@@ -1,0 +1,53 @@
+//! A small scene for the solver tests: the nominal cane subject, the robot across the table, a
+//! bottle and a glass.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use assist_model::human::profile::load_subject;
+use assist_model::{load_urdf_file, Pose, RootJoint};
+use assist_tcc::scene::{Body, Scene, SceneObject, Site, Table};
+use nalgebra::{Translation3, UnitQuaternion, Vector3};
+
+pub fn repo_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+pub fn scene() -> Scene {
+    let root = repo_root();
+    let subject = load_subject(root.join("calibration/subjects/nominal_cane.toml")).unwrap();
+    let robot = load_urdf_file(
+        root.join("calibration/robot/bimanual_iiwa14.urdf"),
+        RootJoint::Fixed,
+    )
+    .unwrap();
+    let objects = ["bottle", "glass"]
+        .iter()
+        .map(|n| SceneObject {
+            name: (*n).into(),
+            model: load_urdf_file(
+                root.join(format!("calibration/objects/{n}.urdf")),
+                RootJoint::Fixed,
+            )
+            .unwrap(),
+        })
+        .collect();
+    Scene {
+        subject,
+        robot,
+        t_table_robot: Pose::from_parts(
+            Translation3::new(0.9, 0.0, -0.74),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI).to_rotation_matrix(),
+        ),
+        objects,
+        table: Table {
+            half_x_m: 0.6,
+            half_y_m: 0.4,
+            floor_z_m: -0.74,
+        },
+    }
+}
+
+pub fn site(scene: &Scene, body: Body, frame: &str) -> Site {
+    Site::frame(body, scene.model(body).frame_id(frame).unwrap())
+}

@@ -211,8 +211,8 @@ fn row_jacobians_match_finite_differences() {
             problem.evaluate(&kin, &s, &mut v, None, &mut ws);
             y[side] = v.y;
         }
-        for r in 0..m {
-            let fd = (y[0][r] - y[1][r]) / (2.0 * step);
+        for (r, (yp, ym)) in y[0].iter().zip(&y[1]).enumerate() {
+            let fd = (yp - ym) / (2.0 * step);
             let analytic = jac
                 .row_cols(r)
                 .iter()

@@ -89,6 +89,18 @@ impl ErgonomicObjective {
         })
     }
 
+    /// Replaces the preferred posture (rad, one entry per joint of the model; the floating base is
+    /// ignored). The paper takes the sensed posture as the preferred one.
+    pub fn with_preferred_posture(mut self, preferred_q: &[f64]) -> Self {
+        self.preferred_q.copy_from_slice(preferred_q);
+        self
+    }
+
+    /// The preferred posture, rad.
+    pub fn preferred_posture(&self) -> &[f64] {
+        &self.preferred_q
+    }
+
     /// Workspace for `model`.
     pub fn data(&self, model: &Model) -> ObjectiveData {
         ObjectiveData {

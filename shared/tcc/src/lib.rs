@@ -7,6 +7,7 @@
 //!   poses and twists; [`rows`]: constraint rows and their Jacobians; [`problem`]: assembly of the
 //!   sparse system; [`linalg`] and [`step`]: the sparse normal matrix and the hierarchical step.
 
+pub mod cost;
 pub mod graph;
 pub mod kinematics;
 pub mod layout;
@@ -14,5 +15,6 @@ pub mod linalg;
 pub mod problem;
 pub mod rows;
 pub mod scene;
+pub mod solver;
 pub mod state;
 pub mod step;

@@ -1,0 +1,125 @@
+//! The sensed posture of keyframe 0 when no skeleton is available (tests, the study, the demo): the
+//! subject's neutral posture placed at a base pose on the floor or the seat, then solved for the
+//! first keyframe's tasks (cane on the floor, balance, ...) with the feet or the seat kept where
+//! they were placed, minimising the deviation from the preferred posture.
+
+use assist_model::{forward_kinematics, frame_placement, update_frame_placements, Data, Pose};
+use assist_tcc::graph::KeyframeGraph;
+use assist_tcc::layout::UnknownMask;
+use assist_tcc::problem::Problem;
+use assist_tcc::solver::{SolverConfig, TccSolver};
+use assist_tcc::state::KeyframeState;
+
+use crate::build::{constancy, same_task, Scenario};
+use crate::error::ScenarioError;
+use crate::spec::TaskSpec;
+use crate::tasks;
+
+/// Iterations allowed for the sensed-posture solve.
+pub const SENSED_MAX_ITERATIONS: usize = 400;
+
+impl Scenario {
+    /// The neutral posture with the pelvis at `base` (x, y and heading; z is found from the floor or
+    /// the seat), locked joints at their angles.
+    pub fn placed_posture(&self, base: &Pose) -> Result<Vec<f64>, ScenarioError> {
+        let model = &self.scene.subject.model;
+        let err = |source| ScenarioError::Model {
+            source_name: self.source_name.clone(),
+            source,
+        };
+        let mut q: Vec<f64> = model
+            .neutral_configuration()
+            .iter()
+            .zip(&model.joints)
+            .map(|(v, j)| v.clamp(j.limits.lower, j.limits.upper))
+            .collect();
+        let (roll, pitch, yaw) = base.rotation.euler_angles();
+        for (name, v) in [
+            ("base_px", base.translation.x),
+            ("base_py", base.translation.y),
+            ("base_pz", 0.0),
+            ("base_rz", yaw),
+            ("base_ry", pitch),
+            ("base_rx", roll),
+        ] {
+            q[model.joint_id(name).map_err(err)?] = v;
+        }
+        let mut data = Data::new(model);
+        forward_kinematics(model, &mut data, &q).map_err(err)?;
+        update_frame_placements(model, &mut data);
+        let z_of = |data: &Data, name: &str| -> Result<f64, ScenarioError> {
+            Ok(frame_placement(model, data, model.frame_id(name).map_err(err)?)
+                .translation
+                .z)
+        };
+        let floor = self.scene.table.floor_z_m;
+        let shift = match &self.scene.subject.profile.wheelchair {
+            Some(w) if self.seated() => floor + w.seat_height_m - z_of(&data, "seat_contact")?,
+            _ => floor - z_of(&data, "l_sole")?.min(z_of(&data, "r_sole")?),
+        };
+        q[model.joint_id("base_pz").map_err(err)?] = shift;
+        Ok(q)
+    }
+
+    /// Solves the sensed posture for a pelvis at `base`; the returned state holds the measured
+    /// objects and the robot at home.
+    pub fn sensed_state(&self, base: &Pose) -> Result<KeyframeState, ScenarioError> {
+        let placed = self.measured_state(self.placed_posture(base)?);
+        let graph = KeyframeGraph::linear(&["placed", "sensed"]).map_err(|source| ScenarioError::Graph {
+            source_name: self.source_name.clone(),
+            source,
+        })?;
+        let sites = self.sites();
+        let mut blocks = Vec::new();
+        for spec in &self.spec.keyframes[0].tasks {
+            let name = &self.spec.keyframes[0].name;
+            let at_sensed = tasks::expand(&sites, 1, name, std::slice::from_ref(spec))?;
+            // The feet (or the seat) stay where the subject was placed; every other task is solved.
+            if matches!(spec, TaskSpec::Stand | TaskSpec::Seat) {
+                let at_placed = tasks::expand(&sites, 0, name, std::slice::from_ref(spec))?;
+                for (t, tp) in at_sensed.iter().zip(&at_placed) {
+                    debug_assert!(same_task(&t.block, &tp.block));
+                    blocks.push(constancy(&t.block, 1, 0));
+                }
+            } else {
+                blocks.extend(at_sensed.into_iter().map(|t| t.block));
+            }
+        }
+        let model = &self.scene.subject.model;
+        let mask = UnknownMask {
+            human: vec![
+                vec![false; model.nq()],
+                model
+                    .joints
+                    .iter()
+                    .map(|j| j.limits.lower < j.limits.upper)
+                    .collect(),
+            ],
+            robot: vec![false; 2],
+            objects: vec![vec![false; self.scene.objects.len()]; 2],
+            objects_selected: vec![vec![false; self.scene.objects.len()]; 2],
+        };
+        let problem = Problem::new(self.scene.clone(), graph, blocks, &mask);
+        let mut cost = self.cost_model(&placed)?;
+        cost.keyframe_weight = vec![0.0, 1.0];
+        let subject_preferred = self.scene.subject.preferred_q.clone();
+        cost.ergonomic = cost.ergonomic.with_preferred_posture(&subject_preferred);
+        let states = vec![placed.clone(), placed];
+        let fail = |problem: String| ScenarioError::Sensed {
+            source_name: self.source_name.clone(),
+            problem,
+        };
+        let mut solver = TccSolver::new(problem, cost, states, SolverConfig::default())
+            .map_err(|e| fail(e.to_string()))?;
+        let report = solver
+            .solve(SENSED_MAX_ITERATIONS)
+            .map_err(|e| fail(e.to_string()))?;
+        if report.max_error_ratio > 1.0 {
+            return Err(fail(format!(
+                "after {} iterations a row is still {:.1}× its tolerance",
+                report.iteration, report.max_error_ratio
+            )));
+        }
+        Ok(solver.states()[1].clone())
+    }
+}

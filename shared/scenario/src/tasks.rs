@@ -1,0 +1,682 @@
+//! Task macros → row blocks of one keyframe. Each block says whether the paper's Algorithm 1 may turn
+//! it into a constancy when the same task stands in the parent keyframe (`chained`): relations that
+//! persist physically (a grasp, feet or a cane tip on the floor, an object resting on the table) are
+//! chained; ones that merely hold at that instant (balance, pouring, clearances) are not.
+//!
+//! A chained block may have an unbounded interval: it then constrains nothing by itself, but
+//! repeated along a chain it becomes "this quantity does not change" (the feet stay where they are).
+
+use std::f64::consts::FRAC_1_SQRT_2;
+
+use assist_model::human::profile::Hand;
+use assist_tcc::graph::KeyframeId;
+use assist_tcc::rows::{RowBlock, RowKind};
+use assist_tcc::scene::{Body, Scene, Site};
+use nalgebra::Vector3;
+
+use crate::error::ScenarioError;
+use crate::spec::{Grip, TaskSpec};
+
+/// Tolerance of length rows at convergence, m.
+pub const LENGTH_TOLERANCE_M: f64 = 1e-3;
+/// Tolerance of cosine rows at convergence: about 0.25° at 90° (dimensionless).
+pub const COSINE_TOLERANCE: f64 = 0.0044;
+/// Tolerance of rotation-vector rows, rad (0.5°).
+pub const ROTATION_TOLERANCE_RAD: f64 = 0.5 * std::f64::consts::PI / 180.0;
+/// Half size of the support box the centre of pressure must stay in (x, y), m.
+pub const SUPPORT_HALF_M: [f64; 2] = [0.06, 0.08];
+/// Margin between an object's centre and the table edge, m.
+pub const TABLE_EDGE_MARGIN_M: f64 = 0.08;
+
+/// One expanded block with its Algorithm 1 metadata.
+#[derive(Debug, Clone)]
+pub struct Task {
+    /// The rows (at the keyframe it was expanded for; `other` is None).
+    pub block: RowBlock,
+    /// Whether Algorithm 1 may chain it.
+    pub chained: bool,
+    /// Objects the task relates (a chain across an intervention edge of one of them is not made).
+    pub objects: Vec<usize>,
+    /// Whether a human site is involved.
+    pub human: bool,
+}
+
+/// Name resolution of sites for one scenario.
+pub struct Sites<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// URDF frame prefix per object.
+    pub prefixes: &'a [String],
+    /// Object names as the scenario calls them.
+    pub names: &'a [String],
+    /// The cane: hand, length from the power grasp to the tip (m), support force (N).
+    pub cane: Option<(Hand, f64, f64)>,
+    /// Seat height above the floor, m (None without a wheelchair).
+    pub seat_height_m: Option<f64>,
+}
+
+impl<'a> Sites<'a> {
+    /// Sites of `scene`, with the cane and the seat of its subject's profile.
+    pub fn new(scene: &'a Scene, prefixes: &'a [String], names: &'a [String]) -> Self {
+        let profile = &scene.subject.profile;
+        Self {
+            scene,
+            prefixes,
+            names,
+            cane: profile
+                .cane
+                .as_ref()
+                .map(|c| (c.hand, c.length_m, c.support_force_n)),
+            seat_height_m: profile.wheelchair.as_ref().map(|w| w.seat_height_m),
+        }
+    }
+
+    fn frame(&self, body: Body, name: &str, context: &str) -> Result<Site, ScenarioError> {
+        let model = self.scene.model(body);
+        model
+            .frame_id(name)
+            .map(|f| Site::frame(body, f))
+            .map_err(|_| ScenarioError::UnknownName {
+                what: "frame",
+                name: name.to_owned(),
+                context: context.to_owned(),
+            })
+    }
+
+    /// Index of an object by its scenario name.
+    pub fn object(&self, name: &str, context: &str) -> Result<usize, ScenarioError> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| ScenarioError::UnknownName {
+                what: "object",
+                name: name.to_owned(),
+                context: context.to_owned(),
+            })
+    }
+
+    /// An object's frame `<prefix>_<suffix>` (or the root for an empty suffix).
+    pub fn object_frame(&self, o: usize, suffix: &str, context: &str) -> Result<Site, ScenarioError> {
+        let name = if suffix.is_empty() {
+            self.prefixes[o].clone()
+        } else {
+            format!("{}_{suffix}", self.prefixes[o])
+        };
+        self.frame(Body::Object(o), &name, context)
+    }
+
+    /// A human frame by name.
+    pub fn human(&self, name: &str, context: &str) -> Result<Site, ScenarioError> {
+        self.frame(Body::Human, name, context)
+    }
+
+    /// The robot's tool centre point of `arm`.
+    pub fn robot_tcp(&self, arm: Hand, context: &str) -> Result<Site, ScenarioError> {
+        let name = match arm {
+            Hand::Left => "left_tcp",
+            Hand::Right => "right_tcp",
+        };
+        self.frame(Body::Robot, name, context)
+    }
+
+    /// Shaft direction (grasp → tip) in the cane hand's power-grasp frame: a T-handle cane is
+    /// gripped across its handle (grasp z forward, thumb on top), and the shaft leaves the fist
+    /// downwards, which is grasp +y for the left hand and −y for the right (y = z × x, x the palm
+    /// normal).
+    pub fn cane_shaft(hand: Hand) -> Vector3<f64> {
+        match hand {
+            Hand::Left => Vector3::y(),
+            Hand::Right => -Vector3::y(),
+        }
+    }
+
+    /// The cane tip: the cane hand's power grasp, `length` along the shaft direction.
+    pub fn cane_tip(&self, context: &str) -> Result<(Site, f64), ScenarioError> {
+        let (hand, length, force) = self.cane.ok_or_else(|| ScenarioError::Invalid {
+            context: context.to_owned(),
+            problem: "the task needs a cane, but the subject profile has none".into(),
+        })?;
+        let Site::Frame { body, frame, .. } =
+            self.human(&format!("{}_power_grasp", hand.prefix()), context)?
+        else {
+            unreachable!("a frame site")
+        };
+        Ok((
+            Site::Frame {
+                body,
+                frame,
+                offset_m: Self::cane_shaft(hand) * length,
+            },
+            force,
+        ))
+    }
+}
+
+struct Out<'a> {
+    kf: KeyframeId,
+    name: &'a str,
+    tasks: Vec<Task>,
+}
+
+impl Out<'_> {
+    #[allow(clippy::too_many_arguments)]
+    fn push(
+        &mut self,
+        label: &str,
+        kind: RowKind,
+        lo: Vec<f64>,
+        hi: Vec<f64>,
+        tolerance: f64,
+        chained: bool,
+        objects: Vec<usize>,
+    ) -> Result<(), ScenarioError> {
+        let name = format!("{}:{label}", self.name);
+        for (l, h) in lo.iter().zip(&hi) {
+            if l.is_nan() || h.is_nan() || l > h {
+                return Err(ScenarioError::InfeasibleInterval {
+                    task: name,
+                    lo: *l,
+                    hi: *h,
+                });
+            }
+        }
+        let human = kind.sites().iter().any(|s| s.body() == Some(Body::Human))
+            || matches!(
+                kind,
+                RowKind::Joint {
+                    body: Body::Human,
+                    ..
+                }
+            );
+        self.tasks.push(Task {
+            block: RowBlock {
+                name,
+                kind,
+                keyframe: self.kf,
+                other: None,
+                lo,
+                hi,
+                weight: 1.0,
+                tolerance,
+            },
+            chained,
+            objects,
+            human,
+        });
+        Ok(())
+    }
+}
+
+fn position(a: Site, b: Site, frame: Site, axes: [bool; 3]) -> RowKind {
+    RowKind::Position { a, b, frame, axes }
+}
+
+fn cosine(a: Site, axis_a: Vector3<f64>, b: Site, axis_b: Vector3<f64>) -> RowKind {
+    RowKind::AxisCosine { a, axis_a, b, axis_b }
+}
+
+const XYZ: [bool; 3] = [true, true, true];
+const XY: [bool; 3] = [true, true, false];
+const X: [bool; 3] = [true, false, false];
+const Z: [bool; 3] = [false, false, true];
+const INF: f64 = f64::INFINITY;
+
+/// Expands the tasks of keyframe `kf` (named `kf_name`) into blocks.
+pub fn expand(
+    sites: &Sites,
+    kf: KeyframeId,
+    kf_name: &str,
+    specs: &[TaskSpec],
+) -> Result<Vec<Task>, ScenarioError> {
+    let mut out = Out {
+        kf,
+        name: kf_name,
+        tasks: Vec::new(),
+    };
+    let floor = sites.scene.table.floor_z_m;
+    let (ex, ey, ez) = (Vector3::x(), Vector3::y(), Vector3::z());
+    for spec in specs {
+        let ctx = format!("keyframe \"{kf_name}\", task {spec:?}");
+        match spec {
+            TaskSpec::Stand => {
+                for side in ["l", "r"] {
+                    let sole = sites.human(&format!("{side}_sole"), &ctx)?;
+                    let w = Site::World;
+                    out.push(
+                        &format!("{side}_sole_floor"),
+                        position(sole, w, w, Z),
+                        vec![floor],
+                        vec![floor],
+                        LENGTH_TOLERANCE_M,
+                        true,
+                        vec![],
+                    )?;
+                    out.push(
+                        &format!("{side}_sole_xy"),
+                        position(sole, w, w, XY),
+                        vec![-INF; 2],
+                        vec![INF; 2],
+                        LENGTH_TOLERANCE_M,
+                        true,
+                        vec![],
+                    )?;
+                    out.push(
+                        &format!("{side}_sole_flat_x"),
+                        cosine(sole, ez, w, ex),
+                        vec![0.0],
+                        vec![0.0],
+                        COSINE_TOLERANCE,
+                        true,
+                        vec![],
+                    )?;
+                    out.push(
+                        &format!("{side}_sole_flat_y"),
+                        cosine(sole, ez, w, ey),
+                        vec![0.0],
+                        vec![0.0],
+                        COSINE_TOLERANCE,
+                        true,
+                        vec![],
+                    )?;
+                    out.push(
+                        &format!("{side}_sole_heading"),
+                        cosine(sole, ex, w, ey),
+                        vec![-INF],
+                        vec![INF],
+                        COSINE_TOLERANCE,
+                        true,
+                        vec![],
+                    )?;
+                }
+            }
+            TaskSpec::Seat => {
+                let h = sites.seat_height_m.ok_or_else(|| ScenarioError::Invalid {
+                    context: ctx.clone(),
+                    problem: "the task needs a wheelchair, but the subject profile has none".into(),
+                })?;
+                let seat = sites.human("seat_contact", &ctx)?;
+                let pelvis = sites.human("pelvis", &ctx)?;
+                let w = Site::World;
+                let z = floor + h;
+                out.push(
+                    "seat_height",
+                    position(seat, w, w, Z),
+                    vec![z],
+                    vec![z],
+                    LENGTH_TOLERANCE_M,
+                    true,
+                    vec![],
+                )?;
+                out.push(
+                    "seat_xy",
+                    position(seat, w, w, XY),
+                    vec![-INF; 2],
+                    vec![INF; 2],
+                    LENGTH_TOLERANCE_M,
+                    true,
+                    vec![],
+                )?;
+                out.push(
+                    "seat_heading",
+                    cosine(pelvis, ex, w, ey),
+                    vec![-INF],
+                    vec![INF],
+                    COSINE_TOLERANCE,
+                    true,
+                    vec![],
+                )?;
+                out.push(
+                    "seat_level_x",
+                    cosine(pelvis, ey, w, ez),
+                    vec![0.0],
+                    vec![0.0],
+                    COSINE_TOLERANCE,
+                    true,
+                    vec![],
+                )?;
+            }
+            TaskSpec::Cane => {
+                let (tip, _) = sites.cane_tip(&ctx)?;
+                let Site::Frame { body, frame, .. } = tip else {
+                    unreachable!()
+                };
+                let grip = Site::frame(body, frame);
+                let w = Site::World;
+                out.push(
+                    "cane_tip_floor",
+                    position(tip, w, w, Z),
+                    vec![floor],
+                    vec![floor],
+                    LENGTH_TOLERANCE_M,
+                    true,
+                    vec![],
+                )?;
+                out.push(
+                    "cane_tip_xy",
+                    position(tip, w, w, XY),
+                    vec![-INF; 2],
+                    vec![INF; 2],
+                    LENGTH_TOLERANCE_M,
+                    true,
+                    vec![],
+                )?;
+                let cos15 = 15f64.to_radians().cos();
+                let hand = sites.cane.map(|c| c.0).expect("cane_tip checked the cane");
+                let up = -Sites::cane_shaft(hand);
+                out.push(
+                    "cane_upright",
+                    cosine(grip, up, w, ez),
+                    vec![cos15],
+                    vec![1.0],
+                    COSINE_TOLERANCE,
+                    false,
+                    vec![],
+                )?;
+            }
+            TaskSpec::Balance => {
+                let (cane_tip, force) = match sites.cane {
+                    Some(_) => sites.cane_tip(&ctx)?,
+                    None => (Site::World, 0.0),
+                };
+                let feet = [sites.human("l_sole", &ctx)?, sites.human("r_sole", &ctx)?];
+                let [hx, hy] = SUPPORT_HALF_M;
+                let kind = RowKind::Balance {
+                    cane_tip,
+                    feet,
+                    cane_force_n: force,
+                };
+                out.push(
+                    "balance",
+                    kind,
+                    vec![-hx, -hy],
+                    vec![hx, hy],
+                    LENGTH_TOLERANCE_M,
+                    false,
+                    vec![],
+                )?;
+            }
+            TaskSpec::Grasp { hand, object, grip } => {
+                let o = sites.object(object, &ctx)?;
+                let p = hand.prefix();
+                let (hand_site, obj_site) = match grip {
+                    Grip::Power => {
+                        let obj = sites
+                            .object_frame(o, "grasp", &ctx)
+                            .or_else(|_| sites.object_frame(o, "power_grasp", &ctx))?;
+                        (sites.human(&format!("{p}_power_grasp"), &ctx)?, obj)
+                    }
+                    Grip::Pinch => (
+                        sites.human(&format!("{p}_pinch_grasp"), &ctx)?,
+                        sites.object_frame(o, "handle", &ctx)?,
+                    ),
+                };
+                let label = format!("grasp_{p}_{object}");
+                // Along the object's axis the grip may sit ±2 cm; across it, exactly on the axis.
+                out.push(
+                    &format!("{label}_position"),
+                    position(hand_site, obj_site, obj_site, XYZ),
+                    vec![0.0, 0.0, -0.02],
+                    vec![0.0, 0.0, 0.02],
+                    LENGTH_TOLERANCE_M,
+                    true,
+                    vec![o],
+                )?;
+                out.push(
+                    &format!("{label}_axis_x"),
+                    cosine(hand_site, ez, obj_site, ex),
+                    vec![0.0],
+                    vec![0.0],
+                    COSINE_TOLERANCE,
+                    true,
+                    vec![o],
+                )?;
+                out.push(
+                    &format!("{label}_axis_y"),
+                    cosine(hand_site, ez, obj_site, ey),
+                    vec![0.0],
+                    vec![0.0],
+                    COSINE_TOLERANCE,
+                    true,
+                    vec![o],
+                )?;
+                out.push(
+                    &format!("{label}_axis_up"),
+                    cosine(hand_site, ez, obj_site, ez),
+                    vec![0.5],
+                    vec![1.0],
+                    COSINE_TOLERANCE,
+                    true,
+                    vec![o],
+                )?;
+                let has_handle = sites.object_frame(o, "handle", &ctx).is_ok();
+                match grip {
+                    // The handle away from the palm, so that the other hand can take it.
+                    Grip::Power if has_handle => out.push(
+                        &format!("{label}_handle_free"),
+                        cosine(hand_site, ex, obj_site, ex),
+                        vec![0.3],
+                        vec![1.0],
+                        COSINE_TOLERANCE,
+                        true,
+                        vec![o],
+                    )?,
+                    // The hand comes to the handle from outside.
+                    Grip::Pinch => out.push(
+                        &format!("{label}_from_outside"),
+                        cosine(hand_site, ex, obj_site, ex),
+                        vec![-1.0],
+                        vec![-0.3],
+                        COSINE_TOLERANCE,
+                        true,
+                        vec![o],
+                    )?,
+                    Grip::Power => {}
+                }
+            }
+            TaskSpec::OnTable { object } => {
+                let o = sites.object(object, &ctx)?;
+                let root = sites.object_frame(o, "", &ctx)?;
+                let w = Site::World;
+                let t = sites.scene.table;
+                let (mx, my) = (t.half_x_m - TABLE_EDGE_MARGIN_M, t.half_y_m - TABLE_EDGE_MARGIN_M);
+                out.push(
+                    &format!("{object}_on_table"),
+                    position(root, w, w, Z),
+                    vec![0.0],
+                    vec![0.0],
+                    LENGTH_TOLERANCE_M,
+                    true,
+                    vec![o],
+                )?;
+                out.push(
+                    &format!("{object}_upright_x"),
+                    cosine(root, ez, w, ex),
+                    vec![0.0],
+                    vec![0.0],
+                    COSINE_TOLERANCE,
+                    true,
+                    vec![o],
+                )?;
+                out.push(
+                    &format!("{object}_upright_y"),
+                    cosine(root, ez, w, ey),
+                    vec![0.0],
+                    vec![0.0],
+                    COSINE_TOLERANCE,
+                    true,
+                    vec![o],
+                )?;
+                out.push(
+                    &format!("{object}_inside_table"),
+                    position(root, w, w, XY),
+                    vec![-mx, -my],
+                    vec![mx, my],
+                    LENGTH_TOLERANCE_M,
+                    true,
+                    vec![o],
+                )?;
+            }
+            TaskSpec::Pour { object, into } => {
+                let (a, b) = (sites.object(object, &ctx)?, sites.object(into, &ctx)?);
+                let spout = sites.object_frame(a, "spout", &ctx)?;
+                let rim = sites.object_frame(b, "rim", &ctx)?;
+                let root = sites.object_frame(a, "", &ctx)?;
+                let w = Site::World;
+                out.push(
+                    &format!("pour_{object}_over_{into}"),
+                    position(spout, rim, w, XY),
+                    vec![-0.015; 2],
+                    vec![0.015; 2],
+                    LENGTH_TOLERANCE_M,
+                    false,
+                    vec![a, b],
+                )?;
+                out.push(
+                    &format!("pour_{object}_height"),
+                    position(spout, rim, w, Z),
+                    vec![0.03],
+                    vec![0.10],
+                    LENGTH_TOLERANCE_M,
+                    false,
+                    vec![a, b],
+                )?;
+                out.push(
+                    &format!("pour_{object}_tilt"),
+                    cosine(root, ez, w, ez),
+                    vec![-FRAC_1_SQRT_2],
+                    vec![0.0],
+                    COSINE_TOLERANCE,
+                    false,
+                    vec![a],
+                )?;
+            }
+            TaskSpec::Lift { object, min_m } => {
+                let o = sites.object(object, &ctx)?;
+                let root = sites.object_frame(o, "", &ctx)?;
+                out.push(
+                    &format!("{object}_lifted"),
+                    position(root, Site::World, Site::World, Z),
+                    vec![*min_m],
+                    vec![INF],
+                    LENGTH_TOLERANCE_M,
+                    false,
+                    vec![o],
+                )?;
+            }
+            TaskSpec::Apart { a, b, min_m } => {
+                let (ia, ib) = (sites.object(a, &ctx)?, sites.object(b, &ctx)?);
+                let kind = RowKind::Distance {
+                    a: sites.object_frame(ia, "", &ctx)?,
+                    b: sites.object_frame(ib, "", &ctx)?,
+                };
+                out.push(
+                    &format!("{a}_apart_from_{b}"),
+                    kind,
+                    vec![*min_m],
+                    vec![INF],
+                    LENGTH_TOLERANCE_M,
+                    false,
+                    vec![ia, ib],
+                )?;
+            }
+            TaskSpec::KeepOut { frames, margin_m } => {
+                let edge = -sites.scene.table.half_x_m - margin_m;
+                for f in frames {
+                    let s = sites.human(f, &ctx)?;
+                    out.push(
+                        &format!("{f}_behind_table_edge"),
+                        position(s, Site::World, Site::World, X),
+                        vec![-INF],
+                        vec![edge],
+                        LENGTH_TOLERANCE_M,
+                        false,
+                        vec![],
+                    )?;
+                }
+            }
+            TaskSpec::Joint {
+                joint,
+                lo_deg,
+                hi_deg,
+            } => {
+                let j =
+                    sites
+                        .scene
+                        .subject
+                        .model
+                        .joint_id(joint)
+                        .map_err(|_| ScenarioError::UnknownName {
+                            what: "joint",
+                            name: joint.clone(),
+                            context: ctx.clone(),
+                        })?;
+                let kind = RowKind::Joint {
+                    body: Body::Human,
+                    joint: j,
+                };
+                out.push(
+                    &format!("{joint}_range"),
+                    kind,
+                    vec![lo_deg.to_radians()],
+                    vec![hi_deg.to_radians()],
+                    ROTATION_TOLERANCE_RAD,
+                    false,
+                    vec![],
+                )?;
+            }
+        }
+    }
+    Ok(out.tasks)
+}
+
+/// Rows of a robot intervention at keyframe `kf`: the arm's TCP at the object's grasp frame, with a
+/// horizontal approach and closing direction (a side grasp).
+pub fn robot_reach(
+    sites: &Sites,
+    kf: KeyframeId,
+    kf_name: &str,
+    object: usize,
+    arm: Hand,
+) -> Result<Vec<Task>, ScenarioError> {
+    let ctx = format!("intervention on \"{}\" before \"{kf_name}\"", sites.names[object]);
+    let mut out = Out {
+        kf,
+        name: kf_name,
+        tasks: Vec::new(),
+    };
+    let tcp = sites.robot_tcp(arm, &ctx)?;
+    let target = sites
+        .object_frame(object, "grasp", &ctx)
+        .or_else(|_| sites.object_frame(object, "power_grasp", &ctx))?;
+    let (w, ez, ey) = (Site::World, Vector3::z(), Vector3::y());
+    let s10 = 10f64.to_radians().sin();
+    let name = &sites.names[object];
+    out.push(
+        &format!("robot_reach_{name}"),
+        position(tcp, target, w, XYZ),
+        vec![0.0; 3],
+        vec![0.0; 3],
+        LENGTH_TOLERANCE_M,
+        false,
+        vec![object],
+    )?;
+    out.push(
+        &format!("robot_approach_level_{name}"),
+        cosine(tcp, ez, w, ez),
+        vec![-s10],
+        vec![s10],
+        COSINE_TOLERANCE,
+        false,
+        vec![],
+    )?;
+    out.push(
+        &format!("robot_fingers_level_{name}"),
+        cosine(tcp, ey, w, ez),
+        vec![-s10],
+        vec![s10],
+        COSINE_TOLERANCE,
+        false,
+        vec![],
+    )?;
+    Ok(out.tasks)
+}

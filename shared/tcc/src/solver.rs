@@ -1,0 +1,478 @@
+//! The anytime TCC solver: one call to [`TccSolver::iterate`] performs one hierarchical
+//! Levenberg–Marquardt iteration (../shared/design/SOLVER.md, "One iteration") and leaves the current
+//! solution, its residuals and its costs readable.
+//!
+//! Step: `Δx = Δx₁ − α P g` with `g = ∇(w₁ c₁) + S ∇(w₂ c₂)`. c₁ (motion between parent and child,
+//! joint-limit barrier) regularises every unknown, as part of the primary level; the ergonomic c₂
+//! reaches only the selected dimensions S (human joints and intervention dimensions). Both are
+//! projected into the null space of the active rows, so they never fight the predictions.
+//!
+//! Acceptance: with merit `φ = Σ w_r e²`, a trial is taken if it lowers φ while the primary rows are
+//! violated, or, once they are satisfied, if it lowers the cost and keeps every row within half its
+//! tolerance. A failed
+//! trial halves α; when the primary step alone fails too, λ grows ×10. Success divides λ by 3 (down
+//! to a floor). Robot joints are clamped to their hard limits; human joint limits are soft (barrier
+//! and posture penalty), so a joint-limit violation remains measurable.
+//!
+//! Nothing in [`TccSolver::iterate`] allocates: every buffer is sized when the solver is built.
+
+use thiserror::Error;
+
+use crate::cost::{CostData, CostModel, CostValue};
+use crate::kinematics::KinematicsCache;
+use crate::linalg::{LinalgError, NormalSolver, SparseRows};
+use crate::problem::{EvalWorkspace, Problem, RowValues};
+use crate::scene::Body;
+use crate::state::{apply_step, KeyframeState};
+use crate::step::{hierarchical_step, StepWorkspace};
+
+/// Tunables of the iteration. The defaults are what the tests and benches use.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverConfig {
+    /// Initial damping λ (dimensionless: it scales the metric W).
+    pub lambda_initial: f64,
+    /// Floor of λ.
+    pub lambda_min: f64,
+    /// λ above which the solve is reported as stalled.
+    pub lambda_max: f64,
+    /// Largest secondary step `‖α P g‖∞` (rad for joints, m for positions); α ≤ 1 (a full
+    /// projected Newton step) in any case.
+    pub max_secondary_step: f64,
+    /// Largest primary step `‖Δx₁‖∞` (same units); longer steps are scaled down.
+    pub max_primary_step: f64,
+    /// Scale of the layout's metric added to the cost curvature in W (keeps W positive where the
+    /// cost has no curvature: objects, robot joints without motion cost).
+    pub metric_floor: f64,
+    /// Halvings of α tried per iteration before the primary step alone is tried.
+    pub max_backtracks: usize,
+    /// Relative cost change below which an iteration counts as stationary.
+    pub cost_tolerance: f64,
+    /// Consecutive stationary, feasible iterations that mean convergence.
+    pub stationary_iterations: usize,
+}
+
+impl Default for SolverConfig {
+    fn default() -> Self {
+        Self {
+            lambda_initial: 1e-2,
+            lambda_min: 1e-6,
+            lambda_max: 1e6,
+            max_secondary_step: 0.1,
+            max_primary_step: 0.5,
+            metric_floor: 0.01,
+            max_backtracks: 4,
+            cost_tolerance: 1e-6,
+            stationary_iterations: 3,
+        }
+    }
+}
+
+/// Why a solve cannot go on.
+#[derive(Debug, Error)]
+pub enum SolverError {
+    /// A state, residual or cost became NaN or infinite.
+    #[error("the solve diverged: {0}")]
+    Diverged(String),
+    /// The measurement does not fit the problem.
+    #[error("invalid measurement: {0}")]
+    InvalidMeasurement(String),
+    /// The sparse factorisation failed.
+    #[error(transparent)]
+    Linalg(#[from] LinalgError),
+}
+
+/// What one iteration did, and where the solution stands.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct IterationReport {
+    /// Iterations since the last (re)start.
+    pub iteration: usize,
+    /// Merit φ = Σ w_r e² after the iteration.
+    pub merit: f64,
+    /// Largest row error relative to its block's tolerance (≤ 1 means every row within tolerance).
+    pub max_error_ratio: f64,
+    /// Cost after the iteration.
+    pub cost: CostValue,
+    /// Whether the trial step was taken.
+    pub accepted: bool,
+    /// Damping after the iteration.
+    pub lambda: f64,
+    /// Step length α of the secondary direction that was taken (0 if none).
+    pub alpha: f64,
+    /// Primary rows within tolerance and the cost stationary for the configured iterations.
+    pub converged: bool,
+    /// λ reached its maximum: the primary rows cannot be reduced further from here.
+    pub stalled: bool,
+}
+
+/// The solver: problem, cost, current solution and every workspace.
+pub struct TccSolver {
+    /// The problem.
+    pub problem: Problem,
+    /// The secondary cost.
+    pub cost: CostModel,
+    /// Tunables.
+    pub config: SolverConfig,
+    states: Vec<KeyframeState>,
+    trial: Vec<KeyframeState>,
+    kin: KinematicsCache,
+    values: RowValues,
+    jacobian: SparseRows,
+    eval: EvalWorkspace,
+    normal: NormalSolver,
+    step: StepWorkspace,
+    cost_data: CostData,
+    gradient: Vec<f64>,
+    metric: Vec<f64>,
+    dx: Vec<f64>,
+    lambda: f64,
+    alpha: f64,
+    report: IterationReport,
+    stationary: usize,
+}
+
+impl TccSolver {
+    /// Builds the solver from an initial guess `states` (keyframe 0 is the measurement).
+    pub fn new(
+        problem: Problem,
+        cost: CostModel,
+        states: Vec<KeyframeState>,
+        config: SolverConfig,
+    ) -> Result<Self, SolverError> {
+        let n = problem.layout.n();
+        let m = problem.n_rows();
+        let jacobian = problem.jacobian();
+        let normal = NormalSolver::new(&jacobian)?;
+        let mut solver = Self {
+            kin: KinematicsCache::new(&problem.scene, problem.graph.len()),
+            values: problem.row_values(),
+            eval: problem.workspace(),
+            cost_data: cost.data(&problem),
+            trial: states.clone(),
+            states,
+            jacobian,
+            normal,
+            step: StepWorkspace::new(n, m),
+            gradient: vec![0.0; n],
+            metric: vec![0.0; n],
+            dx: vec![0.0; n],
+            lambda: config.lambda_initial,
+            alpha: 1.0,
+            report: IterationReport::default(),
+            stationary: 0,
+            problem,
+            cost,
+            config,
+        };
+        solver.clamp_robot_in(false);
+        let (merit, ratio, cost) = solver.measure_current()?;
+        solver.report = IterationReport {
+            merit,
+            max_error_ratio: ratio,
+            cost,
+            lambda: solver.lambda,
+            ..Default::default()
+        };
+        Ok(solver)
+    }
+
+    /// The current solution, one state per keyframe.
+    pub fn states(&self) -> &[KeyframeState] {
+        &self.states
+    }
+
+    /// Row values (y, error, weight) of the current solution.
+    pub fn row_values(&self) -> &RowValues {
+        &self.values
+    }
+
+    /// Per-keyframe kinematics of the current solution.
+    pub fn kinematics(&self) -> &KinematicsCache {
+        &self.kin
+    }
+
+    /// Ergonomic terms of each keyframe of the current solution.
+    pub fn ergonomic_terms(&self) -> &[assist_ergonomics::objectives::ErgonomicTerms] {
+        &self.cost_data.terms
+    }
+
+    /// The last report.
+    pub fn report(&self) -> IterationReport {
+        self.report
+    }
+
+    /// Replaces the measurement (keyframe 0) and warm-starts from the current solution.
+    pub fn set_measurement(&mut self, measured: &KeyframeState) -> Result<(), SolverError> {
+        let cur = &self.states[0];
+        if measured.human_q.len() != cur.human_q.len()
+            || measured.robot_q.len() != cur.robot_q.len()
+            || measured.objects.len() != cur.objects.len()
+        {
+            return Err(SolverError::InvalidMeasurement(format!(
+                "expected {} human joints, {} robot joints and {} objects, got {}, {} and {}",
+                cur.human_q.len(),
+                cur.robot_q.len(),
+                cur.objects.len(),
+                measured.human_q.len(),
+                measured.robot_q.len(),
+                measured.objects.len()
+            )));
+        }
+        let finite = measured
+            .human_q
+            .iter()
+            .chain(&measured.robot_q)
+            .all(|v| v.is_finite())
+            && measured.objects.iter().all(|p| {
+                p.translation
+                    .vector
+                    .iter()
+                    .chain(p.rotation.matrix().iter())
+                    .all(|v| v.is_finite())
+            });
+        if !finite {
+            return Err(SolverError::InvalidMeasurement(
+                "the measurement holds NaN or infinite values".into(),
+            ));
+        }
+        self.states[0].clone_from(measured);
+        self.lambda = self.lambda.max(self.config.lambda_initial);
+        self.alpha = 1.0;
+        self.stationary = 0;
+        self.report.iteration = 0;
+        self.report.converged = false;
+        let (merit, ratio, cost) = self.measure_current()?;
+        self.report.merit = merit;
+        self.report.max_error_ratio = ratio;
+        self.report.cost = cost;
+        Ok(())
+    }
+
+    /// Runs iterations until convergence, a stall, or `max_iterations`; returns the last report.
+    pub fn solve(&mut self, max_iterations: usize) -> Result<IterationReport, SolverError> {
+        for _ in 0..max_iterations {
+            let r = self.iterate()?;
+            if r.converged || r.stalled {
+                break;
+            }
+        }
+        Ok(self.report)
+    }
+
+    /// One iteration. Does not allocate.
+    pub fn iterate(&mut self) -> Result<IterationReport, SolverError> {
+        // Linearise at the current solution.
+        self.kin
+            .update(&self.problem.scene, &self.states)
+            .map_err(|e| SolverError::Diverged(e.to_string()))?;
+        self.problem.evaluate(
+            &self.kin,
+            &self.states,
+            &mut self.values,
+            Some(&mut self.jacobian),
+            &mut self.eval,
+        );
+        let c0 = self.cost.evaluate(
+            &self.problem,
+            &self.kin,
+            &self.states,
+            &mut self.cost_data,
+            Some(&mut self.gradient),
+        );
+        let phi0 = merit(&self.values);
+        // W = the layout's metric (a floor) + the cost's curvature: LM damping and the secondary
+        // step's metric both see how expensive each dimension is.
+        for ((w, base), curv) in self
+            .metric
+            .iter_mut()
+            .zip(&self.problem.layout.metric)
+            .zip(&self.cost_data.curvature)
+        {
+            *w = self.config.metric_floor * base + curv;
+        }
+        hierarchical_step(
+            &mut self.normal,
+            &self.jacobian,
+            &self.values.error,
+            &self.values.weight,
+            &self.metric,
+            self.lambda,
+            &self.gradient,
+            &mut self.step,
+        )?;
+        limit_inf_norm(&mut self.step.dx_primary, self.config.max_primary_step);
+        let pg_max = inf_norm(&self.step.projected_gradient);
+        let alpha_cap = if pg_max > 0.0 {
+            (self.config.max_secondary_step / pg_max).min(1.0)
+        } else {
+            0.0
+        };
+        let feasible0 = max_error_ratio(&self.problem, &self.values) <= 1.0;
+
+        let mut alpha = (2.0 * self.alpha).min(alpha_cap);
+        let mut accepted = None;
+        for attempt in 0..=self.config.max_backtracks + 1 {
+            let last = attempt == self.config.max_backtracks + 1;
+            let a = if last { 0.0 } else { alpha };
+            let (phi, ratio, c) = self.try_step(a)?;
+            let ok = if feasible0 {
+                (ratio <= FEASIBLE_DRIFT || phi <= phi0) && c.total < c0.total
+            } else {
+                phi < phi0 || (phi <= phi0 && c.total < c0.total)
+            };
+            if ok {
+                accepted = Some((a, phi, ratio, c));
+                break;
+            }
+            alpha *= 0.5;
+        }
+
+        let report = &mut self.report;
+        report.iteration += 1;
+        let was_accepted = accepted.is_some();
+        match accepted {
+            Some((a, phi, ratio, c)) => {
+                std::mem::swap(&mut self.states, &mut self.trial);
+                self.lambda = (self.lambda / 3.0).max(self.config.lambda_min);
+                if a > 0.0 {
+                    self.alpha = a;
+                }
+                let rel = (c0.total - c.total).abs() / c0.total.abs().max(1e-12);
+                self.stationary = if ratio <= 1.0 && rel < self.config.cost_tolerance {
+                    self.stationary + 1
+                } else {
+                    0
+                };
+                *report = IterationReport {
+                    merit: phi,
+                    max_error_ratio: ratio,
+                    cost: c,
+                    accepted: true,
+                    alpha: a,
+                    ..*report
+                };
+            }
+            None => {
+                self.lambda *= 10.0;
+                self.alpha = (alpha_cap * 1e-3).max(self.alpha * 0.25);
+                // A feasible point where no step lowers the cost is stationary too.
+                self.stationary = if feasible0 { self.stationary + 1 } else { 0 };
+                report.accepted = false;
+                report.alpha = 0.0;
+            }
+        }
+        report.lambda = self.lambda;
+        report.stalled = self.lambda > self.config.lambda_max;
+        report.converged =
+            report.max_error_ratio <= 1.0 && self.stationary >= self.config.stationary_iterations;
+        if report.stalled {
+            self.lambda = self.config.lambda_max;
+        }
+        // Leave values and kinematics describing the current solution.
+        if !was_accepted {
+            self.measure_current()?;
+        }
+        Ok(self.report)
+    }
+
+    /// Evaluates `states + Δx₁ − a P g` into the trial buffer; returns (φ, error ratio, cost). Leaves
+    /// `kin` and `values` at the trial.
+    fn try_step(&mut self, a: f64) -> Result<(f64, f64, CostValue), SolverError> {
+        for ((d, p), g) in self
+            .dx
+            .iter_mut()
+            .zip(&self.step.dx_primary)
+            .zip(&self.step.projected_gradient)
+        {
+            *d = p - a * g;
+        }
+        for (t, s) in self.trial.iter_mut().zip(&self.states) {
+            t.clone_from(s);
+        }
+        apply_step(&mut self.trial, &self.problem.layout, &self.dx);
+        self.clamp_robot_in(true);
+        self.kin
+            .update(&self.problem.scene, &self.trial)
+            .map_err(|e| SolverError::Diverged(e.to_string()))?;
+        self.problem
+            .evaluate(&self.kin, &self.trial, &mut self.values, None, &mut self.eval);
+        let c = self
+            .cost
+            .evaluate(&self.problem, &self.kin, &self.trial, &mut self.cost_data, None);
+        let phi = merit(&self.values);
+        if !phi.is_finite() || !c.total.is_finite() {
+            return Err(SolverError::Diverged(format!(
+                "non-finite merit {phi} or cost {} after a step at λ = {}",
+                c.total, self.lambda
+            )));
+        }
+        Ok((phi, max_error_ratio(&self.problem, &self.values), c))
+    }
+
+    fn measure_current(&mut self) -> Result<(f64, f64, CostValue), SolverError> {
+        self.kin
+            .update(&self.problem.scene, &self.states)
+            .map_err(|e| SolverError::Diverged(e.to_string()))?;
+        self.problem
+            .evaluate(&self.kin, &self.states, &mut self.values, None, &mut self.eval);
+        let c = self
+            .cost
+            .evaluate(&self.problem, &self.kin, &self.states, &mut self.cost_data, None);
+        Ok((
+            merit(&self.values),
+            max_error_ratio(&self.problem, &self.values),
+            c,
+        ))
+    }
+
+    fn clamp_robot_in(&mut self, trial: bool) {
+        let robot = &self.problem.scene.robot;
+        let states = if trial { &mut self.trial } else { &mut self.states };
+        for st in states.iter_mut() {
+            for (q, j) in st.robot_q.iter_mut().zip(&robot.joints) {
+                *q = q.clamp(j.limits.lower, j.limits.upper);
+            }
+        }
+    }
+
+    /// The layout's column of a dimension (convenience for callers that read the solution).
+    pub fn column(&self, keyframe: usize, body: Body, dim: usize) -> Option<usize> {
+        self.problem.layout.col(keyframe, body, dim)
+    }
+}
+
+fn merit(values: &RowValues) -> f64 {
+    values
+        .error
+        .iter()
+        .zip(&values.weight)
+        .map(|(e, w)| w * e * e)
+        .sum()
+}
+
+/// Once every row is within tolerance, a step that lowers the cost may let rows drift up to this
+/// fraction of their tolerance (the next primary step pulls them back).
+const FEASIBLE_DRIFT: f64 = 0.5;
+
+/// Largest `|e| / tolerance` over every row.
+pub fn max_error_ratio(problem: &Problem, values: &RowValues) -> f64 {
+    let mut worst: f64 = 0.0;
+    for (b, block) in problem.blocks.iter().enumerate() {
+        let first = problem.block_first_row[b];
+        for r in 0..block.kind.dims() {
+            worst = worst.max(values.error[first + r].abs() / block.tolerance);
+        }
+    }
+    worst
+}
+
+fn inf_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+fn limit_inf_norm(v: &mut [f64], max: f64) {
+    let n = inf_norm(v);
+    if n > max {
+        let s = max / n;
+        v.iter_mut().for_each(|x| *x *= s);
+    }
+}

@@ -119,6 +119,15 @@ impl Scenario {
             source_name: source_name.to_owned(),
             message: e.to_string(),
         })?;
+        Self::from_spec(spec, source_name, calibration_dir)
+    }
+
+    /// Loads the models of a parsed (or generated) scenario and expands its tasks.
+    pub fn from_spec(
+        spec: ScenarioSpec,
+        source_name: &str,
+        calibration_dir: &Path,
+    ) -> Result<Self, ScenarioError> {
         let at = |rel: &str| -> PathBuf { calibration_dir.join(rel) };
         let err = model_err(source_name);
         let subject = load_subject(at(&spec.subject)).map_err(&err)?;

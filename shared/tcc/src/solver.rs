@@ -234,7 +234,7 @@ impl TccSolver {
                 "the measurement holds NaN or infinite values".into(),
             ));
         }
-        self.states[0].clone_from(measured);
+        self.states[0].copy_from(measured);
         self.lambda = self.lambda.max(self.config.lambda_initial);
         self.alpha = 1.0;
         self.stationary = 0;
@@ -279,6 +279,12 @@ impl TccSolver {
             Some(&mut self.gradient),
         );
         let phi0 = merit(&self.values);
+        if !phi0.is_finite() || !c0.total.is_finite() || self.gradient.iter().any(|g| !g.is_finite()) {
+            return Err(SolverError::Diverged(format!(
+                "non-finite merit {phi0}, cost {} or cost gradient at iteration {}",
+                c0.total, self.report.iteration
+            )));
+        }
         // W = the layout's metric (a floor) + the cost's curvature: LM damping and the secondary
         // step's metric both see how expensive each dimension is.
         for ((w, base), curv) in self
@@ -386,7 +392,7 @@ impl TccSolver {
             *d = p - a * g;
         }
         for (t, s) in self.trial.iter_mut().zip(&self.states) {
-            t.clone_from(s);
+            t.copy_from(s);
         }
         apply_step(&mut self.trial, &self.problem.layout, &self.dx);
         self.clamp_robot_in(true);

@@ -17,6 +17,16 @@ pub struct KeyframeState {
     pub objects: Vec<Pose>,
 }
 
+impl KeyframeState {
+    /// Copies `other` into `self` without allocating (same sizes required; derived `clone_from`
+    /// would reallocate).
+    pub fn copy_from(&mut self, other: &KeyframeState) {
+        self.human_q.copy_from_slice(&other.human_q);
+        self.robot_q.copy_from_slice(&other.robot_q);
+        self.objects.copy_from_slice(&other.objects);
+    }
+}
+
 /// Applies a step `dx` (one entry per column of `layout`) to the states: joints additively, objects as
 /// `p ← p + δp`, `R ← exp(δθ)·R`.
 pub fn apply_step(states: &mut [KeyframeState], layout: &VariableLayout, dx: &[f64]) {

@@ -1,0 +1,216 @@
+//! Solver properties on the real scenarios: the null-space property of the secondary step, the
+//! analytic cost gradient against finite differences, warm starts, and bad input.
+
+mod common;
+
+use assist_scenario::{BuildOptions, Scenario, ScenarioError};
+use assist_tcc::kinematics::KinematicsCache;
+use assist_tcc::linalg::NormalSolver;
+use assist_tcc::solver::{SolverConfig, SolverError, TccSolver};
+use assist_tcc::state::apply_step;
+use assist_tcc::step::{hierarchical_step, StepWorkspace};
+
+#[test]
+fn secondary_step_lies_in_the_null_space_of_the_active_rows() {
+    for name in ["linear_pour", "tree_mug"] {
+        let scn = common::load(name);
+        for sample in 0..3 {
+            let (solver, _) = common::solve(&scn, sample, BuildOptions::default());
+            let problem = &solver.problem;
+            let states = solver.states();
+            let mut kin = KinematicsCache::new(&problem.scene, states.len());
+            kin.update(&problem.scene, states).unwrap();
+            let mut values = problem.row_values();
+            let mut jac = problem.jacobian();
+            problem.evaluate(
+                &kin,
+                states,
+                &mut values,
+                Some(&mut jac),
+                &mut problem.workspace(),
+            );
+            let mut cd = solver.cost.data(problem);
+            let mut g = vec![0.0; problem.layout.n()];
+            solver.cost.evaluate(problem, &kin, states, &mut cd, Some(&mut g));
+            let metric: Vec<f64> = problem
+                .layout
+                .metric
+                .iter()
+                .zip(&cd.curvature)
+                .map(|(m, c)| 0.01 * m + c)
+                .collect();
+            let mut normal = NormalSolver::new(&jac).unwrap();
+            let mut ws = StepWorkspace::new(problem.layout.n(), problem.n_rows());
+            hierarchical_step(
+                &mut normal,
+                &jac,
+                &values.error,
+                &values.weight,
+                &metric,
+                1e-10,
+                &g,
+                &mut ws,
+            )
+            .unwrap();
+            let mut jpg = vec![0.0; problem.n_rows()];
+            jac.mul(&ws.projected_gradient, &mut jpg);
+            let step_norm = ws.projected_gradient.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let active = values.weight.iter().filter(|&&w| w > 0.0).count();
+            let worst = jpg
+                .iter()
+                .zip(&values.weight)
+                .filter(|(_, &w)| w > 0.0)
+                .fold(0.0f64, |m, (v, _)| m.max(v.abs()));
+            eprintln!(
+                "{name} {sample}: {active} active rows, |J Pg|∞ / |Pg| = {:.2e}",
+                worst / step_norm
+            );
+            assert!(active > 0);
+            assert!(
+                worst <= 1e-6 * step_norm,
+                "{name} sample {sample}: {worst} vs {step_norm}"
+            );
+        }
+    }
+}
+
+#[test]
+fn cost_gradient_matches_finite_differences() {
+    let scn = common::load("linear_pour");
+    let base = scn.sampled_bases(1, 7)[0];
+    let sensed = scn.sensed_state(&base).unwrap();
+    let built = scn.build(&sensed, BuildOptions::default()).unwrap();
+    // A state away from the sensed one, so that motion, barrier and posture terms all act.
+    let mut solver =
+        TccSolver::new(built.problem, built.cost, built.states, SolverConfig::default()).unwrap();
+    for _ in 0..15 {
+        solver.iterate().unwrap();
+    }
+    let (problem, cost) = (&solver.problem, &solver.cost);
+    let states = solver.states().to_vec();
+    let mut kin = KinematicsCache::new(&problem.scene, states.len());
+    let mut cd = cost.data(problem);
+    let n = problem.layout.n();
+    let mut g = vec![0.0; n];
+    kin.update(&problem.scene, &states).unwrap();
+    cost.evaluate(problem, &kin, &states, &mut cd, Some(&mut g));
+    let h = 1e-6;
+    let mut worst: f64 = 0.0;
+    for c in 0..n {
+        let mut value = |s: f64| {
+            let mut st = states.clone();
+            let mut dx = vec![0.0; n];
+            dx[c] = s;
+            apply_step(&mut st, &problem.layout, &dx);
+            kin.update(&problem.scene, &st).unwrap();
+            cost.evaluate(problem, &kin, &st, &mut cd, None).total
+        };
+        let fd = (value(h) - value(-h)) / (2.0 * h);
+        let err = (fd - g[c]).abs() / (1.0 + fd.abs());
+        worst = worst.max(err);
+        assert!(
+            err < 1e-5,
+            "column {c} ({:?}): analytic {} vs FD {fd}",
+            problem.layout.columns[c],
+            g[c]
+        );
+    }
+    eprintln!("cost gradient: worst relative error {worst:.1e} over {n} columns");
+}
+
+#[test]
+fn a_new_measurement_warm_starts_from_the_last_solution() {
+    let scn = common::load("linear_pour");
+    // The next skeleton frame: the person has shifted by 1 cm and turned by 1°.
+    let base0 = scn.sampled_bases(1, 11)[0];
+    let nudge = assist_model::Pose::from_parts(
+        nalgebra::Translation3::new(0.01, -0.005, 0.0),
+        nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), 1f64.to_radians()),
+    );
+    let (s0, s1) = (
+        scn.sensed_state(&base0).unwrap(),
+        scn.sensed_state(&(base0 * nudge)).unwrap(),
+    );
+    let built = scn.build(&s0, BuildOptions::default()).unwrap();
+    let mut warm = TccSolver::new(built.problem, built.cost, built.states, SolverConfig::default()).unwrap();
+    assert!(warm.solve(common::MAX_ITERATIONS).unwrap().converged);
+    // The person moved slightly: the same problem with the new keyframe 0.
+    warm.set_measurement(&s1).unwrap();
+    let rw = warm.solve(common::MAX_ITERATIONS).unwrap();
+    let built = scn.build(&s1, BuildOptions::default()).unwrap();
+    let mut cold = TccSolver::new(built.problem, built.cost, built.states, SolverConfig::default()).unwrap();
+    let rc = cold.solve(common::MAX_ITERATIONS).unwrap();
+    eprintln!(
+        "after a new measurement: warm {} iterations, cold {}",
+        rw.iteration, rc.iteration
+    );
+    assert!(rw.converged && rw.max_error_ratio <= 1.0);
+    assert!(
+        rw.iteration < rc.iteration,
+        "warm {} vs cold {}",
+        rw.iteration,
+        rc.iteration
+    );
+}
+
+#[test]
+fn a_nan_measurement_is_rejected_and_a_diverging_solve_reports_it() {
+    let scn = common::load("linear_pour");
+    let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0]).unwrap();
+    let built = scn.build(&sensed, BuildOptions::default()).unwrap();
+    let mut solver = TccSolver::new(
+        built.problem.clone(),
+        built.cost.clone(),
+        built.states.clone(),
+        SolverConfig::default(),
+    )
+    .unwrap();
+    let mut bad = sensed.clone();
+    bad.human_q[7] = f64::NAN;
+    let err = solver.set_measurement(&bad).unwrap_err();
+    assert!(matches!(err, SolverError::InvalidMeasurement(_)), "{err}");
+    assert!(err.to_string().contains("NaN"), "{err}");
+    // A cost that turns NaN (here a NaN weight) is reported as a divergence, not returned.
+    let mut cost = built.cost;
+    cost.w_ergonomic = f64::NAN;
+    let mut solver = TccSolver::new(built.problem, cost, built.states, SolverConfig::default()).unwrap();
+    let err = solver.iterate().unwrap_err();
+    assert!(matches!(err, SolverError::Diverged(_)), "{err}");
+}
+
+fn from_text(text: &str) -> Result<Scenario, ScenarioError> {
+    Scenario::from_toml(text, "test.toml", &common::calibration())
+}
+
+fn linear_text() -> String {
+    std::fs::read_to_string(common::calibration().join("scenarios/linear_pour.toml")).unwrap()
+}
+
+#[test]
+fn scenario_errors_name_the_input_and_the_problem() {
+    let text = linear_text();
+    let cases: Vec<(String, &str)> = vec![
+        (text.replacen("object = \"glass\" }", "object = \"glas\" }", 1), "unknown object \"glas\""),
+        (text.replacen("parent = \"pour\"", "parent = \"pouring\"", 1), "unknown keyframe \"pouring\""),
+        (text.replace("before = \"pour\"", "before = \"later\""), "unknown keyframe \"later\""),
+        (
+            text.replacen("{ task = \"stand\" }, { task = \"cane\" }, { task = \"balance\" },\n  { task = \"keep_out\"", "{ task = \"stand\" }, { task = \"cane\" }, { task = \"balance\" },\n  { task = \"joint\", joint = \"r_elbow_flexion\", lo_deg = 30.0, hi_deg = 10.0 },\n  { task = \"keep_out\"", 1),
+            "infeasible interval",
+        ),
+        (
+            text.replacen("{ task = \"stand\" }, { task = \"cane\" }, { task = \"balance\" },\n  { task = \"keep_out\"", "{ task = \"joint\", joint = \"r_elbow\", lo_deg = 0.0, hi_deg = 10.0 },\n  { task = \"keep_out\"", 1),
+            "unknown joint \"r_elbow\"",
+        ),
+        (
+            text.replace("parent = \"sensed\"", "parent = \"pick_glass\""),
+            "cycle",
+        ),
+        (text.replace("urdf = \"objects/glass.urdf\"", "urdf = \"objects/glass_missing.urdf\""), "glass_missing.urdf"),
+        (text.replace("hand_load_kg", "hand_load"), "hand_load"),
+    ];
+    for (bad, expected) in cases {
+        assert!(bad != text, "the case for {expected:?} did not change the file");
+        let err = from_text(&bad).expect_err(expected).to_string();
+        assert!(err.contains(expected), "error {err:?} does not say {expected:?}");
+    }
+}

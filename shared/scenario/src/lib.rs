@@ -3,12 +3,14 @@
 //! - [`spec`]: the file format; [`tasks`]: task macros → row blocks;
 //! - [`build`]: loading the models, the object motion rules, the paper's Algorithm 1, the unknown
 //!   mask, the initial guess and the cost model; [`sensed`]: the sensed posture of keyframe 0 when
-//!   no skeleton is available (a small solve that stands the subject at a base pose).
+//!   no skeleton is available (a small solve that stands the subject at a base pose);
+//!   [`synthetic`]: longer chains and wider trees for the scaling benchmarks.
 
 pub mod build;
 pub mod error;
 pub mod sensed;
 pub mod spec;
+pub mod synthetic;
 pub mod tasks;
 
 pub use build::{BuildOptions, Built, Scenario};

@@ -214,3 +214,37 @@ fn scenario_errors_name_the_input_and_the_problem() {
         assert!(err.contains(expected), "error {err:?} does not say {expected:?}");
     }
 }
+
+#[test]
+fn the_dense_baseline_computes_the_same_solution() {
+    let scn = common::load("linear_pour");
+    let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0]).unwrap();
+    let built = scn.build(&sensed, BuildOptions::default()).unwrap();
+    let mut reports = Vec::new();
+    for dense in [false, true] {
+        let config = SolverConfig {
+            dense,
+            ..SolverConfig::default()
+        };
+        let mut s = TccSolver::new(
+            built.problem.clone(),
+            built.cost.clone(),
+            built.states.clone(),
+            config,
+        )
+        .unwrap();
+        for _ in 0..10 {
+            s.iterate().unwrap();
+        }
+        reports.push(s.report());
+    }
+    let (sp, de) = (reports[0], reports[1]);
+    assert!(
+        (sp.cost.total - de.cost.total).abs() <= 1e-6 * sp.cost.total,
+        "{sp:?} vs {de:?}"
+    );
+    assert!(
+        (sp.merit - de.merit).abs() <= 1e-6 * sp.merit.max(1e-9),
+        "{sp:?} vs {de:?}"
+    );
+}

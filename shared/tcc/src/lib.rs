@@ -8,6 +8,7 @@
 //!   sparse system; [`linalg`] and [`step`]: the sparse normal matrix and the hierarchical step.
 
 pub mod cost;
+pub mod dense;
 pub mod graph;
 pub mod kinematics;
 pub mod layout;

@@ -114,6 +114,22 @@ impl SparseRows {
     }
 }
 
+/// A factorisation of the damped normal matrix `H = Jᵀ diag(row_weights) J + λ diag(metric)` and
+/// solves with it: the sparse [`NormalSolver`] or the dense baseline
+/// [`crate::dense::DenseNormalSolver`].
+pub trait NormalEquations {
+    /// Assembles H and factorises it.
+    fn factorize(
+        &mut self,
+        jacobian: &SparseRows,
+        row_weights: &[f64],
+        lambda: f64,
+        metric: &[f64],
+    ) -> Result<(), LinalgError>;
+    /// Solves `H x = b` in place (`x` holds b on entry), after a successful factorisation.
+    fn solve_in_place(&mut self, x: &mut [f64]);
+}
+
 /// `H = Jᵀ W_r J + λ W` for a fixed pattern of J, its sparse Cholesky factor and solves with it.
 pub struct NormalSolver {
     n: usize,
@@ -189,9 +205,10 @@ impl NormalSolver {
     pub fn n(&self) -> usize {
         self.n
     }
+}
 
-    /// Assembles `Jᵀ diag(row_weights) J + λ diag(metric)` and factorises it.
-    pub fn factorize(
+impl NormalEquations for NormalSolver {
+    fn factorize(
         &mut self,
         jacobian: &SparseRows,
         row_weights: &[f64],
@@ -236,8 +253,7 @@ impl NormalSolver {
         Ok(())
     }
 
-    /// Solves `H x = b` in place (`x` holds b on entry). Call after a successful [`Self::factorize`].
-    pub fn solve_in_place(&mut self, x: &mut [f64]) {
+    fn solve_in_place(&mut self, x: &mut [f64]) {
         assert!(self.factorised, "solve before a successful factorisation");
         let llt = LltRef::new(&self.symbolic, &self.l_values);
         let rhs = MatMut::from_column_major_slice_mut(x, self.n, 1);

@@ -19,8 +19,9 @@
 use thiserror::Error;
 
 use crate::cost::{CostData, CostModel, CostValue};
+use crate::dense::DenseNormalSolver;
 use crate::kinematics::KinematicsCache;
-use crate::linalg::{LinalgError, NormalSolver, SparseRows};
+use crate::linalg::{LinalgError, NormalEquations, NormalSolver, SparseRows};
 use crate::problem::{EvalWorkspace, Problem, RowValues};
 use crate::scene::Body;
 use crate::state::{apply_step, KeyframeState};
@@ -49,6 +50,8 @@ pub struct SolverConfig {
     pub cost_tolerance: f64,
     /// Consecutive stationary, feasible iterations that mean convergence.
     pub stationary_iterations: usize,
+    /// Use the dense baseline of the normal equations instead of the sparse Cholesky (benchmarks).
+    pub dense: bool,
 }
 
 impl Default for SolverConfig {
@@ -63,6 +66,7 @@ impl Default for SolverConfig {
             max_backtracks: 4,
             cost_tolerance: 1e-6,
             stationary_iterations: 3,
+            dense: false,
         }
     }
 }
@@ -102,6 +106,8 @@ pub struct IterationReport {
     pub converged: bool,
     /// λ reached its maximum: the primary rows cannot be reduced further from here.
     pub stalled: bool,
+    /// Trial points evaluated in this iteration (1 + backtracks).
+    pub trials: usize,
 }
 
 /// The solver: problem, cost, current solution and every workspace.
@@ -118,7 +124,7 @@ pub struct TccSolver {
     values: RowValues,
     jacobian: SparseRows,
     eval: EvalWorkspace,
-    normal: NormalSolver,
+    normal: Backend,
     step: StepWorkspace,
     cost_data: CostData,
     gradient: Vec<f64>,
@@ -141,7 +147,11 @@ impl TccSolver {
         let n = problem.layout.n();
         let m = problem.n_rows();
         let jacobian = problem.jacobian();
-        let normal = NormalSolver::new(&jacobian)?;
+        let normal = if config.dense {
+            Backend::Dense(DenseNormalSolver::new(n))
+        } else {
+            Backend::Sparse(Box::new(NormalSolver::new(&jacobian)?))
+        };
         let mut solver = Self {
             kin: KinematicsCache::new(&problem.scene, problem.graph.len()),
             values: problem.row_values(),
@@ -316,7 +326,9 @@ impl TccSolver {
 
         let mut alpha = (2.0 * self.alpha).min(alpha_cap);
         let mut accepted = None;
+        let mut trials = 0;
         for attempt in 0..=self.config.max_backtracks + 1 {
+            trials += 1;
             let last = attempt == self.config.max_backtracks + 1;
             let a = if last { 0.0 } else { alpha };
             let (phi, ratio, c) = self.try_step(a)?;
@@ -367,6 +379,7 @@ impl TccSolver {
             }
         }
         report.lambda = self.lambda;
+        report.trials = trials;
         report.stalled = self.lambda > self.config.lambda_max;
         report.converged =
             report.max_error_ratio <= 1.0 && self.stationary >= self.config.stationary_iterations;
@@ -443,6 +456,34 @@ impl TccSolver {
     /// The layout's column of a dimension (convenience for callers that read the solution).
     pub fn column(&self, keyframe: usize, body: Body, dim: usize) -> Option<usize> {
         self.problem.layout.col(keyframe, body, dim)
+    }
+}
+
+/// The normal-equation backend in use.
+enum Backend {
+    Sparse(Box<NormalSolver>),
+    Dense(DenseNormalSolver),
+}
+
+impl NormalEquations for Backend {
+    fn factorize(
+        &mut self,
+        j: &SparseRows,
+        w: &[f64],
+        lambda: f64,
+        metric: &[f64],
+    ) -> Result<(), LinalgError> {
+        match self {
+            Backend::Sparse(s) => s.factorize(j, w, lambda, metric),
+            Backend::Dense(d) => d.factorize(j, w, lambda, metric),
+        }
+    }
+
+    fn solve_in_place(&mut self, x: &mut [f64]) {
+        match self {
+            Backend::Sparse(s) => s.solve_in_place(x),
+            Backend::Dense(d) => d.solve_in_place(x),
+        }
     }
 }
 

@@ -8,7 +8,7 @@
 //! With λ → 0, `J Δx₂ → 0` on every row of nonzero weight: the assistance does not disturb the
 //! predictions. P is applied through solves, never formed.
 
-use crate::linalg::{LinalgError, NormalSolver, SparseRows};
+use crate::linalg::{LinalgError, NormalEquations, SparseRows};
 
 /// Preallocated vectors of a step (no allocation per iteration).
 #[derive(Debug, Clone)]
@@ -39,7 +39,7 @@ impl StepWorkspace {
 /// `metric`: the diagonal of W; `gradient`: `S ∇c` (zeros where S masks).
 #[allow(clippy::too_many_arguments)]
 pub fn hierarchical_step(
-    solver: &mut NormalSolver,
+    solver: &mut impl NormalEquations,
     jacobian: &SparseRows,
     errors: &[f64],
     row_weights: &[f64],

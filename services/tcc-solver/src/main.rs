@@ -1,0 +1,132 @@
+//! `tcc-solver`: solve a scenario once, or benchmark the solver.
+
+mod bench;
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use assist_scenario::{BuildOptions, Scenario};
+use assist_tcc::solver::{SolverConfig, TccSolver};
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(about = "The Tree-Consistent-Constraint solver")]
+struct Cli {
+    /// The calibration folder (models, subjects, scenarios).
+    #[arg(long, default_value = "calibration")]
+    calibration: PathBuf,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Solve one scenario for one sampled base pose and print the per-iteration progress.
+    Solve {
+        /// Scenario name (file in calibration/scenarios without .toml) or a path.
+        #[arg(long)]
+        scenario: String,
+        /// Base-pose sample index (seed 7).
+        #[arg(long, default_value_t = 0)]
+        sample: usize,
+        /// Solve without the robot's interventions.
+        #[arg(long)]
+        no_intervention: bool,
+        /// Iteration limit.
+        #[arg(long, default_value_t = 600)]
+        max_iterations: usize,
+    },
+    /// Benchmark the paper's scenarios, scaling in keyframes and branches, sparse against dense;
+    /// writes solver.json and solver.md into `--out`.
+    Bench {
+        /// Output folder.
+        #[arg(long, default_value = "docs/bench")]
+        out: PathBuf,
+        /// Base-pose samples per paper scenario.
+        #[arg(long, default_value_t = 10)]
+        samples: usize,
+        /// Base-pose samples per synthetic case.
+        #[arg(long, default_value_t = 3)]
+        synthetic_samples: usize,
+    },
+}
+
+/// Resolves a scenario name to its file.
+pub fn scenario_path(calibration: &std::path::Path, name: &str) -> PathBuf {
+    let p = PathBuf::from(name);
+    if p.extension().is_some() {
+        p
+    } else {
+        calibration.join("scenarios").join(format!("{name}.toml"))
+    }
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Solve {
+            scenario,
+            sample,
+            no_intervention,
+            max_iterations,
+        } => {
+            let scn = Scenario::load(scenario_path(&cli.calibration, &scenario), &cli.calibration)?;
+            let base = scn.sampled_bases(sample + 1, 7)[sample];
+            let sensed = scn.sensed_state(&base)?;
+            let opts = BuildOptions {
+                interventions: !no_intervention,
+                algorithm1: true,
+            };
+            let built = scn.build(&sensed, opts)?;
+            println!(
+                "{}: {} keyframes, {} unknowns, {} rows",
+                scn.spec.name,
+                built.problem.graph.len(),
+                built.problem.layout.n(),
+                built.problem.n_rows()
+            );
+            let mut solver = TccSolver::new(built.problem, built.cost, built.states, SolverConfig::default())
+                .context("building the solver")?;
+            for _ in 0..max_iterations {
+                let r = solver.iterate()?;
+                println!(
+                    "{:4}  merit {:.3e}  error/tol {:7.2}  c {:.4}  c1 {:.4}  c2 {:.4}  λ {:.1e}  α {:.2e}",
+                    r.iteration,
+                    r.merit,
+                    r.max_error_ratio,
+                    r.cost.total,
+                    r.cost.motion,
+                    r.cost.ergonomic,
+                    r.lambda,
+                    r.alpha
+                );
+                if r.converged || r.stalled {
+                    println!("{}", if r.converged { "converged" } else { "stalled" });
+                    break;
+                }
+            }
+            for (k, kf) in solver.problem.graph.keyframes().iter().enumerate() {
+                let names: Vec<String> = solver
+                    .problem
+                    .scene
+                    .objects
+                    .iter()
+                    .zip(&solver.states()[k].objects)
+                    .map(|(o, p)| {
+                        format!(
+                            "{} ({:.3}, {:.3}, {:.3})",
+                            o.name, p.translation.x, p.translation.y, p.translation.z
+                        )
+                    })
+                    .collect();
+                println!("keyframe {k} {}: {}", kf.name, names.join(", "));
+            }
+        }
+        Command::Bench {
+            out,
+            samples,
+            synthetic_samples,
+        } => bench::run(&cli.calibration, &out, samples, synthetic_samples)?,
+    }
+    Ok(())
+}

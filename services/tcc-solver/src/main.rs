@@ -1,4 +1,4 @@
-//! `tcc-solver`: solve a scenario once, or benchmark the solver.
+//! `tcc-solver`: solve a scenario once, run the paper's evaluation study, or benchmark the solver.
 
 mod bench;
 
@@ -35,6 +35,19 @@ enum Command {
         /// Iteration limit.
         #[arg(long, default_value_t = 600)]
         max_iterations: usize,
+    },
+    /// The paper's evaluation: the four-method study on the linear and the tree scenario, the
+    /// personalised predictions and the divergent tree; tables, plots and pictures into `--out`.
+    Study {
+        /// Sampled base poses per scenario.
+        #[arg(long, default_value_t = 10)]
+        samples: usize,
+        /// Seed of the base-pose sampling.
+        #[arg(long, default_value_t = 7)]
+        seed: u64,
+        /// Output folder.
+        #[arg(long, default_value = "docs/results")]
+        out: PathBuf,
     },
     /// Benchmark the paper's scenarios, scaling in keyframes and branches, sparse against dense;
     /// writes solver.json and solver.md into `--out`.
@@ -75,7 +88,7 @@ fn main() -> Result<()> {
             let sensed = scn.sensed_state(&base)?;
             let opts = BuildOptions {
                 interventions: !no_intervention,
-                algorithm1: true,
+                ..BuildOptions::default()
             };
             let built = scn.build(&sensed, opts)?;
             println!(
@@ -121,6 +134,26 @@ fn main() -> Result<()> {
                     .collect();
                 println!("keyframe {k} {}: {}", kf.name, names.join(", "));
             }
+        }
+        Command::Study { samples, seed, out } => {
+            let command = format!(
+                "tcc-solver --calibration {} study --samples {samples} --seed {seed} --out {}",
+                cli.calibration.display(),
+                out.display()
+            );
+            let run = assist_study::report::run_study(&cli.calibration, &out, samples, seed, &command)?;
+            for (sc, metric, c, other, v, ok) in &run.coupled_best {
+                println!(
+                    "{sc} {metric}: coupled {c:.3}, best other {other} {v:.3}: {}",
+                    if *ok { "coupled best" } else { "COUPLED NOT BEST" }
+                );
+            }
+            println!(
+                "wrote {} files to {} in {:.1} s",
+                run.files.len(),
+                out.display(),
+                run.wall_s
+            );
         }
         Command::Bench {
             out,

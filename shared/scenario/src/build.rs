@@ -22,16 +22,14 @@ use assist_model::human::profile::{load_subject, Hand};
 use assist_model::{load_urdf_file, Pose, RootJoint};
 use assist_tcc::cost::CostModel;
 use assist_tcc::graph::{Keyframe, KeyframeGraph, KeyframeId};
-use assist_tcc::layout::UnknownMask;
 use assist_tcc::problem::Problem;
-use assist_tcc::rows::{RowBlock, RowKind};
 use assist_tcc::scene::{Scene, SceneObject, Site, Table};
 use assist_tcc::state::KeyframeState;
 use nalgebra::{Rotation3, Translation3, Vector3};
 
 use crate::error::ScenarioError;
 use crate::spec::{PlanarPose, ScenarioSpec, TaskSpec};
-use crate::tasks::{self, Sites, Task, LENGTH_TOLERANCE_M, ROTATION_TOLERANCE_RAD};
+use crate::tasks::{self, Sites, Task};
 
 /// A loaded scenario: models, keyframe graph and expanded tasks.
 #[derive(Debug, Clone)]
@@ -54,8 +52,11 @@ pub struct Scenario {
     pub interventions: Vec<(usize, KeyframeId, Hand)>,
     /// Cross-branch links: (object, keyframes).
     pub links: Vec<(usize, Vec<KeyframeId>)>,
+    /// Keyframes the study evaluates.
+    pub evaluated: Vec<KeyframeId>,
     prefixes: Vec<String>,
-    names: Vec<String>,
+    /// Object names as the scenario calls them.
+    pub names: Vec<String>,
 }
 
 /// What to compile.
@@ -65,6 +66,9 @@ pub struct BuildOptions {
     pub interventions: bool,
     /// Apply Algorithm 1 (false keeps every task in every keyframe and makes no chain constancy).
     pub algorithm1: bool,
+    /// The heuristics' first phase: after an intervention every keyframe has its own copy of the
+    /// intervened object (no constancy or link of it to other keyframes).
+    pub decoupled: bool,
 }
 
 impl Default for BuildOptions {
@@ -72,6 +76,7 @@ impl Default for BuildOptions {
         Self {
             interventions: true,
             algorithm1: true,
+            decoupled: false,
         }
     }
 }
@@ -200,6 +205,14 @@ impl Scenario {
             }
             interventions.push((o, k, iv.arm));
         }
+        let evaluated = if spec.evaluate.is_empty() {
+            (1..graph.len()).collect()
+        } else {
+            spec.evaluate
+                .iter()
+                .map(|n| kf_id(n, "evaluate"))
+                .collect::<Result<Vec<_>, _>>()?
+        };
         let mut links = Vec::new();
         for l in &spec.links {
             let ctx = format!("link of \"{}\"", l.object);
@@ -221,6 +234,7 @@ impl Scenario {
             tasks: all_tasks,
             interventions,
             links,
+            evaluated,
             prefixes,
             names,
         })
@@ -254,126 +268,6 @@ impl Scenario {
             .tasks
             .iter()
             .any(|t| matches!(t, TaskSpec::Seat))
-    }
-
-    /// Compiles the problem around the sensed state of keyframe 0.
-    pub fn build(&self, sensed: &KeyframeState, opts: BuildOptions) -> Result<Built, ScenarioError> {
-        let n = self.graph.len();
-        let n_obj = self.scene.objects.len();
-        let parent = |k: KeyframeId| self.graph.parent(k).expect("only keyframe 0 is a root");
-        let order = topological_order(&self.graph);
-        let held = self.held();
-        let iv_edge = |k: KeyframeId, o: usize| {
-            opts.interventions && self.interventions.iter().any(|&(io, ik, _)| io == o && ik == k)
-        };
-        // Carried (held in both keyframes) or moved by the robot; a pick or a release happens where
-        // the object lies.
-        let moved = |k: KeyframeId, o: usize| {
-            (!held[parent(k)][o].is_empty() && !held[k][o].is_empty()) || iv_edge(k, o)
-        };
-        let mut fixed = vec![vec![true; n_obj]; n];
-        let mut selected = vec![vec![false; n_obj]; n];
-        for &k in order.iter().skip(1) {
-            for o in 0..n_obj {
-                fixed[k][o] = fixed[parent(k)][o] && !moved(k, o);
-                selected[k][o] = selected[parent(k)][o] || iv_edge(k, o);
-            }
-        }
-        let sites = self.sites();
-        let mut removed: Vec<Vec<bool>> = self.tasks.iter().map(|t| vec![false; t.len()]).collect();
-        let mut blocks = Vec::new();
-        for &k in order.iter().skip(1) {
-            let p = parent(k);
-            if opts.algorithm1 {
-                for t in self.tasks[k].iter().filter(|t| t.chained) {
-                    if t.objects.iter().any(|&o| iv_edge(k, o)) {
-                        continue;
-                    }
-                    let Some(i) = self.tasks[p]
-                        .iter()
-                        .position(|tp| tp.chained && same_task(&tp.block, &t.block))
-                    else {
-                        continue;
-                    };
-                    removed[p][i] = true;
-                    let implied = !t.human && t.objects.iter().all(|&o| !moved(k, o));
-                    if !implied {
-                        blocks.push(constancy(&t.block, k, p));
-                    }
-                }
-            }
-            for o in 0..n_obj {
-                if fixed[k][o] {
-                    continue;
-                }
-                let root = sites.object_frame(o, "", "object motion rule")?;
-                if let Some(h) = held[k][o].iter().find(|h| held[p][o].contains(h)) {
-                    let hand = self.grasp_site(k, o, *h)?;
-                    blocks.push(rotation_constancy(
-                        format!("{}_in_{}_hand", self.names[o], h.prefix()),
-                        root,
-                        hand,
-                        k,
-                        p,
-                    ));
-                } else if !moved(k, o) {
-                    blocks.extend(pose_constancy(&self.names[o], root, k, p));
-                }
-            }
-        }
-        for (o, ks) in &self.links {
-            let root = sites.object_frame(*o, "", "link")?;
-            for w in ks.windows(2) {
-                if !(fixed[w[0]][*o] && fixed[w[1]][*o]) {
-                    blocks.extend(pose_constancy(
-                        &format!("{}_link", self.names[*o]),
-                        root,
-                        w[1],
-                        w[0],
-                    ));
-                }
-            }
-        }
-        let mut robot_mask = vec![false; n];
-        if opts.interventions {
-            for &(o, k, arm) in &self.interventions {
-                robot_mask[k] = true;
-                blocks.extend(
-                    tasks::robot_reach(&sites, k, &self.graph.keyframes()[k].name, o, arm)?
-                        .into_iter()
-                        .map(|t| t.block),
-                );
-            }
-        }
-        for &k in order.iter().skip(1) {
-            for (i, t) in self.tasks[k].iter().enumerate() {
-                if !removed[k][i] {
-                    blocks.push(t.block.clone());
-                }
-            }
-        }
-        let human = &self.scene.subject.model;
-        let mask = UnknownMask {
-            human: (0..n)
-                .map(|k| {
-                    human
-                        .joints
-                        .iter()
-                        .map(|j| k > 0 && j.limits.lower < j.limits.upper)
-                        .collect()
-                })
-                .collect(),
-            robot: robot_mask,
-            objects: fixed.iter().map(|f| f.iter().map(|x| !x).collect()).collect(),
-            objects_selected: selected,
-        };
-        let problem = Problem::new(self.scene.clone(), self.graph.clone(), blocks, &mask);
-        let states = vec![sensed.clone(); n];
-        Ok(Built {
-            cost: self.cost_model(sensed)?,
-            problem,
-            states,
-        })
     }
 
     /// The cost: weights from the scenario, the sensed posture as the preferred one (the profile's
@@ -417,7 +311,7 @@ impl Scenario {
     }
 
     /// Hands holding each object per keyframe, from the grasp tasks.
-    fn held(&self) -> Vec<Vec<Vec<Hand>>> {
+    pub(crate) fn held(&self) -> Vec<Vec<Vec<Hand>>> {
         let n_obj = self.scene.objects.len();
         self.spec
             .keyframes
@@ -437,7 +331,7 @@ impl Scenario {
     }
 
     /// The hand frame of the grasp of object `o` by `hand` at keyframe `k`.
-    fn grasp_site(&self, k: KeyframeId, o: usize, hand: Hand) -> Result<Site, ScenarioError> {
+    pub(crate) fn grasp_site(&self, k: KeyframeId, o: usize, hand: Hand) -> Result<Site, ScenarioError> {
         let grip = self.spec.keyframes[k].tasks.iter().find_map(|t| match t {
             TaskSpec::Grasp {
                 hand: h,
@@ -491,71 +385,4 @@ fn build_graph(spec: &ScenarioSpec, source_name: &str) -> Result<KeyframeGraph, 
         kf.time_slice = depth;
     }
     KeyframeGraph::new(kfs).map_err(graph_err)
-}
-
-/// Keyframes with every parent before its children (breadth first from 0).
-pub fn topological_order(graph: &KeyframeGraph) -> Vec<KeyframeId> {
-    let mut order = vec![0];
-    let mut i = 0;
-    while i < order.len() {
-        order.extend(graph.children(order[i]));
-        i += 1;
-    }
-    order
-}
-
-/// Whether two blocks are the same task (kind and interval).
-pub fn same_task(a: &RowBlock, b: &RowBlock) -> bool {
-    a.kind == b.kind && a.lo == b.lo && a.hi == b.hi
-}
-
-/// The constancy `g(x_k) − g(x_p) = 0` of a task.
-pub fn constancy(task: &RowBlock, k: KeyframeId, p: KeyframeId) -> RowBlock {
-    let dims = task.kind.dims();
-    RowBlock {
-        name: format!("{} (constant from its parent)", task.name),
-        kind: task.kind.clone(),
-        keyframe: k,
-        other: Some(p),
-        lo: vec![0.0; dims],
-        hi: vec![0.0; dims],
-        weight: task.weight,
-        tolerance: task.tolerance,
-    }
-}
-
-fn rotation_constancy(name: String, a: Site, b: Site, k: KeyframeId, p: KeyframeId) -> RowBlock {
-    RowBlock {
-        name,
-        kind: RowKind::RelativeRotation { a, b },
-        keyframe: k,
-        other: Some(p),
-        lo: vec![0.0; 3],
-        hi: vec![0.0; 3],
-        weight: 1.0,
-        tolerance: ROTATION_TOLERANCE_RAD,
-    }
-}
-
-/// "Object `root` does not move between keyframes p and k": position and orientation constancy.
-fn pose_constancy(name: &str, root: Site, k: KeyframeId, p: KeyframeId) -> [RowBlock; 2] {
-    let w = Site::World;
-    [
-        RowBlock {
-            name: format!("{name}_position_unchanged"),
-            kind: RowKind::Position {
-                a: root,
-                b: w,
-                frame: w,
-                axes: [true; 3],
-            },
-            keyframe: k,
-            other: Some(p),
-            lo: vec![0.0; 3],
-            hi: vec![0.0; 3],
-            weight: 1.0,
-            tolerance: LENGTH_TOLERANCE_M,
-        },
-        rotation_constancy(format!("{name}_orientation_unchanged"), root, w, k, p),
-    ]
 }

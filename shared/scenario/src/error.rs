@@ -73,4 +73,12 @@ pub enum ScenarioError {
         /// Why.
         problem: String,
     },
+    /// A solve failed (diverged, or the factorisation failed).
+    #[error("scenario {source_name}: {problem}")]
+    Solve {
+        /// The file.
+        source_name: String,
+        /// Why.
+        problem: String,
+    },
 }

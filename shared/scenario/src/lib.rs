@@ -7,11 +7,16 @@
 //!   [`synthetic`]: longer chains and wider trees for the scaling benchmarks.
 
 pub mod build;
+pub mod compile;
 pub mod error;
+pub mod methods;
 pub mod sensed;
+pub mod sites;
 pub mod spec;
 pub mod synthetic;
 pub mod tasks;
 
 pub use build::{BuildOptions, Built, Scenario};
+pub use compile::topological_order;
 pub use error::ScenarioError;
+pub use methods::{Method, MethodConfig, MethodOutcome};

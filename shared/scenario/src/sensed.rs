@@ -10,7 +10,8 @@ use assist_tcc::problem::Problem;
 use assist_tcc::solver::{SolverConfig, TccSolver};
 use assist_tcc::state::KeyframeState;
 
-use crate::build::{constancy, same_task, Scenario};
+use crate::build::Scenario;
+use crate::compile::{constancy, same_task};
 use crate::error::ScenarioError;
 use crate::spec::TaskSpec;
 use crate::tasks;

@@ -45,6 +45,10 @@ pub struct ScenarioSpec {
     /// Same-time-slice links across branches: the object's pose is one value in these keyframes.
     #[serde(rename = "link", default)]
     pub links: Vec<LinkSpec>,
+    /// Keyframes the study evaluates (the post-intervention ones); empty: every keyframe after the
+    /// sensed one.
+    #[serde(default)]
+    pub evaluate: Vec<String>,
 }
 
 /// A position on the table frame with a yaw about z.

@@ -35,6 +35,7 @@ pub fn chain(base: &ScenarioSpec, keyframes: usize) -> ScenarioSpec {
         iv.before = format!("{}_c0", iv.before);
     }
     spec.links.clear();
+    spec.evaluate.clear();
     spec
 }
 
@@ -75,5 +76,6 @@ pub fn tree(base: &ScenarioSpec, branches: usize) -> ScenarioSpec {
             keyframes: (0..branches).map(|b| format!("{}_b{b}", iv.before)).collect(),
         })
         .collect();
+    spec.evaluate.clear();
     spec
 }

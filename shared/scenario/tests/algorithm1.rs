@@ -7,7 +7,7 @@
 
 mod common;
 
-use assist_scenario::build::constancy;
+use assist_scenario::compile::constancy;
 use assist_scenario::BuildOptions;
 use assist_tcc::graph::KeyframeGraph;
 use assist_tcc::kinematics::KinematicsCache;

@@ -1,4 +1,5 @@
-//! Solver properties on the real scenarios: the null-space property of the secondary step, the
+//! Solver properties on the real scenarios: the null-space property of the secondary step (at
+//! feasible, not yet optimal states), the
 //! analytic cost gradient against finite differences, warm starts, and bad input.
 
 mod common;
@@ -15,7 +16,15 @@ fn secondary_step_lies_in_the_null_space_of_the_active_rows() {
     for name in ["linear_pour", "tree_mug"] {
         let scn = common::load(name);
         for sample in 0..3 {
-            let (solver, _) = common::solve(&scn, sample, BuildOptions::default());
+            // A feasible state that is not yet optimal (at the optimum P g vanishes): the first
+            // iterate within tolerance.
+            let base = scn.sampled_bases(sample + 1, 7)[sample];
+            let built = scn
+                .build(&scn.sensed_state(&base).unwrap(), BuildOptions::default())
+                .unwrap();
+            let mut solver =
+                TccSolver::new(built.problem, built.cost, built.states, SolverConfig::default()).unwrap();
+            while solver.iterate().unwrap().max_error_ratio > 1.0 {}
             let problem = &solver.problem;
             let states = solver.states();
             let mut kin = KinematicsCache::new(&problem.scene, states.len());
@@ -47,7 +56,7 @@ fn secondary_step_lies_in_the_null_space_of_the_active_rows() {
                 &values.error,
                 &values.weight,
                 &metric,
-                1e-10,
+                1e-12,
                 &g,
                 &mut ws,
             )
@@ -247,4 +256,71 @@ fn the_dense_baseline_computes_the_same_solution() {
         (sp.merit - de.merit).abs() <= 1e-6 * sp.merit.max(1e-9),
         "{sp:?} vs {de:?}"
     );
+}
+
+#[test]
+fn linked_keyframes_and_mean_pose_define_the_heuristics() {
+    let linear = common::load("linear_pour");
+    let names = |scn: &Scenario, ks: Vec<usize>| -> Vec<String> {
+        ks.into_iter()
+            .map(|k| scn.graph.keyframes()[k].name.clone())
+            .collect()
+    };
+    let glass = linear.intervened_objects()[0];
+    assert_eq!(
+        names(&linear, linear.linked_keyframes(glass)),
+        ["pour", "place_bottle", "pick_glass"]
+    );
+    let tree = common::load("tree_mug");
+    let mug = tree.intervened_objects()[0];
+    assert_eq!(
+        names(&tree, tree.linked_keyframes(mug)),
+        ["power_right", "power_left"]
+    );
+    // The mean of two headings ±30° about z is heading 0, at the mean position.
+    use assist_model::Pose;
+    use nalgebra::{Rotation3, Translation3, Vector3};
+    let p = |x: f64, deg: f64| {
+        Pose::from_parts(
+            Translation3::new(x, 0.0, 0.0),
+            Rotation3::from_axis_angle(&Vector3::z_axis(), deg.to_radians()),
+        )
+    };
+    let m = assist_scenario::methods::mean_pose([p(0.1, 30.0), p(0.3, -30.0)].into_iter());
+    assert!((m.translation.x - 0.2).abs() < 1e-12);
+    assert!(m.rotation.angle() < 1e-9, "{}", m.rotation.angle());
+}
+
+#[test]
+fn every_method_gives_a_feasible_prediction() {
+    use assist_scenario::{Method, MethodConfig};
+    let scn = common::load("linear_pour");
+    let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0]).unwrap();
+    let glass = scn.intervened_objects()[0];
+    for method in Method::ALL {
+        let out = scn
+            .solve_method(&sensed, method, &MethodConfig::default())
+            .unwrap();
+        assert!(out.feasible, "{}: not feasible", method.name());
+        let moved = (out.solver.states()[2].objects[glass].translation.vector
+            - sensed.objects[glass].translation.vector)
+            .norm();
+        if method == Method::NoIntervention {
+            assert!(moved < 1e-9, "no intervention moved the glass by {moved}");
+        } else {
+            assert!(moved > 0.02, "{} did not move the glass", method.name());
+        }
+        // The linked keyframes share one glass pose in every method.
+        let ks = scn.linked_keyframes(glass);
+        for &k in &ks[1..] {
+            let d = (out.solver.states()[k].objects[glass].translation.vector
+                - out.solver.states()[ks[0]].objects[glass].translation.vector)
+                .norm();
+            assert!(
+                d < 2e-3,
+                "{}: glass differs by {d} m between linked keyframes",
+                method.name()
+            );
+        }
+    }
 }

@@ -52,6 +52,13 @@ pub struct SolverConfig {
     pub stationary_iterations: usize,
     /// Use the dense baseline of the normal equations instead of the sparse Cholesky (benchmarks).
     pub dense: bool,
+    /// From a feasible point, correct the drift of the active rows after a trial step with a
+    /// secondary part with one more solve through the same factor (no new factorisation) before
+    /// judging the trial.
+    pub second_order_correction: bool,
+    /// Release interval rows resting at a bound when the cost pulls them inwards (see
+    /// `release_bounds`).
+    pub release_bounds: bool,
 }
 
 impl Default for SolverConfig {
@@ -67,6 +74,8 @@ impl Default for SolverConfig {
             cost_tolerance: 1e-6,
             stationary_iterations: 3,
             dense: false,
+            second_order_correction: true,
+            release_bounds: true,
         }
     }
 }
@@ -129,11 +138,16 @@ pub struct TccSolver {
     cost_data: CostData,
     gradient: Vec<f64>,
     metric: Vec<f64>,
+    weights0: Vec<f64>,
+    correction: Vec<f64>,
+    rate: Vec<f64>,
     dx: Vec<f64>,
     lambda: f64,
     alpha: f64,
+    feasible0: bool,
     report: IterationReport,
     stationary: usize,
+    rejections: usize,
 }
 
 impl TccSolver {
@@ -164,11 +178,16 @@ impl TccSolver {
             step: StepWorkspace::new(n, m),
             gradient: vec![0.0; n],
             metric: vec![0.0; n],
+            weights0: vec![0.0; m],
+            correction: vec![0.0; n],
+            rate: vec![0.0; m],
             dx: vec![0.0; n],
             lambda: config.lambda_initial,
             alpha: 1.0,
+            feasible0: false,
             report: IterationReport::default(),
             stationary: 0,
+            rejections: 0,
             problem,
             cost,
             config,
@@ -248,6 +267,7 @@ impl TccSolver {
         self.lambda = self.lambda.max(self.config.lambda_initial);
         self.alpha = 1.0;
         self.stationary = 0;
+        self.rejections = 0;
         self.report.iteration = 0;
         self.report.converged = false;
         let (merit, ratio, cost) = self.measure_current()?;
@@ -315,14 +335,30 @@ impl TccSolver {
             &self.gradient,
             &mut self.step,
         )?;
+        if self.config.release_bounds && self.release_bounds() {
+            hierarchical_step(
+                &mut self.normal,
+                &self.jacobian,
+                &self.values.error,
+                &self.values.weight,
+                &self.metric,
+                self.lambda,
+                &self.gradient,
+                &mut self.step,
+            )?;
+        }
         limit_inf_norm(&mut self.step.dx_primary, self.config.max_primary_step);
+        self.weights0.copy_from_slice(&self.values.weight);
         let pg_max = inf_norm(&self.step.projected_gradient);
         let alpha_cap = if pg_max > 0.0 {
             (self.config.max_secondary_step / pg_max).min(1.0)
         } else {
             0.0
         };
-        let feasible0 = max_error_ratio(&self.problem, &self.values) <= 1.0;
+        let ratio0 = max_error_ratio(&self.problem, &self.values);
+        let feasible0 = ratio0 <= 1.0;
+        self.feasible0 = feasible0;
+        let allowance = FEASIBLE_DRIFT;
 
         let mut alpha = (2.0 * self.alpha).min(alpha_cap);
         let mut accepted = None;
@@ -333,7 +369,10 @@ impl TccSolver {
             let a = if last { 0.0 } else { alpha };
             let (phi, ratio, c) = self.try_step(a)?;
             let ok = if feasible0 {
-                (ratio <= FEASIBLE_DRIFT || phi <= phi0) && c.total < c0.total
+                let descends = (ratio <= allowance || phi <= phi0) && c.total < c0.total;
+                // The primary step alone may restore the rows that drifted inside the tolerance.
+                let restores = last && phi < 0.5 * phi0;
+                descends || restores
             } else {
                 phi < phi0 || (phi <= phi0 && c.total < c0.total)
             };
@@ -360,6 +399,7 @@ impl TccSolver {
                 } else {
                     0
                 };
+                self.rejections = 0;
                 *report = IterationReport {
                     merit: phi,
                     max_error_ratio: ratio,
@@ -370,10 +410,13 @@ impl TccSolver {
                 };
             }
             None => {
-                self.lambda *= 10.0;
+                // λ damps the primary step: raise it only when the primary rows are what fails.
+                if !feasible0 {
+                    self.lambda *= 10.0;
+                }
                 self.alpha = (alpha_cap * 1e-3).max(self.alpha * 0.25);
-                // A feasible point where no step lowers the cost is stationary too.
-                self.stationary = if feasible0 { self.stationary + 1 } else { 0 };
+                // A feasible point where no step lowers the cost, several times over, is stationary.
+                self.rejections = if feasible0 { self.rejections + 1 } else { 0 };
                 report.accepted = false;
                 report.alpha = 0.0;
             }
@@ -381,8 +424,9 @@ impl TccSolver {
         report.lambda = self.lambda;
         report.trials = trials;
         report.stalled = self.lambda > self.config.lambda_max;
-        report.converged =
-            report.max_error_ratio <= 1.0 && self.stationary >= self.config.stationary_iterations;
+        report.converged = report.max_error_ratio <= 1.0
+            && (self.stationary >= self.config.stationary_iterations
+                || self.rejections >= 2 * self.config.stationary_iterations);
         if report.stalled {
             self.lambda = self.config.lambda_max;
         }
@@ -414,6 +458,21 @@ impl TccSolver {
             .map_err(|e| SolverError::Diverged(e.to_string()))?;
         self.problem
             .evaluate(&self.kin, &self.trial, &mut self.values, None, &mut self.eval);
+        if self.config.second_order_correction && a > 0.0 && self.feasible0 {
+            // Second-order correction through the same factor: pull the rows that were active at the
+            // linearisation point back onto their bounds, `Δx_c = H⁻¹ Jᵀ W_r e(trial)`.
+            self.jacobian
+                .tmul_weighted(&self.weights0, &self.values.error, &mut self.correction);
+            self.normal.solve_in_place(&mut self.correction);
+            limit_inf_norm(&mut self.correction, self.config.max_primary_step);
+            apply_step(&mut self.trial, &self.problem.layout, &self.correction);
+            self.clamp_robot_in(true);
+            self.kin
+                .update(&self.problem.scene, &self.trial)
+                .map_err(|e| SolverError::Diverged(e.to_string()))?;
+            self.problem
+                .evaluate(&self.kin, &self.trial, &mut self.values, None, &mut self.eval);
+        }
         let c = self
             .cost
             .evaluate(&self.problem, &self.kin, &self.trial, &mut self.cost_data, None);
@@ -441,6 +500,36 @@ impl TccSolver {
             max_error_ratio(&self.problem, &self.values),
             c,
         ))
+    }
+
+    /// Interval rows that are active only because they sit at a bound (error 0, within the margin)
+    /// whose multiplier says the cost pulls them into the interval are released (weight 0) for this
+    /// iteration: they are inequalities, not equalities. The multipliers come from the step just
+    /// computed: `P g = W⁻¹ (g − Jᵀ ν)` with `λ ν = W_r J P g`; KKT wants `ν_r ≥ 0` at a lower bound
+    /// and `ν_r ≤ 0` at an upper bound. Without this a row that once touched its bound would stay
+    /// there, since the projected step keeps every active row fixed. Returns whether any was
+    /// released (the step must then be recomputed).
+    fn release_bounds(&mut self) -> bool {
+        self.jacobian.mul(&self.step.projected_gradient, &mut self.rate);
+        let mut any = false;
+        for (b, block) in self.problem.blocks.iter().enumerate() {
+            let first = self.problem.block_first_row[b];
+            for r in 0..block.kind.dims() {
+                let row = first + r;
+                let w = self.values.weight[row];
+                if w == 0.0 || self.values.error[row] != 0.0 || block.lo[r] == block.hi[r] {
+                    continue;
+                }
+                let y = self.values.y[row];
+                let nu = w * self.rate[row] / self.lambda;
+                let at_lower = y - block.lo[r] < block.hi[r] - y;
+                if (at_lower && nu < 0.0) || (!at_lower && nu > 0.0) {
+                    self.values.weight[row] = 0.0;
+                    any = true;
+                }
+            }
+        }
+        any
     }
 
     fn clamp_robot_in(&mut self, trial: bool) {

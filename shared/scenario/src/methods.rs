@@ -1,0 +1,251 @@
+//! The four methods of the paper's comparative study (../shared/design/SOLVER.md, "Interventions,
+//! and what the four methods of the study change"):
+//!
+//! - **No intervention**: the objects stay where they were measured; only the person adapts.
+//! - **First** / **Average** (heuristics): first every post-intervention keyframe is solved with its
+//!   own copy of the intervened object (no constancy or link of it between keyframes); then the
+//!   object's pose in all keyframes where it is one value (linked) is set to the first such
+//!   keyframe's pose (First) or to their mean (Average), fixed, and the whole problem re-solved.
+//! - **Coupled** (the paper's TCC): the whole tree at once, the object's pose one unknown shared by
+//!   the linked keyframes.
+
+use assist_model::Pose;
+use assist_tcc::graph::KeyframeId;
+use assist_tcc::solver::{SolverConfig, TccSolver};
+use assist_tcc::state::KeyframeState;
+use std::f64::consts::TAU;
+
+use assist_tcc::scene::Body;
+use nalgebra::{Matrix3, Rotation3, Translation3, Vector3};
+
+use crate::build::{BuildOptions, Built, Scenario};
+use crate::compile::topological_order;
+use crate::error::ScenarioError;
+
+/// A method of the comparative study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// (i) No intervention.
+    NoIntervention,
+    /// (ii) Heuristic First.
+    First,
+    /// (iii) Heuristic Average.
+    Average,
+    /// (iv) Coupled (ours).
+    Coupled,
+}
+
+impl Method {
+    /// All four, in the paper's order.
+    pub const ALL: [Method; 4] = [
+        Method::NoIntervention,
+        Method::First,
+        Method::Average,
+        Method::Coupled,
+    ];
+
+    /// Name used in files and tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::NoIntervention => "none",
+            Method::First => "first",
+            Method::Average => "average",
+            Method::Coupled => "coupled",
+        }
+    }
+}
+
+/// The result of one method on one sensed state.
+pub struct MethodOutcome {
+    /// The method.
+    pub method: Method,
+    /// The final solver (its states are the prediction).
+    pub solver: TccSolver,
+    /// Iterations over all phases.
+    pub iterations: usize,
+    /// The final solve converged.
+    pub converged: bool,
+    /// Every row of the final solve within tolerance.
+    pub feasible: bool,
+    /// The intervened objects' poses the method chose (table frame), per intervened object.
+    pub intervention_poses: Vec<(usize, Pose)>,
+}
+
+impl Scenario {
+    /// Objects the robot intervenes on (each once).
+    pub fn intervened_objects(&self) -> Vec<usize> {
+        let mut v: Vec<usize> = self.interventions.iter().map(|i| i.0).collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    }
+
+    /// Keyframes in which the intervened `object` has its post-intervention pose (from an
+    /// intervention keyframe on, until someone carries it), in topological order.
+    pub fn linked_keyframes(&self, object: usize) -> Vec<KeyframeId> {
+        let held = self.held();
+        let n = self.graph.len();
+        let mut linked = vec![false; n];
+        let order = topological_order(&self.graph);
+        for &k in order.iter().skip(1) {
+            let p = self.graph.parent(k).expect("only keyframe 0 is a root");
+            let iv = self
+                .interventions
+                .iter()
+                .any(|&(o, ik, _)| o == object && ik == k);
+            let carried = !held[p][object].is_empty() && !held[k][object].is_empty();
+            linked[k] = iv || (linked[p] && !carried);
+        }
+        order.into_iter().filter(|&k| linked[k]).collect()
+    }
+
+    /// Runs `method` from the sensed state.
+    pub fn solve_method(
+        &self,
+        sensed: &KeyframeState,
+        method: Method,
+        config: &MethodConfig,
+    ) -> Result<MethodOutcome, ScenarioError> {
+        let opts = BuildOptions::default();
+        let (solver, iterations) = match method {
+            Method::Coupled => self.solve_multistart(self.build(sensed, opts)?, None, method, config)?,
+            Method::NoIntervention => {
+                let no = BuildOptions {
+                    interventions: false,
+                    ..opts
+                };
+                self.solve_multistart(self.build(sensed, no)?, None, method, config)?
+            }
+            Method::First | Method::Average => {
+                let decoupled = BuildOptions {
+                    decoupled: true,
+                    ..opts
+                };
+                let (first, it1) =
+                    self.solve_multistart(self.build(sensed, decoupled)?, None, method, config)?;
+                let poses: Vec<(usize, Pose)> = self
+                    .intervened_objects()
+                    .into_iter()
+                    .map(|o| {
+                        let ks = self.linked_keyframes(o);
+                        let at = |k: KeyframeId| first.states()[k].objects[o];
+                        let pose = if method == Method::First {
+                            at(ks[0])
+                        } else {
+                            mean_pose(ks.iter().map(|&k| at(k)))
+                        };
+                        (o, pose)
+                    })
+                    .collect();
+                let built = self.build_with_poses(sensed, opts, &poses)?;
+                let (second, it2) = self.solve_multistart(built, Some(first.states()), method, config)?;
+                (second, it1 + it2)
+            }
+        };
+        let r = solver.report();
+        let intervention_poses = self
+            .intervened_objects()
+            .into_iter()
+            .filter_map(|o| {
+                self.linked_keyframes(o)
+                    .first()
+                    .map(|&k| (o, solver.states()[k].objects[o]))
+            })
+            .collect();
+        Ok(MethodOutcome {
+            method,
+            iterations,
+            converged: r.converged,
+            feasible: r.max_error_ratio <= 1.0,
+            intervention_poses,
+            solver,
+        })
+    }
+
+    /// Solves `built` from `config.starts` initial guesses that differ in the heading of the
+    /// intervened objects' unknown poses (turned about their own vertical axis by 360°/starts
+    /// steps; one start if there are no such unknowns); keeps the feasible solution of least cost.
+    /// `warm` seeds the human and robot joints. Returns the solver and the iterations of all starts.
+    fn solve_multistart(
+        &self,
+        built: Built,
+        warm: Option<&[KeyframeState]>,
+        method: Method,
+        config: &MethodConfig,
+    ) -> Result<(TccSolver, usize), ScenarioError> {
+        let layout = &built.problem.layout;
+        let free: Vec<(usize, usize)> = (1..built.problem.graph.len())
+            .flat_map(|k| self.intervened_objects().into_iter().map(move |o| (k, o)))
+            .filter(|&(k, o)| layout.col(k, Body::Object(o), 0).is_some())
+            .collect();
+        let starts = if free.is_empty() { 1 } else { config.starts.max(1) };
+        let fail = |e: assist_tcc::solver::SolverError| ScenarioError::Solve {
+            source_name: self.source_name.clone(),
+            problem: format!("method {}: {e}", method.name()),
+        };
+        let mut best: Option<TccSolver> = None;
+        let mut iterations = 0;
+        for s in 0..starts {
+            let mut states = built.states.clone();
+            if let Some(w) = warm {
+                for (st, w) in states.iter_mut().zip(w) {
+                    st.human_q.copy_from_slice(&w.human_q);
+                    st.robot_q.copy_from_slice(&w.robot_q);
+                }
+            }
+            let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), TAU * s as f64 / starts as f64);
+            for &(k, o) in &free {
+                let p = &mut states[k].objects[o];
+                *p = Pose::from_parts(p.translation, p.rotation * turn);
+            }
+            let mut solver = TccSolver::new(built.problem.clone(), built.cost.clone(), states, config.solver)
+                .map_err(fail)?;
+            let r = solver.solve(config.max_iterations).map_err(fail)?;
+            iterations += r.iteration;
+            let better = match &best {
+                None => true,
+                Some(b) => {
+                    let (bf, f) = (b.report().max_error_ratio <= 1.0, r.max_error_ratio <= 1.0);
+                    (f && !bf) || (f == bf && r.cost.total < b.report().cost.total)
+                }
+            };
+            if better {
+                best = Some(solver);
+            }
+        }
+        Ok((best.expect("at least one start"), iterations))
+    }
+}
+
+/// How the study's methods solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MethodConfig {
+    /// Solver tunables.
+    pub solver: SolverConfig,
+    /// Iteration limit per solve.
+    pub max_iterations: usize,
+    /// Initial headings of the intervened objects tried (see `solve_multistart`); LM is local, and
+    /// a mug's handle makes the cost multi-modal in its heading.
+    pub starts: usize,
+}
+
+impl Default for MethodConfig {
+    fn default() -> Self {
+        Self {
+            solver: SolverConfig::default(),
+            max_iterations: 800,
+            starts: 4,
+        }
+    }
+}
+
+/// Mean of poses: the mean position, and the rotation nearest (Frobenius) to the mean matrix.
+pub fn mean_pose(poses: impl Iterator<Item = Pose>) -> Pose {
+    let (mut p, mut r, mut n) = (Vector3::zeros(), Matrix3::zeros(), 0.0);
+    for pose in poses {
+        p += pose.translation.vector;
+        r += pose.rotation.matrix();
+        n += 1.0;
+    }
+    Pose::from_parts(Translation3::from(p / n), Rotation3::from_matrix(&(r / n)))
+}

@@ -1,0 +1,118 @@
+//! Name resolution of the sites a scenario refers to: human, robot and object frames, the cane tip.
+
+use assist_model::human::profile::Hand;
+use assist_tcc::scene::{Body, Scene, Site};
+use nalgebra::Vector3;
+
+use crate::error::ScenarioError;
+
+/// Name resolution of sites for one scenario.
+pub struct Sites<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// URDF frame prefix per object.
+    pub prefixes: &'a [String],
+    /// Object names as the scenario calls them.
+    pub names: &'a [String],
+    /// The cane: hand, length from the power grasp to the tip (m), support force (N).
+    pub cane: Option<(Hand, f64, f64)>,
+    /// Seat height above the floor, m (None without a wheelchair).
+    pub seat_height_m: Option<f64>,
+}
+
+impl<'a> Sites<'a> {
+    /// Sites of `scene`, with the cane and the seat of its subject's profile.
+    pub fn new(scene: &'a Scene, prefixes: &'a [String], names: &'a [String]) -> Self {
+        let profile = &scene.subject.profile;
+        Self {
+            scene,
+            prefixes,
+            names,
+            cane: profile
+                .cane
+                .as_ref()
+                .map(|c| (c.hand, c.length_m, c.support_force_n)),
+            seat_height_m: profile.wheelchair.as_ref().map(|w| w.seat_height_m),
+        }
+    }
+
+    fn frame(&self, body: Body, name: &str, context: &str) -> Result<Site, ScenarioError> {
+        let model = self.scene.model(body);
+        model
+            .frame_id(name)
+            .map(|f| Site::frame(body, f))
+            .map_err(|_| ScenarioError::UnknownName {
+                what: "frame",
+                name: name.to_owned(),
+                context: context.to_owned(),
+            })
+    }
+
+    /// Index of an object by its scenario name.
+    pub fn object(&self, name: &str, context: &str) -> Result<usize, ScenarioError> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| ScenarioError::UnknownName {
+                what: "object",
+                name: name.to_owned(),
+                context: context.to_owned(),
+            })
+    }
+
+    /// An object's frame `<prefix>_<suffix>` (or the root for an empty suffix).
+    pub fn object_frame(&self, o: usize, suffix: &str, context: &str) -> Result<Site, ScenarioError> {
+        let name = if suffix.is_empty() {
+            self.prefixes[o].clone()
+        } else {
+            format!("{}_{suffix}", self.prefixes[o])
+        };
+        self.frame(Body::Object(o), &name, context)
+    }
+
+    /// A human frame by name.
+    pub fn human(&self, name: &str, context: &str) -> Result<Site, ScenarioError> {
+        self.frame(Body::Human, name, context)
+    }
+
+    /// The robot's tool centre point of `arm`.
+    pub fn robot_tcp(&self, arm: Hand, context: &str) -> Result<Site, ScenarioError> {
+        let name = match arm {
+            Hand::Left => "left_tcp",
+            Hand::Right => "right_tcp",
+        };
+        self.frame(Body::Robot, name, context)
+    }
+
+    /// Shaft direction (grasp → tip) in the cane hand's power-grasp frame: a T-handle cane is
+    /// gripped across its handle (grasp z forward, thumb on top), and the shaft leaves the fist
+    /// downwards, which is grasp +y for the left hand and −y for the right (y = z × x, x the palm
+    /// normal).
+    pub fn cane_shaft(hand: Hand) -> Vector3<f64> {
+        match hand {
+            Hand::Left => Vector3::y(),
+            Hand::Right => -Vector3::y(),
+        }
+    }
+
+    /// The cane tip: the cane hand's power grasp, `length` along the shaft direction.
+    pub fn cane_tip(&self, context: &str) -> Result<(Site, f64), ScenarioError> {
+        let (hand, length, force) = self.cane.ok_or_else(|| ScenarioError::Invalid {
+            context: context.to_owned(),
+            problem: "the task needs a cane, but the subject profile has none".into(),
+        })?;
+        let Site::Frame { body, frame, .. } =
+            self.human(&format!("{}_power_grasp", hand.prefix()), context)?
+        else {
+            unreachable!("a frame site")
+        };
+        Ok((
+            Site::Frame {
+                body,
+                frame,
+                offset_m: Self::cane_shaft(hand) * length,
+            },
+            force,
+        ))
+    }
+}

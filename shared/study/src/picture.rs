@@ -1,0 +1,226 @@
+//! Pictures of predicted keyframes: one column per keyframe, a side view (x–z, the person looking
+//! along +x) above a front view (y–z). Stick figures of the person (blue) and the robot (dark red),
+//! the cane, the table, and the objects; an intervened object in green, with its measured pose in
+//! light grey, so that the intervention is visible.
+
+use std::path::Path;
+
+use assist_model::{frame_placement, Data, Model};
+use assist_scenario::Scenario;
+use assist_tcc::solver::TccSolver;
+use nalgebra::Vector3;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::StudyError;
+
+const HUMAN: RGBColor = RGBColor(40, 90, 200);
+const ROBOT: RGBColor = RGBColor(150, 30, 30);
+const OBJECT: RGBColor = RGBColor(230, 140, 0);
+const MOVED: RGBColor = RGBColor(0, 150, 90);
+const GHOST: RGBColor = RGBColor(200, 200, 200);
+const TABLE: RGBColor = RGBColor(120, 90, 60);
+
+/// Which plane a panel shows.
+#[derive(Clone, Copy)]
+enum View {
+    Side,
+    Front,
+}
+
+impl View {
+    fn project(self, p: &Vector3<f64>) -> (f64, f64) {
+        match self {
+            View::Side => (p.x, p.z),
+            View::Front => (p.y, p.z),
+        }
+    }
+}
+
+/// Segments (world frame) of a model's stick figure: joint to child joint, joint to frame.
+fn skeleton(model: &Model, data: &Data) -> Vec<[Vector3<f64>; 2]> {
+    let mut out = Vec::new();
+    for (j, joint) in model.joints.iter().enumerate() {
+        if let Some(p) = joint.parent {
+            out.push([
+                data.t_world_joint[p].translation.vector,
+                data.t_world_joint[j].translation.vector,
+            ]);
+        }
+    }
+    for (f, frame) in model.frames.iter().enumerate() {
+        if let Some(j) = frame.parent {
+            out.push([
+                data.t_world_joint[j].translation.vector,
+                frame_placement(model, data, f).translation.vector,
+            ]);
+        }
+    }
+    out.retain(|[a, b]| (a - b).norm() > 1e-6);
+    out
+}
+
+/// Height of an object's highest frame above its root (its drawn length), m.
+fn object_height(model: &Model) -> f64 {
+    let data = {
+        let mut d = Data::new(model);
+        assist_model::forward_kinematics(model, &mut d, &[]).expect("0-DoF objects");
+        d
+    };
+    (0..model.frames.len())
+        .map(|f| frame_placement(model, &data, f).translation.z)
+        .fold(0.05, f64::max)
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    scn: &Scenario,
+    solver: &TccSolver,
+    k: usize,
+    view: View,
+    caption: &str,
+) -> Result<(), String> {
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let t = scn.scene.table;
+    let (h0, h1) = match view {
+        View::Side => (-1.3, 1.0),
+        View::Front => (-0.9, 0.9),
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 14))
+        .margin(4)
+        .build_cartesian_2d(h0..h1, (t.floor_z_m - 0.05)..1.25)
+        .map_err(e)?;
+    let line = |a: &Vector3<f64>, b: &Vector3<f64>, style: ShapeStyle| {
+        PathElement::new(vec![view.project(a), view.project(b)], style)
+    };
+    let half = match view {
+        View::Side => t.half_x_m,
+        View::Front => t.half_y_m,
+    };
+    let table = [
+        ((-half, 0.0), (half, 0.0)),
+        ((-half + 0.05, 0.0), (-half + 0.05, t.floor_z_m)),
+        ((half - 0.05, 0.0), (half - 0.05, t.floor_z_m)),
+        ((h0, t.floor_z_m), (h1, t.floor_z_m)),
+    ];
+    chart
+        .draw_series(
+            table
+                .iter()
+                .map(|(a, b)| PathElement::new(vec![*a, *b], TABLE.stroke_width(3))),
+        )
+        .map_err(e)?;
+    let kin = &solver.kinematics().keyframes[k];
+    let scene = &scn.scene;
+    chart
+        .draw_series(
+            skeleton(&scene.robot, &kin.robot)
+                .iter()
+                .map(|[a, b]| line(a, b, ROBOT.stroke_width(2))),
+        )
+        .map_err(e)?;
+    chart
+        .draw_series(
+            skeleton(&scene.subject.model, &kin.human)
+                .iter()
+                .map(|[a, b]| line(a, b, HUMAN.stroke_width(2))),
+        )
+        .map_err(e)?;
+    if let Some(c) = &scene.subject.profile.cane {
+        let model = &scene.subject.model;
+        if let Ok(f) = model.frame_id(&format!("{}_power_grasp", c.hand.prefix())) {
+            let g = frame_placement(model, &kin.human, f);
+            let tip =
+                g * nalgebra::Point3::from(assist_scenario::sites::Sites::cane_shaft(c.hand) * c.length_m);
+            chart
+                .draw_series(std::iter::once(line(
+                    &g.translation.vector,
+                    &tip.coords,
+                    BLACK.stroke_width(2),
+                )))
+                .map_err(e)?;
+        }
+    }
+    let intervened = scn.intervened_objects();
+    for (o, obj) in scene.objects.iter().enumerate() {
+        let h = object_height(&obj.model);
+        let draw_at = |pose: &assist_model::Pose, colour: RGBColor| {
+            let a = pose.translation.vector;
+            let b = pose * nalgebra::Point3::new(0.0, 0.0, h);
+            line(&a, &b.coords, colour.stroke_width(7))
+        };
+        if intervened.contains(&o) {
+            chart
+                .draw_series(std::iter::once(draw_at(&solver.states()[0].objects[o], GHOST)))
+                .map_err(e)?;
+        }
+        let colour = if intervened.contains(&o) { MOVED } else { OBJECT };
+        chart
+            .draw_series(std::iter::once(draw_at(&solver.states()[k].objects[o], colour)))
+            .map_err(e)?;
+    }
+    Ok(())
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    scn: &Scenario,
+    solver: &TccSolver,
+    keyframes: &[usize],
+    title: &str,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (top, body) = root.split_vertically(36);
+    top.titled(title, ("sans-serif", 18)).map_err(|e| e.to_string())?;
+    let cells = body.split_evenly((2, keyframes.len()));
+    for (c, &k) in keyframes.iter().enumerate() {
+        let name = &solver.problem.graph.keyframes()[k].name;
+        draw_panel(&cells[c], scn, solver, k, View::Side, &format!("{name} (side)"))?;
+        draw_panel(
+            &cells[keyframes.len() + c],
+            scn,
+            solver,
+            k,
+            View::Front,
+            &format!("{name} (front)"),
+        )?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Writes `<stem>.svg` and `<stem>.png`: keyframe 0 and the evaluated keyframes of the solution.
+pub fn keyframes_picture(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    scn: &Scenario,
+    solver: &TccSolver,
+) -> Result<(), StudyError> {
+    let mut keyframes = vec![0];
+    keyframes.extend(&scn.evaluated);
+    let size = (300 * keyframes.len() as u32, 640);
+    let err = |p: &Path| {
+        let path = p.display().to_string();
+        move |message| StudyError::Draw { path, message }
+    };
+    let svg = dir.join(format!("{stem}.svg"));
+    draw(
+        &SVGBackend::new(&svg, size).into_drawing_area(),
+        scn,
+        solver,
+        &keyframes,
+        title,
+    )
+    .map_err(err(&svg))?;
+    let png = dir.join(format!("{stem}.png"));
+    draw(
+        &BitMapBackend::new(&png, size).into_drawing_area(),
+        scn,
+        solver,
+        &keyframes,
+        title,
+    )
+    .map_err(err(&png))?;
+    Ok(())
+}

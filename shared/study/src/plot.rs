@@ -1,0 +1,129 @@
+//! Bar charts like the paper's Figs. 5–6: one panel per metric, one bar per method (mean) with a
+//! ± std whisker; written as SVG and PNG.
+
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::metrics::METRICS;
+use crate::study::SummaryRow;
+use crate::StudyError;
+
+/// Font used by every figure (registered once from DejaVu Sans; `fonts-dejavu-core`).
+pub const FONT_PATH: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+
+/// Registers the figure font; call once before drawing.
+pub fn register_font() -> Result<(), StudyError> {
+    let bytes = std::fs::read(FONT_PATH).map_err(|source| StudyError::Io {
+        path: FONT_PATH.into(),
+        source,
+    })?;
+    let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+    plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| StudyError::Draw {
+        path: FONT_PATH.into(),
+        message: "not a usable TrueType font".into(),
+    })
+}
+
+const METHOD_COLOURS: [RGBColor; 4] = [
+    RGBColor(150, 150, 150),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 158, 115),
+];
+
+fn draw_bars<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    scenario: &str,
+    rows: &[SummaryRow],
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (top, body) = root.split_vertically(40);
+    top.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
+    let panels = body.split_evenly((1, METRICS.len()));
+    let methods = ["none", "first", "average", "coupled"];
+    for (panel, metric) in panels.iter().zip(METRICS) {
+        let of: Vec<&SummaryRow> = methods
+            .iter()
+            .filter_map(|m| {
+                rows.iter()
+                    .find(|r| r.scenario == scenario && r.method == *m && r.metric == metric)
+            })
+            .collect();
+        let ymax = of.iter().map(|r| r.mean + r.std).fold(1e-9, f64::max) * 1.15;
+        let mut chart = ChartBuilder::on(panel)
+            .caption(metric, ("sans-serif", 16))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(55)
+            .build_cartesian_2d(-0.5f64..(methods.len() as f64 - 0.5), 0.0..ymax)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(methods.len())
+            .x_label_formatter(&|x| {
+                let i = x.round();
+                if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < methods.len() {
+                    methods[i as usize].to_owned()
+                } else {
+                    String::new()
+                }
+            })
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (i, r) in of.iter().enumerate() {
+            let x = i as f64;
+            let colour = METHOD_COLOURS[i];
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(x - 0.35, 0.0), (x + 0.35, r.mean)],
+                    colour.filled(),
+                )))
+                .map_err(|e| e.to_string())?;
+            let (lo, hi) = ((r.mean - r.std).max(0.0), r.mean + r.std);
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(x, lo), (x, hi)],
+                    BLACK.stroke_width(2),
+                )))
+                .map_err(|e| e.to_string())?;
+        }
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Writes `<stem>.svg` and `<stem>.png` for one scenario's rows.
+pub fn bar_chart(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    scenario: &str,
+    rows: &[SummaryRow],
+) -> Result<(), StudyError> {
+    let size = (1400, 420);
+    let svg = dir.join(format!("{stem}.svg"));
+    let err = |p: &Path| {
+        let path = p.display().to_string();
+        move |message| StudyError::Draw { path, message }
+    };
+    draw_bars(
+        &SVGBackend::new(&svg, size).into_drawing_area(),
+        title,
+        scenario,
+        rows,
+    )
+    .map_err(err(&svg))?;
+    let png = dir.join(format!("{stem}.png"));
+    draw_bars(
+        &BitMapBackend::new(&png, size).into_drawing_area(),
+        title,
+        scenario,
+        rows,
+    )
+    .map_err(err(&png))?;
+    Ok(())
+}

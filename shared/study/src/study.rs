@@ -1,0 +1,320 @@
+//! The comparative study (the paper's Figs. 5–6), the personalised predictions (Fig. 7) and the
+//! divergent tree (Fig. 8): running them, and their tables.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use assist_model::Pose;
+use assist_scenario::{BuildOptions, Method, MethodConfig, MethodOutcome, Scenario};
+use assist_tcc::solver::{SolverConfig, TccSolver};
+use assist_tcc::state::KeyframeState;
+
+use crate::metrics::{solution_metrics, Metrics, METRICS};
+use crate::StudyError;
+
+/// Iteration limit of every solve in the study.
+pub const MAX_ITERATIONS: usize = 800;
+
+/// One method on one sampled base pose.
+#[derive(Debug, Clone)]
+pub struct SampleResult {
+    /// Scenario name.
+    pub scenario: String,
+    /// Method.
+    pub method: Method,
+    /// Sample index.
+    pub sample: usize,
+    /// Mean metrics over the evaluated keyframes.
+    pub metrics: Metrics,
+    /// c₂ of the final solve.
+    pub c2: f64,
+    /// Every row within tolerance.
+    pub feasible: bool,
+    /// Iterations over all phases.
+    pub iterations: usize,
+}
+
+/// One row of `study.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SummaryRow {
+    /// Scenario name.
+    pub scenario: String,
+    /// Method name.
+    pub method: String,
+    /// Metric name (see [`METRICS`]).
+    pub metric: String,
+    /// Mean over the feasible samples.
+    pub mean: f64,
+    /// Sample standard deviation.
+    pub std: f64,
+    /// Number of samples.
+    pub n: usize,
+}
+
+/// c₂ of the coupled problem solved from the Average method's final solution (every dimension,
+/// the intervened objects free again): a diagnostic of local minima, not one of the four methods.
+fn seeded_coupled(
+    scn: &Scenario,
+    sensed: &KeyframeState,
+    average: &MethodOutcome,
+) -> Result<f64, StudyError> {
+    let built = scn.build(sensed, BuildOptions::default())?;
+    let mut states = built.states;
+    for (s, a) in states.iter_mut().zip(average.solver.states()) {
+        s.copy_from(a);
+    }
+    let mut solver = TccSolver::new(built.problem, built.cost, states, SolverConfig::default())
+        .map_err(|e| StudyError::Solve(e.to_string()))?;
+    let r = solver
+        .solve(MAX_ITERATIONS)
+        .map_err(|e| StudyError::Solve(e.to_string()))?;
+    Ok(r.cost.ergonomic)
+}
+
+/// Per-sample results, the outcomes of sample 0 (for the pictures), and per sample the c₂ of the
+/// coupled problem seeded with the Average solution.
+pub type Comparison = (Vec<SampleResult>, Vec<MethodOutcome>, Vec<(usize, f64)>);
+
+/// Runs every method on `samples` base poses (seeded) of `scn`.
+pub fn compare_methods(scn: &Scenario, samples: usize, seed: u64) -> Result<Comparison, StudyError> {
+    let mut results = Vec::new();
+    let mut first = Vec::new();
+    let mut seeded = Vec::new();
+    for (i, base) in scn.sampled_bases(samples, seed).iter().enumerate() {
+        let sensed = scn.sensed_state(base)?;
+        for method in Method::ALL {
+            let out = scn.solve_method(&sensed, method, &MethodConfig::default())?;
+            results.push(SampleResult {
+                scenario: scn.spec.name.clone(),
+                method,
+                sample: i,
+                metrics: solution_metrics(scn, &out.solver).map_err(StudyError::Metric)?,
+                c2: out.solver.report().cost.ergonomic,
+                feasible: out.feasible,
+                iterations: out.iterations,
+            });
+            if method == Method::Average {
+                seeded.push((i, seeded_coupled(scn, &sensed, &out)?));
+            }
+            if i == 0 {
+                first.push(out);
+            }
+        }
+    }
+    Ok((results, first, seeded))
+}
+
+/// Mean and sample standard deviation per (scenario, method, metric).
+pub fn summarise(results: &[SampleResult]) -> Vec<SummaryRow> {
+    let mut rows = Vec::new();
+    let mut scenarios: Vec<&str> = results.iter().map(|r| r.scenario.as_str()).collect();
+    scenarios.dedup();
+    for scenario in scenarios {
+        for method in Method::ALL {
+            let of: Vec<&SampleResult> = results
+                .iter()
+                .filter(|r| r.scenario == scenario && r.method == method)
+                .collect();
+            for (m, name) in METRICS.iter().enumerate() {
+                let v: Vec<f64> = of.iter().map(|r| r.metrics.values()[m]).collect();
+                let n = v.len();
+                let mean = v.iter().sum::<f64>() / n as f64;
+                let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n.max(2) - 1) as f64;
+                rows.push(SummaryRow {
+                    scenario: scenario.to_owned(),
+                    method: method.name().to_owned(),
+                    metric: (*name).to_owned(),
+                    mean,
+                    std: var.sqrt(),
+                    n,
+                });
+            }
+        }
+    }
+    rows
+}
+
+/// `study.csv`: `scenario,method,metric,mean,std,n`.
+pub fn csv(rows: &[SummaryRow]) -> String {
+    let mut s = String::from("scenario,method,metric,mean,std,n\n");
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "{},{},{},{:.6},{:.6},{}",
+            r.scenario, r.method, r.metric, r.mean, r.std, r.n
+        );
+    }
+    s
+}
+
+/// Markdown table, one line per (scenario, method), mean ± std per metric.
+pub fn markdown_table(rows: &[SummaryRow]) -> String {
+    let mut s = String::from("| scenario | method | ");
+    s += &METRICS.join(" | ");
+    s += " |\n|---|---|---|---|---|---|\n";
+    let mut keys: Vec<(String, String)> = rows
+        .iter()
+        .map(|r| (r.scenario.clone(), r.method.clone()))
+        .collect();
+    keys.dedup();
+    for (sc, me) in keys {
+        let _ = write!(s, "| {sc} | {me} |");
+        for metric in METRICS {
+            if let Some(r) = rows
+                .iter()
+                .find(|r| r.scenario == sc && r.method == me && r.metric == metric)
+            {
+                let _ = write!(s, " {:.3} ± {:.3} |", r.mean, r.std);
+            }
+        }
+        s += "\n";
+    }
+    s
+}
+
+/// Whether Coupled's mean is ≤ every other method's on REBA − 1, static effort and spine loading,
+/// per scenario: `(scenario, metric, coupled mean, best other (method, mean), holds)`.
+pub fn coupled_is_best(rows: &[SummaryRow]) -> Vec<(String, String, f64, String, f64, bool)> {
+    let mut out = Vec::new();
+    let mut scenarios: Vec<&str> = rows.iter().map(|r| r.scenario.as_str()).collect();
+    scenarios.dedup();
+    for sc in scenarios {
+        for metric in &METRICS[..3] {
+            let of = |m: &str| {
+                rows.iter()
+                    .find(|r| r.scenario == sc && r.method == m && r.metric == *metric)
+            };
+            let Some(coupled) = of("coupled") else { continue };
+            let best = Method::ALL
+                .iter()
+                .filter(|m| **m != Method::Coupled)
+                .filter_map(|m| of(m.name()))
+                .min_by(|a, b| a.mean.total_cmp(&b.mean));
+            if let Some(b) = best {
+                out.push((
+                    sc.to_owned(),
+                    (*metric).to_owned(),
+                    coupled.mean,
+                    b.method.clone(),
+                    b.mean,
+                    coupled.mean <= b.mean,
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// One personalised prediction (the coupled solve for a subject on the linear pour).
+pub struct Personalised {
+    /// Subject profile name.
+    pub subject: String,
+    /// Its scenario (the linear pour with that subject).
+    pub scenario: Scenario,
+    /// The coupled outcome at the nominal base pose.
+    pub outcome: MethodOutcome,
+    /// Mean metrics over the evaluated keyframes.
+    pub metrics: Metrics,
+}
+
+/// The linear pour solved (coupled, at the nominal base pose) for each subject profile.
+pub fn personalised(
+    base: &Scenario,
+    subjects: &[&str],
+    calibration: &Path,
+) -> Result<Vec<Personalised>, StudyError> {
+    let mut out = Vec::new();
+    for subject in subjects {
+        let mut spec = base.spec.clone();
+        spec.subject = format!("subjects/{subject}.toml");
+        spec.name = format!("{}_{subject}", base.spec.name);
+        let scn = Scenario::from_spec(spec, &format!("{} with {subject}", base.source_name), calibration)?;
+        let pose = assist_scenario::build::planar_pose(&scn.spec.human.base);
+        let sensed = scn.sensed_state(&pose)?;
+        let outcome = scn.solve_method(&sensed, Method::Coupled, &MethodConfig::default())?;
+        let metrics = solution_metrics(&scn, &outcome.solver).map_err(StudyError::Metric)?;
+        out.push(Personalised {
+            subject: (*subject).to_owned(),
+            scenario: scn,
+            outcome,
+            metrics,
+        });
+    }
+    Ok(out)
+}
+
+/// Divergent against coupled tree: the mug pose(s) each chooses, and each branch's c₂ when the mug
+/// stands at a given pose (re-solved with the mug fixed there).
+pub struct DivergentReport {
+    /// (label, mug pose, c₂ of the right-hand branch, c₂ of the left-hand branch, feasible).
+    pub rows: Vec<(String, Pose, f64, f64, bool)>,
+    /// The coupled and divergent solvers (for pictures).
+    pub coupled: TccSolver,
+    /// The divergent solver.
+    pub divergent: TccSolver,
+}
+
+/// Sum of the weighted ergonomic terms over the keyframes of `branch`.
+fn branch_c2(solver: &TccSolver, branch: u32) -> f64 {
+    let weights = &solver.cost.ergonomic.weights;
+    solver
+        .problem
+        .graph
+        .keyframes()
+        .iter()
+        .enumerate()
+        .skip(1)
+        .filter(|(_, kf)| kf.branch == branch)
+        .map(|(k, _)| solver.ergonomic_terms()[k].weighted(weights))
+        .sum()
+}
+
+/// Runs the coupled tree and the divergent tree at the nominal base pose, then evaluates both
+/// branches with the mug at each candidate pose.
+pub fn divergent_vs_coupled(tree: &Scenario, divergent: &Scenario) -> Result<DivergentReport, StudyError> {
+    let pose = assist_scenario::build::planar_pose(&tree.spec.human.base);
+    let sensed = tree.sensed_state(&pose)?;
+    let coupled = tree.solve_method(&sensed, Method::Coupled, &MethodConfig::default())?;
+    let div = divergent.solve_method(&sensed, Method::Coupled, &MethodConfig::default())?;
+    let mug = tree.intervened_objects()[0];
+    let at = |s: &TccSolver, k: usize| s.states()[k].objects[mug];
+    let ivs: Vec<usize> = divergent.interventions.iter().map(|i| i.1).collect();
+    let candidates = [
+        ("coupled (common pose)".to_owned(), at(&coupled.solver, ivs[0])),
+        (
+            format!(
+                "divergent, {} branch's pose",
+                divergent.graph.keyframes()[ivs[0]].name
+            ),
+            at(&div.solver, ivs[0]),
+        ),
+        (
+            format!(
+                "divergent, {} branch's pose",
+                divergent.graph.keyframes()[ivs[1]].name
+            ),
+            at(&div.solver, ivs[1]),
+        ),
+    ];
+    let mut rows = Vec::new();
+    for (label, p) in candidates {
+        let built = tree.build_with_poses(&sensed, BuildOptions::default(), &[(mug, p)])?;
+        let mut s = TccSolver::new(built.problem, built.cost, built.states, SolverConfig::default())
+            .map_err(|e| StudyError::Solve(e.to_string()))?;
+        let r = s
+            .solve(MAX_ITERATIONS)
+            .map_err(|e| StudyError::Solve(e.to_string()))?;
+        rows.push((
+            label,
+            p,
+            branch_c2(&s, 0),
+            branch_c2(&s, 1),
+            r.max_error_ratio <= 1.0,
+        ));
+    }
+    Ok(DivergentReport {
+        rows,
+        coupled: coupled.solver,
+        divergent: div.solver,
+    })
+}

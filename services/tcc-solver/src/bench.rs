@@ -29,6 +29,8 @@ struct Case {
     convergence_ms_median: f64,
     iterations_to_converge: f64,
     trials_per_iteration: f64,
+    evaluations_per_iteration: f64,
+    factorizations_per_iteration: f64,
 }
 
 fn quantile(v: &mut [f64], q: f64) -> f64 {
@@ -46,7 +48,7 @@ fn measure(scn: &Scenario, samples: usize, dense: bool) -> Result<Case> {
     let mut iterations = Vec::new();
     let mut active = Vec::new();
     let mut converged = 0;
-    let (mut trials, mut iters) = (0usize, 0usize);
+    let (mut trials, mut iters, mut evals, mut facts) = (0usize, 0usize, 0usize, 0usize);
     let mut size = (0, 0, 0, 0);
     for base in scn.sampled_bases(samples, 7) {
         let sensed = scn.sensed_state(&base)?;
@@ -65,6 +67,8 @@ fn measure(scn: &Scenario, samples: usize, dense: bool) -> Result<Case> {
             let ms = t.elapsed().as_secs_f64() * 1e3;
             iteration_ms.push(ms);
             trials += r.trials;
+            evals += r.evaluations;
+            facts += r.factorizations;
             iters += 1;
             total += ms;
             if r.converged || r.stalled {
@@ -94,6 +98,57 @@ fn measure(scn: &Scenario, samples: usize, dense: bool) -> Result<Case> {
         convergence_ms_median: quantile(&mut convergence_ms, 0.5),
         iterations_to_converge: quantile(&mut iterations, 0.5),
         trials_per_iteration: trials as f64 / iters.max(1) as f64,
+        evaluations_per_iteration: evals as f64 / iters.max(1) as f64,
+        factorizations_per_iteration: facts as f64 / iters.max(1) as f64,
+    })
+}
+
+/// Time per keyframe (µs) of each part of an iteration, at the initial guess of one sample.
+#[derive(Debug, Serialize)]
+struct Parts {
+    keyframes: usize,
+    kinematics_us: f64,
+    rows_and_jacobian_us: f64,
+    cost_and_gradient_us: f64,
+    factorisation_us: f64,
+    solve_us: f64,
+}
+
+fn parts(scn: &Scenario) -> Result<Parts> {
+    use assist_tcc::kinematics::KinematicsCache;
+    use assist_tcc::linalg::{NormalEquations, NormalSolver};
+    let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0])?;
+    let b = scn.build(&sensed, BuildOptions::default())?;
+    let p = &b.problem;
+    let mut kin = KinematicsCache::new(&p.scene, b.states.len());
+    let (mut v, mut j, mut ws, mut cd) = (p.row_values(), p.jacobian(), p.workspace(), b.cost.data(p));
+    let mut g = vec![0.0; p.layout.n()];
+    let reps = 20;
+    let per_kf = 1e3 / (reps as f64 * p.graph.len() as f64);
+    let time = |f: &mut dyn FnMut()| {
+        let t = Instant::now();
+        for _ in 0..reps {
+            f();
+        }
+        t.elapsed().as_secs_f64() * 1e3 * per_kf
+    };
+    let kinematics_us = time(&mut || kin.update(&p.scene, &b.states).expect("finite states"));
+    let rows_and_jacobian_us = time(&mut || p.evaluate(&kin, &b.states, &mut v, Some(&mut j), &mut ws));
+    let cost_and_gradient_us = time(&mut || {
+        b.cost.evaluate(p, &kin, &b.states, &mut cd, Some(&mut g));
+    });
+    let mut normal = NormalSolver::new(&j)?;
+    let (w, metric) = (vec![1.0; p.n_rows()], p.layout.metric.clone());
+    let factorisation_us = time(&mut || normal.factorize(&j, &w, 1e-3, &metric).expect("SPD"));
+    let mut x = g.clone();
+    let solve_us = time(&mut || normal.solve_in_place(&mut x));
+    Ok(Parts {
+        keyframes: p.graph.len(),
+        kinematics_us,
+        rows_and_jacobian_us,
+        cost_and_gradient_us,
+        factorisation_us,
+        solve_us,
     })
 }
 
@@ -114,10 +169,12 @@ pub fn run(calibration: &Path, out: &Path, samples: usize, synthetic_samples: us
     }
     let linear = load("linear_pour")?;
     push(measure(&linear, synthetic_samples, true)?);
+    let mut part_rows = Vec::new();
     for k in [5, 20, 50, 100] {
         let spec = synthetic::chain(&linear.spec, k);
         let scn = Scenario::from_spec(spec, &format!("chain of {k}"), calibration)?;
         push(measure(&scn, synthetic_samples, false)?);
+        part_rows.push(parts(&scn)?);
     }
     for b in [2, 4, 8] {
         let spec = synthetic::tree(&linear.spec, b);
@@ -129,8 +186,13 @@ pub fn run(calibration: &Path, out: &Path, samples: usize, synthetic_samples: us
         out.join("solver.json"),
         serde_json::to_string_pretty(&cases)? + "\n",
     )?;
-    std::fs::write(out.join("solver.md"), markdown(&cases))?;
-    println!("{}", markdown(&cases));
+    std::fs::write(
+        out.join("solver_parts.json"),
+        serde_json::to_string_pretty(&part_rows)? + "\n",
+    )?;
+    let md = markdown(&cases) + &parts_markdown(&part_rows);
+    std::fs::write(out.join("solver.md"), &md)?;
+    println!("{md}");
     Ok(())
 }
 
@@ -140,11 +202,11 @@ fn markdown(cases: &[Case]) -> String {
          sample timed (median, p90), time and iterations to converge (median over the converged samples), the \
          problem size and the rows active at the solution. Base poses of the person sampled with seed 7. One \
          thread, this 2-core machine; the paper reports 50–70 ms per iteration and 1–2 s to converge on a \
-         3.8 GHz i5.\n\n| scenario | backend | keyframes | branches | variables | rows | active | iteration ms (median / p90) | converge ms | iterations | converged | trials / iteration |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+         3.8 GHz i5.\n\n| scenario | backend | keyframes | branches | variables | rows | active | iteration ms (median / p90) | converge ms | iterations | converged | trials / it. | evaluations / it. | factorisations / it. |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for c in cases {
         s += &format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {:.3} / {:.3} | {:.1} | {} | {}/{} | {:.2} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {:.3} / {:.3} | {:.1} | {} | {}/{} | {:.2} | {:.2} | {:.2} |\n",
             c.scenario,
             c.backend,
             c.keyframes,
@@ -158,7 +220,9 @@ fn markdown(cases: &[Case]) -> String {
             c.iterations_to_converge,
             c.converged,
             c.samples,
-            c.trials_per_iteration
+            c.trials_per_iteration,
+            c.evaluations_per_iteration,
+            c.factorizations_per_iteration
         );
     }
     let find = |name: &str, backend: &str| cases.iter().find(|c| c.scenario == name && c.backend == backend);
@@ -179,11 +243,15 @@ fn markdown(cases: &[Case]) -> String {
             last.keyframes,
             (last.iteration_ms_median / last.keyframes as f64) / (first.iteration_ms_median / first.keyframes as f64)
         );
-        let per_trial = |c: &Case| c.iteration_ms_median / c.keyframes as f64 / c.trials_per_iteration;
+        let per_trial = |c: &Case| {
+            c.iteration_ms_median
+                / c.keyframes as f64
+                / (c.evaluations_per_iteration + c.factorizations_per_iteration)
+        };
         s += &format!(
-            "Per trial point (an iteration evaluates 1 + backtracks of them): {:.3} ms per keyframe at {} keyframes, \
-             {:.3} at {} ({:.2}×): the linear algebra and kinematics grow about linearly; the rest of the growth is \
-             more backtracking on the longer chains.\n",
+            "Per unit of work (an iteration's evaluations of kinematics, rows and cost plus its factorisations): {:.3} ms \
+             per keyframe at {} keyframes, {:.3} at {} ({:.2}×); the rest of the growth is more backtracking, \
+             corrections and releases on the longer chains.\n",
             per_trial(first),
             first.keyframes,
             per_trial(last),
@@ -191,5 +259,26 @@ fn markdown(cases: &[Case]) -> String {
             per_trial(last) / per_trial(first)
         );
     }
+    s
+}
+
+fn parts_markdown(rows: &[Parts]) -> String {
+    let mut s = String::from(
+        "\n## Where an iteration's time goes, per keyframe (chains, µs)\n\n| keyframes | kinematics | rows + Jacobian | cost + gradient | factorisation | solve |\n|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        s += &format!(
+            "| {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |\n",
+            r.keyframes,
+            r.kinematics_us,
+            r.rows_and_jacobian_us,
+            r.cost_and_gradient_us,
+            r.factorisation_us,
+            r.solve_us
+        );
+    }
+    s += "\nEverything but the numeric factorisation costs the same per keyframe at any length; the factorisation \
+          per keyframe grows with the chain (fill of the AMD ordering along the constancy chains, and the factor \
+          leaving the caches).\n";
     s
 }

@@ -153,7 +153,8 @@ pub enum Grip {
 pub enum TaskSpec {
     /// Both soles flat on the floor, where they are (chained: fixed along the sequence).
     Stand,
-    /// Seated: the seat contact at the seat height, where it is (chained).
+    /// Seated: the seat contact at the seat height where it is, the pelvis level and at its pitch
+    /// (chained).
     Seat,
     /// The cane's tip on the floor where it is, shaft within 15° of vertical (chained).
     Cane,

@@ -224,6 +224,16 @@ pub fn expand(
                     true,
                     vec![],
                 )?;
+                // The pelvis sits on the seat: its pitch stays what it was (chained).
+                out.push(
+                    "seat_pitch",
+                    cosine(pelvis, ez, w, ex),
+                    vec![-INF],
+                    vec![INF],
+                    COSINE_TOLERANCE,
+                    true,
+                    vec![],
+                )?;
             }
             TaskSpec::Cane => {
                 let (tip, _) = sites.cane_tip(&ctx)?;

@@ -7,6 +7,7 @@
 //!   poses and twists; [`rows`]: constraint rows and their Jacobians; [`problem`]: assembly of the
 //!   sparse system; [`linalg`] and [`step`]: the sparse normal matrix and the hierarchical step.
 
+pub mod config;
 pub mod cost;
 pub mod dense;
 pub mod graph;

@@ -18,6 +18,7 @@
 
 use thiserror::Error;
 
+pub use crate::config::SolverConfig;
 use crate::cost::{CostData, CostModel, CostValue};
 use crate::dense::DenseNormalSolver;
 use crate::kinematics::KinematicsCache;
@@ -26,59 +27,6 @@ use crate::problem::{EvalWorkspace, Problem, RowValues};
 use crate::scene::Body;
 use crate::state::{apply_step, KeyframeState};
 use crate::step::{hierarchical_step, StepWorkspace};
-
-/// Tunables of the iteration. The defaults are what the tests and benches use.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SolverConfig {
-    /// Initial damping λ (dimensionless: it scales the metric W).
-    pub lambda_initial: f64,
-    /// Floor of λ.
-    pub lambda_min: f64,
-    /// λ above which the solve is reported as stalled.
-    pub lambda_max: f64,
-    /// Largest secondary step `‖α P g‖∞` (rad for joints, m for positions); α ≤ 1 (a full
-    /// projected Newton step) in any case.
-    pub max_secondary_step: f64,
-    /// Largest primary step `‖Δx₁‖∞` (same units); longer steps are scaled down.
-    pub max_primary_step: f64,
-    /// Scale of the layout's metric added to the cost curvature in W (keeps W positive where the
-    /// cost has no curvature: objects, robot joints without motion cost).
-    pub metric_floor: f64,
-    /// Halvings of α tried per iteration before the primary step alone is tried.
-    pub max_backtracks: usize,
-    /// Relative cost change below which an iteration counts as stationary.
-    pub cost_tolerance: f64,
-    /// Consecutive stationary, feasible iterations that mean convergence.
-    pub stationary_iterations: usize,
-    /// Use the dense baseline of the normal equations instead of the sparse Cholesky (benchmarks).
-    pub dense: bool,
-    /// From a feasible point, correct the drift of the active rows after a trial step with a
-    /// secondary part with one more solve through the same factor (no new factorisation) before
-    /// judging the trial.
-    pub second_order_correction: bool,
-    /// Release interval rows resting at a bound when the cost pulls them inwards (see
-    /// `release_bounds`).
-    pub release_bounds: bool,
-}
-
-impl Default for SolverConfig {
-    fn default() -> Self {
-        Self {
-            lambda_initial: 1e-2,
-            lambda_min: 1e-6,
-            lambda_max: 1e6,
-            max_secondary_step: 0.1,
-            max_primary_step: 0.5,
-            metric_floor: 0.01,
-            max_backtracks: 4,
-            cost_tolerance: 1e-6,
-            stationary_iterations: 3,
-            dense: false,
-            second_order_correction: true,
-            release_bounds: true,
-        }
-    }
-}
 
 /// Why a solve cannot go on.
 #[derive(Debug, Error)]
@@ -117,6 +65,11 @@ pub struct IterationReport {
     pub stalled: bool,
     /// Trial points evaluated in this iteration (1 + backtracks).
     pub trials: usize,
+    /// Evaluations of kinematics, rows and cost in this iteration (linearisation, trials, their
+    /// second-order corrections).
+    pub evaluations: usize,
+    /// Numeric factorisations in this iteration (1, or 2 when rows were released).
+    pub factorizations: usize,
 }
 
 /// The solver: problem, cost, current solution and every workspace.
@@ -145,6 +98,7 @@ pub struct TccSolver {
     lambda: f64,
     alpha: f64,
     feasible0: bool,
+    evaluations: usize,
     report: IterationReport,
     stationary: usize,
     rejections: usize,
@@ -185,6 +139,7 @@ impl TccSolver {
             lambda: config.lambda_initial,
             alpha: 1.0,
             feasible0: false,
+            evaluations: 0,
             report: IterationReport::default(),
             stationary: 0,
             rejections: 0,
@@ -325,27 +280,12 @@ impl TccSolver {
         {
             *w = self.config.metric_floor * base + curv;
         }
-        hierarchical_step(
-            &mut self.normal,
-            &self.jacobian,
-            &self.values.error,
-            &self.values.weight,
-            &self.metric,
-            self.lambda,
-            &self.gradient,
-            &mut self.step,
-        )?;
+        self.compute_step()?;
+        self.evaluations = 1;
+        let mut factorizations = 1;
         if self.config.release_bounds && self.release_bounds() {
-            hierarchical_step(
-                &mut self.normal,
-                &self.jacobian,
-                &self.values.error,
-                &self.values.weight,
-                &self.metric,
-                self.lambda,
-                &self.gradient,
-                &mut self.step,
-            )?;
+            self.compute_step()?;
+            factorizations += 1;
         }
         limit_inf_norm(&mut self.step.dx_primary, self.config.max_primary_step);
         self.weights0.copy_from_slice(&self.values.weight);
@@ -423,6 +363,8 @@ impl TccSolver {
         }
         report.lambda = self.lambda;
         report.trials = trials;
+        report.evaluations = self.evaluations;
+        report.factorizations = factorizations;
         report.stalled = self.lambda > self.config.lambda_max;
         report.converged = report.max_error_ratio <= 1.0
             && (self.stationary >= self.config.stationary_iterations
@@ -453,6 +395,7 @@ impl TccSolver {
         }
         apply_step(&mut self.trial, &self.problem.layout, &self.dx);
         self.clamp_robot_in(true);
+        self.evaluations += 1;
         self.kin
             .update(&self.problem.scene, &self.trial)
             .map_err(|e| SolverError::Diverged(e.to_string()))?;
@@ -466,6 +409,7 @@ impl TccSolver {
             self.normal.solve_in_place(&mut self.correction);
             limit_inf_norm(&mut self.correction, self.config.max_primary_step);
             apply_step(&mut self.trial, &self.problem.layout, &self.correction);
+            self.evaluations += 1;
             self.clamp_robot_in(true);
             self.kin
                 .update(&self.problem.scene, &self.trial)
@@ -500,6 +444,21 @@ impl TccSolver {
             max_error_ratio(&self.problem, &self.values),
             c,
         ))
+    }
+
+    /// The hierarchical step at the current linearisation, weights and metric.
+    fn compute_step(&mut self) -> Result<(), SolverError> {
+        hierarchical_step(
+            &mut self.normal,
+            &self.jacobian,
+            &self.values.error,
+            &self.values.weight,
+            &self.metric,
+            self.lambda,
+            &self.gradient,
+            &mut self.step,
+        )?;
+        Ok(())
     }
 
     /// Interval rows that are active only because they sit at a bound (error 0, within the margin)

@@ -1,0 +1,54 @@
+//! Tunables of the TCC iteration ([`crate::solver::TccSolver`]).
+
+/// Tunables of the iteration. The defaults are what the tests and benches use.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverConfig {
+    /// Initial damping λ (dimensionless: it scales the metric W).
+    pub lambda_initial: f64,
+    /// Floor of λ.
+    pub lambda_min: f64,
+    /// λ above which the solve is reported as stalled.
+    pub lambda_max: f64,
+    /// Largest secondary step `‖α P g‖∞` (rad for joints, m for positions); α ≤ 1 (a full
+    /// projected Newton step) in any case.
+    pub max_secondary_step: f64,
+    /// Largest primary step `‖Δx₁‖∞` (same units); longer steps are scaled down.
+    pub max_primary_step: f64,
+    /// Scale of the layout's metric added to the cost curvature in W (keeps W positive where the
+    /// cost has no curvature: objects, robot joints without motion cost).
+    pub metric_floor: f64,
+    /// Halvings of α tried per iteration before the primary step alone is tried.
+    pub max_backtracks: usize,
+    /// Relative cost change below which an iteration counts as stationary.
+    pub cost_tolerance: f64,
+    /// Consecutive stationary, feasible iterations that mean convergence.
+    pub stationary_iterations: usize,
+    /// Use the dense baseline of the normal equations instead of the sparse Cholesky (benchmarks).
+    pub dense: bool,
+    /// From a feasible point, correct the drift of the active rows after a trial step with a
+    /// secondary part with one more solve through the same factor (no new factorisation) before
+    /// judging the trial.
+    pub second_order_correction: bool,
+    /// Release interval rows resting at a bound when the cost pulls them inwards (see
+    /// `release_bounds`).
+    pub release_bounds: bool,
+}
+
+impl Default for SolverConfig {
+    fn default() -> Self {
+        Self {
+            lambda_initial: 1e-2,
+            lambda_min: 1e-6,
+            lambda_max: 1e6,
+            max_secondary_step: 0.1,
+            max_primary_step: 0.5,
+            metric_floor: 0.01,
+            max_backtracks: 4,
+            cost_tolerance: 1e-6,
+            stationary_iterations: 3,
+            dense: false,
+            second_order_correction: true,
+            release_bounds: true,
+        }
+    }
+}

@@ -205,6 +205,22 @@ pub enum TaskSpec {
         /// Clearance, m.
         margin_m: f64,
     },
+    /// Collision avoidance: each human frame at least `min_m` from each object's centre (its grasp
+    /// frame).
+    Clear {
+        /// Human frame names.
+        frames: Vec<String>,
+        /// Object names.
+        objects: Vec<String>,
+        /// Minimum distance, m.
+        min_m: f64,
+    },
+    /// These human joints keep their values along the chain (chained, unbounded: by Algorithm 1 a
+    /// constancy between consecutive keyframes that both state it).
+    HoldJoints {
+        /// Joint names.
+        joints: Vec<String>,
+    },
     /// A human joint within an interval (deg).
     Joint {
         /// Joint name.

@@ -111,6 +111,19 @@ const X: [bool; 3] = [true, false, false];
 const Z: [bool; 3] = [false, false, true];
 const INF: f64 = f64::INFINITY;
 
+fn joint_id(sites: &Sites, joint: &str, ctx: &str) -> Result<usize, ScenarioError> {
+    sites
+        .scene
+        .subject
+        .model
+        .joint_id(joint)
+        .map_err(|_| ScenarioError::UnknownName {
+            what: "joint",
+            name: joint.to_owned(),
+            context: ctx.to_owned(),
+        })
+}
+
 /// Expands the tasks of keyframe `kf` (named `kf_name`) into blocks.
 pub fn expand(
     sites: &Sites,
@@ -494,22 +507,55 @@ pub fn expand(
                     )?;
                 }
             }
+            TaskSpec::Clear {
+                frames,
+                objects,
+                min_m,
+            } => {
+                for f in frames {
+                    let s = sites.human(f, &ctx)?;
+                    for name in objects {
+                        let o = sites.object(name, &ctx)?;
+                        let centre = sites
+                            .object_frame(o, "grasp", &ctx)
+                            .or_else(|_| sites.object_frame(o, "power_grasp", &ctx))?;
+                        let kind = RowKind::Distance { a: s, b: centre };
+                        out.push(
+                            &format!("{f}_clear_of_{name}"),
+                            kind,
+                            vec![*min_m],
+                            vec![INF],
+                            LENGTH_TOLERANCE_M,
+                            false,
+                            vec![o],
+                        )?;
+                    }
+                }
+            }
+            TaskSpec::HoldJoints { joints } => {
+                for joint in joints {
+                    let j = joint_id(sites, joint, &ctx)?;
+                    let kind = RowKind::Joint {
+                        body: Body::Human,
+                        joint: j,
+                    };
+                    out.push(
+                        &format!("{joint}_held"),
+                        kind,
+                        vec![-INF],
+                        vec![INF],
+                        ROTATION_TOLERANCE_RAD,
+                        true,
+                        vec![],
+                    )?;
+                }
+            }
             TaskSpec::Joint {
                 joint,
                 lo_deg,
                 hi_deg,
             } => {
-                let j =
-                    sites
-                        .scene
-                        .subject
-                        .model
-                        .joint_id(joint)
-                        .map_err(|_| ScenarioError::UnknownName {
-                            what: "joint",
-                            name: joint.clone(),
-                            context: ctx.clone(),
-                        })?;
+                let j = joint_id(sites, joint, &ctx)?;
                 let kind = RowKind::Joint {
                     body: Body::Human,
                     joint: j,

@@ -225,11 +225,14 @@ fn scenario_errors_name_the_input_and_the_problem() {
 }
 
 #[test]
-fn the_dense_baseline_computes_the_same_solution() {
+fn the_dense_baseline_computes_the_same_step() {
+    // One iteration from the same state: the same linearisation, so the same step up to the
+    // rounding of two factorisations (later iterates diverge slowly: at λ = 1e-6 the damped normal
+    // matrix is badly conditioned and rounding differences grow).
     let scn = common::load("linear_pour");
     let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0]).unwrap();
     let built = scn.build(&sensed, BuildOptions::default()).unwrap();
-    let mut reports = Vec::new();
+    let mut solvers = Vec::new();
     for dense in [false, true] {
         let config = SolverConfig {
             dense,
@@ -242,19 +245,26 @@ fn the_dense_baseline_computes_the_same_solution() {
             config,
         )
         .unwrap();
-        for _ in 0..10 {
-            s.iterate().unwrap();
-        }
-        reports.push(s.report());
+        s.iterate().unwrap();
+        solvers.push(s);
     }
-    let (sp, de) = (reports[0], reports[1]);
+    let (sp, de) = (&solvers[0], &solvers[1]);
+    let mut worst: f64 = 0.0;
+    for (a, b) in sp.states().iter().zip(de.states()) {
+        for (x, y) in a
+            .human_q
+            .iter()
+            .zip(&b.human_q)
+            .chain(a.robot_q.iter().zip(&b.robot_q))
+        {
+            worst = worst.max((x - y).abs());
+        }
+    }
+    assert!(worst < 1e-8, "sparse and dense steps differ by {worst}");
+    let (rs, rd) = (sp.report(), de.report());
     assert!(
-        (sp.cost.total - de.cost.total).abs() <= 1e-6 * sp.cost.total,
-        "{sp:?} vs {de:?}"
-    );
-    assert!(
-        (sp.merit - de.merit).abs() <= 1e-6 * sp.merit.max(1e-9),
-        "{sp:?} vs {de:?}"
+        (rs.cost.total - rd.cost.total).abs() <= 1e-9 * rs.cost.total,
+        "{rs:?} vs {rd:?}"
     );
 }
 
@@ -323,4 +333,34 @@ fn every_method_gives_a_feasible_prediction() {
             );
         }
     }
+}
+
+#[test]
+fn held_joints_keep_one_value_along_the_chain() {
+    let text = linear_text().replace(
+        "{ task = \"grasp\", hand = \"right\", object = \"bottle\" },",
+        "{ task = \"grasp\", hand = \"right\", object = \"bottle\" }, { task = \"hold_joints\", joints = [\"neck_rotation\", \"r_wrist_deviation\"] },",
+    );
+    assert!(text != linear_text());
+    let scn = from_text(&text).unwrap();
+    let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0]).unwrap();
+    let built = scn.build(&sensed, BuildOptions::default()).unwrap();
+    let mut solver =
+        TccSolver::new(built.problem, built.cost, built.states, SolverConfig::default()).unwrap();
+    let r = solver.solve(common::MAX_ITERATIONS).unwrap();
+    assert!(r.max_error_ratio <= 1.0);
+    let model = &scn.scene.subject.model;
+    // The grasp of the bottle stands in keyframes 1, 2, 3: the joints are one value there.
+    for name in ["neck_rotation", "r_wrist_deviation"] {
+        let j = model.joint_id(name).unwrap();
+        let q = |k: usize| solver.states()[k].human_q[j];
+        for k in [2, 3] {
+            assert!((q(k) - q(1)).abs() < 1e-3, "{name}: {} vs {}", q(k), q(1));
+        }
+    }
+    let j = model.joint_id("r_wrist_deviation").unwrap();
+    eprintln!(
+        "r_wrist_deviation held at {:.1}°",
+        solver.states()[1].human_q[j].to_degrees()
+    );
 }

@@ -38,6 +38,17 @@ pub enum RowKind {
         /// Axis in b's frame.
         axis_b: Vector3<f64>,
     },
+    /// Azimuth of an axis of a in b's frame, `y = atan2(u_y, u_x)` with `u = R_bᵀ R_a axis_a` (rad,
+    /// in (−π, π]; together with [`RowKind::AxisCosine`] against b's z, the axis's polar angles).
+    /// Undefined where the axis is along b's z. Intervals and constancies must not straddle ±π.
+    AxisAzimuth {
+        /// Site whose axis is measured.
+        a: Site,
+        /// Axis in a's frame.
+        axis_a: Vector3<f64>,
+        /// Reference site (`World` for the table frame).
+        b: Site,
+    },
     /// `y = |p_a − p_b|` (m).
     Distance {
         /// First point.
@@ -78,7 +89,10 @@ impl RowKind {
     pub fn dims(&self) -> usize {
         match self {
             RowKind::Position { axes, .. } => axes.iter().filter(|&&a| a).count(),
-            RowKind::AxisCosine { .. } | RowKind::Distance { .. } | RowKind::Joint { .. } => 1,
+            RowKind::AxisCosine { .. }
+            | RowKind::AxisAzimuth { .. }
+            | RowKind::Distance { .. }
+            | RowKind::Joint { .. } => 1,
             RowKind::Balance { .. } => 2,
             RowKind::RelativeRotation { .. } => 3,
         }
@@ -89,6 +103,7 @@ impl RowKind {
         match self {
             RowKind::Position { a, b, frame, .. } => vec![*a, *b, *frame],
             RowKind::AxisCosine { a, b, .. }
+            | RowKind::AxisAzimuth { a, b, .. }
             | RowKind::Distance { a, b }
             | RowKind::RelativeRotation { a, b } => {
                 vec![*a, *b]
@@ -245,6 +260,18 @@ fn evaluate_kind(
             out.y[0] += sign * u.dot(&v);
             out.push(kf, *a, scaled(ang(&[u.cross(&v)]), sign));
             out.push(kf, *b, scaled(ang(&[v.cross(&u)]), sign));
+        }
+        RowKind::AxisAzimuth { a, axis_a, b } => {
+            let ((_, ra), (_, rb)) = (pose(a), pose(b));
+            let w = ra * axis_a;
+            let u = rb.transpose() * w;
+            let r2 = (u.x * u.x + u.y * u.y).max(1e-12);
+            out.y[0] += sign * u.y.atan2(u.x);
+            // dφ = cᵀ du_b with c = (−u_y, u_x, 0)/r², du_b = R_bᵀ ((ω_a − ω_b) × w).
+            let c = rb * Vector3::new(-u.y / r2, u.x / r2, 0.0);
+            let k = w.cross(&c);
+            out.push(kf, *a, scaled(ang(&[k]), sign));
+            out.push(kf, *b, scaled(ang(&[k]), -sign));
         }
         RowKind::Distance { a, b } => {
             let d = pose(a).0 - pose(b).0;

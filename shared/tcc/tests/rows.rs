@@ -63,6 +63,26 @@ fn row_jacobians_match_finite_differences() {
             None,
         ),
         block(
+            "azimuth of the hand's axis in the bottle frame",
+            RowKind::AxisAzimuth {
+                a: h("r_power_grasp"),
+                axis_a: Vector3::x(),
+                b: common::site(&scene, bottle, "bottle"),
+            },
+            2,
+            None,
+        ),
+        block(
+            "azimuth constancy in the world",
+            RowKind::AxisAzimuth {
+                a: h("pelvis"),
+                axis_a: Vector3::x(),
+                b: Site::World,
+            },
+            2,
+            Some(1),
+        ),
+        block(
             "distance",
             RowKind::Distance {
                 a: h("head_com"),

@@ -205,6 +205,11 @@ impl NormalSolver {
     pub fn n(&self) -> usize {
         self.n
     }
+
+    /// Stored entries of the Cholesky factor (the fill of the ordering).
+    pub fn factor_len(&self) -> usize {
+        self.l_values.len()
+    }
 }
 
 impl NormalEquations for NormalSolver {

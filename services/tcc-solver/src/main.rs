@@ -1,6 +1,7 @@
-//! `tcc-solver`: solve a scenario once, run the paper's evaluation study, or benchmark the solver.
+//! `tcc-solver`: the solver daemon (`run`), one solve, the paper's evaluation study, the benchmark.
 
 mod bench;
+mod daemon;
 
 use std::path::PathBuf;
 
@@ -35,6 +36,20 @@ enum Command {
         /// Iteration limit.
         #[arg(long, default_value_t = 600)]
         max_iterations: usize,
+    },
+    /// The solver daemon: subscribes ObjectPoses and HumanPosture, publishes Prediction and
+    /// InterventionGoals, answers status queries; until SIGINT/SIGTERM. The iceoryx2 domain comes
+    /// from ASSIST_IOX2_PREFIX / ASSIST_IOX2_ROOT.
+    Run {
+        /// Scenario name or path.
+        #[arg(long, default_value = "linear_pour")]
+        scenario: String,
+        /// Tick of the anytime loop, ms (iterations run for 80 % of it).
+        #[arg(long, default_value_t = 50)]
+        budget_ms: u64,
+        /// Inputs older than this mark the status degraded and the goals not valid, s.
+        #[arg(long, default_value_t = 1.0)]
+        max_input_age_s: f64,
     },
     /// The paper's evaluation: the four-method study on the linear and the tree scenario, the
     /// personalised predictions and the divergent tree; tables, plots and pictures into `--out`.
@@ -135,6 +150,18 @@ fn main() -> Result<()> {
                 println!("keyframe {k} {}: {}", kf.name, names.join(", "));
             }
         }
+        Command::Run {
+            scenario,
+            budget_ms,
+            max_input_age_s,
+        } => daemon::run(
+            &cli.calibration,
+            &scenario_path(&cli.calibration, &scenario),
+            daemon::DaemonOptions {
+                budget: std::time::Duration::from_millis(budget_ms.max(1)),
+                max_input_age: std::time::Duration::from_secs_f64(max_input_age_s.max(0.0)),
+            },
+        )?,
         Command::Study { samples, seed, out } => {
             let command = format!(
                 "tcc-solver --calibration {} study --samples {samples} --seed {seed} --out {}",

@@ -184,7 +184,9 @@ impl TccSolver {
         self.report
     }
 
-    /// Replaces the measurement (keyframe 0) and warm-starts from the current solution.
+    /// Replaces the measurement (keyframe 0) and warm-starts from the current solution. The constant
+    /// dimensions of the other keyframes follow the measurement (so this is for problems built
+    /// around the measurement, not for ones with dimensions fixed elsewhere).
     pub fn set_measurement(&mut self, measured: &KeyframeState) -> Result<(), SolverError> {
         let cur = &self.states[0];
         if measured.human_q.len() != cur.human_q.len()
@@ -219,6 +221,29 @@ impl TccSolver {
             ));
         }
         self.states[0].copy_from(measured);
+        // Constant dimensions of later keyframes (objects nobody moves, the robot where it does not
+        // intervene, locked joints) are the measurement too.
+        let layout = &self.problem.layout;
+        let (head, rest) = self.states.split_at_mut(1);
+        let m = &head[0];
+        for (i, st) in rest.iter_mut().enumerate() {
+            let k = i + 1;
+            for (j, q) in st.human_q.iter_mut().enumerate() {
+                if layout.col(k, Body::Human, j).is_none() {
+                    *q = m.human_q[j];
+                }
+            }
+            for (j, q) in st.robot_q.iter_mut().enumerate() {
+                if layout.col(k, Body::Robot, j).is_none() {
+                    *q = m.robot_q[j];
+                }
+            }
+            for (o, p) in st.objects.iter_mut().enumerate() {
+                if layout.col(k, Body::Object(o), 0).is_none() {
+                    *p = m.objects[o];
+                }
+            }
+        }
         self.lambda = self.lambda.max(self.config.lambda_initial);
         self.alpha = 1.0;
         self.stationary = 0;

@@ -1,0 +1,187 @@
+//! `assistctl`: `status` (every daemon alive or dead, pid, uptime, inputs, solver timing, goals,
+//! errors; `--json` for scripts) and `cleanup` (remove what dead nodes left behind). Talks in the
+//! iceoryx2 domain of ASSIST_IOX2_PREFIX / ASSIST_IOX2_ROOT.
+
+use std::time::Duration;
+
+use anyhow::Result;
+use assist_ipc::{query_status, Domain};
+use assist_msgs::services::daemons;
+use assist_msgs::{text_of, DaemonStatus};
+use clap::{Parser, Subcommand};
+use serde::Serialize;
+
+#[derive(Parser)]
+#[command(about = "Status of the assistive-robot daemons")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Every daemon: alive or dead, and what it reports.
+    Status {
+        /// One JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// How long to wait for each daemon's answer, ms.
+        #[arg(long, default_value_t = 300)]
+        timeout_ms: u64,
+    },
+    /// Removes the resources of dead nodes (crashed daemons).
+    Cleanup,
+}
+
+#[derive(Serialize)]
+struct InputReport {
+    topic: String,
+    received: u64,
+    rejected: u64,
+    rate_hz: f64,
+    last_age_s: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct DaemonReport {
+    daemon: String,
+    alive: bool,
+    dead_nodes: usize,
+    pid: Option<i64>,
+    answered: bool,
+    uptime_s: Option<f64>,
+    degraded: Option<bool>,
+    inputs: Vec<InputReport>,
+    iterations: Option<u64>,
+    iteration_ms_p50: Option<f64>,
+    iteration_ms_p99: Option<f64>,
+    goals_valid: Option<u32>,
+    errors: Option<u64>,
+    c2: Option<f64>,
+    max_error_ratio: Option<f64>,
+    last_error: Option<String>,
+}
+
+fn report(daemon: &str, nodes: &[assist_ipc::NodeInfo], status: Option<DaemonStatus>) -> DaemonReport {
+    let alive = nodes.iter().find(|n| n.name == daemon && n.alive);
+    let dead_nodes = nodes.iter().filter(|n| n.name == daemon && !n.alive).count();
+    let s = status.as_ref();
+    DaemonReport {
+        daemon: daemon.to_owned(),
+        alive: alive.is_some(),
+        dead_nodes,
+        pid: alive.map(|n| n.pid),
+        answered: s.is_some(),
+        uptime_s: s.map(|s| s.uptime_s),
+        degraded: s.map(|s| s.degraded != 0),
+        inputs: s
+            .map(|s| {
+                s.inputs[..s.n_inputs as usize]
+                    .iter()
+                    .map(|i| InputReport {
+                        topic: i.topic.as_str().unwrap_or("?").to_owned(),
+                        received: i.received,
+                        rejected: i.rejected,
+                        rate_hz: i.rate_hz,
+                        last_age_s: (i.last_age_s >= 0.0).then_some(i.last_age_s),
+                    })
+                    .collect()
+            })
+            .unwrap_or_default(),
+        iterations: s.map(|s| s.iterations),
+        iteration_ms_p50: s.map(|s| s.iteration_ms_p50),
+        iteration_ms_p99: s.map(|s| s.iteration_ms_p99),
+        goals_valid: s.map(|s| s.goals_valid),
+        errors: s.map(|s| s.errors),
+        c2: s.map(|s| s.c2),
+        max_error_ratio: s.map(|s| s.max_error_ratio),
+        last_error: s.map(|s| text_of(&s.last_error)).filter(|e| !e.is_empty()),
+    }
+}
+
+fn print_table(reports: &[DaemonReport]) {
+    for r in reports {
+        let state = match (r.alive, r.dead_nodes) {
+            (true, _) => "alive".to_owned(),
+            (false, 0) => "not running".to_owned(),
+            (false, n) => format!("dead ({n} stale node(s): assistctl cleanup)"),
+        };
+        println!(
+            "{:18} {state}{}",
+            r.daemon,
+            r.pid.map(|p| format!(", pid {p}")).unwrap_or_default()
+        );
+        if !r.answered {
+            if r.alive {
+                println!("    no answer to the status query");
+            }
+            continue;
+        }
+        println!(
+            "    uptime {:.1} s, {}, errors {}",
+            r.uptime_s.unwrap_or(0.0),
+            if r.degraded == Some(true) {
+                "DEGRADED"
+            } else {
+                "ok"
+            },
+            r.errors.unwrap_or(0)
+        );
+        for i in &r.inputs {
+            println!(
+                "    input {:28} {:6} received {:4} rejected {:6.1} Hz, last {}",
+                i.topic,
+                i.received,
+                i.rejected,
+                i.rate_hz,
+                i.last_age_s
+                    .map(|a| format!("{a:.2} s ago"))
+                    .unwrap_or_else(|| "never".into())
+            );
+        }
+        if let Some(it) = r.iterations {
+            println!(
+                "    solver: {it} iterations, p50 {:.2} ms, p99 {:.2} ms, c2 {:.4}, max error/tolerance {:.2}, valid goals {}",
+                r.iteration_ms_p50.unwrap_or(0.0),
+                r.iteration_ms_p99.unwrap_or(0.0),
+                r.c2.unwrap_or(0.0),
+                r.max_error_ratio.unwrap_or(0.0),
+                r.goals_valid.unwrap_or(0)
+            );
+        }
+        if let Some(e) = &r.last_error {
+            println!("    last error: {e}");
+        }
+    }
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    let domain = Domain::from_env()?;
+    match cli.command {
+        Command::Status { json, timeout_ms } => {
+            let nodes = domain.list_nodes()?;
+            let node = domain.node(&format!("assistctl-{}", std::process::id()))?;
+            let mut reports = Vec::new();
+            for daemon in daemons::ALL {
+                let alive = nodes.iter().any(|n| n.name == daemon && n.alive);
+                let status = if alive {
+                    query_status(&node, daemon, Duration::from_millis(timeout_ms))?
+                } else {
+                    None
+                };
+                reports.push(report(daemon, &nodes, status));
+            }
+            if json {
+                println!("{}", serde_json::to_string_pretty(&reports)?);
+            } else {
+                print_table(&reports);
+            }
+        }
+        Command::Cleanup => {
+            let n = domain.cleanup_dead_nodes()?;
+            println!("cleaned up {n} dead node(s)");
+        }
+    }
+    Ok(())
+}

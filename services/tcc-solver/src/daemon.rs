@@ -1,0 +1,487 @@
+//! `tcc-solver run`: the solver daemon. Subscribes ObjectPoses and HumanPosture and maps them onto
+//! keyframe 0; runs the anytime loop (each tick of `budget` runs iterations for most of the tick,
+//! coupled and, for the expected gain, without intervention); publishes Prediction and
+//! InterventionGoals; answers status queries. Inputs older than `max_input_age` mark the status
+//! degraded and the goals not valid. Bad input is logged, counted and dropped; the loop keeps
+//! serving. SIGINT/SIGTERM end the loop cleanly.
+
+use std::collections::VecDeque;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use anyhow::Result;
+use assist_ipc::{now_ns, Domain, Ipc, StatusServer, TopicPublisher, TopicSubscriber};
+use assist_model::Pose;
+use assist_msgs::services::{self, daemons};
+use assist_msgs::{
+    fixed_text, DaemonStatus, Header, HumanPosture, InputStatus, InterventionGoal, InterventionGoals,
+    KeyframeMsg, Name, ObjectPoses, PoseMsg, Prediction, Zeroed, MAX_GOALS, MAX_HUMAN_JOINTS, MAX_KEYFRAMES,
+    MAX_OBJECTS, MAX_ROBOT_JOINTS, SCHEMA_VERSION,
+};
+use assist_scenario::{BuildOptions, Scenario};
+use assist_tcc::solver::{SolverConfig, TccSolver};
+use assist_tcc::state::KeyframeState;
+use iceoryx2::prelude::*;
+use nalgebra::{Quaternion, Translation3, UnitQuaternion};
+
+/// Options of the daemon.
+#[derive(Debug, Clone, Copy)]
+pub struct DaemonOptions {
+    /// Tick of the anytime loop (iterations run for 80 % of it).
+    pub budget: Duration,
+    /// Inputs older than this mark the status degraded and the goals not valid.
+    pub max_input_age: Duration,
+}
+
+/// Receive statistics of one input topic.
+struct InputStats {
+    topic: &'static str,
+    received: u64,
+    rejected: u64,
+    recent: VecDeque<Instant>,
+}
+
+impl InputStats {
+    fn new(topic: &'static str) -> Self {
+        Self {
+            topic,
+            received: 0,
+            rejected: 0,
+            recent: VecDeque::new(),
+        }
+    }
+
+    fn accept(&mut self) {
+        self.received += 1;
+        self.recent.push_back(Instant::now());
+        while self.recent.len() > 50 {
+            self.recent.pop_front();
+        }
+    }
+
+    fn age(&self) -> Option<Duration> {
+        self.recent.back().map(|t| t.elapsed())
+    }
+
+    fn status(&self) -> InputStatus {
+        let rate_hz = match (self.recent.front(), self.recent.back()) {
+            (Some(a), Some(b)) if self.recent.len() > 1 && *b > *a => {
+                (self.recent.len() - 1) as f64 / (*b - *a).as_secs_f64()
+            }
+            _ => 0.0,
+        };
+        InputStatus {
+            topic: Name::new(self.topic),
+            received: self.received,
+            rejected: self.rejected,
+            rate_hz,
+            last_age_s: self.age().map_or(-1.0, |a| a.as_secs_f64()),
+        }
+    }
+}
+
+/// Why an input was rejected.
+pub fn check_object_poses(
+    msg: &ObjectPoses,
+    scn: &Scenario,
+) -> std::result::Result<Vec<(usize, Pose)>, String> {
+    if msg.header.schema_version != SCHEMA_VERSION {
+        return Err(format!(
+            "ObjectPoses seq {}: schema version {} (expected {SCHEMA_VERSION})",
+            msg.header.seq, msg.header.schema_version
+        ));
+    }
+    if msg.count as usize > MAX_OBJECTS {
+        return Err(format!(
+            "ObjectPoses seq {}: count {} > {MAX_OBJECTS}",
+            msg.header.seq, msg.count
+        ));
+    }
+    let mut out = Vec::new();
+    for o in &msg.objects[..msg.count as usize] {
+        let name = o
+            .name
+            .as_str()
+            .ok_or_else(|| format!("ObjectPoses seq {}: a name is not UTF-8", msg.header.seq))?;
+        let Some(index) = scn.names.iter().position(|n| n == name) else {
+            return Err(format!(
+                "ObjectPoses seq {}: unknown object \"{name}\"",
+                msg.header.seq
+            ));
+        };
+        out.push((
+            index,
+            pose_of(&o.pose).map_err(|e| format!("ObjectPoses seq {}, {name}: {e}", msg.header.seq))?,
+        ));
+    }
+    Ok(out)
+}
+
+/// The human configuration of a posture message, checked against the model size.
+pub fn check_posture(msg: &HumanPosture, nq: usize) -> std::result::Result<Vec<f64>, String> {
+    if msg.header.schema_version != SCHEMA_VERSION {
+        return Err(format!(
+            "HumanPosture seq {}: schema version {} (expected {SCHEMA_VERSION})",
+            msg.header.seq, msg.header.schema_version
+        ));
+    }
+    if msg.nq as usize != nq {
+        return Err(format!(
+            "HumanPosture seq {}: {} joints, the model has {nq}",
+            msg.header.seq, msg.nq
+        ));
+    }
+    let q = msg.q[..nq].to_vec();
+    if q.iter().any(|v| !v.is_finite()) {
+        return Err(format!(
+            "HumanPosture seq {}: NaN or infinite joint value",
+            msg.header.seq
+        ));
+    }
+    Ok(q)
+}
+
+fn pose_of(p: &PoseMsg) -> std::result::Result<Pose, String> {
+    let [x, y, z, w] = p.quaternion_xyzw;
+    let all = p.position_m.iter().chain(&p.quaternion_xyzw);
+    if all.clone().any(|v| !v.is_finite()) {
+        return Err("NaN or infinite pose".into());
+    }
+    let q = Quaternion::new(w, x, y, z);
+    if (q.norm() - 1.0).abs() > 1e-3 {
+        return Err(format!("quaternion of norm {:.4}, not a rotation", q.norm()));
+    }
+    let r = UnitQuaternion::from_quaternion(q).to_rotation_matrix();
+    Ok(Pose::from_parts(
+        Translation3::new(p.position_m[0], p.position_m[1], p.position_m[2]),
+        r,
+    ))
+}
+
+/// A pose as a message.
+pub fn pose_msg(p: &Pose) -> PoseMsg {
+    let q = UnitQuaternion::from_rotation_matrix(&p.rotation);
+    PoseMsg {
+        position_m: [p.translation.x, p.translation.y, p.translation.z],
+        quaternion_xyzw: [q.i, q.j, q.k, q.w],
+    }
+}
+
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
+}
+
+/// The daemon's state between wake-ups.
+struct Daemon {
+    scn: Scenario,
+    coupled: TccSolver,
+    none: TccSolver,
+    measured: KeyframeState,
+    objects_in: InputStats,
+    posture_in: InputStats,
+    iteration_ms: VecDeque<f64>,
+    iterations: u64,
+    errors: u64,
+    last_error: String,
+    started: Instant,
+    newest_stamp_ns: u64,
+    opts: DaemonOptions,
+}
+
+impl Daemon {
+    fn note_error(&mut self, e: String) {
+        eprintln!("tcc-solver: {e}");
+        self.last_error = e;
+    }
+
+    fn fresh(&self) -> bool {
+        let fresh = |s: &InputStats| s.age().is_some_and(|a| a <= self.opts.max_input_age);
+        fresh(&self.objects_in) && fresh(&self.posture_in)
+    }
+
+    fn apply_measurement(&mut self) {
+        for solver in [&mut self.coupled, &mut self.none] {
+            if let Err(e) = solver.set_measurement(&self.measured) {
+                self.errors += 1;
+                eprintln!("tcc-solver: measurement refused: {e}");
+            }
+        }
+    }
+
+    /// Runs iterations for 80 % of the budget (60 % coupled, 20 % reference).
+    fn run_iterations(&mut self) {
+        let start = Instant::now();
+        let (coupled_until, none_until) = (self.opts.budget.mul_f64(0.6), self.opts.budget.mul_f64(0.8));
+        for (which, until) in [(0, coupled_until), (1, none_until)] {
+            loop {
+                let solver = if which == 0 {
+                    &mut self.coupled
+                } else {
+                    &mut self.none
+                };
+                let r = solver.report();
+                if r.converged || r.stalled || start.elapsed() >= until {
+                    break;
+                }
+                let t = Instant::now();
+                if let Err(e) = solver.iterate() {
+                    self.errors += 1;
+                    self.note_error(format!("solve failed: {e}; restarting from the measurement"));
+                    let m = self.measured.clone();
+                    let solver = if which == 0 {
+                        &mut self.coupled
+                    } else {
+                        &mut self.none
+                    };
+                    let _ = solver.set_measurement(&m);
+                    break;
+                }
+                if which == 0 {
+                    self.iterations += 1;
+                    self.iteration_ms.push_back(t.elapsed().as_secs_f64() * 1e3);
+                    while self.iteration_ms.len() > 2000 {
+                        self.iteration_ms.pop_front();
+                    }
+                }
+            }
+        }
+    }
+
+    fn prediction(&self, seq: u64) -> Prediction {
+        let s = &self.coupled;
+        let mut p = Prediction::zeroed();
+        p.header = Header::new(seq, self.newest_stamp_ns);
+        p.iteration = self.iterations;
+        let kfs = s.problem.graph.keyframes();
+        p.n_keyframes = kfs.len().min(MAX_KEYFRAMES) as u32;
+        p.nq = s.states()[0].human_q.len().min(MAX_HUMAN_JOINTS) as u32;
+        p.robot_nq = s.states()[0].robot_q.len().min(MAX_ROBOT_JOINTS) as u32;
+        p.n_objects = s.states()[0].objects.len().min(MAX_OBJECTS) as u32;
+        p.max_error_ratio = s.report().max_error_ratio;
+        p.c2 = s.report().cost.ergonomic;
+        let weights = &s.cost.ergonomic.weights;
+        for (k, (kf, msg)) in kfs.iter().zip(p.keyframes.iter_mut()).enumerate() {
+            let st = &s.states()[k];
+            let mut m = KeyframeMsg::zeroed_keyframe();
+            m.name = Name::new(&kf.name);
+            m.parent = kf.parent.map_or(u32::MAX, |x| x as u32);
+            m.branch = kf.branch;
+            for (d, v) in m.human_q.iter_mut().zip(&st.human_q) {
+                *d = *v;
+            }
+            for (d, v) in m.robot_q.iter_mut().zip(&st.robot_q) {
+                *d = *v;
+            }
+            for (d, v) in m.objects.iter_mut().zip(&st.objects) {
+                *d = pose_msg(v);
+            }
+            m.c2 = s.ergonomic_terms()[k].weighted(weights);
+            *msg = m;
+        }
+        p
+    }
+
+    fn goals(&self, seq: u64) -> InterventionGoals {
+        let s = &self.coupled;
+        let valid = self.fresh() && s.report().max_error_ratio <= 1.0;
+        let gain = self.none.report().cost.ergonomic - s.report().cost.ergonomic;
+        let mut g = InterventionGoals::zeroed();
+        g.header = Header::new(seq, self.newest_stamp_ns);
+        for (i, &(o, k, arm)) in self.scn.interventions.iter().take(MAX_GOALS).enumerate() {
+            g.goals[i] = InterventionGoal {
+                id: ((o as u64 + 1) << 16) | k as u64,
+                object: Name::new(&self.scn.names[o]),
+                target: pose_msg(&s.states()[k].objects[o]),
+                before_keyframe: Name::new(&s.problem.graph.keyframes()[k].name),
+                arm: u32::from(arm == assist_model::human::profile::Hand::Right),
+                valid: u32::from(valid),
+                expected_gain: gain,
+            };
+            g.count += 1;
+        }
+        g
+    }
+
+    fn status(&self, request_id: u64) -> DaemonStatus {
+        let mut st = DaemonStatus::zeroed();
+        st.header = Header::new(0, now_ns());
+        st.request_id = request_id;
+        st.daemon = Name::new(daemons::TCC_SOLVER);
+        st.pid = std::process::id();
+        st.uptime_s = self.started.elapsed().as_secs_f64();
+        st.n_inputs = 2;
+        st.inputs[0] = self.objects_in.status();
+        st.inputs[1] = self.posture_in.status();
+        let valid = self.fresh() && self.coupled.report().max_error_ratio <= 1.0;
+        st.degraded = u32::from(!valid);
+        st.goals_valid = if valid {
+            self.scn.interventions.len() as u32
+        } else {
+            0
+        };
+        st.iterations = self.iterations;
+        let mut sorted: Vec<f64> = self.iteration_ms.iter().copied().collect();
+        sorted.sort_by(f64::total_cmp);
+        st.iteration_ms_p50 = percentile(&sorted, 0.5);
+        st.iteration_ms_p99 = percentile(&sorted, 0.99);
+        st.errors = self.errors;
+        st.c2 = self.coupled.report().cost.ergonomic;
+        st.max_error_ratio = self.coupled.report().max_error_ratio;
+        st.last_error = fixed_text(&self.last_error);
+        st
+    }
+}
+
+/// Helper for a zeroed keyframe message.
+trait ZeroedKeyframe {
+    fn zeroed_keyframe() -> Self;
+}
+
+impl ZeroedKeyframe for KeyframeMsg {
+    fn zeroed_keyframe() -> Self {
+        // SAFETY: numbers and byte arrays only; all-zero is a valid value.
+        unsafe { std::mem::zeroed() }
+    }
+}
+
+/// Runs the daemon until SIGINT/SIGTERM.
+pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<()> {
+    let scn = Scenario::load(scenario, calibration)?;
+    let base = assist_scenario::build::planar_pose(&scn.spec.human.base);
+    let measured = scn.sensed_state(&base)?;
+    let coupled_built = scn.build(&measured, BuildOptions::default())?;
+    let none_built = scn.build(
+        &measured,
+        BuildOptions {
+            interventions: false,
+            ..BuildOptions::default()
+        },
+    )?;
+    let config = SolverConfig::default();
+    let coupled = TccSolver::new(
+        coupled_built.problem,
+        coupled_built.cost,
+        coupled_built.states,
+        config,
+    )?;
+    let none = TccSolver::new(none_built.problem, none_built.cost, none_built.states, config)?;
+
+    let domain = Domain::from_env()?;
+    let node = domain.node(daemons::TCC_SOLVER)?;
+    let objects_sub = TopicSubscriber::<ObjectPoses>::new(&node, services::OBJECT_POSES)?;
+    let posture_sub = TopicSubscriber::<HumanPosture>::new(&node, services::HUMAN_POSTURE)?;
+    let mut prediction_pub = TopicPublisher::<Prediction>::new(&node, services::PREDICTION)?;
+    let mut goals_pub = TopicPublisher::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS)?;
+    let status = StatusServer::new(&node, daemons::TCC_SOLVER)?;
+    let waitset = WaitSetBuilder::new()
+        .create::<Ipc>()
+        .map_err(|e| anyhow::anyhow!("creating the WaitSet: {e:?}"))?;
+    let objects_guard = waitset
+        .attach_notification(&objects_sub.listener)
+        .map_err(|e| anyhow::anyhow!("attaching ObjectPoses: {e:?}"))?;
+    let posture_guard = waitset
+        .attach_notification(&posture_sub.listener)
+        .map_err(|e| anyhow::anyhow!("attaching HumanPosture: {e:?}"))?;
+    let tick = waitset
+        .attach_interval(opts.budget)
+        .map_err(|e| anyhow::anyhow!("attaching the tick: {e:?}"))?;
+    eprintln!(
+        "tcc-solver: scenario {} ({} keyframes, {} unknowns), domain prefix {}, pid {}",
+        scn.spec.name,
+        coupled.problem.graph.len(),
+        coupled.problem.layout.n(),
+        domain.prefix,
+        std::process::id()
+    );
+    let mut d = Daemon {
+        scn,
+        coupled,
+        none,
+        measured,
+        objects_in: InputStats::new(services::OBJECT_POSES),
+        posture_in: InputStats::new(services::HUMAN_POSTURE),
+        iteration_ms: VecDeque::new(),
+        iterations: 0,
+        errors: 0,
+        last_error: String::new(),
+        started: Instant::now(),
+        newest_stamp_ns: 0,
+        opts,
+    };
+    let nq = d.scn.scene.subject.model.nq();
+    let result = waitset.wait_and_process(|id| {
+        let mut changed = false;
+        if id.has_event_from(&objects_guard) {
+            let mut msgs = Vec::new();
+            if let Err(e) = objects_sub.drain(|m| msgs.push(*m)) {
+                d.errors += 1;
+                d.note_error(e.to_string());
+            }
+            for m in msgs {
+                match check_object_poses(&m, &d.scn) {
+                    Ok(poses) => {
+                        for (o, p) in poses {
+                            d.measured.objects[o] = p;
+                        }
+                        d.objects_in.accept();
+                        d.newest_stamp_ns = d.newest_stamp_ns.max(m.header.stamp_ns);
+                        changed = true;
+                    }
+                    Err(e) => {
+                        d.objects_in.rejected += 1;
+                        d.note_error(format!("rejected: {e}"));
+                    }
+                }
+            }
+        }
+        if id.has_event_from(&posture_guard) {
+            let mut msgs = Vec::new();
+            if let Err(e) = posture_sub.drain(|m| msgs.push(*m)) {
+                d.errors += 1;
+                d.note_error(e.to_string());
+            }
+            for m in msgs {
+                match check_posture(&m, nq) {
+                    Ok(q) => {
+                        d.measured.human_q = q;
+                        d.posture_in.accept();
+                        d.newest_stamp_ns = d.newest_stamp_ns.max(m.header.stamp_ns);
+                        changed = true;
+                    }
+                    Err(e) => {
+                        d.posture_in.rejected += 1;
+                        d.note_error(format!("rejected: {e}"));
+                    }
+                }
+            }
+        }
+        if changed {
+            d.apply_measurement();
+        }
+        if id.has_event_from(&tick) {
+            d.run_iterations();
+            let seq = prediction_pub.next_seq();
+            let p = d.prediction(seq);
+            let seq = goals_pub.next_seq();
+            let g = d.goals(seq);
+            if let Err(e) = prediction_pub.send(&p).and_then(|_| goals_pub.send(&g)) {
+                d.errors += 1;
+                d.note_error(e.to_string());
+            }
+        }
+        if let Err(e) = status.serve(|rid| d.status(rid)) {
+            d.errors += 1;
+            d.note_error(e.to_string());
+        }
+        CallbackProgression::Continue
+    });
+    match result {
+        Ok(r) => eprintln!("tcc-solver: stopping ({r:?}) after {} iterations", d.iterations),
+        Err(e) => return Err(anyhow::anyhow!("WaitSet failed: {e:?}")),
+    }
+    drop((tick, objects_guard, posture_guard));
+    Ok(())
+}

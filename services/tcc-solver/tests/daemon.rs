@@ -1,0 +1,190 @@
+//! The solver daemon as a separate process (issue 5 item 5): inputs published from the test, goals
+//! received, bad input counted, clean shutdown, no shared memory left behind. Runs in its own
+//! iceoryx2 domain (unique prefix and root), so it collides with nothing.
+
+use std::path::PathBuf;
+use std::process::{Child, Command};
+use std::time::{Duration, Instant};
+
+use assist_ipc::{now_ns, query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
+use assist_msgs::services::{self, daemons};
+use assist_msgs::{Header, HumanPosture, InterventionGoals, Name, ObjectPoses, PoseMsg, Zeroed};
+use assist_scenario::Scenario;
+use nalgebra::UnitQuaternion;
+
+struct Daemon(Child);
+
+impl Drop for Daemon {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn object_poses(scn: &Scenario, seq: u64) -> ObjectPoses {
+    let mut m = ObjectPoses::zeroed();
+    m.header = Header::new(seq, now_ns());
+    for (i, (name, pose)) in scn.names.iter().zip(&scn.measured_objects).enumerate() {
+        let q = UnitQuaternion::from_rotation_matrix(&pose.rotation);
+        m.objects[i].name = Name::new(name);
+        m.objects[i].pose = PoseMsg {
+            position_m: [pose.translation.x, pose.translation.y, pose.translation.z],
+            quaternion_xyzw: [q.i, q.j, q.k, q.w],
+        };
+        m.objects[i].tags_seen = 2;
+        m.count += 1;
+    }
+    m
+}
+
+fn posture(q: &[f64], seq: u64) -> HumanPosture {
+    let mut m = HumanPosture::zeroed();
+    m.header = Header::new(seq, now_ns());
+    m.nq = q.len() as u32;
+    m.q[..q.len()].copy_from_slice(q);
+    m
+}
+
+#[test]
+fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
+    let repo = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let calibration = repo.join("calibration");
+    let prefix = format!("assist_test_{}_", std::process::id());
+    let root = std::env::temp_dir().join(format!("assist-iox2-test-{}", std::process::id()));
+    let root_s = root.display().to_string();
+    let scn = Scenario::load(calibration.join("scenarios/linear_pour.toml"), &calibration).unwrap();
+    let sensed = scn
+        .sensed_state(&assist_scenario::build::planar_pose(&scn.spec.human.base))
+        .unwrap();
+
+    let mut daemon = Daemon(
+        Command::new(env!("CARGO_BIN_EXE_tcc-solver"))
+            .arg("--calibration")
+            .arg(&calibration)
+            .args([
+                "run",
+                "--scenario",
+                "linear_pour",
+                "--budget-ms",
+                "20",
+                "--max-input-age-s",
+                "1.0",
+            ])
+            .env(PREFIX_ENV, &prefix)
+            .env(ROOT_ENV, &root_s)
+            .spawn()
+            .expect("start tcc-solver run"),
+    );
+    {
+        let domain = Domain::new(&prefix, Some(&root_s)).unwrap();
+        let node = domain.node("daemon-test").unwrap();
+        let mut objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
+        let mut human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
+        let goals = TopicSubscriber::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS).unwrap();
+
+        // Inputs at ~20 Hz until a valid goal arrives (at most 30 s).
+        let start = Instant::now();
+        let mut valid = None;
+        while valid.is_none() && start.elapsed() < Duration::from_secs(30) {
+            let s = objects.next_seq();
+            objects.send(&object_poses(&scn, s)).unwrap();
+            let s = human.next_seq();
+            human.send(&posture(&sensed.human_q, s)).unwrap();
+            goals
+                .drain(|g| {
+                    if g.count > 0 && g.goals[0].valid == 1 {
+                        valid = Some(*g);
+                    }
+                })
+                .unwrap();
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        let g = valid.expect("no valid intervention goal within 30 s");
+        let goal = g.goals[0];
+        eprintln!(
+            "goal {}: {} to ({:.3}, {:.3}, {:.3}) before {}, expected gain {:.3}, after {:.1} s",
+            goal.id,
+            goal.object.as_str().unwrap(),
+            goal.target.position_m[0],
+            goal.target.position_m[1],
+            goal.target.position_m[2],
+            goal.before_keyframe.as_str().unwrap(),
+            goal.expected_gain,
+            start.elapsed().as_secs_f64()
+        );
+        assert_eq!(goal.object.as_str(), Some("glass"));
+        assert_eq!(goal.before_keyframe.as_str(), Some("pour"));
+        let t = scn.scene.table;
+        let [x, y, z] = goal.target.position_m;
+        assert!(
+            x.abs() <= t.half_x_m && y.abs() <= t.half_y_m,
+            "target ({x}, {y}) is off the table"
+        );
+        assert!(z.abs() < 2e-3, "target height {z} is not on the table top");
+        assert!(
+            goal.expected_gain > 0.0,
+            "the intervention does not lower c2: gain {}",
+            goal.expected_gain
+        );
+
+        // Garbage is counted and the daemon keeps serving.
+        let mut bad = object_poses(&scn, objects.next_seq());
+        bad.objects[0].pose.position_m[0] = f64::NAN;
+        objects.send(&bad).unwrap();
+        let mut wrong = posture(&sensed.human_q, human.next_seq());
+        wrong.header.schema_version = 99;
+        human.send(&wrong).unwrap();
+        std::thread::sleep(Duration::from_millis(200));
+        let status = query_status(&node, daemons::TCC_SOLVER, Duration::from_secs(2))
+            .unwrap()
+            .expect("the daemon answers its status");
+        assert!(status.iterations > 0);
+        assert_eq!(status.inputs[0].rejected, 1, "the NaN pose was not counted");
+        assert_eq!(
+            status.inputs[1].rejected, 1,
+            "the wrong schema version was not counted"
+        );
+        assert!(status.inputs[0].received > 0 && status.inputs[1].received > 0);
+        eprintln!(
+            "status: {} iterations, p50 {:.2} ms, p99 {:.2} ms, last error: {}",
+            status.iterations,
+            status.iteration_ms_p50,
+            status.iteration_ms_p99,
+            assist_msgs::text_of(&status.last_error)
+        );
+    }
+
+    // SIGTERM: the daemon leaves its loop and exits 0.
+    let pid = daemon.0.id().to_string();
+    assert!(Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let start = Instant::now();
+    let exit = loop {
+        if let Some(s) = daemon.0.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "the daemon did not stop on SIGTERM"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert!(exit.success(), "the daemon exited with {exit}");
+
+    // Nothing left but iceoryx2's per-prefix management file.
+    let leftovers: Vec<String> = std::fs::read_dir("/dev/shm")
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(&prefix))
+        .collect();
+    for f in &leftovers {
+        let _ = std::fs::remove_file(format!("/dev/shm/{f}"));
+    }
+    let _ = std::fs::remove_dir_all(&root);
+    let stale: Vec<&String> = leftovers.iter().filter(|n| !n.ends_with("global_mgmt")).collect();
+    assert!(stale.is_empty(), "shared memory left behind: {stale:?}");
+}

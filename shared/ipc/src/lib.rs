@@ -1,0 +1,371 @@
+//! iceoryx2 plumbing shared by the daemons.
+//!
+//! - [`Domain`]: which iceoryx2 "domain" (root path and prefix) a process talks in. Tests and
+//!   several daemon sets on one machine use different prefixes and never see each other. Set by
+//!   `ASSIST_IOX2_PREFIX` (default `assist_`) and `ASSIST_IOX2_ROOT` (default iceoryx2's
+//!   `/tmp/iceoryx2/`; `/run/iceoryx2/` on the robot PC).
+//! - [`Domain::node`]: a named node; dead nodes of crashed processes are cleaned up at creation.
+//! - [`TopicPublisher`] / [`TopicSubscriber`]: publish-subscribe with the companion event service,
+//!   so receivers block in a WaitSet and never busy-poll. QoS from [`assist_msgs::services`].
+//! - [`StatusServer`] / [`query_status`]: the request-response status every daemon answers.
+//! - SIGINT/SIGTERM: the WaitSet returns `TerminationRequest`/`Interrupt` (iceoryx2's default signal
+//!   handling); the daemons leave their loop and drop their ports, which removes their resources.
+
+use std::fmt::Debug;
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use assist_msgs::services::{status_service, TOPIC_QOS};
+use assist_msgs::{DaemonStatus, StatusQuery};
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::server::Server;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use thiserror::Error;
+
+/// The inter-process service variant every daemon uses.
+pub type Ipc = ipc::Service;
+
+/// An iceoryx2 failure, with what was being done.
+#[derive(Debug, Error)]
+#[error("iceoryx2: {context}: {message}")]
+pub struct IpcError {
+    /// What was being done.
+    pub context: String,
+    /// iceoryx2's error.
+    pub message: String,
+}
+
+impl IpcError {
+    fn new(context: impl Into<String>, e: impl Debug) -> Self {
+        Self {
+            context: context.into(),
+            message: format!("{e:?}"),
+        }
+    }
+}
+
+/// Result of this crate.
+pub type Result<T> = std::result::Result<T, IpcError>;
+
+/// Environment variable naming the domain's prefix.
+pub const PREFIX_ENV: &str = "ASSIST_IOX2_PREFIX";
+/// Environment variable naming the domain's root path.
+pub const ROOT_ENV: &str = "ASSIST_IOX2_ROOT";
+/// The default prefix.
+pub const DEFAULT_PREFIX: &str = "assist_";
+
+/// An iceoryx2 domain: its configuration (prefix and root path).
+#[derive(Debug, Clone)]
+pub struct Domain {
+    /// The configuration every node of this process uses.
+    pub config: Config,
+    /// The prefix (shared memory files are `/dev/shm/<prefix>*`).
+    pub prefix: String,
+}
+
+impl Domain {
+    /// The domain of `prefix`, under `root` (iceoryx2's default root when `None`).
+    pub fn new(prefix: &str, root: Option<&str>) -> Result<Self> {
+        let mut config = Config::default();
+        config.global.prefix =
+            FileName::new(prefix.as_bytes()).map_err(|e| IpcError::new(format!("prefix \"{prefix}\""), e))?;
+        if let Some(root) = root {
+            let mut r = root.to_owned();
+            if !r.ends_with('/') {
+                r.push('/');
+            }
+            let path =
+                Path::new(r.as_bytes()).map_err(|e| IpcError::new(format!("root path \"{root}\""), e))?;
+            config.global.set_root_path(&path);
+        }
+        Ok(Self {
+            config,
+            prefix: prefix.to_owned(),
+        })
+    }
+
+    /// The domain named by `ASSIST_IOX2_PREFIX` and `ASSIST_IOX2_ROOT`.
+    pub fn from_env() -> Result<Self> {
+        let prefix = std::env::var(PREFIX_ENV).unwrap_or_else(|_| DEFAULT_PREFIX.to_owned());
+        let root = std::env::var(ROOT_ENV).ok();
+        Self::new(&prefix, root.as_deref())
+    }
+
+    /// A node named `name`. Creating it cleans up the nodes of dead processes of this domain.
+    pub fn node(&self, name: &str) -> Result<Node<Ipc>> {
+        let node_name: NodeName = name
+            .try_into()
+            .map_err(|e| IpcError::new(format!("node name \"{name}\""), e))?;
+        let node = NodeBuilder::new()
+            .name(&node_name)
+            .config(&self.config)
+            .create::<Ipc>()
+            .map_err(|e| IpcError::new(format!("creating node \"{name}\""), e))?;
+        let _ = node.try_cleanup_dead_nodes();
+        Ok(node)
+    }
+}
+
+fn service_name(name: &str) -> Result<ServiceName> {
+    name.try_into()
+        .map_err(|e| IpcError::new(format!("service name \"{name}\""), e))
+}
+
+/// A publisher with its companion notifier.
+pub struct TopicPublisher<T: Debug + ZeroCopySend + 'static> {
+    publisher: Publisher<Ipc, T, ()>,
+    notifier: Notifier<Ipc>,
+    seq: u64,
+}
+
+impl<T: Debug + ZeroCopySend + Copy + 'static> TopicPublisher<T> {
+    /// Opens (or creates) topic `name` with the project's QoS and its event service.
+    pub fn new(node: &Node<Ipc>, name: &str) -> Result<Self> {
+        let sn = service_name(name)?;
+        let q = TOPIC_QOS;
+        let service = node
+            .service_builder(&sn)
+            .publish_subscribe::<T>()
+            .history_size(q.history)
+            .subscriber_max_buffer_size(q.buffer)
+            .max_publishers(q.max_publishers)
+            .max_subscribers(q.max_subscribers)
+            .open_or_create()
+            .map_err(|e| IpcError::new(format!("opening topic {name}"), e))?;
+        let publisher = service
+            .publisher_builder()
+            .create()
+            .map_err(|e| IpcError::new(format!("creating a publisher on {name}"), e))?;
+        let event = node
+            .service_builder(&sn)
+            .event()
+            .open_or_create()
+            .map_err(|e| IpcError::new(format!("opening the event of {name}"), e))?;
+        let notifier = event
+            .notifier_builder()
+            .create()
+            .map_err(|e| IpcError::new(format!("creating a notifier on {name}"), e))?;
+        Ok(Self {
+            publisher,
+            notifier,
+            seq: 0,
+        })
+    }
+
+    /// The next sequence number (starting at 1) for the message about to be sent.
+    pub fn next_seq(&mut self) -> u64 {
+        self.seq += 1;
+        self.seq
+    }
+
+    /// Sends a copy of `value` and wakes the subscribers; returns how many received it.
+    pub fn send(&self, value: &T) -> Result<usize> {
+        let n = self
+            .publisher
+            .send_copy(*value)
+            .map_err(|e| IpcError::new("sending a sample", e))?;
+        self.notifier
+            .notify()
+            .map_err(|e| IpcError::new("notifying", e))?;
+        Ok(n)
+    }
+}
+
+/// A subscriber with its companion listener (attach [`Self::listener`] to a WaitSet).
+pub struct TopicSubscriber<T: Debug + ZeroCopySend + 'static> {
+    subscriber: Subscriber<Ipc, T, ()>,
+    /// Wakes up when a publisher notifies.
+    pub listener: Listener<Ipc>,
+}
+
+impl<T: Debug + ZeroCopySend + Copy + 'static> TopicSubscriber<T> {
+    /// Opens (or creates) topic `name` with the project's QoS and its event service.
+    pub fn new(node: &Node<Ipc>, name: &str) -> Result<Self> {
+        let sn = service_name(name)?;
+        let q = TOPIC_QOS;
+        let service = node
+            .service_builder(&sn)
+            .publish_subscribe::<T>()
+            .history_size(q.history)
+            .subscriber_max_buffer_size(q.buffer)
+            .max_publishers(q.max_publishers)
+            .max_subscribers(q.max_subscribers)
+            .open_or_create()
+            .map_err(|e| IpcError::new(format!("opening topic {name}"), e))?;
+        let subscriber = service
+            .subscriber_builder()
+            .create()
+            .map_err(|e| IpcError::new(format!("creating a subscriber on {name}"), e))?;
+        let event = node
+            .service_builder(&sn)
+            .event()
+            .open_or_create()
+            .map_err(|e| IpcError::new(format!("opening the event of {name}"), e))?;
+        let listener = event
+            .listener_builder()
+            .create()
+            .map_err(|e| IpcError::new(format!("creating a listener on {name}"), e))?;
+        Ok(Self { subscriber, listener })
+    }
+
+    /// Consumes pending notifications and hands every queued sample to `f`; returns how many.
+    pub fn drain(&self, mut f: impl FnMut(&T)) -> Result<usize> {
+        let _ = self.listener.try_wait(|_| {});
+        let mut n = 0;
+        while let Some(sample) = self
+            .subscriber
+            .receive()
+            .map_err(|e| IpcError::new("receiving a sample", e))?
+        {
+            f(sample.payload());
+            n += 1;
+        }
+        Ok(n)
+    }
+}
+
+/// Answers [`StatusQuery`]s of daemon `daemon`.
+pub struct StatusServer {
+    server: Server<Ipc, StatusQuery, (), DaemonStatus, ()>,
+}
+
+fn status_service_builder(
+    node: &Node<Ipc>,
+    daemon: &str,
+) -> Result<
+    iceoryx2::service::port_factory::request_response::PortFactory<Ipc, StatusQuery, (), DaemonStatus, ()>,
+> {
+    let name = status_service(daemon);
+    node.service_builder(&service_name(&name)?)
+        .request_response::<StatusQuery, DaemonStatus>()
+        .max_clients(8)
+        .open_or_create()
+        .map_err(|e| IpcError::new(format!("opening {name}"), e))
+}
+
+impl StatusServer {
+    /// The server of `daemon`'s status service.
+    pub fn new(node: &Node<Ipc>, daemon: &str) -> Result<Self> {
+        let server = status_service_builder(node, daemon)?
+            .server_builder()
+            .create()
+            .map_err(|e| IpcError::new("creating the status server", e))?;
+        Ok(Self { server })
+    }
+
+    /// Answers every pending query with `status(request_id)`; returns how many.
+    pub fn serve(&self, mut status: impl FnMut(u64) -> DaemonStatus) -> Result<usize> {
+        let mut n = 0;
+        while let Some(request) = self
+            .server
+            .receive()
+            .map_err(|e| IpcError::new("receiving a status query", e))?
+        {
+            let answer = status(request.payload().request_id);
+            request
+                .send_copy(answer)
+                .map_err(|e| IpcError::new("answering a status query", e))?;
+            n += 1;
+        }
+        Ok(n)
+    }
+}
+
+/// Asks daemon `daemon` for its status; `None` if it does not answer within `timeout`.
+pub fn query_status(node: &Node<Ipc>, daemon: &str, timeout: Duration) -> Result<Option<DaemonStatus>> {
+    let factory = status_service_builder(node, daemon)?;
+    let start = Instant::now();
+    while factory.dynamic_config().number_of_servers() == 0 {
+        if start.elapsed() > timeout {
+            return Ok(None);
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let client = factory
+        .client_builder()
+        .create()
+        .map_err(|e| IpcError::new("creating a status client", e))?;
+    let request_id = u64::from(std::process::id()) << 32 | (now_ns() & 0xffff_ffff);
+    let pending = client
+        .send_copy(StatusQuery { request_id })
+        .map_err(|e| IpcError::new("sending a status query", e))?;
+    while start.elapsed() <= timeout {
+        if let Some(r) = pending
+            .receive()
+            .map_err(|e| IpcError::new("receiving a status answer", e))?
+        {
+            return Ok(Some(*r.payload()));
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    Ok(None)
+}
+
+/// Nanoseconds since the Unix epoch.
+pub fn now_ns() -> u64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_nanos() as u64)
+        .unwrap_or(0)
+}
+
+/// A node of the domain as the node list shows it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NodeInfo {
+    /// Node name ("" if unnamed or unreadable).
+    pub name: String,
+    /// Process id (0 if unknown).
+    pub pid: i64,
+    /// Alive (its process holds the node's lock) or dead (crashed, resources left behind).
+    pub alive: bool,
+}
+
+impl Domain {
+    /// Every node of the domain, alive or dead.
+    pub fn list_nodes(&self) -> Result<Vec<NodeInfo>> {
+        use iceoryx2::node::NodeView;
+        let mut out = Vec::new();
+        Node::<Ipc>::list(&self.config, |state| {
+            let (details, alive) = match &state {
+                NodeState::Alive(v) => (v.details().clone(), true),
+                NodeState::Dead(v) => (v.details().clone(), false),
+                NodeState::Inaccessible(_) | NodeState::Undefined(_) => (None, false),
+            };
+            out.push(NodeInfo {
+                name: details
+                    .as_ref()
+                    .map(|d| d.name().as_str().to_owned())
+                    .unwrap_or_default(),
+                pid: details
+                    .as_ref()
+                    .map(|d| i64::from(d.process_id().value()))
+                    .unwrap_or(0),
+                alive,
+            });
+            CallbackProgression::Continue
+        })
+        .map_err(|e| IpcError::new("listing nodes", e))?;
+        Ok(out)
+    }
+
+    /// Removes what dead nodes left behind; returns how many were cleaned.
+    pub fn cleanup_dead_nodes(&self) -> Result<usize> {
+        let mut dead = Vec::new();
+        Node::<Ipc>::list(&self.config, |state| {
+            if let NodeState::Dead(v) = state {
+                dead.push(v);
+            }
+            CallbackProgression::Continue
+        })
+        .map_err(|e| IpcError::new("listing nodes", e))?;
+        let mut cleaned = 0;
+        for v in dead {
+            if v.try_remove_stale_resources().is_ok() {
+                cleaned += 1;
+            }
+        }
+        Ok(cleaned)
+    }
+}

@@ -1,0 +1,401 @@
+//! The IPC contracts of the daemons: every payload exchanged over iceoryx2, and (in [`services`]) every
+//! service name and QoS. Payloads are `#[repr(C)]`, [`ZeroCopySend`], of fixed capacity (a count plus
+//! a fixed array), and start with a [`Header`] carrying [`SCHEMA_VERSION`]; a receiver rejects any
+//! other version. Positions are metres, angles radians, times nanoseconds since the Unix epoch;
+//! poses are in the table frame (origin at the centre of the table top, z up) unless a type says
+//! otherwise.
+
+pub mod services;
+
+use iceoryx2::prelude::ZeroCopySend;
+
+/// Version of every payload layout in this crate; bump it on any change.
+pub const SCHEMA_VERSION: u32 = 1;
+/// Objects per [`ObjectPoses`] and per keyframe of a [`Prediction`].
+pub const MAX_OBJECTS: usize = 8;
+/// Joints of a human configuration (the default model has 47).
+pub const MAX_HUMAN_JOINTS: usize = 64;
+/// Joints of the robot (the bimanual model has 18).
+pub const MAX_ROBOT_JOINTS: usize = 32;
+/// Keyframes of a [`Prediction`].
+pub const MAX_KEYFRAMES: usize = 16;
+/// Goals of one [`InterventionGoals`].
+pub const MAX_GOALS: usize = 4;
+/// Joints of an Azure Kinect body (K4ABT_JOINT_COUNT).
+pub const KINECT_JOINTS: usize = 32;
+/// Points of a [`RobotCommand`] trajectory.
+pub const MAX_TRAJECTORY_POINTS: usize = 128;
+/// Inputs described in a [`DaemonStatus`].
+pub const MAX_STATUS_INPUTS: usize = 4;
+
+/// A short name, NUL-padded UTF-8.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
+#[repr(C)]
+pub struct Name {
+    /// The bytes.
+    pub bytes: [u8; 32],
+}
+
+impl Name {
+    /// `s` truncated to 32 bytes (at a character boundary).
+    pub fn new(s: &str) -> Self {
+        let mut bytes = [0u8; 32];
+        let mut end = s.len().min(32);
+        while !s.is_char_boundary(end) {
+            end -= 1;
+        }
+        bytes[..end].copy_from_slice(&s.as_bytes()[..end]);
+        Self { bytes }
+    }
+
+    /// The name, or `None` if the bytes are not UTF-8.
+    pub fn as_str(&self) -> Option<&str> {
+        let end = self.bytes.iter().position(|&b| b == 0).unwrap_or(32);
+        std::str::from_utf8(&self.bytes[..end]).ok()
+    }
+}
+
+/// Starts every payload.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
+#[repr(C)]
+pub struct Header {
+    /// [`SCHEMA_VERSION`] of the sender.
+    pub schema_version: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
+    /// Sequence number per publisher.
+    pub seq: u64,
+    /// Time of the measurement the payload derives from, ns since the Unix epoch.
+    pub stamp_ns: u64,
+}
+
+impl Header {
+    /// A header of this schema version.
+    pub fn new(seq: u64, stamp_ns: u64) -> Self {
+        Self {
+            schema_version: SCHEMA_VERSION,
+            reserved: 0,
+            seq,
+            stamp_ns,
+        }
+    }
+}
+
+/// A rigid pose: position (m) and unit quaternion `[x, y, z, w]`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct PoseMsg {
+    /// Position, m.
+    pub position_m: [f64; 3],
+    /// Orientation, unit quaternion `[x, y, z, w]`.
+    pub quaternion_xyzw: [f64; 4],
+}
+
+/// One object's pose as the marker detector saw it (table frame).
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct ObjectPose {
+    /// Object name (`bottle`, `glass`, ...), as in the scenario.
+    pub name: Name,
+    /// `t_table_object`.
+    pub pose: PoseMsg,
+    /// Tags that contributed.
+    pub tags_seen: u32,
+    /// Reprojection error of the joint PnP, px.
+    pub reprojection_px: f32,
+}
+
+/// Detector output: the objects seen in one camera frame, table frame.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("assist::ObjectPoses")]
+#[repr(C)]
+pub struct ObjectPoses {
+    /// Header (stamp: the camera frame's time).
+    pub header: Header,
+    /// Valid entries of `objects`.
+    pub count: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
+    /// The objects.
+    pub objects: [ObjectPose; MAX_OBJECTS],
+}
+
+/// One Kinect joint, depth-camera frame, m.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct BodyJoint {
+    /// Position, m (depth-camera frame).
+    pub position_m: [f32; 3],
+    /// Absolute orientation, quaternion `[w, x, y, z]` as the SDK gives it.
+    pub orientation_wxyz: [f32; 4],
+    /// Confidence level (0 none … 3 high).
+    pub confidence: u32,
+}
+
+/// A raw Azure Kinect body (32 joints, depth-camera frame).
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("assist::BodySkeleton")]
+#[repr(C)]
+pub struct BodySkeleton {
+    /// Header (stamp: the depth frame's time).
+    pub header: Header,
+    /// The SDK's persistent body id.
+    pub body_id: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
+    /// Joints in K4ABT order.
+    pub joints: [BodyJoint; KINECT_JOINTS],
+}
+
+/// The person's posture retargeted onto the human model (keyframe 0 of the solver).
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("assist::HumanPosture")]
+#[repr(C)]
+pub struct HumanPosture {
+    /// Header (stamp: the skeleton's time).
+    pub header: Header,
+    /// Used entries of `q` (the model's joint count).
+    pub nq: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
+    /// Configuration, model order (floating base first: m, rad).
+    pub q: [f64; MAX_HUMAN_JOINTS],
+    /// Fit residual per Kinect joint, m.
+    pub residual_m: [f32; KINECT_JOINTS],
+}
+
+/// One predicted keyframe.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[repr(C)]
+pub struct KeyframeMsg {
+    /// Keyframe name.
+    pub name: Name,
+    /// Parent keyframe index (`u32::MAX` for keyframe 0).
+    pub parent: u32,
+    /// Branch label.
+    pub branch: u32,
+    /// Human configuration (first `Prediction::nq` entries).
+    pub human_q: [f64; MAX_HUMAN_JOINTS],
+    /// Robot configuration (first `Prediction::robot_nq` entries).
+    pub robot_q: [f64; MAX_ROBOT_JOINTS],
+    /// Object poses (first `Prediction::n_objects` entries, scenario order).
+    pub objects: [PoseMsg; MAX_OBJECTS],
+    /// Weighted ergonomic cost of this keyframe.
+    pub c2: f64,
+}
+
+/// All keyframes of all branches of the current solution.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("assist::Prediction")]
+#[repr(C)]
+pub struct Prediction {
+    /// Header (stamp: the newest input used).
+    pub header: Header,
+    /// Solver iteration that produced it.
+    pub iteration: u64,
+    /// Valid keyframes.
+    pub n_keyframes: u32,
+    /// Human joints used per keyframe.
+    pub nq: u32,
+    /// Robot joints used per keyframe.
+    pub robot_nq: u32,
+    /// Objects per keyframe.
+    pub n_objects: u32,
+    /// Largest row error relative to its tolerance (≤ 1: every constraint met).
+    pub max_error_ratio: f64,
+    /// c₂ of the prediction.
+    pub c2: f64,
+    /// The keyframes.
+    pub keyframes: [KeyframeMsg; MAX_KEYFRAMES],
+}
+
+/// One intervention the robot should carry out.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct InterventionGoal {
+    /// Goal id: the same id for the same (object, keyframe) while the solver runs.
+    pub id: u64,
+    /// Object to move.
+    pub object: Name,
+    /// Where it must be, `t_table_object`.
+    pub target: PoseMsg,
+    /// The keyframe before which it must happen.
+    pub before_keyframe: Name,
+    /// Arm (0 left, 1 right).
+    pub arm: u32,
+    /// 1 if the goal may be executed: the prediction meets its constraints and its inputs are fresh.
+    pub valid: u32,
+    /// Expected gain: c₂ without the intervention minus c₂ with it.
+    pub expected_gain: f64,
+}
+
+/// The solver's intervention goals.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("assist::InterventionGoals")]
+#[repr(C)]
+pub struct InterventionGoals {
+    /// Header (stamp: the newest input used).
+    pub header: Header,
+    /// Valid entries of `goals`.
+    pub count: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
+    /// The goals.
+    pub goals: [InterventionGoal; MAX_GOALS],
+}
+
+/// One point of a joint trajectory.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct TrajectoryPoint {
+    /// Time from the command's start, s.
+    pub time_s: f64,
+    /// Arm joint positions, rad.
+    pub q: [f64; 7],
+    /// Gripper opening, m.
+    pub gripper_m: f64,
+}
+
+/// A time-parameterised arm motion.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("assist::RobotCommand")]
+#[repr(C)]
+pub struct RobotCommand {
+    /// Header.
+    pub header: Header,
+    /// The goal this command carries out.
+    pub goal_id: u64,
+    /// Arm (0 left, 1 right).
+    pub arm: u32,
+    /// Valid points.
+    pub n_points: u32,
+    /// The trajectory.
+    pub points: [TrajectoryPoint; MAX_TRAJECTORY_POINTS],
+}
+
+/// What the robot is doing.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("assist::RobotState")]
+#[repr(C)]
+pub struct RobotState {
+    /// Header.
+    pub header: Header,
+    /// Joint positions, model order.
+    pub q: [f64; MAX_ROBOT_JOINTS],
+    /// Used entries of `q`.
+    pub nq: u32,
+    /// 0 idle, 1 executing, 2 halted (e-stop), 3 fault.
+    pub mode: u32,
+    /// Goal being executed (0 if none).
+    pub goal_id: u64,
+}
+
+/// A status request.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
+#[type_name("assist::StatusQuery")]
+#[repr(C)]
+pub struct StatusQuery {
+    /// Echoed in the response.
+    pub request_id: u64,
+}
+
+/// One input of a daemon, as its status reports it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct InputStatus {
+    /// Topic name.
+    pub topic: Name,
+    /// Messages accepted.
+    pub received: u64,
+    /// Messages rejected (wrong schema, NaN, unknown names, ...).
+    pub rejected: u64,
+    /// Rate over the last seconds, Hz.
+    pub rate_hz: f64,
+    /// Age of the newest accepted message, s (negative: none yet).
+    pub last_age_s: f64,
+}
+
+/// A daemon's answer to a [`StatusQuery`].
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("assist::DaemonStatus")]
+#[repr(C)]
+pub struct DaemonStatus {
+    /// Header.
+    pub header: Header,
+    /// The query's id.
+    pub request_id: u64,
+    /// Daemon name.
+    pub daemon: Name,
+    /// Process id.
+    pub pid: u32,
+    /// 1 if degraded (stale inputs, no valid goals).
+    pub degraded: u32,
+    /// Seconds since start.
+    pub uptime_s: f64,
+    /// Valid entries of `inputs`.
+    pub n_inputs: u32,
+    /// Valid goals currently published.
+    pub goals_valid: u32,
+    /// The inputs.
+    pub inputs: [InputStatus; MAX_STATUS_INPUTS],
+    /// Solver iterations so far.
+    pub iterations: u64,
+    /// Median iteration time, ms.
+    pub iteration_ms_p50: f64,
+    /// 99th percentile iteration time, ms.
+    pub iteration_ms_p99: f64,
+    /// Errors counted (failed solves, publish failures).
+    pub errors: u64,
+    /// c₂ of the current prediction.
+    pub c2: f64,
+    /// Largest row error relative to its tolerance.
+    pub max_error_ratio: f64,
+    /// The last error or rejection, truncated.
+    pub last_error: [u8; 128],
+}
+
+/// Copies a message into a fixed byte field (truncated, NUL-padded).
+pub fn fixed_text<const N: usize>(s: &str) -> [u8; N] {
+    let mut out = [0u8; N];
+    let mut end = s.len().min(N);
+    while !s.is_char_boundary(end) {
+        end -= 1;
+    }
+    out[..end].copy_from_slice(&s.as_bytes()[..end]);
+    out
+}
+
+/// The text of a fixed byte field.
+pub fn text_of(bytes: &[u8]) -> String {
+    let end = bytes.iter().position(|&b| b == 0).unwrap_or(bytes.len());
+    String::from_utf8_lossy(&bytes[..end]).into_owned()
+}
+
+/// All-zero values of the payloads (every field is a number or a byte array, so zero is valid).
+pub trait Zeroed: Sized + ZeroCopySend {
+    /// The all-zero value.
+    fn zeroed() -> Self;
+}
+
+macro_rules! zeroed {
+    ($($t:ty),*) => {$(
+        impl Zeroed for $t {
+            fn zeroed() -> Self {
+                // SAFETY: a #[repr(C)] struct of integers, floats and arrays of them: all-zero bytes
+                // are a valid value.
+                unsafe { std::mem::zeroed() }
+            }
+        }
+    )*};
+}
+
+zeroed!(
+    ObjectPoses,
+    BodySkeleton,
+    HumanPosture,
+    Prediction,
+    InterventionGoals,
+    RobotCommand,
+    RobotState,
+    DaemonStatus
+);

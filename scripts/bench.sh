@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Regenerates the benchmark reports under docs/bench/: model kinematics (against Pinocchio) and the
-# TCC solver (paper scenarios, scaling, sparse against dense).
+# TCC solver (paper scenarios, scaling, sparse against dense), and the IPC latency per message type.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 VENV="${ASSIST_VENV:-.venv}"
-cargo build --release -p assist-models -p tcc-solver
+cargo build --release -p assist-models -p tcc-solver -p ipc-bench
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 "$VENV/bin/python" scripts/pinocchio/bench_pin.py calibration/human_1.75m_75kg_male.urdf "$tmp/pin.json"
 target/release/assist-models bench --urdf calibration/human_1.75m_75kg_male.urdf --pinocchio-json "$tmp/pin.json" --out-dir docs/bench
 target/release/tcc-solver --calibration calibration bench --out docs/bench
+target/release/ipc-bench run --out docs/bench

@@ -113,6 +113,32 @@ fn service_name(name: &str) -> Result<ServiceName> {
         .map_err(|e| IpcError::new(format!("service name \"{name}\""), e))
 }
 
+type TopicFactories<T> = (
+    iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, T, ()>,
+    iceoryx2::service::port_factory::event::PortFactory<Ipc>,
+);
+
+/// Opens (or creates) topic `name` with the project's QoS, and its companion event service.
+fn open_topic<T: Debug + ZeroCopySend + 'static>(node: &Node<Ipc>, name: &str) -> Result<TopicFactories<T>> {
+    let sn = service_name(name)?;
+    let q = TOPIC_QOS;
+    let service = node
+        .service_builder(&sn)
+        .publish_subscribe::<T>()
+        .history_size(q.history)
+        .subscriber_max_buffer_size(q.buffer)
+        .max_publishers(q.max_publishers)
+        .max_subscribers(q.max_subscribers)
+        .open_or_create()
+        .map_err(|e| IpcError::new(format!("opening topic {name}"), e))?;
+    let event = node
+        .service_builder(&sn)
+        .event()
+        .open_or_create()
+        .map_err(|e| IpcError::new(format!("opening the event of {name}"), e))?;
+    Ok((service, event))
+}
+
 /// A publisher with its companion notifier.
 pub struct TopicPublisher<T: Debug + ZeroCopySend + 'static> {
     publisher: Publisher<Ipc, T, ()>,
@@ -123,26 +149,11 @@ pub struct TopicPublisher<T: Debug + ZeroCopySend + 'static> {
 impl<T: Debug + ZeroCopySend + Copy + 'static> TopicPublisher<T> {
     /// Opens (or creates) topic `name` with the project's QoS and its event service.
     pub fn new(node: &Node<Ipc>, name: &str) -> Result<Self> {
-        let sn = service_name(name)?;
-        let q = TOPIC_QOS;
-        let service = node
-            .service_builder(&sn)
-            .publish_subscribe::<T>()
-            .history_size(q.history)
-            .subscriber_max_buffer_size(q.buffer)
-            .max_publishers(q.max_publishers)
-            .max_subscribers(q.max_subscribers)
-            .open_or_create()
-            .map_err(|e| IpcError::new(format!("opening topic {name}"), e))?;
+        let (service, event) = open_topic::<T>(node, name)?;
         let publisher = service
             .publisher_builder()
             .create()
             .map_err(|e| IpcError::new(format!("creating a publisher on {name}"), e))?;
-        let event = node
-            .service_builder(&sn)
-            .event()
-            .open_or_create()
-            .map_err(|e| IpcError::new(format!("opening the event of {name}"), e))?;
         let notifier = event
             .notifier_builder()
             .create()
@@ -183,26 +194,11 @@ pub struct TopicSubscriber<T: Debug + ZeroCopySend + 'static> {
 impl<T: Debug + ZeroCopySend + Copy + 'static> TopicSubscriber<T> {
     /// Opens (or creates) topic `name` with the project's QoS and its event service.
     pub fn new(node: &Node<Ipc>, name: &str) -> Result<Self> {
-        let sn = service_name(name)?;
-        let q = TOPIC_QOS;
-        let service = node
-            .service_builder(&sn)
-            .publish_subscribe::<T>()
-            .history_size(q.history)
-            .subscriber_max_buffer_size(q.buffer)
-            .max_publishers(q.max_publishers)
-            .max_subscribers(q.max_subscribers)
-            .open_or_create()
-            .map_err(|e| IpcError::new(format!("opening topic {name}"), e))?;
+        let (service, event) = open_topic::<T>(node, name)?;
         let subscriber = service
             .subscriber_builder()
             .create()
             .map_err(|e| IpcError::new(format!("creating a subscriber on {name}"), e))?;
-        let event = node
-            .service_builder(&sn)
-            .event()
-            .open_or_create()
-            .map_err(|e| IpcError::new(format!("opening the event of {name}"), e))?;
         let listener = event
             .listener_builder()
             .create()

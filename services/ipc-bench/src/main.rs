@@ -1,0 +1,240 @@
+//! `ipc-bench`: one-way latency publisher → subscriber across processes, the subscriber blocking in
+//! a WaitSet on the topic's event (the daemons' mode), for every payload type. The parent publishes
+//! stamped messages at a fixed rate; a child process (this binary, `subscriber` mode) records
+//! `receive time − stamp` and prints the quantiles. Runs in a private iceoryx2 domain.
+
+use std::io::{BufRead, BufReader, Write};
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use anyhow::{bail, Context, Result};
+use assist_ipc::{now_ns, Domain, Ipc, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
+use assist_msgs::*;
+use clap::{Parser, Subcommand};
+use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
+use serde::{Deserialize, Serialize};
+
+#[derive(Parser)]
+struct Cli {
+    #[command(subcommand)]
+    command: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Measures every type and writes `ipc.json` and `ipc.md` into `--out`.
+    Run {
+        /// Output folder.
+        #[arg(long, default_value = "docs/bench")]
+        out: PathBuf,
+        /// Messages per type.
+        #[arg(long, default_value_t = 2000)]
+        count: usize,
+        /// Publishing rate, Hz.
+        #[arg(long, default_value_t = 500.0)]
+        rate_hz: f64,
+    },
+    /// Child mode: subscribes `topic` and reports latencies of `count` messages.
+    Subscriber {
+        /// Payload type name.
+        #[arg(long)]
+        kind: String,
+        /// Messages to wait for.
+        #[arg(long)]
+        count: usize,
+    },
+}
+
+/// The quantiles of one type.
+#[derive(Debug, Serialize, Deserialize)]
+struct Latency {
+    message: String,
+    payload_bytes: usize,
+    received: usize,
+    p50_us: f64,
+    p99_us: f64,
+    max_us: f64,
+}
+
+const KINDS: [&str; 7] = [
+    "ObjectPoses",
+    "BodySkeleton",
+    "HumanPosture",
+    "Prediction",
+    "InterventionGoals",
+    "RobotCommand",
+    "RobotState",
+];
+
+trait Stamped: Zeroed + Copy + std::fmt::Debug + 'static {
+    fn header_mut(&mut self) -> &mut Header;
+    fn header(&self) -> &Header;
+}
+
+macro_rules! stamped {
+    ($($t:ty),*) => {$(
+        impl Stamped for $t {
+            fn header_mut(&mut self) -> &mut Header { &mut self.header }
+            fn header(&self) -> &Header { &self.header }
+        }
+    )*};
+}
+stamped!(
+    ObjectPoses,
+    BodySkeleton,
+    HumanPosture,
+    Prediction,
+    InterventionGoals,
+    RobotCommand,
+    RobotState
+);
+
+fn topic(kind: &str) -> String {
+    format!("bench/{kind}")
+}
+
+fn subscribe<T: Stamped>(kind: &str, count: usize) -> Result<()> {
+    let domain = Domain::from_env()?;
+    let node = domain.node(&format!("ipc-bench-sub-{}", std::process::id()))?;
+    let sub = TopicSubscriber::<T>::new(&node, &topic(kind))?;
+    let waitset = WaitSetBuilder::new()
+        .create::<Ipc>()
+        .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    let guard = waitset
+        .attach_notification(&sub.listener)
+        .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    println!("ready");
+    std::io::stdout().flush()?;
+    let mut lat = Vec::with_capacity(count);
+    while lat.len() < count {
+        let before = lat.len();
+        let r = waitset.wait_and_process_once_with_timeout(
+            |id| {
+                if id.has_event_from(&guard) {
+                    let _ =
+                        sub.drain(|m| lat.push((now_ns().saturating_sub(m.header().stamp_ns)) as f64 / 1e3));
+                }
+                CallbackProgression::Continue
+            },
+            Duration::from_secs(5),
+        );
+        // An error, a signal, or 5 s without a message end the measurement.
+        if !matches!(r, Ok(WaitSetRunResult::AllEventsHandled)) || lat.len() == before {
+            break;
+        }
+    }
+    lat.sort_by(f64::total_cmp);
+    let q = |p: f64| {
+        lat.get(((lat.len().max(1) - 1) as f64 * p).round() as usize)
+            .copied()
+            .unwrap_or(f64::NAN)
+    };
+    let out = Latency {
+        message: kind.to_owned(),
+        payload_bytes: std::mem::size_of::<T>(),
+        received: lat.len(),
+        p50_us: q(0.5),
+        p99_us: q(0.99),
+        max_us: lat.last().copied().unwrap_or(f64::NAN),
+    };
+    println!("{}", serde_json::to_string(&out)?);
+    Ok(())
+}
+
+fn publish<T: Stamped>(kind: &str, count: usize, rate_hz: f64) -> Result<Latency> {
+    let exe = std::env::current_exe()?;
+    let mut child = Command::new(exe)
+        .args(["subscriber", "--kind", kind, "--count", &count.to_string()])
+        .stdout(Stdio::piped())
+        .spawn()?;
+    let mut lines = BufReader::new(child.stdout.take().context("child stdout")?).lines();
+    if lines.next().transpose()?.as_deref() != Some("ready") {
+        bail!("the {kind} subscriber did not start");
+    }
+    let domain = Domain::from_env()?;
+    let node = domain.node(&format!("ipc-bench-pub-{}", std::process::id()))?;
+    let mut publisher = TopicPublisher::<T>::new(&node, &topic(kind))?;
+    let period = Duration::from_secs_f64(1.0 / rate_hz);
+    let mut m = T::zeroed();
+    std::thread::sleep(Duration::from_millis(50));
+    for _ in 0..count {
+        let seq = publisher.next_seq();
+        *m.header_mut() = Header::new(seq, now_ns());
+        publisher.send(&m)?;
+        std::thread::sleep(period);
+    }
+    let line = lines
+        .next()
+        .transpose()?
+        .context("no result from the subscriber")?;
+    child.wait()?;
+    Ok(serde_json::from_str(&line)?)
+}
+
+fn main() -> Result<()> {
+    match Cli::parse().command {
+        Cmd::Subscriber { kind, count } => match kind.as_str() {
+            "ObjectPoses" => subscribe::<ObjectPoses>(&kind, count),
+            "BodySkeleton" => subscribe::<BodySkeleton>(&kind, count),
+            "HumanPosture" => subscribe::<HumanPosture>(&kind, count),
+            "Prediction" => subscribe::<Prediction>(&kind, count),
+            "InterventionGoals" => subscribe::<InterventionGoals>(&kind, count),
+            "RobotCommand" => subscribe::<RobotCommand>(&kind, count),
+            "RobotState" => subscribe::<RobotState>(&kind, count),
+            other => bail!("unknown message type {other}"),
+        }?,
+        Cmd::Run { out, count, rate_hz } => {
+            let prefix = format!("assist_ipcbench_{}_", std::process::id());
+            let root = std::env::temp_dir().join(format!("assist-ipcbench-{}", std::process::id()));
+            // SAFETY: set before any thread exists; the children inherit the domain.
+            unsafe {
+                std::env::set_var(PREFIX_ENV, &prefix);
+                std::env::set_var(ROOT_ENV, &root);
+            }
+            let mut results = Vec::new();
+            for kind in KINDS {
+                let r = match kind {
+                    "ObjectPoses" => publish::<ObjectPoses>(kind, count, rate_hz)?,
+                    "BodySkeleton" => publish::<BodySkeleton>(kind, count, rate_hz)?,
+                    "HumanPosture" => publish::<HumanPosture>(kind, count, rate_hz)?,
+                    "Prediction" => publish::<Prediction>(kind, count, rate_hz)?,
+                    "InterventionGoals" => publish::<InterventionGoals>(kind, count, rate_hz)?,
+                    "RobotCommand" => publish::<RobotCommand>(kind, count, rate_hz)?,
+                    _ => publish::<RobotState>(kind, count, rate_hz)?,
+                };
+                eprintln!(
+                    "{:18} {:6} B: p50 {:7.1} µs, p99 {:7.1} µs ({} received)",
+                    r.message, r.payload_bytes, r.p50_us, r.p99_us, r.received
+                );
+                results.push(r);
+            }
+            for e in std::fs::read_dir("/dev/shm")?.flatten() {
+                if e.file_name().to_string_lossy().starts_with(&prefix) {
+                    let _ = std::fs::remove_file(e.path());
+                }
+            }
+            let _ = std::fs::remove_dir_all(&root);
+            std::fs::create_dir_all(&out)?;
+            std::fs::write(
+                out.join("ipc.json"),
+                serde_json::to_string_pretty(&results)? + "\n",
+            )?;
+            let mut md = format!(
+                "# IPC latency\n\nWritten by `ipc-bench run` (`scripts/bench.sh`): one-way latency from `send` + `notify` in one \
+                 process to the sample in the hands of a subscriber blocked in a WaitSet in another, iceoryx2 0.10, \
+                 {count} messages per type at {rate_hz} Hz (the subscriber wakes from idle every time), this 2-core VM.\n\n\
+                 | message | payload bytes | p50 µs | p99 µs | max µs | received |\n|---|---|---|---|---|---|\n"
+            );
+            for r in &results {
+                md += &format!(
+                    "| {} | {} | {:.1} | {:.1} | {:.1} | {}/{count} |\n",
+                    r.message, r.payload_bytes, r.p50_us, r.p99_us, r.max_us, r.received
+                );
+            }
+            std::fs::write(out.join("ipc.md"), md)?;
+        }
+    }
+    Ok(())
+}

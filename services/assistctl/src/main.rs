@@ -60,6 +60,17 @@ struct DaemonReport {
     c2: Option<f64>,
     max_error_ratio: Option<f64>,
     last_error: Option<String>,
+    goals: Vec<GoalReport>,
+}
+
+#[derive(Serialize)]
+struct GoalReport {
+    id: u64,
+    object: String,
+    target_m: [f64; 3],
+    before_keyframe: String,
+    valid: bool,
+    expected_gain: f64,
 }
 
 fn report(daemon: &str, nodes: &[assist_ipc::NodeInfo], status: Option<DaemonStatus>) -> DaemonReport {
@@ -96,6 +107,21 @@ fn report(daemon: &str, nodes: &[assist_ipc::NodeInfo], status: Option<DaemonSta
         c2: s.map(|s| s.c2),
         max_error_ratio: s.map(|s| s.max_error_ratio),
         last_error: s.map(|s| text_of(&s.last_error)).filter(|e| !e.is_empty()),
+        goals: s
+            .map(|s| {
+                s.goals[..s.n_goals as usize]
+                    .iter()
+                    .map(|g| GoalReport {
+                        id: g.id,
+                        object: g.object.as_str().unwrap_or("?").to_owned(),
+                        target_m: g.target.position_m,
+                        before_keyframe: g.before_keyframe.as_str().unwrap_or("?").to_owned(),
+                        valid: g.valid != 0,
+                        expected_gain: g.expected_gain,
+                    })
+                    .collect()
+            })
+            .unwrap_or_default(),
     }
 }
 
@@ -147,6 +173,19 @@ fn print_table(reports: &[DaemonReport]) {
                 r.c2.unwrap_or(0.0),
                 r.max_error_ratio.unwrap_or(0.0),
                 r.goals_valid.unwrap_or(0)
+            );
+        }
+        for g in &r.goals {
+            println!(
+                "    goal {}: {} to ({:.3}, {:.3}, {:.3}) before {}, gain {:.3}, {}",
+                g.id,
+                g.object,
+                g.target_m[0],
+                g.target_m[1],
+                g.target_m[2],
+                g.before_keyframe,
+                g.expected_gain,
+                if g.valid { "valid" } else { "not valid" }
             );
         }
         if let Some(e) = &r.last_error {

@@ -80,62 +80,88 @@ impl InputStats {
     }
 }
 
-/// Why an input was rejected.
+/// Why an input was rejected: a kind (logged once) and the message.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rejection {
+    /// Kind of problem: `schema`, `count`, `name`, `unknown object`, `pose`, `joint count`, `nan`.
+    pub kind: &'static str,
+    /// What exactly.
+    pub message: String,
+}
+
+fn reject(kind: &'static str, message: String) -> Rejection {
+    Rejection { kind, message }
+}
+
+/// The object poses of a detector message, checked against the scenario.
 pub fn check_object_poses(
     msg: &ObjectPoses,
     scn: &Scenario,
-) -> std::result::Result<Vec<(usize, Pose)>, String> {
+) -> std::result::Result<Vec<(usize, Pose)>, Rejection> {
     if msg.header.schema_version != SCHEMA_VERSION {
-        return Err(format!(
-            "ObjectPoses seq {}: schema version {} (expected {SCHEMA_VERSION})",
-            msg.header.seq, msg.header.schema_version
+        return Err(reject(
+            "schema",
+            format!(
+                "ObjectPoses seq {}: schema version {} (expected {SCHEMA_VERSION})",
+                msg.header.seq, msg.header.schema_version
+            ),
         ));
     }
     if msg.count as usize > MAX_OBJECTS {
-        return Err(format!(
-            "ObjectPoses seq {}: count {} > {MAX_OBJECTS}",
-            msg.header.seq, msg.count
+        return Err(reject(
+            "count",
+            format!(
+                "ObjectPoses seq {}: count {} > {MAX_OBJECTS}",
+                msg.header.seq, msg.count
+            ),
         ));
     }
     let mut out = Vec::new();
     for o in &msg.objects[..msg.count as usize] {
-        let name = o
-            .name
-            .as_str()
-            .ok_or_else(|| format!("ObjectPoses seq {}: a name is not UTF-8", msg.header.seq))?;
+        let name = o.name.as_str().ok_or_else(|| {
+            reject(
+                "name",
+                format!("ObjectPoses seq {}: a name is not UTF-8", msg.header.seq),
+            )
+        })?;
         let Some(index) = scn.names.iter().position(|n| n == name) else {
-            return Err(format!(
-                "ObjectPoses seq {}: unknown object \"{name}\"",
-                msg.header.seq
+            return Err(reject(
+                "unknown object",
+                format!("ObjectPoses seq {}: unknown object \"{name}\"", msg.header.seq),
             ));
         };
-        out.push((
-            index,
-            pose_of(&o.pose).map_err(|e| format!("ObjectPoses seq {}, {name}: {e}", msg.header.seq))?,
-        ));
+        let pose = pose_of(&o.pose)
+            .map_err(|e| reject("pose", format!("ObjectPoses seq {}, {name}: {e}", msg.header.seq)))?;
+        out.push((index, pose));
     }
     Ok(out)
 }
 
 /// The human configuration of a posture message, checked against the model size.
-pub fn check_posture(msg: &HumanPosture, nq: usize) -> std::result::Result<Vec<f64>, String> {
+pub fn check_posture(msg: &HumanPosture, nq: usize) -> std::result::Result<Vec<f64>, Rejection> {
     if msg.header.schema_version != SCHEMA_VERSION {
-        return Err(format!(
-            "HumanPosture seq {}: schema version {} (expected {SCHEMA_VERSION})",
-            msg.header.seq, msg.header.schema_version
+        return Err(reject(
+            "schema",
+            format!(
+                "HumanPosture seq {}: schema version {} (expected {SCHEMA_VERSION})",
+                msg.header.seq, msg.header.schema_version
+            ),
         ));
     }
     if msg.nq as usize != nq {
-        return Err(format!(
-            "HumanPosture seq {}: {} joints, the model has {nq}",
-            msg.header.seq, msg.nq
+        return Err(reject(
+            "joint count",
+            format!(
+                "HumanPosture seq {}: {} joints, the model has {nq}",
+                msg.header.seq, msg.nq
+            ),
         ));
     }
     let q = msg.q[..nq].to_vec();
     if q.iter().any(|v| !v.is_finite()) {
-        return Err(format!(
-            "HumanPosture seq {}: NaN or infinite joint value",
-            msg.header.seq
+        return Err(reject(
+            "nan",
+            format!("HumanPosture seq {}: NaN or infinite joint value", msg.header.seq),
         ));
     }
     Ok(q)
@@ -186,6 +212,7 @@ struct Daemon {
     iterations: u64,
     errors: u64,
     last_error: String,
+    logged_rejections: std::collections::HashSet<(&'static str, &'static str)>,
     started: Instant,
     newest_stamp_ns: u64,
     opts: DaemonOptions,
@@ -195,6 +222,18 @@ impl Daemon {
     fn note_error(&mut self, e: String) {
         eprintln!("tcc-solver: {e}");
         self.last_error = e;
+    }
+
+    /// Logs the first rejection of each (topic, kind); every one is counted and kept as the last
+    /// error.
+    fn note_rejection(&mut self, topic: &'static str, r: Rejection) {
+        if self.logged_rejections.insert((topic, r.kind)) {
+            eprintln!(
+                "tcc-solver: rejected ({} on {topic}; further ones are only counted): {}",
+                r.kind, r.message
+            );
+        }
+        self.last_error = format!("rejected: {}", r.message);
     }
 
     fn fresh(&self) -> bool {
@@ -331,6 +370,9 @@ impl Daemon {
         st.c2 = self.coupled.report().cost.ergonomic;
         st.max_error_ratio = self.coupled.report().max_error_ratio;
         st.last_error = fixed_text(&self.last_error);
+        let goals = self.goals(0);
+        st.goals = goals.goals;
+        st.n_goals = goals.count;
         st
     }
 }
@@ -407,6 +449,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
         iterations: 0,
         errors: 0,
         last_error: String::new(),
+        logged_rejections: Default::default(),
         started: Instant::now(),
         newest_stamp_ns: 0,
         opts,
@@ -432,7 +475,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
                     }
                     Err(e) => {
                         d.objects_in.rejected += 1;
-                        d.note_error(format!("rejected: {e}"));
+                        d.note_rejection(services::OBJECT_POSES, e);
                     }
                 }
             }
@@ -453,7 +496,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
                     }
                     Err(e) => {
                         d.posture_in.rejected += 1;
-                        d.note_error(format!("rejected: {e}"));
+                        d.note_rejection(services::HUMAN_POSTURE, e);
                     }
                 }
             }
@@ -484,4 +527,60 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
     }
     drop((tick, objects_guard, posture_guard));
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario() -> Scenario {
+        let cal = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../calibration");
+        Scenario::load(cal.join("scenarios/linear_pour.toml"), &cal).unwrap()
+    }
+
+    fn good(scn: &Scenario) -> ObjectPoses {
+        let mut m = ObjectPoses::zeroed();
+        m.header = Header::new(1, 1);
+        m.count = 1;
+        m.objects[0].name = Name::new(&scn.names[1]);
+        m.objects[0].pose = pose_msg(&scn.measured_objects[1]);
+        m
+    }
+
+    #[test]
+    fn object_poses_are_checked() {
+        let scn = scenario();
+        let ok = check_object_poses(&good(&scn), &scn).unwrap();
+        assert_eq!(ok.len(), 1);
+        assert_eq!(ok[0].0, 1);
+        let kind = |m: ObjectPoses| check_object_poses(&m, &scn).unwrap_err().kind;
+        let mut m = good(&scn);
+        m.header.schema_version = 7;
+        assert_eq!(kind(m), "schema");
+        let mut m = good(&scn);
+        m.count = 99;
+        assert_eq!(kind(m), "count");
+        let mut m = good(&scn);
+        m.objects[0].name = Name::new("teapot");
+        assert_eq!(kind(m), "unknown object");
+        let mut m = good(&scn);
+        m.objects[0].pose.quaternion_xyzw = [0.0, 0.0, 0.5, 0.5];
+        assert_eq!(kind(m), "pose");
+        let mut m = good(&scn);
+        m.objects[0].pose.position_m[2] = f64::NAN;
+        assert_eq!(kind(m), "pose");
+    }
+
+    #[test]
+    fn postures_are_checked() {
+        let mut m = HumanPosture::zeroed();
+        m.header = Header::new(1, 1);
+        m.nq = 47;
+        assert_eq!(check_posture(&m, 47).unwrap().len(), 47);
+        assert_eq!(check_posture(&m, 41).unwrap_err().kind, "joint count");
+        m.q[3] = f64::INFINITY;
+        assert_eq!(check_posture(&m, 47).unwrap_err().kind, "nan");
+        m.header.schema_version = 0;
+        assert_eq!(check_posture(&m, 47).unwrap_err().kind, "schema");
+    }
 }

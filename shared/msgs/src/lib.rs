@@ -352,6 +352,12 @@ pub struct DaemonStatus {
     pub max_error_ratio: f64,
     /// The last error or rejection, truncated.
     pub last_error: [u8; 128],
+    /// Goals currently published (solver only; `n_goals` valid).
+    pub goals: [InterventionGoal; MAX_GOALS],
+    /// Valid entries of `goals`.
+    pub n_goals: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
 }
 
 /// Copies a message into a fixed byte field (truncated, NUL-padded).

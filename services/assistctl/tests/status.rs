@@ -1,0 +1,66 @@
+//! `assistctl status --json` against a stand-in daemon in a private iceoryx2 domain.
+
+use std::process::Command;
+use std::time::Duration;
+
+use assist_ipc::{Domain, StatusServer, PREFIX_ENV, ROOT_ENV};
+use assist_msgs::{DaemonStatus, Name, Zeroed};
+
+#[test]
+fn status_reports_a_live_daemon_and_the_absent_ones() {
+    let prefix = format!("assist_ctl_{}_", std::process::id());
+    let root = std::env::temp_dir().join(format!("assist-ctl-{}", std::process::id()));
+    let root_s = root.display().to_string();
+    let domain = Domain::new(&prefix, Some(&root_s)).unwrap();
+    let (stop_tx, stop_rx) = std::sync::mpsc::channel::<()>();
+    let (ready_tx, ready_rx) = std::sync::mpsc::channel();
+    let d = domain.clone();
+    let fake = std::thread::spawn(move || {
+        let node = d.node("tcc-solver").unwrap();
+        let server = StatusServer::new(&node, "tcc-solver").unwrap();
+        ready_tx.send(()).unwrap();
+        while stop_rx.try_recv().is_err() {
+            server
+                .serve(|rid| {
+                    let mut s = DaemonStatus::zeroed();
+                    s.request_id = rid;
+                    s.daemon = Name::new("tcc-solver");
+                    s.iterations = 7;
+                    s.n_inputs = 1;
+                    s.inputs[0].topic = Name::new("assist/object_poses");
+                    s.inputs[0].rejected = 2;
+                    s
+                })
+                .unwrap();
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    });
+    ready_rx.recv().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_assistctl"))
+        .args(["status", "--json", "--timeout-ms", "2000"])
+        .env(PREFIX_ENV, &prefix)
+        .env(ROOT_ENV, &root_s)
+        .output()
+        .unwrap();
+    stop_tx.send(()).unwrap();
+    fake.join().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let daemons = v.as_array().unwrap();
+    assert_eq!(daemons.len(), 4);
+    let solver = daemons.iter().find(|d| d["daemon"] == "tcc-solver").unwrap();
+    assert_eq!(solver["alive"], true);
+    assert_eq!(solver["answered"], true);
+    assert_eq!(solver["iterations"], 7);
+    assert_eq!(solver["inputs"][0]["rejected"], 2);
+    assert_eq!(solver["pid"], i64::from(std::process::id()));
+    for d in daemons.iter().filter(|d| d["daemon"] != "tcc-solver") {
+        assert_eq!(d["alive"], false, "{d}");
+    }
+    for e in std::fs::read_dir("/dev/shm").unwrap().flatten() {
+        if e.file_name().to_string_lossy().starts_with(&prefix) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}

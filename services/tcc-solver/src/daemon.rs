@@ -1,9 +1,9 @@
 //! `tcc-solver run`: the solver daemon. Subscribes ObjectPoses and HumanPosture and maps them onto
 //! keyframe 0; runs the anytime loop (each tick of `budget` runs iterations for most of the tick,
 //! coupled and, for the expected gain, without intervention); publishes Prediction and
-//! InterventionGoals; answers status queries. Inputs older than `max_input_age` mark the status
-//! degraded and the goals not valid. Bad input is logged, counted and dropped; the loop keeps
-//! serving. SIGINT/SIGTERM end the loop cleanly.
+//! InterventionGoals; answers status queries. Inputs older than `max_input_age` (a WaitSet deadline
+//! per input topic) mark the status degraded and the goals not valid. Bad input is logged once per
+//! kind, counted and dropped; the loop keeps serving. SIGINT/SIGTERM end the loop cleanly.
 
 use std::collections::VecDeque;
 use std::path::Path;
@@ -36,6 +36,8 @@ pub struct DaemonOptions {
 /// Receive statistics of one input topic.
 struct InputStats {
     topic: &'static str,
+    /// A deadline passed without a message (logged once until the next message).
+    silent: bool,
     received: u64,
     rejected: u64,
     recent: VecDeque<Instant>,
@@ -45,6 +47,7 @@ impl InputStats {
     fn new(topic: &'static str) -> Self {
         Self {
             topic,
+            silent: false,
             received: 0,
             rejected: 0,
             recent: VecDeque::new(),
@@ -52,6 +55,7 @@ impl InputStats {
     }
 
     fn accept(&mut self) {
+        self.silent = false;
         self.received += 1;
         self.recent.push_back(Instant::now());
         while self.recent.len() > 50 {
@@ -421,11 +425,13 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
     let waitset = WaitSetBuilder::new()
         .create::<Ipc>()
         .map_err(|e| anyhow::anyhow!("creating the WaitSet: {e:?}"))?;
+    // Each input with a deadline: a topic silent for longer than the allowed age wakes the loop,
+    // which logs it (once per silence) and reports the status degraded.
     let objects_guard = waitset
-        .attach_notification(&objects_sub.listener)
+        .attach_deadline(&objects_sub.listener, opts.max_input_age)
         .map_err(|e| anyhow::anyhow!("attaching ObjectPoses: {e:?}"))?;
     let posture_guard = waitset
-        .attach_notification(&posture_sub.listener)
+        .attach_deadline(&posture_sub.listener, opts.max_input_age)
         .map_err(|e| anyhow::anyhow!("attaching HumanPosture: {e:?}"))?;
     let tick = waitset
         .attach_interval(opts.budget)
@@ -457,6 +463,19 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
     let nq = d.scn.scene.subject.model.nq();
     let result = waitset.wait_and_process(|id| {
         let mut changed = false;
+        for (guard, stats) in [
+            (&objects_guard, &mut d.objects_in),
+            (&posture_guard, &mut d.posture_in),
+        ] {
+            if id.has_missed_deadline(guard) && !stats.silent {
+                stats.silent = true;
+                eprintln!(
+                    "tcc-solver: no {} for {:.1} s: inputs stale, goals not valid",
+                    stats.topic,
+                    d.opts.max_input_age.as_secs_f64()
+                );
+            }
+        }
         if id.has_event_from(&objects_guard) {
             let mut msgs = Vec::new();
             if let Err(e) = objects_sub.drain(|m| msgs.push(*m)) {

@@ -127,6 +127,18 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
             goal.expected_gain
         );
 
+        // Silence: after the allowed input age the status is degraded and no goal is valid.
+        std::thread::sleep(Duration::from_millis(1300));
+        let stale = query_status(&node, daemons::TCC_SOLVER, Duration::from_secs(2))
+            .unwrap()
+            .expect("the daemon answers its status");
+        assert_eq!(stale.degraded, 1, "stale inputs do not mark the status degraded");
+        assert_eq!(stale.goals_valid, 0);
+        assert!(
+            stale.n_goals > 0 && stale.goals[0].valid == 0,
+            "a goal stays valid on stale inputs"
+        );
+
         // Garbage is counted and the daemon keeps serving.
         let mut bad = object_poses(&scn, objects.next_seq());
         bad.objects[0].pose.position_m[0] = f64::NAN;

@@ -1,0 +1,76 @@
+//! Helpers of the cross-crate tests: where the workspace's binaries are, a private iceoryx2 domain
+//! that removes its shared memory when dropped, and a child process that is killed when dropped.
+
+use std::path::PathBuf;
+use std::process::Child;
+
+/// A workspace binary built into the same profile folder as the running test
+/// (`cargo test --workspace` builds every package's binaries before running any test).
+pub fn workspace_binary(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().expect("the test's own path");
+    let dir = exe
+        .parent()
+        .and_then(|d| d.parent())
+        .expect("target/<profile>/deps/<test>");
+    let path = dir.join(name);
+    assert!(
+        path.exists(),
+        "{} is not built; run the tests with `cargo test --release --workspace` (scripts/test.sh)",
+        path.display()
+    );
+    path
+}
+
+/// A private iceoryx2 domain (prefix and root unique to this process and `tag`).
+pub struct TestDomain {
+    /// The prefix.
+    pub prefix: String,
+    /// The root folder.
+    pub root: PathBuf,
+}
+
+impl TestDomain {
+    /// A new domain for `tag`.
+    pub fn new(tag: &str) -> Self {
+        Self {
+            prefix: format!("assist_e2e_{tag}_{}_", std::process::id()),
+            root: std::env::temp_dir().join(format!("assist-e2e-{tag}-{}", std::process::id())),
+        }
+    }
+
+    /// The root as a string.
+    pub fn root_str(&self) -> String {
+        self.root.display().to_string()
+    }
+
+    /// Files of this domain in /dev/shm.
+    pub fn shm_files(&self) -> Vec<String> {
+        std::fs::read_dir("/dev/shm")
+            .map(|d| {
+                d.flatten()
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    .filter(|n| n.starts_with(&self.prefix))
+                    .collect()
+            })
+            .unwrap_or_default()
+    }
+}
+
+impl Drop for TestDomain {
+    fn drop(&mut self) {
+        for f in self.shm_files() {
+            let _ = std::fs::remove_file(format!("/dev/shm/{f}"));
+        }
+        let _ = std::fs::remove_dir_all(&self.root);
+    }
+}
+
+/// A child process killed (if still running) when dropped.
+pub struct Guarded(pub Child);
+
+impl Drop for Guarded {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}

@@ -1,0 +1,112 @@
+//! The solver daemon and `assistctl status` as separate processes: the status tool sees the
+//! daemon alive, its inputs, its iterations and its current goals.
+
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use assist_e2e::{workspace_binary, Guarded, TestDomain};
+use assist_ipc::{now_ns, Domain, TopicPublisher, PREFIX_ENV, ROOT_ENV};
+use assist_msgs::services;
+use assist_msgs::{Header, HumanPosture, Name, ObjectPoses, PoseMsg, Zeroed};
+use assist_scenario::Scenario;
+use nalgebra::UnitQuaternion;
+
+#[test]
+fn assistctl_reports_the_running_solver() {
+    let repo = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let calibration = repo.join("calibration");
+    let dom = TestDomain::new("status");
+    let scn = Scenario::load(calibration.join("scenarios/linear_pour.toml"), &calibration).unwrap();
+    let sensed = scn
+        .sensed_state(&assist_scenario::build::planar_pose(&scn.spec.human.base))
+        .unwrap();
+    let solver = Guarded(
+        Command::new(workspace_binary("tcc-solver"))
+            .arg("--calibration")
+            .arg(&calibration)
+            .args(["run", "--scenario", "linear_pour", "--budget-ms", "20"])
+            .env(PREFIX_ENV, &dom.prefix)
+            .env(ROOT_ENV, dom.root_str())
+            .spawn()
+            .unwrap(),
+    );
+    let status = {
+        let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
+        let node = domain.node("e2e-inputs").unwrap();
+        let mut objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
+        let mut human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
+        let start = Instant::now();
+        loop {
+            let mut m = ObjectPoses::zeroed();
+            m.header = Header::new(objects.next_seq(), now_ns());
+            for (i, (name, pose)) in scn.names.iter().zip(&scn.measured_objects).enumerate() {
+                let q = UnitQuaternion::from_rotation_matrix(&pose.rotation);
+                m.objects[i].name = Name::new(name);
+                m.objects[i].pose = PoseMsg {
+                    position_m: [pose.translation.x, pose.translation.y, pose.translation.z],
+                    quaternion_xyzw: [q.i, q.j, q.k, q.w],
+                };
+                m.count += 1;
+            }
+            objects.send(&m).unwrap();
+            let mut h = HumanPosture::zeroed();
+            h.header = Header::new(human.next_seq(), now_ns());
+            h.nq = sensed.human_q.len() as u32;
+            h.q[..sensed.human_q.len()].copy_from_slice(&sensed.human_q);
+            human.send(&h).unwrap();
+            std::thread::sleep(Duration::from_millis(50));
+            if start.elapsed() < Duration::from_secs(1) {
+                continue;
+            }
+            let out = Command::new(workspace_binary("assistctl"))
+                .args(["status", "--json"])
+                .env(PREFIX_ENV, &dom.prefix)
+                .env(ROOT_ENV, dom.root_str())
+                .output()
+                .unwrap();
+            assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+            let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            let s = v
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|d| d["daemon"] == "tcc-solver")
+                .unwrap()
+                .clone();
+            if s["goals"]
+                .as_array()
+                .is_some_and(|g| g.iter().any(|g| g["valid"] == true))
+            {
+                break s;
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(30),
+                "no valid goal in assistctl's view: {s}"
+            );
+        }
+    };
+    assert_eq!(status["alive"], true);
+    assert_eq!(status["pid"], i64::from(solver.0.id()));
+    assert!(status["iterations"].as_u64().unwrap() > 0);
+    assert!(status["inputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|i| i["received"].as_u64().unwrap() > 0));
+    assert_eq!(status["goals"][0]["object"], "glass");
+    let pid = solver.0.id().to_string();
+    assert!(Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let mut solver = solver;
+    let start = Instant::now();
+    while solver.0.try_wait().unwrap().is_none() {
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "the solver did not stop on SIGTERM"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}

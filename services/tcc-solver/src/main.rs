@@ -2,6 +2,7 @@
 
 mod bench;
 mod daemon;
+mod inputs;
 
 use std::path::PathBuf;
 

@@ -11,7 +11,7 @@ use assist_tcc::state::KeyframeState;
 
 use crate::build::{BuildOptions, Built, Scenario};
 use crate::error::ScenarioError;
-use crate::tasks::{self, LENGTH_TOLERANCE_M, ROTATION_TOLERANCE_RAD};
+use crate::tasks::{LENGTH_TOLERANCE_M, ROTATION_TOLERANCE_RAD};
 
 impl Scenario {
     /// Compiles the problem around the sensed state of keyframe 0.
@@ -129,7 +129,7 @@ impl Scenario {
             for &(o, k, arm) in &self.interventions {
                 robot_mask[k] = true;
                 blocks.extend(
-                    tasks::robot_reach(&sites, k, &self.graph.keyframes()[k].name, o, arm)?
+                    crate::reach::robot_reach(&sites, k, &self.graph.keyframes()[k].name, o, arm)?
                         .into_iter()
                         .map(|t| t.block),
                 );

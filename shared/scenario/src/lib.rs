@@ -10,6 +10,7 @@ pub mod build;
 pub mod compile;
 pub mod error;
 pub mod methods;
+pub mod reach;
 pub mod sensed;
 pub mod sites;
 pub mod spec;

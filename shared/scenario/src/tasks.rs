@@ -8,7 +8,6 @@
 
 use std::f64::consts::FRAC_1_SQRT_2;
 
-use assist_model::human::profile::Hand;
 use assist_tcc::graph::KeyframeId;
 use assist_tcc::rows::{RowBlock, RowKind};
 use assist_tcc::scene::{Body, Site};
@@ -42,15 +41,16 @@ pub struct Task {
     pub human: bool,
 }
 
-struct Out<'a> {
-    kf: KeyframeId,
-    name: &'a str,
-    tasks: Vec<Task>,
+/// Collects the blocks of one keyframe's tasks.
+pub(crate) struct Out<'a> {
+    pub(crate) kf: KeyframeId,
+    pub(crate) name: &'a str,
+    pub(crate) tasks: Vec<Task>,
 }
 
 impl Out<'_> {
     #[allow(clippy::too_many_arguments)]
-    fn push(
+    pub(crate) fn push(
         &mut self,
         label: &str,
         kind: RowKind,
@@ -97,15 +97,15 @@ impl Out<'_> {
     }
 }
 
-fn position(a: Site, b: Site, frame: Site, axes: [bool; 3]) -> RowKind {
+pub(crate) fn position(a: Site, b: Site, frame: Site, axes: [bool; 3]) -> RowKind {
     RowKind::Position { a, b, frame, axes }
 }
 
-fn cosine(a: Site, axis_a: Vector3<f64>, b: Site, axis_b: Vector3<f64>) -> RowKind {
+pub(crate) fn cosine(a: Site, axis_a: Vector3<f64>, b: Site, axis_b: Vector3<f64>) -> RowKind {
     RowKind::AxisCosine { a, axis_a, b, axis_b }
 }
 
-const XYZ: [bool; 3] = [true, true, true];
+pub(crate) const XYZ: [bool; 3] = [true, true, true];
 const XY: [bool; 3] = [true, true, false];
 const X: [bool; 3] = [true, false, false];
 const Z: [bool; 3] = [false, false, true];
@@ -572,57 +572,5 @@ pub fn expand(
             }
         }
     }
-    Ok(out.tasks)
-}
-
-/// Rows of a robot intervention at keyframe `kf`: the arm's TCP at the object's grasp frame, with a
-/// horizontal approach and closing direction (a side grasp).
-pub fn robot_reach(
-    sites: &Sites,
-    kf: KeyframeId,
-    kf_name: &str,
-    object: usize,
-    arm: Hand,
-) -> Result<Vec<Task>, ScenarioError> {
-    let ctx = format!("intervention on \"{}\" before \"{kf_name}\"", sites.names[object]);
-    let mut out = Out {
-        kf,
-        name: kf_name,
-        tasks: Vec::new(),
-    };
-    let tcp = sites.robot_tcp(arm, &ctx)?;
-    let target = sites
-        .object_frame(object, "grasp", &ctx)
-        .or_else(|_| sites.object_frame(object, "power_grasp", &ctx))?;
-    let (w, ez, ey) = (Site::World, Vector3::z(), Vector3::y());
-    let s10 = 10f64.to_radians().sin();
-    let name = &sites.names[object];
-    out.push(
-        &format!("robot_reach_{name}"),
-        position(tcp, target, w, XYZ),
-        vec![0.0; 3],
-        vec![0.0; 3],
-        LENGTH_TOLERANCE_M,
-        false,
-        vec![object],
-    )?;
-    out.push(
-        &format!("robot_approach_level_{name}"),
-        cosine(tcp, ez, w, ez),
-        vec![-s10],
-        vec![s10],
-        COSINE_TOLERANCE,
-        false,
-        vec![],
-    )?;
-    out.push(
-        &format!("robot_fingers_level_{name}"),
-        cosine(tcp, ey, w, ez),
-        vec![-s10],
-        vec![s10],
-        COSINE_TOLERANCE,
-        false,
-        vec![],
-    )?;
     Ok(out.tasks)
 }

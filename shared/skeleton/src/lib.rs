@@ -1,0 +1,38 @@
+//! Azure Kinect body tracking to the human model.
+//!
+//! - [`joints`]: the 32 K4ABT joints and their documented parents;
+//! - [`recording`]: the lenient offline_processor JSON parser (mm → m, skipped frames counted,
+//!   timestamp gaps, body selection);
+//! - [`retarget`]: Kinect joints → model frames, segment scaling, per-frame weighted IK;
+//! - [`camera`]: the depth camera's pose in the table frame (`calibration/kinect.toml`).
+
+pub mod camera;
+pub mod joints;
+pub mod recording;
+pub mod retarget;
+
+use thiserror::Error;
+
+/// Errors of this crate, naming the input.
+#[derive(Debug, Error)]
+pub enum SkeletonError {
+    /// A file cannot be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A file is not what it should be.
+    #[error("{source_name}: {problem}")]
+    Parse {
+        /// The file.
+        source_name: String,
+        /// What is wrong.
+        problem: String,
+    },
+    /// The model lacks what retargeting needs, or the fit failed.
+    #[error("retargeting: {0}")]
+    Model(String),
+}

@@ -1,0 +1,305 @@
+//! Retargeting a Kinect body onto the human model: the Kinect joints are mapped to model frames at
+//! the corresponding joint centres, and each frame is fitted by damped least squares of the weighted
+//! position errors (floating base included), warm-started from the previous frame, with a small pull
+//! towards it, internal joints clamped to their limits.
+
+use assist_model::{forward_kinematics, frame_jacobian, frame_placement, FrameId, Model, Pose};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Point3, Vector3};
+
+use crate::joints::{joint_index, JOINT_COUNT};
+use crate::recording::Body;
+use crate::SkeletonError;
+
+/// Kinect joint → model frame at the same anatomical point, and its weight. Hand tips, thumbs and
+/// face points are noisy and not used; clavicles and the hand centre weigh less.
+pub const TARGETS: [(&str, &str, f64); 23] = [
+    ("PELVIS", "pelvis", 1.0),
+    ("SPINE_NAVEL", "abdomen", 0.7),
+    ("SPINE_CHEST", "thorax", 0.7),
+    ("NECK", "neck", 1.0),
+    ("HEAD", "head_com", 0.5),
+    ("CLAVICLE_LEFT", "l_clavicle", 0.3),
+    ("SHOULDER_LEFT", "l_upper_arm", 1.0),
+    ("ELBOW_LEFT", "l_forearm", 1.0),
+    ("WRIST_LEFT", "l_hand", 1.0),
+    ("HAND_LEFT", "l_power_grasp", 0.5),
+    ("CLAVICLE_RIGHT", "r_clavicle", 0.3),
+    ("SHOULDER_RIGHT", "r_upper_arm", 1.0),
+    ("ELBOW_RIGHT", "r_forearm", 1.0),
+    ("WRIST_RIGHT", "r_hand", 1.0),
+    ("HAND_RIGHT", "r_power_grasp", 0.5),
+    ("HIP_LEFT", "l_thigh", 1.0),
+    ("KNEE_LEFT", "l_shank", 1.0),
+    ("ANKLE_LEFT", "l_foot", 1.0),
+    ("FOOT_LEFT", "l_toe", 0.5),
+    ("HIP_RIGHT", "r_thigh", 1.0),
+    ("KNEE_RIGHT", "r_shank", 1.0),
+    ("ANKLE_RIGHT", "r_foot", 1.0),
+    ("FOOT_RIGHT", "r_toe", 0.5),
+];
+
+/// Segments whose median Kinect length scales the subject: (proximal, distal) Kinect joints.
+pub const SCALE_SEGMENTS: [(&str, &str); 9] = [
+    ("SHOULDER_LEFT", "ELBOW_LEFT"),
+    ("ELBOW_LEFT", "WRIST_LEFT"),
+    ("SHOULDER_RIGHT", "ELBOW_RIGHT"),
+    ("ELBOW_RIGHT", "WRIST_RIGHT"),
+    ("HIP_LEFT", "KNEE_LEFT"),
+    ("KNEE_LEFT", "ANKLE_LEFT"),
+    ("HIP_RIGHT", "KNEE_RIGHT"),
+    ("KNEE_RIGHT", "ANKLE_RIGHT"),
+    ("PELVIS", "NECK"),
+];
+
+/// The depth camera's axes (+x right, +y down, +z forward) expressed in a z-up frame looking along
+/// +x: `p_zup = CAMERA_TO_ZUP · p_camera`.
+pub fn camera_to_zup() -> Matrix3<f64> {
+    Matrix3::new(0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, -1.0, 0.0)
+}
+
+/// Tunables of the fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RetargetConfig {
+    /// Iterations per frame at most.
+    pub max_iterations: usize,
+    /// Initial Levenberg–Marquardt damping (relative to the normal matrix's diagonal).
+    pub damping: f64,
+    /// Pull towards the previous frame's configuration (per joint, in the cost).
+    pub smoothing: f64,
+}
+
+impl Default for RetargetConfig {
+    fn default() -> Self {
+        Self {
+            max_iterations: 100,
+            damping: 1e-3,
+            smoothing: 1e-4,
+        }
+    }
+}
+
+/// The fit of one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fit {
+    /// Distance model frame ↔ Kinect joint per Kinect joint, m (NaN for unused joints).
+    pub residual_m: [f64; JOINT_COUNT],
+    /// Iterations used.
+    pub iterations: usize,
+}
+
+/// Maps Kinect bodies onto a model.
+pub struct Retargeter {
+    model: Model,
+    frames: Vec<FrameId>,
+    kinect: Vec<usize>,
+    weights: Vec<f64>,
+    /// Depth-camera frame → table frame.
+    pub t_table_camera: Pose,
+    /// Tunables.
+    pub config: RetargetConfig,
+}
+
+impl Retargeter {
+    /// A retargeter for `model` (with a floating base) and the camera pose `t_table_camera`.
+    pub fn new(model: Model, t_table_camera: Pose) -> Result<Self, SkeletonError> {
+        let mut frames = Vec::new();
+        let mut kinect = Vec::new();
+        let mut weights = Vec::new();
+        for (k, f, w) in TARGETS {
+            frames.push(
+                model
+                    .frame_id(f)
+                    .map_err(|e| SkeletonError::Model(e.to_string()))?,
+            );
+            kinect.push(joint_index(k).expect("a K4ABT joint name"));
+            weights.push(w);
+        }
+        Ok(Self {
+            model,
+            frames,
+            kinect,
+            weights,
+            t_table_camera,
+            config: RetargetConfig::default(),
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Kinect joint positions in the table frame, m.
+    pub fn in_table(&self, body: &Body) -> [Vector3<f64>; JOINT_COUNT] {
+        body.positions_m
+            .map(|p| (self.t_table_camera * Point3::from(p)).coords)
+    }
+
+    /// A first guess: the neutral posture with the pelvis at the Kinect pelvis, facing the way the
+    /// hips say.
+    pub fn initial_guess(&self, body: &Body) -> Vec<f64> {
+        let t = self.in_table(body);
+        let mut q: Vec<f64> = self
+            .model
+            .neutral_configuration()
+            .iter()
+            .zip(&self.model.joints)
+            .map(|(v, j)| v.clamp(j.limits.lower, j.limits.upper))
+            .collect();
+        let left = t[joint_index("HIP_LEFT").expect("joint")] - t[joint_index("HIP_RIGHT").expect("joint")];
+        let yaw = (-left.x).atan2(left.y);
+        let pelvis = t[0];
+        for (name, v) in [
+            ("base_px", pelvis.x),
+            ("base_py", pelvis.y),
+            ("base_pz", pelvis.z),
+            ("base_rz", yaw),
+        ] {
+            if let Ok(j) = self.model.joint_id(name) {
+                q[j] = v;
+            }
+        }
+        q
+    }
+
+    /// The fitted cost at `q`: Σ w² ‖target − p‖² + smoothing ‖q − q_prev‖² (FK into `data`).
+    fn cost(
+        &self,
+        q: &[f64],
+        q_prev: &[f64],
+        targets: &[Vector3<f64>; JOINT_COUNT],
+        data: &mut assist_model::Data,
+    ) -> Result<f64, SkeletonError> {
+        forward_kinematics(&self.model, data, q).map_err(|e| SkeletonError::Model(e.to_string()))?;
+        let mut c = 0.0;
+        for ((&f, &k), &w) in self.frames.iter().zip(&self.kinect).zip(&self.weights) {
+            let r = targets[k] - frame_placement(&self.model, data, f).translation.vector;
+            c += w * w * r.norm_squared();
+        }
+        let reg: f64 = q.iter().zip(q_prev).map(|(a, b)| (a - b) * (a - b)).sum();
+        Ok(c + self.config.smoothing * reg)
+    }
+
+    /// Fits `q` (warm start on entry) to `body` by Levenberg–Marquardt; `data` is the model's
+    /// workspace.
+    pub fn fit(
+        &self,
+        body: &Body,
+        q: &mut [f64],
+        data: &mut assist_model::Data,
+    ) -> Result<Fit, SkeletonError> {
+        let n = self.model.nq();
+        let targets = self.in_table(body);
+        let q_prev = q.to_vec();
+        let mut trial = q.to_vec();
+        let mut jac = Matrix6xX::zeros(n);
+        let mut h = DMatrix::zeros(n, n);
+        let mut g = DVector::zeros(n);
+        let mut lambda = self.config.damping;
+        let mut iterations = 0;
+        let mut c0 = self.cost(q, &q_prev, &targets, data)?;
+        for it in 0..self.config.max_iterations {
+            iterations = it + 1;
+            forward_kinematics(&self.model, data, q).map_err(|e| SkeletonError::Model(e.to_string()))?;
+            h.fill(0.0);
+            g.fill(0.0);
+            for ((&f, &k), &w) in self.frames.iter().zip(&self.kinect).zip(&self.weights) {
+                let p = frame_placement(&self.model, data, f).translation.vector;
+                let r = targets[k] - p;
+                frame_jacobian(&self.model, data, f, &mut jac);
+                let jp = jac.fixed_rows::<3>(0);
+                h.gemm_tr(w * w, &jp, &jp, 1.0);
+                g.gemv_tr(w * w, &jp, &r, 1.0);
+            }
+            for j in 0..n {
+                h[(j, j)] += self.config.smoothing;
+                g[j] -= self.config.smoothing * (q[j] - q_prev[j]);
+            }
+            let mut accepted = None;
+            for _ in 0..8 {
+                let mut hl = h.clone();
+                for j in 0..n {
+                    hl[(j, j)] += lambda * (h[(j, j)] + 1e-9);
+                }
+                let Some(chol) = hl.cholesky() else {
+                    lambda *= 10.0;
+                    continue;
+                };
+                let dq = chol.solve(&g);
+                for (j, joint) in self.model.joints.iter().enumerate() {
+                    trial[j] = q[j] + dq[j];
+                    if !joint.is_floating_base {
+                        trial[j] = trial[j].clamp(joint.limits.lower, joint.limits.upper);
+                    }
+                }
+                let c1 = self.cost(&trial, &q_prev, &targets, data)?;
+                if c1 < c0 {
+                    accepted = Some(c1);
+                    lambda = (lambda / 3.0).max(1e-9);
+                    break;
+                }
+                lambda *= 10.0;
+            }
+            let Some(c1) = accepted else { break };
+            q.copy_from_slice(&trial);
+            let improvement = c0 - c1;
+            c0 = c1;
+            if improvement < 1e-6 * c0 {
+                break;
+            }
+        }
+        forward_kinematics(&self.model, data, q).map_err(|e| SkeletonError::Model(e.to_string()))?;
+        let mut residual_m = [f64::NAN; JOINT_COUNT];
+        for (&f, &k) in self.frames.iter().zip(&self.kinect) {
+            residual_m[k] = (targets[k] - frame_placement(&self.model, data, f).translation.vector).norm();
+        }
+        Ok(Fit {
+            residual_m,
+            iterations,
+        })
+    }
+}
+
+/// Median over frames of the Kinect segment lengths divided by the model's (at the neutral posture),
+/// then the median over the segments: the factor by which to scale the subject's stature.
+pub fn segment_scale(model: &Model, bodies: &[&Body]) -> Result<f64, SkeletonError> {
+    let mut data = assist_model::Data::new(model);
+    let q: Vec<f64> = model
+        .neutral_configuration()
+        .iter()
+        .zip(&model.joints)
+        .map(|(v, j)| v.clamp(j.limits.lower, j.limits.upper))
+        .collect();
+    forward_kinematics(model, &mut data, &q).map_err(|e| SkeletonError::Model(e.to_string()))?;
+    let frame_of = |kinect: &str| {
+        TARGETS
+            .iter()
+            .find(|t| t.0 == kinect)
+            .map(|t| t.1)
+            .expect("scale segments use mapped joints")
+    };
+    let mut ratios = Vec::new();
+    for (a, b) in SCALE_SEGMENTS {
+        let fa = model
+            .frame_id(frame_of(a))
+            .map_err(|e| SkeletonError::Model(e.to_string()))?;
+        let fb = model
+            .frame_id(frame_of(b))
+            .map_err(|e| SkeletonError::Model(e.to_string()))?;
+        let model_len = (frame_placement(model, &data, fa).translation.vector
+            - frame_placement(model, &data, fb).translation.vector)
+            .norm();
+        let (ia, ib) = (joint_index(a).expect("joint"), joint_index(b).expect("joint"));
+        let mut lens: Vec<f64> = bodies
+            .iter()
+            .map(|b| (b.positions_m[ia] - b.positions_m[ib]).norm())
+            .collect();
+        if lens.is_empty() {
+            return Err(SkeletonError::Model("no bodies to measure segments on".into()));
+        }
+        lens.sort_by(f64::total_cmp);
+        ratios.push(lens[lens.len() / 2] / model_len);
+    }
+    ratios.sort_by(f64::total_cmp);
+    Ok(ratios[ratios.len() / 2])
+}

@@ -1,0 +1,162 @@
+//! The offline_processor parser on hand-written files (unknown keys, a truncated body, a gap,
+//! missing keys) and, when `../shared/data` is present, on the real 90-frame excerpt.
+
+use assist_skeleton::joints::{joint_index, JOINT_COUNT, PARENTS};
+use assist_skeleton::recording::Recording;
+
+fn body_json(id: u32, joints: usize, x_mm: f64) -> String {
+    let pos: Vec<String> = (0..joints)
+        .map(|j| format!("[{}, {}, 2000.0]", x_mm + j as f64, -(j as f64)))
+        .collect();
+    format!(
+        "{{\"body_id\": {id}, \"extra\": 1, \"joint_positions\": [{}]}}",
+        pos.join(",")
+    )
+}
+
+fn file(frames: &[(u64, Vec<String>)]) -> String {
+    let f: Vec<String> = frames
+        .iter()
+        .enumerate()
+        .map(|(i, (t, bodies))| {
+            format!(
+                "{{\"frame_id\": {i}, \"num_bodies\": {}, \"timestamp_usec\": {t}, \"bodies\": [{}]}}",
+                bodies.len(),
+                bodies.join(",")
+            )
+        })
+        .collect();
+    format!(
+        "{{\"k4abt_sdk_version\": \"1.1.1\", \"unknown_key\": {{\"a\": 1}}, \"frames\": [{}]}}",
+        f.join(",")
+    )
+}
+
+#[test]
+fn parses_leniently_skips_truncated_frames_and_finds_gaps() {
+    let text = file(&[
+        (1_000_000, vec![body_json(1, 32, 100.0)]),
+        (1_033_333, vec![body_json(1, 32, 110.0), body_json(2, 32, -900.0)]),
+        (1_066_666, vec![body_json(1, 26, 120.0)]), // truncated: skipped
+        (1_100_000, vec![]),
+        (1_500_000, vec![body_json(1, 32, 130.0)]), // after a 0.4 s gap
+    ]);
+    let rec = Recording::parse(&text, "test.json").unwrap();
+    assert_eq!(rec.frames_read, 5);
+    assert_eq!(rec.frames.len(), 4);
+    assert_eq!(rec.skipped.len(), 1);
+    assert_eq!(rec.skipped[0].0, 2);
+    assert!(
+        rec.skipped[0].1.contains("26 joint positions"),
+        "{}",
+        rec.skipped[0].1
+    );
+    let b = &rec.frames[0].bodies[0];
+    assert!(
+        (b.positions_m[0].x - 0.1).abs() < 1e-12 && (b.positions_m[0].z - 2.0).abs() < 1e-12,
+        "mm → m"
+    );
+    assert!(b.orientations.is_none() && b.confidences.is_none());
+    assert_eq!(rec.gaps.len(), 1);
+    assert!((rec.gaps[0].1 - 0.4).abs() < 1e-6, "{:?}", rec.gaps);
+    // Body selection: the persistent id first, else the nearest to a point.
+    let two = &rec.frames[1];
+    assert_eq!(Recording::select(two, Some(2), None).unwrap().id, 2);
+    let near = nalgebra::Vector3::new(-0.9, 0.0, 2.0);
+    assert_eq!(Recording::select(two, Some(7), Some(&near)).unwrap().id, 2);
+}
+
+#[test]
+fn malformed_files_are_errors_naming_the_file() {
+    let e = Recording::parse("{\"bodies\": []}", "nofr.json")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("nofr.json") && e.contains("frames"), "{e}");
+    let e = Recording::parse("{\"frames\": [", "cut.json")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("cut.json"), "{e}");
+}
+
+#[test]
+fn the_hierarchy_is_the_documented_one() {
+    assert_eq!(PARENTS[0], None);
+    assert_eq!(PARENTS[joint_index("EYE_LEFT").unwrap()], joint_index("HEAD"));
+    assert_eq!(PARENTS[joint_index("EAR_RIGHT").unwrap()], joint_index("HEAD"));
+    assert_eq!(
+        PARENTS[joint_index("THUMB_LEFT").unwrap()],
+        joint_index("WRIST_LEFT")
+    );
+    assert_eq!(PARENTS[joint_index("SPINE_NAVEL").unwrap()], Some(0));
+    // A tree: every joint reaches the pelvis.
+    for j in 0..JOINT_COUNT {
+        let mut k = j;
+        let mut steps = 0;
+        while let Some(p) = PARENTS[k] {
+            k = p;
+            steps += 1;
+            assert!(steps < JOINT_COUNT);
+        }
+        assert_eq!(k, 0);
+    }
+}
+
+const EXCERPT: &str = "../../../shared/data/kinect/guenterg_excerpt90_offline_processor_format.json";
+
+#[test]
+fn the_real_excerpt_parses_and_retargets() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(EXCERPT);
+    if !path.exists() {
+        eprintln!(
+            "SKIPPED: {} is absent (reference data beside the repository)",
+            path.display()
+        );
+        return;
+    }
+    let rec = Recording::load(&path).unwrap();
+    assert_eq!(rec.frames_read, 90);
+    assert_eq!(rec.frames.len(), 90);
+    let cal = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../calibration");
+    let mut profile =
+        assist_model::human::profile::SubjectProfile::from_file(cal.join("subjects/nominal_cane.toml"))
+            .unwrap();
+    let bodies: Vec<_> = rec.frames.iter().filter_map(|f| f.bodies.first()).collect();
+    let unscaled = profile.clone().build("test").unwrap();
+    let scale = assist_skeleton::retarget::segment_scale(&unscaled.model, &bodies).unwrap();
+    profile.height_m *= scale;
+    assert!(
+        (1.3..1.9).contains(&profile.height_m),
+        "fitted stature {}",
+        profile.height_m
+    );
+    let cam = assist_skeleton::camera::KinectCalibration::load(cal.join("kinect.toml")).unwrap();
+    let r = assist_skeleton::retarget::Retargeter::new(
+        profile.clone().build("test").unwrap().model,
+        cam.t_table_camera(),
+    )
+    .unwrap();
+    let mut data = assist_model::Data::new(r.model());
+    let mut q = r.initial_guess(bodies[0]);
+    let mut all = Vec::new();
+    for b in &bodies {
+        let fit = r.fit(b, &mut q, &mut data).unwrap();
+        all.extend(fit.residual_m.iter().copied().filter(|x| x.is_finite()));
+    }
+    all.sort_by(f64::total_cmp);
+    let (median, p95) = (all[all.len() / 2], all[all.len() * 95 / 100]);
+    eprintln!(
+        "excerpt: stature {:.3} m, residual median {:.1} mm, p95 {:.1} mm",
+        profile.height_m,
+        median * 1e3,
+        p95 * 1e3
+    );
+    assert!(median < 0.025, "median residual {median} m");
+    assert!(p95 < 0.08, "p95 residual {p95} m");
+    // The pelvis ends up upright in the table frame: the person stands.
+    let pelvis = r.model().frame_id("pelvis").unwrap();
+    let up = assist_model::frame_placement(r.model(), &data, pelvis).rotation * nalgebra::Vector3::z();
+    assert!(
+        up.z > 0.7,
+        "pelvis z axis {up:?} is not up: check calibration/kinect.toml's axes"
+    );
+}

@@ -74,3 +74,24 @@ impl Drop for Guarded {
         let _ = self.0.wait();
     }
 }
+
+/// Sends SIGTERM to the child and waits (at most `timeout`) for it to exit; returns its status.
+pub fn terminate(child: &mut Child, timeout: std::time::Duration) -> std::process::ExitStatus {
+    let pid = child.id().to_string();
+    let sent = std::process::Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .expect("run kill");
+    assert!(sent.success(), "kill -TERM {pid} failed");
+    let start = std::time::Instant::now();
+    loop {
+        if let Some(s) = child.try_wait().expect("wait for the child") {
+            return s;
+        }
+        assert!(
+            start.elapsed() < timeout,
+            "process {pid} did not stop on SIGTERM within {timeout:?}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}

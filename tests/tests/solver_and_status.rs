@@ -94,19 +94,7 @@ fn assistctl_reports_the_running_solver() {
         .iter()
         .all(|i| i["received"].as_u64().unwrap() > 0));
     assert_eq!(status["goals"][0]["object"], "glass");
-    let pid = solver.0.id().to_string();
-    assert!(Command::new("kill")
-        .args(["-TERM", &pid])
-        .status()
-        .unwrap()
-        .success());
     let mut solver = solver;
-    let start = Instant::now();
-    while solver.0.try_wait().unwrap().is_none() {
-        assert!(
-            start.elapsed() < Duration::from_secs(10),
-            "the solver did not stop on SIGTERM"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let exit = assist_e2e::terminate(&mut solver.0, Duration::from_secs(10));
+    assert!(exit.success(), "the solver exited with {exit}");
 }

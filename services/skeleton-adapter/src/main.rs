@@ -1,22 +1,20 @@
-//! `skeleton-adapter retarget`: fits a whole Azure Kinect recording onto the human model and prints
-//! per-frame residuals and a summary (frames read, fitted, skipped; median and p95 joint residual).
+//! `skeleton-adapter`: the Kinect skeleton adapter. `run` is the daemon (replays a recording or
+//! listens for live frames on UDP, retargets every frame, publishes HumanPosture at 5 Hz);
+//! `retarget` fits a recording offline; `synthesize` writes a synthetic recording of the pour task.
+
+mod daemon;
+mod retarget_cmd;
+mod synthesize;
 
 use std::path::PathBuf;
-use std::time::Instant;
 
-use anyhow::{Context, Result};
-use assist_model::human::profile::SubjectProfile;
-use assist_skeleton::camera::KinectCalibration;
-use assist_skeleton::joints::JOINT_NAMES;
-use assist_skeleton::recording::Recording;
-use assist_skeleton::retarget::{segment_scale, Retargeter};
+use anyhow::Result;
 use clap::{Parser, Subcommand};
-use serde::Serialize;
 
 #[derive(Parser)]
 #[command(about = "Azure Kinect skeletons onto the human model")]
 struct Cli {
-    /// The calibration folder (subjects, kinect.toml).
+    /// The calibration folder (subjects, scenarios, kinect.toml).
     #[arg(long, default_value = "calibration")]
     calibration: PathBuf,
     #[command(subcommand)]
@@ -40,162 +38,84 @@ enum Command {
         #[arg(long)]
         bench_out: Option<PathBuf>,
     },
-}
-
-#[derive(Serialize)]
-struct FrameReport {
-    frame: usize,
-    time_s: f64,
-    body_id: u32,
-    iterations: usize,
-    residual_mm: Vec<(String, f64)>,
-    median_mm: f64,
-    max_mm: f64,
-}
-
-#[derive(Serialize)]
-struct Summary {
-    frames_read: usize,
-    frames_fitted: usize,
-    frames_skipped: usize,
-    gaps: Vec<(f64, f64)>,
-    fitted_stature_m: f64,
-    median_residual_mm: f64,
-    p95_residual_mm: f64,
-    ms_per_frame: f64,
-    ms_per_frame_p95: f64,
-}
-
-fn quantile(v: &mut [f64], q: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * q).round() as usize]
+    /// Writes a synthetic recording of a scenario's predicted motion (offline_processor JSON).
+    Synthesize {
+        /// Scenario whose coupled prediction is the script.
+        #[arg(long, default_value = "linear_pour")]
+        scenario: String,
+        /// Output file.
+        #[arg(long)]
+        out: PathBuf,
+        /// Seconds per keyframe transition.
+        #[arg(long, default_value_t = 2.0)]
+        seconds_per_keyframe: f64,
+        /// Frame rate, Hz.
+        #[arg(long, default_value_t = 30.0)]
+        rate_hz: f64,
+        /// Noise per coordinate, mm.
+        #[arg(long, default_value_t = 8.0)]
+        noise_mm: f64,
+    },
+    /// The daemon: retargets every frame of `--input` (replayed at its timestamps, or as fast as
+    /// possible with `--fast`) or of live JSON frames on `--udp`, publishes HumanPosture at
+    /// `--rate-hz`; until SIGINT/SIGTERM (or the end of the file without `--loop`).
+    Run {
+        /// Recording to replay.
+        #[arg(long)]
+        input: Option<PathBuf>,
+        /// Live input: one offline_processor frame object per UDP datagram on this address.
+        #[arg(long)]
+        udp: Option<String>,
+        /// Replay without waiting for the timestamps.
+        #[arg(long)]
+        fast: bool,
+        /// Start the recording again at its end.
+        #[arg(long = "loop")]
+        repeat: bool,
+        /// HumanPosture rate, Hz.
+        #[arg(long, default_value_t = 5.0)]
+        rate_hz: f64,
+        /// Subject profile.
+        #[arg(long, default_value = "subjects/nominal_cane.toml")]
+        subject: PathBuf,
+    },
 }
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
-    let Command::Retarget {
-        input,
-        subject,
-        json,
-        bench_out,
-    } = cli.command;
-    let rec = Recording::load(&input)?;
-    let mut profile = SubjectProfile::from_file(cli.calibration.join(&subject))?;
-    let cam = KinectCalibration::load(cli.calibration.join("kinect.toml"))?;
-    let first = rec
-        .frames
-        .iter()
-        .find_map(|f| f.bodies.first())
-        .context("the recording has no body")?;
-    let track_id = first.id;
-    let bodies: Vec<_> = rec
-        .frames
-        .iter()
-        .filter_map(|f| Recording::select(f, Some(track_id), None))
-        .collect();
-    let unscaled = profile.clone().build(&subject.display().to_string())?;
-    let scale = segment_scale(&unscaled.model, &bodies)?;
-    profile.height_m *= scale;
-    let fitted_stature_m = profile.height_m;
-    let subject_model = profile.build(&subject.display().to_string())?.model;
-    let retargeter = Retargeter::new(subject_model, cam.t_table_camera())?;
-    let mut data = assist_model::Data::new(retargeter.model());
-    let mut q = retargeter.initial_guess(first);
-    let t0 = rec.frames.first().map_or(0, |f| f.timestamp_us);
-    let mut all = Vec::new();
-    let mut fitted = 0;
-    let mut last_pelvis = None;
-    let mut frame_ms = Vec::new();
-    for f in &rec.frames {
-        let Some(body) = Recording::select(f, Some(track_id), last_pelvis.as_ref()) else {
-            continue;
-        };
-        let t = Instant::now();
-        let fit = retargeter.fit(body, &mut q, &mut data)?;
-        frame_ms.push(t.elapsed().as_secs_f64() * 1e3);
-        last_pelvis = Some(body.positions_m[0]);
-        fitted += 1;
-        let used: Vec<(String, f64)> = fit
-            .residual_m
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| r.is_finite())
-            .map(|(j, r)| (JOINT_NAMES[j].to_owned(), r * 1e3))
-            .collect();
-        let mut mm: Vec<f64> = used.iter().map(|u| u.1).collect();
-        all.extend(&mm);
-        let report = FrameReport {
-            frame: f.index,
-            time_s: (f.timestamp_us.saturating_sub(t0)) as f64 * 1e-6,
-            body_id: body.id,
-            iterations: fit.iterations,
-            median_mm: quantile(&mut mm, 0.5),
-            max_mm: quantile(&mut mm, 1.0),
-            residual_mm: used,
-        };
-        if json {
-            println!("{}", serde_json::to_string(&report)?);
-        } else {
-            println!(
-                "frame {:4} t {:6.3} s: {:2} iterations, residual median {:5.1} mm, max {:5.1} mm",
-                report.frame, report.time_s, report.iterations, report.median_mm, report.max_mm
-            );
-        }
+    match cli.command {
+        Command::Retarget {
+            input,
+            subject,
+            json,
+            bench_out,
+        } => retarget_cmd::run(&cli.calibration, &input, &subject, json, bench_out),
+        Command::Synthesize {
+            scenario,
+            out,
+            seconds_per_keyframe,
+            rate_hz,
+            noise_mm,
+        } => synthesize::run(
+            &cli.calibration,
+            &scenario,
+            &out,
+            seconds_per_keyframe,
+            rate_hz,
+            noise_mm,
+        ),
+        Command::Run {
+            input,
+            udp,
+            fast,
+            repeat,
+            rate_hz,
+            subject,
+        } => daemon::run(
+            &cli.calibration,
+            &daemon::Source::from_args(input, udp, fast, repeat)?,
+            rate_hz,
+            &subject,
+        ),
     }
-    for (i, why) in &rec.skipped {
-        eprintln!("skeleton-adapter: skipped frame {i}: {why}");
-    }
-    let summary = Summary {
-        frames_read: rec.frames_read,
-        frames_fitted: fitted,
-        frames_skipped: rec.skipped.len(),
-        gaps: rec.gaps.clone(),
-        fitted_stature_m,
-        median_residual_mm: quantile(&mut all.clone(), 0.5),
-        p95_residual_mm: quantile(&mut all, 0.95),
-        ms_per_frame: quantile(&mut frame_ms.clone(), 0.5),
-        ms_per_frame_p95: quantile(&mut frame_ms, 0.95),
-    };
-    if let Some(dir) = bench_out {
-        std::fs::create_dir_all(&dir)?;
-        std::fs::write(
-            dir.join("skeleton.json"),
-            serde_json::to_string_pretty(&summary)? + "\n",
-        )?;
-        let md = format!(
-            "# Retargeting\n\nWritten by `skeleton-adapter retarget --input {} --bench-out ...` (`scripts/bench.sh`): every \
-             frame of the recording fitted onto the human model (stature rescaled to the measured segments), warm-started \
-             from the previous frame, one thread, this 2-core VM. Target ≤ 5 ms per frame (5 Hz leaves 200 ms).\n\n\
-             | frames read | fitted | skipped | ms per frame (median / p95) | joint residual median mm | p95 mm | fitted stature m |\n\
-             |---|---|---|---|---|---|---|\n| {} | {} | {} | {:.2} / {:.2} | {:.1} | {:.1} | {:.3} |\n",
-            input.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
-            summary.frames_read,
-            summary.frames_fitted,
-            summary.frames_skipped,
-            summary.ms_per_frame,
-            summary.ms_per_frame_p95,
-            summary.median_residual_mm,
-            summary.p95_residual_mm,
-            summary.fitted_stature_m
-        );
-        std::fs::write(dir.join("skeleton.md"), md)?;
-    }
-    if json {
-        println!("{}", serde_json::to_string(&summary)?);
-    } else {
-        println!(
-            "summary: frames read {}, fitted {}, skipped {}; joint residual median {:.1} mm, p95 {:.1} mm; stature fitted {:.3} m; {:.2} ms per frame",
-            summary.frames_read,
-            summary.frames_fitted,
-            summary.frames_skipped,
-            summary.median_residual_mm,
-            summary.p95_residual_mm,
-            summary.fitted_stature_m,
-            summary.ms_per_frame
-        );
-    }
-    Ok(())
 }

@@ -358,6 +358,8 @@ pub struct DaemonStatus {
     pub n_goals: u32,
     /// Reserved, 0.
     pub reserved: u32,
+    /// REBA score of the newest sensed posture (skeleton adapter; 0 if not applicable).
+    pub reba: f64,
 }
 
 /// Copies a message into a fixed byte field (truncated, NUL-padded).

@@ -4,12 +4,14 @@
 //! - [`recording`]: the lenient offline_processor JSON parser (mm → m, skipped frames counted,
 //!   timestamp gaps, body selection);
 //! - [`retarget`]: Kinect joints → model frames, segment scaling, per-frame weighted IK;
-//! - [`camera`]: the depth camera's pose in the table frame (`calibration/kinect.toml`).
+//! - [`camera`]: the depth camera's pose in the table frame (`calibration/kinect.toml`);
+//! - [`synthetic`]: a Kinect recording generated from the human model (demo and CI).
 
 pub mod camera;
 pub mod joints;
 pub mod recording;
 pub mod retarget;
+pub mod synthetic;
 
 use thiserror::Error;
 

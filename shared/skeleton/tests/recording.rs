@@ -160,3 +160,63 @@ fn the_real_excerpt_parses_and_retargets() {
         "pelvis z axis {up:?} is not up: check calibration/kinect.toml's axes"
     );
 }
+
+#[test]
+fn a_synthetic_recording_of_the_model_retargets_onto_the_model() {
+    use assist_skeleton::retarget::{segment_scale, Retargeter};
+    use assist_skeleton::synthetic::synthesize;
+    let cal = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../calibration");
+    let subject = assist_model::human::profile::load_subject(cal.join("subjects/nominal_cane.toml")).unwrap();
+    let model = subject.model;
+    let cam = assist_skeleton::camera::KinectCalibration::load(cal.join("kinect.toml")).unwrap();
+    let mut q0: Vec<f64> = model
+        .neutral_configuration()
+        .iter()
+        .zip(&model.joints)
+        .map(|(v, j)| v.clamp(j.limits.lower, j.limits.upper))
+        .collect();
+    q0[model.joint_id("base_px").unwrap()] = -0.9;
+    q0[model.joint_id("base_pz").unwrap()] = 0.2;
+    let mut q1 = q0.clone();
+    q1[model.joint_id("r_shoulder_flexion").unwrap()] = 40f64.to_radians();
+    q1[model.joint_id("r_elbow_flexion").unwrap()] = 60f64.to_radians();
+    q1[model.joint_id("lumbar_flexion").unwrap()] = 15f64.to_radians();
+    let text = synthesize(
+        &model,
+        &cam.t_table_camera(),
+        &[(0.0, q0), (1.0, q1)],
+        30.0,
+        5.0,
+        3,
+    )
+    .unwrap();
+    let rec = Recording::parse(&text, "synthetic").unwrap();
+    assert_eq!(rec.frames.len(), 31);
+    let bodies: Vec<_> = rec.frames.iter().map(|f| &f.bodies[0]).collect();
+    let scale = segment_scale(&model, &bodies).unwrap();
+    assert!(
+        (scale - 1.0).abs() < 0.03,
+        "segment scale {scale} for the model's own motion"
+    );
+    let r = Retargeter::new(model, cam.t_table_camera()).unwrap();
+    let mut data = assist_model::Data::new(r.model());
+    let mut q = r.initial_guess(bodies[0]);
+    let mut all = Vec::new();
+    for b in &bodies {
+        let fit = r.fit(b, &mut q, &mut data).unwrap();
+        all.extend(fit.residual_m.iter().copied().filter(|x| x.is_finite()));
+    }
+    all.sort_by(f64::total_cmp);
+    let median = all[all.len() / 2];
+    eprintln!(
+        "synthetic: scale {scale:.4}, residual median {:.1} mm (noise 5 mm per axis)",
+        median * 1e3
+    );
+    assert!(median < 0.012, "median residual {median} m");
+    let elbow = r.model().joint_id("r_elbow_flexion").unwrap();
+    assert!(
+        (q[elbow].to_degrees() - 60.0).abs() < 10.0,
+        "elbow {}°, scripted 60°",
+        q[elbow].to_degrees()
+    );
+}

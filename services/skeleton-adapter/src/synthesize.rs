@@ -1,0 +1,62 @@
+//! `skeleton-adapter synthesize`: the coupled prediction of a scenario played as a motion, through
+//! the Kinect's eyes (`assist_skeleton::synthetic`).
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use assist_scenario::{Method, MethodConfig, Scenario};
+use assist_skeleton::camera::KinectCalibration;
+use assist_skeleton::synthetic::synthesize;
+
+/// Writes the recording to `out`.
+pub fn run(
+    calibration: &Path,
+    scenario: &str,
+    out: &Path,
+    seconds: f64,
+    rate_hz: f64,
+    noise_mm: f64,
+) -> Result<()> {
+    let path = if scenario.ends_with(".toml") {
+        Path::new(scenario).to_path_buf()
+    } else {
+        calibration.join("scenarios").join(format!("{scenario}.toml"))
+    };
+    let scn = Scenario::load(&path, calibration)?;
+    let base = assist_scenario::build::planar_pose(&scn.spec.human.base);
+    let sensed = scn.sensed_state(&base)?;
+    let outcome = scn.solve_method(&sensed, Method::Coupled, &MethodConfig::default())?;
+    // The script follows the first branch (keyframes along parent links from the deepest one).
+    let graph = &outcome.solver.problem.graph;
+    let leaf = (0..graph.len())
+        .filter(|&k| graph.branch_count() <= 1 || graph.keyframes()[k].branch == 0)
+        .max_by_key(|&k| graph.keyframes()[k].time_slice)
+        .context("no keyframes")?;
+    let mut chain = vec![leaf];
+    while let Some(p) = graph.parent(*chain.last().expect("non-empty")) {
+        chain.push(p);
+    }
+    chain.reverse();
+    let script: Vec<(f64, Vec<f64>)> = chain
+        .iter()
+        .enumerate()
+        .map(|(i, &k)| (i as f64 * seconds, outcome.solver.states()[k].human_q.clone()))
+        .collect();
+    let cam = KinectCalibration::load(calibration.join("kinect.toml"))?;
+    let text = synthesize(
+        &scn.scene.subject.model,
+        &cam.t_table_camera(),
+        &script,
+        rate_hz,
+        noise_mm,
+        7,
+    )?;
+    std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))?;
+    eprintln!(
+        "skeleton-adapter: wrote {} ({} keyframes, {:.1} s at {rate_hz} Hz, noise {noise_mm} mm)",
+        out.display(),
+        chain.len(),
+        script.last().map_or(0.0, |s| s.0)
+    );
+    Ok(())
+}

@@ -71,6 +71,7 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
         bail!("the model has {nq} joints, HumanPosture carries {MAX_HUMAN_JOINTS}");
     }
     let retargeter = Retargeter::new(model, cam.t_table_camera())?;
+    let table_in_camera = (cam.t_table_camera().inverse() * nalgebra::Point3::origin()).coords;
     let mut data = assist_model::Data::new(retargeter.model());
 
     let domain = Domain::from_env()?;
@@ -164,8 +165,8 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
             }
         }
         if let Some(f) = frame {
-            let last_pelvis = None;
-            if let Some(body) = Recording::select(&f, track, last_pelvis) {
+            // The tracked body if it is still there, else the body nearest the table.
+            if let Some(body) = Recording::select(&f, track, Some(&table_in_camera)) {
                 track = Some(body.id);
                 let mut qq = q.take().unwrap_or_else(|| retargeter.initial_guess(body));
                 match retargeter.fit(body, &mut qq, &mut data) {

@@ -106,6 +106,8 @@ struct Daemon {
     logged_rejections: std::collections::HashSet<(&'static str, &'static str)>,
     started: Instant,
     newest_stamp_ns: u64,
+    /// Coupled and reference solves have converged at least once.
+    settled: [bool; 2],
     opts: DaemonOptions,
 }
 
@@ -125,6 +127,12 @@ impl Daemon {
             );
         }
         self.last_error = format!("rejected: {}", r.message);
+    }
+
+    /// Goals may be executed: fresh inputs, a feasible prediction, and both solves (coupled and the
+    /// no-intervention reference of the expected gain) have converged at least once.
+    fn goals_valid(&self) -> bool {
+        self.fresh() && self.settled[0] && self.settled[1] && self.coupled.report().max_error_ratio <= 1.0
     }
 
     fn fresh(&self) -> bool {
@@ -153,6 +161,9 @@ impl Daemon {
                     &mut self.none
                 };
                 let r = solver.report();
+                if r.converged {
+                    self.settled[which] = true;
+                }
                 if r.converged || r.stalled || start.elapsed() >= until {
                     break;
                 }
@@ -216,7 +227,7 @@ impl Daemon {
 
     fn goals(&self, seq: u64) -> InterventionGoals {
         let s = &self.coupled;
-        let valid = self.fresh() && s.report().max_error_ratio <= 1.0;
+        let valid = self.goals_valid();
         let gain = self.none.report().cost.ergonomic - s.report().cost.ergonomic;
         let mut g = InterventionGoals::zeroed();
         g.header = Header::new(seq, self.newest_stamp_ns);
@@ -245,7 +256,7 @@ impl Daemon {
         st.n_inputs = 2;
         st.inputs[0] = self.objects_in.status();
         st.inputs[1] = self.posture_in.status();
-        let valid = self.fresh() && self.coupled.report().max_error_ratio <= 1.0;
+        let valid = self.goals_valid();
         st.degraded = u32::from(!valid);
         st.goals_valid = if valid {
             self.scn.interventions.len() as u32
@@ -345,6 +356,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
         logged_rejections: Default::default(),
         started: Instant::now(),
         newest_stamp_ns: 0,
+        settled: [false; 2],
         opts,
     };
     let nq = d.scn.scene.subject.model.nq();

@@ -3,23 +3,15 @@
 //! iceoryx2 domain (unique prefix and root), so it collides with nothing.
 
 use std::path::PathBuf;
-use std::process::{Child, Command};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
+use assist_e2e::{terminate, Guarded, TestDomain};
 use assist_ipc::{now_ns, query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{Header, HumanPosture, InterventionGoals, Name, ObjectPoses, PoseMsg, Zeroed};
 use assist_scenario::Scenario;
 use nalgebra::UnitQuaternion;
-
-struct Daemon(Child);
-
-impl Drop for Daemon {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
 
 fn object_poses(scn: &Scenario, seq: u64) -> ObjectPoses {
     let mut m = ObjectPoses::zeroed();
@@ -49,15 +41,15 @@ fn posture(q: &[f64], seq: u64) -> HumanPosture {
 fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
     let repo = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let calibration = repo.join("calibration");
-    let prefix = format!("assist_test_{}_", std::process::id());
-    let root = std::env::temp_dir().join(format!("assist-iox2-test-{}", std::process::id()));
-    let root_s = root.display().to_string();
+    // Removes the domain's shared memory when dropped, also when an assertion fails.
+    let dom = TestDomain::new("solver");
+    let (prefix, root_s) = (dom.prefix.clone(), dom.root_str());
     let scn = Scenario::load(calibration.join("scenarios/linear_pour.toml"), &calibration).unwrap();
     let sensed = scn
         .sensed_state(&assist_scenario::build::planar_pose(&scn.spec.human.base))
         .unwrap();
 
-    let mut daemon = Daemon(
+    let mut daemon = Guarded(
         Command::new(env!("CARGO_BIN_EXE_tcc-solver"))
             .arg("--calibration")
             .arg(&calibration)
@@ -167,36 +159,14 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
     }
 
     // SIGTERM: the daemon leaves its loop and exits 0.
-    let pid = daemon.0.id().to_string();
-    assert!(Command::new("kill")
-        .args(["-TERM", &pid])
-        .status()
-        .unwrap()
-        .success());
-    let start = Instant::now();
-    let exit = loop {
-        if let Some(s) = daemon.0.try_wait().unwrap() {
-            break s;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(10),
-            "the daemon did not stop on SIGTERM"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    let exit = terminate(&mut daemon.0, Duration::from_secs(10));
     assert!(exit.success(), "the daemon exited with {exit}");
 
-    // Nothing left but iceoryx2's per-prefix management file.
-    let leftovers: Vec<String> = std::fs::read_dir("/dev/shm")
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with(&prefix))
+    // Nothing left but iceoryx2's per-prefix management file (the domain removes that on drop).
+    let stale: Vec<String> = dom
+        .shm_files()
+        .into_iter()
+        .filter(|n| !n.ends_with("global_mgmt"))
         .collect();
-    for f in &leftovers {
-        let _ = std::fs::remove_file(format!("/dev/shm/{f}"));
-    }
-    let _ = std::fs::remove_dir_all(&root);
-    let stale: Vec<&String> = leftovers.iter().filter(|n| !n.ends_with("global_mgmt")).collect();
     assert!(stale.is_empty(), "shared memory left behind: {stale:?}");
 }

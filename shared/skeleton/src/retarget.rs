@@ -215,6 +215,19 @@ impl Retargeter {
                 h[(j, j)] += self.config.smoothing;
                 g[j] -= self.config.smoothing * (q[j] - q_prev[j]);
             }
+            // Joints at a limit that the step would push further out are held (active set), so
+            // that clamping does not turn every step into a tiny one.
+            for (j, joint) in self.model.joints.iter().enumerate() {
+                let l = joint.limits;
+                let at_upper = q[j] >= l.upper - 1e-9 && g[j] > 0.0;
+                let at_lower = q[j] <= l.lower + 1e-9 && g[j] < 0.0;
+                if !joint.is_floating_base && (at_upper || at_lower) {
+                    h.row_mut(j).fill(0.0);
+                    h.column_mut(j).fill(0.0);
+                    h[(j, j)] = 1.0;
+                    g[j] = 0.0;
+                }
+            }
             let mut accepted = None;
             for _ in 0..8 {
                 let mut hl = h.clone();

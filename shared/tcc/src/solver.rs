@@ -184,7 +184,8 @@ impl TccSolver {
         self.report
     }
 
-    /// Replaces the measurement (keyframe 0) and warm-starts from the current solution. The constant
+    /// Replaces the measurement (keyframe 0) and warm-starts from the current solution (restarting
+    /// the convergence test only if the solution no longer meets its constraints). The constant
     /// dimensions of the other keyframes follow the measurement (so this is for problems built
     /// around the measurement, not for ones with dimensions fixed elsewhere).
     pub fn set_measurement(&mut self, measured: &KeyframeState) -> Result<(), SolverError> {
@@ -244,13 +245,17 @@ impl TccSolver {
                 }
             }
         }
-        self.lambda = self.lambda.max(self.config.lambda_initial);
-        self.alpha = 1.0;
-        self.stationary = 0;
-        self.rejections = 0;
-        self.report.iteration = 0;
-        self.report.converged = false;
         let (merit, ratio, cost) = self.measure_current()?;
+        // A measurement that leaves the current solution within tolerance (sensor noise, a person
+        // standing still) keeps the convergence state; one that breaks a constraint restarts it.
+        if ratio > 1.0 {
+            self.lambda = self.lambda.max(self.config.lambda_initial);
+            self.alpha = 1.0;
+            self.stationary = 0;
+            self.rejections = 0;
+            self.report.iteration = 0;
+            self.report.converged = false;
+        }
         self.report.merit = merit;
         self.report.max_error_ratio = ratio;
         self.report.cost = cost;

@@ -97,6 +97,37 @@ impl Out<'_> {
     }
 }
 
+impl Out<'_> {
+    /// A chained row with an unbounded interval: constrains nothing by itself, and along a chain
+    /// (Algorithm 1) makes the quantity constant.
+    fn anchor(&mut self, label: &str, kind: RowKind, tolerance: f64) -> Result<(), ScenarioError> {
+        let d = kind.dims();
+        self.push(label, kind, vec![-INF; d], vec![INF; d], tolerance, true, vec![])
+    }
+
+    /// Rows equal to `value` (every dimension).
+    fn equal(
+        &mut self,
+        label: &str,
+        kind: RowKind,
+        value: f64,
+        tolerance: f64,
+        chained: bool,
+        objects: Vec<usize>,
+    ) -> Result<(), ScenarioError> {
+        let d = kind.dims();
+        self.push(
+            label,
+            kind,
+            vec![value; d],
+            vec![value; d],
+            tolerance,
+            chained,
+            objects,
+        )
+    }
+}
+
 pub(crate) fn position(a: Site, b: Site, frame: Site, axes: [bool; 3]) -> RowKind {
     RowKind::Position { a, b, frame, axes }
 }
@@ -145,50 +176,39 @@ pub fn expand(
                 for side in ["l", "r"] {
                     let sole = sites.human(&format!("{side}_sole"), &ctx)?;
                     let w = Site::World;
-                    out.push(
+                    out.equal(
                         &format!("{side}_sole_floor"),
                         position(sole, w, w, Z),
-                        vec![floor],
-                        vec![floor],
+                        floor,
                         LENGTH_TOLERANCE_M,
                         true,
                         vec![],
                     )?;
-                    out.push(
+                    out.anchor(
                         &format!("{side}_sole_xy"),
                         position(sole, w, w, XY),
-                        vec![-INF; 2],
-                        vec![INF; 2],
                         LENGTH_TOLERANCE_M,
-                        true,
-                        vec![],
                     )?;
-                    out.push(
+                    out.equal(
                         &format!("{side}_sole_flat_x"),
                         cosine(sole, ez, w, ex),
-                        vec![0.0],
-                        vec![0.0],
+                        0.0,
                         COSINE_TOLERANCE,
                         true,
                         vec![],
                     )?;
-                    out.push(
+                    out.equal(
                         &format!("{side}_sole_flat_y"),
                         cosine(sole, ez, w, ey),
-                        vec![0.0],
-                        vec![0.0],
+                        0.0,
                         COSINE_TOLERANCE,
                         true,
                         vec![],
                     )?;
-                    out.push(
+                    out.anchor(
                         &format!("{side}_sole_heading"),
                         cosine(sole, ex, w, ey),
-                        vec![-INF],
-                        vec![INF],
                         COSINE_TOLERANCE,
-                        true,
-                        vec![],
                     )?;
                 }
             }
@@ -201,52 +221,26 @@ pub fn expand(
                 let pelvis = sites.human("pelvis", &ctx)?;
                 let w = Site::World;
                 let z = floor + h;
-                out.push(
+                out.equal(
                     "seat_height",
                     position(seat, w, w, Z),
-                    vec![z],
-                    vec![z],
+                    z,
                     LENGTH_TOLERANCE_M,
                     true,
                     vec![],
                 )?;
-                out.push(
-                    "seat_xy",
-                    position(seat, w, w, XY),
-                    vec![-INF; 2],
-                    vec![INF; 2],
-                    LENGTH_TOLERANCE_M,
-                    true,
-                    vec![],
-                )?;
-                out.push(
-                    "seat_heading",
-                    cosine(pelvis, ex, w, ey),
-                    vec![-INF],
-                    vec![INF],
-                    COSINE_TOLERANCE,
-                    true,
-                    vec![],
-                )?;
-                out.push(
+                out.anchor("seat_xy", position(seat, w, w, XY), LENGTH_TOLERANCE_M)?;
+                out.anchor("seat_heading", cosine(pelvis, ex, w, ey), COSINE_TOLERANCE)?;
+                out.equal(
                     "seat_level_x",
                     cosine(pelvis, ey, w, ez),
-                    vec![0.0],
-                    vec![0.0],
+                    0.0,
                     COSINE_TOLERANCE,
                     true,
                     vec![],
                 )?;
                 // The pelvis sits on the seat: its pitch stays what it was (chained).
-                out.push(
-                    "seat_pitch",
-                    cosine(pelvis, ez, w, ex),
-                    vec![-INF],
-                    vec![INF],
-                    COSINE_TOLERANCE,
-                    true,
-                    vec![],
-                )?;
+                out.anchor("seat_pitch", cosine(pelvis, ez, w, ex), COSINE_TOLERANCE)?;
             }
             TaskSpec::Cane => {
                 let (tip, _) = sites.cane_tip(&ctx)?;
@@ -255,24 +249,15 @@ pub fn expand(
                 };
                 let grip = Site::frame(body, frame);
                 let w = Site::World;
-                out.push(
+                out.equal(
                     "cane_tip_floor",
                     position(tip, w, w, Z),
-                    vec![floor],
-                    vec![floor],
+                    floor,
                     LENGTH_TOLERANCE_M,
                     true,
                     vec![],
                 )?;
-                out.push(
-                    "cane_tip_xy",
-                    position(tip, w, w, XY),
-                    vec![-INF; 2],
-                    vec![INF; 2],
-                    LENGTH_TOLERANCE_M,
-                    true,
-                    vec![],
-                )?;
+                out.anchor("cane_tip_xy", position(tip, w, w, XY), LENGTH_TOLERANCE_M)?;
                 let cos15 = 15f64.to_radians().cos();
                 let hand = sites.cane.map(|c| c.0).expect("cane_tip checked the cane");
                 let up = -Sites::cane_shaft(hand);
@@ -334,20 +319,18 @@ pub fn expand(
                     true,
                     vec![o],
                 )?;
-                out.push(
+                out.equal(
                     &format!("{label}_axis_x"),
                     cosine(hand_site, ez, obj_site, ex),
-                    vec![0.0],
-                    vec![0.0],
+                    0.0,
                     COSINE_TOLERANCE,
                     true,
                     vec![o],
                 )?;
-                out.push(
+                out.equal(
                     &format!("{label}_axis_y"),
                     cosine(hand_site, ez, obj_site, ey),
-                    vec![0.0],
-                    vec![0.0],
+                    0.0,
                     COSINE_TOLERANCE,
                     true,
                     vec![o],
@@ -392,29 +375,26 @@ pub fn expand(
                 let w = Site::World;
                 let t = sites.scene.table;
                 let (mx, my) = (t.half_x_m - TABLE_EDGE_MARGIN_M, t.half_y_m - TABLE_EDGE_MARGIN_M);
-                out.push(
+                out.equal(
                     &format!("{object}_on_table"),
                     position(root, w, w, Z),
-                    vec![0.0],
-                    vec![0.0],
+                    0.0,
                     LENGTH_TOLERANCE_M,
                     true,
                     vec![o],
                 )?;
-                out.push(
+                out.equal(
                     &format!("{object}_upright_x"),
                     cosine(root, ez, w, ex),
-                    vec![0.0],
-                    vec![0.0],
+                    0.0,
                     COSINE_TOLERANCE,
                     true,
                     vec![o],
                 )?;
-                out.push(
+                out.equal(
                     &format!("{object}_upright_y"),
                     cosine(root, ez, w, ey),
-                    vec![0.0],
-                    vec![0.0],
+                    0.0,
                     COSINE_TOLERANCE,
                     true,
                     vec![o],
@@ -539,15 +519,7 @@ pub fn expand(
                         body: Body::Human,
                         joint: j,
                     };
-                    out.push(
-                        &format!("{joint}_held"),
-                        kind,
-                        vec![-INF],
-                        vec![INF],
-                        ROTATION_TOLERANCE_RAD,
-                        true,
-                        vec![],
-                    )?;
+                    out.anchor(&format!("{joint}_held"), kind, ROTATION_TOLERANCE_RAD)?;
                 }
             }
             TaskSpec::Joint {

@@ -2,7 +2,6 @@
 //! listens for live frames on UDP, retargets every frame, publishes HumanPosture at 5 Hz);
 //! `retarget` fits a recording offline; `synthesize` writes a synthetic recording of the pour task.
 
-mod daemon;
 mod retarget_cmd;
 mod synthesize;
 
@@ -111,9 +110,9 @@ fn main() -> Result<()> {
             repeat,
             rate_hz,
             subject,
-        } => daemon::run(
+        } => assist_skeleton_daemon::run(
             &cli.calibration,
-            &daemon::Source::from_args(input, udp, fast, repeat)?,
+            &assist_skeleton_daemon::Source::from_args(input, udp, fast, repeat)?,
             rate_hz,
             &subject,
         ),

@@ -1,8 +1,6 @@
 //! `tcc-solver`: the solver daemon (`run`), one solve, the paper's evaluation study, the benchmark.
 
 mod bench;
-mod daemon;
-mod inputs;
 
 use std::path::PathBuf;
 
@@ -155,10 +153,10 @@ fn main() -> Result<()> {
             scenario,
             budget_ms,
             max_input_age_s,
-        } => daemon::run(
+        } => assist_solver_daemon::run(
             &cli.calibration,
             &scenario_path(&cli.calibration, &scenario),
-            daemon::DaemonOptions {
+            assist_solver_daemon::DaemonOptions {
                 budget: std::time::Duration::from_millis(budget_ms.max(1)),
                 max_input_age: std::time::Duration::from_secs_f64(max_input_age_s.max(0.0)),
             },

@@ -17,12 +17,7 @@ pub fn run(
     rate_hz: f64,
     noise_mm: f64,
 ) -> Result<()> {
-    let path = if scenario.ends_with(".toml") {
-        Path::new(scenario).to_path_buf()
-    } else {
-        calibration.join("scenarios").join(format!("{scenario}.toml"))
-    };
-    let scn = Scenario::load(&path, calibration)?;
+    let scn = Scenario::load_named(calibration, scenario)?;
     let base = assist_scenario::build::planar_pose(&scn.spec.human.base);
     let sensed = scn.sensed_state(&base)?;
     let outcome = scn.solve_method(&sensed, Method::Coupled, &MethodConfig::default())?;

@@ -156,7 +156,7 @@ fn parts(scn: &Scenario) -> Result<Parts> {
 
 /// Runs every case and writes the reports.
 pub fn run(calibration: &Path, out: &Path, samples: usize, synthetic_samples: usize) -> Result<()> {
-    let load = |name: &str| Scenario::load(crate::scenario_path(calibration, name), calibration);
+    let load = |name: &str| Scenario::load_named(calibration, name);
     let mut cases = Vec::new();
     let mut push = |c: Case| {
         eprintln!(

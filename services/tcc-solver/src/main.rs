@@ -78,16 +78,6 @@ enum Command {
     },
 }
 
-/// Resolves a scenario name to its file.
-pub fn scenario_path(calibration: &std::path::Path, name: &str) -> PathBuf {
-    let p = PathBuf::from(name);
-    if p.extension().is_some() {
-        p
-    } else {
-        calibration.join("scenarios").join(format!("{name}.toml"))
-    }
-}
-
 fn main() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
@@ -97,7 +87,7 @@ fn main() -> Result<()> {
             no_intervention,
             max_iterations,
         } => {
-            let scn = Scenario::load(scenario_path(&cli.calibration, &scenario), &cli.calibration)?;
+            let scn = Scenario::load_named(&cli.calibration, &scenario)?;
             let base = scn.sampled_bases(sample + 1, 7)[sample];
             let sensed = scn.sensed_state(&base)?;
             let opts = BuildOptions {
@@ -155,7 +145,7 @@ fn main() -> Result<()> {
             max_input_age_s,
         } => assist_solver_daemon::run(
             &cli.calibration,
-            &scenario_path(&cli.calibration, &scenario),
+            &assist_scenario::build::scenario_file(&cli.calibration, &scenario),
             assist_solver_daemon::DaemonOptions {
                 budget: std::time::Duration::from_millis(budget_ms.max(1)),
                 max_input_age: std::time::Duration::from_secs_f64(max_input_age_s.max(0.0)),

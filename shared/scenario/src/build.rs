@@ -107,7 +107,22 @@ fn model_err(source_name: &str) -> impl Fn(assist_model::ModelError) -> Scenario
     }
 }
 
+/// The file of scenario `name`: `<calibration>/scenarios/<name>.toml`, or `name` itself when it
+/// is a path to a `.toml` file.
+pub fn scenario_file(calibration: &Path, name: &str) -> PathBuf {
+    if name.ends_with(".toml") {
+        PathBuf::from(name)
+    } else {
+        calibration.join("scenarios").join(format!("{name}.toml"))
+    }
+}
+
 impl Scenario {
+    /// Loads scenario `name` (see [`scenario_file`]) with the models of `calibration`.
+    pub fn load_named(calibration: &Path, name: &str) -> Result<Self, ScenarioError> {
+        Self::load(scenario_file(calibration, name), calibration)
+    }
+
     /// Reads `path`; model paths in it are relative to `calibration_dir`.
     pub fn load(path: impl AsRef<Path>, calibration_dir: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();

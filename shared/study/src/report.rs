@@ -43,10 +43,7 @@ fn write(dir: &Path, name: &str, text: &str, files: &mut Vec<String>) -> Result<
 }
 
 fn load(calibration: &Path, name: &str) -> Result<Scenario, StudyError> {
-    Ok(Scenario::load(
-        calibration.join(format!("scenarios/{name}.toml")),
-        calibration,
-    )?)
+    Ok(Scenario::load_named(calibration, name)?)
 }
 
 /// Runs everything with `samples` base poses per scenario from `seed`; `command` is recorded in

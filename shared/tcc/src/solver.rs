@@ -530,11 +530,6 @@ impl TccSolver {
             }
         }
     }
-
-    /// The layout's column of a dimension (convenience for callers that read the solution).
-    pub fn column(&self, keyframe: usize, body: Body, dim: usize) -> Option<usize> {
-        self.problem.layout.col(keyframe, body, dim)
-    }
 }
 
 /// The normal-equation backend in use.

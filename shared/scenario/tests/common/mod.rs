@@ -14,8 +14,7 @@ pub fn calibration() -> PathBuf {
 }
 
 pub fn load(name: &str) -> Scenario {
-    let root = calibration();
-    Scenario::load(root.join(format!("scenarios/{name}.toml")), &root).unwrap()
+    Scenario::load_named(&calibration(), name).unwrap()
 }
 
 /// Sensed posture for base sample `i` (seed 7), then the solve with `opts`.

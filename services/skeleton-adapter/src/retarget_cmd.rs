@@ -8,7 +8,7 @@ use assist_model::human::profile::SubjectProfile;
 use assist_skeleton::camera::KinectCalibration;
 use assist_skeleton::joints::JOINT_NAMES;
 use assist_skeleton::recording::Recording;
-use assist_skeleton::retarget::{segment_scale, Retargeter};
+use assist_skeleton::retarget::{fitted_subject_model, Retargeter};
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -52,7 +52,7 @@ pub fn run(
     bench_out: Option<PathBuf>,
 ) -> Result<()> {
     let rec = Recording::load(input)?;
-    let mut profile = SubjectProfile::from_file(calibration.join(subject))?;
+    let profile = SubjectProfile::from_file(calibration.join(subject))?;
     let cam = KinectCalibration::load(calibration.join("kinect.toml"))?;
     let first = rec
         .frames
@@ -65,11 +65,8 @@ pub fn run(
         .iter()
         .filter_map(|f| Recording::select(f, Some(track_id), None))
         .collect();
-    let unscaled = profile.clone().build(&subject.display().to_string())?;
-    let scale = segment_scale(&unscaled.model, &bodies)?;
-    profile.height_m *= scale;
-    let fitted_stature_m = profile.height_m;
-    let subject_model = profile.build(&subject.display().to_string())?.model;
+    let (subject_model, fitted_stature_m) =
+        fitted_subject_model(&profile, &bodies, &subject.display().to_string())?;
     let retargeter = Retargeter::new(subject_model, cam.t_table_camera())?;
     let mut data = assist_model::Data::new(retargeter.model());
     let mut q = retargeter.initial_guess(first);

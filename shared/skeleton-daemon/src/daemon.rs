@@ -21,7 +21,7 @@ use assist_msgs::services::{self, daemons};
 use assist_msgs::{fixed_text, DaemonStatus, Header, HumanPosture, Name, Zeroed, MAX_HUMAN_JOINTS};
 use assist_skeleton::camera::KinectCalibration;
 use assist_skeleton::recording::{Frame, Recording};
-use assist_skeleton::retarget::{segment_scale, Retargeter};
+use assist_skeleton::retarget::{fitted_subject_model, Retargeter};
 
 /// Where frames come from.
 pub enum Source {
@@ -51,21 +51,18 @@ impl Source {
 
 /// Runs the daemon.
 pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) -> Result<()> {
-    let mut profile = SubjectProfile::from_file(calibration.join(subject))?;
+    let profile = SubjectProfile::from_file(calibration.join(subject))?;
     let cam = KinectCalibration::load(calibration.join("kinect.toml"))?;
     let recording = match source {
         Source::File { path, .. } => Some(Recording::load(path)?),
         Source::Udp(_) => None,
     };
     // Segment scaling from the recording (live input keeps the profile's stature).
-    if let Some(rec) = &recording {
-        let bodies: Vec<_> = rec.frames.iter().filter_map(|f| f.bodies.first()).collect();
-        if !bodies.is_empty() {
-            let unscaled = profile.clone().build(&subject.display().to_string())?;
-            profile.height_m *= segment_scale(&unscaled.model, &bodies)?;
-        }
-    }
-    let model = profile.clone().build(&subject.display().to_string())?.model;
+    let bodies: Vec<_> = recording
+        .iter()
+        .flat_map(|rec| rec.frames.iter().filter_map(|f| f.bodies.first()))
+        .collect();
+    let (model, stature_m) = fitted_subject_model(&profile, &bodies, &subject.display().to_string())?;
     let nq = model.nq();
     if nq > MAX_HUMAN_JOINTS {
         bail!("the model has {nq} joints, HumanPosture carries {MAX_HUMAN_JOINTS}");
@@ -88,7 +85,7 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
     };
     eprintln!(
         "skeleton-adapter: subject stature {:.3} m, domain prefix {}, pid {}",
-        profile.height_m,
+        stature_m,
         domain.prefix,
         std::process::id()
     );

@@ -3,6 +3,7 @@
 //! position errors (floating base included), warm-started from the previous frame, with a small pull
 //! towards it, internal joints clamped to their limits.
 
+use assist_model::human::profile::SubjectProfile;
 use assist_model::{forward_kinematics, frame_jacobian, frame_placement, FrameId, Model, Pose};
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Point3, Vector3};
 
@@ -315,4 +316,23 @@ pub fn segment_scale(model: &Model, bodies: &[&Body]) -> Result<f64, SkeletonErr
     }
     ratios.sort_by(f64::total_cmp);
     Ok(ratios[ratios.len() / 2])
+}
+
+/// The subject's model with its stature scaled by [`segment_scale`] of `bodies` (the profile's own
+/// stature when there are none); returns the model and the stature used, m.
+pub fn fitted_subject_model(
+    profile: &SubjectProfile,
+    bodies: &[&Body],
+    source_name: &str,
+) -> Result<(Model, f64), SkeletonError> {
+    let build = |p: SubjectProfile| {
+        p.build(source_name)
+            .map_err(|e| SkeletonError::Model(e.to_string()))
+    };
+    let mut scaled = profile.clone();
+    if !bodies.is_empty() {
+        scaled.height_m *= segment_scale(&build(profile.clone())?.model, bodies)?;
+    }
+    let stature_m = scaled.height_m;
+    Ok((build(scaled)?.model, stature_m))
 }

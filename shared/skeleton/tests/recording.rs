@@ -101,6 +101,23 @@ fn the_hierarchy_is_the_documented_one() {
     }
 }
 
+/// Fits every body in turn (warm start); returns the used joints' residuals, sorted (m), and the
+/// last frame's configuration; `data` holds the last frame's kinematics.
+fn residuals(
+    r: &assist_skeleton::retarget::Retargeter,
+    bodies: &[&assist_skeleton::recording::Body],
+    data: &mut assist_model::Data,
+) -> (Vec<f64>, Vec<f64>) {
+    let mut q = r.initial_guess(bodies[0]);
+    let mut all = Vec::new();
+    for b in bodies {
+        let fit = r.fit(b, &mut q, data).unwrap();
+        all.extend(fit.residual_m.iter().copied().filter(|x| x.is_finite()));
+    }
+    all.sort_by(f64::total_cmp);
+    (all, q)
+}
+
 const EXCERPT: &str = "../../../shared/data/kinect/guenterg_excerpt90_offline_processor_format.json";
 
 #[test]
@@ -117,36 +134,21 @@ fn the_real_excerpt_parses_and_retargets() {
     assert_eq!(rec.frames_read, 90);
     assert_eq!(rec.frames.len(), 90);
     let cal = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../calibration");
-    let mut profile =
+    let profile =
         assist_model::human::profile::SubjectProfile::from_file(cal.join("subjects/nominal_cane.toml"))
             .unwrap();
     let bodies: Vec<_> = rec.frames.iter().filter_map(|f| f.bodies.first()).collect();
-    let unscaled = profile.clone().build("test").unwrap();
-    let scale = assist_skeleton::retarget::segment_scale(&unscaled.model, &bodies).unwrap();
-    profile.height_m *= scale;
-    assert!(
-        (1.3..1.9).contains(&profile.height_m),
-        "fitted stature {}",
-        profile.height_m
-    );
+    let (model, stature_m) =
+        assist_skeleton::retarget::fitted_subject_model(&profile, &bodies, "test").unwrap();
+    assert!((1.3..1.9).contains(&stature_m), "fitted stature {stature_m}");
     let cam = assist_skeleton::camera::KinectCalibration::load(cal.join("kinect.toml")).unwrap();
-    let r = assist_skeleton::retarget::Retargeter::new(
-        profile.clone().build("test").unwrap().model,
-        cam.t_table_camera(),
-    )
-    .unwrap();
+    let r = assist_skeleton::retarget::Retargeter::new(model, cam.t_table_camera()).unwrap();
     let mut data = assist_model::Data::new(r.model());
-    let mut q = r.initial_guess(bodies[0]);
-    let mut all = Vec::new();
-    for b in &bodies {
-        let fit = r.fit(b, &mut q, &mut data).unwrap();
-        all.extend(fit.residual_m.iter().copied().filter(|x| x.is_finite()));
-    }
-    all.sort_by(f64::total_cmp);
+    let (all, _) = residuals(&r, &bodies, &mut data);
     let (median, p95) = (all[all.len() / 2], all[all.len() * 95 / 100]);
     eprintln!(
         "excerpt: stature {:.3} m, residual median {:.1} mm, p95 {:.1} mm",
-        profile.height_m,
+        stature_m,
         median * 1e3,
         p95 * 1e3
     );
@@ -200,13 +202,7 @@ fn a_synthetic_recording_of_the_model_retargets_onto_the_model() {
     );
     let r = Retargeter::new(model, cam.t_table_camera()).unwrap();
     let mut data = assist_model::Data::new(r.model());
-    let mut q = r.initial_guess(bodies[0]);
-    let mut all = Vec::new();
-    for b in &bodies {
-        let fit = r.fit(b, &mut q, &mut data).unwrap();
-        all.extend(fit.residual_m.iter().copied().filter(|x| x.is_finite()));
-    }
-    all.sort_by(f64::total_cmp);
+    let (all, q) = residuals(&r, &bodies, &mut data);
     let median = all[all.len() / 2];
     eprintln!(
         "synthetic: scale {scale:.4}, residual median {:.1} mm (noise 5 mm per axis)",

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use assist_e2e::{workspace_binary, Guarded, TestDomain};
 use assist_ipc::{now_ns, Domain, TopicPublisher, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services;
-use assist_msgs::{Header, HumanPosture, Name, ObjectPoses, PoseMsg, Zeroed};
+use assist_msgs::{Header, HumanPosture, Name, ObjectPoses, Payload, PoseMsg};
 use assist_scenario::Scenario;
 use nalgebra::UnitQuaternion;
 

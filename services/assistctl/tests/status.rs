@@ -4,13 +4,12 @@ use std::process::Command;
 use std::time::Duration;
 
 use assist_ipc::{Domain, StatusServer, PREFIX_ENV, ROOT_ENV};
-use assist_msgs::{DaemonStatus, Name, Zeroed};
+use assist_msgs::{DaemonStatus, Name, Payload};
 
 #[test]
 fn status_reports_a_live_daemon_and_the_absent_ones() {
-    let prefix = format!("assist_ctl_{}_", std::process::id());
-    let root = std::env::temp_dir().join(format!("assist-ctl-{}", std::process::id()));
-    let root_s = root.display().to_string();
+    let dom = assist_e2e::TestDomain::new("ctl");
+    let (prefix, root_s) = (dom.prefix.clone(), dom.root_str());
     let domain = Domain::new(&prefix, Some(&root_s)).unwrap();
     let (stop_tx, stop_rx) = std::sync::mpsc::channel::<()>();
     let (ready_tx, ready_rx) = std::sync::mpsc::channel();
@@ -57,10 +56,4 @@ fn status_reports_a_live_daemon_and_the_absent_ones() {
     for d in daemons.iter().filter(|d| d["daemon"] != "tcc-solver") {
         assert_eq!(d["alive"], false, "{d}");
     }
-    for e in std::fs::read_dir("/dev/shm").unwrap().flatten() {
-        if e.file_name().to_string_lossy().starts_with(&prefix) {
-            let _ = std::fs::remove_file(e.path());
-        }
-    }
-    let _ = std::fs::remove_dir_all(&root);
 }

@@ -68,34 +68,11 @@ const KINDS: [&str; 7] = [
     "RobotState",
 ];
 
-trait Stamped: Zeroed + Copy + std::fmt::Debug + 'static {
-    fn header_mut(&mut self) -> &mut Header;
-    fn header(&self) -> &Header;
-}
-
-macro_rules! stamped {
-    ($($t:ty),*) => {$(
-        impl Stamped for $t {
-            fn header_mut(&mut self) -> &mut Header { &mut self.header }
-            fn header(&self) -> &Header { &self.header }
-        }
-    )*};
-}
-stamped!(
-    ObjectPoses,
-    BodySkeleton,
-    HumanPosture,
-    Prediction,
-    InterventionGoals,
-    RobotCommand,
-    RobotState
-);
-
 fn topic(kind: &str) -> String {
     format!("bench/{kind}")
 }
 
-fn subscribe<T: Stamped>(kind: &str, count: usize) -> Result<()> {
+fn subscribe<T: Payload>(kind: &str, count: usize) -> Result<()> {
     let domain = Domain::from_env()?;
     let node = domain.node(&format!("ipc-bench-sub-{}", std::process::id()))?;
     let sub = TopicSubscriber::<T>::new(&node, &topic(kind))?;
@@ -143,7 +120,7 @@ fn subscribe<T: Stamped>(kind: &str, count: usize) -> Result<()> {
     Ok(())
 }
 
-fn publish<T: Stamped>(kind: &str, count: usize, rate_hz: f64) -> Result<Latency> {
+fn publish<T: Payload>(kind: &str, count: usize, rate_hz: f64) -> Result<Latency> {
     let exe = std::env::current_exe()?;
     let mut child = Command::new(exe)
         .args(["subscriber", "--kind", kind, "--count", &count.to_string()])

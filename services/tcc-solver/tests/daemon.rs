@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use assist_e2e::{terminate, Guarded, TestDomain};
 use assist_ipc::{now_ns, query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
-use assist_msgs::{Header, HumanPosture, InterventionGoals, Name, ObjectPoses, PoseMsg, Zeroed};
+use assist_msgs::{Header, HumanPosture, InterventionGoals, Name, ObjectPoses, Payload, PoseMsg};
 use assist_scenario::Scenario;
 use nalgebra::UnitQuaternion;
 

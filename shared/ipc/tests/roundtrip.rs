@@ -4,7 +4,7 @@
 use std::time::{Duration, Instant};
 
 use assist_ipc::{query_status, Domain, Ipc, StatusServer, TopicPublisher, TopicSubscriber};
-use assist_msgs::{DaemonStatus, Header, ObjectPoses, Zeroed};
+use assist_msgs::{DaemonStatus, Header, ObjectPoses, Payload};
 use iceoryx2::prelude::*;
 
 fn domain(tag: &str) -> (Domain, String, std::path::PathBuf) {

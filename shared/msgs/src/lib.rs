@@ -379,25 +379,36 @@ pub fn text_of(bytes: &[u8]) -> String {
     String::from_utf8_lossy(&bytes[..end]).into_owned()
 }
 
-/// All-zero values of the payloads (every field is a number or a byte array, so zero is valid).
-pub trait Zeroed: Sized + ZeroCopySend {
+/// What every payload type has: an all-zero value (every field is a number or a byte array, so zero
+/// is valid) and its [`Header`].
+pub trait Payload: Sized + Copy + ZeroCopySend + std::fmt::Debug + 'static {
     /// The all-zero value.
     fn zeroed() -> Self;
+    /// The header.
+    fn header(&self) -> &Header;
+    /// The header, to fill in.
+    fn header_mut(&mut self) -> &mut Header;
 }
 
-macro_rules! zeroed {
+macro_rules! payload {
     ($($t:ty),*) => {$(
-        impl Zeroed for $t {
+        impl Payload for $t {
             fn zeroed() -> Self {
                 // SAFETY: a #[repr(C)] struct of integers, floats and arrays of them: all-zero bytes
                 // are a valid value.
                 unsafe { std::mem::zeroed() }
             }
+            fn header(&self) -> &Header {
+                &self.header
+            }
+            fn header_mut(&mut self) -> &mut Header {
+                &mut self.header
+            }
         }
     )*};
 }
 
-zeroed!(
+payload!(
     ObjectPoses,
     BodySkeleton,
     HumanPosture,

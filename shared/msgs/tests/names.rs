@@ -1,4 +1,4 @@
-use assist_msgs::{fixed_text, text_of, Header, Name, ObjectPoses, Zeroed, SCHEMA_VERSION};
+use assist_msgs::{fixed_text, text_of, Header, Name, ObjectPoses, Payload, SCHEMA_VERSION};
 
 #[test]
 fn names_round_trip_and_truncate_at_character_boundaries() {

@@ -18,7 +18,7 @@ use assist_ipc::{now_ns, Domain, StatusServer, TopicPublisher};
 use assist_model::human::profile::SubjectProfile;
 use assist_model::update_frame_placements;
 use assist_msgs::services::{self, daemons};
-use assist_msgs::{fixed_text, DaemonStatus, Header, HumanPosture, Name, Zeroed, MAX_HUMAN_JOINTS};
+use assist_msgs::{fixed_text, DaemonStatus, Header, HumanPosture, Name, Payload, MAX_HUMAN_JOINTS};
 use assist_skeleton::camera::KinectCalibration;
 use assist_skeleton::recording::{Frame, Recording};
 use assist_skeleton::retarget::{fitted_subject_model, Retargeter};

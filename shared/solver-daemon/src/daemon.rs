@@ -14,7 +14,7 @@ use assist_ipc::{now_ns, Domain, Ipc, StatusServer, TopicPublisher, TopicSubscri
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
     fixed_text, DaemonStatus, Header, HumanPosture, InputStatus, InterventionGoal, InterventionGoals,
-    KeyframeMsg, Name, ObjectPoses, Prediction, Zeroed, MAX_GOALS, MAX_HUMAN_JOINTS, MAX_KEYFRAMES,
+    KeyframeMsg, Name, ObjectPoses, Payload, Prediction, MAX_GOALS, MAX_HUMAN_JOINTS, MAX_KEYFRAMES,
     MAX_OBJECTS, MAX_ROBOT_JOINTS,
 };
 use assist_scenario::{BuildOptions, Scenario};

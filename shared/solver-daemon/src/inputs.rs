@@ -122,7 +122,7 @@ pub fn pose_msg(p: &Pose) -> PoseMsg {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use assist_msgs::{Header, Name, Zeroed};
+    use assist_msgs::{Header, Name, Payload};
     use std::path::Path;
 
     fn scenario() -> Scenario {

@@ -1,0 +1,214 @@
+//! Planning against the linear pour scene: 50 random reachable goals reach the target in the
+//! simulator within 5 mm and 2°, every executed state is collision-free and every command within
+//! the limits; unreachable, off-table and tilted goals are rejected with a reason.
+
+mod common;
+
+use assist_model::{forward_kinematics_with_base, Data, Pose};
+use assist_robot::collision::{check_configuration, Moving, Obstacles};
+use assist_robot::driver::{Driver, SimDriver};
+use assist_robot::trajectory::check_limits;
+use assist_robot::{Arm, Goal, MotionKind, PlannerData, PlanningScene, Rejection};
+use nalgebra::{Rotation3, Translation3, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn pose(x: f64, y: f64, yaw_rad: f64) -> Pose {
+    Pose::from_parts(
+        Translation3::new(x, y, 0.0),
+        Rotation3::from_axis_angle(&Vector3::z_axis(), yaw_rad),
+    )
+}
+
+#[test]
+fn fifty_random_goals_reach_their_targets_in_simulation() {
+    let (scn, planner, person) = common::linear_pour();
+    let glass = scn.names.iter().position(|n| n == "glass").expect("glass");
+    let bottle = scn.names.iter().position(|n| n == "bottle").expect("bottle");
+    let mut ws = PlannerData::new(&planner);
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    // A goal is reachable if one arm reaches both poses: draw both in that arm's workspace on the
+    // table (0.40–0.80 m from its shoulder, horizontally), away from the bottle.
+    let bottle_pose = scn.measured_objects[bottle];
+    let in_workspace = |p: &Pose, arm: Arm| {
+        let (x, y) = (p.translation.vector.x, p.translation.vector.y);
+        let b = bottle_pose.translation.vector;
+        let s = planner.shoulder(arm);
+        x.abs() <= 0.50
+            && y.abs() <= 0.32
+            && (x - b.x).hypot(y - b.y) > 0.15
+            && (0.40..=0.80).contains(&(x - s.x).hypot(y - s.y))
+    };
+    let draw = |rng: &mut ChaCha8Rng, arm: Arm| loop {
+        let p = pose(
+            rng.random_range(-0.50..0.50),
+            rng.random_range(-0.32..0.32),
+            rng.random_range(-3.1..3.1),
+        );
+        if in_workspace(&p, arm) {
+            return p;
+        }
+    };
+    let mut pushes = 0;
+    let mut worst = (0.0f64, 0.0f64);
+    for i in 0..50 {
+        let arm = if i % 2 == 0 { Arm::Right } else { Arm::Left };
+        let current = draw(&mut rng, arm);
+        let target = if i % 5 == 0 {
+            // A short move without turning (a push), also in the workspace and away from the bottle.
+            loop {
+                let d: f64 = rng.random_range(0.04..0.15);
+                let a: f64 = rng.random_range(-3.1..3.1);
+                let mut t = current;
+                t.translation.vector += Vector3::new(d * a.cos(), d * a.sin(), 0.0);
+                if in_workspace(&t, arm) {
+                    break t;
+                }
+            }
+        } else {
+            draw(&mut rng, arm)
+        };
+        let mut objects = scn.measured_objects.clone();
+        objects[glass] = current;
+        let scene = PlanningScene {
+            robot_q: &planner.robot.home_q,
+            objects: &objects,
+            person: &person,
+            busy: [false, false],
+        };
+        let goal = Goal {
+            object: glass,
+            target,
+            preferred_arm: Some(arm),
+        };
+        let plan = planner
+            .plan(&mut ws, &scene, &goal)
+            .unwrap_or_else(|e| panic!("goal {i} ({current:?} → {target:?}): {e}"));
+        if plan.kind == MotionKind::Push {
+            pushes += 1;
+        }
+        let cmd = plan.command(i as u64 + 1, 512, 0.02);
+        let lim = &planner.robot.arm(plan.arm).limits;
+        check_limits(&cmd.points, lim, 1e-6).unwrap_or_else(|v| panic!("goal {i}: {v}"));
+
+        // Execute in the simulator; check every executed state for collisions.
+        let mut sim = SimDriver::new(planner.robot.clone(), objects.len());
+        for (o, p) in objects.iter().enumerate() {
+            sim.observe_object(o, p);
+        }
+        sim.start(cmd, 0.0).expect("start");
+        let others = Obstacles {
+            objects: objects
+                .iter()
+                .enumerate()
+                .filter(|(o, _)| *o != glass)
+                .map(|(o, p)| (scn.names[o].clone(), planner.shapes[o].cylinder(p)))
+                .collect(),
+            person: person.clone(),
+        };
+        let mut data = Data::new(&planner.robot.model);
+        let mut t = 0.0;
+        loop {
+            t += 0.01;
+            let st = sim.update(t);
+            let q = sim.joint_positions().to_vec();
+            forward_kinematics_with_base(&planner.robot.model, &mut data, &planner.robot.t_table_robot, &q).unwrap();
+            let held = t >= plan.contact.start_s && t <= plan.contact.end_s;
+            let glass_now = sim.moved_objects().first().map_or(current, |m| m.1);
+            let capsule = planner.shapes[glass].capsule(&glass_now);
+            let standing = ("glass", planner.shapes[glass].cylinder(&glass_now));
+            let moving = if held {
+                Moving {
+                    carried: Some(&capsule),
+                    standing: None,
+                }
+            } else {
+                Moving {
+                    carried: None,
+                    standing: Some(&standing),
+                }
+            };
+            // The planner checked at its own samples with the required clearance; between them and
+            // with the simulator's interpolation, allow 1 mm.
+            let mut relaxed = planner.config.clone();
+            for c in [
+                &mut relaxed.clearance_table_m,
+                &mut relaxed.clearance_objects_m,
+                &mut relaxed.clearance_person_m,
+                &mut relaxed.clearance_arms_m,
+            ] {
+                *c -= 0.001;
+            }
+            check_configuration(&planner.robot, &data, plan.arm, moving, &planner.table, &others, &relaxed)
+                .unwrap_or_else(|c| panic!("goal {i} at {t:.2} s: {} ({:.1} mm)", c.what, c.distance_m * 1e3));
+            if st.finished.is_some() {
+                break;
+            }
+            assert!(t < 60.0, "goal {i}: the command never finished");
+        }
+        let reached = sim.moved_objects().first().map(|m| m.1).expect("the glass moved");
+        let dp = (reached.translation.vector - target.translation.vector).norm();
+        let da = reached.rotation.angle_to(&target.rotation).to_degrees();
+        worst = (worst.0.max(dp), worst.1.max(da));
+        assert!(dp <= 0.005 && da <= 2.0, "goal {i}: {:.1} mm, {da:.2}° off", dp * 1e3);
+    }
+    eprintln!(
+        "50 goals reached ({pushes} pushes), worst error {:.2} mm, {:.3}°",
+        worst.0 * 1e3,
+        worst.1
+    );
+    // Half of the short moves are pushed with this seed; the rest need a grasp the push cannot have.
+    assert!(pushes >= 3, "expected short moves to be pushed, got {pushes} pushes");
+}
+
+#[test]
+fn unreachable_off_table_and_tilted_goals_are_rejected() {
+    let (scn, mut planner, person) = common::linear_pour();
+    let glass = scn.names.iter().position(|n| n == "glass").unwrap();
+    let objects = scn.measured_objects.clone();
+    let scene = PlanningScene {
+        robot_q: &planner.robot.home_q.clone(),
+        objects: &objects,
+        person: &person,
+        busy: [false, false],
+    };
+    let mut ws = PlannerData::new(&planner);
+    let goal = |target| Goal {
+        object: glass,
+        target,
+        preferred_arm: None,
+    };
+    let off = planner.plan(&mut ws, &scene, &goal(pose(0.75, 0.0, 0.0)));
+    assert!(matches!(off, Err(Rejection::OffTable(_))), "{off:?}");
+    let mut lifted = pose(0.0, 0.1, 0.0);
+    lifted.translation.vector.z = 0.05;
+    assert!(matches!(planner.plan(&mut ws, &scene, &goal(lifted)), Err(Rejection::OffTable(_))));
+    let mut tilted = pose(0.0, 0.1, 0.0);
+    tilted.rotation = Rotation3::from_axis_angle(&Vector3::x_axis(), 0.2);
+    assert!(matches!(planner.plan(&mut ws, &scene, &goal(tilted)), Err(Rejection::NotUpright(_))));
+    let here = objects[glass];
+    assert_eq!(planner.plan(&mut ws, &scene, &goal(here)), Err(Rejection::AlreadyThere));
+    // The far edge of the table with the robot moved 0.5 m back: no arm reaches.
+    planner.robot.t_table_robot.translation.vector.y += 0.5;
+    let planner = assist_robot::Planner::new(
+        planner.robot.clone(),
+        planner.config.clone(),
+        planner.shapes.clone(),
+        planner.table,
+    );
+    let mut ws = PlannerData::new(&planner);
+    let far = planner.plan(&mut ws, &scene, &goal(pose(0.3, -0.3, 0.0)));
+    match far {
+        Err(Rejection::OutOfReach(why)) => assert!(why.contains("reach"), "{why}"),
+        other => panic!("expected out of reach, got {other:?}"),
+    }
+    // Both arms busy.
+    let busy = PlanningScene {
+        busy: [true, true],
+        ..scene
+    };
+    match planner.plan(&mut ws, &busy, &goal(pose(-0.2, 0.1, 0.0))) {
+        Err(Rejection::OutOfReach(why)) => assert!(why.contains("busy"), "{why}"),
+        other => panic!("expected busy arms, got {other:?}"),
+    }
+}

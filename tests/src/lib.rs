@@ -4,6 +4,9 @@
 use std::path::PathBuf;
 use std::process::Child;
 
+use assist_msgs::{Header, Name, Payload, Prediction};
+use assist_scenario::Scenario;
+
 /// A workspace binary built into the same profile folder as the running test
 /// (`cargo test --workspace` builds every package's binaries before running any test).
 pub fn workspace_binary(name: &str) -> PathBuf {
@@ -56,6 +59,17 @@ impl TestDomain {
     }
 }
 
+impl TestDomain {
+    /// Files processes of this domain left behind: every file but iceoryx2's persistent per-domain
+    /// node counter (`…node.<version>.global_mgmt`, removed when the domain is dropped).
+    pub fn leftovers(&self) -> Vec<String> {
+        self.shm_files()
+            .into_iter()
+            .filter(|n| !n.ends_with(".global_mgmt"))
+            .collect()
+    }
+}
+
 impl Drop for TestDomain {
     fn drop(&mut self) {
         for f in self.shm_files() {
@@ -94,4 +108,22 @@ pub fn terminate(child: &mut Child, timeout: std::time::Duration) -> std::proces
         );
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
+}
+
+/// A prediction with the person at the scenario's sensed posture (its nominal base) in every
+/// keyframe of its graph, as the robot adapter needs it (names, parents, human configurations).
+pub fn sensed_prediction(scn: &Scenario) -> Box<Prediction> {
+    let base = assist_scenario::build::planar_pose(&scn.spec.human.base);
+    let sensed = scn.sensed_state(&base).expect("the scenario's sensed state");
+    let mut p = Box::new(Prediction::zeroed());
+    p.header = Header::new(1, assist_ipc::now_ns());
+    let kfs = scn.graph.keyframes();
+    p.n_keyframes = kfs.len() as u32;
+    p.nq = sensed.human_q.len() as u32;
+    for (k, m) in kfs.iter().zip(p.keyframes.iter_mut()) {
+        m.name = Name::new(&k.name);
+        m.parent = k.parent.map_or(u32::MAX, |x| x as u32);
+        m.human_q[..sensed.human_q.len()].copy_from_slice(&sensed.human_q);
+    }
+    p
 }

@@ -1,13 +1,14 @@
 //! `assistctl`: `status` (every daemon alive or dead, pid, uptime, inputs, solver timing, goals,
-//! errors; `--json` for scripts) and `cleanup` (remove what dead nodes left behind). Talks in the
+//! robot mode and goal counters, errors; `--json` for scripts), `estop [--release]` (halt all robot
+//! motion) and `cleanup` (remove what dead nodes left behind). Talks in the
 //! iceoryx2 domain of ASSIST_IOX2_PREFIX / ASSIST_IOX2_ROOT.
 
 use std::time::Duration;
 
 use anyhow::Result;
 use assist_ipc::{query_status, Domain};
-use assist_msgs::services::daemons;
-use assist_msgs::{text_of, DaemonStatus};
+use assist_msgs::services::{self, daemons};
+use assist_msgs::{robot_mode, text_of, DaemonStatus};
 use clap::{Parser, Subcommand};
 use serde::Serialize;
 
@@ -31,6 +32,12 @@ enum Command {
     },
     /// Removes the resources of dead nodes (crashed daemons).
     Cleanup,
+    /// E-stop: halts all robot motion at once (`--release` allows motion again).
+    Estop {
+        /// Release the halt instead.
+        #[arg(long)]
+        release: bool,
+    },
 }
 
 #[derive(Serialize)]
@@ -61,6 +68,41 @@ struct DaemonReport {
     max_error_ratio: Option<f64>,
     last_error: Option<String>,
     goals: Vec<GoalReport>,
+    robot: Option<RobotReport>,
+}
+
+#[derive(Serialize)]
+struct RobotReport {
+    mode: &'static str,
+    active_goal: u64,
+    queued: u32,
+    completed: u64,
+    rejected: u64,
+    preempted: u64,
+    satisfied: u64,
+    aborted: u64,
+    plan_ms_p50: f64,
+    plan_ms_max: f64,
+}
+
+fn robot_report(r: &assist_msgs::RobotAdapterStatus) -> RobotReport {
+    RobotReport {
+        mode: match r.mode {
+            robot_mode::IDLE => "idle",
+            robot_mode::EXECUTING => "executing",
+            robot_mode::HALTED => "HALTED (e-stop)",
+            _ => "fault",
+        },
+        active_goal: r.active_goal,
+        queued: r.queued,
+        completed: r.completed,
+        rejected: r.rejected,
+        preempted: r.preempted,
+        satisfied: r.satisfied,
+        aborted: r.aborted,
+        plan_ms_p50: r.plan_ms_p50,
+        plan_ms_max: r.plan_ms_max,
+    }
 }
 
 #[derive(Serialize)]
@@ -99,7 +141,7 @@ fn report(daemon: &str, nodes: &[assist_ipc::NodeInfo], status: Option<DaemonSta
                     .collect()
             })
             .unwrap_or_default(),
-        iterations: s.map(|s| s.iterations),
+        iterations: s.filter(|_| daemon == daemons::TCC_SOLVER).map(|s| s.iterations),
         iteration_ms_p50: s.map(|s| s.iteration_ms_p50),
         iteration_ms_p99: s.map(|s| s.iteration_ms_p99),
         goals_valid: s.map(|s| s.goals_valid),
@@ -122,6 +164,9 @@ fn report(daemon: &str, nodes: &[assist_ipc::NodeInfo], status: Option<DaemonSta
                     .collect()
             })
             .unwrap_or_default(),
+        robot: s
+            .filter(|_| daemon == daemons::ROBOT_ADAPTER)
+            .map(|s| robot_report(&s.robot)),
     }
 }
 
@@ -188,6 +233,25 @@ fn print_table(reports: &[DaemonReport]) {
                 if g.valid { "valid" } else { "not valid" }
             );
         }
+        if let Some(b) = &r.robot {
+            println!(
+                "    robot: {}{}, queued {}, completed {}, rejected {}, preempted {}, already there {}, aborted {}, plan p50 {:.1} ms (max {:.1})",
+                b.mode,
+                if b.active_goal != 0 {
+                    format!(" goal {}", b.active_goal)
+                } else {
+                    String::new()
+                },
+                b.queued,
+                b.completed,
+                b.rejected,
+                b.preempted,
+                b.satisfied,
+                b.aborted,
+                b.plan_ms_p50,
+                b.plan_ms_max
+            );
+        }
         if let Some(e) = &r.last_error {
             println!("    last error: {e}");
         }
@@ -216,6 +280,19 @@ fn main() -> Result<()> {
             } else {
                 print_table(&reports);
             }
+        }
+        Command::Estop { release } => {
+            let node = domain.node(&format!("assistctl-{}", std::process::id()))?;
+            let id = if release {
+                services::ESTOP_RELEASE
+            } else {
+                services::ESTOP_HALT
+            };
+            let woken = assist_ipc::notify_event(&node, services::ESTOP, id)?;
+            println!(
+                "e-stop {} sent to {woken} listener(s)",
+                if release { "release" } else { "halt" }
+            );
         }
         Command::Cleanup => {
             let n = domain.cleanup_dead_nodes()?;

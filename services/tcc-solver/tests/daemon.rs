@@ -163,10 +163,6 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
     assert!(exit.success(), "the daemon exited with {exit}");
 
     // Nothing left but iceoryx2's per-prefix management file (the domain removes that on drop).
-    let stale: Vec<String> = dom
-        .shm_files()
-        .into_iter()
-        .filter(|n| !n.ends_with("global_mgmt"))
-        .collect();
+    let stale = dom.leftovers();
     assert!(stale.is_empty(), "shared memory left behind: {stale:?}");
 }

@@ -222,6 +222,52 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> TopicSubscriber<T> {
     }
 }
 
+/// A bare event service (no topic), e.g. the e-stop: listens for event ids.
+pub struct EventListener {
+    listener: Listener<Ipc>,
+}
+
+impl EventListener {
+    /// Opens (or creates) event service `name`.
+    pub fn new(node: &Node<Ipc>, name: &str) -> Result<Self> {
+        let event = node
+            .service_builder(&service_name(name)?)
+            .event()
+            .open_or_create()
+            .map_err(|e| IpcError::new(format!("opening event service {name}"), e))?;
+        let listener = event
+            .listener_builder()
+            .create()
+            .map_err(|e| IpcError::new(format!("creating a listener on {name}"), e))?;
+        Ok(Self { listener })
+    }
+
+    /// The event ids received since the last call, in order (without blocking).
+    pub fn drain(&self) -> Result<Vec<usize>> {
+        let mut ids = Vec::new();
+        self.listener
+            .try_wait(|a| ids.push(a.id.as_value()))
+            .map_err(|e| IpcError::new("waiting for events", e))?;
+        Ok(ids)
+    }
+}
+
+/// Sends event `id` on event service `name`; returns how many listeners were woken.
+pub fn notify_event(node: &Node<Ipc>, name: &str, id: usize) -> Result<usize> {
+    let event = node
+        .service_builder(&service_name(name)?)
+        .event()
+        .open_or_create()
+        .map_err(|e| IpcError::new(format!("opening event service {name}"), e))?;
+    let notifier = event
+        .notifier_builder()
+        .create()
+        .map_err(|e| IpcError::new(format!("creating a notifier on {name}"), e))?;
+    notifier
+        .notify_with_custom_event_id(EventId::new(id))
+        .map_err(|e| IpcError::new(format!("notifying {name}"), e))
+}
+
 /// Answers [`StatusQuery`]s of daemon `daemon`.
 pub struct StatusServer {
     server: Server<Ipc, StatusQuery, (), DaemonStatus, ()>,

@@ -10,7 +10,7 @@ pub mod services;
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of every payload layout in this crate; bump it on any change.
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;
 /// Objects per [`ObjectPoses`] and per keyframe of a [`Prediction`].
 pub const MAX_OBJECTS: usize = 8;
 /// Joints of a human configuration (the default model has 47).
@@ -24,7 +24,7 @@ pub const MAX_GOALS: usize = 4;
 /// Joints of an Azure Kinect body (K4ABT_JOINT_COUNT).
 pub const KINECT_JOINTS: usize = 32;
 /// Points of a [`RobotCommand`] trajectory.
-pub const MAX_TRAJECTORY_POINTS: usize = 128;
+pub const MAX_TRAJECTORY_POINTS: usize = 512;
 /// Inputs described in a [`DaemonStatus`].
 pub const MAX_STATUS_INPUTS: usize = 4;
 
@@ -114,8 +114,8 @@ pub struct ObjectPoses {
     pub header: Header,
     /// Valid entries of `objects`.
     pub count: u32,
-    /// Reserved, 0.
-    pub reserved: u32,
+    /// Process id of the publisher (a daemon that publishes and subscribes skips its own).
+    pub source_pid: u32,
     /// The objects.
     pub objects: [ObjectPose; MAX_OBJECTS],
 }
@@ -252,11 +252,23 @@ pub struct TrajectoryPoint {
     pub time_s: f64,
     /// Arm joint positions, rad.
     pub q: [f64; 7],
-    /// Gripper opening, m.
+    /// Arm joint velocities, rad/s.
+    pub qd: [f64; 7],
+    /// Finger position (each finger; opening = 2×), m.
     pub gripper_m: f64,
+    /// Finger velocity, m/s.
+    pub gripper_mps: f64,
 }
 
-/// A time-parameterised arm motion.
+/// How a [`RobotCommand`] moves its object.
+pub mod motion {
+    /// Pushed along the table.
+    pub const PUSH: u32 = 1;
+    /// Grasped, carried and placed.
+    pub const PICK_AND_PLACE: u32 = 2;
+}
+
+/// A time-parameterised arm motion, checked against every limit before it is sent.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
 #[type_name("assist::RobotCommand")]
 #[repr(C)]
@@ -265,12 +277,34 @@ pub struct RobotCommand {
     pub header: Header,
     /// The goal this command carries out.
     pub goal_id: u64,
+    /// The object it moves.
+    pub object: Name,
     /// Arm (0 left, 1 right).
     pub arm: u32,
+    /// [`motion::PUSH`] or [`motion::PICK_AND_PLACE`].
+    pub kind: u32,
+    /// Contact with the object starts, s from the start.
+    pub contact_start_s: f64,
+    /// Contact ends, s from the start.
+    pub contact_end_s: f64,
     /// Valid points.
     pub n_points: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
     /// The trajectory.
     pub points: [TrajectoryPoint; MAX_TRAJECTORY_POINTS],
+}
+
+/// Robot modes of [`RobotState::mode`].
+pub mod robot_mode {
+    /// No motion.
+    pub const IDLE: u32 = 0;
+    /// Executing a command.
+    pub const EXECUTING: u32 = 1;
+    /// Halted by the e-stop.
+    pub const HALTED: u32 = 2;
+    /// Controller fault.
+    pub const FAULT: u32 = 3;
 }
 
 /// What the robot is doing.
@@ -284,10 +318,37 @@ pub struct RobotState {
     pub q: [f64; MAX_ROBOT_JOINTS],
     /// Used entries of `q`.
     pub nq: u32,
-    /// 0 idle, 1 executing, 2 halted (e-stop), 3 fault.
+    /// One of [`robot_mode`].
     pub mode: u32,
     /// Goal being executed (0 if none).
     pub goal_id: u64,
+}
+
+/// The robot adapter's part of its [`DaemonStatus`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct RobotAdapterStatus {
+    /// One of [`robot_mode`].
+    pub mode: u32,
+    /// Goals waiting (planned or not).
+    pub queued: u32,
+    /// Goal being executed (0 if none).
+    pub active_goal: u64,
+    /// Goals executed to the end.
+    pub completed: u64,
+    /// Goals rejected (off the table, out of reach, unknown object, ...); the reason of the last
+    /// one is in `last_error`.
+    pub rejected: u64,
+    /// Queued goals replaced by a newer goal for the same object before they started.
+    pub preempted: u64,
+    /// Goals whose object was already at the target.
+    pub satisfied: u64,
+    /// Commands stopped by the e-stop.
+    pub aborted: u64,
+    /// Median plan time, ms.
+    pub plan_ms_p50: f64,
+    /// Longest plan time, ms.
+    pub plan_ms_max: f64,
 }
 
 /// A status request.
@@ -360,6 +421,8 @@ pub struct DaemonStatus {
     pub reserved: u32,
     /// REBA score of the newest sensed posture (skeleton adapter; 0 if not applicable).
     pub reba: f64,
+    /// Robot adapter only (zero elsewhere).
+    pub robot: RobotAdapterStatus,
 }
 
 /// Copies a message into a fixed byte field (truncated, NUL-padded).

@@ -11,10 +11,18 @@ pub const HUMAN_POSTURE: &str = "assist/human_posture";
 pub const PREDICTION: &str = "assist/prediction";
 /// Solver → robot adapter: [`crate::InterventionGoals`].
 pub const INTERVENTION_GOALS: &str = "assist/intervention_goals";
-/// Robot adapter → driver: [`crate::RobotCommand`].
+/// Robot adapter → observers (recorders, an external driver): [`crate::RobotCommand`], each command as it starts.
 pub const ROBOT_COMMAND: &str = "assist/robot_command";
 /// Robot adapter → everyone: [`crate::RobotState`].
 pub const ROBOT_STATE: &str = "assist/robot_state";
+
+/// The e-stop event service: notify [`ESTOP_HALT`] to halt all robot motion at once,
+/// [`ESTOP_RELEASE`] to allow new commands again.
+pub const ESTOP: &str = "assist/estop";
+/// E-stop event id: halt.
+pub const ESTOP_HALT: usize = 1;
+/// E-stop event id: release.
+pub const ESTOP_RELEASE: usize = 2;
 
 /// The status request-response service of daemon `daemon` ([`crate::StatusQuery`] →
 /// [`crate::DaemonStatus`]).

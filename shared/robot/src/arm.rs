@@ -1,7 +1,7 @@
 //! The bimanual robot as the adapter sees it: which joints and frames make each arm, their limits,
 //! and where the robot stands on the table.
 
-use assist_model::{JointId, FrameId, Model, Pose};
+use assist_model::{FrameId, JointId, Model, Pose};
 
 use crate::config::PlannerConfig;
 use crate::error::Result;
@@ -108,7 +108,12 @@ impl Robot {
     /// Finds both arms in `model`; `scenario_q` is a full configuration whose fingers (and any other
     /// joints) are kept while the arms rest at `config.rest_deg` (URDF names `{side}_iiwa_joint_1..7`, `{side}_gripper_finger_
     /// {left,right}_joint`, `{side}_iiwa_link_0`, `{side}_iiwa_link_ee`, `{side}_tcp`).
-    pub fn new(model: Model, t_table_robot: Pose, scenario_q: Vec<f64>, config: &PlannerConfig) -> Result<Self> {
+    pub fn new(
+        model: Model,
+        t_table_robot: Pose,
+        scenario_q: Vec<f64>,
+        config: &PlannerConfig,
+    ) -> Result<Self> {
         model.check_configuration(&scenario_q)?;
         let arm = |arm: Arm| -> Result<ArmJoints> {
             let side = arm.name();
@@ -152,7 +157,9 @@ impl Robot {
         let mut home_q = scenario_q;
         for a in &arms {
             for (k, &j) in a.joints.iter().enumerate() {
-                home_q[j] = config.rest_deg[k].to_radians().clamp(a.limits.lower[k], a.limits.upper[k]);
+                home_q[j] = config.rest_deg[k]
+                    .to_radians()
+                    .clamp(a.limits.lower[k], a.limits.upper[k]);
             }
         }
         Ok(Self {

@@ -133,7 +133,12 @@ impl SimDriver {
     }
 
     fn tcp(&mut self, arm: Arm) -> Pose {
-        let _ = forward_kinematics_with_base(&self.robot.model, &mut self.data, &self.robot.t_table_robot, &self.q);
+        let _ = forward_kinematics_with_base(
+            &self.robot.model,
+            &mut self.data,
+            &self.robot.t_table_robot,
+            &self.q,
+        );
         frame_placement(&self.robot.model, &self.data, self.robot.arm(arm).tcp)
     }
 }
@@ -281,5 +286,8 @@ fn settle(p: &Pose) -> Pose {
     let yaw = x.y.atan2(x.x);
     let mut t = p.translation.vector;
     t.z = 0.0;
-    Pose::from_parts(Translation3::from(t), Rotation3::from_axis_angle(&Vector3::z_axis(), yaw))
+    Pose::from_parts(
+        Translation3::from(t),
+        Rotation3::from_axis_angle(&Vector3::z_axis(), yaw),
+    )
 }

@@ -15,6 +15,20 @@ pub struct Capsule {
 }
 
 impl Capsule {
+    /// A sphere that contains the capsule: (centre, radius m).
+    pub fn bounding_sphere(&self) -> (Point3<f64>, f64) {
+        (
+            nalgebra::center(&self.a, &self.b),
+            0.5 * (self.b - self.a).norm() + self.radius_m,
+        )
+    }
+
+    /// A lower bound of [`Self::distance`] from bounding spheres (cheap broad phase).
+    pub fn distance_lower_bound(&self, sphere: &(Point3<f64>, f64)) -> f64 {
+        let (c, r) = self.bounding_sphere();
+        (c - sphere.0).norm() - r - sphere.1
+    }
+
     /// Surface distance to another capsule, m.
     pub fn distance(&self, other: &Capsule) -> f64 {
         segment_distance(&self.a, &self.b, &other.a, &other.b) - self.radius_m - other.radius_m
@@ -83,6 +97,24 @@ impl TableTop {
     /// Surface distance from a capsule to the box, m (≤ −radius when the axis enters the box).
     pub fn capsule_distance(&self, c: &Capsule) -> f64 {
         segment_minimum(|p| self.point_distance(p), c) - c.radius_m
+    }
+
+    /// A lower bound of [`Self::capsule_distance`]: the capsule's height above the top, or its
+    /// distance beyond the edges (cheap broad phase; may be ≤ 0 when the capsule is near).
+    pub fn capsule_distance_lower_bound(&self, c: &Capsule) -> f64 {
+        let above = c.a.z.min(c.b.z);
+        let outside_x = c.a.x.abs().min(c.b.x.abs()) - self.half_x_m;
+        let outside_y = c.a.y.abs().min(c.b.y.abs()) - self.half_y_m;
+        let same_side_x = c.a.x * c.b.x > 0.0;
+        let same_side_y = c.a.y * c.b.y > 0.0;
+        let mut bound = above;
+        if same_side_x {
+            bound = bound.max(outside_x);
+        }
+        if same_side_y {
+            bound = bound.max(outside_y);
+        }
+        bound - c.radius_m
     }
 }
 

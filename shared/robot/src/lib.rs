@@ -20,6 +20,7 @@ pub mod error;
 pub mod geometry;
 pub mod ik;
 pub mod plan;
+pub mod sampling;
 pub mod setup;
 pub mod shapes;
 pub mod trajectory;

@@ -18,6 +18,9 @@ use crate::trajectory::{check_limits, Axes, Trajectory};
 /// wrist) + 0.126 + 0.13 (wrist to TCP).
 pub const REACH_M: f64 = 1.076;
 
+/// Distance from the wrist centre (joint 6) to the TCP along the approach axis, m (0.126 + 0.13).
+const WRIST_TO_TCP_M: f64 = 0.256;
+
 /// How the object is moved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MotionKind {
@@ -58,8 +61,10 @@ pub struct PlanningScene<'a> {
     pub robot_q: &'a [f64],
     /// Every object's pose now (scenario order).
     pub objects: &'a [Pose],
-    /// The person over the motion's time span.
+    /// The person now (sensed posture).
     pub person: &'a [Capsule],
+    /// The person at the predicted keyframes before the intervention's keyframe.
+    pub predicted_person: &'a [Capsule],
     /// Arms that are busy and must not be used.
     pub busy: [bool; 2],
 }
@@ -181,7 +186,8 @@ impl Planner {
         let mut data = Data::new(&robot.model);
         // The home configuration was checked by `Robot::new`.
         let _ = forward_kinematics_with_base(&robot.model, &mut data, &robot.t_table_robot, &robot.home_q);
-        let shoulders = Arm::BOTH.map(|a| Point3::from(data.t_world_joint[robot.arm(a).joints[1]].translation.vector));
+        let shoulders =
+            Arm::BOTH.map(|a| Point3::from(data.t_world_joint[robot.arm(a).joints[1]].translation.vector));
         let bases = Arm::BOTH.map(|a| frame_placement(&robot.model, &data, robot.arm(a).base));
         Self {
             robot,
@@ -199,10 +205,20 @@ impl Planner {
         self.shoulders[arm.index()]
     }
 
-    /// True if `pose` is within the goal tolerances of `target`.
-    pub fn reached(&self, pose: &Pose, target: &Pose) -> bool {
+    /// Orientation error of `pose` against `target` for `shape`, rad: the full angle, or for a
+    /// symmetric object the tilt between their axes (a turn about the axis changes nothing).
+    pub fn angle_error(&self, shape: &ObjectShape, pose: &Pose, target: &Pose) -> f64 {
+        if shape.symmetric {
+            tilt(pose, target)
+        } else {
+            pose.rotation.angle_to(&target.rotation)
+        }
+    }
+
+    /// True if `pose` of an object of `shape` is within the goal tolerances of `target`.
+    pub fn reached(&self, shape: &ObjectShape, pose: &Pose, target: &Pose) -> bool {
         (pose.translation.vector - target.translation.vector).norm() <= self.config.goal_position_tolerance_m
-            && pose.rotation.angle_to(&target.rotation) <= self.config.goal_angle_tolerance_rad()
+            && self.angle_error(shape, pose, target) <= self.config.goal_angle_tolerance_rad()
     }
 
     /// Checks that `target` stands upright on the table top, inside its edges.
@@ -254,23 +270,23 @@ impl Planner {
                 t.to_degrees()
             )));
         }
-        if self.reached(&current, &goal.target) {
+        if self.reached(shape, &current, &goal.target) {
             return Err(Rejection::AlreadyThere);
         }
-        let obstacles = Obstacles {
-            objects: self
-                .shapes
+        let obstacles = Obstacles::new(
+            self.shapes
                 .iter()
                 .zip(scene.objects)
                 .enumerate()
                 .filter(|(i, _)| *i != goal.object)
                 .map(|(_, (s, p))| (s.name.clone(), s.cylinder(p)))
                 .collect(),
-            person: scene.person.to_vec(),
-        };
+            scene.person.to_vec(),
+            scene.predicted_person.to_vec(),
+        );
         let preferred = goal.preferred_arm.unwrap_or(Arm::Right);
         let delta = goal.target.translation.vector - current.translation.vector;
-        let turn = current.rotation.angle_to(&goal.target.rotation);
+        let turn = self.angle_error(shape, &current, &goal.target);
         let push = turn <= self.config.goal_angle_tolerance_rad() && delta.norm() <= self.config.push_max_m;
         let cfg = &self.config;
         let mut tried = 0;
@@ -301,7 +317,7 @@ impl Planner {
                 obstacles: &obstacles,
                 arm,
             };
-            let mut last = String::new();
+            let mut failures = Failures::default();
             if push {
                 // The fingertips touch the object's back; the gripper may come in up to two yaw
                 // steps off the push direction.
@@ -314,7 +330,7 @@ impl Planner {
                                 p.candidates = tried;
                                 return Ok(p);
                             }
-                            Err(e) => last = e,
+                            Err(e) => failures.add(e),
                         }
                     }
                 }
@@ -335,18 +351,51 @@ impl Planner {
                                 p.candidates = tried;
                                 return Ok(p);
                             }
-                            Err(e) => last = e,
+                            Err(e) => failures.add(e),
                         }
                     }
                 }
             }
-            why.push(format!("{} arm: {last}", arm.name()));
+            why.push(format!("{} arm: {failures}", arm.name()));
         }
         Err(Rejection::OutOfReach(format!(
             "{} candidates, none feasible ({})",
             tried,
             why.join("; ")
         )))
+    }
+}
+
+/// Why an arm's candidates failed: counts per kind of failure (the message without its numbers),
+/// with one full example each.
+#[derive(Default)]
+struct Failures(Vec<(String, usize, String)>);
+
+impl Failures {
+    fn add(&mut self, message: String) {
+        let kind: String = message
+            .split(" (")
+            .next()
+            .unwrap_or_default()
+            .chars()
+            .filter(|c| !c.is_ascii_digit() && *c != '.')
+            .collect();
+        match self.0.iter_mut().find(|f| f.0 == kind) {
+            Some(f) => f.1 += 1,
+            None => self.0.push((kind, 1, message)),
+        }
+    }
+}
+
+impl std::fmt::Display for Failures {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut v: Vec<_> = self.0.iter().collect();
+        v.sort_by_key(|f| std::cmp::Reverse(f.1));
+        let parts: Vec<String> = v
+            .iter()
+            .map(|(_, n, example)| format!("{n}× {example}"))
+            .collect();
+        write!(f, "{}", parts.join(", "))
     }
 }
 
@@ -362,13 +411,22 @@ struct Candidate<'a> {
 
 impl Planner {
     /// IK of `c.arm` to `pose` from `seed` axes (the working posture if `None`); the axes reached.
-    fn reach(&self, ws: &mut PlannerData, c: &Candidate, pose: &Pose, seed: Option<&Axes>, what: &str) -> Result<Axes, String> {
+    fn reach(
+        &self,
+        ws: &mut PlannerData,
+        c: &Candidate,
+        pose: &Pose,
+        seed: Option<&Axes>,
+        what: &str,
+    ) -> Result<Axes, String> {
         let posture = self.robot.work_posture;
         let mut work = self.robot.axes(c.arm, &self.robot.home_q);
         work[..7].copy_from_slice(&posture);
-        // Seeds: the neighbouring waypoint, then the working posture turned toward the target about
-        // joint 1, then the working posture itself.
-        let toward = self.bases[c.arm.index()].inverse() * Point3::from(pose.translation.vector);
+        // Seeds: the neighbouring waypoint, then the working posture turned about joint 1 toward the
+        // wrist centre (joint 1 sets the plane of shoulder, elbow and wrist), then the working
+        // posture itself.
+        let wrist = pose.translation.vector - pose.rotation * Vector3::z() * WRIST_TO_TCP_M;
+        let toward = self.bases[c.arm.index()].inverse() * Point3::from(wrist);
         let mut turned = work;
         let l = &self.robot.arm(c.arm).limits;
         turned[0] = toward.y.atan2(toward.x).clamp(l.lower[0], l.upper[0]);
@@ -380,7 +438,15 @@ impl Planner {
         for s in seeds {
             ws.q.copy_from_slice(c.scene.robot_q);
             self.robot.set_axes(c.arm, &s, &mut ws.q);
-            let r = solve_ik(&self.robot, c.arm, &mut ws.ik, pose, &posture, &self.ik, &mut ws.q);
+            let r = solve_ik(
+                &self.robot,
+                c.arm,
+                &mut ws.ik,
+                pose,
+                &posture,
+                &self.ik,
+                &mut ws.q,
+            );
             if r.converged {
                 return Ok(self.robot.axes(c.arm, &ws.q));
             }
@@ -389,24 +455,43 @@ impl Planner {
         Err(format!("IK failed at {what} ({:.0} mm off)", best * 1e3))
     }
 
-    fn pick_and_place(&self, ws: &mut PlannerData, c: &Candidate, r_pick: Rotation3<f64>) -> Result<Plan, String> {
+    /// Object target poses to try: the goal itself, or for a symmetric object the goal turned about
+    /// its axis so that the place approach comes from the arm's side, then in steps around it.
+    fn place_targets(&self, c: &Candidate, t_tcp_object: &Pose) -> Vec<Pose> {
+        if !c.shape.symmetric {
+            return vec![c.goal.target];
+        }
+        let rigid = c.goal.target * t_tcp_object.inverse();
+        let a = rigid.rotation * Vector3::z();
+        let to = c.goal.target.translation.vector - self.shoulders[c.arm.index()].coords;
+        let turn0 = to.y.atan2(to.x) - a.y.atan2(a.x);
+        let step = self.config.approach_yaw_step_deg.to_radians();
+        let n = self.config.approach_yaw_steps as i64;
+        (0..=2 * n)
+            .map(|k| if k % 2 == 1 { (k + 1) / 2 } else { -(k / 2) })
+            .map(|k| turn0 + k as f64 * step)
+            .chain(std::iter::once(0.0))
+            .map(|turn| c.goal.target * Rotation3::from_axis_angle(&Vector3::z_axis(), turn))
+            .collect()
+    }
+
+    fn pick_and_place(
+        &self,
+        ws: &mut PlannerData,
+        c: &Candidate,
+        r_pick: Rotation3<f64>,
+    ) -> Result<Plan, String> {
         let cfg = &self.config;
         let grasp = c.current * Point3::from(c.shape.grasp_m);
         let t_pick = Pose::from_parts(Translation3::from(grasp.coords), r_pick);
         let t_tcp_object = t_pick.inverse() * c.current;
-        let t_place = c.goal.target * t_tcp_object.inverse();
-        let up = Vector3::z() * cfg.lift_m;
         let pick = self.reach(ws, c, &t_pick, None, "the grasp")?;
-        let pre = self.reach(ws, c, &shifted(&t_pick, -(r_pick * Vector3::z()) * cfg.pre_grasp_m), Some(&pick), "the pre-grasp")?;
-        let lift = self.reach(ws, c, &shifted(&t_pick, up), Some(&pick), "the lift")?;
-        let place = self.reach(ws, c, &t_place, Some(&pick), "the place")?;
-        let above = self.reach(ws, c, &shifted(&t_place, up), Some(&place), "above the place")?;
-        let retreat = self.reach(
+        let pre = self.reach(
             ws,
             c,
-            &shifted(&t_place, -(t_place.rotation * Vector3::z()) * cfg.pre_grasp_m),
-            Some(&place),
-            "the retreat",
+            &shifted(&t_pick, -(r_pick * Vector3::z()) * cfg.pre_grasp_m),
+            Some(&pick),
+            "the pre-grasp",
         )?;
         let lim = &self.robot.arm(c.arm).limits;
         let open = lim.upper[7];
@@ -417,35 +502,68 @@ impl Planner {
         };
         let start = self.robot.axes(c.arm, c.scene.robot_q);
         let home = self.robot.axes(c.arm, &self.robot.home_q);
-        let waypoints = [
-            start,
-            g(pre, open),
-            g(pick, open),
-            g(pick, closed),
-            g(lift, closed),
-            g(above, closed),
-            g(place, closed),
-            g(place, open),
-            g(retreat, open),
-            home,
-        ];
-        let trajectory = Trajectory::through(&waypoints, lim);
-        let contact = Contact {
-            object: c.goal.object,
-            kind: MotionKind::PickAndPlace,
-            start_s: trajectory.segment_start_s(3),
-            end_s: trajectory.segment_start_s(7),
-        };
-        let t_final = self.tcp_pose(ws, c, &g(place, closed)) * t_tcp_object;
-        self.check_motion(ws, c, &trajectory, &contact, Some(t_tcp_object))?;
-        Ok(Plan {
-            arm: c.arm,
-            kind: MotionKind::PickAndPlace,
-            trajectory,
-            contact,
-            t_table_object_final: t_final,
-            candidates: 0,
-        })
+        let mut last = String::new();
+        // Carry low first; over the other objects (transit height) if that collides.
+        for &height in &cfg.carry_heights_m {
+            let up = Vector3::z() * height;
+            let lift = match self.reach(ws, c, &shifted(&t_pick, up), Some(&pick), "the lift") {
+                Ok(l) => l,
+                Err(e) => {
+                    last = e;
+                    continue;
+                }
+            };
+            for target in self.place_targets(c, &t_tcp_object) {
+                let t_place = target * t_tcp_object.inverse();
+                let placed = (|| {
+                    let place = self.reach(ws, c, &t_place, Some(&pick), "the place")?;
+                    let above = self.reach(ws, c, &shifted(&t_place, up), Some(&place), "above the place")?;
+                    let back = -(t_place.rotation * Vector3::z()) * cfg.pre_grasp_m;
+                    let retreat = self.reach(ws, c, &shifted(&t_place, back), Some(&place), "the retreat")?;
+                    Ok::<_, String>((place, above, retreat))
+                })();
+                let (place, above, retreat) = match placed {
+                    Ok(v) => v,
+                    Err(e) => {
+                        last = e;
+                        continue;
+                    }
+                };
+                let waypoints = [
+                    start,
+                    g(pre, open),
+                    g(pick, open),
+                    g(pick, closed),
+                    g(lift, closed),
+                    g(above, closed),
+                    g(place, closed),
+                    g(place, open),
+                    g(retreat, open),
+                    home,
+                ];
+                let trajectory = Trajectory::through(&waypoints, lim);
+                let contact = Contact {
+                    object: c.goal.object,
+                    kind: MotionKind::PickAndPlace,
+                    start_s: trajectory.segment_start_s(3),
+                    end_s: trajectory.segment_start_s(7),
+                };
+                if let Err(e) = self.check_motion(ws, c, &trajectory, &contact, Some(t_tcp_object), &target) {
+                    last = e;
+                    continue;
+                }
+                let t_final = self.tcp_pose(ws, c, &g(place, closed)) * t_tcp_object;
+                return Ok(Plan {
+                    arm: c.arm,
+                    kind: MotionKind::PickAndPlace,
+                    trajectory,
+                    contact,
+                    t_table_object_final: t_final,
+                    candidates: 0,
+                });
+            }
+        }
+        Err(last)
     }
 
     fn push(&self, ws: &mut PlannerData, c: &Candidate, pitch: f64, yaw_offset: f64) -> Result<Plan, String> {
@@ -459,7 +577,13 @@ impl Planner {
         let axis = c.current * Point3::from(c.shape.grasp_m);
         let t_contact = Pose::from_parts(Translation3::from(axis.coords - d * c.shape.radius_m), r);
         let contact_q = self.reach(ws, c, &t_contact, None, "the push contact")?;
-        let pre = self.reach(ws, c, &shifted(&t_contact, -a * cfg.pre_grasp_m), Some(&contact_q), "before the push")?;
+        let pre = self.reach(
+            ws,
+            c,
+            &shifted(&t_contact, -a * cfg.pre_grasp_m),
+            Some(&contact_q),
+            "before the push",
+        )?;
         let steps = (dist / 0.05).ceil().max(1.0) as usize;
         let mut line = Vec::with_capacity(steps);
         let mut seed = contact_q;
@@ -470,13 +594,23 @@ impl Planner {
         }
         let end = *line.last().unwrap_or(&contact_q);
         let t_end = shifted(&t_contact, delta);
-        let retreat = self.reach(ws, c, &shifted(&t_end, -a * cfg.pre_grasp_m), Some(&end), "the retreat")?;
+        let retreat = self.reach(
+            ws,
+            c,
+            &shifted(&t_end, -a * cfg.pre_grasp_m),
+            Some(&end),
+            "the retreat",
+        )?;
         let lim = &self.robot.arm(c.arm).limits;
         let closed = |mut q: Axes| {
             q[7] = lim.lower[7];
             q
         };
-        let mut waypoints = vec![self.robot.axes(c.arm, c.scene.robot_q), closed(pre), closed(contact_q)];
+        let mut waypoints = vec![
+            self.robot.axes(c.arm, c.scene.robot_q),
+            closed(pre),
+            closed(contact_q),
+        ];
         waypoints.extend(line.iter().map(|q| closed(*q)));
         waypoints.push(closed(retreat));
         waypoints.push(self.robot.axes(c.arm, &self.robot.home_q));
@@ -490,7 +624,7 @@ impl Planner {
         let moved = self.tcp_pose(ws, c, &end).translation.vector - t_contact.translation.vector;
         let mut t_final = c.current;
         t_final.translation.vector += Vector3::new(moved.x, moved.y, 0.0);
-        self.check_motion(ws, c, &trajectory, &contact, None)?;
+        self.check_motion(ws, c, &trajectory, &contact, None, &t_final)?;
         Ok(Plan {
             arm: c.arm,
             kind: MotionKind::Push,
@@ -504,7 +638,8 @@ impl Planner {
     fn tcp_pose(&self, ws: &mut PlannerData, c: &Candidate, axes: &Axes) -> Pose {
         ws.q.copy_from_slice(c.scene.robot_q);
         self.robot.set_axes(c.arm, axes, &mut ws.q);
-        let _ = forward_kinematics_with_base(&self.robot.model, &mut ws.check, &self.robot.t_table_robot, &ws.q);
+        let _ =
+            forward_kinematics_with_base(&self.robot.model, &mut ws.check, &self.robot.t_table_robot, &ws.q);
         frame_placement(&self.robot.model, &ws.check, self.robot.arm(c.arm).tcp)
     }
 
@@ -517,6 +652,7 @@ impl Planner {
         trajectory: &Trajectory,
         contact: &Contact,
         t_tcp_object: Option<Pose>,
+        placed: &Pose,
     ) -> Result<(), String> {
         let samples = trajectory.samples(usize::MAX, self.config.check_step_s);
         let lim = &self.robot.arm(c.arm).limits;
@@ -540,7 +676,7 @@ impl Planner {
             let carried = object_pose.map(|p| c.shape.capsule(&p));
             // The moved object is an obstacle for the arm links (not the gripper) while it stands.
             let standing = (!in_contact).then(|| {
-                let at = if *t < contact.start_s { c.current } else { c.goal.target };
+                let at = if *t < contact.start_s { c.current } else { *placed };
                 (c.shape.name.as_str(), c.shape.cylinder(&at))
             });
             check_configuration(

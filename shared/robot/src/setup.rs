@@ -28,7 +28,10 @@ impl Planner {
             .spec
             .objects
             .iter()
-            .map(|o| ObjectShape::from_urdf(&o.name, calibration_dir.join(&o.urdf)))
+            .map(|o| {
+                let symmetric = config.symmetric_objects.contains(&o.name);
+                ObjectShape::from_urdf(&o.name, calibration_dir.join(&o.urdf), symmetric)
+            })
             .collect::<Result<Vec<_>>>()?;
         let t = &scenario.scene.table;
         let table = TableTop {

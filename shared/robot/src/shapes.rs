@@ -19,11 +19,13 @@ pub struct ObjectShape {
     pub height_m: f64,
     /// Grasp point on the axis, object frame (`{root}_grasp` or `{root}_power_grasp`), m.
     pub grasp_m: Vector3<f64>,
+    /// Rotationally symmetric about its axis: its heading does not matter (a glass, a bottle).
+    pub symmetric: bool,
 }
 
 impl ObjectShape {
     /// The first `<collision>` cylinder of the URDF's root link and its grasp frame.
-    pub fn from_urdf(name: &str, path: impl AsRef<Path>) -> Result<Self> {
+    pub fn from_urdf(name: &str, path: impl AsRef<Path>, symmetric: bool) -> Result<Self> {
         let path = path.as_ref();
         let err = |message: String| RobotError::Object {
             object: name.to_owned(),
@@ -40,20 +42,26 @@ impl ObjectShape {
             .collision
             .iter()
             .find_map(|c| match c.geometry {
-                urdf_rs::Geometry::Cylinder { radius, length } => Some((radius, c.origin.xyz[2] + 0.5 * length)),
+                urdf_rs::Geometry::Cylinder { radius, length } => {
+                    Some((radius, c.origin.xyz[2] + 0.5 * length))
+                }
                 _ => None,
             })
             .ok_or_else(|| err("the root link has no collision cylinder".into()))?;
-        let grasp = [format!("{}_grasp", model.root_link), format!("{}_power_grasp", model.root_link)]
-            .iter()
-            .find_map(|f| model.frame_id(f).ok())
-            .ok_or_else(|| err("no `_grasp` or `_power_grasp` frame".into()))?;
+        let grasp = [
+            format!("{}_grasp", model.root_link),
+            format!("{}_power_grasp", model.root_link),
+        ]
+        .iter()
+        .find_map(|f| model.frame_id(f).ok())
+        .ok_or_else(|| err("no `_grasp` or `_power_grasp` frame".into()))?;
         let t = model.frames[grasp].t_joint_frame;
         Ok(Self {
             name: name.to_owned(),
             radius_m,
             height_m,
             grasp_m: t.translation.vector,
+            symmetric,
         })
     }
 

@@ -138,7 +138,10 @@ impl Trajectory {
         if t <= 0.0 {
             return (first.from, [0.0; AXES]);
         }
-        let i = self.segments.partition_point(|s| s.start_s <= t).saturating_sub(1);
+        let i = self
+            .segments
+            .partition_point(|s| s.start_s <= t)
+            .saturating_sub(1);
         let s = &self.segments[i];
         s.sample(t - s.start_s)
     }
@@ -154,7 +157,11 @@ impl Trajectory {
         };
         (0..n)
             .map(|i| {
-                let t = if n == 1 { 0.0 } else { total * i as f64 / (n - 1) as f64 };
+                let t = if n == 1 {
+                    0.0
+                } else {
+                    total * i as f64 / (n - 1) as f64
+                };
                 let (p, v) = self.sample(t);
                 (t, p, v)
             })
@@ -190,7 +197,11 @@ impl std::fmt::Display for LimitViolation {
 /// Checks sampled points (time s, positions, velocities) against `limits`: positions within range,
 /// velocities and the finite-difference speed within the speed limit, finite-difference
 /// accelerations within the acceleration limit (relative slack `slack`, e.g. 1e-6), times increasing.
-pub fn check_limits(points: &[(f64, Axes, Axes)], limits: &AxisLimits, slack: f64) -> Result<(), LimitViolation> {
+pub fn check_limits(
+    points: &[(f64, Axes, Axes)],
+    limits: &AxisLimits,
+    slack: f64,
+) -> Result<(), LimitViolation> {
     let over = |value: f64, limit: f64| value.abs() > limit * (1.0 + slack) + 1e-12;
     for (i, (t, p, v)) in points.iter().enumerate() {
         for k in 0..AXES {

@@ -55,5 +55,8 @@ fn random_reachable_poses_are_solved_within_limits() {
         iterations[iterations.len() / 2],
         iterations.last().unwrap()
     );
-    assert!(solved * 100 >= n * 90, "only {solved}/{n} random reachable poses solved");
+    assert!(
+        solved * 100 >= n * 90,
+        "only {solved}/{n} random reachable poses solved"
+    );
 }

@@ -1,17 +1,18 @@
 //! Planning against the linear pour scene: 50 random reachable goals reach the target in the
-//! simulator within 5 mm and 2°, every executed state is collision-free and every command within
-//! the limits; unreachable, off-table and tilted goals are rejected with a reason.
+//! simulator within 5 mm and 2° (full orientation when the glass is treated as asymmetric; axis
+//! tilt when its heading is free, as configured), every executed state is collision-free and every
+//! command within the limits; the scenario's own intervention is planned; unreachable, off-table
+//! and tilted goals are rejected with a reason.
 
 mod common;
 
 use assist_model::{forward_kinematics_with_base, Data, Pose};
 use assist_robot::collision::{check_configuration, Moving, Obstacles};
 use assist_robot::driver::{Driver, SimDriver};
+use assist_robot::sampling::sample_goals;
 use assist_robot::trajectory::check_limits;
-use assist_robot::{Arm, Goal, MotionKind, PlannerData, PlanningScene, Rejection};
+use assist_robot::{Goal, MotionKind, PlannerData, PlanningScene, Rejection};
 use nalgebra::{Rotation3, Translation3, Vector3};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 fn pose(x: f64, y: f64, yaw_rad: f64) -> Pose {
     Pose::from_parts(
@@ -21,59 +22,36 @@ fn pose(x: f64, y: f64, yaw_rad: f64) -> Pose {
 }
 
 #[test]
-fn fifty_random_goals_reach_their_targets_in_simulation() {
-    let (scn, planner, person) = common::linear_pour();
+fn fifty_random_goals_reach_their_targets_in_full_orientation() {
+    fifty_random_goals(false);
+}
+
+#[test]
+fn fifty_random_goals_reach_their_targets_with_a_free_heading() {
+    fifty_random_goals(true);
+}
+
+fn fifty_random_goals(symmetric: bool) {
+    let (scn, planner, person) = common::linear_pour_with(|c| {
+        c.symmetric_objects.retain(|o| symmetric || o != "glass");
+    });
+    assert_eq!(planner.shapes[1].symmetric, symmetric);
     let glass = scn.names.iter().position(|n| n == "glass").expect("glass");
     let bottle = scn.names.iter().position(|n| n == "bottle").expect("bottle");
     let mut ws = PlannerData::new(&planner);
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
-    // A goal is reachable if one arm reaches both poses: draw both in that arm's workspace on the
-    // table (0.40–0.80 m from its shoulder, horizontally), away from the bottle.
-    let bottle_pose = scn.measured_objects[bottle];
-    let in_workspace = |p: &Pose, arm: Arm| {
-        let (x, y) = (p.translation.vector.x, p.translation.vector.y);
-        let b = bottle_pose.translation.vector;
-        let s = planner.shoulder(arm);
-        x.abs() <= 0.50
-            && y.abs() <= 0.32
-            && (x - b.x).hypot(y - b.y) > 0.15
-            && (0.40..=0.80).contains(&(x - s.x).hypot(y - s.y))
-    };
-    let draw = |rng: &mut ChaCha8Rng, arm: Arm| loop {
-        let p = pose(
-            rng.random_range(-0.50..0.50),
-            rng.random_range(-0.32..0.32),
-            rng.random_range(-3.1..3.1),
-        );
-        if in_workspace(&p, arm) {
-            return p;
-        }
-    };
+    // A goal is reachable if one arm's workspace on the table holds both poses.
+    let goals = sample_goals(&planner, glass, &[scn.measured_objects[bottle]], 50, 11);
     let mut pushes = 0;
     let mut worst = (0.0f64, 0.0f64);
-    for i in 0..50 {
-        let arm = if i % 2 == 0 { Arm::Right } else { Arm::Left };
-        let current = draw(&mut rng, arm);
-        let target = if i % 5 == 0 {
-            // A short move without turning (a push), also in the workspace and away from the bottle.
-            loop {
-                let d: f64 = rng.random_range(0.04..0.15);
-                let a: f64 = rng.random_range(-3.1..3.1);
-                let mut t = current;
-                t.translation.vector += Vector3::new(d * a.cos(), d * a.sin(), 0.0);
-                if in_workspace(&t, arm) {
-                    break t;
-                }
-            }
-        } else {
-            draw(&mut rng, arm)
-        };
+    for (i, g) in goals.iter().enumerate() {
+        let (current, target, arm) = (g.current, g.target, g.arm);
         let mut objects = scn.measured_objects.clone();
         objects[glass] = current;
         let scene = PlanningScene {
             robot_q: &planner.robot.home_q,
             objects: &objects,
             person: &person,
+            predicted_person: &[],
             busy: [false, false],
         };
         let goal = Goal {
@@ -97,22 +75,24 @@ fn fifty_random_goals_reach_their_targets_in_simulation() {
             sim.observe_object(o, p);
         }
         sim.start(cmd, 0.0).expect("start");
-        let others = Obstacles {
-            objects: objects
+        let others = Obstacles::new(
+            objects
                 .iter()
                 .enumerate()
                 .filter(|(o, _)| *o != glass)
                 .map(|(o, p)| (scn.names[o].clone(), planner.shapes[o].cylinder(p)))
                 .collect(),
-            person: person.clone(),
-        };
+            person.clone(),
+            Vec::new(),
+        );
         let mut data = Data::new(&planner.robot.model);
         let mut t = 0.0;
         loop {
             t += 0.01;
             let st = sim.update(t);
             let q = sim.joint_positions().to_vec();
-            forward_kinematics_with_base(&planner.robot.model, &mut data, &planner.robot.t_table_robot, &q).unwrap();
+            forward_kinematics_with_base(&planner.robot.model, &mut data, &planner.robot.t_table_robot, &q)
+                .unwrap();
             let held = t >= plan.contact.start_s && t <= plan.contact.end_s;
             let glass_now = sim.moved_objects().first().map_or(current, |m| m.1);
             let capsule = planner.shapes[glass].capsule(&glass_now);
@@ -139,8 +119,16 @@ fn fifty_random_goals_reach_their_targets_in_simulation() {
             ] {
                 *c -= 0.001;
             }
-            check_configuration(&planner.robot, &data, plan.arm, moving, &planner.table, &others, &relaxed)
-                .unwrap_or_else(|c| panic!("goal {i} at {t:.2} s: {} ({:.1} mm)", c.what, c.distance_m * 1e3));
+            check_configuration(
+                &planner.robot,
+                &data,
+                plan.arm,
+                moving,
+                &planner.table,
+                &others,
+                &relaxed,
+            )
+            .unwrap_or_else(|c| panic!("goal {i} at {t:.2} s: {} ({:.1} mm)", c.what, c.distance_m * 1e3));
             if st.finished.is_some() {
                 break;
             }
@@ -148,9 +136,15 @@ fn fifty_random_goals_reach_their_targets_in_simulation() {
         }
         let reached = sim.moved_objects().first().map(|m| m.1).expect("the glass moved");
         let dp = (reached.translation.vector - target.translation.vector).norm();
-        let da = reached.rotation.angle_to(&target.rotation).to_degrees();
+        let da = planner
+            .angle_error(&planner.shapes[glass], &reached, &target)
+            .to_degrees();
         worst = (worst.0.max(dp), worst.1.max(da));
-        assert!(dp <= 0.005 && da <= 2.0, "goal {i}: {:.1} mm, {da:.2}° off", dp * 1e3);
+        assert!(
+            dp <= 0.005 && da <= 2.0,
+            "goal {i}: {:.1} mm, {da:.2}° off",
+            dp * 1e3
+        );
     }
     eprintln!(
         "50 goals reached ({pushes} pushes), worst error {:.2} mm, {:.3}°",
@@ -158,7 +152,38 @@ fn fifty_random_goals_reach_their_targets_in_simulation() {
         worst.1
     );
     // Half of the short moves are pushed with this seed; the rest need a grasp the push cannot have.
-    assert!(pushes >= 3, "expected short moves to be pushed, got {pushes} pushes");
+    assert!(
+        pushes >= 3,
+        "expected short moves to be pushed, got {pushes} pushes"
+    );
+}
+
+#[test]
+fn the_scenario_intervention_is_planned() {
+    // The glass from its place near the robot to the solver's target at the person's side of the
+    // table (`tcc-solver` on linear_pour): the grasp needs a side approach, the place a frontal
+    // one, which only a free heading allows.
+    let (scn, planner, person) = common::linear_pour();
+    let glass = scn.names.iter().position(|n| n == "glass").unwrap();
+    let target = pose(-0.520, -0.277, 0.0);
+    let objects = scn.measured_objects.clone();
+    let scene = PlanningScene {
+        robot_q: &planner.robot.home_q,
+        objects: &objects,
+        person: &person,
+        predicted_person: &[],
+        busy: [false, false],
+    };
+    let mut ws = PlannerData::new(&planner);
+    let goal = Goal {
+        object: glass,
+        target,
+        preferred_arm: None,
+    };
+    let plan = planner.plan(&mut ws, &scene, &goal).expect("planned");
+    let end = plan.t_table_object_final;
+    assert!((end.translation.vector - target.translation.vector).norm() < 0.005);
+    assert!(planner.angle_error(&planner.shapes[glass], &end, &target) < 2f64.to_radians());
 }
 
 #[test]
@@ -170,6 +195,7 @@ fn unreachable_off_table_and_tilted_goals_are_rejected() {
         robot_q: &planner.robot.home_q.clone(),
         objects: &objects,
         person: &person,
+        predicted_person: &[],
         busy: [false, false],
     };
     let mut ws = PlannerData::new(&planner);
@@ -182,12 +208,21 @@ fn unreachable_off_table_and_tilted_goals_are_rejected() {
     assert!(matches!(off, Err(Rejection::OffTable(_))), "{off:?}");
     let mut lifted = pose(0.0, 0.1, 0.0);
     lifted.translation.vector.z = 0.05;
-    assert!(matches!(planner.plan(&mut ws, &scene, &goal(lifted)), Err(Rejection::OffTable(_))));
+    assert!(matches!(
+        planner.plan(&mut ws, &scene, &goal(lifted)),
+        Err(Rejection::OffTable(_))
+    ));
     let mut tilted = pose(0.0, 0.1, 0.0);
     tilted.rotation = Rotation3::from_axis_angle(&Vector3::x_axis(), 0.2);
-    assert!(matches!(planner.plan(&mut ws, &scene, &goal(tilted)), Err(Rejection::NotUpright(_))));
+    assert!(matches!(
+        planner.plan(&mut ws, &scene, &goal(tilted)),
+        Err(Rejection::NotUpright(_))
+    ));
     let here = objects[glass];
-    assert_eq!(planner.plan(&mut ws, &scene, &goal(here)), Err(Rejection::AlreadyThere));
+    assert_eq!(
+        planner.plan(&mut ws, &scene, &goal(here)),
+        Err(Rejection::AlreadyThere)
+    );
     // The far edge of the table with the robot moved 0.5 m back: no arm reaches.
     planner.robot.t_table_robot.translation.vector.y += 0.5;
     let planner = assist_robot::Planner::new(

@@ -22,7 +22,7 @@ use assist_tcc::solver::{SolverConfig, TccSolver};
 use assist_tcc::state::KeyframeState;
 use iceoryx2::prelude::*;
 
-use crate::inputs::{check_object_poses, check_posture, pose_msg, Rejection};
+use assist_scenario::inputs::{check_object_poses, check_posture, pose_msg, Rejection};
 
 /// Options of the daemon.
 #[derive(Debug, Clone, Copy)]
@@ -382,7 +382,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
                 d.note_error(e.to_string());
             }
             for m in msgs {
-                match check_object_poses(&m, &d.scn) {
+                match check_object_poses(&m, &d.scn.names) {
                     Ok(poses) => {
                         for (o, p) in poses {
                             d.measured.objects[o] = p;

@@ -1,7 +1,6 @@
-//! The TCC solver daemon (`tcc-solver run` wires it): [`daemon`] is the loop, [`inputs`] the checks
-//! of what arrives.
+//! The TCC solver daemon (`tcc-solver run` wires it): [`daemon`] is the loop; what arrives is
+//! checked by `assist_scenario::inputs`.
 
 pub mod daemon;
-pub mod inputs;
 
 pub use daemon::{run, DaemonOptions};

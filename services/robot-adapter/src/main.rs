@@ -1,0 +1,81 @@
+//! `robot-adapter`: the robot command adapter. `run` is the daemon (intervention goals to motions
+//! of the simulated bimanual robot); `bench` measures planning on random goals. The e-stop is
+//! `assistctl estop`.
+
+mod bench;
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::Result;
+use assist_robot_daemon::AdapterOptions;
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(about = "Intervention goals to bimanual robot motions")]
+struct Cli {
+    /// The calibration folder (scenarios, robot, objects).
+    #[arg(long, default_value = "calibration")]
+    calibration: PathBuf,
+    /// Planner configuration, relative to the calibration folder.
+    #[arg(long, default_value = "robot/adapter.toml")]
+    config: PathBuf,
+    /// Scenario (name in `calibration/scenarios/` or a path): robot placement, objects, person.
+    #[arg(long, default_value = "linear_pour")]
+    scenario: String,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// The daemon, with the simulated robot; until SIGINT/SIGTERM.
+    Run {
+        /// Control tick, ms.
+        #[arg(long, default_value_t = 10)]
+        tick_ms: u64,
+        /// RobotState rate, Hz.
+        #[arg(long, default_value_t = 30.0)]
+        state_rate_hz: f64,
+        /// Do not publish the simulated objects' poses on ObjectPoses.
+        #[arg(long)]
+        no_object_poses: bool,
+    },
+    /// Plans random reachable goals (repeats × goals) and writes `robot.json` and `robot.md`.
+    Bench {
+        /// Output folder.
+        #[arg(long, default_value = "docs/bench")]
+        out: PathBuf,
+        /// Goals per repeat.
+        #[arg(long, default_value_t = 50)]
+        goals: usize,
+        /// Repeats (different seeds).
+        #[arg(long, default_value_t = 5)]
+        repeats: usize,
+    },
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    let scenario = assist_scenario::build::scenario_file(&cli.calibration, &cli.scenario);
+    let config = cli.calibration.join(&cli.config);
+    match cli.command {
+        Command::Run {
+            tick_ms,
+            state_rate_hz,
+            no_object_poses,
+        } => assist_robot_daemon::run(
+            &cli.calibration,
+            &scenario,
+            &config,
+            AdapterOptions {
+                tick: Duration::from_millis(tick_ms.max(1)),
+                state_rate_hz,
+                publish_object_poses: !no_object_poses,
+            },
+        ),
+        Command::Bench { out, goals, repeats } => {
+            bench::run(&cli.calibration, &scenario, &config, &out, goals, repeats)
+        }
+    }
+}

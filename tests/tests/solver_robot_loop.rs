@@ -1,0 +1,244 @@
+//! The loop closed without hardware: the solver emits its intervention, the robot adapter executes
+//! it with the simulated robot, the moved object comes back to the solver on ObjectPoses, and the
+//! goal is not executed a second time; `assistctl status` reports the robot (tree mug). Where the
+//! robot cannot do what the solver asks (linear pour: the glass goes 11 cm from the bottle, closer
+//! than the 15 cm wide gripper can place it from the robot's side), the goal is rejected with the
+//! reason in the status and nothing moves.
+
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use assist_e2e::{terminate, workspace_binary, Guarded, TestDomain};
+use assist_ipc::{now_ns, query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
+use assist_msgs::services::{self, daemons};
+use assist_msgs::{
+    Header, HumanPosture, InterventionGoals, Name, ObjectPoses, Payload, Prediction, RobotCommand,
+};
+use assist_scenario::inputs::pose_msg;
+use assist_scenario::Scenario;
+use nalgebra::Vector3;
+
+#[test]
+fn the_tree_mug_intervention_is_executed_by_the_simulated_robot_and_fed_back() {
+    run_loop("tree_mug", true);
+}
+
+#[test]
+fn the_linear_pour_intervention_is_rejected_with_its_reason() {
+    run_loop("linear_pour", false);
+}
+
+fn run_loop(scenario: &str, executable: bool) {
+    let repo = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let calibration = repo.join("calibration");
+    // Short tags: iceoryx2 file names (prefix + hashes) must stay within its length limit.
+    let dom = TestDomain::new(if executable { "loopx" } else { "loopr" });
+    let scn = Scenario::load_named(&calibration, scenario).unwrap();
+    let sensed = scn
+        .sensed_state(&assist_scenario::build::planar_pose(&scn.spec.human.base))
+        .unwrap();
+    let spawn = |bin: &str, args: &[&str]| {
+        Guarded(
+            Command::new(workspace_binary(bin))
+                .arg("--calibration")
+                .arg(&calibration)
+                .args(args)
+                .env(PREFIX_ENV, &dom.prefix)
+                .env(ROOT_ENV, dom.root_str())
+                .spawn()
+                .unwrap(),
+        )
+    };
+    let mut solver = spawn(
+        "tcc-solver",
+        &["run", "--scenario", scenario, "--budget-ms", "20"],
+    );
+    let mut robot = spawn("robot-adapter", &["--scenario", scenario, "run"]);
+    let moved = scn.interventions[0].0;
+    {
+        let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
+        let node = domain.node("loop-test").unwrap();
+        let mut objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
+        let mut human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
+        let goals = TopicSubscriber::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS).unwrap();
+        let commands = TopicSubscriber::<RobotCommand>::new(&node, services::ROBOT_COMMAND).unwrap();
+        let start = Instant::now();
+        let mut command: Option<RobotCommand> = None;
+        let mut goal_at_start = None;
+        let mut latest_goal = None;
+        loop {
+            // The "camera": every object until the robot touches the glass; from then on the
+            // simulated robot reports the glass (it is in its gripper or where it put it).
+            let mut m = ObjectPoses::zeroed();
+            m.header = Header::new(objects.next_seq(), now_ns());
+            for (i, (name, pose)) in scn.names.iter().zip(&scn.measured_objects).enumerate() {
+                if i == moved && command.is_some() {
+                    continue;
+                }
+                let k = m.count as usize;
+                m.objects[k].name = Name::new(name);
+                m.objects[k].pose = pose_msg(pose);
+                m.count += 1;
+            }
+            objects.send(&m).unwrap();
+            let mut h = HumanPosture::zeroed();
+            h.header = Header::new(human.next_seq(), now_ns());
+            h.nq = sensed.human_q.len() as u32;
+            h.q[..sensed.human_q.len()].copy_from_slice(&sensed.human_q);
+            human.send(&h).unwrap();
+            goals
+                .drain(|g| {
+                    if g.count > 0 && g.goals[0].valid == 1 {
+                        latest_goal = Some(g.goals[0]);
+                    }
+                })
+                .unwrap();
+            commands
+                .drain(|c| {
+                    if command.is_none() {
+                        command = Some(*c);
+                        goal_at_start = latest_goal;
+                    }
+                })
+                .unwrap();
+            let st = query_status(&node, daemons::ROBOT_ADAPTER, Duration::from_millis(200)).unwrap();
+            if let Some(st) = st {
+                if st.robot.completed >= 1 {
+                    break;
+                }
+                if !executable && st.robot.rejected >= 1 {
+                    let why = assist_msgs::text_of(&st.last_error);
+                    assert!(why.contains("rejected"), "{why}");
+                    assert_eq!(
+                        (st.robot.completed, st.robot.mode),
+                        (0, assist_msgs::robot_mode::IDLE)
+                    );
+                    assert!(command.is_none(), "no command for a rejected goal");
+                    break;
+                }
+                assert!(
+                    start.elapsed() < Duration::from_secs(60),
+                    "the robot did not complete the goal: {}",
+                    assist_msgs::text_of(&st.last_error)
+                );
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        if executable {
+            check_execution(
+                &node,
+                &dom,
+                command,
+                goal_at_start,
+                &mut objects,
+                &scn,
+                moved,
+                robot.0.id(),
+            );
+        }
+    }
+    for p in [&mut robot, &mut solver] {
+        let exit = terminate(&mut p.0, Duration::from_secs(10));
+        assert!(exit.success(), "exit {exit}");
+    }
+    assert!(
+        dom.leftovers().is_empty(),
+        "shared memory left: {:?}",
+        dom.leftovers()
+    );
+}
+
+/// After the robot completed the goal: the command was the solver's goal, the solver's keyframe 0
+/// holds the object where the simulated robot put it, the goal is not executed again, assistctl
+/// reports the robot.
+#[allow(clippy::too_many_arguments)]
+fn check_execution(
+    node: &iceoryx2::prelude::Node<assist_ipc::Ipc>,
+    dom: &TestDomain,
+    command: Option<RobotCommand>,
+    goal_at_start: Option<assist_msgs::InterventionGoal>,
+    objects: &mut TopicPublisher<ObjectPoses>,
+    scn: &Scenario,
+    moved: usize,
+    robot_pid: u32,
+) {
+    let c = command.expect("a command");
+    let g = goal_at_start.expect("the solver's goal");
+    assert_eq!(c.goal_id, g.id);
+    let predictions = TopicSubscriber::<Prediction>::new(node, services::PREDICTION).unwrap();
+    let poses = TopicSubscriber::<ObjectPoses>::new(node, services::OBJECT_POSES).unwrap();
+    // Keep the other objects fresh for a while; the same goal must not be executed again.
+    for _ in 0..20 {
+        let mut m = ObjectPoses::zeroed();
+        m.header = Header::new(objects.next_seq(), now_ns());
+        for (i, (name, pose)) in scn.names.iter().zip(&scn.measured_objects).enumerate() {
+            if i != moved {
+                let k = m.count as usize;
+                m.objects[k].name = Name::new(name);
+                m.objects[k].pose = pose_msg(pose);
+                m.count += 1;
+            }
+        }
+        objects.send(&m).unwrap();
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let mut placed = None;
+    poses
+        .drain(|m| {
+            if m.source_pid == robot_pid {
+                placed = m.objects[..m.count as usize]
+                    .iter()
+                    .find(|o| o.name.as_str() == Some(scn.names[moved].as_str()))
+                    .map(|o| Vector3::from(o.pose.position_m));
+            }
+        })
+        .unwrap();
+    let mut seen_by_solver = None;
+    predictions
+        .drain(|p| seen_by_solver = Some(Vector3::from(p.keyframes[0].objects[moved].position_m)))
+        .unwrap();
+    let (placed, seen) = (
+        placed.expect("the robot's pose of the object"),
+        seen_by_solver.expect("a prediction"),
+    );
+    assert!(
+        (placed - seen).norm() < 1e-3,
+        "the solver's keyframe 0 has the object at {seen:?}, the robot put it at {placed:?}"
+    );
+    assert!(
+        (placed - Vector3::from(g.target.position_m)).norm() < 0.005,
+        "placed {placed:?}, target {:?}",
+        g.target.position_m
+    );
+    let st = query_status(node, daemons::ROBOT_ADAPTER, Duration::from_millis(200))
+        .unwrap()
+        .unwrap();
+    assert_eq!(st.robot.completed, 1, "executed once");
+    assert_eq!(st.robot.mode, assist_msgs::robot_mode::IDLE);
+    eprintln!(
+        "goal {} ({}): placed at ({:.3}, {:.3}), motion kind {}, {} points, plan {:.1} ms",
+        g.id,
+        g.object.as_str().unwrap_or("?"),
+        placed.x,
+        placed.y,
+        c.kind,
+        c.n_points,
+        st.robot.plan_ms_max
+    );
+    let out = Command::new(workspace_binary("assistctl"))
+        .args(["status", "--json"])
+        .env(PREFIX_ENV, &dom.prefix)
+        .env(ROOT_ENV, dom.root_str())
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|d| d["daemon"] == "robot-adapter")
+        .unwrap()
+        .clone();
+    assert_eq!(r["alive"], true);
+    assert_eq!(r["robot"]["completed"], 1, "{r}");
+}

@@ -34,4 +34,4 @@ pub use statics::{add_wrench_torques, gravity_torques, static_torques};
 pub use statics_derivatives::{
     add_wrench_torque_derivatives, gravity_torque_derivatives, static_torque_derivatives,
 };
-pub use urdf::{load_urdf_file, load_urdf_str, RootJoint, FLOATING_BASE_JOINTS};
+pub use urdf::{load_urdf_file, load_urdf_str, root_collision_cylinder, RootJoint, FLOATING_BASE_JOINTS};

@@ -379,3 +379,32 @@ fn check_inertial(link: &urdf_rs::Link, source: &str) -> Result<()> {
         None => Ok(()),
     }
 }
+
+/// The first `<collision>` cylinder of the root link of a URDF file: (radius, top height above the
+/// root frame), m. For table-top objects whose root frame is the bottom centre.
+pub fn root_collision_cylinder(path: impl AsRef<Path>) -> Result<(f64, f64)> {
+    let path = path.as_ref();
+    let name = path.display().to_string();
+    let robot = urdf_rs::read_file(path).map_err(|e| ModelError::MalformedUrdf {
+        source_name: name.clone(),
+        message: e.to_string(),
+    })?;
+    let model = Builder::new(&robot, &name)?.build(RootJoint::Fixed)?;
+    robot
+        .links
+        .iter()
+        .find(|l| l.name == model.root_link)
+        .and_then(|root| {
+            root.collision.iter().find_map(|c| match c.geometry {
+                urdf_rs::Geometry::Cylinder { radius, length } => {
+                    Some((radius, c.origin.xyz[2] + 0.5 * length))
+                }
+                _ => None,
+            })
+        })
+        .ok_or_else(|| ModelError::InvalidElement {
+            source_name: name,
+            element: format!("link \"{}\"", model.root_link),
+            problem: "the root link has no collision cylinder".into(),
+        })
+}

@@ -14,3 +14,6 @@ pub mod error;
 mod ffi;
 
 pub use error::{PerceptionError, Result};
+pub mod objects;
+pub mod render;
+pub mod tags;

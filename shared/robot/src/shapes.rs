@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use assist_model::{load_urdf_file, Pose, RootJoint};
+use assist_model::{load_urdf_file, root_collision_cylinder, Pose, RootJoint};
 use nalgebra::{Point3, Vector3};
 
 use crate::error::{Result, RobotError};
@@ -31,23 +31,8 @@ impl ObjectShape {
             object: name.to_owned(),
             message: format!("{}: {message}", path.display()),
         };
-        let robot = urdf_rs::read_file(path).map_err(|e| err(e.to_string()))?;
         let model = load_urdf_file(path, RootJoint::Fixed)?;
-        let root = robot
-            .links
-            .iter()
-            .find(|l| l.name == model.root_link)
-            .ok_or_else(|| err(format!("root link {} not found", model.root_link)))?;
-        let (radius_m, height_m) = root
-            .collision
-            .iter()
-            .find_map(|c| match c.geometry {
-                urdf_rs::Geometry::Cylinder { radius, length } => {
-                    Some((radius, c.origin.xyz[2] + 0.5 * length))
-                }
-                _ => None,
-            })
-            .ok_or_else(|| err("the root link has no collision cylinder".into()))?;
+        let (radius_m, height_m) = root_collision_cylinder(path)?;
         let grasp = [
             format!("{}_grasp", model.root_link),
             format!("{}_power_grasp", model.root_link),

@@ -376,6 +376,28 @@ pub struct InputStatus {
     pub last_age_s: f64,
 }
 
+/// The marker detector's part of its [`DaemonStatus`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct MarkerDetectorStatus {
+    /// Frames processed.
+    pub frames: u64,
+    /// Frames that could not be read or processed.
+    pub frames_failed: u64,
+    /// Detections of tag ids not in the tag map.
+    pub unknown_tags: u64,
+    /// Median frame-to-publish latency (acquisition to ObjectPoses sent), ms.
+    pub latency_ms_p50: f64,
+    /// 99th percentile of that latency, ms.
+    pub latency_ms_p99: f64,
+    /// Median detection time per frame, ms.
+    pub detect_ms_p50: f64,
+    /// Objects in the newest ObjectPoses.
+    pub objects_seen: u32,
+    /// 1 if the camera's pose came from the table's tags in the newest frame (else extrinsics).
+    pub camera_from_table_tags: u32,
+}
+
 /// A daemon's answer to a [`StatusQuery`].
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
 #[type_name("assist::DaemonStatus")]
@@ -423,6 +445,8 @@ pub struct DaemonStatus {
     pub reba: f64,
     /// Robot adapter only (zero elsewhere).
     pub robot: RobotAdapterStatus,
+    /// Marker detector only (zero elsewhere).
+    pub marker: MarkerDetectorStatus,
 }
 
 /// Copies a message into a fixed byte field (truncated, NUL-padded).

@@ -15,5 +15,7 @@ mod ffi;
 
 pub use error::{PerceptionError, Result};
 pub mod objects;
+pub mod pipeline;
+pub mod recording;
 pub mod render;
 pub mod tags;

@@ -1,0 +1,170 @@
+//! `marker-detector bench`: detection time per rendered 1280×720 frame of the pour scene with 1 and
+//! 2 threads (median over repeated runs, with spread), the pipeline time, and the daemon's
+//! frame-to-message latency (the daemon run as a process on a rendered recording).
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+use assist_perception::apriltag::{Detector, DetectorOptions};
+use assist_perception::camera::Intrinsics;
+use assist_perception::pipeline::Pipeline;
+use assist_perception::recording::{read_pose_toml, ImageSequence};
+use assist_perception::tags::TagMap;
+use serde::Serialize;
+
+#[derive(Serialize)]
+struct Report {
+    frames: usize,
+    width: usize,
+    height: usize,
+    tags_per_frame: f64,
+    detect_ms_1_thread: Stats,
+    detect_ms_2_threads: Stats,
+    two_thread_speedup: f64,
+    pipeline_ms_1_thread: Stats,
+    daemon_latency_ms_p50: f64,
+    daemon_latency_ms_p99: f64,
+    daemon_frames: u64,
+}
+
+#[derive(Serialize)]
+struct Stats {
+    median: f64,
+    p10: f64,
+    p90: f64,
+}
+
+fn stats(mut v: Vec<f64>) -> Stats {
+    v.sort_by(f64::total_cmp);
+    let at = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+    Stats {
+        median: at(0.5),
+        p10: at(0.1),
+        p90: at(0.9),
+    }
+}
+
+/// Runs the bench.
+pub fn run(calibration: &Path, out: &Path) -> Result<()> {
+    let dir = std::env::temp_dir().join(format!("assist-marker-bench-{}", std::process::id()));
+    let exe = std::env::current_exe()?;
+    let cal = calibration.display().to_string();
+    let status = Command::new(&exe)
+        .args([
+            "--calibration",
+            &cal,
+            "record",
+            "--frames",
+            "60",
+            "--move",
+            "glass:-0.05,0.05,25@0.5+1",
+        ])
+        .arg("--out")
+        .arg(&dir)
+        .stdout(std::process::Stdio::null())
+        .status()?;
+    anyhow::ensure!(status.success(), "rendering the bench recording failed");
+    let seq = ImageSequence::open(&dir)?;
+    let frames: Vec<_> = (0..seq.frames.len())
+        .map(|k| seq.frame(k))
+        .collect::<std::result::Result<_, _>>()?;
+    let (w, h) = (frames[0].width, frames[0].height);
+    let detect = |threads: i32| {
+        let mut d = Detector::new(&DetectorOptions {
+            threads,
+            ..DetectorOptions::default()
+        });
+        let mut ms = Vec::new();
+        let mut tags = 0;
+        for _ in 0..3 {
+            for f in &frames {
+                let t0 = Instant::now();
+                tags += d.detect(&f.data, f.width, f.height, f.width, None).len();
+                ms.push(t0.elapsed().as_secs_f64() * 1e3);
+            }
+        }
+        (ms, tags as f64 / (3 * frames.len()) as f64)
+    };
+    let (one, tags) = detect(1);
+    let (two, _) = detect(2);
+    let camera = Intrinsics::load(calibration.join("camera.yml"))?;
+    let map = TagMap::load(calibration.join("tags.toml"), calibration)?;
+    let ext = read_pose_toml(&calibration.join("camera_extrinsics.toml"))?;
+    let mut p = Pipeline::new(&DetectorOptions::default(), map, camera, Some(ext), 0.5);
+    let mut pipe = Vec::new();
+    for f in &frames {
+        let t0 = Instant::now();
+        p.process(f)?;
+        pipe.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+
+    // The daemon on the recording at its own rate, in a private domain.
+    let prefix = format!("assist_mbench_{}_", std::process::id());
+    let mut child = Command::new(&exe)
+        .args(["--calibration", &cal, "run", "--loop"])
+        .arg("--images")
+        .arg(&dir)
+        .env(assist_ipc::PREFIX_ENV, &prefix)
+        .stderr(std::process::Stdio::null())
+        .spawn()?;
+    let domain = assist_ipc::Domain::new(&prefix, None)?;
+    let node = domain.node("marker-bench")?;
+    std::thread::sleep(Duration::from_secs(5));
+    let st = assist_ipc::query_status(
+        &node,
+        assist_msgs::services::daemons::MARKER_DETECTOR,
+        Duration::from_millis(500),
+    )?
+    .context("the daemon did not answer")?;
+    let _ = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status();
+    let _ = child.wait();
+    drop(node);
+    let _ = domain.cleanup_dead_nodes();
+    let _ = std::fs::remove_dir_all(&dir);
+
+    let report = Report {
+        frames: frames.len(),
+        width: w,
+        height: h,
+        tags_per_frame: tags,
+        two_thread_speedup: stats(one.clone()).median / stats(two.clone()).median,
+        detect_ms_1_thread: stats(one),
+        detect_ms_2_threads: stats(two),
+        pipeline_ms_1_thread: stats(pipe),
+        daemon_latency_ms_p50: st.marker.latency_ms_p50,
+        daemon_latency_ms_p99: st.marker.latency_ms_p99,
+        daemon_frames: st.marker.frames,
+    };
+    std::fs::create_dir_all(out)?;
+    std::fs::write(
+        out.join("perception.json"),
+        serde_json::to_string_pretty(&report)? + "\n",
+    )?;
+    let s = |x: &Stats| format!("{:.1} ({:.1}–{:.1})", x.median, x.p10, x.p90);
+    let md = format!(
+        "# Perception\n\nWritten by `marker-detector bench` (`scripts/bench.sh`) on a rendered recording of the pour scene \
+         ({} frames, {}×{} px, {:.1} tags per frame, decimate 2, the glass moving), this 2-core VM. Times are medians with the \
+         10th–90th percentiles over 3 passes. libapriltag alone was measured at 8–14 ms per 1280×720 frame on this machine \
+         (`../shared/reference/perception-opencv-apriltag.md`).\n\n\
+         | detection 1 thread ms | detection 2 threads ms | 2-thread speed-up | pipeline (detect + PnP + filter) ms | daemon frame→ObjectPoses latency p50 / p99 ms ({} frames) |\n\
+         |---|---|---|---|---|\n| {} | {} | {:.2}× | {} | {:.1} / {:.1} |\n",
+        report.frames,
+        w,
+        h,
+        report.tags_per_frame,
+        report.daemon_frames,
+        s(&report.detect_ms_1_thread),
+        s(&report.detect_ms_2_threads),
+        report.two_thread_speedup,
+        s(&report.pipeline_ms_1_thread),
+        report.daemon_latency_ms_p50,
+        report.daemon_latency_ms_p99
+    );
+    std::fs::write(out.join("perception.md"), &md)?;
+    print!("{md}");
+    Ok(())
+}

@@ -1,0 +1,181 @@
+//! `marker-detector`: object poses from AprilTags. `run` is the daemon; `detect` prints the tags of
+//! one image; `calibrate` fits intrinsics to chessboard images; `extrinsics` finds the camera's pose
+//! from the table's tags; `record` renders a recording of a scenario's table with ground truth;
+//! `bench` measures detection and latency.
+
+mod bench;
+mod commands;
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use assist_marker_daemon::source::Source;
+use assist_marker_daemon::CalibrationFiles;
+use assist_perception::apriltag::DetectorOptions;
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(about = "Object poses from AprilTag markers")]
+struct Cli {
+    /// The calibration folder (camera.yml, tags.toml, camera_extrinsics.toml, objects, scenarios).
+    #[arg(long, default_value = "calibration")]
+    calibration: PathBuf,
+    /// Quad decimation (1 = full resolution).
+    #[arg(long, default_value_t = 2.0)]
+    decimate: f32,
+    /// Detector threads.
+    #[arg(long, default_value_t = 1)]
+    threads: i32,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// The daemon: frames from exactly one of `--images`, `--video`, `--device`; ObjectPoses out.
+    Run {
+        /// A PNG sequence folder (with `timestamps.txt`), replayed at its times.
+        #[arg(long)]
+        images: Option<PathBuf>,
+        /// A video file (FFV1 is lossless).
+        #[arg(long)]
+        video: Option<PathBuf>,
+        /// A V4L2 camera device, e.g. /dev/video0.
+        #[arg(long)]
+        device: Option<PathBuf>,
+        /// Replay without waiting for the timestamps.
+        #[arg(long)]
+        fast: bool,
+        /// Start the sequence again at its end.
+        #[arg(long = "loop")]
+        repeat: bool,
+        /// Intrinsics, relative to the calibration folder.
+        #[arg(long, default_value = "camera.yml")]
+        intrinsics: PathBuf,
+        /// Tag map, relative to the calibration folder.
+        #[arg(long, default_value = "tags.toml")]
+        tags: PathBuf,
+        /// Extrinsics (`t_table_camera`), relative to the calibration folder; `none` to rely on the
+        /// table's tags in every frame.
+        #[arg(long, default_value = "camera_extrinsics.toml")]
+        extrinsics: String,
+    },
+    /// Detects the tags of one image: one line (or JSON object) per tag.
+    Detect {
+        /// The image.
+        #[arg(long)]
+        image: PathBuf,
+        /// JSON lines: id, corners [[x,y]×4 in libapriltag order], center; with intrinsics R
+        /// (row-major) and t (m).
+        #[arg(long)]
+        json: bool,
+        /// fx,fy,cx,cy in px, for the per-tag pose.
+        #[arg(long)]
+        intrinsics: Option<String>,
+        /// Tag size (black square edge), m, for the per-tag pose.
+        #[arg(long)]
+        tag_size_m: Option<f64>,
+    },
+    /// Fits intrinsics to chessboard images and writes them as OpenCV FileStorage YAML.
+    Calibrate {
+        /// Inner corners, columns x rows (e.g. 9x6).
+        #[arg(long, default_value = "9x6")]
+        board: String,
+        /// Square edge, m.
+        #[arg(long, default_value_t = 0.025)]
+        square_m: f64,
+        /// Output YAML.
+        #[arg(long)]
+        out: PathBuf,
+        /// The images.
+        images: Vec<PathBuf>,
+    },
+    /// The camera's pose in the table frame from one image of the table's tags.
+    Extrinsics {
+        /// The image.
+        #[arg(long)]
+        image: PathBuf,
+        /// Output TOML (e.g. calibration/camera_extrinsics.toml).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Renders a recording of a scenario's table (PNG sequence, timestamps, ground truth).
+    Record {
+        /// Scenario whose objects are drawn.
+        #[arg(long, default_value = "linear_pour")]
+        scenario: String,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Frames.
+        #[arg(long, default_value_t = 90)]
+        frames: usize,
+        /// Frame rate, Hz.
+        #[arg(long, default_value_t = 30.0)]
+        fps: f64,
+        /// A move: OBJECT:x,y,yaw_deg@start_s+duration_s (e.g. glass:-0.05,0.05,25@1+1).
+        #[arg(long = "move")]
+        moves: Vec<String>,
+    },
+    /// Detection time (1 and 2 threads) and frame-to-message latency; writes perception.{json,md}.
+    Bench {
+        /// Output folder.
+        #[arg(long, default_value = "docs/bench")]
+        out: PathBuf,
+    },
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    let options = DetectorOptions {
+        decimate: cli.decimate,
+        threads: cli.threads,
+        ..DetectorOptions::default()
+    };
+    match cli.command {
+        Command::Run {
+            images,
+            video,
+            device,
+            fast,
+            repeat,
+            intrinsics,
+            tags,
+            extrinsics,
+        } => {
+            let source = match (images, video, device) {
+                (Some(d), None, None) => Source::images(d, fast, repeat)?,
+                (None, Some(v), None) => Source::capture(v, false),
+                (None, None, Some(d)) => Source::capture(d, true),
+                _ => anyhow::bail!("give exactly one of --images DIR, --video FILE, --device PATH"),
+            };
+            let files = CalibrationFiles {
+                intrinsics,
+                tags,
+                extrinsics: (extrinsics != "none").then(|| PathBuf::from(extrinsics)),
+            };
+            assist_marker_daemon::run(&cli.calibration, &files, source, options)
+        }
+        Command::Detect {
+            image,
+            json,
+            intrinsics,
+            tag_size_m,
+        } => commands::detect(&image, json, intrinsics.as_deref(), tag_size_m, &options),
+        Command::Calibrate {
+            board,
+            square_m,
+            out,
+            images,
+        } => commands::calibrate(&board, square_m, &out, &images),
+        Command::Extrinsics { image, out } => commands::extrinsics(&cli.calibration, &image, &out, &options),
+        Command::Record {
+            scenario,
+            out,
+            frames,
+            fps,
+            moves,
+        } => commands::record(&cli.calibration, &scenario, &out, frames, fps, &moves),
+        Command::Bench { out } => bench::run(&cli.calibration, &out),
+    }
+}

@@ -1,0 +1,221 @@
+//! `marker-detector run`: the daemon. Reads frames from its source, runs the perception pipeline
+//! and publishes ObjectPoses (table frame; stamp = when the frame was acquired) for every frame
+//! that shows an object. A missing or corrupt calibration file (intrinsics, tag map, extrinsics) is
+//! logged and reported in the status, and loading is retried every 2 s while the daemon keeps
+//! serving; unreadable frames, a camera that disappears and unknown tag ids are counted.
+//! SIGINT/SIGTERM stop it.
+
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::Result;
+use assist_ipc::{now_ns, Domain, StatusServer, TopicPublisher};
+use assist_msgs::services::{self, daemons};
+use assist_msgs::{fixed_text, DaemonStatus, Header, Name, ObjectPoses, Payload, MAX_OBJECTS};
+use assist_perception::apriltag::DetectorOptions;
+use assist_perception::camera::Intrinsics;
+use assist_perception::pipeline::Pipeline;
+use assist_perception::recording::read_pose_toml;
+use assist_perception::tags::TagMap;
+use assist_scenario::inputs::pose_msg;
+
+use crate::source::{Next, Source};
+
+/// Calibration files of the daemon, relative to the calibration folder.
+#[derive(Debug, Clone)]
+pub struct CalibrationFiles {
+    /// Intrinsics (OpenCV FileStorage YAML).
+    pub intrinsics: PathBuf,
+    /// Tag map.
+    pub tags: PathBuf,
+    /// Extrinsics (`t_table_camera` TOML); optional: without it the table's tags must be in view.
+    pub extrinsics: Option<PathBuf>,
+}
+
+/// Loads the pipeline, or says which file is wrong.
+pub fn load_pipeline(
+    calibration: &Path,
+    files: &CalibrationFiles,
+    options: &DetectorOptions,
+) -> anyhow::Result<Pipeline> {
+    let camera = Intrinsics::load(calibration.join(&files.intrinsics))?;
+    let map = TagMap::load(calibration.join(&files.tags), calibration)?;
+    let extrinsics = match &files.extrinsics {
+        Some(e) => Some(read_pose_toml(&calibration.join(e))?),
+        None => None,
+    };
+    Ok(Pipeline::new(options, map, camera, extrinsics, 0.5))
+}
+
+fn percentile(v: &VecDeque<f64>, p: f64) -> f64 {
+    let mut s: Vec<f64> = v.iter().copied().collect();
+    if s.is_empty() {
+        return 0.0;
+    }
+    s.sort_by(f64::total_cmp);
+    s[((s.len() - 1) as f64 * p).round() as usize]
+}
+
+fn push(v: &mut VecDeque<f64>, x: f64) {
+    v.push_back(x);
+    while v.len() > 500 {
+        v.pop_front();
+    }
+}
+
+/// Runs the daemon until SIGINT/SIGTERM or the end of a non-repeating source.
+pub fn run(
+    calibration: &Path,
+    files: &CalibrationFiles,
+    mut source: Source,
+    options: DetectorOptions,
+) -> Result<()> {
+    let domain = Domain::from_env()?;
+    let node = domain.node(daemons::MARKER_DETECTOR)?;
+    let mut out = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES)?;
+    let status = StatusServer::new(&node, daemons::MARKER_DETECTOR)?;
+    eprintln!(
+        "marker-detector: domain prefix {}, pid {}",
+        domain.prefix,
+        std::process::id()
+    );
+    let started = Instant::now();
+    let mut pipeline: Option<Pipeline> = None;
+    let mut last_load: Option<Instant> = None;
+    let mut st = assist_msgs::MarkerDetectorStatus::default();
+    let (mut latency, mut detect) = (VecDeque::new(), VecDeque::new());
+    let mut recent: VecDeque<Instant> = VecDeque::new();
+    let (mut errors, mut last_error) = (0u64, String::new());
+    let mut logged = std::collections::HashSet::new();
+    let mut note = |kind: &str, msg: String, last_error: &mut String| {
+        if logged.insert(kind.to_owned()) {
+            eprintln!("marker-detector: {msg} (further ones of this kind only counted)");
+        }
+        *last_error = msg;
+    };
+    loop {
+        if node.wait(Duration::from_millis(2)).is_err() {
+            eprintln!("marker-detector: stopping after {} frames", st.frames);
+            break;
+        }
+        if pipeline.is_none() && last_load.is_none_or(|t| t.elapsed() > Duration::from_secs(2)) {
+            last_load = Some(Instant::now());
+            match load_pipeline(calibration, files, &options) {
+                Ok(p) => {
+                    eprintln!(
+                        "marker-detector: camera {}×{}, calibration loaded",
+                        p.camera().width,
+                        p.camera().height
+                    );
+                    pipeline = Some(p);
+                }
+                Err(e) => {
+                    errors += 1;
+                    note("calibration", format!("calibration: {e}"), &mut last_error);
+                }
+            }
+        }
+        let frame = if pipeline.is_some() {
+            source.next_frame()
+        } else {
+            Next::NotYet
+        };
+        match frame {
+            Next::End => {
+                eprintln!("marker-detector: end of the source after {} frames", st.frames);
+                break;
+            }
+            Next::NotYet => {}
+            Next::Failed(e) => {
+                st.frames_failed += 1;
+                note("frame", e, &mut last_error);
+            }
+            Next::Frame(img) => {
+                let acquired_ns = now_ns();
+                let p = pipeline.as_mut().expect("loaded");
+                match p.process(&img) {
+                    Ok(r) => {
+                        st.frames += 1;
+                        st.unknown_tags += r.unknown_ids.len() as u64;
+                        if let Some(id) = r.unknown_ids.first() {
+                            note(
+                                "unknown tag",
+                                format!("tag id {id} is not in the tag map"),
+                                &mut last_error,
+                            );
+                        }
+                        st.camera_from_table_tags = u32::from(r.camera_from_table_tags);
+                        st.objects_seen = r.objects.len() as u32;
+                        push(&mut detect, r.detect_ms);
+                        recent.push_back(Instant::now());
+                        while recent.len() > 60 {
+                            recent.pop_front();
+                        }
+                        if !r.objects.is_empty() {
+                            let mut m = ObjectPoses::zeroed();
+                            m.header = Header::new(out.next_seq(), acquired_ns);
+                            m.source_pid = std::process::id();
+                            for (slot, o) in m.objects.iter_mut().zip(r.objects.iter().take(MAX_OBJECTS)) {
+                                slot.name = Name::new(&o.object);
+                                slot.pose = pose_msg(&o.t_table_object);
+                                slot.tags_seen = o.tags as u32;
+                                slot.reprojection_px = o.reprojection_px as f32;
+                                m.count += 1;
+                            }
+                            match out.send(&m) {
+                                Ok(_) => {
+                                    push(&mut latency, (now_ns().saturating_sub(acquired_ns)) as f64 / 1e6)
+                                }
+                                Err(e) => {
+                                    errors += 1;
+                                    last_error = e.to_string();
+                                }
+                            }
+                        }
+                    }
+                    Err(e) => {
+                        st.frames_failed += 1;
+                        note("process", e.to_string(), &mut last_error);
+                    }
+                }
+            }
+        }
+        let rate_hz = match (recent.front(), recent.back()) {
+            (Some(a), Some(b)) if recent.len() > 1 && b > a => {
+                (recent.len() - 1) as f64 / (*b - *a).as_secs_f64()
+            }
+            _ => 0.0,
+        };
+        let answered = status.serve(|rid| {
+            let mut s = DaemonStatus::zeroed();
+            s.header = Header::new(0, now_ns());
+            s.request_id = rid;
+            s.daemon = Name::new(daemons::MARKER_DETECTOR);
+            s.pid = std::process::id();
+            s.uptime_s = started.elapsed().as_secs_f64();
+            s.n_inputs = 1;
+            s.inputs[0].topic = Name::new("camera frames");
+            s.inputs[0].received = st.frames;
+            s.inputs[0].rejected = st.frames_failed;
+            s.inputs[0].rate_hz = rate_hz;
+            s.inputs[0].last_age_s = recent.back().map_or(-1.0, |t| t.elapsed().as_secs_f64());
+            s.degraded = u32::from(
+                pipeline.is_none() || recent.back().is_none_or(|t| t.elapsed() > Duration::from_secs(1)),
+            );
+            s.errors = errors;
+            s.last_error = fixed_text(&last_error);
+            let mut m = st;
+            m.latency_ms_p50 = percentile(&latency, 0.5);
+            m.latency_ms_p99 = percentile(&latency, 0.99);
+            m.detect_ms_p50 = percentile(&detect, 0.5);
+            s.marker = m;
+            s
+        });
+        if let Err(e) = answered {
+            errors += 1;
+            last_error = e.to_string();
+        }
+    }
+    Ok(())
+}

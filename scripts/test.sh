@@ -19,4 +19,10 @@ cargo build --release -p assist-models
     calibration/robot/bimanual_iiwa14.urdf \
     calibration/objects/table.urdf calibration/objects/bottle.urdf:floating \
     calibration/objects/glass.urdf:floating calibration/objects/mug.urdf:floating
+echo "== valgrind: the AprilTag wrapper frees everything (a rendered frame, detection and per-tag poses)"
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+target/release/marker-detector --calibration calibration record --out "$tmp/rec" --frames 1 > /dev/null
+valgrind --quiet --leak-check=full --errors-for-leak-kinds=definite --error-exitcode=9 \
+    target/release/marker-detector detect --json --intrinsics 900,900,640,360 --tag-size-m 0.04 \
+    --image "$tmp/rec/frame_00000.png" > /dev/null
 echo "== all tests passed"

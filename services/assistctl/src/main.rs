@@ -1,5 +1,5 @@
 //! `assistctl`: `status` (every daemon alive or dead, pid, uptime, inputs, solver timing, goals,
-//! robot mode and goal counters, errors; `--json` for scripts), `estop [--release]` (halt all robot
+//! robot mode and goal counters, marker detection counts and latency, errors; `--json` for scripts), `estop [--release]` (halt all robot
 //! motion) and `cleanup` (remove what dead nodes left behind). Talks in the
 //! iceoryx2 domain of ASSIST_IOX2_PREFIX / ASSIST_IOX2_ROOT.
 
@@ -69,6 +69,18 @@ struct DaemonReport {
     last_error: Option<String>,
     goals: Vec<GoalReport>,
     robot: Option<RobotReport>,
+    marker: Option<MarkerReport>,
+}
+
+#[derive(Serialize)]
+struct MarkerReport {
+    frames: u64,
+    frames_failed: u64,
+    unknown_tags: u64,
+    latency_ms_p50: f64,
+    latency_ms_p99: f64,
+    detect_ms_p50: f64,
+    objects_seen: u32,
 }
 
 #[derive(Serialize)]
@@ -167,6 +179,18 @@ fn report(daemon: &str, nodes: &[assist_ipc::NodeInfo], status: Option<DaemonSta
         robot: s
             .filter(|_| daemon == daemons::ROBOT_ADAPTER)
             .map(|s| robot_report(&s.robot)),
+        marker: s.filter(|_| daemon == daemons::MARKER_DETECTOR).map(|s| {
+            let m = &s.marker;
+            MarkerReport {
+                frames: m.frames,
+                frames_failed: m.frames_failed,
+                unknown_tags: m.unknown_tags,
+                latency_ms_p50: m.latency_ms_p50,
+                latency_ms_p99: m.latency_ms_p99,
+                detect_ms_p50: m.detect_ms_p50,
+                objects_seen: m.objects_seen,
+            }
+        }),
     }
 }
 
@@ -250,6 +274,12 @@ fn print_table(reports: &[DaemonReport]) {
                 b.aborted,
                 b.plan_ms_p50,
                 b.plan_ms_max
+            );
+        }
+        if let Some(m) = &r.marker {
+            println!(
+                "    markers: {} frames ({} failed), {} objects in the newest, unknown tags {}, detection p50 {:.1} ms, frame→message p50 {:.1} ms p99 {:.1} ms",
+                m.frames, m.frames_failed, m.objects_seen, m.unknown_tags, m.detect_ms_p50, m.latency_ms_p50, m.latency_ms_p99
             );
         }
         if let Some(e) = &r.last_error {

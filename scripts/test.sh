@@ -11,6 +11,9 @@ cargo fmt --all -- --check
 echo "== cargo clippy"
 cargo clippy --release --workspace --all-targets -- -D warnings
 echo "== cargo test"
+if [ ! -d ../shared/data ]; then
+    echo "NOTE: ../shared/data is absent: the tests on recorded data (pupil-apriltags reference, chessboard, Kinect excerpt) skip"
+fi
 cargo test --release --workspace
 echo "== Pinocchio cross-check (frame poses, LOCAL_WORLD_ALIGNED Jacobians, gravity torques)"
 cargo build --release -p assist-models

@@ -1,6 +1,8 @@
 //! `assistctl`: `status` (every daemon alive or dead, pid, uptime, inputs, solver timing, goals,
 //! robot mode and goal counters, marker detection counts and latency, errors; `--json` for scripts), `estop [--release]` (halt all robot
-//! motion) and `cleanup` (remove what dead nodes left behind). Talks in the
+//! motion), `up` / `down` (the daemon set of `calibration/daemons.toml`, supervised: logs per
+//! daemon, crashed daemons restarted), `supervise` (the supervisor in the foreground) and `cleanup`
+//! (remove what dead nodes left behind). Talks in the
 //! iceoryx2 domain of ASSIST_IOX2_PREFIX / ASSIST_IOX2_ROOT.
 
 use std::time::Duration;
@@ -9,8 +11,10 @@ use anyhow::Result;
 use assist_ipc::{query_status, Domain};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{robot_mode, text_of, DaemonStatus};
+use assist_supervisor::DaemonSetConfig;
 use clap::{Parser, Subcommand};
 use serde::Serialize;
+use std::path::PathBuf;
 
 #[derive(Parser)]
 #[command(about = "Status of the assistive-robot daemons")]
@@ -32,6 +36,27 @@ enum Command {
     },
     /// Removes the resources of dead nodes (crashed daemons).
     Cleanup,
+    /// Starts the daemon set in the background (a supervisor that restarts crashed daemons).
+    Up {
+        /// The daemon set.
+        #[arg(long, default_value = "calibration/daemons.toml")]
+        config: PathBuf,
+        /// How long to wait for every daemon to be alive, s.
+        #[arg(long, default_value_t = 30.0)]
+        wait_s: f64,
+    },
+    /// Stops the daemon set started by `up`.
+    Down {
+        /// The daemon set.
+        #[arg(long, default_value = "calibration/daemons.toml")]
+        config: PathBuf,
+    },
+    /// The supervisor itself, in the foreground (what `up` starts; also for systemd).
+    Supervise {
+        /// The daemon set.
+        #[arg(long, default_value = "calibration/daemons.toml")]
+        config: PathBuf,
+    },
     /// E-stop: halts all robot motion at once (`--release` allows motion again).
     Estop {
         /// Release the halt instead.
@@ -288,6 +313,80 @@ fn print_table(reports: &[DaemonReport]) {
     }
 }
 
+/// The folder of this executable (the daemons are built beside it).
+fn bin_dir() -> Result<PathBuf> {
+    let exe = std::env::current_exe()?;
+    Ok(exe.parent().map(PathBuf::from).unwrap_or_default())
+}
+
+fn up(domain: &Domain, config: &std::path::Path, wait_s: f64) -> Result<()> {
+    let cfg = DaemonSetConfig::load(config)?;
+    if let Some(pid) = assist_supervisor::running_supervisor(&cfg) {
+        anyhow::bail!("the daemon set is already up (supervisor pid {pid}); `assistctl down` first");
+    }
+    std::fs::create_dir_all(&cfg.log_dir)?;
+    let log_path = cfg.log_dir.join("supervisor.log");
+    let log = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&log_path)?;
+    // setsid: the supervisor leaves this terminal's process group (Ctrl-C here does not reach it).
+    let child = std::process::Command::new("setsid")
+        .arg(std::env::current_exe()?)
+        .arg("supervise")
+        .arg("--config")
+        .arg(config)
+        .stdin(std::process::Stdio::null())
+        .stdout(log.try_clone()?)
+        .stderr(log)
+        .spawn()?;
+    let start = std::time::Instant::now();
+    let names: Vec<&str> = cfg.daemon.iter().map(|d| d.name.as_str()).collect();
+    loop {
+        let nodes = domain.list_nodes()?;
+        let alive: Vec<&str> = names
+            .iter()
+            .copied()
+            .filter(|n| nodes.iter().any(|x| x.name == *n && x.alive))
+            .collect();
+        if alive.len() == names.len() {
+            println!(
+                "up: {} daemons alive (supervisor pid {}, logs in {})",
+                alive.len(),
+                child.id(),
+                cfg.log_dir.display()
+            );
+            return Ok(());
+        }
+        if start.elapsed().as_secs_f64() > wait_s {
+            let missing: Vec<&str> = names.iter().copied().filter(|n| !alive.contains(n)).collect();
+            anyhow::bail!(
+                "up: not alive after {wait_s} s: {} (see {})",
+                missing.join(", "),
+                cfg.log_dir.display()
+            );
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    }
+}
+
+fn down(domain: &Domain, config: &std::path::Path) -> Result<()> {
+    let cfg = DaemonSetConfig::load(config)?;
+    let Some(pid) = assist_supervisor::running_supervisor(&cfg) else {
+        println!("down: the daemon set is not up");
+        return Ok(());
+    };
+    assist_supervisor::signal(pid, "TERM");
+    let start = std::time::Instant::now();
+    let wait = Duration::from_secs_f64(cfg.stop_grace_s * cfg.daemon.len() as f64 + 5.0);
+    while std::path::Path::new(&format!("/proc/{pid}")).exists() && start.elapsed() < wait {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let cleaned = domain.cleanup_dead_nodes()?;
+    println!("down: supervisor {pid} stopped, {cleaned} dead node(s) cleaned");
+    Ok(())
+}
+
 fn main() -> Result<()> {
     let cli = Cli::parse();
     let domain = Domain::from_env()?;
@@ -310,6 +409,12 @@ fn main() -> Result<()> {
             } else {
                 print_table(&reports);
             }
+        }
+        Command::Up { config, wait_s } => up(&domain, &config, wait_s)?,
+        Command::Down { config } => down(&domain, &config)?,
+        Command::Supervise { config } => {
+            let cfg = DaemonSetConfig::load(&config)?;
+            assist_supervisor::supervise(&cfg, &bin_dir()?)?;
         }
         Command::Estop { release } => {
             let node = domain.node(&format!("assistctl-{}", std::process::id()))?;

@@ -1,0 +1,202 @@
+//! The daemon set (`assistctl up` / `down` / `supervise`): [`DaemonSetConfig`] is the one
+//! configuration (`calibration/daemons.toml`); [`supervise`] starts every daemon in order with its
+//! output appended to `<log_dir>/<name>.log`, restarts a daemon that exits (after cleaning the
+//! resources its dead node left), and on SIGTERM/SIGINT stops them in reverse order (SIGTERM, then
+//! SIGKILL after a grace period). Its pid is in `<run_dir>/supervisor.pid`.
+
+use std::fs::OpenOptions;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context, Result};
+use serde::Deserialize;
+
+/// One daemon of the set.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DaemonSpec {
+    /// Daemon (and binary) name, e.g. `tcc-solver`.
+    pub name: String,
+    /// Command-line arguments.
+    #[serde(default)]
+    pub args: Vec<String>,
+}
+
+/// The daemon set.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DaemonSetConfig {
+    /// Folder of the per-daemon logs (relative paths: to the working directory).
+    pub log_dir: PathBuf,
+    /// Folder of `supervisor.pid`.
+    pub run_dir: PathBuf,
+    /// Wait before restarting a daemon that exited, s.
+    pub restart_delay_s: f64,
+    /// Grace period between SIGTERM and SIGKILL when stopping, s.
+    pub stop_grace_s: f64,
+    /// The daemons, in start order.
+    pub daemon: Vec<DaemonSpec>,
+}
+
+impl DaemonSetConfig {
+    /// Reads and checks the file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let c: Self = toml::from_str(&text).with_context(|| format!("{}", path.display()))?;
+        if c.daemon.is_empty() {
+            bail!("{}: no [[daemon]]", path.display());
+        }
+        if !(c.restart_delay_s >= 0.0 && c.stop_grace_s > 0.0) {
+            bail!(
+                "{}: restart_delay_s must be ≥ 0 and stop_grace_s > 0",
+                path.display()
+            );
+        }
+        Ok(c)
+    }
+
+    /// The supervisor's pid file.
+    pub fn pid_file(&self) -> PathBuf {
+        self.run_dir.join("supervisor.pid")
+    }
+}
+
+/// The pid in the pid file, if the process is alive.
+pub fn running_supervisor(config: &DaemonSetConfig) -> Option<u32> {
+    let pid: u32 = std::fs::read_to_string(config.pid_file())
+        .ok()?
+        .trim()
+        .parse()
+        .ok()?;
+    Path::new(&format!("/proc/{pid}")).exists().then_some(pid)
+}
+
+/// Sends `signal` (e.g. `TERM`, `KILL`) to `pid`.
+pub fn signal(pid: u32, signal: &str) -> bool {
+    Command::new("kill")
+        .args([format!("-{signal}"), pid.to_string()])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+struct Slot {
+    spec: DaemonSpec,
+    child: Option<Child>,
+    start_at: Instant,
+    restarts: u32,
+}
+
+fn log(line: &str) {
+    eprintln!("assist-supervisor: {line}");
+}
+
+fn spawn(bin_dir: &Path, spec: &DaemonSpec, log_dir: &Path) -> Result<Child> {
+    let log_path = log_dir.join(format!("{}.log", spec.name));
+    let file = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&log_path)
+        .with_context(|| format!("opening {}", log_path.display()))?;
+    let err = file.try_clone()?;
+    Command::new(bin_dir.join(&spec.name))
+        .args(&spec.args)
+        .stdin(Stdio::null())
+        .stdout(file)
+        .stderr(err)
+        .spawn()
+        .with_context(|| format!("starting {}", bin_dir.join(&spec.name).display()))
+}
+
+fn stop(child: &mut Child, grace: Duration) {
+    signal(child.id(), "TERM");
+    let t0 = Instant::now();
+    while t0.elapsed() < grace {
+        if child.try_wait().ok().flatten().is_some() {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
+/// Runs the set until SIGTERM/SIGINT: binaries from `bin_dir`, iceoryx2 domain from the
+/// environment (inherited by the daemons).
+pub fn supervise(config: &DaemonSetConfig, bin_dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(&config.log_dir)?;
+    std::fs::create_dir_all(&config.run_dir)?;
+    std::fs::write(config.pid_file(), format!("{}\n", std::process::id()))?;
+    let domain = assist_ipc::Domain::from_env()?;
+    // The node only serves to receive SIGTERM/SIGINT through iceoryx2's signal handling.
+    let node = domain.node(&format!("assist-supervisor-{}", std::process::id()))?;
+    let delay = Duration::from_secs_f64(config.restart_delay_s);
+    let mut slots: Vec<Slot> = config
+        .daemon
+        .iter()
+        .map(|spec| Slot {
+            spec: spec.clone(),
+            child: None,
+            start_at: Instant::now(),
+            restarts: 0,
+        })
+        .collect();
+    log(&format!(
+        "supervising {} daemons, logs in {}",
+        slots.len(),
+        config.log_dir.display()
+    ));
+    while node.wait(Duration::from_millis(100)).is_ok() {
+        for s in &mut slots {
+            if let Some(c) = s.child.as_mut() {
+                if let Ok(Some(status)) = c.try_wait() {
+                    log(&format!(
+                        "{} (pid {}) exited: {status}; restarting in {:.1} s",
+                        s.spec.name,
+                        c.id(),
+                        delay.as_secs_f64()
+                    ));
+                    s.child = None;
+                    s.start_at = Instant::now() + delay;
+                    s.restarts += 1;
+                    // What the dead process left (its node, ports) must go before it starts again.
+                    if let Err(e) = domain.cleanup_dead_nodes() {
+                        log(&format!("cleaning dead nodes: {e}"));
+                    }
+                }
+            } else if Instant::now() >= s.start_at {
+                match spawn(bin_dir, &s.spec, &config.log_dir) {
+                    Ok(c) => {
+                        log(&format!(
+                            "{} started, pid {} (restarts {})",
+                            s.spec.name,
+                            c.id(),
+                            s.restarts
+                        ));
+                        s.child = Some(c);
+                    }
+                    Err(e) => {
+                        log(&format!(
+                            "{e:#}; retrying in {:.1} s",
+                            delay.max(Duration::from_secs(1)).as_secs_f64()
+                        ));
+                        s.start_at = Instant::now() + delay.max(Duration::from_secs(1));
+                    }
+                }
+            }
+        }
+    }
+    log("stopping");
+    let grace = Duration::from_secs_f64(config.stop_grace_s);
+    for s in slots.iter_mut().rev() {
+        if let Some(c) = s.child.as_mut() {
+            stop(c, grace);
+            log(&format!("{} stopped", s.spec.name));
+        }
+    }
+    drop(node);
+    let _ = domain.cleanup_dead_nodes();
+    let _ = std::fs::remove_file(config.pid_file());
+    Ok(())
+}

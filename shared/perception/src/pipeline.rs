@@ -99,7 +99,7 @@ impl Pipeline {
             ..FrameResult::default()
         };
         // The calibrated extrinsics when there are any (a frame may show only one table tag, and
-        // a single small tag at 1.2 m places the camera within ~7 mm only); else this frame's.
+        // a single 8 cm tag at 1.2 m placed the camera within 6.9 mm only); else this frame's.
         out.camera_from_table_tags = self.t_table_camera.is_none() && from_tags.is_some();
         let Some(t_table_camera) = self.t_table_camera.or(from_tags) else {
             return Ok(out);

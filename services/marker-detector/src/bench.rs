@@ -124,6 +124,13 @@ pub fn run(calibration: &Path, out: &Path) -> Result<()> {
     let _ = child.wait();
     drop(node);
     let _ = domain.cleanup_dead_nodes();
+    drop(domain);
+    // The private domain's persistent node counter is the last file of the bench's prefix.
+    for e in std::fs::read_dir("/dev/shm").into_iter().flatten().flatten() {
+        if e.file_name().to_string_lossy().starts_with(&prefix) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 
     let report = Report {

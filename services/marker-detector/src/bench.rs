@@ -7,6 +7,7 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
+use assist_ipc::percentile;
 use assist_perception::apriltag::{Detector, DetectorOptions};
 use assist_perception::camera::Intrinsics;
 use assist_perception::pipeline::Pipeline;
@@ -38,11 +39,10 @@ struct Stats {
 
 fn stats(mut v: Vec<f64>) -> Stats {
     v.sort_by(f64::total_cmp);
-    let at = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
     Stats {
-        median: at(0.5),
-        p10: at(0.1),
-        p90: at(0.9),
+        median: percentile(&v, 0.5),
+        p10: percentile(&v, 0.1),
+        p90: percentile(&v, 0.9),
     }
 }
 

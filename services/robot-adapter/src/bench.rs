@@ -5,6 +5,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
+use assist_ipc::percentile as pct;
 use assist_robot::ik::{solve_ik, IkData};
 use assist_robot::sampling::sample_goals;
 use assist_robot::{Goal, MotionKind, Planner, PlannerConfig, PlannerData, PlanningScene};
@@ -29,13 +30,6 @@ struct Report {
     ik_us_median: f64,
     plan_in_ik_solves: f64,
     target_ms: f64,
-}
-
-fn pct(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
 }
 
 fn sorted(mut v: Vec<f64>) -> Vec<f64> {

@@ -7,9 +7,15 @@
 //! - [`Domain::node`]: a named node; dead nodes of crashed processes are cleaned up at creation.
 //! - [`TopicPublisher`] / [`TopicSubscriber`]: publish-subscribe with the companion event service,
 //!   so receivers block in a WaitSet and never busy-poll. QoS from [`assist_msgs::services`].
-//! - [`StatusServer`] / [`query_status`]: the request-response status every daemon answers.
+//! - [`StatusServer`] / [`query_status`]: the request-response status every daemon answers;
+//!   [`InputMeter`], [`Window`] and [`percentile`] compute what it reports (counts, rates, ages,
+//!   timing percentiles).
 //! - SIGINT/SIGTERM: the WaitSet returns `TerminationRequest`/`Interrupt` (iceoryx2's default signal
 //!   handling); the daemons leave their loop and drop their ports, which removes their resources.
+
+pub mod meter;
+
+pub use meter::{percentile, InputMeter, Window};
 
 use std::fmt::Debug;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};

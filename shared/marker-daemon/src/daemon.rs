@@ -5,12 +5,11 @@
 //! serving; unreadable frames, a camera that disappears and unknown tag ids are counted.
 //! SIGINT/SIGTERM stop it.
 
-use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use assist_ipc::{now_ns, Domain, StatusServer, TopicPublisher};
+use assist_ipc::{now_ns, Domain, InputMeter, StatusServer, TopicPublisher, Window};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{fixed_text, DaemonStatus, Header, Name, ObjectPoses, Payload, MAX_OBJECTS};
 use assist_perception::apriltag::DetectorOptions;
@@ -48,22 +47,6 @@ pub fn load_pipeline(
     Ok(Pipeline::new(options, map, camera, extrinsics, 0.5))
 }
 
-fn percentile(v: &VecDeque<f64>, p: f64) -> f64 {
-    let mut s: Vec<f64> = v.iter().copied().collect();
-    if s.is_empty() {
-        return 0.0;
-    }
-    s.sort_by(f64::total_cmp);
-    s[((s.len() - 1) as f64 * p).round() as usize]
-}
-
-fn push(v: &mut VecDeque<f64>, x: f64) {
-    v.push_back(x);
-    while v.len() > 500 {
-        v.pop_front();
-    }
-}
-
 /// Runs the daemon until SIGINT/SIGTERM or the end of a non-repeating source.
 pub fn run(
     calibration: &Path,
@@ -84,8 +67,8 @@ pub fn run(
     let mut pipeline: Option<Pipeline> = None;
     let mut last_load: Option<Instant> = None;
     let mut st = assist_msgs::MarkerDetectorStatus::default();
-    let (mut latency, mut detect) = (VecDeque::new(), VecDeque::new());
-    let mut recent: VecDeque<Instant> = VecDeque::new();
+    let (mut latency, mut detect) = (Window::new(500), Window::new(500));
+    let mut frames_in = InputMeter::new("camera frames");
     let (mut errors, mut last_error) = (0u64, String::new());
     let mut logged = std::collections::HashSet::new();
     let mut note = |kind: &str, msg: String, last_error: &mut String| {
@@ -96,7 +79,7 @@ pub fn run(
     };
     loop {
         if node.wait(Duration::from_millis(2)).is_err() {
-            eprintln!("marker-detector: stopping after {} frames", st.frames);
+            eprintln!("marker-detector: stopping after {} frames", frames_in.received);
             break;
         }
         if pipeline.is_none() && last_load.is_none_or(|t| t.elapsed() > Duration::from_secs(2)) {
@@ -123,12 +106,15 @@ pub fn run(
         };
         match frame {
             Next::End => {
-                eprintln!("marker-detector: end of the source after {} frames", st.frames);
+                eprintln!(
+                    "marker-detector: end of the source after {} frames",
+                    frames_in.received
+                );
                 break;
             }
             Next::NotYet => {}
             Next::Failed(e) => {
-                st.frames_failed += 1;
+                frames_in.reject();
                 note("frame", e, &mut last_error);
             }
             Next::Frame(img) => {
@@ -136,7 +122,7 @@ pub fn run(
                 let p = pipeline.as_mut().expect("loaded");
                 match p.process(&img) {
                     Ok(r) => {
-                        st.frames += 1;
+                        frames_in.accept();
                         st.unknown_tags += r.unknown_ids.len() as u64;
                         if let Some(id) = r.unknown_ids.first() {
                             note(
@@ -147,11 +133,7 @@ pub fn run(
                         }
                         st.camera_from_table_tags = u32::from(r.camera_from_table_tags);
                         st.objects_seen = r.objects.len() as u32;
-                        push(&mut detect, r.detect_ms);
-                        recent.push_back(Instant::now());
-                        while recent.len() > 60 {
-                            recent.pop_front();
-                        }
+                        detect.push(r.detect_ms);
                         if !r.objects.is_empty() {
                             let mut m = ObjectPoses::zeroed();
                             m.header = Header::new(out.next_seq(), acquired_ns);
@@ -164,9 +146,7 @@ pub fn run(
                                 m.count += 1;
                             }
                             match out.send(&m) {
-                                Ok(_) => {
-                                    push(&mut latency, (now_ns().saturating_sub(acquired_ns)) as f64 / 1e6)
-                                }
+                                Ok(_) => latency.push((now_ns().saturating_sub(acquired_ns)) as f64 / 1e6),
                                 Err(e) => {
                                     errors += 1;
                                     last_error = e.to_string();
@@ -175,18 +155,12 @@ pub fn run(
                         }
                     }
                     Err(e) => {
-                        st.frames_failed += 1;
+                        frames_in.reject();
                         note("process", e.to_string(), &mut last_error);
                     }
                 }
             }
         }
-        let rate_hz = match (recent.front(), recent.back()) {
-            (Some(a), Some(b)) if recent.len() > 1 && b > a => {
-                (recent.len() - 1) as f64 / (*b - *a).as_secs_f64()
-            }
-            _ => 0.0,
-        };
         let answered = status.serve(|rid| {
             let mut s = DaemonStatus::zeroed();
             s.header = Header::new(0, now_ns());
@@ -195,20 +169,16 @@ pub fn run(
             s.pid = std::process::id();
             s.uptime_s = started.elapsed().as_secs_f64();
             s.n_inputs = 1;
-            s.inputs[0].topic = Name::new("camera frames");
-            s.inputs[0].received = st.frames;
-            s.inputs[0].rejected = st.frames_failed;
-            s.inputs[0].rate_hz = rate_hz;
-            s.inputs[0].last_age_s = recent.back().map_or(-1.0, |t| t.elapsed().as_secs_f64());
-            s.degraded = u32::from(
-                pipeline.is_none() || recent.back().is_none_or(|t| t.elapsed() > Duration::from_secs(1)),
-            );
+            s.inputs[0] = frames_in.status();
+            s.degraded =
+                u32::from(pipeline.is_none() || frames_in.age().is_none_or(|a| a > Duration::from_secs(1)));
             s.errors = errors;
             s.last_error = fixed_text(&last_error);
             let mut m = st;
-            m.latency_ms_p50 = percentile(&latency, 0.5);
-            m.latency_ms_p99 = percentile(&latency, 0.99);
-            m.detect_ms_p50 = percentile(&detect, 0.5);
+            m.frames = frames_in.received;
+            m.frames_failed = frames_in.rejected;
+            [m.latency_ms_p50, m.latency_ms_p99] = latency.percentiles([0.5, 0.99]);
+            [m.detect_ms_p50] = detect.percentiles([0.5]);
             s.marker = m;
             s
         });

@@ -11,6 +11,8 @@
 
 use std::collections::{HashMap, HashSet, VecDeque};
 
+use assist_ipc::Window;
+
 use assist_model::{Data, Model, Pose};
 use assist_msgs::{
     motion, robot_mode, InterventionGoals, Prediction, RobotAdapterStatus, MAX_TRAJECTORY_POINTS,
@@ -65,7 +67,7 @@ pub struct Adapter<D: Driver> {
     rejected_for: HashMap<u64, (Pose, Vec<Option<Pose>>)>,
     halted: bool,
     counters: RobotAdapterStatus,
-    plan_ms: VecDeque<f64>,
+    plan_ms: Window,
     /// The last rejection or error, for the status.
     pub last_error: String,
     /// Inputs rejected by the checks (malformed messages), for the status.
@@ -93,7 +95,7 @@ impl<D: Driver> Adapter<D> {
             rejected_for: HashMap::new(),
             halted: false,
             counters: RobotAdapterStatus::default(),
-            plan_ms: VecDeque::new(),
+            plan_ms: Window::new(200),
             last_error: String::new(),
             rejected_inputs: 0,
             logged: HashSet::new(),
@@ -324,7 +326,7 @@ impl<D: Driver> Adapter<D> {
         };
         let t0 = std::time::Instant::now();
         let planned = self.planner.plan(&mut self.ws, &scene, &goal);
-        self.record_plan_ms(t0.elapsed().as_secs_f64() * 1e3);
+        self.plan_ms.push(t0.elapsed().as_secs_f64() * 1e3);
         let plan = match planned {
             Ok(p) => p,
             Err(Rejection::AlreadyThere) => {
@@ -371,7 +373,7 @@ impl<D: Driver> Adapter<D> {
                     self.names[next.object],
                     plan.arm.name(),
                     plan.trajectory.duration_s(),
-                    self.plan_ms.back().copied().unwrap_or(0.0)
+                    self.plan_ms.last().unwrap_or(0.0)
                 ));
                 ev.started = Some((cmd, self.names[next.object].clone()));
             }
@@ -382,13 +384,6 @@ impl<D: Driver> Adapter<D> {
             }
         }
         ev
-    }
-
-    fn record_plan_ms(&mut self, ms: f64) {
-        self.plan_ms.push_back(ms);
-        while self.plan_ms.len() > 200 {
-            self.plan_ms.pop_front();
-        }
     }
 
     /// Counters and state for the status.
@@ -403,10 +398,7 @@ impl<D: Driver> Adapter<D> {
         };
         s.queued = self.queue.len() as u32;
         s.active_goal = self.active.map_or(0, |a| a.0);
-        let mut sorted: Vec<f64> = self.plan_ms.iter().copied().collect();
-        sorted.sort_by(f64::total_cmp);
-        s.plan_ms_p50 = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
-        s.plan_ms_max = sorted.last().copied().unwrap_or(0.0);
+        [s.plan_ms_p50, s.plan_ms_max] = self.plan_ms.percentiles([0.5, 1.0]);
         s
     }
 

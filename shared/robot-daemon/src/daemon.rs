@@ -10,10 +10,10 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use assist_ipc::{now_ns, Domain, EventListener, StatusServer, TopicPublisher, TopicSubscriber};
+use assist_ipc::{now_ns, Domain, EventListener, InputMeter, StatusServer, TopicPublisher, TopicSubscriber};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
-    fixed_text, DaemonStatus, Header, InputStatus, InterventionGoals, Name, ObjectPoses, Payload, Prediction,
+    fixed_text, DaemonStatus, Header, InterventionGoals, Name, ObjectPoses, Payload, Prediction,
     RobotCommand, RobotState, TrajectoryPoint, MAX_OBJECTS, MAX_ROBOT_JOINTS,
 };
 use assist_robot::driver::{ArmCommand, SimDriver};
@@ -40,25 +40,6 @@ impl Default for AdapterOptions {
             tick: Duration::from_millis(10),
             state_rate_hz: 30.0,
             publish_object_poses: true,
-        }
-    }
-}
-
-#[derive(Default)]
-struct Input {
-    received: u64,
-    rejected: u64,
-    last: Option<Instant>,
-}
-
-impl Input {
-    fn status(&self, topic: &str) -> InputStatus {
-        InputStatus {
-            topic: Name::new(topic),
-            received: self.received,
-            rejected: self.rejected,
-            rate_hz: 0.0,
-            last_age_s: self.last.map_or(-1.0, |t| t.elapsed().as_secs_f64()),
         }
     }
 }
@@ -132,8 +113,9 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
     let started = Instant::now();
     let period = Duration::from_secs_f64(1.0 / opts.state_rate_hz.max(0.1));
     let mut next_state = Instant::now();
-    let (mut goals_stat, mut objects_stat, mut prediction_stat) =
-        (Input::default(), Input::default(), Input::default());
+    let mut goals_stat = InputMeter::new(services::INTERVENTION_GOALS);
+    let mut objects_stat = InputMeter::new(services::OBJECT_POSES);
+    let mut prediction_stat = InputMeter::new(services::PREDICTION);
     let mut errors = 0u64;
     let mut log = Vec::new();
     loop {
@@ -160,14 +142,13 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
             }
             match check_object_poses(m, adapter.names()) {
                 Ok(poses) => {
-                    objects_stat.received += 1;
-                    objects_stat.last = Some(Instant::now());
+                    objects_stat.accept();
                     for (o, p) in poses {
                         adapter.observe_object(o, &p);
                     }
                 }
                 Err(e) => {
-                    objects_stat.rejected += 1;
+                    objects_stat.reject();
                     log.push(format!("ObjectPoses rejected: {}", e.message));
                 }
             }
@@ -176,20 +157,18 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
             let before = adapter.rejected_inputs;
             adapter.on_prediction(m, &mut log);
             if adapter.rejected_inputs > before {
-                prediction_stat.rejected += 1;
+                prediction_stat.reject();
             } else {
-                prediction_stat.received += 1;
-                prediction_stat.last = Some(Instant::now());
+                prediction_stat.accept();
             }
         });
         let r3 = goals_in.drain(|m| {
             let before = adapter.rejected_inputs;
             adapter.on_goals(m, now_s, &mut log);
             if adapter.rejected_inputs > before {
-                goals_stat.rejected += 1;
+                goals_stat.reject();
             } else {
-                goals_stat.received += 1;
-                goals_stat.last = Some(Instant::now());
+                goals_stat.accept();
             }
         });
         for e in [r, r2, r3].into_iter().filter_map(|r| r.err()) {
@@ -246,9 +225,9 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
             st.pid = own_pid;
             st.uptime_s = started.elapsed().as_secs_f64();
             st.n_inputs = 3;
-            st.inputs[0] = goals_stat.status(services::INTERVENTION_GOALS);
-            st.inputs[1] = objects_stat.status(services::OBJECT_POSES);
-            st.inputs[2] = prediction_stat.status(services::PREDICTION);
+            st.inputs[0] = goals_stat.status();
+            st.inputs[1] = objects_stat.status();
+            st.inputs[2] = prediction_stat.status();
             st.robot = adapter.status();
             st.degraded = u32::from(st.robot.mode == assist_msgs::robot_mode::HALTED);
             st.errors = errors;

@@ -6,7 +6,6 @@
 //! `rate_hz`; the status reports the input rate, rejected frames and the REBA score of the newest
 //! posture. Malformed frames are logged once per kind and counted. SIGINT/SIGTERM stop it.
 
-use std::collections::VecDeque;
 use std::net::UdpSocket;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -14,7 +13,7 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context, Result};
 use assist_ergonomics::reba::RebaConfig;
 use assist_ergonomics::reba_angles::{reba_score, PostureContext};
-use assist_ipc::{now_ns, Domain, StatusServer, TopicPublisher};
+use assist_ipc::{now_ns, Domain, InputMeter, StatusServer, TopicPublisher};
 use assist_model::human::profile::SubjectProfile;
 use assist_model::update_frame_placements;
 use assist_msgs::services::{self, daemons};
@@ -93,8 +92,8 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
     let started = Instant::now();
     let period = Duration::from_secs_f64(1.0 / rate_hz.max(0.1));
     let mut next_publish = Instant::now();
-    let (mut received, mut rejected, mut errors) = (0u64, 0u64, 0u64);
-    let mut recent: VecDeque<Instant> = VecDeque::new();
+    let mut errors = 0u64;
+    let mut frames_in = InputMeter::new("kinect frames");
     let mut last_error = String::new();
     let mut logged = std::collections::HashSet::new();
     let mut q: Option<Vec<f64>> = None;
@@ -107,7 +106,7 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
     let mut buf = vec![0u8; 65536];
     loop {
         if node.wait(Duration::ZERO).is_err() {
-            eprintln!("skeleton-adapter: stopping after {received} frames");
+            eprintln!("skeleton-adapter: stopping after {} frames", frames_in.received);
             break;
         }
         // One frame from the source, if one is due.
@@ -119,7 +118,10 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
                         cursor = 0;
                         replay_start = Instant::now();
                     } else {
-                        eprintln!("skeleton-adapter: end of the recording after {received} frames");
+                        eprintln!(
+                            "skeleton-adapter: end of the recording after {} frames",
+                            frames_in.received
+                        );
                         break;
                     }
                 }
@@ -139,7 +141,7 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
                         match Recording::parse(&format!("{{\"frames\": [{text}]}}"), "udp frame") {
                             Ok(mut r) if !r.frames.is_empty() => frame = r.frames.pop(),
                             Ok(r) => {
-                                rejected += 1;
+                                frames_in.reject();
                                 let why = r
                                     .skipped
                                     .first()
@@ -150,7 +152,7 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
                                 last_error = why;
                             }
                             Err(e) => {
-                                rejected += 1;
+                                frames_in.reject();
                                 if logged.insert("json") {
                                     eprintln!("skeleton-adapter: rejected a UDP datagram (further ones only counted): {e}");
                                 }
@@ -179,11 +181,7 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
                         if let Ok(r) = reba_score(retargeter.model(), &data, &ctx, &RebaConfig::default()) {
                             reba = f64::from(r.reba);
                         }
-                        received += 1;
-                        recent.push_back(Instant::now());
-                        while recent.len() > 60 {
-                            recent.pop_front();
-                        }
+                        frames_in.accept();
                         stamp_ns = now_ns();
                     }
                     Err(e) => {
@@ -208,12 +206,6 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
                 }
             }
         }
-        let rate_hz = match (recent.front(), recent.back()) {
-            (Some(a), Some(b)) if recent.len() > 1 && b > a => {
-                (recent.len() - 1) as f64 / (*b - *a).as_secs_f64()
-            }
-            _ => 0.0,
-        };
         let answered = status.serve(|rid| {
             let mut st = DaemonStatus::zeroed();
             st.header = Header::new(0, now_ns());
@@ -222,12 +214,8 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
             st.pid = std::process::id();
             st.uptime_s = started.elapsed().as_secs_f64();
             st.n_inputs = 1;
-            st.inputs[0].topic = Name::new("kinect frames");
-            st.inputs[0].received = received;
-            st.inputs[0].rejected = rejected;
-            st.inputs[0].rate_hz = rate_hz;
-            st.inputs[0].last_age_s = recent.back().map_or(-1.0, |t| t.elapsed().as_secs_f64());
-            st.degraded = u32::from(recent.back().is_none_or(|t| t.elapsed() > Duration::from_secs(1)));
+            st.inputs[0] = frames_in.status();
+            st.degraded = u32::from(frames_in.age().is_none_or(|a| a > Duration::from_secs(1)));
             st.errors = errors;
             st.reba = reba;
             st.last_error = fixed_text(&last_error);

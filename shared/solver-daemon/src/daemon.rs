@@ -5,12 +5,11 @@
 //! per input topic) mark the status degraded and the goals not valid. Bad input is logged once per
 //! kind, counted and dropped; the loop keeps serving. SIGINT/SIGTERM end the loop cleanly.
 
-use std::collections::VecDeque;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use assist_ipc::{now_ns, Domain, Ipc, StatusServer, TopicPublisher, TopicSubscriber};
+use assist_ipc::{now_ns, Domain, InputMeter, Ipc, StatusServer, TopicPublisher, TopicSubscriber, Window};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
     fixed_text, DaemonStatus, Header, HumanPosture, InputStatus, InterventionGoal, InterventionGoals,
@@ -33,62 +32,33 @@ pub struct DaemonOptions {
     pub max_input_age: Duration,
 }
 
-/// Receive statistics of one input topic.
+/// Receive statistics of one input topic, and whether its deadline passed without a message.
 struct InputStats {
-    topic: &'static str,
+    meter: InputMeter,
     /// A deadline passed without a message (logged once until the next message).
     silent: bool,
-    received: u64,
-    rejected: u64,
-    recent: VecDeque<Instant>,
 }
 
 impl InputStats {
     fn new(topic: &'static str) -> Self {
         Self {
-            topic,
+            meter: InputMeter::new(topic),
             silent: false,
-            received: 0,
-            rejected: 0,
-            recent: VecDeque::new(),
         }
     }
 
     fn accept(&mut self) {
         self.silent = false;
-        self.received += 1;
-        self.recent.push_back(Instant::now());
-        while self.recent.len() > 50 {
-            self.recent.pop_front();
-        }
+        self.meter.accept();
     }
 
     fn age(&self) -> Option<Duration> {
-        self.recent.back().map(|t| t.elapsed())
+        self.meter.age()
     }
 
     fn status(&self) -> InputStatus {
-        let rate_hz = match (self.recent.front(), self.recent.back()) {
-            (Some(a), Some(b)) if self.recent.len() > 1 && *b > *a => {
-                (self.recent.len() - 1) as f64 / (*b - *a).as_secs_f64()
-            }
-            _ => 0.0,
-        };
-        InputStatus {
-            topic: Name::new(self.topic),
-            received: self.received,
-            rejected: self.rejected,
-            rate_hz,
-            last_age_s: self.age().map_or(-1.0, |a| a.as_secs_f64()),
-        }
+        self.meter.status()
     }
-}
-
-fn percentile(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return 0.0;
-    }
-    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
 }
 
 /// The daemon's state between wake-ups.
@@ -99,7 +69,7 @@ struct Daemon {
     measured: KeyframeState,
     objects_in: InputStats,
     posture_in: InputStats,
-    iteration_ms: VecDeque<f64>,
+    iteration_ms: Window,
     iterations: u64,
     errors: u64,
     last_error: String,
@@ -182,10 +152,7 @@ impl Daemon {
                 }
                 if which == 0 {
                     self.iterations += 1;
-                    self.iteration_ms.push_back(t.elapsed().as_secs_f64() * 1e3);
-                    while self.iteration_ms.len() > 2000 {
-                        self.iteration_ms.pop_front();
-                    }
+                    self.iteration_ms.push(t.elapsed().as_secs_f64() * 1e3);
                 }
             }
         }
@@ -264,10 +231,7 @@ impl Daemon {
             0
         };
         st.iterations = self.iterations;
-        let mut sorted: Vec<f64> = self.iteration_ms.iter().copied().collect();
-        sorted.sort_by(f64::total_cmp);
-        st.iteration_ms_p50 = percentile(&sorted, 0.5);
-        st.iteration_ms_p99 = percentile(&sorted, 0.99);
+        [st.iteration_ms_p50, st.iteration_ms_p99] = self.iteration_ms.percentiles([0.5, 0.99]);
         st.errors = self.errors;
         st.c2 = self.coupled.report().cost.ergonomic;
         st.max_error_ratio = self.coupled.report().max_error_ratio;
@@ -349,7 +313,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
         measured,
         objects_in: InputStats::new(services::OBJECT_POSES),
         posture_in: InputStats::new(services::HUMAN_POSTURE),
-        iteration_ms: VecDeque::new(),
+        iteration_ms: Window::new(2000),
         iterations: 0,
         errors: 0,
         last_error: String::new(),
@@ -370,7 +334,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
                 stats.silent = true;
                 eprintln!(
                     "tcc-solver: no {} for {:.1} s: inputs stale, goals not valid",
-                    stats.topic,
+                    stats.meter.name,
                     d.opts.max_input_age.as_secs_f64()
                 );
             }
@@ -392,7 +356,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
                         changed = true;
                     }
                     Err(e) => {
-                        d.objects_in.rejected += 1;
+                        d.objects_in.meter.reject();
                         d.note_rejection(services::OBJECT_POSES, e);
                     }
                 }
@@ -413,7 +377,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
                         changed = true;
                     }
                     Err(e) => {
-                        d.posture_in.rejected += 1;
+                        d.posture_in.meter.reject();
                         d.note_rejection(services::HUMAN_POSTURE, e);
                     }
                 }

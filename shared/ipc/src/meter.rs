@@ -1,0 +1,155 @@
+//! What every daemon's status reports about its inputs and timings: message counts, rate and age
+//! per input ([`InputMeter`]), and percentiles of recent timings ([`percentile`], [`Window`]).
+
+use std::collections::VecDeque;
+use std::time::{Duration, Instant};
+
+use assist_msgs::{InputStatus, Name};
+
+/// Receive statistics of one input (a topic, or a daemon's own source such as camera frames).
+#[derive(Debug, Clone)]
+pub struct InputMeter {
+    /// Name shown in the status.
+    pub name: String,
+    /// Messages accepted.
+    pub received: u64,
+    /// Messages rejected.
+    pub rejected: u64,
+    recent: VecDeque<Instant>,
+}
+
+/// Acceptances the rate is computed over.
+const RATE_WINDOW: usize = 50;
+
+impl InputMeter {
+    /// A meter named `name`.
+    pub fn new(name: &str) -> Self {
+        Self {
+            name: name.to_owned(),
+            received: 0,
+            rejected: 0,
+            recent: VecDeque::with_capacity(RATE_WINDOW + 1),
+        }
+    }
+
+    /// Counts an accepted message, now.
+    pub fn accept(&mut self) {
+        self.received += 1;
+        self.recent.push_back(Instant::now());
+        while self.recent.len() > RATE_WINDOW {
+            self.recent.pop_front();
+        }
+    }
+
+    /// Counts a rejected message.
+    pub fn reject(&mut self) {
+        self.rejected += 1;
+    }
+
+    /// Time since the newest accepted message.
+    pub fn age(&self) -> Option<Duration> {
+        self.recent.back().map(|t| t.elapsed())
+    }
+
+    /// Rate over the last accepted messages, Hz (0 with fewer than two).
+    pub fn rate_hz(&self) -> f64 {
+        match (self.recent.front(), self.recent.back()) {
+            (Some(a), Some(b)) if self.recent.len() > 1 && b > a => {
+                (self.recent.len() - 1) as f64 / (*b - *a).as_secs_f64()
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// The status entry.
+    pub fn status(&self) -> InputStatus {
+        InputStatus {
+            topic: Name::new(&self.name),
+            received: self.received,
+            rejected: self.rejected,
+            rate_hz: self.rate_hz(),
+            last_age_s: self.age().map_or(-1.0, |a| a.as_secs_f64()),
+        }
+    }
+}
+
+/// The `p`-quantile (0..=1, nearest rank) of sorted values; 0 if there are none.
+pub fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    sorted[((sorted.len() - 1) as f64 * p.clamp(0.0, 1.0)).round() as usize]
+}
+
+/// The last `capacity` values of a timing (ms), for percentiles in the status.
+#[derive(Debug, Clone)]
+pub struct Window {
+    values: VecDeque<f64>,
+    capacity: usize,
+}
+
+impl Window {
+    /// A window of `capacity` values.
+    pub fn new(capacity: usize) -> Self {
+        Self {
+            values: VecDeque::with_capacity(capacity + 1),
+            capacity,
+        }
+    }
+
+    /// Adds a value, dropping the oldest beyond the capacity.
+    pub fn push(&mut self, v: f64) {
+        self.values.push_back(v);
+        while self.values.len() > self.capacity {
+            self.values.pop_front();
+        }
+    }
+
+    /// The newest value.
+    pub fn last(&self) -> Option<f64> {
+        self.values.back().copied()
+    }
+
+    /// Percentiles `ps` of the window's values (0 each if empty).
+    pub fn percentiles<const N: usize>(&self, ps: [f64; N]) -> [f64; N] {
+        let mut sorted: Vec<f64> = self.values.iter().copied().collect();
+        sorted.sort_by(f64::total_cmp);
+        ps.map(|p| percentile(&sorted, p))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentiles_and_windows() {
+        assert_eq!(percentile(&[], 0.5), 0.0);
+        assert_eq!(percentile(&[1.0, 2.0, 3.0, 4.0, 5.0], 0.5), 3.0);
+        assert_eq!(percentile(&[1.0, 2.0, 3.0, 4.0, 5.0], 1.0), 5.0);
+        let mut w = Window::new(3);
+        for v in [9.0, 1.0, 2.0, 3.0] {
+            w.push(v);
+        }
+        assert_eq!(
+            w.percentiles([0.0, 1.0]),
+            [1.0, 3.0],
+            "the oldest value left the window"
+        );
+        assert_eq!(w.last(), Some(3.0));
+    }
+
+    #[test]
+    fn the_meter_counts_and_measures_the_rate() {
+        let mut m = InputMeter::new("t");
+        assert_eq!((m.rate_hz(), m.status().last_age_s), (0.0, -1.0));
+        for _ in 0..5 {
+            m.accept();
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        m.reject();
+        let s = m.status();
+        assert_eq!((s.received, s.rejected), (5, 1));
+        assert!(s.rate_hz > 20.0 && s.rate_hz < 110.0, "{}", s.rate_hz);
+    }
+}

@@ -4,7 +4,9 @@
 use std::path::PathBuf;
 use std::process::Child;
 
-use assist_msgs::{Header, Name, Payload, Prediction};
+use assist_model::Pose;
+use assist_msgs::{Header, HumanPosture, InterventionGoals, Name, ObjectPoses, Payload, Prediction};
+use assist_scenario::inputs::pose_msg;
 use assist_scenario::Scenario;
 
 /// A workspace binary built into the same profile folder as the running test
@@ -126,4 +128,45 @@ pub fn sensed_prediction(scn: &Scenario) -> Box<Prediction> {
         m.human_q[..sensed.human_q.len()].copy_from_slice(&sensed.human_q);
     }
     p
+}
+
+/// ObjectPoses as a camera would send them: every object of the scenario at its measured pose
+/// except `skip`, stamped now.
+pub fn object_poses_msg(scn: &Scenario, seq: u64, skip: Option<usize>) -> ObjectPoses {
+    let mut m = ObjectPoses::zeroed();
+    m.header = Header::new(seq, assist_ipc::now_ns());
+    for (i, (name, pose)) in scn.names.iter().zip(&scn.measured_objects).enumerate() {
+        if Some(i) == skip {
+            continue;
+        }
+        let k = m.count as usize;
+        m.objects[k].name = Name::new(name);
+        m.objects[k].pose = pose_msg(pose);
+        m.objects[k].tags_seen = 2;
+        m.count += 1;
+    }
+    m
+}
+
+/// A HumanPosture of configuration `q`, stamped now.
+pub fn posture_msg(q: &[f64], seq: u64) -> HumanPosture {
+    let mut m = HumanPosture::zeroed();
+    m.header = Header::new(seq, assist_ipc::now_ns());
+    m.nq = q.len() as u32;
+    m.q[..q.len()].copy_from_slice(q);
+    m
+}
+
+/// InterventionGoals with one goal `id` for the glass to `target` before the pour, right arm.
+pub fn glass_goal_msg(id: u64, target: &Pose, valid: bool, seq: u64) -> InterventionGoals {
+    let mut g = InterventionGoals::zeroed();
+    g.header = Header::new(seq, assist_ipc::now_ns());
+    g.count = 1;
+    g.goals[0].id = id;
+    g.goals[0].object = Name::new("glass");
+    g.goals[0].target = pose_msg(target);
+    g.goals[0].before_keyframe = Name::new("pour");
+    g.goals[0].arm = 1;
+    g.goals[0].valid = u32::from(valid);
+    g
 }

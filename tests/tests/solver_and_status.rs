@@ -4,12 +4,11 @@
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_e2e::{workspace_binary, Guarded, TestDomain};
-use assist_ipc::{now_ns, Domain, TopicPublisher, PREFIX_ENV, ROOT_ENV};
+use assist_e2e::{object_poses_msg, posture_msg, workspace_binary, Guarded, TestDomain};
+use assist_ipc::{Domain, TopicPublisher, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services;
-use assist_msgs::{Header, HumanPosture, Name, ObjectPoses, Payload, PoseMsg};
+use assist_msgs::{HumanPosture, ObjectPoses};
 use assist_scenario::Scenario;
-use nalgebra::UnitQuaternion;
 
 #[test]
 fn assistctl_reports_the_running_solver() {
@@ -37,23 +36,10 @@ fn assistctl_reports_the_running_solver() {
         let mut human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
         let start = Instant::now();
         loop {
-            let mut m = ObjectPoses::zeroed();
-            m.header = Header::new(objects.next_seq(), now_ns());
-            for (i, (name, pose)) in scn.names.iter().zip(&scn.measured_objects).enumerate() {
-                let q = UnitQuaternion::from_rotation_matrix(&pose.rotation);
-                m.objects[i].name = Name::new(name);
-                m.objects[i].pose = PoseMsg {
-                    position_m: [pose.translation.x, pose.translation.y, pose.translation.z],
-                    quaternion_xyzw: [q.i, q.j, q.k, q.w],
-                };
-                m.count += 1;
-            }
-            objects.send(&m).unwrap();
-            let mut h = HumanPosture::zeroed();
-            h.header = Header::new(human.next_seq(), now_ns());
-            h.nq = sensed.human_q.len() as u32;
-            h.q[..sensed.human_q.len()].copy_from_slice(&sensed.human_q);
-            human.send(&h).unwrap();
+            let msg = object_poses_msg(&scn, objects.next_seq(), None);
+            objects.send(&msg).unwrap();
+            let msg = posture_msg(&sensed.human_q, human.next_seq());
+            human.send(&msg).unwrap();
             std::thread::sleep(Duration::from_millis(50));
             if start.elapsed() < Duration::from_secs(1) {
                 continue;

@@ -8,13 +8,10 @@
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_e2e::{terminate, workspace_binary, Guarded, TestDomain};
-use assist_ipc::{now_ns, query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
+use assist_e2e::{object_poses_msg, posture_msg, terminate, workspace_binary, Guarded, TestDomain};
+use assist_ipc::{query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
-use assist_msgs::{
-    Header, HumanPosture, InterventionGoals, Name, ObjectPoses, Payload, Prediction, RobotCommand,
-};
-use assist_scenario::inputs::pose_msg;
+use assist_msgs::{HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotCommand};
 use assist_scenario::Scenario;
 use nalgebra::Vector3;
 
@@ -67,25 +64,13 @@ fn run_loop(scenario: &str, executable: bool) {
         let mut goal_at_start = None;
         let mut latest_goal = None;
         loop {
-            // The "camera": every object until the robot touches the glass; from then on the
-            // simulated robot reports the glass (it is in its gripper or where it put it).
-            let mut m = ObjectPoses::zeroed();
-            m.header = Header::new(objects.next_seq(), now_ns());
-            for (i, (name, pose)) in scn.names.iter().zip(&scn.measured_objects).enumerate() {
-                if i == moved && command.is_some() {
-                    continue;
-                }
-                let k = m.count as usize;
-                m.objects[k].name = Name::new(name);
-                m.objects[k].pose = pose_msg(pose);
-                m.count += 1;
-            }
-            objects.send(&m).unwrap();
-            let mut h = HumanPosture::zeroed();
-            h.header = Header::new(human.next_seq(), now_ns());
-            h.nq = sensed.human_q.len() as u32;
-            h.q[..sensed.human_q.len()].copy_from_slice(&sensed.human_q);
-            human.send(&h).unwrap();
+            // The "camera": every object until the robot touches the moved one; from then on the
+            // simulated robot reports it (it is in its gripper or where it put it).
+            let skip = command.is_some().then_some(moved);
+            let msg = object_poses_msg(&scn, objects.next_seq(), skip);
+            objects.send(&msg).unwrap();
+            let msg = posture_msg(&sensed.human_q, human.next_seq());
+            human.send(&msg).unwrap();
             goals
                 .drain(|g| {
                     if g.count > 0 && g.goals[0].valid == 1 {
@@ -169,17 +154,8 @@ fn check_execution(
     let poses = TopicSubscriber::<ObjectPoses>::new(node, services::OBJECT_POSES).unwrap();
     // Keep the other objects fresh for a while; the same goal must not be executed again.
     for _ in 0..20 {
-        let mut m = ObjectPoses::zeroed();
-        m.header = Header::new(objects.next_seq(), now_ns());
-        for (i, (name, pose)) in scn.names.iter().zip(&scn.measured_objects).enumerate() {
-            if i != moved {
-                let k = m.count as usize;
-                m.objects[k].name = Name::new(name);
-                m.objects[k].pose = pose_msg(pose);
-                m.count += 1;
-            }
-        }
-        objects.send(&m).unwrap();
+        let msg = object_poses_msg(scn, objects.next_seq(), Some(moved));
+        objects.send(&msg).unwrap();
         std::thread::sleep(Duration::from_millis(50));
     }
     let mut placed = None;

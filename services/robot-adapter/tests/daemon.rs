@@ -8,30 +8,13 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use assist_e2e::{terminate, Guarded, TestDomain};
-use assist_ipc::{
-    notify_event, now_ns, query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV,
-};
+use assist_ipc::{notify_event, query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
-    motion, robot_mode, Header, InterventionGoals, Name, ObjectPoses, Payload, Prediction, RobotCommand,
-    RobotState,
+    motion, robot_mode, InterventionGoals, Name, ObjectPoses, Prediction, RobotCommand, RobotState,
 };
-use assist_scenario::inputs::pose_msg;
 use assist_scenario::Scenario;
 use nalgebra::{Rotation3, Translation3, Vector3};
-
-fn goals(id: u64, target: &assist_model::Pose, seq: u64) -> InterventionGoals {
-    let mut g = InterventionGoals::zeroed();
-    g.header = Header::new(seq, now_ns());
-    g.count = 1;
-    g.goals[0].id = id;
-    g.goals[0].object = Name::new("glass");
-    g.goals[0].target = pose_msg(target);
-    g.goals[0].before_keyframe = Name::new("pour");
-    g.goals[0].arm = 1;
-    g.goals[0].valid = 1;
-    g
-}
 
 #[test]
 fn the_adapter_executes_goals_halts_on_the_estop_and_stops_cleanly() {
@@ -75,7 +58,7 @@ fn the_adapter_executes_goals_halts_on_the_estop_and_stops_cleanly() {
                 "the adapter never answered"
             );
         }
-        let mut bad = goals(1, &target, goals_out.next_seq());
+        let mut bad = assist_e2e::glass_goal_msg(1, &target, true, goals_out.next_seq());
         bad.goals[0].object = Name::new("teapot");
         goals_out.send(&bad).unwrap();
 
@@ -87,7 +70,7 @@ fn the_adapter_executes_goals_halts_on_the_estop_and_stops_cleanly() {
         let start = Instant::now();
         loop {
             prediction_out.send(&pred).unwrap();
-            let g = goals(42, &target, goals_out.next_seq());
+            let g = assist_e2e::glass_goal_msg(42, &target, true, goals_out.next_seq());
             goals_out.send(&g).unwrap();
             commands.drain(|c| command = Some(*c)).unwrap();
             states.drain(|s| state_seen = Some(*s)).unwrap();
@@ -155,7 +138,7 @@ fn the_adapter_executes_goals_halts_on_the_estop_and_stops_cleanly() {
         assert!(d.norm() < 0.005, "glass {:.1} mm from the target", d.norm() * 1e3);
         // The solver keeps sending the goal: it is not executed again.
         for _ in 0..10 {
-            let g = goals(42, &target, goals_out.next_seq());
+            let g = assist_e2e::glass_goal_msg(42, &target, true, goals_out.next_seq());
             goals_out.send(&g).unwrap();
             std::thread::sleep(Duration::from_millis(50));
         }

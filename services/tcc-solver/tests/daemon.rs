@@ -6,36 +6,11 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_e2e::{terminate, Guarded, TestDomain};
-use assist_ipc::{now_ns, query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
+use assist_e2e::{object_poses_msg, posture_msg, terminate, Guarded, TestDomain};
+use assist_ipc::{query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
-use assist_msgs::{Header, HumanPosture, InterventionGoals, Name, ObjectPoses, Payload, PoseMsg};
+use assist_msgs::{HumanPosture, InterventionGoals, ObjectPoses};
 use assist_scenario::Scenario;
-use nalgebra::UnitQuaternion;
-
-fn object_poses(scn: &Scenario, seq: u64) -> ObjectPoses {
-    let mut m = ObjectPoses::zeroed();
-    m.header = Header::new(seq, now_ns());
-    for (i, (name, pose)) in scn.names.iter().zip(&scn.measured_objects).enumerate() {
-        let q = UnitQuaternion::from_rotation_matrix(&pose.rotation);
-        m.objects[i].name = Name::new(name);
-        m.objects[i].pose = PoseMsg {
-            position_m: [pose.translation.x, pose.translation.y, pose.translation.z],
-            quaternion_xyzw: [q.i, q.j, q.k, q.w],
-        };
-        m.objects[i].tags_seen = 2;
-        m.count += 1;
-    }
-    m
-}
-
-fn posture(q: &[f64], seq: u64) -> HumanPosture {
-    let mut m = HumanPosture::zeroed();
-    m.header = Header::new(seq, now_ns());
-    m.nq = q.len() as u32;
-    m.q[..q.len()].copy_from_slice(q);
-    m
-}
 
 #[test]
 fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
@@ -79,9 +54,9 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
         let mut valid = None;
         while valid.is_none() && start.elapsed() < Duration::from_secs(30) {
             let s = objects.next_seq();
-            objects.send(&object_poses(&scn, s)).unwrap();
+            objects.send(&object_poses_msg(&scn, s, None)).unwrap();
             let s = human.next_seq();
-            human.send(&posture(&sensed.human_q, s)).unwrap();
+            human.send(&posture_msg(&sensed.human_q, s)).unwrap();
             goals
                 .drain(|g| {
                     if g.count > 0 && g.goals[0].valid == 1 {
@@ -132,10 +107,10 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
         );
 
         // Garbage is counted and the daemon keeps serving.
-        let mut bad = object_poses(&scn, objects.next_seq());
+        let mut bad = object_poses_msg(&scn, objects.next_seq(), None);
         bad.objects[0].pose.position_m[0] = f64::NAN;
         objects.send(&bad).unwrap();
-        let mut wrong = posture(&sensed.human_q, human.next_seq());
+        let mut wrong = posture_msg(&sensed.human_q, human.next_seq());
         wrong.header.schema_version = 99;
         human.send(&wrong).unwrap();
         std::thread::sleep(Duration::from_millis(200));

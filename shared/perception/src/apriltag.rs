@@ -5,6 +5,7 @@ use std::os::raw::c_int;
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::camera::GrayImage;
 use crate::ffi;
 
 /// Detector options (libapriltag's `apriltag_detector_t` fields).
@@ -135,6 +136,14 @@ impl Detector {
                 reversed_border: f.reversed_border,
             }
         }
+    }
+
+    /// The tags of `image` (no poses).
+    pub fn detect_image(&mut self, image: &GrayImage) -> Vec<Detection> {
+        self.detect(&image.data, image.width, image.height, image.width, None)
+            .into_iter()
+            .map(|(d, _)| d)
+            .collect()
     }
 
     /// Detects tags in an 8-bit gray image of `width` × `height` px with `stride` bytes per row;

@@ -83,12 +83,7 @@ impl Pipeline {
             )));
         }
         let t0 = std::time::Instant::now();
-        let dets: Vec<_> = self
-            .detector
-            .detect(&frame.data, frame.width, frame.height, frame.width, None)
-            .into_iter()
-            .map(|d| d.0)
-            .collect();
+        let dets: Vec<_> = self.detector.detect_image(frame);
         let detect_ms = t0.elapsed().as_secs_f64() * 1e3;
         let est = estimate_objects(&dets, &self.map, &self.camera)?;
         let from_tags = est.table().map(|t| t.t_camera_object.inverse());
@@ -131,11 +126,7 @@ pub fn table_extrinsics(
     camera: &Intrinsics,
 ) -> Result<(Pose, usize, f64)> {
     let mut detector = Detector::new(options);
-    let dets: Vec<_> = detector
-        .detect(&frame.data, frame.width, frame.height, frame.width, None)
-        .into_iter()
-        .map(|d| d.0)
-        .collect();
+    let dets: Vec<_> = detector.detect_image(frame);
     let est = estimate_objects(&dets, map, camera)?;
     let t = est.table().ok_or_else(|| {
         PerceptionError::Insufficient(format!("no table tag among the {} tags detected", dets.len()))

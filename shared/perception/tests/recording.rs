@@ -37,11 +37,7 @@ fn object_poses_from_a_rendered_scene_are_within_5_mm_and_1_degree() {
     // Extrinsics from the empty table.
     let empty = RenderScene::from_map(&map, &[], [0.6, 0.4]).unwrap();
     let img = renderer.render(&empty, &t_table_camera, &degrade(99));
-    let dets: Vec<_> = detector
-        .detect(&img.data, img.width, img.height, img.width, None)
-        .into_iter()
-        .map(|d| d.0)
-        .collect();
+    let dets: Vec<_> = detector.detect_image(&img);
     let est = estimate_objects(&dets, &map, &camera).unwrap();
     let table = est.table().expect("the table's tags");
     let t_table_camera_est = table.t_camera_object.inverse();
@@ -68,11 +64,7 @@ fn object_poses_from_a_rendered_scene_are_within_5_mm_and_1_degree() {
         ];
         let scene = RenderScene::from_map(&map, &truth, [0.6, 0.4]).unwrap();
         let img = renderer.render(&scene, &t_table_camera, &degrade(k as u64));
-        let dets: Vec<_> = detector
-            .detect(&img.data, img.width, img.height, img.width, None)
-            .into_iter()
-            .map(|d| d.0)
-            .collect();
+        let dets: Vec<_> = detector.detect_image(&img);
         let est = estimate_objects(&dets, &map, &camera).unwrap();
         assert!(est.unknown_ids.is_empty());
         for (name, t_true) in &truth {

@@ -4,11 +4,10 @@
 use std::path::PathBuf;
 
 use assist_model::Pose;
-use assist_msgs::{robot_mode, Header, InterventionGoals, Name, Payload, Prediction};
+use assist_msgs::{robot_mode, InterventionGoals, Payload, Prediction};
 use assist_robot::driver::SimDriver;
 use assist_robot::{Planner, PlannerConfig};
 use assist_robot_daemon::adapter::Adapter;
-use assist_scenario::inputs::pose_msg;
 use assist_scenario::Scenario;
 use nalgebra::{Rotation3, Translation3, Vector3};
 
@@ -50,15 +49,7 @@ fn pose(x: f64, y: f64, yaw_deg: f64) -> Pose {
 
 impl Fixture {
     fn goals(&mut self, id: u64, target: &Pose, valid: bool) {
-        let mut g = InterventionGoals::zeroed();
-        g.header = Header::new(id, 1);
-        g.count = 1;
-        g.goals[0].id = id;
-        g.goals[0].object = Name::new("glass");
-        g.goals[0].target = pose_msg(target);
-        g.goals[0].before_keyframe = Name::new("pour");
-        g.goals[0].arm = 1;
-        g.goals[0].valid = u32::from(valid);
+        let g = assist_e2e::glass_goal_msg(id, target, valid, id);
         let p = *self.prediction;
         self.adapter.on_prediction(&p, &mut self.log);
         self.adapter.on_goals(&g, self.now_s, &mut self.log);

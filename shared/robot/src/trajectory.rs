@@ -241,27 +241,93 @@ pub fn check_limits(
             });
         }
         for k in 0..AXES {
-            let speed = (p[k] - p0[k]) / dt;
-            if over(speed, limits.velocity[k]) {
-                return Err(LimitViolation {
-                    point: i,
-                    axis: k,
-                    kind: "velocity",
-                    value: speed,
-                    limit: limits.velocity[k],
-                });
-            }
-            let accel = (v[k] - v0[k]) / dt;
-            if over(accel, limits.acceleration[k]) {
-                return Err(LimitViolation {
-                    point: i,
-                    axis: k,
-                    kind: "acceleration",
-                    value: accel,
-                    limit: limits.acceleration[k],
-                });
+            let finite_differences = [
+                ("velocity", (p[k] - p0[k]) / dt, limits.velocity[k]),
+                ("acceleration", (v[k] - v0[k]) / dt, limits.acceleration[k]),
+            ];
+            for (kind, value, limit) in finite_differences {
+                if over(value, limit) {
+                    return Err(LimitViolation {
+                        point: i,
+                        axis: k,
+                        kind,
+                        value,
+                        limit,
+                    });
+                }
             }
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn limits() -> AxisLimits {
+        AxisLimits {
+            lower: [-3.0; AXES],
+            upper: [3.0; AXES],
+            velocity: [1.0; AXES],
+            acceleration: [2.0; AXES],
+        }
+    }
+
+    #[test]
+    fn a_trapezoid_has_the_textbook_duration_and_stays_within_limits() {
+        let mut to = [0.0; AXES];
+        to[0] = 1.0; // 1 rad at 1 rad/s and 2 rad/s²: 0.5 s up, 0.5 s cruise, 0.5 s down.
+        to[1] = 0.25; // synchronised: the same profile, scaled.
+        let t = Trajectory::through(&[[0.0; AXES], to], &limits());
+        assert!((t.duration_s() - 1.5).abs() < 1e-12);
+        let (mid, v) = t.sample(0.75);
+        assert!((mid[0] - 0.5).abs() < 1e-12 && (mid[1] - 0.125).abs() < 1e-12);
+        assert!((v[0] - 1.0).abs() < 1e-12);
+        assert_eq!(t.sample(9.0).0, to);
+        check_limits(&t.samples(1000, 0.01), &limits(), 1e-6).unwrap();
+        // A short move never reaches the speed limit: a triangle of 2·sqrt(d/a).
+        let mut short = [0.0; AXES];
+        short[2] = 0.1;
+        let t = Trajectory::through(&[[0.0; AXES], short], &limits());
+        assert!((t.duration_s() - 2.0 * (0.1f64 / 2.0).sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_limit_check_catches_speed_acceleration_position_and_time() {
+        let mut to = [0.0; AXES];
+        to[3] = 1.0;
+        let points = Trajectory::through(&[[0.0; AXES], to], &limits()).samples(200, 0.01);
+        let twice_as_fast: Vec<_> = points
+            .iter()
+            .map(|(t, p, v)| (t * 0.5, *p, v.map(|x| x * 2.0)))
+            .collect();
+        // Twice as fast: 4× the acceleration (found first), and with a loose acceleration limit 2× the speed.
+        assert_eq!(
+            check_limits(&twice_as_fast, &limits(), 1e-6).unwrap_err().kind,
+            "acceleration"
+        );
+        let loose = AxisLimits {
+            acceleration: [100.0; AXES],
+            ..limits()
+        };
+        let e = check_limits(&twice_as_fast, &loose, 1e-6).unwrap_err();
+        assert_eq!((e.axis, e.kind), (3, "velocity"));
+        let mut jerky = points.clone();
+        jerky[50].2[3] -= 0.5; // a velocity drop: finite-difference deceleration 50 rad/s²
+        let e = check_limits(&jerky, &limits(), 1e-6).unwrap_err();
+        assert_eq!(e.kind, "acceleration");
+        let mut outside = points.clone();
+        outside[10].1[5] = 3.5;
+        assert_eq!(
+            check_limits(&outside, &limits(), 1e-6).unwrap_err().kind,
+            "position"
+        );
+        let mut backwards = points;
+        backwards[20].0 = backwards[19].0;
+        assert_eq!(
+            check_limits(&backwards, &limits(), 1e-6).unwrap_err().kind,
+            "time"
+        );
+    }
 }

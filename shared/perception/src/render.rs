@@ -130,7 +130,13 @@ pub fn undistort(camera: &Intrinsics, u: f64, v: f64) -> (f64, f64) {
 
 impl Renderer {
     /// A renderer for `camera`, drawing `family`'s codes, with `supersample`² samples per pixel.
+    /// Families with a reversed border (white inside the black square) are not drawn correctly and
+    /// are refused.
     pub fn new(camera: Intrinsics, family: TagFamily, supersample: usize) -> Self {
+        assert!(
+            !family.reversed_border,
+            "the renderer draws families with a black border (tag36h11), not reversed ones"
+        );
         let s = supersample.max(1);
         let (w, h) = (camera.width as usize * s, camera.height as usize * s);
         let mut rays = Vec::with_capacity(w * h);

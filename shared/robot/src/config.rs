@@ -50,8 +50,6 @@ pub struct PlannerConfig {
     pub carry_heights_m: Vec<f64>,
     /// Longest planar move done as a push, m.
     pub push_max_m: f64,
-    /// Fingertip standoff behind the object's surface at the start of a push, m.
-    pub push_gap_m: f64,
     /// Approach pitch angles below the horizontal, tried in order, degrees.
     pub approach_pitch_deg: Vec<f64>,
     /// Step of grasp candidates around the object's axis, degrees.

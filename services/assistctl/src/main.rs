@@ -319,74 +319,6 @@ fn bin_dir() -> Result<PathBuf> {
     Ok(exe.parent().map(PathBuf::from).unwrap_or_default())
 }
 
-fn up(domain: &Domain, config: &std::path::Path, wait_s: f64) -> Result<()> {
-    let cfg = DaemonSetConfig::load(config)?;
-    if let Some(pid) = assist_supervisor::running_supervisor(&cfg) {
-        anyhow::bail!("the daemon set is already up (supervisor pid {pid}); `assistctl down` first");
-    }
-    std::fs::create_dir_all(&cfg.log_dir)?;
-    let log_path = cfg.log_dir.join("supervisor.log");
-    let log = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&log_path)?;
-    // setsid: the supervisor leaves this terminal's process group (Ctrl-C here does not reach it).
-    let child = std::process::Command::new("setsid")
-        .arg(std::env::current_exe()?)
-        .arg("supervise")
-        .arg("--config")
-        .arg(config)
-        .stdin(std::process::Stdio::null())
-        .stdout(log.try_clone()?)
-        .stderr(log)
-        .spawn()?;
-    let start = std::time::Instant::now();
-    let names: Vec<&str> = cfg.daemon.iter().map(|d| d.name.as_str()).collect();
-    loop {
-        let nodes = domain.list_nodes()?;
-        let alive: Vec<&str> = names
-            .iter()
-            .copied()
-            .filter(|n| nodes.iter().any(|x| x.name == *n && x.alive))
-            .collect();
-        if alive.len() == names.len() {
-            println!(
-                "up: {} daemons alive (supervisor pid {}, logs in {})",
-                alive.len(),
-                child.id(),
-                cfg.log_dir.display()
-            );
-            return Ok(());
-        }
-        if start.elapsed().as_secs_f64() > wait_s {
-            let missing: Vec<&str> = names.iter().copied().filter(|n| !alive.contains(n)).collect();
-            anyhow::bail!(
-                "up: not alive after {wait_s} s: {} (see {})",
-                missing.join(", "),
-                cfg.log_dir.display()
-            );
-        }
-        std::thread::sleep(Duration::from_millis(200));
-    }
-}
-
-fn down(domain: &Domain, config: &std::path::Path) -> Result<()> {
-    let cfg = DaemonSetConfig::load(config)?;
-    let Some(pid) = assist_supervisor::running_supervisor(&cfg) else {
-        println!("down: the daemon set is not up");
-        return Ok(());
-    };
-    assist_supervisor::signal(pid, "TERM");
-    let start = std::time::Instant::now();
-    let wait = Duration::from_secs_f64(cfg.stop_grace_s * cfg.daemon.len() as f64 + 5.0);
-    while std::path::Path::new(&format!("/proc/{pid}")).exists() && start.elapsed() < wait {
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    let cleaned = domain.cleanup_dead_nodes()?;
-    println!("down: supervisor {pid} stopped, {cleaned} dead node(s) cleaned");
-    Ok(())
-}
-
 fn main() -> Result<()> {
     let cli = Cli::parse();
     let domain = Domain::from_env()?;
@@ -410,8 +342,21 @@ fn main() -> Result<()> {
                 print_table(&reports);
             }
         }
-        Command::Up { config, wait_s } => up(&domain, &config, wait_s)?,
-        Command::Down { config } => down(&domain, &config)?,
+        Command::Up { config, wait_s } => {
+            let up = assist_supervisor::up(&domain, &config, &std::env::current_exe()?, wait_s)?;
+            println!(
+                "up: {} daemons alive (supervisor started as pid {}, logs in {})",
+                up.daemons,
+                up.pid,
+                up.log_dir.display()
+            );
+        }
+        Command::Down { config } => match assist_supervisor::down(&domain, &config)? {
+            Some((pid, cleaned)) => {
+                println!("down: supervisor {pid} stopped, {cleaned} dead node(s) cleaned")
+            }
+            None => println!("down: the daemon set is not up"),
+        },
         Command::Supervise { config } => {
             let cfg = DaemonSetConfig::load(&config)?;
             assist_supervisor::supervise(&cfg, &bin_dir()?)?;

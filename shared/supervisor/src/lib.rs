@@ -200,3 +200,78 @@ pub fn supervise(config: &DaemonSetConfig, bin_dir: &Path) -> Result<()> {
     let _ = std::fs::remove_file(config.pid_file());
     Ok(())
 }
+
+/// What [`up`] started.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Up {
+    /// Daemons alive.
+    pub daemons: usize,
+    /// Pid of the process started (`setsid`, which runs the supervisor).
+    pub pid: u32,
+    /// Where the logs are.
+    pub log_dir: PathBuf,
+}
+
+/// Starts `<supervisor> supervise --config <config>` in its own session (Ctrl-C in the caller's
+/// terminal does not reach it; output to `<log_dir>/supervisor.log`) and waits at most `wait_s`
+/// until every daemon of the set is alive in `domain`.
+pub fn up(domain: &assist_ipc::Domain, config: &Path, supervisor: &Path, wait_s: f64) -> Result<Up> {
+    let cfg = DaemonSetConfig::load(config)?;
+    if let Some(pid) = running_supervisor(&cfg) {
+        bail!("the daemon set is already up (supervisor pid {pid}); `assistctl down` first");
+    }
+    std::fs::create_dir_all(&cfg.log_dir)?;
+    let log_path = cfg.log_dir.join("supervisor.log");
+    let log = OpenOptions::new().create(true).append(true).open(&log_path)?;
+    let child = Command::new("setsid")
+        .arg(supervisor)
+        .arg("supervise")
+        .arg("--config")
+        .arg(config)
+        .stdin(Stdio::null())
+        .stdout(log.try_clone()?)
+        .stderr(log)
+        .spawn()
+        .context("starting the supervisor (setsid)")?;
+    let start = Instant::now();
+    let names: Vec<&str> = cfg.daemon.iter().map(|d| d.name.as_str()).collect();
+    loop {
+        let nodes = domain.list_nodes()?;
+        let missing: Vec<&str> = names
+            .iter()
+            .copied()
+            .filter(|n| !nodes.iter().any(|x| x.name == *n && x.alive))
+            .collect();
+        if missing.is_empty() {
+            return Ok(Up {
+                daemons: names.len(),
+                pid: child.id(),
+                log_dir: cfg.log_dir,
+            });
+        }
+        if start.elapsed().as_secs_f64() > wait_s {
+            bail!(
+                "not alive after {wait_s} s: {} (see {})",
+                missing.join(", "),
+                cfg.log_dir.display()
+            );
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    }
+}
+
+/// Stops the set started by [`up`]: SIGTERM to the supervisor, wait until it has stopped every
+/// daemon, clean dead nodes. `None` if it was not up; else the supervisor's pid and the nodes cleaned.
+pub fn down(domain: &assist_ipc::Domain, config: &Path) -> Result<Option<(u32, usize)>> {
+    let cfg = DaemonSetConfig::load(config)?;
+    let Some(pid) = running_supervisor(&cfg) else {
+        return Ok(None);
+    };
+    signal(pid, "TERM");
+    let start = Instant::now();
+    let wait = Duration::from_secs_f64(cfg.stop_grace_s * cfg.daemon.len() as f64 + 5.0);
+    while Path::new(&format!("/proc/{pid}")).exists() && start.elapsed() < wait {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    Ok(Some((pid, domain.cleanup_dead_nodes()?)))
+}

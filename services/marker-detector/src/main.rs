@@ -9,6 +9,7 @@ mod commands;
 use std::path::PathBuf;
 
 use anyhow::Result;
+use assist_marker_daemon::sim_camera::SimCamera;
 use assist_marker_daemon::source::Source;
 use assist_marker_daemon::CalibrationFiles;
 use assist_perception::apriltag::DetectorOptions;
@@ -32,7 +33,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// The daemon: frames from exactly one of `--images`, `--video`, `--device`; ObjectPoses out.
+    /// The daemon: frames from exactly one of `--images`, `--video`, `--device`, `--simulate`;
+    /// ObjectPoses out.
     Run {
         /// A PNG sequence folder (with `timestamps.txt`), replayed at its times.
         #[arg(long)]
@@ -43,6 +45,13 @@ enum Command {
         /// A V4L2 camera device, e.g. /dev/video0.
         #[arg(long)]
         device: Option<PathBuf>,
+        /// The simulated camera over this scenario's table (for runs with the simulated robot:
+        /// the objects it moves are rendered where it puts them).
+        #[arg(long)]
+        simulate: Option<String>,
+        /// Frame rate of the simulated camera, Hz.
+        #[arg(long, default_value_t = 30.0)]
+        fps: f64,
         /// Replay without waiting for the timestamps.
         #[arg(long)]
         fast: bool,
@@ -137,17 +146,24 @@ fn main() -> Result<()> {
             images,
             video,
             device,
+            simulate,
+            fps,
             fast,
             repeat,
             intrinsics,
             tags,
             extrinsics,
         } => {
-            let source = match (images, video, device) {
-                (Some(d), None, None) => Source::images(d, fast, repeat)?,
-                (None, Some(v), None) => Source::capture(v, false),
-                (None, None, Some(d)) => Source::capture(d, true),
-                _ => anyhow::bail!("give exactly one of --images DIR, --video FILE, --device PATH"),
+            let source = match (images, video, device, simulate) {
+                (Some(d), None, None, None) => Source::images(d, fast, repeat)?,
+                (None, Some(v), None, None) => Source::capture(v, false),
+                (None, None, Some(d), None) => Source::capture(d, true),
+                (None, None, None, Some(s)) => {
+                    Source::Simulated(Box::new(SimCamera::new(&cli.calibration, &s, fps)?))
+                }
+                _ => anyhow::bail!(
+                    "give exactly one of --images DIR, --video FILE, --device PATH, --simulate SCENARIO"
+                ),
             };
             let files = CalibrationFiles {
                 intrinsics,

@@ -48,6 +48,9 @@ enum Command {
         /// Seconds per keyframe transition.
         #[arg(long, default_value_t = 2.0)]
         seconds_per_keyframe: f64,
+        /// Seconds the person first stands still in the sensed keyframe (the robot's time to act).
+        #[arg(long, default_value_t = 10.0)]
+        hold_s: f64,
         /// Frame rate, Hz.
         #[arg(long, default_value_t = 30.0)]
         rate_hz: f64,
@@ -93,6 +96,7 @@ fn main() -> Result<()> {
             scenario,
             out,
             seconds_per_keyframe,
+            hold_s,
             rate_hz,
             noise_mm,
         } => synthesize::run(
@@ -100,6 +104,7 @@ fn main() -> Result<()> {
             &scenario,
             &out,
             seconds_per_keyframe,
+            hold_s,
             rate_hz,
             noise_mm,
         ),

@@ -8,12 +8,14 @@ use assist_scenario::{Method, MethodConfig, Scenario};
 use assist_skeleton::camera::KinectCalibration;
 use assist_skeleton::synthetic::synthesize;
 
-/// Writes the recording to `out`.
+/// Writes the recording to `out`: the person stands still in the sensed keyframe for `hold_s`,
+/// then moves through the keyframes, `seconds` per transition.
 pub fn run(
     calibration: &Path,
     scenario: &str,
     out: &Path,
     seconds: f64,
+    hold_s: f64,
     rate_hz: f64,
     noise_mm: f64,
 ) -> Result<()> {
@@ -32,10 +34,14 @@ pub fn run(
         chain.push(p);
     }
     chain.reverse();
-    let script: Vec<(f64, Vec<f64>)> = chain
-        .iter()
-        .enumerate()
-        .map(|(i, &k)| (i as f64 * seconds, outcome.solver.states()[k].human_q.clone()))
+    let q_of = |k: usize| outcome.solver.states()[k].human_q.clone();
+    let script: Vec<(f64, Vec<f64>)> = std::iter::once((0.0, q_of(chain[0])))
+        .chain(
+            chain
+                .iter()
+                .enumerate()
+                .map(|(i, &k)| (hold_s + i as f64 * seconds, q_of(k))),
+        )
         .collect();
     let cam = KinectCalibration::load(calibration.join("kinect.toml"))?;
     let text = synthesize(

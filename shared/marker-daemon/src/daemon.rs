@@ -2,14 +2,16 @@
 //! and publishes ObjectPoses (table frame; stamp = when the frame was acquired) for every frame
 //! that shows an object. A missing or corrupt calibration file (intrinsics, tag map, extrinsics) is
 //! logged and reported in the status, and loading is retried every 2 s while the daemon keeps
-//! serving; unreadable frames, a camera that disappears and unknown tag ids are counted.
+//! serving; unreadable frames, a camera that disappears and unknown tag ids are counted. With the
+//! simulated camera it also subscribes ObjectPoses and moves what other processes (the simulated
+//! robot) report in its rendered world.
 //! SIGINT/SIGTERM stop it.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use assist_ipc::{now_ns, Domain, InputMeter, StatusServer, TopicPublisher, Window};
+use assist_ipc::{now_ns, Domain, InputMeter, StatusServer, TopicPublisher, TopicSubscriber, Window};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{fixed_text, DaemonStatus, Header, Name, ObjectPoses, Payload, MAX_OBJECTS};
 use assist_perception::apriltag::DetectorOptions;
@@ -17,7 +19,7 @@ use assist_perception::camera::Intrinsics;
 use assist_perception::pipeline::Pipeline;
 use assist_perception::recording::read_pose_toml;
 use assist_perception::tags::TagMap;
-use assist_scenario::inputs::pose_msg;
+use assist_scenario::inputs::{check_object_poses, pose_msg};
 
 use crate::source::{Next, Source};
 
@@ -57,6 +59,14 @@ pub fn run(
     let domain = Domain::from_env()?;
     let node = domain.node(daemons::MARKER_DETECTOR)?;
     let mut out = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES)?;
+    // The simulated camera follows the objects the simulated robot moves.
+    let world_in = match &source {
+        Source::Simulated(_) => Some(TopicSubscriber::<ObjectPoses>::new(
+            &node,
+            services::OBJECT_POSES,
+        )?),
+        _ => None,
+    };
     let status = StatusServer::new(&node, daemons::MARKER_DETECTOR)?;
     eprintln!(
         "marker-detector: domain prefix {}, pid {}",
@@ -97,6 +107,30 @@ pub fn run(
                     errors += 1;
                     note("calibration", format!("calibration: {e}"), &mut last_error);
                 }
+            }
+        }
+        if let (Some(sub), Source::Simulated(camera)) = (&world_in, &mut source) {
+            let names = camera.names();
+            let own_pid = std::process::id();
+            let drained = sub.drain(|m| {
+                if m.source_pid == own_pid {
+                    return;
+                }
+                match check_object_poses(m, &names) {
+                    Ok(poses) => poses.iter().for_each(|(o, p)| camera.observe(*o, p)),
+                    Err(e) => {
+                        errors += 1;
+                        note(
+                            "world",
+                            format!("simulated world: {}", e.message),
+                            &mut last_error,
+                        );
+                    }
+                }
+            });
+            if let Err(e) = drained {
+                errors += 1;
+                last_error = e.to_string();
             }
         }
         let frame = if pipeline.is_some() {

@@ -1,5 +1,6 @@
 //! Where frames come from: a PNG sequence (replayed at its timestamps, or as fast as possible), a
-//! video file, or a V4L2 camera device (reopened every second while it is gone).
+//! video file, a V4L2 camera device (reopened every second while it is gone), or the simulated
+//! camera of runs with the simulated robot.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -8,6 +9,8 @@ use assist_perception::camera::GrayImage;
 use assist_perception::recording::ImageSequence;
 use opencv::prelude::*;
 use opencv::videoio::{VideoCapture, CAP_ANY, CAP_V4L2};
+
+use crate::sim_camera::SimCamera;
 
 /// A frame source.
 pub enum Source {
@@ -35,6 +38,8 @@ pub enum Source {
         /// Last open attempt.
         last_open: Option<Instant>,
     },
+    /// The simulated camera ([`SimCamera`]).
+    Simulated(Box<SimCamera>),
 }
 
 /// What [`Source::next_frame`] gave.
@@ -74,6 +79,7 @@ impl Source {
     /// The next frame if one is due.
     pub fn next_frame(&mut self) -> Next {
         match self {
+            Source::Simulated(camera) => camera.next_frame(),
             Source::Images {
                 sequence,
                 cursor,

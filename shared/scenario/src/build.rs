@@ -30,6 +30,7 @@ use nalgebra::{Rotation3, Translation3, Vector3};
 use crate::error::ScenarioError;
 use crate::spec::{PlanarPose, ScenarioSpec, TaskSpec};
 use crate::tasks::{self, Sites, Task};
+use crate::variant::VariantSpec;
 
 /// A loaded scenario: models, keyframe graph and expanded tasks.
 #[derive(Debug, Clone)]
@@ -123,14 +124,35 @@ impl Scenario {
         Self::load(scenario_file(calibration, name), calibration)
     }
 
-    /// Reads `path`; model paths in it are relative to `calibration_dir`.
+    /// Reads `path` (a scenario, or a variant of one: [`VariantSpec`]); model paths in it are
+    /// relative to `calibration_dir`.
     pub fn load(path: impl AsRef<Path>, calibration_dir: impl AsRef<Path>) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
             path: path.display().to_string(),
             source,
         })?;
-        Self::from_toml(&text, &path.display().to_string(), calibration_dir.as_ref())
+        let source_name = path.display().to_string();
+        if !VariantSpec::is_variant(&text) {
+            return Self::from_toml(&text, &source_name, calibration_dir.as_ref());
+        }
+        let parse = |text: &str, source_name: &str| ScenarioError::Parse {
+            source_name: source_name.to_owned(),
+            message: text.to_owned(),
+        };
+        let variant: VariantSpec = toml::from_str(&text).map_err(|e| parse(&e.to_string(), &source_name))?;
+        let base_path = path.with_file_name(format!("{}.toml", variant.extends));
+        let base_name = base_path.display().to_string();
+        let base_text = std::fs::read_to_string(&base_path).map_err(|source| ScenarioError::Io {
+            path: base_name.clone(),
+            source,
+        })?;
+        if VariantSpec::is_variant(&base_text) {
+            return Err(parse("a variant cannot extend another variant", &base_name));
+        }
+        let base: ScenarioSpec = toml::from_str(&base_text).map_err(|e| parse(&e.to_string(), &base_name))?;
+        let spec = variant.apply(base, &source_name)?;
+        Self::from_spec(spec, &source_name, calibration_dir.as_ref())
     }
 
     /// Parses and loads a scenario from TOML text.

@@ -220,6 +220,31 @@ pub fn pose_msg(p: &Pose) -> PoseMsg {
     }
 }
 
+/// A measured object within this height of the table top counts as standing on it, m.
+pub const RESTING_HEIGHT_M: f64 = 0.02;
+/// A measured object within this tilt of upright counts as standing on the table, rad.
+pub const RESTING_TILT_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
+
+/// `t_table_object` put exactly on the table top (z = 0, upright, its heading kept) when it is
+/// within [`RESTING_HEIGHT_M`] and [`RESTING_TILT_RAD`] of standing there; unchanged otherwise (held,
+/// lifted, lying). A camera's millimetres and tenths of a degree would otherwise break the on-table
+/// rows of objects nobody moves in the prediction, which the solver cannot change.
+pub fn rest_on_table(t_table_object: &Pose) -> Pose {
+    let up = t_table_object.rotation * nalgebra::Vector3::z();
+    let resting = t_table_object.translation.z.abs() <= RESTING_HEIGHT_M && up.z >= RESTING_TILT_RAD.cos();
+    if !resting {
+        return *t_table_object;
+    }
+    let x = t_table_object.rotation * nalgebra::Vector3::x();
+    // x is within 10° of horizontal when z is within 10° of vertical, so the heading is defined.
+    let heading = x.y.atan2(x.x);
+    let t = t_table_object.translation;
+    Pose::from_parts(
+        Translation3::new(t.x, t.y, 0.0),
+        nalgebra::Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), heading),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -319,5 +344,22 @@ mod tests {
         let mut m = p;
         m.keyframes[1].human_q[5] = f64::NAN;
         assert_eq!(check_prediction(&m, 47).unwrap_err().kind, "nan");
+    }
+
+    #[test]
+    fn objects_near_the_table_top_are_put_on_it_and_others_left_alone() {
+        use nalgebra::Vector3;
+        let tilt = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), 0.5f64.to_radians());
+        let yaw = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), 0.7);
+        let near = Pose::from_parts(Translation3::new(0.1, -0.2, 0.002), yaw * tilt);
+        let rested = rest_on_table(&near);
+        assert_eq!(rested.translation.vector, Vector3::new(0.1, -0.2, 0.0));
+        assert!((rested.rotation * Vector3::z() - Vector3::z()).norm() < 1e-12);
+        assert!(rested.rotation.angle_to(&yaw) < 1e-3, "heading kept");
+        let lifted = Pose::from_parts(Translation3::new(0.1, -0.2, 0.05), yaw);
+        assert_eq!(rest_on_table(&lifted), lifted);
+        let tipped = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), 0.5);
+        let lying = Pose::from_parts(Translation3::new(0.1, -0.2, 0.0), tipped);
+        assert_eq!(rest_on_table(&lying), lying);
     }
 }

@@ -17,6 +17,7 @@ pub mod sites;
 pub mod spec;
 pub mod synthetic;
 pub mod tasks;
+pub mod variant;
 
 pub use build::{BuildOptions, Built, Scenario};
 pub use compile::topological_order;

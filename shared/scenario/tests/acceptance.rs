@@ -60,3 +60,8 @@ fn divergent_tree_is_feasible_and_the_intervention_helps() {
 fn milk_mug_is_feasible_and_the_intervention_helps() {
     check("milk_mug");
 }
+
+#[test]
+fn linear_pour_live_is_feasible_and_the_intervention_helps() {
+    check("linear_pour_live");
+}

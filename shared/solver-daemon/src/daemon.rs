@@ -21,7 +21,10 @@ use assist_tcc::solver::{SolverConfig, TccSolver};
 use assist_tcc::state::KeyframeState;
 use iceoryx2::prelude::*;
 
-use assist_scenario::inputs::{check_object_poses, check_posture, pose_msg, Rejection};
+use assist_scenario::inputs::{check_object_poses, check_posture, pose_msg, rest_on_table, Rejection};
+
+/// Iterations allowed for projecting one measured posture onto the sensed keyframe's tasks.
+const PROJECTION_ITERATIONS: usize = 40;
 
 /// Options of the daemon.
 #[derive(Debug, Clone, Copy)]
@@ -66,6 +69,8 @@ struct Daemon {
     scn: Scenario,
     coupled: TccSolver,
     none: TccSolver,
+    /// Projects each measured posture onto the sensed keyframe's tasks.
+    projector: TccSolver,
     measured: KeyframeState,
     objects_in: InputStats,
     posture_in: InputStats,
@@ -78,6 +83,10 @@ struct Daemon {
     newest_stamp_ns: u64,
     /// Coupled and reference solves have converged at least once.
     settled: [bool; 2],
+    /// The last measured posture could not be projected onto the sensed keyframe's tasks.
+    projection_failing: bool,
+    /// The coupled solve's stall has been logged (until it recovers).
+    stall_logged: bool,
     opts: DaemonOptions,
 }
 
@@ -110,6 +119,38 @@ impl Daemon {
         fresh(&self.objects_in) && fresh(&self.posture_in)
     }
 
+    /// The measured posture `q` projected onto the sensed keyframe's tasks (feet on the floor, cane
+    /// tip down, balance: a retargeted skeleton meets them only within its fit residual), warm-
+    /// started from the last projection. A posture the tasks cannot be met near is kept as
+    /// projected so far and reported.
+    fn project(&mut self, q: Vec<f64>) -> Vec<f64> {
+        let mut m = self.measured.clone();
+        m.human_q = q;
+        let report = self
+            .projector
+            .set_measurement(&m)
+            .and_then(|_| self.projector.solve(PROJECTION_ITERATIONS));
+        match report {
+            Ok(r) if r.max_error_ratio <= 1.0 => self.projection_failing = false,
+            Ok(r) => {
+                if !self.projection_failing {
+                    self.note_error(format!(
+                        "the measured posture is {:.1}× a tolerance away from the sensed keyframe's \
+                         tasks after {PROJECTION_ITERATIONS} iterations",
+                        r.max_error_ratio
+                    ));
+                }
+                self.projection_failing = true;
+            }
+            Err(e) => {
+                self.errors += 1;
+                self.note_error(format!("projecting the measured posture failed: {e}"));
+                return m.human_q;
+            }
+        }
+        self.projector.states()[1].human_q.clone()
+    }
+
     fn apply_measurement(&mut self) {
         for solver in [&mut self.coupled, &mut self.none] {
             if let Err(e) = solver.set_measurement(&self.measured) {
@@ -133,6 +174,21 @@ impl Daemon {
                 let r = solver.report();
                 if r.converged {
                     self.settled[which] = true;
+                }
+                if which == 0 && r.stalled && !self.stall_logged {
+                    // Once per stall: name the row that keeps the prediction infeasible.
+                    self.stall_logged = true;
+                    let worst = solver
+                        .worst_row()
+                        .map(|(n, r)| format!("{n} at {r:.1}× its tolerance"))
+                        .unwrap_or_default();
+                    self.note_error(format!(
+                        "the prediction is infeasible (stalled): worst row {worst}"
+                    ));
+                    break;
+                }
+                if which == 0 && !r.stalled {
+                    self.stall_logged = false;
                 }
                 if r.converged || r.stalled || start.elapsed() >= until {
                     break;
@@ -276,6 +332,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
         config,
     )?;
     let none = TccSolver::new(none_built.problem, none_built.cost, none_built.states, config)?;
+    let projector = scn.measurement_projector(&measured)?;
 
     let domain = Domain::from_env()?;
     let node = domain.node(daemons::TCC_SOLVER)?;
@@ -310,6 +367,9 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
         scn,
         coupled,
         none,
+        projector,
+        projection_failing: false,
+        stall_logged: false,
         measured,
         objects_in: InputStats::new(services::OBJECT_POSES),
         posture_in: InputStats::new(services::HUMAN_POSTURE),
@@ -349,7 +409,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
                 match check_object_poses(&m, &d.scn.names) {
                     Ok(poses) => {
                         for (o, p) in poses {
-                            d.measured.objects[o] = p;
+                            d.measured.objects[o] = rest_on_table(&p);
                         }
                         d.objects_in.accept();
                         d.newest_stamp_ns = d.newest_stamp_ns.max(m.header.stamp_ns);
@@ -371,7 +431,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
             for m in msgs {
                 match check_posture(&m, nq) {
                     Ok(q) => {
-                        d.measured.human_q = q;
+                        d.measured.human_q = d.project(q);
                         d.posture_in.accept();
                         d.newest_stamp_ns = d.newest_stamp_ns.max(m.header.stamp_ns);
                         changed = true;

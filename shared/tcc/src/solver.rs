@@ -164,6 +164,11 @@ impl TccSolver {
         &self.states
     }
 
+    /// The name of the row block farthest outside its interval, with its |error| / tolerance.
+    pub fn worst_row(&self) -> Option<(&str, f64)> {
+        worst_block(&self.problem, &self.values).map(|(b, r)| (self.problem.blocks[b].name.as_str(), r))
+    }
+
     /// Row values (y, error, weight) of the current solution.
     pub fn row_values(&self) -> &RowValues {
         &self.values
@@ -249,7 +254,9 @@ impl TccSolver {
         // A measurement that leaves the current solution within tolerance (sensor noise, a person
         // standing still) keeps the convergence state; one that breaks a constraint restarts it.
         if ratio > 1.0 {
-            self.lambda = self.lambda.max(self.config.lambda_initial);
+            // A fresh start: a damping grown past the stall limit would keep it stalled.
+            self.lambda = self.config.lambda_initial;
+            self.report.stalled = false;
             self.alpha = 1.0;
             self.stationary = 0;
             self.rejections = 0;
@@ -575,11 +582,20 @@ const FEASIBLE_DRIFT: f64 = 0.5;
 
 /// Largest `|e| / tolerance` over every row.
 pub fn max_error_ratio(problem: &Problem, values: &RowValues) -> f64 {
-    let mut worst: f64 = 0.0;
+    worst_block(problem, values).map_or(0.0, |(_, ratio)| ratio)
+}
+
+/// The row block with the largest |error| / tolerance over its rows, and that ratio (`None`
+/// without rows): what keeps a solve from being feasible.
+pub fn worst_block(problem: &Problem, values: &RowValues) -> Option<(usize, f64)> {
+    let mut worst: Option<(usize, f64)> = None;
     for (b, block) in problem.blocks.iter().enumerate() {
         let first = problem.block_first_row[b];
         for r in 0..block.kind.dims() {
-            worst = worst.max(values.error[first + r].abs() / block.tolerance);
+            let ratio = values.error[first + r].abs() / block.tolerance;
+            if worst.is_none_or(|(_, w)| ratio > w) {
+                worst = Some((b, ratio));
+            }
         }
     }
     worst

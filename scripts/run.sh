@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The main job: a summary of the loaded models; the TCC solver on the paper's linear pour scenario
-# (coupled, then without the robot's intervention); the daemon set on recordings made here (a
-# rendered camera recording of the pour scene and a synthetic Kinect recording of the person) for
-# 20 s, with `assistctl status` at the end; and the paper's evaluation study written to out/results/
-# (scripts/study.sh regenerates docs/results/). Issue 9 (the full replay with the robot's
-# intervention fed back, faults, MCAP) is open: see the README.
+# (coupled, then without the robot's intervention); the daemon set (simulated camera, the skeleton
+# adapter on a synthetic Kinect recording of the person, the solver, the robot adapter with its
+# simulated robot) for 25 s, recorded to MCAP, with `assistctl status` at the end: the solver
+# emits the intervention, the simulated robot moves the glass, the camera sees it there and the
+# solver predicts with it; the run's report and prediction pictures in out/live/; and the paper's
+# evaluation study written to out/results/ (scripts/study.sh regenerates docs/results/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -15,20 +16,20 @@ for flag in "" "--no-intervention"; do
   target/release/tcc-solver --calibration calibration solve --scenario linear_pour $flag | tail -8
 done
 
-echo "== recordings (out/recordings): the camera (rendered) and the Kinect (synthetic)"
-mkdir -p out/recordings
-[ -d out/recordings/camera ] || target/release/marker-detector --calibration calibration record \
-    --scenario linear_pour --frames 60 --fps 30 --out out/recordings/camera
-[ -f out/recordings/kinect.json ] || target/release/skeleton-adapter --calibration calibration synthesize \
-    --scenario linear_pour --out out/recordings/kinect.json
-echo "== the daemon set (calibration/daemons.toml) for 20 s"
+echo "== the Kinect recording (synthetic: the person stands still for 10 s, then pours): out/recordings/kinect.json"
+mkdir -p out/recordings out/live
+target/release/skeleton-adapter --calibration calibration synthesize \
+    --scenario linear_pour_live --out out/recordings/kinect.json
+echo "== the daemon set (calibration/daemons.toml) for 25 s, every topic recorded to out/live/run.mcap"
 target/release/assistctl down > /dev/null 2>&1 || true
 trap 'target/release/assistctl down' EXIT
 target/release/assistctl up
-sleep 20
+target/release/assistctl record --out out/live/run.mcap --seconds 25
 target/release/assistctl status
 target/release/assistctl down
 trap - EXIT
+echo "== the live run's report (out/live/report.md, pictures of the predictions)"
+target/release/tcc-solver --calibration calibration live-report --mcap out/live/run.mcap --out out/live
 
 target/release/tcc-solver --calibration calibration study --samples 10 --seed 7 --out out/results
-echo "== the study's report: out/results/study.md; daemon logs: out/logs/"
+echo "== the live run: out/live/report.md; the study: out/results/study.md; daemon logs: out/logs/"

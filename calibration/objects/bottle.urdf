@@ -4,8 +4,8 @@
      upright), z along the bottle axis, up. Cylinder r = 0.033 m, h = 0.23 m.
      COM z = 0.10 m; inertia = solid cylinder (m, r, h) about the COM.
      Frames: bottle_grasp (power grasp, axis, z = 0.10), bottle_spout
-     (opening, axis, z = 0.23), tags bottle_tag_0 (+x face) / bottle_tag_1
-     (-x face) at z = 0.12 on the surface, AprilTag convention (x right,
+     (opening, axis, z = 0.23), tags bottle_tag_0 (+x face), bottle_tag_1 (-x face), bottle_tag_2 (+y face) and
+     bottle_tag_3 (-y face; four, so that one faces the camera at any heading) at z = 0.12 on the surface, AprilTag convention (x right,
      y down, z INTO the object). Pose = `bottle` frame in the table frame. -->
 <robot name="bottle">
   <link name="bottle">
@@ -58,4 +58,18 @@
     <child link="bottle_tag_1"/>
   </joint>
   <link name="bottle_tag_1"/>
+  <!-- bottle_tag_2: tag x = -x_bottle, tag y = -z_bottle (down), tag z = -y_bottle (into the surface). -->
+  <joint name="bottle_tag_2_joint" type="fixed">
+    <origin xyz="0 0.033 0.12" rpy="-1.5707963267948966 0 3.141592653589793"/>
+    <parent link="bottle"/>
+    <child link="bottle_tag_2"/>
+  </joint>
+  <link name="bottle_tag_2"/>
+  <!-- bottle_tag_3: tag x = +x_bottle, tag y = -z_bottle (down), tag z = +y_bottle (into the surface). -->
+  <joint name="bottle_tag_3_joint" type="fixed">
+    <origin xyz="0 -0.033 0.12" rpy="-1.5707963267948966 0 0"/>
+    <parent link="bottle"/>
+    <child link="bottle_tag_3"/>
+  </joint>
+  <link name="bottle_tag_3"/>
 </robot>

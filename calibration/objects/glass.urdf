@@ -5,7 +5,8 @@
      COM z = 0.045 m; inertia of a thin wall (0.16 kg) + 10 mm base (0.04 kg)
      about the COM. Frames: glass_grasp (axis, z = 0.06), glass_rim (centre
      of the opening, axis, z = 0.11; a pouring spout must be above it), tags
-     glass_tag_0 (+x face) / glass_tag_1 (-x face) at z = 0.055 on the surface,
+     glass_tag_0 (+x face), glass_tag_1 (-x face), glass_tag_2 (+y face) and
+     glass_tag_3 (-y face; four, so that one faces the camera at any heading) at z = 0.055 on the surface,
      AprilTag convention (x right, y down, z INTO the object).
      Pose = `glass` frame in the table frame. -->
 <robot name="glass">
@@ -59,4 +60,18 @@
     <child link="glass_tag_1"/>
   </joint>
   <link name="glass_tag_1"/>
+  <!-- glass_tag_2: tag x = -x_glass, tag y = -z_glass (down), tag z = -y_glass (into the surface). -->
+  <joint name="glass_tag_2_joint" type="fixed">
+    <origin xyz="0 0.038 0.055" rpy="-1.5707963267948966 0 3.141592653589793"/>
+    <parent link="glass"/>
+    <child link="glass_tag_2"/>
+  </joint>
+  <link name="glass_tag_2"/>
+  <!-- glass_tag_3: tag x = +x_glass, tag y = -z_glass (down), tag z = +y_glass (into the surface). -->
+  <joint name="glass_tag_3_joint" type="fixed">
+    <origin xyz="0 -0.038 0.055" rpy="-1.5707963267948966 0 0"/>
+    <parent link="glass"/>
+    <child link="glass_tag_3"/>
+  </joint>
+  <link name="glass_tag_3"/>
 </robot>

@@ -3,7 +3,7 @@
 //! goal is not executed a second time; `assistctl status` reports the robot (tree mug). Where the
 //! robot cannot do what the solver asks (linear pour: the glass goes 11 cm from the bottle, closer
 //! than the 15 cm wide gripper can place it from the robot's side), the goal is rejected with the
-//! reason in the status and nothing moves.
+//! reason in the status and nothing moves (which is why the daemon set runs linear_pour_live).
 
 use std::process::Command;
 use std::time::{Duration, Instant};

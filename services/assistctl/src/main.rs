@@ -1,8 +1,8 @@
 //! `assistctl`: `status` (every daemon alive or dead, pid, uptime, inputs, solver timing, goals,
 //! robot mode and goal counters, marker detection counts and latency, errors; `--json` for scripts), `estop [--release]` (halt all robot
 //! motion), `up` / `down` (the daemon set of `calibration/daemons.toml`, supervised: logs per
-//! daemon, crashed daemons restarted), `supervise` (the supervisor in the foreground) and `cleanup`
-//! (remove what dead nodes left behind). Talks in the
+//! daemon, crashed daemons restarted), `supervise` (the supervisor in the foreground), `record` /
+//! `replay` (MCAP, `assist-record`) and `cleanup` (remove what dead nodes left behind). Talks in the
 //! iceoryx2 domain of ASSIST_IOX2_PREFIX / ASSIST_IOX2_ROOT.
 
 use std::time::Duration;
@@ -62,6 +62,26 @@ enum Command {
         /// Release the halt instead.
         #[arg(long)]
         release: bool,
+    },
+    /// Records every topic to an MCAP file (JSON messages; Foxglove and other MCAP viewers open
+    /// it) until `--seconds` are over or SIGINT/SIGTERM.
+    Record {
+        /// The MCAP file to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Stop after this many seconds.
+        #[arg(long)]
+        seconds: Option<f64>,
+    },
+    /// Publishes a recording's ObjectPoses and HumanPosture at their recorded pace, as the camera
+    /// and skeleton daemons would (run the solver and the robot adapter on a recording).
+    Replay {
+        /// The MCAP file (from `record`).
+        #[arg(long)]
+        mcap: PathBuf,
+        /// Start again at the end.
+        #[arg(long = "loop")]
+        repeat: bool,
     },
 }
 
@@ -149,6 +169,7 @@ struct GoalReport {
     target_m: [f64; 3],
     before_keyframe: String,
     valid: bool,
+    done: bool,
     expected_gain: f64,
 }
 
@@ -196,6 +217,7 @@ fn report(daemon: &str, nodes: &[assist_ipc::NodeInfo], status: Option<DaemonSta
                         target_m: g.target.position_m,
                         before_keyframe: g.before_keyframe.as_str().unwrap_or("?").to_owned(),
                         valid: g.valid != 0,
+                        done: g.done != 0,
                         expected_gain: g.expected_gain,
                     })
                     .collect()
@@ -279,7 +301,11 @@ fn print_table(reports: &[DaemonReport]) {
                 g.target_m[2],
                 g.before_keyframe,
                 g.expected_gain,
-                if g.valid { "valid" } else { "not valid" }
+                match (g.done, g.valid) {
+                    (true, _) => "done",
+                    (false, true) => "valid",
+                    (false, false) => "not valid",
+                }
             );
         }
         if let Some(b) = &r.robot {
@@ -373,6 +399,18 @@ fn main() -> Result<()> {
                 "e-stop {} sent to {woken} listener(s)",
                 if release { "release" } else { "halt" }
             );
+        }
+        Command::Record { out, seconds } => {
+            let counts = assist_record::record(&assist_record::RecordOptions {
+                out: out.clone(),
+                duration: seconds.map(Duration::from_secs_f64),
+            })?;
+            let total: u64 = counts.values().sum();
+            println!("recorded {total} messages to {}: {counts:?}", out.display());
+        }
+        Command::Replay { mcap, repeat } => {
+            let sent = assist_record::replay(&assist_record::ReplayOptions { input: mcap, repeat })?;
+            println!("replayed {sent} messages");
         }
         Command::Cleanup => {
             let n = domain.cleanup_dead_nodes()?;

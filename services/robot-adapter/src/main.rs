@@ -40,6 +40,10 @@ enum Command {
         /// Do not publish the simulated objects' poses on ObjectPoses.
         #[arg(long)]
         no_object_poses: bool,
+        /// The executed-goal journal (ids, one per line): read at start, appended on completion,
+        /// so a restarted adapter never executes a goal twice.
+        #[arg(long)]
+        journal: Option<PathBuf>,
     },
     /// Plans random reachable goals (repeats × goals) and writes `robot.json` and `robot.md`.
     Bench {
@@ -64,6 +68,7 @@ fn main() -> Result<()> {
             tick_ms,
             state_rate_hz,
             no_object_poses,
+            journal,
         } => assist_robot_daemon::run(
             &cli.calibration,
             &scenario,
@@ -72,6 +77,7 @@ fn main() -> Result<()> {
                 tick: Duration::from_millis(tick_ms.max(1)),
                 state_rate_hz,
                 publish_object_poses: !no_object_poses,
+                journal,
             },
         ),
         Command::Bench { out, goals, repeats } => {

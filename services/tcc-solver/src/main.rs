@@ -1,6 +1,9 @@
-//! `tcc-solver`: the solver daemon (`run`), one solve, the paper's evaluation study, the benchmark.
+//! `tcc-solver`: the solver daemon (`run`), one solve, the paper's evaluation study, the benchmark,
+//! the export of a compiled scenario for a general NLP solver (`export`), and the report of a
+//! recorded live run (`live-report`).
 
 mod bench;
+mod export;
 
 use std::path::PathBuf;
 
@@ -75,6 +78,37 @@ enum Command {
         /// Base-pose samples per synthetic case.
         #[arg(long, default_value_t = 3)]
         synthetic_samples: usize,
+    },
+    /// Write one scenario's compiled problem (models, initial states, unknowns, rows, cost) and our
+    /// solve of it (median time over repeated solves, iterations, c1, c2, error ratio) as JSON, for
+    /// the CasADi/IPOPT comparison (`scripts/casadi.sh`).
+    Export {
+        /// Scenario name or path.
+        #[arg(long, default_value = "linear_pour")]
+        scenario: String,
+        /// Base-pose sample index (seed 7, as `solve`).
+        #[arg(long, default_value_t = 0)]
+        sample: usize,
+        /// Repeated solves of ours (the median time is reported).
+        #[arg(long, default_value_t = 5)]
+        repeats: usize,
+        /// Output JSON file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// The report of a live run from its MCAP recording (`assistctl record`): timeline, rates,
+    /// frame-to-goal latency, predicted ergonomics with and without the intervention, pictures;
+    /// `report.md`, `report.json` and PNG/SVG pictures into `--out`.
+    LiveReport {
+        /// The recording.
+        #[arg(long)]
+        mcap: PathBuf,
+        /// The scenario the solver ran.
+        #[arg(long, default_value = "linear_pour_live")]
+        scenario: String,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 
@@ -176,6 +210,24 @@ fn main() -> Result<()> {
             samples,
             synthetic_samples,
         } => bench::run(&cli.calibration, &out, samples, synthetic_samples)?,
+        Command::Export {
+            scenario,
+            sample,
+            repeats,
+            out,
+        } => export::run(
+            &cli.calibration,
+            &export::ExportOptions {
+                scenario,
+                sample,
+                repeats,
+            },
+            &out,
+        )?,
+        Command::LiveReport { mcap, scenario, out } => {
+            let scn = Scenario::load_named(&cli.calibration, &scenario)?;
+            print!("{}", assist_live_report::write_report(&mcap, &scn, &out)?);
+        }
     }
     Ok(())
 }

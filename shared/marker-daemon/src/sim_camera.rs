@@ -2,7 +2,7 @@
 //! and the objects' collision cylinders with their tags) from the calibrated camera pose, with the
 //! recordings' blur and noise. A fixed recording cannot show what the simulated robot does, so the
 //! objects it moves (its ObjectPoses, told apart by their `source_pid`) are moved in the rendered
-//! world too, and the detector finds them where they now are. Rendering a 1280×720 frame takes
+//! world too, and the detector finds them where they now are (once they stand still). Rendering a 1280×720 frame takes
 //! about half a second here, so it runs on its own thread with the newest world state: frames are
 //! served at the camera rate from the latest render, and a moved object shows up one render later.
 
@@ -26,6 +26,13 @@ use crate::source::Next;
 const MOVE_TOLERANCE_M: f64 = 5e-4;
 /// An object turned by less than this is not re-rendered, rad.
 const TURN_TOLERANCE_RAD: f64 = 2e-3;
+/// The first render waits this long for the simulated robot's report of what it has moved (a
+/// camera restarted after the robot moved the glass must not show it back at its first place).
+const FIRST_RENDER_DELAY: Duration = Duration::from_millis(500);
+/// A moved object is rendered once it has been still this long: while the robot carries it the
+/// camera keeps the last still scene (a render takes a core for half a second; rendering the
+/// carry would starve the detector).
+const SETTLE_DELAY: Duration = Duration::from_millis(300);
 
 /// The simulated camera (see the module documentation).
 pub struct SimCamera {
@@ -34,6 +41,9 @@ pub struct SimCamera {
     to_render: Option<Sender<Vec<(String, Pose)>>>,
     rendered: Receiver<Result<GrayImage, String>>,
     frame: Option<GrayImage>,
+    /// When the next render is requested ([`FIRST_RENDER_DELAY`], [`SETTLE_DELAY`]); `None`
+    /// while the rendered scene is the current world.
+    render_at: Option<Instant>,
     period: Duration,
     next_due: Instant,
     thread: Option<JoinHandle<()>>,
@@ -81,14 +91,12 @@ impl SimCamera {
                 }
             })
             .context("starting the render thread")?;
-        to_render
-            .send(world.clone())
-            .context("the render thread stopped")?;
         Ok(Self {
             world,
             to_render: Some(to_render),
             rendered,
             frame: None,
+            render_at: Some(Instant::now() + FIRST_RENDER_DELAY),
             period: Duration::from_secs_f64(1.0 / fps.max(0.1)),
             next_due: Instant::now(),
             thread: Some(thread),
@@ -100,8 +108,8 @@ impl SimCamera {
         self.world.iter().map(|(n, _)| n.clone()).collect()
     }
 
-    /// Object `index` (of [`SimCamera::names`]) is now at `t_table_object`; a real move starts a
-    /// new render.
+    /// Object `index` (of [`SimCamera::names`]) is now at `t_table_object`; a real move is
+    /// rendered once the world has been still for [`SETTLE_DELAY`].
     pub fn observe(&mut self, index: usize, t_table_object: &Pose) {
         let Some((_, pose)) = self.world.get_mut(index) else {
             return;
@@ -110,14 +118,28 @@ impl SimCamera {
             || pose.rotation.angle_to(&t_table_object.rotation) > TURN_TOLERANCE_RAD;
         if moved {
             *pose = *t_table_object;
-            if let Some(tx) = &self.to_render {
-                let _ = tx.send(self.world.clone());
-            }
+            let settled = Instant::now() + SETTLE_DELAY;
+            self.render_at = Some(self.render_at.map_or(settled, |t| t.max(settled)));
         }
     }
 
     /// The latest render, once per camera period; `NotYet` until the first render is done.
     pub fn next_frame(&mut self) -> Next {
+        if self.render_at.is_some_and(|t| Instant::now() >= t) {
+            self.render_at = None;
+            let world: Vec<String> = self
+                .world
+                .iter()
+                .map(|(n, p)| format!("{n} ({:.3}, {:.3})", p.translation.x, p.translation.y))
+                .collect();
+            eprintln!(
+                "marker-detector: simulated camera: rendering {}",
+                world.join(", ")
+            );
+            if let Some(tx) = &self.to_render {
+                let _ = tx.send(self.world.clone());
+            }
+        }
         let mut failed = None;
         while let Ok(r) = self.rendered.try_recv() {
             match r {

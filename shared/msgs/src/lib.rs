@@ -10,7 +10,7 @@ pub mod services;
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of every payload layout in this crate; bump it on any change.
-pub const SCHEMA_VERSION: u32 = 2;
+pub const SCHEMA_VERSION: u32 = 3;
 /// Objects per [`ObjectPoses`] and per keyframe of a [`Prediction`].
 pub const MAX_OBJECTS: usize = 8;
 /// Joints of a human configuration (the default model has 47).
@@ -223,8 +223,12 @@ pub struct InterventionGoal {
     pub before_keyframe: Name,
     /// Arm (0 left, 1 right).
     pub arm: u32,
-    /// 1 if the goal may be executed: the prediction meets its constraints and its inputs are fresh.
+    /// 1 if the goal may be executed: the prediction meets its constraints, its inputs are fresh
+    /// and it is not done.
     pub valid: u32,
+    /// 1 once the robot adapter reports it executed (RobotState `done_goals`): the prediction
+    /// then has the object where it is, with no further intervention.
+    pub done: u32,
     /// Expected gain: c₂ without the intervention minus c₂ with it.
     pub expected_gain: f64,
 }
@@ -279,6 +283,9 @@ pub struct RobotCommand {
     pub goal_id: u64,
     /// The object it moves.
     pub object: Name,
+    /// Where the object will be at the end (`t_table_object`, as planned: the goal's target, or
+    /// for a symmetric object the target turned about its axis).
+    pub target: PoseMsg,
     /// Arm (0 left, 1 right).
     pub arm: u32,
     /// [`motion::PUSH`] or [`motion::PICK_AND_PLACE`].
@@ -322,6 +329,11 @@ pub struct RobotState {
     pub mode: u32,
     /// Goal being executed (0 if none).
     pub goal_id: u64,
+    /// The most recent goals executed (or found already met), oldest first; never executed
+    /// again, also after a restart of the adapter (its journal).
+    pub done_goals: [u64; MAX_GOALS],
+    /// Used entries of `done_goals`.
+    pub n_done_goals: u32,
 }
 
 /// The robot adapter's part of its [`DaemonStatus`].

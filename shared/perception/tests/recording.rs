@@ -53,15 +53,15 @@ fn object_poses_from_a_rendered_scene_are_within_5_mm_and_1_degree() {
         da
     );
     let mut worst = (0.0f64, 0.0f64);
-    // The glass before and after the robot moved it (and turned it).
-    for (k, glass) in [pose(-0.20, 0.22, 0.0), pose(-0.05, 0.05, 25.0)]
-        .iter()
-        .enumerate()
-    {
-        let truth = vec![
-            ("bottle".to_owned(), pose(-0.42, -0.22, 10.0)),
-            ("glass".to_owned(), *glass),
-        ];
+    // The glass before and after the robot moved it (and turned it); last, both turned a quarter
+    // turn, so that only their ±y tags face the camera.
+    let scenes = [
+        (pose(-0.42, -0.22, 10.0), pose(-0.20, 0.22, 0.0)),
+        (pose(-0.42, -0.22, 10.0), pose(-0.05, 0.05, 25.0)),
+        (pose(-0.42, -0.22, 95.0), pose(-0.52, -0.14, -101.0)),
+    ];
+    for (k, (bottle, glass)) in scenes.iter().enumerate() {
+        let truth = vec![("bottle".to_owned(), *bottle), ("glass".to_owned(), *glass)];
         let scene = RenderScene::from_map(&map, &truth, [0.6, 0.4]).unwrap();
         let img = renderer.render(&scene, &t_table_camera, &degrade(k as u64));
         let dets: Vec<_> = detector.detect_image(&img);

@@ -44,8 +44,8 @@ struct Queued {
 /// What one [`Adapter::step`] did that the daemon must tell the world.
 #[derive(Debug, Default)]
 pub struct StepEvents {
-    /// A command started (publish it).
-    pub started: Option<(ArmCommand, String)>,
+    /// A command started (publish it): the command, the object's name and its planned final pose.
+    pub started: Option<(ArmCommand, String, Pose)>,
     /// Log lines (first occurrence of each kind of problem, starts and ends of motions).
     pub log: Vec<String>,
 }
@@ -76,6 +76,16 @@ pub struct Adapter<D: Driver> {
 }
 
 impl<D: Driver> Adapter<D> {
+    /// Ids of the goals executed (or found already met): never executed again.
+    pub fn executed(&self) -> &HashSet<u64> {
+        &self.executed
+    }
+
+    /// Marks goals as executed (read back from the journal after a restart).
+    pub fn mark_executed(&mut self, ids: impl IntoIterator<Item = u64>) {
+        self.executed.extend(ids);
+    }
+
     /// An adapter for the scenario's `names`d objects and its human `model`.
     pub fn new(planner: Planner, driver: D, names: Vec<String>, human: Model) -> Self {
         let ws = PlannerData::new(&planner);
@@ -363,8 +373,13 @@ impl<D: Driver> Adapter<D> {
         match self.driver.start(cmd.clone(), now_s) {
             Ok(()) => {
                 self.active = Some((next.id, next.object));
+                let heading = |p: &Pose| {
+                    let x = p.rotation * nalgebra::Vector3::x();
+                    x.y.atan2(x.x).to_degrees()
+                };
                 ev.log.push(format!(
-                    "goal {}: {} {} with the {} arm, {:.1} s, planned in {:.1} ms",
+                    "goal {}: {} {} with the {} arm, {:.1} s, planned in {:.1} ms; to ({:.3}, {:.3}) m, \
+                     heading {:.0}° (asked {:.0}°)",
                     next.id,
                     match plan.kind {
                         MotionKind::Push => "pushing",
@@ -373,9 +388,13 @@ impl<D: Driver> Adapter<D> {
                     self.names[next.object],
                     plan.arm.name(),
                     plan.trajectory.duration_s(),
-                    self.plan_ms.last().unwrap_or(0.0)
+                    self.plan_ms.last().unwrap_or(0.0),
+                    plan.t_table_object_final.translation.x,
+                    plan.t_table_object_final.translation.y,
+                    heading(&plan.t_table_object_final),
+                    heading(&next.target)
                 ));
-                ev.started = Some((cmd, self.names[next.object].clone()));
+                ev.started = Some((cmd, self.names[next.object].clone(), plan.t_table_object_final));
             }
             Err(e) => {
                 // Not the goal's fault: keep it for the next step.

@@ -11,10 +11,11 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use assist_ipc::{now_ns, Domain, EventListener, InputMeter, StatusServer, TopicPublisher, TopicSubscriber};
+use assist_model::Pose;
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
     fixed_text, DaemonStatus, Header, InterventionGoals, Name, ObjectPoses, Payload, Prediction,
-    RobotCommand, RobotState, TrajectoryPoint, MAX_OBJECTS, MAX_ROBOT_JOINTS,
+    RobotCommand, RobotState, TrajectoryPoint, MAX_GOALS, MAX_OBJECTS, MAX_ROBOT_JOINTS,
 };
 use assist_robot::driver::{ArmCommand, SimDriver};
 use assist_robot::{Planner, PlannerConfig};
@@ -22,9 +23,10 @@ use assist_scenario::inputs::{check_object_poses, pose_msg};
 use assist_scenario::Scenario;
 
 use crate::adapter::{motion_code, Adapter};
+use crate::journal::Journal;
 
 /// Options of the daemon.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct AdapterOptions {
     /// Control tick: the driver is advanced and inputs read this often.
     pub tick: Duration,
@@ -32,6 +34,8 @@ pub struct AdapterOptions {
     pub state_rate_hz: f64,
     /// Publish the poses of objects the simulated robot moved on ObjectPoses.
     pub publish_object_poses: bool,
+    /// The executed-goal journal ([`crate::journal`]); none: a restart forgets what was done.
+    pub journal: Option<std::path::PathBuf>,
 }
 
 impl Default for AdapterOptions {
@@ -40,16 +44,18 @@ impl Default for AdapterOptions {
             tick: Duration::from_millis(10),
             state_rate_hz: 30.0,
             publish_object_poses: true,
+            journal: None,
         }
     }
 }
 
 /// The command message of a driver command.
-pub fn command_msg(cmd: &ArmCommand, object: &str, seq: u64) -> RobotCommand {
+pub fn command_msg(cmd: &ArmCommand, object: &str, target: &Pose, seq: u64) -> RobotCommand {
     let mut m = RobotCommand::zeroed();
     m.header = Header::new(seq, now_ns());
     m.goal_id = cmd.goal_id;
     m.object = Name::new(object);
+    m.target = pose_msg(target);
     m.arm = cmd.arm.index() as u32;
     if let Some(c) = cmd.contact {
         m.kind = motion_code(c.kind);
@@ -88,6 +94,24 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
     for (o, p) in scn.measured_objects.iter().enumerate() {
         adapter.observe_object(o, p);
     }
+    let mut journal = match &opts.journal {
+        Some(path) => {
+            let (j, problems) = Journal::open(path)?;
+            for p in problems {
+                eprintln!("robot-adapter: journal: {p}");
+            }
+            if !j.ids().is_empty() {
+                eprintln!(
+                    "robot-adapter: {} goal(s) already executed (journal {})",
+                    j.ids().len(),
+                    path.display()
+                );
+            }
+            adapter.mark_executed(j.ids().iter().copied());
+            Some(j)
+        }
+        None => None,
+    };
 
     let domain = Domain::from_env()?;
     let node = domain.node(daemons::ROBOT_ADAPTER)?;
@@ -111,6 +135,9 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
     );
 
     let started = Instant::now();
+    // Executed goals in the order they were seen (the journal's first, in id order).
+    let mut done: Vec<u64> = adapter.executed().iter().copied().collect();
+    done.sort_unstable();
     let period = Duration::from_secs_f64(1.0 / opts.state_rate_hz.max(0.1));
     let mut next_state = Instant::now();
     let mut goals_stat = InputMeter::new(services::INTERVENTION_GOALS);
@@ -177,8 +204,23 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
         }
         let ev = adapter.step(now_s);
         log.extend(ev.log);
-        if let Some((cmd, object)) = ev.started {
-            let m = command_msg(&cmd, &object, command_out.next_seq());
+        if adapter.executed().len() != done.len() {
+            let mut new: Vec<u64> = adapter
+                .executed()
+                .difference(&done.iter().copied().collect())
+                .copied()
+                .collect();
+            new.sort_unstable();
+            done.extend(new);
+            if let Some(j) = journal.as_mut() {
+                if let Err(e) = j.record(adapter.executed()) {
+                    errors += 1;
+                    adapter.last_error = format!("journal: {e:#}");
+                }
+            }
+        }
+        if let Some((cmd, object, target)) = ev.started {
+            let m = command_msg(&cmd, &object, &target, command_out.next_seq());
             if let Err(e) = command_out.send(&m) {
                 errors += 1;
                 adapter.last_error = e.to_string();
@@ -194,6 +236,9 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
             let a = adapter.status();
             st.mode = a.mode;
             st.goal_id = a.active_goal;
+            let recent = &done[done.len().saturating_sub(MAX_GOALS)..];
+            st.done_goals[..recent.len()].copy_from_slice(recent);
+            st.n_done_goals = recent.len() as u32;
             let mut sent = state_out.send(&st).map(|_| ());
             if let Some(out) = objects_out.as_mut() {
                 let moved = adapter.moved_objects();

@@ -455,23 +455,39 @@ impl Planner {
         Err(format!("IK failed at {what} ({:.0} mm off)", best * 1e3))
     }
 
-    /// Object target poses to try: the goal itself, or for a symmetric object the goal turned about
-    /// its axis so that the place approach comes from the arm's side, then in steps around it.
+    /// Object target poses to try: the goal itself, or for a symmetric object (whose heading the
+    /// goal does not really fix) the goal at the object's current heading turned about its axis —
+    /// the place approach from the arm's side and steps around it — nearest turn first: the object
+    /// keeps its heading where the arm can place it so (a turn changes nothing for the person, but
+    /// it turns the object's tags away from the camera).
     fn place_targets(&self, c: &Candidate, t_tcp_object: &Pose) -> Vec<Pose> {
         if !c.shape.symmetric {
             return vec![c.goal.target];
         }
-        let rigid = c.goal.target * t_tcp_object.inverse();
+        let heading = |p: &Pose| {
+            let x = p.rotation * Vector3::x();
+            x.y.atan2(x.x)
+        };
+        let kept =
+            Rotation3::from_axis_angle(&Vector3::z_axis(), heading(&c.current) - heading(&c.goal.target));
+        let target = c.goal.target * kept;
+        let rigid = target * t_tcp_object.inverse();
         let a = rigid.rotation * Vector3::z();
-        let to = c.goal.target.translation.vector - self.shoulders[c.arm.index()].coords;
+        let to = target.translation.vector - self.shoulders[c.arm.index()].coords;
         let turn0 = to.y.atan2(to.x) - a.y.atan2(a.x);
         let step = self.config.approach_yaw_step_deg.to_radians();
         let n = self.config.approach_yaw_steps as i64;
-        (0..=2 * n)
-            .map(|k| if k % 2 == 1 { (k + 1) / 2 } else { -(k / 2) })
-            .map(|k| turn0 + k as f64 * step)
+        let wrap =
+            |t: f64| (t + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        let mut turns: Vec<f64> = (-n..=n)
+            .map(|k| wrap(turn0 + k as f64 * step))
             .chain(std::iter::once(0.0))
-            .map(|turn| c.goal.target * Rotation3::from_axis_angle(&Vector3::z_axis(), turn))
+            .collect();
+        turns.sort_by(|x, y| x.abs().total_cmp(&y.abs()));
+        turns.dedup_by(|x, y| (*x - *y).abs() < 1e-9);
+        turns
+            .into_iter()
+            .map(|turn| target * Rotation3::from_axis_angle(&Vector3::z_axis(), turn))
             .collect()
     }
 

@@ -1,9 +1,12 @@
 //! `tcc-solver run`: the solver daemon. Subscribes ObjectPoses and HumanPosture and maps them onto
-//! keyframe 0; runs the anytime loop (each tick of `budget` runs iterations for most of the tick,
-//! coupled and, for the expected gain, without intervention); publishes Prediction and
-//! InterventionGoals; answers status queries. Inputs older than `max_input_age` (a WaitSet deadline
-//! per input topic) mark the status degraded and the goals not valid. Bad input is logged once per
-//! kind, counted and dropped; the loop keeps serving. SIGINT/SIGTERM end the loop cleanly.
+//! keyframe 0 (each measured posture projected onto the sensed keyframe's tasks, objects resting
+//! on the table put on it); runs the anytime loop (each tick of `budget` runs iterations for most
+//! of the tick, coupled and, for the expected gain, without intervention); publishes Prediction
+//! and InterventionGoals; answers status queries. RobotState's executed goals mark interventions
+//! done: from then on the published prediction is the no-intervention one (the objects where the
+//! robot put them). Inputs older than `max_input_age` (a WaitSet deadline per input topic) mark the
+//! status degraded and the goals not valid. Bad input is logged once per kind, counted and
+//! dropped; the loop keeps serving. SIGINT/SIGTERM end the loop cleanly.
 
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -13,8 +16,8 @@ use assist_ipc::{now_ns, Domain, InputMeter, Ipc, StatusServer, TopicPublisher, 
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
     fixed_text, DaemonStatus, Header, HumanPosture, InputStatus, InterventionGoal, InterventionGoals,
-    KeyframeMsg, Name, ObjectPoses, Payload, Prediction, MAX_GOALS, MAX_HUMAN_JOINTS, MAX_KEYFRAMES,
-    MAX_OBJECTS, MAX_ROBOT_JOINTS,
+    KeyframeMsg, Name, ObjectPoses, Payload, Prediction, RobotState, MAX_GOALS, MAX_HUMAN_JOINTS,
+    MAX_KEYFRAMES, MAX_OBJECTS, MAX_ROBOT_JOINTS,
 };
 use assist_scenario::{BuildOptions, Scenario};
 use assist_tcc::solver::{SolverConfig, TccSolver};
@@ -85,8 +88,12 @@ struct Daemon {
     settled: [bool; 2],
     /// The last measured posture could not be projected onto the sensed keyframe's tasks.
     projection_failing: bool,
-    /// The coupled solve's stall has been logged (until it recovers).
+    /// The published solve's stall has been logged (until it recovers).
     stall_logged: bool,
+    /// Goal ids the robot adapter reports executed (RobotState `done_goals`).
+    done: std::collections::HashSet<u64>,
+    /// A measurement arrived since the last tick.
+    measurement_pending: bool,
     opts: DaemonOptions,
 }
 
@@ -109,9 +116,37 @@ impl Daemon {
     }
 
     /// Goals may be executed: fresh inputs, a feasible prediction, and both solves (coupled and the
-    /// no-intervention reference of the expected gain) have converged at least once.
+    /// no-intervention reference of the expected gain) have converged at least once. A goal the
+    /// robot has done is not valid any more.
     fn goals_valid(&self) -> bool {
         self.fresh() && self.settled[0] && self.settled[1] && self.coupled.report().max_error_ratio <= 1.0
+    }
+
+    /// Every intervention has been executed by the robot: the published prediction is then the
+    /// no-intervention one (the objects stay where they now are).
+    fn all_done(&self) -> bool {
+        self.goal_ids().all(|id| self.done.contains(&id))
+    }
+
+    /// Goal id of each intervention: the object and keyframe (stable across restarts).
+    fn goal_ids(&self) -> impl Iterator<Item = u64> + '_ {
+        self.scn
+            .interventions
+            .iter()
+            .map(|&(o, k, _)| ((o as u64 + 1) << 16) | k as u64)
+    }
+
+    /// The solve whose prediction is published (0 coupled, 1 no intervention).
+    fn published(&self) -> usize {
+        usize::from(self.all_done())
+    }
+
+    fn solver(&self, which: usize) -> &TccSolver {
+        if which == 0 {
+            &self.coupled
+        } else {
+            &self.none
+        }
     }
 
     fn fresh(&self) -> bool {
@@ -164,7 +199,11 @@ impl Daemon {
     fn run_iterations(&mut self) {
         let start = Instant::now();
         let (coupled_until, none_until) = (self.opts.budget.mul_f64(0.6), self.opts.budget.mul_f64(0.8));
+        let published = self.published();
         for (which, until) in [(0, coupled_until), (1, none_until)] {
+            if which == 0 && published == 1 {
+                continue;
+            }
             loop {
                 let solver = if which == 0 {
                     &mut self.coupled
@@ -175,7 +214,7 @@ impl Daemon {
                 if r.converged {
                     self.settled[which] = true;
                 }
-                if which == 0 && r.stalled && !self.stall_logged {
+                if which == published && r.stalled && !self.stall_logged {
                     // Once per stall: name the row that keeps the prediction infeasible.
                     self.stall_logged = true;
                     let worst = solver
@@ -187,7 +226,7 @@ impl Daemon {
                     ));
                     break;
                 }
-                if which == 0 && !r.stalled {
+                if which == published && !r.stalled {
                     self.stall_logged = false;
                 }
                 if r.converged || r.stalled || start.elapsed() >= until {
@@ -206,7 +245,7 @@ impl Daemon {
                     let _ = solver.set_measurement(&m);
                     break;
                 }
-                if which == 0 {
+                if which == published {
                     self.iterations += 1;
                     self.iteration_ms.push(t.elapsed().as_secs_f64() * 1e3);
                 }
@@ -215,7 +254,7 @@ impl Daemon {
     }
 
     fn prediction(&self, seq: u64) -> Prediction {
-        let s = &self.coupled;
+        let s = self.solver(self.published());
         let mut p = Prediction::zeroed();
         p.header = Header::new(seq, self.newest_stamp_ns);
         p.iteration = self.iterations;
@@ -254,15 +293,23 @@ impl Daemon {
         let gain = self.none.report().cost.ergonomic - s.report().cost.ergonomic;
         let mut g = InterventionGoals::zeroed();
         g.header = Header::new(seq, self.newest_stamp_ns);
-        for (i, &(o, k, arm)) in self.scn.interventions.iter().take(MAX_GOALS).enumerate() {
+        let ids: Vec<u64> = self.goal_ids().collect();
+        for (i, (&(o, k, arm), id)) in self.scn.interventions.iter().zip(ids).take(MAX_GOALS).enumerate() {
+            let done = self.done.contains(&id);
             g.goals[i] = InterventionGoal {
-                id: ((o as u64 + 1) << 16) | k as u64,
+                id,
                 object: Name::new(&self.scn.names[o]),
-                target: pose_msg(&s.states()[k].objects[o]),
+                // A done goal: where the robot put the object.
+                target: pose_msg(if done {
+                    &self.measured.objects[o]
+                } else {
+                    &s.states()[k].objects[o]
+                }),
                 before_keyframe: Name::new(&s.problem.graph.keyframes()[k].name),
                 arm: u32::from(arm == assist_model::human::profile::Hand::Right),
-                valid: u32::from(valid),
-                expected_gain: gain,
+                valid: u32::from(valid && !done),
+                done: u32::from(done),
+                expected_gain: if done { 0.0 } else { gain },
             };
             g.count += 1;
         }
@@ -279,20 +326,21 @@ impl Daemon {
         st.n_inputs = 2;
         st.inputs[0] = self.objects_in.status();
         st.inputs[1] = self.posture_in.status();
-        let valid = self.goals_valid();
-        st.degraded = u32::from(!valid);
-        st.goals_valid = if valid {
-            self.scn.interventions.len() as u32
-        } else {
-            0
-        };
+        let published = self.published();
+        let report = self.solver(published).report();
+        // Degraded: stale inputs, or a prediction that has not converged or misses its constraints.
+        st.degraded = u32::from(!(self.fresh() && self.settled[published] && report.max_error_ratio <= 1.0));
+        let goals = self.goals(0);
+        st.goals_valid = goals.goals[..goals.count as usize]
+            .iter()
+            .filter(|g| g.valid == 1)
+            .count() as u32;
         st.iterations = self.iterations;
         [st.iteration_ms_p50, st.iteration_ms_p99] = self.iteration_ms.percentiles([0.5, 0.99]);
         st.errors = self.errors;
-        st.c2 = self.coupled.report().cost.ergonomic;
-        st.max_error_ratio = self.coupled.report().max_error_ratio;
+        st.c2 = report.cost.ergonomic;
+        st.max_error_ratio = report.max_error_ratio;
         st.last_error = fixed_text(&self.last_error);
-        let goals = self.goals(0);
         st.goals = goals.goals;
         st.n_goals = goals.count;
         st
@@ -338,6 +386,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
     let node = domain.node(daemons::TCC_SOLVER)?;
     let objects_sub = TopicSubscriber::<ObjectPoses>::new(&node, services::OBJECT_POSES)?;
     let posture_sub = TopicSubscriber::<HumanPosture>::new(&node, services::HUMAN_POSTURE)?;
+    let robot_sub = TopicSubscriber::<RobotState>::new(&node, services::ROBOT_STATE)?;
     let mut prediction_pub = TopicPublisher::<Prediction>::new(&node, services::PREDICTION)?;
     let mut goals_pub = TopicPublisher::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS)?;
     let status = StatusServer::new(&node, daemons::TCC_SOLVER)?;
@@ -370,6 +419,8 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
         projector,
         projection_failing: false,
         stall_logged: false,
+        done: Default::default(),
+        measurement_pending: false,
         measured,
         objects_in: InputStats::new(services::OBJECT_POSES),
         posture_in: InputStats::new(services::HUMAN_POSTURE),
@@ -385,7 +436,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
     };
     let nq = d.scn.scene.subject.model.nq();
     let result = waitset.wait_and_process(|id| {
-        let mut changed = false;
+        let mut changed = d.measurement_pending;
         for (guard, stats) in [
             (&objects_guard, &mut d.objects_in),
             (&posture_guard, &mut d.posture_in),
@@ -443,10 +494,32 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
                 }
             }
         }
-        if changed {
-            d.apply_measurement();
+        // The robot's executed goals (read at every wake-up; RobotState comes at its own rate).
+        let mut newly_done = Vec::new();
+        let drained = robot_sub.drain(|m| {
+            if m.header.schema_version != assist_msgs::SCHEMA_VERSION || m.n_done_goals as usize > MAX_GOALS {
+                return;
+            }
+            newly_done.extend(m.done_goals[..m.n_done_goals as usize].iter().copied());
+        });
+        if let Err(e) = drained {
+            d.errors += 1;
+            d.note_error(e.to_string());
         }
+        for id in newly_done {
+            if d.goal_ids().any(|g| g == id) && d.done.insert(id) {
+                eprintln!("tcc-solver: goal {id} executed by the robot; predicting without it from now on");
+                changed = true;
+            }
+        }
+        // Measurements are applied once per tick (the camera and the simulated robot together
+        // send ~50 messages a second; each application re-evaluates both problems).
+        d.measurement_pending = changed;
         if id.has_event_from(&tick) {
+            if d.measurement_pending {
+                d.measurement_pending = false;
+                d.apply_measurement();
+            }
             d.run_iterations();
             let seq = prediction_pub.next_seq();
             let p = d.prediction(seq);

@@ -29,7 +29,9 @@ pub struct DaemonSpec {
 pub struct DaemonSetConfig {
     /// Folder of the per-daemon logs (relative paths: to the working directory).
     pub log_dir: PathBuf,
-    /// Folder of `supervisor.pid`.
+    /// Folder of `supervisor.pid` and of `session/`, the daemons' state of this start of the set
+    /// (the robot adapter's executed-goal journal): kept while the supervisor restarts crashed
+    /// daemons, emptied when the set is started again.
     pub run_dir: PathBuf,
     /// Wait before restarting a daemon that exited, s.
     pub restart_delay_s: f64,
@@ -54,6 +56,11 @@ impl DaemonSetConfig {
             );
         }
         Ok(c)
+    }
+
+    /// The folder of the daemons' state of this start of the set (see [`DaemonSetConfig::run_dir`]).
+    pub fn session_dir(&self) -> PathBuf {
+        self.run_dir.join("session")
     }
 
     /// The supervisor's pid file.
@@ -128,6 +135,13 @@ pub fn supervise(config: &DaemonSetConfig, bin_dir: &Path) -> Result<()> {
     std::fs::create_dir_all(&config.log_dir)?;
     std::fs::create_dir_all(&config.run_dir)?;
     std::fs::write(config.pid_file(), format!("{}\n", std::process::id()))?;
+    // A new start of the set: the last one's daemon state goes.
+    match std::fs::remove_dir_all(config.session_dir()) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(e).with_context(|| format!("emptying {}", config.session_dir().display())),
+    }
+    std::fs::create_dir_all(config.session_dir())?;
     let domain = assist_ipc::Domain::from_env()?;
     // The node only serves to receive SIGTERM/SIGINT through iceoryx2's signal handling.
     let node = domain.node(&format!("assist-supervisor-{}", std::process::id()))?;

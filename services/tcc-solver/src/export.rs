@@ -1,0 +1,369 @@
+//! `tcc-solver export`: one scenario's compiled problem as JSON, for a general NLP solver
+//! (`scripts/casadi/linear_pour.py` builds the same problem in CasADi and solves it with IPOPT),
+//! together with our own solve of it.
+//!
+//! The file holds the models as our kinematics sees them (joint tree, placements, axes, limits,
+//! lumped bodies, frames; impairments applied), the sensed keyframe 0 and the initial state of every
+//! keyframe, the unknowns (mask and columns with their metric), every row block (kind, sites,
+//! keyframes, interval, tolerance, weight) with its value at the initial state and at our solution,
+//! the cost (weights, preferred posture, loads), and our solve: time to converge over repeated solves
+//! in this process, iterations, c₁, c₂, the largest error ratio, and the final states.
+//!
+//! Non-finite numbers (unbounded intervals, unlimited joints) are written as `null`: a `null` lower
+//! bound is −∞, a `null` upper bound +∞.
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use assist_model::{FrameKind, JointKind, Model, Pose};
+use assist_scenario::{BuildOptions, Scenario};
+use assist_tcc::cost::BARRIER_FREE_RATIO;
+use assist_tcc::layout::VariableLayout;
+use assist_tcc::problem::Problem;
+use assist_tcc::rows::RowKind;
+use assist_tcc::scene::{Body, Scene, Site};
+use assist_tcc::solver::{SolverConfig, TccSolver};
+use assist_tcc::state::KeyframeState;
+use serde_json::{json, Value};
+
+/// Iteration limit of each of our solves (as the benchmark's).
+const MAX_ITERATIONS: usize = 800;
+
+/// Seed of the base-pose sampling (as `tcc-solver solve`).
+const SEED: u64 = 7;
+
+/// What `export` writes and how often our solve is repeated.
+#[derive(Debug, Clone)]
+pub struct ExportOptions {
+    /// Scenario name or path.
+    pub scenario: String,
+    /// Base-pose sample index (seed 7, as `solve`).
+    pub sample: usize,
+    /// Repeated solves of ours in this process (the median time is reported).
+    pub repeats: usize,
+}
+
+fn num(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        Value::Null
+    }
+}
+
+fn nums(v: &[f64]) -> Value {
+    Value::Array(v.iter().map(|&x| num(x)).collect())
+}
+
+fn pose(p: &Pose) -> Value {
+    let r = p.rotation.matrix();
+    let rows: Vec<f64> = (0..3).flat_map(|i| (0..3).map(move |j| r[(i, j)])).collect();
+    json!({ "p": p.translation.vector.as_slice(), "R": rows })
+}
+
+fn model(m: &Model) -> Value {
+    let joints: Vec<Value> = m
+        .joints
+        .iter()
+        .map(|j| {
+            json!({
+                "name": j.name,
+                "kind": match j.kind { JointKind::Revolute => "revolute", JointKind::Prismatic => "prismatic" },
+                "parent": j.parent,
+                "t_parent_joint": pose(&j.t_parent_joint),
+                "axis": j.axis.as_slice(),
+                "lower": num(j.limits.lower),
+                "upper": num(j.limits.upper),
+                "mass_kg": j.body.mass_kg,
+                "com_m": j.body.com_m.as_slice(),
+                "floating_base": j.is_floating_base,
+            })
+        })
+        .collect();
+    let frames: Vec<Value> = m
+        .frames
+        .iter()
+        .map(|f| {
+            json!({
+                "name": f.name,
+                "kind": match f.kind { FrameKind::Link => "Link", FrameKind::Joint => "Joint", FrameKind::FixedJoint => "FixedJoint" },
+                "parent": f.parent,
+                "t_joint_frame": pose(&f.t_joint_frame),
+            })
+        })
+        .collect();
+    json!({
+        "name": m.name,
+        "root_link": m.root_link,
+        "root_body": { "mass_kg": m.root_body.mass_kg, "com_m": m.root_body.com_m.as_slice() },
+        "total_mass_kg": m.total_mass_kg(),
+        "joints": joints,
+        "frames": frames,
+    })
+}
+
+fn body(scene: &Scene, b: Body) -> Value {
+    match b {
+        Body::Human => json!("human"),
+        Body::Robot => json!("robot"),
+        Body::Object(o) => json!(format!("object:{}", scene.objects[o].name)),
+    }
+}
+
+fn site(scene: &Scene, s: &Site) -> Value {
+    match s {
+        Site::World => json!({ "type": "world" }),
+        Site::HumanCom => json!({ "type": "human_com" }),
+        Site::Frame {
+            body: b,
+            frame,
+            offset_m,
+        } => json!({
+            "type": "frame",
+            "body": body(scene, *b),
+            "frame": frame,
+            "frame_name": scene.model(*b).frames[*frame].name,
+            "offset_m": offset_m.as_slice(),
+        }),
+    }
+}
+
+fn kind(scene: &Scene, k: &RowKind) -> Value {
+    let s = |x: &Site| site(scene, x);
+    match k {
+        RowKind::Position { a, b, frame, axes } => {
+            json!({ "kind": "position", "a": s(a), "b": s(b), "frame": s(frame), "axes": axes })
+        }
+        RowKind::AxisCosine { a, axis_a, b, axis_b } => json!({
+            "kind": "axis_cosine", "a": s(a), "axis_a": axis_a.as_slice(), "b": s(b), "axis_b": axis_b.as_slice(),
+        }),
+        RowKind::AxisAzimuth { a, axis_a, b } => {
+            json!({ "kind": "axis_azimuth", "a": s(a), "axis_a": axis_a.as_slice(), "b": s(b) })
+        }
+        RowKind::Distance { a, b } => json!({ "kind": "distance", "a": s(a), "b": s(b) }),
+        RowKind::Joint { body: b, joint } => {
+            json!({ "kind": "joint", "body": body(scene, *b), "joint": joint })
+        }
+        RowKind::Balance {
+            cane_tip,
+            feet,
+            cane_force_n,
+        } => json!({
+            "kind": "balance", "cane_tip": s(cane_tip), "feet": [s(&feet[0]), s(&feet[1])],
+            "cane_force_n": cane_force_n, "gravity_mps2": 9.81,
+        }),
+        RowKind::RelativeRotation { a, b } => json!({ "kind": "relative_rotation", "a": s(a), "b": s(b) }),
+    }
+}
+
+fn state(st: &KeyframeState) -> Value {
+    json!({
+        "human_q": st.human_q,
+        "robot_q": st.robot_q,
+        "objects": st.objects.iter().map(pose).collect::<Vec<_>>(),
+    })
+}
+
+fn columns(scene: &Scene, layout: &VariableLayout) -> Value {
+    let cols: Vec<Value> = layout
+        .columns
+        .iter()
+        .zip(&layout.metric)
+        .zip(&layout.selected)
+        .map(|((c, m), s)| {
+            json!({ "keyframe": c.keyframe, "body": body(scene, c.body), "dim": c.dim, "metric": m, "selected": s })
+        })
+        .collect();
+    Value::Array(cols)
+}
+
+fn mask(p: &Problem) -> Value {
+    let (scene, layout) = (&p.scene, &p.layout);
+    let n = p.graph.len();
+    let human: Vec<Vec<bool>> = (0..n)
+        .map(|k| {
+            (0..scene.subject.model.nq())
+                .map(|j| layout.col(k, Body::Human, j).is_some())
+                .collect()
+        })
+        .collect();
+    let robot: Vec<bool> = (0..n)
+        .map(|k| scene.robot.nq() > 0 && layout.col(k, Body::Robot, 0).is_some())
+        .collect();
+    let objects: Vec<Vec<bool>> = (0..n)
+        .map(|k| {
+            (0..scene.objects.len())
+                .map(|o| layout.col(k, Body::Object(o), 0).is_some())
+                .collect()
+        })
+        .collect();
+    json!({ "human": human, "robot": robot, "objects": objects })
+}
+
+fn rows(p: &Problem, y0: &[f64], y1: &[f64]) -> Value {
+    let blocks: Vec<Value> = p
+        .blocks
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            let (first, d) = (p.block_first_row[i], b.kind.dims());
+            json!({
+                "name": b.name,
+                "row": kind(&p.scene, &b.kind),
+                "keyframe": b.keyframe,
+                "other": b.other,
+                "lo": nums(&b.lo),
+                "hi": nums(&b.hi),
+                "weight": b.weight,
+                "tolerance": b.tolerance,
+                "y_initial": nums(&y0[first..first + d]),
+                "y_ours": nums(&y1[first..first + d]),
+            })
+        })
+        .collect();
+    Value::Array(blocks)
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    }
+}
+
+/// Builds the scenario for the sample, solves it `repeats` times and writes the JSON to `out`.
+pub fn run(calibration: &Path, opts: &ExportOptions, out: &Path) -> Result<()> {
+    let scn = Scenario::load_named(calibration, &opts.scenario)?;
+    let base = scn.sampled_bases(opts.sample + 1, SEED)[opts.sample];
+    let sensed = scn.sensed_state(&base)?;
+    let built = scn.build(&sensed, BuildOptions::default())?;
+    let (problem, cost, states) = (&built.problem, &built.cost, &built.states);
+
+    let mut total_ms = Vec::new();
+    let mut iterate_ms = Vec::new();
+    let mut last = None;
+    let mut initial = None;
+    for _ in 0..opts.repeats.max(1) {
+        let (p, c, s) = (problem.clone(), cost.clone(), states.clone());
+        let t0 = Instant::now();
+        let mut solver = TccSolver::new(p, c, s, SolverConfig::default()).context("building the solver")?;
+        let t1 = Instant::now();
+        if initial.is_none() {
+            initial = Some((solver.report(), solver.row_values().y.clone()));
+        }
+        let mut report = solver.report();
+        for _ in 0..MAX_ITERATIONS {
+            report = solver.iterate()?;
+            if report.converged || report.stalled {
+                break;
+            }
+        }
+        let t2 = Instant::now();
+        total_ms.push((t2 - t0).as_secs_f64() * 1e3);
+        iterate_ms.push((t2 - t1).as_secs_f64() * 1e3);
+        last = Some((report, solver));
+    }
+    let (report, solver) = last.expect("at least one solve");
+    let (r0, y0) = initial.expect("at least one solve");
+    let terms: Vec<Value> = solver
+        .ergonomic_terms()
+        .iter()
+        .map(|t| json!({ "posture": t.posture, "static_effort": t.static_effort, "spine_loading": t.spine_loading }))
+        .collect();
+
+    let scene = &problem.scene;
+    let spec = &scn.spec;
+    let subject = &scene.subject;
+    let human_urdf = assist_model::human::generator::human_urdf(&subject.profile.parameters());
+    let doc = json!({
+        "scenario": spec.name,
+        "sample": opts.sample,
+        "seed": SEED,
+        "base": pose(&base),
+        "models": {
+            "human": model(&subject.model),
+            "human_urdf": human_urdf,
+            "robot": model(&scene.robot),
+            "robot_urdf": calibration.join(&spec.robot),
+            "t_table_robot": pose(&scene.t_table_robot),
+            "objects": scene.objects.iter().zip(&spec.objects).map(|(o, so)| json!({
+                "name": o.name, "model": model(&o.model), "urdf": calibration.join(&so.urdf),
+            })).collect::<Vec<_>>(),
+        },
+        "keyframes": problem.graph.keyframes().iter().map(|k| json!({
+            "name": k.name, "parent": k.parent, "probability": k.probability,
+        })).collect::<Vec<_>>(),
+        "sensed": state(&sensed),
+        "initial_states": states.iter().map(state).collect::<Vec<_>>(),
+        "mask": mask(problem),
+        "columns": columns(scene, &problem.layout),
+        "rows": rows(problem, &y0, &solver.row_values().y),
+        "cost": {
+            "w_motion": cost.w_motion,
+            "w_ergonomic": cost.w_ergonomic,
+            "w_barrier": cost.w_barrier,
+            "barrier_free_ratio": BARRIER_FREE_RATIO,
+            "limit_violation_weight": assist_ergonomics::objectives::LIMIT_VIOLATION_WEIGHT,
+            "weights": {
+                "posture": cost.ergonomic.weights.posture,
+                "static_effort": cost.ergonomic.weights.static_effort,
+                "spine_loading": cost.ergonomic.weights.spine_loading,
+            },
+            "keyframe_weight": cost.keyframe_weight,
+            "preferred_q": cost.ergonomic.preferred_posture(),
+            "hand_frame": "r_power_grasp",
+            "hand_load_kg": spec.hand_load_kg,
+            "head_frame": "head_com",
+            "head_load_kg": spec.head_load_kg,
+            "load_gravity_mps2": 9.81,
+            "spine_joints": assist_ergonomics::objectives::SPINE_JOINTS,
+        },
+        "ours": {
+            "config": "SolverConfig::default()",
+            "max_iterations": MAX_ITERATIONS,
+            "repeats": total_ms.len(),
+            "solve_ms": total_ms,
+            "solve_ms_median": median(&total_ms),
+            "iterate_ms": iterate_ms,
+            "iterate_ms_median": median(&iterate_ms),
+            "iterations": report.iteration,
+            "converged": report.converged,
+            "stalled": report.stalled,
+            "initial": { "c": r0.cost.total, "c1": r0.cost.motion, "c2": r0.cost.ergonomic, "max_error_ratio": r0.max_error_ratio },
+            "final": {
+                "c": report.cost.total, "c1": report.cost.motion, "c2": report.cost.ergonomic,
+                "max_error_ratio": report.max_error_ratio, "merit": report.merit,
+                "ergonomic_terms": terms,
+            },
+            "final_states": solver.states().iter().map(state).collect::<Vec<_>>(),
+        },
+    });
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    std::fs::write(out, serde_json::to_string(&doc)?)
+        .with_context(|| format!("writing {}", out.display()))?;
+    println!(
+        "{} sample {}: {} unknowns, {} rows; ours {} iterations, {:.1} ms median of {} (iterations only {:.1} ms), c1 {:.4}, c2 {:.4}, error/tol {:.2}; wrote {}",
+        spec.name,
+        opts.sample,
+        problem.layout.n(),
+        problem.n_rows(),
+        report.iteration,
+        median(&total_ms),
+        total_ms.len(),
+        median(&iterate_ms),
+        report.cost.motion,
+        report.cost.ergonomic,
+        report.max_error_ratio,
+        out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,131 @@
+//! The report of a live run (`tcc-solver live-report`), from the MCAP file `assistctl record`
+//! wrote: [`timeline`] reads the recording (events, rates, frame-to-goal latency), [`write_report`]
+//! adds the predicted REBA and the pictures and writes `report.md`, `report.json` and the PNG/SVG
+//! pictures into a folder.
+
+pub mod timeline;
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use assist_scenario::{BuildOptions, Method, MethodConfig, Scenario};
+use assist_study::metrics::solution_metrics;
+use assist_study::picture::keyframes_picture;
+use assist_tcc::solver::{SolverConfig, TccSolver};
+use assist_tcc::state::KeyframeState;
+use serde_json::json;
+
+pub use timeline::{Timeline, TimelineEvent};
+
+/// A TccSolver holding `states` (a recorded prediction) for the scenario's problem, built with
+/// or without its interventions: for its metrics and pictures.
+fn holding(scn: &Scenario, states: Vec<KeyframeState>, interventions: bool) -> Result<TccSolver> {
+    let built = scn.build(
+        &states[0],
+        BuildOptions {
+            interventions,
+            ..BuildOptions::default()
+        },
+    )?;
+    anyhow::ensure!(
+        built.states.len() == states.len(),
+        "the recording's prediction has {} keyframes, scenario {} {}",
+        states.len(),
+        scn.spec.name,
+        built.states.len()
+    );
+    Ok(TccSolver::new(
+        built.problem,
+        built.cost,
+        states,
+        SolverConfig::default(),
+    )?)
+}
+
+/// Reads `mcap`, writes the report of scenario `scn`'s live run into `out`; returns the
+/// Markdown.
+pub fn write_report(mcap: &Path, scn: &Scenario, out: &Path) -> Result<String> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    assist_study::plot::register_font()?;
+    let t = Timeline::read(mcap, scn)?;
+    let mut md = format!(
+        "# Live run: {} ({})\n\nFrom `{}` ({} messages over {:.1} s).\n\n## Timeline (s from the first message)\n\n| event | t (s) | details |\n|---|---|---|\n",
+        scn.spec.name,
+        scn.spec.description,
+        mcap.display(),
+        t.messages,
+        t.duration_s
+    );
+    for e in &t.events {
+        md += &format!("| {} | {:.2} | {} |\n", e.what, e.t_s, e.details);
+    }
+    md += &format!(
+        "\n## Rates and latency\n\n| | |\n|---|---|\n| ObjectPoses from the camera | {:.1} Hz |\n| ObjectPoses from the simulated robot | {:.1} Hz |\n| HumanPosture | {:.2} Hz |\n| InterventionGoals | {:.1} Hz |\n| camera frame → first goal using it, p50 / p99 | {:.1} / {:.1} ms ({} frames) |\n",
+        t.camera_hz, t.robot_objects_hz, t.posture_hz, t.goals_hz, t.latency_ms[0], t.latency_ms[1], t.latency_frames
+    );
+    let mut summary = json!({
+        "scenario": scn.spec.name,
+        "messages": t.messages,
+        "duration_s": t.duration_s,
+        "events": t.events.iter().map(|e| json!({"event": e.what, "t_s": e.t_s, "details": e.details})).collect::<Vec<_>>(),
+        "camera_hz": t.camera_hz,
+        "robot_objects_hz": t.robot_objects_hz,
+        "posture_hz": t.posture_hz,
+        "goals_hz": t.goals_hz,
+        "frame_to_goal_ms_p50": t.latency_ms[0],
+        "frame_to_goal_ms_p99": t.latency_ms[1],
+    });
+    md += "\n## Predicted ergonomics (mean over the evaluated keyframes)\n\n| prediction | REBA − 1 | static effort (N·m)² | spine loading (N·m)² |\n|---|---|---|---|\n";
+    let mut rows = Vec::new();
+    if let Some(first) = t.first_valid_prediction.clone() {
+        let mut before = first[0].clone();
+        // Without the robot: the same measurement, every object where the camera first saw it.
+        before.objects.clone_from(&t.first_objects);
+        let none = scn.solve_method(&before, Method::NoIntervention, &MethodConfig::default())?;
+        rows.push((
+            "without the intervention (solved here from the first measurement)",
+            none.solver,
+            "prediction_without",
+        ));
+        rows.push((
+            "with the planned intervention (the first valid prediction)",
+            holding(scn, first, true)?,
+            "prediction_planned",
+        ));
+    }
+    if let Some(last) = t.last_prediction.clone() {
+        rows.push((
+            "after the run (the last prediction)",
+            holding(scn, last, !t.done)?,
+            "prediction_last",
+        ));
+    }
+    let mut metrics = Vec::new();
+    for (label, solver, stem) in &rows {
+        let m = solution_metrics(scn, solver).map_err(anyhow::Error::msg)?;
+        md += &format!(
+            "| {label} | {:.2} | {:.1} | {:.1} |\n",
+            m.reba_minus_1, m.static_effort_nm2, m.spine_loading_nm2
+        );
+        keyframes_picture(out, stem, label, scn, solver)?;
+        metrics.push(
+            json!({"prediction": label, "picture": format!("{stem}.png"), "reba_minus_1": m.reba_minus_1,
+            "static_effort_nm2": m.static_effort_nm2, "spine_loading_nm2": m.spine_loading_nm2}),
+        );
+    }
+    if rows.is_empty() {
+        md += "| (no feasible prediction was recorded) | | | |\n";
+    }
+    md += "\nPictures: ";
+    md += &rows
+        .iter()
+        .map(|(label, _, stem)| format!("[{label}]({stem}.png)"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    md += "\n";
+    summary["predictions"] = json!(metrics);
+    std::fs::write(out.join("report.md"), &md).with_context(|| format!("writing {}", out.display()))?;
+    std::fs::write(out.join("report.json"), serde_json::to_string_pretty(&summary)?)
+        .with_context(|| format!("writing {}", out.display()))?;
+    Ok(md)
+}

@@ -1,0 +1,164 @@
+//! The iceoryx2 side: [`record`] subscribes to every topic of `assist_msgs::services` and writes
+//! what arrives; [`replay`] publishes a file's ObjectPoses and HumanPosture at their recorded
+//! pace (stamped anew, `source_pid` kept so consumers still tell the camera from the simulated
+//! robot). Both run in the domain of the environment (`ASSIST_IOX2_PREFIX` / `ASSIST_IOX2_ROOT`)
+//! until their end, SIGINT or SIGTERM.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Result};
+use assist_ipc::{now_ns, Domain, TopicPublisher, TopicSubscriber};
+use assist_msgs::services;
+use assist_msgs::{HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotCommand, RobotState};
+
+use crate::file::{read_inputs, McapRecorder, RecordedInput};
+use crate::json;
+
+/// What [`record`] does.
+#[derive(Debug, Clone)]
+pub struct RecordOptions {
+    /// The MCAP file to write.
+    pub out: PathBuf,
+    /// Stop after this long (otherwise at SIGINT/SIGTERM).
+    pub duration: Option<Duration>,
+}
+
+/// What [`replay`] does.
+#[derive(Debug, Clone)]
+pub struct ReplayOptions {
+    /// The MCAP file to read.
+    pub input: PathBuf,
+    /// Start again at the end.
+    pub repeat: bool,
+}
+
+/// Records until the duration is over or a signal comes; returns the messages written per topic.
+pub fn record(opts: &RecordOptions) -> Result<BTreeMap<String, u64>> {
+    let domain = Domain::from_env()?;
+    let node = domain.node(&format!("assist-recorder-{}", std::process::id()))?;
+    let objects = TopicSubscriber::<ObjectPoses>::new(&node, services::OBJECT_POSES)?;
+    let posture = TopicSubscriber::<HumanPosture>::new(&node, services::HUMAN_POSTURE)?;
+    let prediction = TopicSubscriber::<Prediction>::new(&node, services::PREDICTION)?;
+    let goals = TopicSubscriber::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS)?;
+    let command = TopicSubscriber::<RobotCommand>::new(&node, services::ROBOT_COMMAND)?;
+    let state = TopicSubscriber::<RobotState>::new(&node, services::ROBOT_STATE)?;
+    let mut out = McapRecorder::create(&opts.out)?;
+    let started = Instant::now();
+    let mut failed: Option<anyhow::Error> = None;
+    // Every 5 ms: within the subscribers' buffers at the topics' rates (≤ 60 Hz each).
+    while node.wait(Duration::from_millis(5)).is_ok() {
+        if opts.duration.is_some_and(|d| started.elapsed() >= d) {
+            break;
+        }
+        let mut write = |topic: &str, type_name: &str, stamp_ns: u64, v: serde_json::Value| {
+            if failed.is_none() {
+                if let Err(e) = out.write(topic, type_name, now_ns(), stamp_ns, &v) {
+                    failed = Some(e);
+                }
+            }
+        };
+        objects.drain(|m| {
+            write(
+                services::OBJECT_POSES,
+                "assist::ObjectPoses",
+                m.header.stamp_ns,
+                json::object_poses(m),
+            )
+        })?;
+        posture.drain(|m| {
+            write(
+                services::HUMAN_POSTURE,
+                "assist::HumanPosture",
+                m.header.stamp_ns,
+                json::human_posture(m),
+            )
+        })?;
+        prediction.drain(|m| {
+            write(
+                services::PREDICTION,
+                "assist::Prediction",
+                m.header.stamp_ns,
+                json::prediction(m),
+            )
+        })?;
+        goals.drain(|m| {
+            write(
+                services::INTERVENTION_GOALS,
+                "assist::InterventionGoals",
+                m.header.stamp_ns,
+                json::intervention_goals(m),
+            )
+        })?;
+        command.drain(|m| {
+            write(
+                services::ROBOT_COMMAND,
+                "assist::RobotCommand",
+                m.header.stamp_ns,
+                json::robot_command(m),
+            )
+        })?;
+        state.drain(|m| {
+            write(
+                services::ROBOT_STATE,
+                "assist::RobotState",
+                m.header.stamp_ns,
+                json::robot_state(m),
+            )
+        })?;
+        if let Some(e) = failed {
+            return Err(e);
+        }
+    }
+    out.finish()
+}
+
+/// Replays the file's sensor messages until its end (or forever with `repeat`), a signal, or an
+/// error; returns the messages sent.
+pub fn replay(opts: &ReplayOptions) -> Result<u64> {
+    let inputs = read_inputs(&opts.input)?;
+    let Some(&(t0, _)) = inputs.first() else {
+        bail!(
+            "{}: no ObjectPoses or HumanPosture to replay",
+            opts.input.display()
+        );
+    };
+    let domain = Domain::from_env()?;
+    let node = domain.node(&format!("assist-replay-{}", std::process::id()))?;
+    let mut objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES)?;
+    let mut posture = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE)?;
+    let mut sent = 0u64;
+    loop {
+        let start = Instant::now();
+        for (t, input) in &inputs {
+            let due = Duration::from_nanos(t - t0);
+            while start.elapsed() < due {
+                if node
+                    .wait((due - start.elapsed()).min(Duration::from_millis(5)))
+                    .is_err()
+                {
+                    return Ok(sent);
+                }
+            }
+            match input {
+                RecordedInput::Objects(m) => {
+                    let mut m = *m;
+                    m.header.seq = objects.next_seq();
+                    m.header.stamp_ns = now_ns();
+                    objects.send(&m)?;
+                }
+                RecordedInput::Posture(m) => {
+                    let mut m = *m;
+                    m.header.seq = posture.next_seq();
+                    m.header.stamp_ns = now_ns();
+                    posture.send(&m)?;
+                }
+            }
+            sent += 1;
+        }
+        if !opts.repeat {
+            return Ok(sent);
+        }
+    }
+}

@@ -1,0 +1,579 @@
+//! The daemon set end to end (issue 9), as `assistctl up` starts it from calibration/daemons.toml
+//! but in a private iceoryx2 domain and folder: the simulated camera, the skeleton adapter on a
+//! synthetic Kinect recording of the pour task, the solver on linear_pour_live, the robot adapter
+//! with its simulated robot and journal. Measured and asserted: every daemon alive; ObjectPoses
+//! from the camera ≥ 20 Hz and HumanPosture at 5 Hz; the first valid goal within 2 s of the inputs
+//! starting; solver iteration p99 ≤ 50 ms; the robot executes the goal (one RobotCommand), the
+//! camera then sees the glass at the target and the solver's prediction has it there; the mean
+//! REBA of the predicted keyframes afterwards is ≤ the no-intervention prediction's. Then each
+//! daemon is killed with SIGKILL in turn: the others keep their pids, the killed one comes back
+//! (a new pid, no dead node left), resumes its output, and the goal is never executed again.
+//! Meanwhile `assistctl record` writes every topic to MCAP; the file is read back, and its inputs
+//! replayed by `assistctl replay` to a solver in a fresh domain make it emit a valid goal again.
+//! Bounded to 90 s.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use assist_e2e::{terminate, Guarded, TestDomain};
+use assist_ergonomics::reba::RebaConfig;
+use assist_ergonomics::reba_angles::{reba_score, PostureContext};
+use assist_ipc::{query_status, Domain, Ipc, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
+use assist_model::{forward_kinematics, update_frame_placements, Data};
+use assist_msgs::services::{self, daemons};
+use assist_msgs::{HumanPosture, InterventionGoal, InterventionGoals, ObjectPoses, Prediction, RobotCommand};
+use assist_scenario::inputs::pose_of;
+use assist_scenario::{Method, MethodConfig, Scenario};
+use assist_tcc::state::KeyframeState;
+use iceoryx2::prelude::Node;
+use nalgebra::Vector3;
+
+const SCENARIO: &str = "linear_pour_live";
+const DAEMONS: [&str; 4] = [
+    daemons::MARKER_DETECTOR,
+    daemons::SKELETON_ADAPTER,
+    daemons::TCC_SOLVER,
+    daemons::ROBOT_ADAPTER,
+];
+
+/// The test's daemon-set configuration: calibration/daemons.toml's daemons with paths into `dir`.
+fn write_config(dir: &Path, cal: &Path, kinect: &Path) -> PathBuf {
+    let (d, c, k) = (dir.display(), cal.display(), kinect.display());
+    let text = format!(
+        "log_dir = \"{d}/logs\"\nrun_dir = \"{d}/run\"\nrestart_delay_s = 0.5\nstop_grace_s = 5.0\n\n\
+         [[daemon]]\nname = \"marker-detector\"\nargs = [\"--calibration\", \"{c}\", \"run\", \"--simulate\", \"{SCENARIO}\"]\n\n\
+         [[daemon]]\nname = \"skeleton-adapter\"\nargs = [\"--calibration\", \"{c}\", \"run\", \"--input\", \"{k}\", \"--loop\"]\n\n\
+         [[daemon]]\nname = \"tcc-solver\"\nargs = [\"--calibration\", \"{c}\", \"run\", \"--scenario\", \"{SCENARIO}\"]\n\n\
+         [[daemon]]\nname = \"robot-adapter\"\nargs = [\"--calibration\", \"{c}\", \"--scenario\", \"{SCENARIO}\", \"run\", \"--journal\", \"{d}/run/session/robot.journal\"]\n"
+    );
+    let path = dir.join("daemons.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// What the test hears on the topics.
+struct Ears {
+    objects: TopicSubscriber<ObjectPoses>,
+    posture: TopicSubscriber<HumanPosture>,
+    goals: TopicSubscriber<InterventionGoals>,
+    predictions: TopicSubscriber<Prediction>,
+    commands: TopicSubscriber<RobotCommand>,
+    /// Arrival times of the camera's ObjectPoses and of HumanPosture, and the camera's newest
+    /// pose of the glass.
+    camera_at: Vec<Instant>,
+    posture_at: Vec<Instant>,
+    camera_glass: Option<Vector3<f64>>,
+    /// The simulated robot's newest pose of the glass.
+    robot_glass: Option<Vector3<f64>>,
+    first_valid_goal: Option<(Instant, InterventionGoal)>,
+    /// The newest valid goal before the first RobotCommand.
+    commanded_goal: Option<InterventionGoal>,
+    commands_seen: Vec<RobotCommand>,
+    prediction: Option<Box<Prediction>>,
+}
+
+impl Ears {
+    fn new(node: &Node<Ipc>) -> Self {
+        Self {
+            objects: TopicSubscriber::new(node, services::OBJECT_POSES).unwrap(),
+            posture: TopicSubscriber::new(node, services::HUMAN_POSTURE).unwrap(),
+            goals: TopicSubscriber::new(node, services::INTERVENTION_GOALS).unwrap(),
+            predictions: TopicSubscriber::new(node, services::PREDICTION).unwrap(),
+            commands: TopicSubscriber::new(node, services::ROBOT_COMMAND).unwrap(),
+            camera_at: Vec::new(),
+            posture_at: Vec::new(),
+            camera_glass: None,
+            robot_glass: None,
+            first_valid_goal: None,
+            commanded_goal: None,
+            commands_seen: Vec::new(),
+            prediction: None,
+        }
+    }
+
+    /// Drains every topic; the pids tell the camera's ObjectPoses from the simulated robot's.
+    fn listen(&mut self, camera_pid: u32, robot_pid: u32) {
+        let now = Instant::now();
+        let glass_of = |m: &ObjectPoses| {
+            m.objects[..m.count as usize]
+                .iter()
+                .find(|o| o.name.as_str() == Some("glass"))
+                .map(|g| Vector3::from(g.pose.position_m))
+        };
+        let (at, camera, robot) = (&mut self.camera_at, &mut self.camera_glass, &mut self.robot_glass);
+        self.objects
+            .drain(|m| {
+                if m.source_pid == camera_pid {
+                    at.push(now);
+                    *camera = glass_of(m).or(*camera);
+                } else if m.source_pid == robot_pid {
+                    *robot = glass_of(m).or(*robot);
+                }
+            })
+            .unwrap();
+        let at = &mut self.posture_at;
+        self.posture.drain(|_| at.push(now)).unwrap();
+        let (first, commanded, no_command) = (
+            &mut self.first_valid_goal,
+            &mut self.commanded_goal,
+            self.commands_seen.is_empty(),
+        );
+        self.goals
+            .drain(|g| {
+                if g.count > 0 && g.goals[0].valid == 1 {
+                    first.get_or_insert((now, g.goals[0]));
+                    if no_command {
+                        *commanded = Some(g.goals[0]);
+                    }
+                }
+            })
+            .unwrap();
+        let seen = &mut self.commands_seen;
+        self.commands.drain(|c| seen.push(*c)).unwrap();
+        let latest = &mut self.prediction;
+        self.predictions.drain(|p| *latest = Some(Box::new(*p))).unwrap();
+    }
+}
+
+/// The daemons' logs, for a failure message.
+fn logs(dir: &Path, daemons: &[&str]) -> String {
+    daemons
+        .iter()
+        .map(|d| {
+            let path = dir.join("logs").join(format!("{d}.log"));
+            format!(
+                "--- {d}.log\n{}",
+                std::fs::read_to_string(&path).unwrap_or_default()
+            )
+        })
+        .collect()
+}
+
+/// Messages per second in `times` after `from`.
+fn rate_hz(times: &[Instant], from: Instant) -> f64 {
+    let t: Vec<&Instant> = times.iter().filter(|t| **t >= from).collect();
+    match (t.first(), t.last()) {
+        (Some(a), Some(b)) if t.len() > 1 => (t.len() - 1) as f64 / b.duration_since(**a).as_secs_f64(),
+        _ => 0.0,
+    }
+}
+
+/// Mean REBA score of the scenario's evaluated keyframes of `states`.
+fn mean_reba(scn: &Scenario, states: &[KeyframeState]) -> f64 {
+    let model = &scn.scene.subject.model;
+    let mut data = Data::new(model);
+    let context = PostureContext {
+        left_arm_supported: scn.scene.subject.profile.cane.is_some(),
+        ..PostureContext::default()
+    };
+    let total: f64 = scn
+        .evaluated
+        .iter()
+        .map(|&k| {
+            forward_kinematics(model, &mut data, &states[k].human_q).unwrap();
+            update_frame_placements(model, &mut data);
+            f64::from(
+                reba_score(model, &data, &context, &RebaConfig::default())
+                    .unwrap()
+                    .reba,
+            )
+        })
+        .sum();
+    total / scn.evaluated.len() as f64
+}
+
+/// The keyframe states of a Prediction message.
+fn states_of(p: &Prediction, template: &KeyframeState) -> Vec<KeyframeState> {
+    p.keyframes[..p.n_keyframes as usize]
+        .iter()
+        .map(|k| KeyframeState {
+            human_q: k.human_q[..p.nq as usize].to_vec(),
+            robot_q: k.robot_q[..p.robot_nq as usize].to_vec(),
+            objects: (0..template.objects.len())
+                .map(|o| pose_of(&k.objects[o]).unwrap())
+                .collect(),
+        })
+        .collect()
+}
+
+fn pids(node: &Node<Ipc>) -> Vec<Option<u32>> {
+    DAEMONS
+        .iter()
+        .map(|d| {
+            query_status(node, d, Duration::from_millis(300))
+                .ok()
+                .flatten()
+                .map(|s| s.pid)
+        })
+        .collect()
+}
+
+/// The set started by `assistctl up`; stopped when dropped (also when an assertion fails).
+struct DaemonSet {
+    config: PathBuf,
+    prefix: String,
+    root: String,
+}
+
+impl DaemonSet {
+    fn run(&self, command: &str) -> std::process::Output {
+        Command::new(assist_e2e::workspace_binary("assistctl"))
+            .arg(command)
+            .arg("--config")
+            .arg(&self.config)
+            .env(PREFIX_ENV, &self.prefix)
+            .env(ROOT_ENV, &self.root)
+            .output()
+            .unwrap()
+    }
+
+    fn ctl(&self, command: &str) {
+        let out = self.run(command);
+        assert!(
+            out.status.success(),
+            "assistctl {command}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
+impl Drop for DaemonSet {
+    fn drop(&mut self) {
+        let _ = self.run("down");
+    }
+}
+
+#[test]
+fn the_daemon_set_closes_the_loop_and_survives_sigkill_of_each_daemon() {
+    let deadline = Instant::now() + Duration::from_secs(90);
+    // Killing daemons makes iceoryx2 warn (at length) about the dead nodes it cleans: expected here.
+    iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
+    let repo = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .canonicalize()
+        .unwrap();
+    let cal = repo.join("calibration");
+    let dir = std::env::temp_dir().join(format!("assist-dset-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let kinect = dir.join("kinect.json");
+    // The person stands still for the whole test (the robot acts while they wait).
+    let made = Command::new(assist_e2e::workspace_binary("skeleton-adapter"))
+        .arg("--calibration")
+        .arg(&cal)
+        .args(["synthesize", "--scenario", SCENARIO, "--hold-s", "120", "--out"])
+        .arg(&kinect)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let config = write_config(&dir, &cal, &kinect);
+    let dom = TestDomain::new("dset");
+    let set = DaemonSet {
+        config,
+        prefix: dom.prefix.clone(),
+        root: dom.root_str(),
+    };
+    set.ctl("up");
+    let mcap = dir.join("run.mcap");
+    let mut recorder = Guarded(
+        Command::new(assist_e2e::workspace_binary("assistctl"))
+            .args(["record", "--out"])
+            .arg(&mcap)
+            .env(PREFIX_ENV, &dom.prefix)
+            .env(ROOT_ENV, dom.root_str())
+            .spawn()
+            .unwrap(),
+    );
+    let scn = Scenario::load_named(&cal, SCENARIO).unwrap();
+    let glass = scn.names.iter().position(|n| n == "glass").unwrap();
+    {
+        let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
+        let node = domain.node("dset-test").unwrap();
+        let mut ears = Ears::new(&node);
+        let started = loop {
+            let p = pids(&node);
+            if p.iter().all(Option::is_some) {
+                break p.into_iter().map(Option::unwrap).collect::<Vec<u32>>();
+            }
+            assert!(Instant::now() < deadline, "not every daemon answered: {p:?}");
+        };
+        // Until the robot has completed the goal.
+        loop {
+            ears.listen(started[0], started[3]);
+            let st = query_status(&node, daemons::ROBOT_ADAPTER, Duration::from_millis(200)).unwrap();
+            if st.is_some_and(|s| s.robot.completed >= 1) {
+                break;
+            }
+            assert!(Instant::now() < deadline, "the robot did not complete a goal");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let inputs_started = ears.camera_at[0].max(ears.posture_at[0]);
+        let (goal_at, goal) = ears.first_valid_goal.expect("a valid goal");
+        let latency = goal_at.duration_since(inputs_started);
+        let (camera_hz, posture_hz) = (
+            rate_hz(&ears.camera_at, inputs_started),
+            rate_hz(&ears.posture_at, inputs_started + Duration::from_secs(1)),
+        );
+        let solver = query_status(&node, daemons::TCC_SOLVER, Duration::from_millis(300))
+            .unwrap()
+            .unwrap();
+        eprintln!(
+            "camera ObjectPoses {camera_hz:.1} Hz, HumanPosture {posture_hz:.2} Hz, first valid goal {:.2} s after \
+             the inputs started, solver iteration p50 {:.2} ms p99 {:.2} ms",
+            latency.as_secs_f64(),
+            solver.iteration_ms_p50,
+            solver.iteration_ms_p99
+        );
+        assert!(camera_hz >= 20.0, "camera ObjectPoses at {camera_hz:.1} Hz");
+        assert!(
+            (posture_hz - 5.0).abs() < 0.5,
+            "HumanPosture at {posture_hz:.2} Hz"
+        );
+        assert!(
+            latency <= Duration::from_secs(2),
+            "first valid goal after {latency:?}"
+        );
+        assert!(
+            solver.iteration_ms_p99 <= 50.0,
+            "iteration p99 {} ms",
+            solver.iteration_ms_p99
+        );
+        assert_eq!(ears.commands_seen.len(), 1, "one command");
+        assert_eq!(ears.commands_seen[0].goal_id, goal.id);
+
+        // The robot put the glass at the goal's target; the camera sees it there, and the solver
+        // predicts with it there.
+        let commanded = ears.commanded_goal.expect("a valid goal before the command");
+        assert_eq!(commanded.id, goal.id);
+        let goal_target = Vector3::from(ears.commands_seen[0].target.position_m);
+        // The command's target is the goal's (the solver refines it while the robot plans).
+        let drift = (goal_target - Vector3::from(commanded.target.position_m)).norm();
+        assert!(drift < 0.05, "the command's target is {drift} m from the goal's");
+        let target = loop {
+            ears.listen(started[0], started[3]);
+            if let Some(g) = ears.robot_glass {
+                break g;
+            }
+            assert!(
+                Instant::now() < deadline,
+                "the simulated robot did not report the glass"
+            );
+        };
+        assert!(
+            (target - goal_target).norm() < 0.005,
+            "placed at {target:?}, goal {goal_target:?}"
+        );
+        let fed_back = loop {
+            ears.listen(started[0], started[3]);
+            let p = ears
+                .prediction
+                .as_ref()
+                .map(|p| Vector3::from(p.keyframes[0].objects[glass].position_m));
+            let seen = ears.camera_glass.is_some_and(|g| (g - target).norm() < 0.01);
+            if let (true, Some(p)) = (seen, p) {
+                if (p - target).norm() < 0.01 {
+                    break p;
+                }
+            }
+            assert!(
+                Instant::now() < deadline,
+                "the moved glass did not come back through the camera: placed at {target:?}, the camera sees it at \
+                 {:?}, the solver at {p:?}\n{}",
+                ears.camera_glass,
+                logs(&dir, &["marker-detector", "robot-adapter"])
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        };
+        eprintln!("glass target {target:?}, seen by the camera and the solver at {fed_back:?}");
+
+        // Predicted REBA now (with the glass moved) against the no-intervention prediction from
+        // the same measurement with the glass where it was.
+        // The solver re-converges on the moved glass (the no-intervention prediction from now on).
+        let p = loop {
+            ears.listen(started[0], started[3]);
+            if let Some(p) = ears.prediction.take().filter(|p| p.max_error_ratio <= 1.0) {
+                break p;
+            }
+            assert!(Instant::now() < deadline, "no feasible prediction after the move");
+            std::thread::sleep(Duration::from_millis(50));
+        };
+        let template = scn.measured_state(vec![0.0; p.nq as usize]);
+        let after_states = states_of(&p, &template);
+        let mut before = after_states[0].clone();
+        before.objects[glass] = scn.measured_objects[glass];
+        let none = scn
+            .solve_method(&before, Method::NoIntervention, &MethodConfig::default())
+            .unwrap();
+        let (reba_after, reba_before) = (
+            mean_reba(&scn, &after_states),
+            mean_reba(&scn, none.solver.states()),
+        );
+        eprintln!("mean REBA of the evaluated keyframes: {reba_after:.2} after the intervention, {reba_before:.2} without");
+        assert!(reba_after <= reba_before);
+
+        // Faults: SIGKILL each daemon in turn.
+        let mut current = started.clone();
+        for (i, daemon) in DAEMONS.iter().enumerate() {
+            assert!(Command::new("kill")
+                .args(["-KILL", &current[i].to_string()])
+                .status()
+                .unwrap()
+                .success());
+            let new_pid = loop {
+                let p = pids(&node);
+                if let Some(pid) = p[i].filter(|&p| p != current[i]) {
+                    for (j, other) in p.iter().enumerate().filter(|&(j, _)| j != i) {
+                        assert_eq!(*other, Some(current[j]), "{} kept running", DAEMONS[j]);
+                    }
+                    break pid;
+                }
+                assert!(Instant::now() < deadline, "{daemon} was not restarted");
+                std::thread::sleep(Duration::from_millis(100));
+            };
+            current[i] = new_pid;
+            let nodes = domain.list_nodes().unwrap();
+            assert!(
+                !nodes.iter().any(|n| n.name == *daemon && !n.alive),
+                "{daemon}'s dead node cleaned"
+            );
+            // It resumes: its output (or, for the robot adapter, its status) comes again.
+            let resumed_from = Instant::now();
+            loop {
+                ears.listen(current[0], current[3]);
+                let st = query_status(&node, daemon, Duration::from_millis(300)).unwrap();
+                let resumed = match i {
+                    0 => {
+                        ears.camera_at.last().is_some_and(|t| *t > resumed_from)
+                            && ears.camera_glass.is_some_and(|g| (g - target).norm() < 0.01)
+                    }
+                    1 => ears.posture_at.last().is_some_and(|t| *t > resumed_from),
+                    2 => {
+                        st.is_some_and(|s| s.iterations > 0)
+                            && ears.prediction.as_ref().is_some_and(|p| p.header.stamp_ns > 0)
+                    }
+                    _ => st.is_some(),
+                };
+                if resumed {
+                    break;
+                }
+                assert!(Instant::now() < deadline, "{daemon} did not resume");
+                std::thread::sleep(Duration::from_millis(50));
+            }
+            eprintln!("{daemon}: killed, restarted as pid {new_pid}, resumed");
+        }
+        // The restarted robot adapter knows the goal is done (its journal), and nothing moves again.
+        std::thread::sleep(Duration::from_secs(2));
+        ears.listen(current[0], current[3]);
+        assert_eq!(ears.commands_seen.len(), 1, "the goal was executed exactly once");
+        let goals = query_status(&node, daemons::TCC_SOLVER, Duration::from_millis(300))
+            .unwrap()
+            .unwrap();
+        assert_eq!(
+            goals.goals[0].done, 1,
+            "the restarted solver knows the goal is done"
+        );
+    }
+    assert!(
+        terminate(&mut recorder.0, Duration::from_secs(10)).success(),
+        "the recorder stops on SIGTERM"
+    );
+    set.ctl("down");
+    drop(set);
+    check_recording(&mcap, &cal, deadline);
+    assert!(
+        dom.leftovers().is_empty(),
+        "shared memory left: {:?}",
+        dom.leftovers()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    eprintln!(
+        "whole run {:.1} s",
+        90.0 - deadline.saturating_duration_since(Instant::now()).as_secs_f64()
+    );
+}
+
+/// The recording holds every topic; replayed (`assistctl replay`) to a lone solver in a fresh
+/// domain it gives that solver its inputs and a valid goal within 2 s.
+fn check_recording(mcap: &Path, cal: &Path, deadline: Instant) {
+    let messages = assist_record::read_messages(mcap).unwrap();
+    let count = |topic: &str| messages.iter().filter(|m| m.topic == topic).count();
+    for topic in [
+        services::OBJECT_POSES,
+        services::HUMAN_POSTURE,
+        services::PREDICTION,
+        services::INTERVENTION_GOALS,
+        services::ROBOT_STATE,
+    ] {
+        assert!(count(topic) > 10, "{topic}: {} messages recorded", count(topic));
+    }
+    assert_eq!(count(services::ROBOT_COMMAND), 1, "one command recorded");
+    let inputs = assist_record::read_inputs(mcap).unwrap();
+    eprintln!(
+        "recorded {} messages, {} of them inputs",
+        messages.len(),
+        inputs.len()
+    );
+
+    let dom = TestDomain::new("drep");
+    let spawn = |args: &[&str], bin: &str| {
+        Guarded(
+            Command::new(assist_e2e::workspace_binary(bin))
+                .args(args)
+                .env(PREFIX_ENV, &dom.prefix)
+                .env(ROOT_ENV, dom.root_str())
+                .spawn()
+                .unwrap(),
+        )
+    };
+    let cal_arg = cal.display().to_string();
+    let mut solver = spawn(
+        &["--calibration", &cal_arg, "run", "--scenario", SCENARIO],
+        "tcc-solver",
+    );
+    {
+        let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
+        let node = domain.node("drep-test").unwrap();
+        let goals = TopicSubscriber::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS).unwrap();
+        while query_status(&node, daemons::TCC_SOLVER, Duration::from_millis(300))
+            .unwrap()
+            .is_none()
+        {
+            assert!(Instant::now() < deadline, "the replay's solver did not come up");
+        }
+        let mcap_arg = mcap.display().to_string();
+        let mut replay = spawn(&["replay", "--mcap", &mcap_arg], "assistctl");
+        let started = Instant::now();
+        let mut valid = None;
+        while valid.is_none() {
+            goals
+                .drain(|g| {
+                    if g.count > 0 && g.goals[0].valid == 1 {
+                        valid = Some(started.elapsed());
+                    }
+                })
+                .unwrap();
+            assert!(
+                Instant::now() < deadline,
+                "no valid goal from the replayed inputs"
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let st = query_status(&node, daemons::TCC_SOLVER, Duration::from_millis(300))
+            .unwrap()
+            .unwrap();
+        eprintln!(
+            "replay: a valid goal {:.2} s after the replay started ({} ObjectPoses, {} HumanPosture received)",
+            valid.unwrap().as_secs_f64(),
+            st.inputs[0].received,
+            st.inputs[1].received
+        );
+        assert!(valid.unwrap() <= Duration::from_secs(2));
+        assert!(terminate(&mut replay.0, Duration::from_secs(10)).success());
+    }
+    assert!(terminate(&mut solver.0, Duration::from_secs(10)).success());
+    assert!(
+        dom.leftovers().is_empty(),
+        "shared memory left: {:?}",
+        dom.leftovers()
+    );
+}

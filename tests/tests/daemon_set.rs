@@ -411,6 +411,8 @@ fn the_daemon_set_closes_the_loop_and_survives_sigkill_of_each_daemon() {
         eprintln!("mean REBA of the evaluated keyframes: {reba_after:.2} after the intervention, {reba_before:.2} without");
         assert!(reba_after <= reba_before);
 
+        bad_input(&node, &scn);
+
         // Faults: SIGKILL each daemon in turn.
         let mut current = started.clone();
         for (i, daemon) in DAEMONS.iter().enumerate() {
@@ -492,6 +494,68 @@ fn the_daemon_set_closes_the_loop_and_survives_sigkill_of_each_daemon() {
     );
 }
 
+/// Garbage on the topics while the set runs — a NaN object pose, a posture of a wrong schema
+/// version, a goal with a NaN target — is counted as rejected by the daemons that read it (with
+/// the reason as their last error), nothing is executed, and every daemon keeps running.
+fn bad_input(node: &Node<Ipc>, scn: &Scenario) {
+    let status = |d: &str| {
+        query_status(node, d, Duration::from_millis(300))
+            .unwrap()
+            .unwrap()
+    };
+    let rejected = |d: &str| status(d).inputs.map(|i| i.rejected);
+    let (solver_before, robot_before) = (rejected(daemons::TCC_SOLVER), rejected(daemons::ROBOT_ADAPTER));
+    let objects = assist_ipc::TopicPublisher::<ObjectPoses>::new(node, services::OBJECT_POSES).unwrap();
+    let posture = assist_ipc::TopicPublisher::<HumanPosture>::new(node, services::HUMAN_POSTURE).unwrap();
+    let goals =
+        assist_ipc::TopicPublisher::<InterventionGoals>::new(node, services::INTERVENTION_GOALS).unwrap();
+    let mut m = assist_e2e::object_poses_msg(scn, 1, None);
+    m.objects[0].pose.position_m[0] = f64::NAN;
+    objects.send(&m).unwrap();
+    let mut p = assist_e2e::posture_msg(&[0.0; 47], 1);
+    p.header.schema_version += 1;
+    posture.send(&p).unwrap();
+    let mut target = scn.measured_objects[0];
+    target.translation.x = f64::NAN;
+    goals
+        .send(&assist_e2e::glass_goal_msg(99, &target, true, 1))
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    let (solver_after, robot_after) = (rejected(daemons::TCC_SOLVER), rejected(daemons::ROBOT_ADAPTER));
+    eprintln!("bad input: solver rejected {solver_before:?} -> {solver_after:?}, robot adapter {robot_before:?} -> {robot_after:?}");
+    assert_eq!(
+        solver_after[0],
+        solver_before[0] + 1,
+        "the solver counts the NaN pose"
+    );
+    assert_eq!(
+        solver_after[1],
+        solver_before[1] + 1,
+        "the solver counts the wrong schema"
+    );
+    assert!(
+        robot_after[0] > robot_before[0],
+        "the robot adapter counts the NaN goal"
+    );
+    assert!(
+        robot_after[1] > robot_before[1],
+        "the robot adapter counts the NaN pose"
+    );
+    let why = assist_msgs::text_of(&status(daemons::ROBOT_ADAPTER).last_error);
+    assert!(
+        why.to_lowercase().contains("nan") || why.contains("finite"),
+        "the reason: {why}"
+    );
+    for d in DAEMONS {
+        assert!(
+            query_status(node, d, Duration::from_millis(300))
+                .unwrap()
+                .is_some(),
+            "{d} still serves"
+        );
+    }
+}
+
 /// The recording holds every topic; replayed (`assistctl replay`) to a lone solver in a fresh
 /// domain it gives that solver its inputs and a valid goal within 2 s.
 fn check_recording(mcap: &Path, cal: &Path, deadline: Instant) {
@@ -507,12 +571,14 @@ fn check_recording(mcap: &Path, cal: &Path, deadline: Instant) {
         assert!(count(topic) > 10, "{topic}: {} messages recorded", count(topic));
     }
     assert_eq!(count(services::ROBOT_COMMAND), 1, "one command recorded");
-    let inputs = assist_record::read_inputs(mcap).unwrap();
+    let (inputs, skipped) = assist_record::read_inputs(mcap).unwrap();
     eprintln!(
-        "recorded {} messages, {} of them inputs",
+        "recorded {} messages, {} of them inputs; left out: {skipped:?}",
         messages.len(),
         inputs.len()
     );
+    // The NaN pose of `bad_input` was recorded as sent (null in JSON) and is left out of a replay.
+    assert_eq!(skipped.len(), 1, "{skipped:?}");
 
     let dom = TestDomain::new("drep");
     let spawn = |args: &[&str], bin: &str| {

@@ -74,6 +74,7 @@ pub fn write_report(mcap: &Path, scn: &Scenario, out: &Path) -> Result<String> {
         "goals_hz": t.goals_hz,
         "frame_to_goal_ms_p50": t.latency_ms[0],
         "frame_to_goal_ms_p99": t.latency_ms[1],
+        "frame_to_goal_frames": t.latency_frames,
     });
     md += "\n## Predicted ergonomics (mean over the evaluated keyframes)\n\n| prediction | REBA − 1 | static effort (N·m)² | spine loading (N·m)² |\n|---|---|---|---|\n";
     let mut rows = Vec::new();

@@ -141,28 +141,27 @@ pub fn read_messages(path: &Path) -> Result<Vec<Recorded>> {
 }
 
 /// The sensor messages (ObjectPoses, HumanPosture) of an MCAP file, with their log times (ns),
-/// in log-time order; other topics are skipped.
-pub fn read_inputs(path: &Path) -> Result<Vec<(u64, RecordedInput)>> {
+/// in log-time order; other topics are skipped. A sensor message that does not decode (garbage
+/// the daemons rejected live, e.g. a NaN pose, which JSON records as null) is left out and
+/// reported in the second list, naming the file, the topic and the log time.
+pub fn read_inputs(path: &Path) -> Result<(Vec<(u64, RecordedInput)>, Vec<String>)> {
     let mut out = Vec::new();
+    let mut skipped = Vec::new();
     for r in read_messages(path)? {
-        let what = || {
-            format!(
-                "{}: a {} message logged at {} ns",
+        let decoded = match r.topic.as_str() {
+            services::OBJECT_POSES => json::object_poses_from(&r.message).map(RecordedInput::Objects),
+            services::HUMAN_POSTURE => json::human_posture_from(&r.message).map(RecordedInput::Posture),
+            _ => continue,
+        };
+        match decoded {
+            Ok(input) => out.push((r.log_time_ns, input)),
+            Err(e) => skipped.push(format!(
+                "{}: the {} message logged at {} ns: {e:#}",
                 path.display(),
                 r.topic,
                 r.log_time_ns
-            )
-        };
-        let input = match r.topic.as_str() {
-            services::OBJECT_POSES => {
-                RecordedInput::Objects(json::object_poses_from(&r.message).with_context(what)?)
-            }
-            services::HUMAN_POSTURE => {
-                RecordedInput::Posture(json::human_posture_from(&r.message).with_context(what)?)
-            }
-            _ => continue,
-        };
-        out.push((r.log_time_ns, input));
+            )),
+        }
     }
-    Ok(out)
+    Ok((out, skipped))
 }

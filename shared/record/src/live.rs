@@ -117,7 +117,13 @@ pub fn record(opts: &RecordOptions) -> Result<BTreeMap<String, u64>> {
 /// Replays the file's sensor messages until its end (or forever with `repeat`), a signal, or an
 /// error; returns the messages sent.
 pub fn replay(opts: &ReplayOptions) -> Result<u64> {
-    let inputs = read_inputs(&opts.input)?;
+    let (inputs, skipped) = read_inputs(&opts.input)?;
+    if let Some(first) = skipped.first() {
+        eprintln!(
+            "replay: {} recorded message(s) do not decode and are left out; the first: {first}",
+            skipped.len()
+        );
+    }
     let Some(&(t0, _)) = inputs.first() else {
         bail!(
             "{}: no ObjectPoses or HumanPosture to replay",

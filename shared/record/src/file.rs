@@ -140,11 +140,14 @@ pub fn read_messages(path: &Path) -> Result<Vec<Recorded>> {
     Ok(out)
 }
 
+/// A recorded sensor message and its log time, ns since the Unix epoch.
+pub type TimedInput = (u64, RecordedInput);
+
 /// The sensor messages (ObjectPoses, HumanPosture) of an MCAP file, with their log times (ns),
 /// in log-time order; other topics are skipped. A sensor message that does not decode (garbage
 /// the daemons rejected live, e.g. a NaN pose, which JSON records as null) is left out and
 /// reported in the second list, naming the file, the topic and the log time.
-pub fn read_inputs(path: &Path) -> Result<(Vec<(u64, RecordedInput)>, Vec<String>)> {
+pub fn read_inputs(path: &Path) -> Result<(Vec<TimedInput>, Vec<String>)> {
     let mut out = Vec::new();
     let mut skipped = Vec::new();
     for r in read_messages(path)? {

@@ -8,5 +8,5 @@ pub mod file;
 pub mod json;
 pub mod live;
 
-pub use file::{read_inputs, read_messages, McapRecorder, Recorded, RecordedInput};
+pub use file::{read_inputs, read_messages, McapRecorder, Recorded, RecordedInput, TimedInput};
 pub use live::{record, replay, RecordOptions, ReplayOptions};

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Regenerates the benchmark reports under docs/bench/: model kinematics (against Pinocchio) and the
 # TCC solver (paper scenarios, scaling, sparse against dense), the IPC latency per message type,
-# retargeting, robot planning and marker detection.
+# retargeting, robot planning, marker detection, the linear pour in CasADi/IPOPT against ours, and
+# a 25 s live run of the daemon set (end-to-end latency); then docs/PERFORMANCE.md from all of them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 VENV="${ASSIST_VENV:-.venv}"
-cargo build --release -p assist-models -p tcc-solver -p ipc-bench -p skeleton-adapter -p robot-adapter -p marker-detector
+cargo build --release -p assist-models -p tcc-solver -p ipc-bench -p skeleton-adapter -p robot-adapter -p marker-detector -p assistctl
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 "$VENV/bin/python" scripts/pinocchio/bench_pin.py calibration/human_1.75m_75kg_male.urdf "$tmp/pin.json"
 target/release/assist-models bench --urdf calibration/human_1.75m_75kg_male.urdf --pinocchio-json "$tmp/pin.json" --out-dir docs/bench
@@ -20,3 +21,15 @@ if [ -f "$kinect" ]; then
 else
   echo "bench: SKIPPED the retargeting bench: $kinect is absent"
 fi
+scripts/casadi.sh docs/bench
+echo "bench: a 25 s live run of the daemon set (docs/bench/live/)"
+mkdir -p out/recordings docs/bench/live
+target/release/skeleton-adapter --calibration calibration synthesize --scenario linear_pour_live \
+    --out out/recordings/kinect.json
+target/release/assistctl down > /dev/null 2>&1 || true
+trap 'target/release/assistctl down; rm -rf "$tmp"' EXIT
+target/release/assistctl up
+target/release/assistctl record --out "$tmp/live.mcap" --seconds 25
+target/release/assistctl down
+target/release/tcc-solver --calibration calibration live-report --mcap "$tmp/live.mcap" --out docs/bench/live > /dev/null
+python3 scripts/performance.py

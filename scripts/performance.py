@@ -1,0 +1,437 @@
+#!/usr/bin/env python3
+"""Writes docs/PERFORMANCE.md from the bench outputs in docs/bench/ (called by scripts/bench.sh).
+
+Plain python3, standard library only. Every number in the report is read from a file (the bench
+JSONs, docs/bench/live/report.json when present, README.md's Results for the test-only figures,
+the paper for its own figures); a missing file gives "not measured (... absent)", not a failure.
+Usage: python3 scripts/performance.py [--bench-dir docs/bench] [--out docs/PERFORMANCE.md]
+"""
+import argparse
+import datetime
+import glob
+import json
+import os
+import re
+import statistics
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SPREAD_NONE = "median only; spread not recorded by the bench"
+GAPS = []  # (section, what is weak or missing), collected while writing the sections
+
+
+def rel(path):
+    return os.path.relpath(path, ROOT)
+
+
+def load(bench, name):
+    """(data, source line) or (None, reason) for docs/bench/NAME."""
+    path = os.path.join(bench, name)
+    if not os.path.isfile(path):
+        return None, "not measured (%s absent)" % rel(path)
+    mtime = datetime.date.fromtimestamp(os.path.getmtime(path)).isoformat()
+    with open(path, encoding="utf-8") as f:
+        return json.load(f), "Source: `%s` (written %s)." % (rel(path), mtime)
+
+
+def n(x):
+    """A number with 3-4 significant figures."""
+    if x is None:
+        return "–"
+    a = abs(x)
+    if a >= 100:
+        return "%.0f" % x
+    if a >= 10:
+        return "%.1f" % x
+    if a >= 1:
+        return "%.2f" % x
+    if a >= 0.01:
+        return "%.3f" % x
+    return "%.1e" % x
+
+
+def r(x):
+    return ("%.0f×" if x >= 100 else "%.1f×" if x >= 10 else "%.2f×") % x
+
+
+def ni(x):
+    return "%d" % x if float(x).is_integer() else n(x)
+
+
+def md_find(bench, name, pattern):
+    """A regex match in docs/bench/NAME (the benches' own prose), or None."""
+    path = os.path.join(bench, name)
+    return re.search(pattern, open(path, encoding="utf-8").read()) if os.path.isfile(path) else None
+
+
+def table(head, rows):
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(out) + "\n"
+
+
+def cpu():
+    """Model name, logical cores and clock of the machine writing the report."""
+    name, mhz = "unknown CPU", None
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                k, _, v = line.partition(":")
+                if k.strip() == "model name":
+                    name = v.strip()
+                elif k.strip() == "cpu MHz" and mhz is None:
+                    mhz = float(v)
+    except OSError:
+        pass
+    return name, os.cpu_count(), mhz
+
+
+def paper_figures(bench):
+    """The paper's per-iteration and convergence times and its CPU, from the paper (or solver.md)."""
+    texts = [(p, open(p, encoding="utf-8").read()) for p in sorted(glob.glob(os.path.join(ROOT, "..", "shared", "paper", "*.txt")))]
+    for path, t in texts:
+        it = re.search(r"iteration of the optimization takes about \$(\d+)-(\d+)\$~?msec,\s*leading to convergence in (\d+)-(\d+) seconds", t)
+        hw = re.search(r"Intel (Quad-Core i5) ([\d.]+) GHz", t)
+        if it and hw:
+            return dict(it=(float(it[1]), float(it[2])), conv=(float(it[3]) * 1e3, float(it[4]) * 1e3),
+                        cpu=hw[1], ghz=float(hw[2]), src="the paper (`%s`, Robot experiments; Implementation setup)" % os.path.basename(path))
+    md = os.path.join(bench, "solver.md")
+    if os.path.isfile(md):
+        m = re.search(r"paper reports (\d+)–(\d+) ms per iteration and (\d+)–(\d+) s to converge on a ([\d.]+) GHz (i5)", open(md, encoding="utf-8").read())
+        if m:
+            return dict(it=(float(m[1]), float(m[2])), conv=(float(m[3]) * 1e3, float(m[4]) * 1e3), cpu=m[6], ghz=float(m[5]),
+                        src="`%s` (the paper is absent)" % rel(md))
+    return None
+
+
+def readme_results():
+    """Test-only figures that README.md's Results quote (no JSON exists for them)."""
+    path = os.path.join(ROOT, "README.md")
+    t = open(path, encoding="utf-8").read() if os.path.isfile(path) else ""
+    t = re.sub(r"\s+", " ", t)
+    pin = re.search(r"Pinocchio cross-check .*? at (\d+) random configurations each agree to ≤ ([\d.e+-]+) \(tolerance ([\d.e+-]+)\)", t)
+    pupil = re.search(r"(\d+) tags on the pupil reference images in (\d+) image × setting cases, the same tags as pupil-apriltags and every corner within ([\d.e+-]+) px", t)
+    return pin, pupil
+
+
+def section_solver(bench, paper):
+    d, src = load(bench, "solver.json")
+    parts, psrc = load(bench, "solver_parts.json")
+    out = ["## 1. Solver\n"]
+    if d is None:
+        GAPS.append(("Solver", src))
+        return out + [src + "\n"], None
+    case = {(c["scenario"], c["backend"]): c for c in d}
+    out.append("Per case: every iteration of every sample timed (median and p90 over the pooled iterations); "
+               "time to converge is the median over the converged samples (%s). One thread.\n" % SPREAD_NONE)
+    rows, lp = [], case.get(("linear_pour", "sparse"))
+    for name in ("linear_pour", "tree_mug", "divergent_tree", "milk_mug"):
+        c = case.get((name, "sparse"))
+        if not c:
+            continue
+        ratio_it = "%s–%s" % (r(paper["it"][0] / c["iteration_ms_median"]), r(paper["it"][1] / c["iteration_ms_median"])) if paper else "–"
+        ratio_cv = "%s–%s" % (r(paper["conv"][0] / c["convergence_ms_median"]), r(paper["conv"][1] / c["convergence_ms_median"])) if paper else "–"
+        rows.append((name, c["keyframes"], c["branches"], c["variables"], c["rows"], "%s / %s" % (n(c["iteration_ms_median"]), n(c["iteration_ms_p90"])),
+                     n(c["convergence_ms_median"]), ni(c["iterations_to_converge"]), "%d/%d" % (c["converged"], c["samples"]), ratio_it, ratio_cv))
+    out.append("### The paper's scenarios against the paper's figures\n")
+    out.append(table(["scenario", "keyframes", "branches", "variables", "rows", "iteration ms median / p90", "converge ms (median only)",
+                      "iterations", "converged", "paper / ours, iteration", "paper / ours, converge"], rows))
+    out.append(src + (" Paper: %d–%d ms per iteration, %.0f–%.0f s to converge, from %s.\n" % (
+        paper["it"][0], paper["it"][1], paper["conv"][0] / 1e3, paper["conv"][1] / 1e3, paper["src"]) if paper else " Paper figures: not found.\n"))
+    name, cores, mhz = cpu()
+    if paper and lp:
+        clock = mhz / 1e3 if mhz else None
+        out.append("**Where we stand against the paper.** On the linear pour (the paper's live pour scenario) one iteration takes "
+                   "%s ms median (p90 %s) against the paper's %d–%d ms, and convergence %s ms against %.0f–%.0f s: %s–%s faster per "
+                   "iteration, %s–%s faster to converge. **This comparison is across machines and implementations**: the paper's figures "
+                   "were measured on a %s at %.1f GHz (Rcs, C++, in the interactive system), not here; ours on %s (%s logical cores%s). "
+                   "The paper does not state its problem size, nor what its iteration time includes. Its CPU has a %s higher clock "
+                   "(%.1f against %.2f GHz); clock is a poor proxy across CPU generations, so no correction is applied: there is no "
+                   "same-machine ratio against the paper.\n" % (
+                       n(lp["iteration_ms_median"]), n(lp["iteration_ms_p90"]), paper["it"][0], paper["it"][1], n(lp["convergence_ms_median"]),
+                       paper["conv"][0] / 1e3, paper["conv"][1] / 1e3, r(paper["it"][0] / lp["iteration_ms_median"]), r(paper["it"][1] / lp["iteration_ms_median"]),
+                       r(paper["conv"][0] / lp["convergence_ms_median"]), r(paper["conv"][1] / lp["convergence_ms_median"]), paper["cpu"], paper["ghz"],
+                       name, cores, ", %.2f GHz" % clock if clock else "", r(paper["ghz"] / clock) if clock else "(unknown)", paper["ghz"], clock or 0))
+    # Scaling in keyframes.
+    chains = sorted((c for c in d if re.fullmatch(r"linear_pour_chain\d+", c["scenario"])), key=lambda c: c["keyframes"])
+    if chains:
+        base = chains[0]["iteration_ms_median"] / chains[0]["keyframes"]
+        rows = [(c["scenario"], c["keyframes"], c["variables"], "%s / %s" % (n(c["iteration_ms_median"]), n(c["iteration_ms_p90"])),
+                 n(c["iteration_ms_median"] / c["keyframes"]), r(c["iteration_ms_median"] / c["keyframes"] / base), n(c["convergence_ms_median"]),
+                 ni(c["iterations_to_converge"]), "%d/%d" % (c["converged"], c["samples"]), n(c["evaluations_per_iteration"]), n(c["factorizations_per_iteration"]))
+                for c in chains]
+        out.append("### Scaling in keyframes (linear chains)\n")
+        out.append(table(["case", "keyframes", "variables", "iteration ms median / p90", "ms per keyframe per iteration", "per keyframe vs %d keyframes" % chains[0]["keyframes"],
+                          "converge ms (median only)", "iterations", "converged", "evaluations / it.", "factorisations / it."], rows))
+        out.append(src + "\n")
+        last = chains[-1]
+        worst = r(last["iteration_ms_median"] / last["keyframes"] / base)
+        GAPS.append(("Solver", "iteration time is not linear in keyframes: %s the per-keyframe cost at %d keyframes against %d (issue 3 open)" % (worst, last["keyframes"], chains[0]["keyframes"])))
+        work = md_find(bench, "solver.md", r"Per unit of work[^:]*: ([\d.]+) ms per keyframe at (\d+) keyframes, ([\d.]+) at (\d+) \(([\d.]+)×\)")
+        if work:
+            GAPS.append(("Solver", "per unit of work (evaluations + factorisations) an iteration costs %s ms per keyframe at %s keyframes and %s at %s "
+                         "(%s×, docs/bench/solver.md): the factorisation per keyframe grows with the chain" % work.groups()))
+        fail = [c for c in chains if c["converged"] < c["samples"]]
+        for c in fail:
+            GAPS.append(("Solver", "%s converged on %d of %d samples" % (c["scenario"], c["converged"], c["samples"])))
+        out.append("Not linear: an iteration costs %s per keyframe at %d keyframes what it costs at %d (1× would be linear), and "
+                   "convergence at %d keyframes takes %s ms, beyond the paper's %s s for its (smaller) problem.\n" % (
+                       worst, last["keyframes"], chains[0]["keyframes"], last["keyframes"], n(last["convergence_ms_median"]),
+                       "%.0f–%.0f" % (paper["conv"][0] / 1e3, paper["conv"][1] / 1e3) if paper else "?"))
+    if parts:
+        cols = ("kinematics_us", "rows_and_jacobian_us", "cost_and_gradient_us", "factorisation_us", "solve_us")
+        rows = [[p["keyframes"]] + [n(p[k]) for k in cols] + [n(p["factor_entries_per_keyframe"])] for p in parts]
+        out.append("Where an iteration's time goes, µs per keyframe (%s):\n\n" % SPREAD_NONE)
+        out.append(table(["keyframes", "kinematics", "rows + Jacobian", "cost + gradient", "factorisation", "solve", "factor entries per keyframe"], rows))
+        out.append(psrc + "\n")
+        fac = [p["factorisation_us"] for p in parts]
+        if any(b < a for a, b in zip(fac, fac[1:])):
+            GAPS.append(("Solver", "solver_parts.json is not monotone (factorisation per keyframe %s µs at %s keyframes): single unrepeated timings on a shared 2-core box" % (
+                " / ".join(n(x) for x in fac), " / ".join(str(p["keyframes"]) for p in parts))))
+    # Scaling in branches.
+    trees = sorted((c for c in d if re.fullmatch(r"linear_pour_tree\d+", c["scenario"])), key=lambda c: c["branches"])
+    if trees and chains:
+        b0 = chains[0]
+        rows = [(c["scenario"], c["branches"], c["keyframes"], "%s / %s" % (n(c["iteration_ms_median"]), n(c["iteration_ms_p90"])),
+                 n(c["iteration_ms_median"] / c["keyframes"]), r(c["iteration_ms_median"] / c["keyframes"] / (b0["iteration_ms_median"] / b0["keyframes"])),
+                 r(c["iteration_ms_median"] / b0["iteration_ms_median"]), n(c["convergence_ms_median"]), "%d/%d" % (c["converged"], c["samples"])) for c in [b0] + trees]
+        out.append("### Scaling in branches (trees of the linear pour)\n")
+        out.append(table(["case", "branches", "keyframes", "iteration ms median / p90", "ms per keyframe per iteration", "per keyframe vs 1 branch",
+                          "iteration vs 1 branch", "converge ms (median only)", "converged"], rows))
+        out.append(src + " The 1-branch row is %s.\n" % b0["scenario"])
+    # Sparse against dense.
+    de = case.get(("linear_pour", "dense"))
+    if lp and de:
+        out.append("### Sparse against dense on the same problem (linear_pour, same run)\n")
+        out.append(table(["backend", "samples", "iteration ms median / p90", "converge ms (median only)", "iterations", "converged"],
+                         [(c["backend"], c["samples"], "%s / %s" % (n(c["iteration_ms_median"]), n(c["iteration_ms_p90"])), n(c["convergence_ms_median"]),
+                           ni(c["iterations_to_converge"]), "%d/%d" % (c["converged"], c["samples"])) for c in (lp, de)]))
+        out.append(src + " Dense / sparse: %s per iteration, %s to converge. The dense case runs %d sampled base poses, the sparse %d (both seed 7), "
+                   "so the ratio is of medians over different sample counts.\n" % (r(de["iteration_ms_median"] / lp["iteration_ms_median"]),
+                                                                                    r(de["convergence_ms_median"] / lp["convergence_ms_median"]), de["samples"], lp["samples"]))
+    GAPS.append(("Solver", "dense against sparse is measured at 5 keyframes only (no dense scaling)"))
+    GAPS.append(("Solver", "convergence time has no spread (median over samples only); iteration time has a p90 but no lower percentile; no repeated bench runs"))
+    return out, lp
+
+
+def section_casadi(bench):
+    d, src = load(bench, "casadi.json")
+    out = ["## 2. A general NLP solver on the same problem (CasADi + IPOPT)\n"]
+    if d is None:
+        GAPS.append(("CasADi", src))
+        return out + [src + "\n"], None
+    rows, ratios, ok = [], [], 0
+    for s in d["samples"]:
+        o, i = s["ours"], s["ipopt"]
+        ratio = i["solve_ms"]["median"] / o["solve_ms"]["median"]
+        ratios.append(ratio)
+        ok += bool(i["success"])
+        rows.append((s["sample"], "%s (%s–%s)" % (n(o["solve_ms"]["median"]), n(o["solve_ms"]["min"]), n(o["solve_ms"]["max"])), o["iterations"],
+                     n(o["iterate_ms"]["median"] / o["iterations"]), "%s (%s–%s)" % (n(i["solve_ms"]["median"]), n(i["solve_ms"]["min"]), n(i["solve_ms"]["max"])),
+                     i["iterations"], n(i["solve_ms"]["median"] / i["iterations"]), r(ratio), i["status"], "%.4f / %.4f" % (o["c2"], i["c2"])))
+    out.append("Both solvers in the same invocation from the same initial guess (%s; CasADi %s, %s). Times: median (min–max) over %s repeats.\n" % (
+        d.get("date", "?"), d.get("casadi", "?"), d.get("machine", "?"), re.search(r"--repeats (\d+)", d.get("command", "")) and re.search(r"--repeats (\d+)", d["command"])[1] or "?"))
+    out.append(table(["sample", "ours ms", "ours iterations", "ours ms / iteration (median)", "IPOPT ms", "IPOPT iterations", "IPOPT ms / iteration (median)",
+                      "IPOPT / ours", "IPOPT status", "c₂ ours / IPOPT"], rows))
+    conv = sum(bool(s["ours"]["converged"]) for s in d["samples"])
+    med = statistics.median(ratios)
+    out.append(src + " Details, the formulation differences and IPOPT from our solution: `docs/bench/casadi.md`.\n")
+    out.append("**Where we stand.** IPOPT's solve takes %s ours (median of the per-sample ratios, range %s–%s, failed solves included); "
+               "IPOPT converged on %d of %d samples, ours on %d. The paper has no NLP-solver comparison. The time ratio mixes the algorithm with the "
+               "evaluation engine (CasADi's SX virtual machine against compiled Rust).\n" % (r(med), r(min(ratios)), r(max(ratios)), ok, len(ratios), conv))
+    return out, (med, min(ratios), max(ratios), ok, len(ratios), conv)
+
+
+def section_kinematics(bench, pin):
+    d, src = load(bench, "model.json")
+    out = ["## Kinematics against Pinocchio\n"]
+    if d is None:
+        GAPS.append(("Kinematics", src))
+        return out + [src + "\n"], None
+    names = {"fk": "FK (all joints)", "fk_two_hand_jacobians": "FK + both hand Jacobians", "fk_gravity": "FK + gravity torques"}
+    rows = [(names.get(x["operation"], x["operation"]), "%s [%s–%s]" % (n(x["ours_us_median"]), n(x["ours_us_min"]), n(x["ours_us_max"])),
+             n(x["pinocchio_python_us"]), r(x["ours_us_median"] / x["pinocchio_python_us"]), r(x["ours_us_min"] / x["pinocchio_python_us"])) for x in d["results"]]
+    out.append("%s DoF human model (`%s`), %d calls × %d repeats, one thread; ours median [min–max] µs per call over the repeats; Pinocchio %s through "
+               "its Python API in the same run, best of 5 runs (`scripts/pinocchio/bench_pin.py`): a single figure, no spread recorded.\n" % (
+                   d["dof"], d["model"], d["calls"], d["repeats"], d["pinocchio"]["version"]))
+    out.append(table(["operation", "ours µs", "Pinocchio Python µs (best of 5)", "ours median / Pinocchio", "ours min / Pinocchio (best vs best)"], rows))
+    out.append(src + "\n")
+    jac = next((x for x in d["results"] if x["operation"] == "fk_two_hand_jacobians"), None)
+    if jac and d.get("cpp_reference_us"):
+        out.append("Pinocchio's C++ loop was not timed in this run: the reference figure %s µs (FK + two hand Jacobians, 39-DoF humanoid, this machine, "
+                   "`../shared/reference/solver-peers.md`, via model.json `cpp_reference_us`) gives ours %s of it; **not a same-run ratio, and a different "
+                   "model** (ours %d DoF).\n" % (n(d["cpp_reference_us"]), r(jac["ours_us_median"] / d["cpp_reference_us"]), d["dof"]))
+        GAPS.append(("Kinematics", "no same-run timing against Pinocchio C++; the Python figure includes ~1 µs per returned Jacobian and is a best-of-5 (ours a median)"))
+    c, _ = load(bench, "casadi.json")
+    if pin:
+        out.append("Correctness (`scripts/pinocchio/check_models.py`, run by `scripts/test.sh`; quoted from README.md Results, no JSON): frame poses, frame Jacobians "
+                   "and gravity torques at %s random configurations each agree to ≤ %s (tolerance %s).\n" % (pin[1], pin[2], pin[3]))
+    if c:
+        fk = max(max(s["check_fk_vs_pinocchio_max_abs"].values()) for s in c["samples"])
+        out.append("On the CasADi export (docs/bench/casadi.json) our FK agrees with Pinocchio to %s (max abs over %d samples).\n" % (n(fk), len(c["samples"])))
+    out.append("**Where we stand.** The paper reports no kinematics timing (Rcs). Against Pinocchio's Python API we are at %s its time for "
+               "FK + both hand Jacobians (same run).\n" % (r(jac["ours_us_median"] / jac["pinocchio_python_us"]) if jac else "–"))
+    return out, jac and (jac["ours_us_median"], jac["pinocchio_python_us"])
+
+
+def section_perception(bench, pupil):
+    d, src = load(bench, "perception.json")
+    out = ["## AprilTag detection (against pupil-apriltags)\n"]
+    if pupil:
+        out.append("Correctness (`shared/perception/tests/detect.rs`, in CI; quoted from README.md Results, no JSON): %s tags on the pupil reference images "
+                   "in %s image × setting cases, the same tags as pupil-apriltags and every corner within %s px.\n" % (pupil[1], pupil[2], pupil[3]))
+    if d is None:
+        GAPS.append(("Perception", src))
+        return out + [src + "\n"], None
+    p = lambda k: "%s (%s–%s)" % (n(d[k]["median"]), n(d[k]["p10"]), n(d[k]["p90"]))
+    out.append("Rendered recording of the pour scene: %d frames, %d×%d px, %s tags per frame; median (p10–p90) over the frames of 3 passes.\n" % (
+        d["frames"], d["width"], d["height"], n(d["tags_per_frame"])))
+    out.append(table(["detection, 1 thread ms", "detection, 2 threads ms", "2 threads / 1 thread speed-up (same run)", "pipeline (detect + PnP + filter) ms",
+                      "daemon frame → ObjectPoses p50 / p99 ms"],
+                     [(p("detect_ms_1_thread"), p("detect_ms_2_threads"), r(d["two_thread_speedup"]), p("pipeline_ms_1_thread"),
+                       "%s / %s (%d frames)" % (n(d["daemon_latency_ms_p50"]), n(d["daemon_latency_ms_p99"]), d["daemon_frames"]))]))
+    out.append(src + "\n")
+    md = os.path.join(bench, "perception.md")
+    lib = re.search(r"libapriltag alone was measured at ([\d.]+)–([\d.]+) ms", open(md, encoding="utf-8").read()) if os.path.isfile(md) else None
+    if lib:
+        out.append("libapriltag alone on real 1280×720 images: %s–%s ms (from `docs/bench/perception.md`, after `../shared/reference/perception-opencv-apriltag.md`): "
+                   "a different run on different images, so no ratio is given; our 1-thread detection of rendered frames (%s ms) is slower than that.\n" % (
+                       lib[1], lib[2], n(d["detect_ms_1_thread"]["median"])))
+    GAPS.append(("Perception", "detection time is not compared with pupil-apriltags (or libapriltag) in the same run: pupil is compared for correctness only"))
+    GAPS.append(("Perception", "detection on the rendered frames is slower than libapriltag on real images (other run); one bench run, spread within it only"))
+    out.append("**Where we stand.** The paper detects fiducial markers but reports no detection time or rate.\n")
+    return out, d
+
+
+def section_ipc(bench):
+    d, src = load(bench, "ipc.json")
+    out = ["## IPC latency\n"]
+    if d is None:
+        GAPS.append(("IPC", src))
+        return out + [src + "\n"], None
+    out.append("One-way latency, publisher to a WaitSet subscriber in another process; per type p50, p99 and max over the messages of one run.\n")
+    out.append(table(["message", "payload bytes", "p50 µs", "p99 µs", "max µs", "received"],
+                     [(x["message"], x["payload_bytes"], n(x["p50_us"]), n(x["p99_us"]), n(x["max_us"]), x["received"]) for x in d]))
+    worst = max(x["p99_us"] for x in d)
+    out.append(src + "\n")
+    out.append("**Where we stand.** The paper reports no IPC figures and no peer transport was timed in this run; the worst p99 (%s µs) is %.1f %% of the solver daemon's default 50 ms tick (`--budget-ms`, README.md).\n" % (
+        n(worst), worst / 500.0))
+    GAPS.append(("IPC", "no peer transport measured in the same run; one run, no spread across runs"))
+    return out, (min(x["p50_us"] for x in d), max(x["p50_us"] for x in d), min(x["p99_us"] for x in d), worst)
+
+
+def section_skeleton(bench):
+    d, src = load(bench, "skeleton.json")
+    out = ["## Retargeting\n"]
+    if d is None:
+        GAPS.append(("Retargeting", src))
+        return out + [src + "\n"], None
+    t = md_find(bench, "skeleton.md", r"Target ≤ ([\d.]+) ms per frame \((\d+) Hz leaves (\d+) ms\)")
+    tgt, per = (float(t[1]), float(t[3])) if t else (None, None)
+    out.append(table(["frames fitted / read", "ms per frame median / p95", "joint residual median / p95 mm", "fitted stature m",
+                      "p95 / %s ms target (skeleton.md)" % ni(tgt), "median / %s ms frame period" % ni(per)],
+                     [("%d / %d" % (d["frames_fitted"], d["frames_read"]), "%s / %s" % (n(d["ms_per_frame"]), n(d["ms_per_frame_p95"])),
+                       "%s / %s" % (n(d["median_residual_mm"]), n(d["p95_residual_mm"])), n(d["fitted_stature_m"]), r(d["ms_per_frame_p95"] / tgt) if tgt else "–", "%.2f %%" % (100 * d["ms_per_frame"] / per) if per else "–")]))
+    out.append(src + " Spread: p95 over the frames of one pass.\n")
+    out.append("**Where we stand.** The paper tracks the person with the Azure Kinect at 5 Hz and gives no retargeting time; no peer retargeting was timed.\n")
+    GAPS.append(("Retargeting", "one pass over 90 frames, no repeated runs; no peer"))
+    return out, d
+
+
+def section_robot(bench):
+    d, src = load(bench, "robot.json")
+    out = ["## Robot planning\n"]
+    if d is None:
+        GAPS.append(("Robot", src))
+        return out + [src + "\n"], None
+    rep = d.get("plan_ms_median_per_repeat") or []
+    spread = "%s–%s over %d repeats" % (n(min(rep)), n(max(rep)), len(rep)) if rep else SPREAD_NONE
+    out.append(table(["goals planned", "plan ms median / p95 / max", "median per repeat (spread)", "push ms", "pick-and-place ms", "IK µs", "median plan / IK (same run)", "p95 / 20 ms target"],
+                     [("%d / %d" % (d["planned"], d["goals"]), "%s / %s / %s" % (n(d["plan_ms_median"]), n(d["plan_ms_p95"]), n(d["plan_ms_max"])), spread,
+                       n(d["push_ms_median"]) + " (median only)", n(d["pick_and_place_ms_median"]) + " (median only)", n(d["ik_us_median"]) + " (median only)",
+                       r(d["plan_in_ik_solves"]), r(d["plan_ms_p95"] / d["target_ms"]))]))
+    out.append(src + "\n")
+    if d["plan_ms_max"] > d["target_ms"]:
+        GAPS.append(("Robot", "worst plan %s ms exceeds the %s ms target (p95 %s ms within)" % (n(d["plan_ms_max"]), n(d["target_ms"]), n(d["plan_ms_p95"]))))
+    out.append("**Where we stand.** The paper omits continuous trajectories and reports no planning time; no peer planner was timed.\n")
+    return out, d
+
+
+def section_live(bench):
+    path = os.path.join(bench, "live", "report.json")
+    d, src = load(os.path.join(bench, "live"), "report.json")
+    out = ["## End to end: camera frame → the intervention goal that first uses it\n"]
+    if d is None:
+        GAPS.append(("End to end", src))
+        out.append(table(["p50 ms", "p99 ms"], [("not measured (%s absent)" % rel(path), "–")]))
+        return out + ["\n"], None
+    out.append(table(["scenario", "duration s", "frame → goal p50 ms", "frame → goal p99 ms", "camera Hz", "HumanPosture Hz", "goals Hz", "events"],
+                     [(d.get("scenario", "?"), n(d.get("duration_s")), n(d["frame_to_goal_ms_p50"]), n(d["frame_to_goal_ms_p99"]), n(d["camera_hz"]),
+                       n(d["posture_hz"]), n(d["goals_hz"]), len(d.get("events", [])))]))
+    out.append(src + " p50/p99 over the camera frames of one recorded run of the daemon set (`assistctl record`, `tcc-solver live-report`).\n")
+    det, _ = load(bench, "perception.json")
+    part = (" The perception bench's frame → ObjectPoses alone is p50 %s ms (docs/bench/perception.json, another run), so roughly %s ms of the p50 (a difference of medians from two runs) "
+            "is the solver's tick, solve and IPC." % (n(det["daemon_latency_ms_p50"]), n(d["frame_to_goal_ms_p50"] - det["daemon_latency_ms_p50"]))) if det else ""
+    out.append("**Where we stand.** The paper reports no end-to-end latency (only 5 Hz posture tracking and 1–2 s to converge).%s\n" % part)
+    GAPS.append(("End to end", "one live run: p50/p99 over its frames, no spread across runs"))
+    return out, d
+
+
+def headline(paper, lp, cas, pin_ratio, perc, ipc, live):
+    rows = []
+    if lp and paper:
+        rows.append(("solver iteration, linear_pour", "%s ms" % n(lp["iteration_ms_median"]), "paper %d–%d ms" % paper["it"], "%s–%s faster" % (
+            r(paper["it"][0] / lp["iteration_ms_median"]), r(paper["it"][1] / lp["iteration_ms_median"])), "no: across machines"))
+        rows.append(("solver convergence, linear_pour", "%s ms" % n(lp["convergence_ms_median"]), "paper %.0f–%.0f s" % (paper["conv"][0] / 1e3, paper["conv"][1] / 1e3),
+                     "%s–%s faster" % (r(paper["conv"][0] / lp["convergence_ms_median"]), r(paper["conv"][1] / lp["convergence_ms_median"])), "no: across machines"))
+    if cas:
+        rows.append(("linear pour solve vs CasADi + IPOPT", "converged %d/%d" % (cas[5], cas[4]), "IPOPT converged %d/%d" % (cas[3], cas[4]),
+                     "IPOPT takes %s ours (%s–%s)" % (r(cas[0]), r(cas[1]), r(cas[2])), "yes"))
+    if pin_ratio:
+        rows.append(("FK + 2 hand Jacobians vs Pinocchio (Python API)", "%s µs" % n(pin_ratio[0]), "Pinocchio %s µs" % n(pin_ratio[1]), "ours %s its time" % r(pin_ratio[0] / pin_ratio[1]), "yes"))
+    if perc:
+        rows.append(("tag detection 1280×720, 1 / 2 threads", "%s / %s ms" % (n(perc["detect_ms_1_thread"]["median"]), n(perc["detect_ms_2_threads"]["median"])), "pupil: not timed", "–", "–"))
+    if ipc:
+        rows.append(("IPC one-way, all types", "p50 %s–%s µs, p99 %s–%s µs" % tuple(n(x) for x in ipc), "no peer", "–", "–"))
+    rows.append(("camera frame → goal", "p50 %s / p99 %s ms" % (n(live["frame_to_goal_ms_p50"]), n(live["frame_to_goal_ms_p99"])) if live
+                 else "not measured (docs/bench/live/report.json absent)", "paper: not reported", "–", "–"))
+    return "## Headlines\n\n" + table(["figure", "ours", "peer / paper", "ratio", "same run?"], rows)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--bench-dir", default=os.path.join(ROOT, "docs", "bench"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "PERFORMANCE.md"))
+    a = ap.parse_args()
+    bench = os.path.abspath(a.bench_dir)
+    paper = paper_figures(bench)
+    pin, pupil = readme_results()
+    name, cores, mhz = cpu()
+    solver, lp = section_solver(bench, paper)
+    casadi, cas = section_casadi(bench)
+    kin, pin_ratio = section_kinematics(bench, pin)
+    perc, perc_d = section_perception(bench, pupil)
+    ipc, ipc_d = section_ipc(bench)
+    skel, _ = section_skeleton(bench)
+    robot, _ = section_robot(bench)
+    live, live_d = section_live(bench)
+    doc = ["# Performance\n",
+           "Generated by `scripts/bench.sh` (`scripts/performance.py`) on %s — do not edit by hand.\n" % datetime.date.today().isoformat(),
+           "Machine writing this report: %s, %s logical cores%s. The paper's figures were measured on a %s at %s GHz and are not "
+           "measured here: every comparison with the paper is across machines and implementations. Figures are medians with the spread the bench "
+           "records; where a bench records only a median it says so. Ratios against peers are from the same run unless stated.\n" % (
+               name, cores, ", %.2f GHz" % (mhz / 1e3) if mhz else "", paper["cpu"] if paper else "?", paper["ghz"] if paper else "?"),
+           headline(paper, lp, cas, pin_ratio, perc_d, ipc_d, live_d)]
+    doc += solver + casadi + ["## 3. Kinematics, AprilTag detection, IPC, retargeting, robot planning, end to end\n"]
+    for part in (kin, perc, ipc, skel, robot, live):
+        doc += ["#" + part[0]] + part[1:]
+    doc.append("## 4. Spreads, same-run ratios, and what is weak or missing\n")
+    doc += ["- **%s**: %s." % g for g in GAPS]
+    text = "\n".join(doc).replace("\n\n\n", "\n\n") + "\n"
+    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
+    with open(a.out, "w", encoding="utf-8") as f:
+        f.write(text)
+    print("performance: wrote %s" % rel(os.path.abspath(a.out)))
+
+
+if __name__ == "__main__":
+    main()

@@ -6,7 +6,8 @@
 //! done: from then on the published prediction is the no-intervention one (the objects where the
 //! robot put them). Inputs older than `max_input_age` (a WaitSet deadline per input topic) mark the
 //! status degraded and the goals not valid. Bad input is logged once per kind, counted and
-//! dropped; the loop keeps serving. SIGINT/SIGTERM end the loop cleanly.
+//! dropped; the loop keeps serving. A scenario that fails to load is reported in the status
+//! (degraded, with the error) and tried again every 2 s. SIGINT/SIGTERM end the loop cleanly.
 
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -19,11 +20,12 @@ use assist_msgs::{
     KeyframeMsg, Name, ObjectPoses, Payload, Prediction, RobotState, MAX_GOALS, MAX_HUMAN_JOINTS,
     MAX_KEYFRAMES, MAX_OBJECTS, MAX_ROBOT_JOINTS,
 };
-use assist_scenario::{BuildOptions, Scenario};
-use assist_tcc::solver::{SolverConfig, TccSolver};
+use assist_scenario::Scenario;
+use assist_tcc::solver::TccSolver;
 use assist_tcc::state::KeyframeState;
 use iceoryx2::prelude::*;
 
+use crate::load::{wait_for_scenario, Loaded};
 use assist_scenario::inputs::{check_object_poses, check_posture, pose_msg, rest_on_table, Rejection};
 
 /// Iterations allowed for projecting one measured posture onto the sensed keyframe's tasks.
@@ -361,35 +363,25 @@ impl ZeroedKeyframe for KeyframeMsg {
 
 /// Runs the daemon until SIGINT/SIGTERM.
 pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<()> {
-    let scn = Scenario::load(scenario, calibration)?;
-    let base = assist_scenario::build::planar_pose(&scn.spec.human.base);
-    let measured = scn.sensed_state(&base)?;
-    let coupled_built = scn.build(&measured, BuildOptions::default())?;
-    let none_built = scn.build(
-        &measured,
-        BuildOptions {
-            interventions: false,
-            ..BuildOptions::default()
-        },
-    )?;
-    let config = SolverConfig::default();
-    let coupled = TccSolver::new(
-        coupled_built.problem,
-        coupled_built.cost,
-        coupled_built.states,
-        config,
-    )?;
-    let none = TccSolver::new(none_built.problem, none_built.cost, none_built.states, config)?;
-    let projector = scn.measurement_projector(&measured)?;
-
     let domain = Domain::from_env()?;
     let node = domain.node(daemons::TCC_SOLVER)?;
+    let status = StatusServer::new(&node, daemons::TCC_SOLVER)?;
+    let Some(Loaded {
+        scn,
+        measured,
+        coupled,
+        none,
+        projector,
+    }) = wait_for_scenario(&node, &status, calibration, scenario)?
+    else {
+        eprintln!("tcc-solver: stopping before the scenario loaded");
+        return Ok(());
+    };
     let objects_sub = TopicSubscriber::<ObjectPoses>::new(&node, services::OBJECT_POSES)?;
     let posture_sub = TopicSubscriber::<HumanPosture>::new(&node, services::HUMAN_POSTURE)?;
     let robot_sub = TopicSubscriber::<RobotState>::new(&node, services::ROBOT_STATE)?;
     let mut prediction_pub = TopicPublisher::<Prediction>::new(&node, services::PREDICTION)?;
     let mut goals_pub = TopicPublisher::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS)?;
-    let status = StatusServer::new(&node, daemons::TCC_SOLVER)?;
     let waitset = WaitSetBuilder::new()
         .create::<Ipc>()
         .map_err(|e| anyhow::anyhow!("creating the WaitSet: {e:?}"))?;

@@ -94,6 +94,7 @@ fn main() -> Result<()> {
                 height_m,
                 mass_kg,
                 sex,
+                segment_scale: Default::default(),
             });
             match out {
                 Some(path) => {

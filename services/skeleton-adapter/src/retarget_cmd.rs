@@ -29,6 +29,8 @@ struct Summary {
     frames_skipped: usize,
     gaps: Vec<(f64, f64)>,
     fitted_stature_m: f64,
+    /// Upper arm, forearm, thigh, shank, trunk lengths relative to the stature-scaled table.
+    segment_scale: [f64; 5],
     median_residual_mm: f64,
     p95_residual_mm: f64,
     ms_per_frame: f64,
@@ -65,8 +67,9 @@ pub fn run(
         .iter()
         .filter_map(|f| Recording::select(f, Some(track_id), None))
         .collect();
-    let (subject_model, fitted_stature_m) =
-        fitted_subject_model(&profile, &bodies, &subject.display().to_string())?;
+    let fitted = fitted_subject_model(&profile, &bodies, &subject.display().to_string())?;
+    let (subject_model, fitted_stature_m, segment_scale) =
+        (fitted.model, fitted.stature_m, fitted.segment_scale);
     let retargeter = Retargeter::new(subject_model, cam.t_table_camera())?;
     let mut data = assist_model::Data::new(retargeter.model());
     let mut q = retargeter.initial_guess(first);
@@ -120,6 +123,13 @@ pub fn run(
         frames_skipped: rec.skipped.len(),
         gaps: rec.gaps.clone(),
         fitted_stature_m,
+        segment_scale: [
+            segment_scale.upper_arm,
+            segment_scale.forearm,
+            segment_scale.thigh,
+            segment_scale.shank,
+            segment_scale.trunk,
+        ],
         median_residual_mm: quantile(&mut all.clone(), 0.5),
         p95_residual_mm: quantile(&mut all, 0.95),
         ms_per_frame: quantile(&mut frame_ms.clone(), 0.5),
@@ -133,10 +143,11 @@ pub fn run(
         )?;
         let md = format!(
             "# Retargeting\n\nWritten by `skeleton-adapter retarget --input {} --bench-out ...` (`scripts/bench.sh`): every \
-             frame of the recording fitted onto the human model (stature rescaled to the measured segments), warm-started \
+             frame of the recording fitted onto the human model (stature rescaled to the measured segments, then upper arm, \
+             forearm, thigh, shank and trunk each to its own), warm-started \
              from the previous frame, one thread, this 2-core VM. Target ≤ 5 ms per frame (5 Hz leaves 200 ms).\n\n\
-             | frames read | fitted | skipped | ms per frame (median / p95) | joint residual median mm | p95 mm | fitted stature m |\n\
-             |---|---|---|---|---|---|---|\n| {} | {} | {} | {:.2} / {:.2} | {:.1} | {:.1} | {:.3} |\n",
+             | frames read | fitted | skipped | ms per frame (median / p95) | joint residual median mm | p95 mm | fitted stature m | segment scales (upper arm, forearm, thigh, shank, trunk) |\n\
+             |---|---|---|---|---|---|---|---|\n| {} | {} | {} | {:.2} / {:.2} | {:.1} | {:.1} | {:.3} | {:.2?} |\n",
             input.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
             summary.frames_read,
             summary.frames_fitted,
@@ -145,7 +156,8 @@ pub fn run(
             summary.ms_per_frame_p95,
             summary.median_residual_mm,
             summary.p95_residual_mm,
-            summary.fitted_stature_m
+            summary.fitted_stature_m,
+            summary.segment_scale
         );
         std::fs::write(dir.join("skeleton.md"), md)?;
     }
@@ -153,13 +165,14 @@ pub fn run(
         println!("{}", serde_json::to_string(&summary)?);
     } else {
         println!(
-            "summary: frames read {}, fitted {}, skipped {}; joint residual median {:.1} mm, p95 {:.1} mm; stature fitted {:.3} m; {:.2} ms per frame",
+            "summary: frames read {}, fitted {}, skipped {}; joint residual median {:.1} mm, p95 {:.1} mm; stature fitted {:.3} m, segment scales {:.2?}; {:.2} ms per frame",
             summary.frames_read,
             summary.frames_fitted,
             summary.frames_skipped,
             summary.median_residual_mm,
             summary.p95_residual_mm,
             summary.fitted_stature_m,
+            summary.segment_scale,
             summary.ms_per_frame
         );
     }

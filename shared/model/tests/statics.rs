@@ -17,6 +17,7 @@ fn arm_torques(load_kg: f64) -> [f64; 3] {
         height_m: 1.741,
         mass_kg: 73.0,
         sex: Sex::Male,
+        segment_scale: Default::default(),
     };
     let model = load_urdf_str(&human_urdf(&p), "reference male", RootJoint::FloatingBase).unwrap();
     let mut data = Data::new(&model);

@@ -61,7 +61,8 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
         .iter()
         .flat_map(|rec| rec.frames.iter().filter_map(|f| f.bodies.first()))
         .collect();
-    let (model, stature_m) = fitted_subject_model(&profile, &bodies, &subject.display().to_string())?;
+    let fitted = fitted_subject_model(&profile, &bodies, &subject.display().to_string())?;
+    let (model, stature_m) = (fitted.model, fitted.stature_m);
     let nq = model.nq();
     if nq > MAX_HUMAN_JOINTS {
         bail!("the model has {nq} joints, HumanPosture carries {MAX_HUMAN_JOINTS}");

@@ -3,6 +3,7 @@
 //! position errors (floating base included), warm-started from the previous frame, with a small pull
 //! towards it, internal joints clamped to their limits.
 
+use assist_model::human::generator::SegmentScale;
 use assist_model::human::profile::SubjectProfile;
 use assist_model::{forward_kinematics, frame_jacobian, frame_placement, FrameId, Model, Pose};
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Point3, Vector3};
@@ -274,9 +275,9 @@ impl Retargeter {
     }
 }
 
-/// Median over frames of the Kinect segment lengths divided by the model's (at the neutral posture),
-/// then the median over the segments: the factor by which to scale the subject's stature.
-pub fn segment_scale(model: &Model, bodies: &[&Body]) -> Result<f64, SkeletonError> {
+/// Per segment of [`SCALE_SEGMENTS`], the median over frames of the Kinect segment length divided
+/// by the model's (at the neutral posture).
+pub fn segment_ratios(model: &Model, bodies: &[&Body]) -> Result<Vec<f64>, SkeletonError> {
     let mut data = assist_model::Data::new(model);
     let q: Vec<f64> = model
         .neutral_configuration()
@@ -314,25 +315,83 @@ pub fn segment_scale(model: &Model, bodies: &[&Body]) -> Result<f64, SkeletonErr
         lens.sort_by(f64::total_cmp);
         ratios.push(lens[lens.len() / 2] / model_len);
     }
+    Ok(ratios)
+}
+
+/// The median of [`segment_ratios`]: the factor by which to scale the subject's stature.
+pub fn segment_scale(model: &Model, bodies: &[&Body]) -> Result<f64, SkeletonError> {
+    let mut ratios = segment_ratios(model, bodies)?;
     ratios.sort_by(f64::total_cmp);
     Ok(ratios[ratios.len() / 2])
 }
 
-/// The subject's model with its stature scaled by [`segment_scale`] of `bodies` (the profile's own
-/// stature when there are none); returns the model and the stature used, m.
+/// Per-segment factors are kept within this band around the stature's (a recording with a bad
+/// joint must not give the subject absurd limbs).
+pub const SEGMENT_FACTOR_RANGE: (f64, f64) = (0.8, 1.25);
+
+/// The subject fitted to a recording.
+#[derive(Debug, Clone)]
+pub struct FittedSubject {
+    /// The model (floating base, impairments applied).
+    pub model: Model,
+    /// Stature of the table's proportions, m.
+    pub stature_m: f64,
+    /// Segment lengths relative to the stature-scaled table.
+    pub segment_scale: SegmentScale,
+}
+
+/// The subject's model fitted to `bodies`: the stature scaled by [`segment_scale`], then each
+/// limb segment (left and right averaged) and the trunk by its own ratio relative to that (within
+/// [`SEGMENT_FACTOR_RANGE`]); the profile as it is when there are no bodies.
 pub fn fitted_subject_model(
     profile: &SubjectProfile,
     bodies: &[&Body],
     source_name: &str,
-) -> Result<(Model, f64), SkeletonError> {
+) -> Result<FittedSubject, SkeletonError> {
+    fit_subject(profile, bodies, source_name, true)
+}
+
+/// As [`fitted_subject_model`]; without `per_segment` only the stature is scaled (the table's
+/// proportions kept), for comparison.
+pub fn fit_subject(
+    profile: &SubjectProfile,
+    bodies: &[&Body],
+    source_name: &str,
+    per_segment: bool,
+) -> Result<FittedSubject, SkeletonError> {
     let build = |p: SubjectProfile| {
         p.build(source_name)
             .map_err(|e| SkeletonError::Model(e.to_string()))
     };
-    let mut scaled = profile.clone();
+    let mut fitted = profile.clone();
     if !bodies.is_empty() {
-        scaled.height_m *= segment_scale(&build(profile.clone())?.model, bodies)?;
+        let r = segment_ratios(&build(profile.clone())?.model, bodies)?;
+        let mut sorted = r.clone();
+        sorted.sort_by(f64::total_cmp);
+        let overall = sorted[sorted.len() / 2];
+        let (lo, hi) = SEGMENT_FACTOR_RANGE;
+        let f = |x: f64| (x / overall).clamp(lo, hi);
+        fitted.height_m *= overall;
+        if !per_segment {
+            return Ok(FittedSubject {
+                model: build(fitted.clone())?.model,
+                stature_m: fitted.height_m,
+                segment_scale: fitted.segment_scale,
+            });
+        }
+        // SCALE_SEGMENTS: upper arm L, forearm L, upper arm R, forearm R, thigh L, shank L,
+        // thigh R, shank R, trunk.
+        fitted.segment_scale = SegmentScale {
+            upper_arm: f((r[0] + r[2]) / 2.0),
+            forearm: f((r[1] + r[3]) / 2.0),
+            thigh: f((r[4] + r[6]) / 2.0),
+            shank: f((r[5] + r[7]) / 2.0),
+            trunk: f(r[8]),
+        };
     }
-    let stature_m = scaled.height_m;
-    Ok((build(scaled)?.model, stature_m))
+    Ok(FittedSubject {
+        model: build(fitted.clone())?.model,
+        stature_m: fitted.height_m,
+        segment_scale: fitted.segment_scale,
+    })
 }

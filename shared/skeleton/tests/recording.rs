@@ -138,8 +138,9 @@ fn the_real_excerpt_parses_and_retargets() {
         assist_model::human::profile::SubjectProfile::from_file(cal.join("subjects/nominal_cane.toml"))
             .unwrap();
     let bodies: Vec<_> = rec.frames.iter().filter_map(|f| f.bodies.first()).collect();
-    let (model, stature_m) =
-        assist_skeleton::retarget::fitted_subject_model(&profile, &bodies, "test").unwrap();
+    let fitted = assist_skeleton::retarget::fitted_subject_model(&profile, &bodies, "test").unwrap();
+    let (model, stature_m) = (fitted.model, fitted.stature_m);
+    eprintln!("excerpt: segment scales {:?}", fitted.segment_scale);
     assert!((1.3..1.9).contains(&stature_m), "fitted stature {stature_m}");
     let cam = assist_skeleton::camera::KinectCalibration::load(cal.join("kinect.toml")).unwrap();
     let r = assist_skeleton::retarget::Retargeter::new(model, cam.t_table_camera()).unwrap();
@@ -153,6 +154,22 @@ fn the_real_excerpt_parses_and_retargets() {
         p95 * 1e3
     );
     assert!(median < 0.025, "median residual {median} m");
+    // The same fit with the stature alone scaled (the table's proportions): per-segment lengths
+    // must not fit worse.
+    let stature_only = assist_skeleton::retarget::fit_subject(&profile, &bodies, "test", false).unwrap();
+    let r0 = assist_skeleton::retarget::Retargeter::new(stature_only.model, cam.t_table_camera()).unwrap();
+    let mut data0 = assist_model::Data::new(r0.model());
+    let (all0, _) = residuals(&r0, &bodies, &mut data0);
+    let (median0, p95_0) = (all0[all0.len() / 2], all0[all0.len() * 95 / 100]);
+    eprintln!(
+        "excerpt, stature only: residual median {:.1} mm, p95 {:.1} mm",
+        median0 * 1e3,
+        p95_0 * 1e3
+    );
+    assert!(
+        median <= median0 + 1e-3,
+        "per-segment {median} m against stature-only {median0} m"
+    );
     assert!(p95 < 0.08, "p95 residual {p95} m");
     // The pelvis ends up upright in the table frame: the person stands.
     let pelvis = r.model().frame_id("pelvis").unwrap();

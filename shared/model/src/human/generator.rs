@@ -32,15 +32,47 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use super::anthropometry::{Segment, SegmentTable, Sex};
 
+/// Lengths of single segments relative to the stature-scaled de Leva table (1 = the table's
+/// proportions): a subject fitted to a measured skeleton has its own limb proportions.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SegmentScale {
+    /// Upper arm (shoulder–elbow), both sides.
+    pub upper_arm: f64,
+    /// Forearm (elbow–wrist), both sides.
+    pub forearm: f64,
+    /// Thigh (hip–knee), both sides.
+    pub thigh: f64,
+    /// Shank (knee–ankle), both sides.
+    pub shank: f64,
+    /// Trunk (lower, middle and upper trunk together: hip centre to C7).
+    pub trunk: f64,
+}
+
+impl Default for SegmentScale {
+    fn default() -> Self {
+        Self {
+            upper_arm: 1.0,
+            forearm: 1.0,
+            thigh: 1.0,
+            shank: 1.0,
+            trunk: 1.0,
+        }
+    }
+}
+
 /// Subject anthropometry that determines the generated model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HumanParameters {
-    /// Stature, m.
+    /// Stature, m (of the table's proportions: with segment scales ≠ 1 the model's own stature
+    /// differs by the changed lengths).
     pub height_m: f64,
     /// Body mass, kg.
     pub mass_kg: f64,
     /// Selects de Leva's male or female table.
     pub sex: Sex,
+    /// Per-segment length factors.
+    pub segment_scale: SegmentScale,
 }
 
 impl HumanParameters {
@@ -50,6 +82,7 @@ impl HumanParameters {
             height_m: 1.75,
             mass_kg: 75.0,
             sex: Sex::Male,
+            segment_scale: SegmentScale::default(),
         }
     }
 
@@ -90,16 +123,30 @@ pub fn human_urdf(p: &HumanParameters) -> String {
 
 struct Writer {
     p: HumanParameters,
+    /// The table with the per-segment factors applied.
     t: SegmentTable,
+    /// The table's own proportions (the ankle height comes from them).
+    nominal: SegmentTable,
     scale: f64,
     out: String,
 }
 
 impl Writer {
     fn new(p: &HumanParameters) -> Self {
+        let nominal = SegmentTable::de_leva(p.sex);
+        let mut t = nominal;
+        let f = p.segment_scale;
+        t.upper_arm.length_m *= f.upper_arm;
+        t.forearm.length_m *= f.forearm;
+        t.thigh.length_m *= f.thigh;
+        t.shank.length_m *= f.shank;
+        for s in [&mut t.lower_trunk, &mut t.middle_trunk, &mut t.upper_trunk] {
+            s.length_m *= f.trunk;
+        }
         Self {
             p: *p,
-            t: SegmentTable::de_leva(p.sex),
+            t,
+            nominal,
             scale: p.height_m / p.sex.reference_stature_m(),
             out: String::new(),
         }
@@ -305,13 +352,15 @@ impl Writer {
         let h = self.p.height_m;
         let n = |j: &str| format!("{}_{j}", side.prefix());
         let (th, sh, ft) = (self.len(&t.thigh), self.len(&t.shank), self.len(&t.foot));
+        // The ankle's height above the sole is the table's (stature-scaled), whatever the limbs.
+        let n0 = self.nominal;
         let ankle_height = h
-            - sh
-            - th
-            - self.len(&t.lower_trunk)
-            - self.len(&t.middle_trunk)
-            - self.len(&t.upper_trunk)
-            - self.len(&t.head);
+            - self.len(&n0.shank)
+            - self.len(&n0.thigh)
+            - self.len(&n0.lower_trunk)
+            - self.len(&n0.middle_trunk)
+            - self.len(&n0.upper_trunk)
+            - self.len(&n0.head);
         self.chain(
             "pelvis",
             Vector3::new(0.0, s * 0.052 * h, 0.0),

@@ -9,7 +9,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use super::anthropometry::Sex;
-use super::generator::{human_urdf, HumanParameters};
+use super::generator::{human_urdf, HumanParameters, SegmentScale};
 use crate::error::{ModelError, Result};
 use crate::model::{JointId, Model};
 use crate::urdf::{load_urdf_str, RootJoint};
@@ -127,6 +127,10 @@ pub struct SubjectProfile {
     pub mass_kg: f64,
     /// de Leva table.
     pub sex: Sex,
+    /// Per-segment length factors (default 1: the table's proportions; the skeleton adapter fits
+    /// them to a recording).
+    #[serde(default)]
+    pub segment_scale: SegmentScale,
     /// Joints held at one angle.
     #[serde(default)]
     pub locked_joint: Vec<LockedJoint>,
@@ -227,6 +231,7 @@ impl SubjectProfile {
             height_m: self.height_m,
             mass_kg: self.mass_kg,
             sex: self.sex,
+            segment_scale: self.segment_scale,
         }
     }
 

@@ -181,7 +181,13 @@ impl NormalSolver {
             symbolic_h.as_ref(),
             Side::Lower,
             SymmetricOrdering::Amd,
-            CholeskySymbolicParams::default(),
+            // Supernodal: each keyframe's unknowns form a dense block (a human keyframe's joints all
+            // couple through its rows), where dense kernels beat the simplicial variant faer's
+            // automatic choice picks (1.5–1.9× per iteration on 5–100 keyframe chains here).
+            CholeskySymbolicParams {
+                supernodal_flop_ratio_threshold: faer::sparse::linalg::SupernodalThreshold::FORCE_SUPERNODAL,
+                ..Default::default()
+            },
         )
         .map_err(LinalgError::Symbolic)?;
         let mem = MemBuffer::new(StackReq::any_of(&[

@@ -183,7 +183,8 @@ impl NormalSolver {
             SymmetricOrdering::Amd,
             // Supernodal: each keyframe's unknowns form a dense block (a human keyframe's joints all
             // couple through its rows), where dense kernels beat the simplicial variant faer's
-            // automatic choice picks (1.5–1.9× per iteration on 5–100 keyframe chains here).
+            // automatic choice picks (the numeric factorisation per keyframe halves on 5–100
+            // keyframe chains; iterations 1.2–1.3× faster: docs/bench/solver.md).
             CholeskySymbolicParams {
                 supernodal_flop_ratio_threshold: faer::sparse::linalg::SupernodalThreshold::FORCE_SUPERNODAL,
                 ..Default::default()

@@ -222,6 +222,12 @@ fn the_daemon_set_closes_the_loop_and_survives_sigkill_of_each_daemon() {
         // Faults: SIGKILL each daemon in turn.
         let mut current = started.clone();
         for (i, daemon) in DAEMONS.iter().enumerate() {
+            assert_eq!(
+                pids(&node)[i],
+                Some(current[i]),
+                "{daemon} restarted on its own (a crash?):\n{}",
+                logs(&dir, &[daemon])
+            );
             assert!(Command::new("kill")
                 .args(["-KILL", &current[i].to_string()])
                 .status()
@@ -250,9 +256,11 @@ fn the_daemon_set_closes_the_loop_and_survives_sigkill_of_each_daemon() {
                 ears.listen(current[0], current[3]);
                 let st = query_status(&node, daemon, Duration::from_millis(300)).unwrap();
                 let resumed = match i {
+                    // The restarted camera processes frames again (its status), and sees the
+                    // glass where it is when it saw it there before.
                     0 => {
-                        ears.camera_at.last().is_some_and(|t| *t > resumed_from)
-                            && ears.camera_glass.is_some_and(|g| (g - target).norm() < 0.01)
+                        st.is_some_and(|s| s.marker.frames > 0)
+                            && (!camera_sees || ears.camera_glass.is_some_and(|g| (g - target).norm() < 0.01))
                     }
                     1 => ears.posture_at.last().is_some_and(|t| *t > resumed_from),
                     2 => {

@@ -141,7 +141,7 @@ pub fn replay(opts: &ReplayOptions) -> Result<u64> {
             let due = Duration::from_nanos(t - t0);
             while start.elapsed() < due {
                 if node
-                    .wait((due - start.elapsed()).min(Duration::from_millis(5)))
+                    .wait(due.saturating_sub(start.elapsed()).min(Duration::from_millis(5)))
                     .is_err()
                 {
                     return Ok(sent);

@@ -132,7 +132,11 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
                     frame = Some(f.clone());
                     cursor += 1;
                 } else {
-                    std::thread::sleep((due - replay_start.elapsed()).min(Duration::from_millis(5)));
+                    // Saturating: the clock moved on since the check above.
+                    std::thread::sleep(
+                        due.saturating_sub(replay_start.elapsed())
+                            .min(Duration::from_millis(5)),
+                    );
                 }
             }
             _ => {

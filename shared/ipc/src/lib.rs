@@ -351,6 +351,18 @@ pub fn query_status(node: &Node<Ipc>, daemon: &str, timeout: Duration) -> Result
     Ok(None)
 }
 
+/// A status reply of `daemon` (this process) to request `request_id`, up since `started`:
+/// header stamped now, pid and uptime filled, everything else zero for the daemon to fill.
+pub fn status_reply(daemon: &str, request_id: u64, started: Instant) -> DaemonStatus {
+    let mut st = <DaemonStatus as assist_msgs::Payload>::zeroed();
+    st.header = assist_msgs::Header::new(0, now_ns());
+    st.request_id = request_id;
+    st.daemon = assist_msgs::Name::new(daemon);
+    st.pid = std::process::id();
+    st.uptime_s = started.elapsed().as_secs_f64();
+    st
+}
+
 /// Nanoseconds since the Unix epoch.
 pub fn now_ns() -> u64 {
     SystemTime::now()

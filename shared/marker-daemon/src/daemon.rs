@@ -11,9 +11,11 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use assist_ipc::{now_ns, Domain, InputMeter, StatusServer, TopicPublisher, TopicSubscriber, Window};
+use assist_ipc::{
+    now_ns, status_reply, Domain, InputMeter, StatusServer, TopicPublisher, TopicSubscriber, Window,
+};
 use assist_msgs::services::{self, daemons};
-use assist_msgs::{fixed_text, DaemonStatus, Header, Name, ObjectPoses, Payload, MAX_OBJECTS};
+use assist_msgs::{fixed_text, Header, Name, ObjectPoses, Payload, MAX_OBJECTS};
 use assist_perception::apriltag::DetectorOptions;
 use assist_perception::camera::Intrinsics;
 use assist_perception::pipeline::Pipeline;
@@ -196,12 +198,7 @@ pub fn run(
             }
         }
         let answered = status.serve(|rid| {
-            let mut s = DaemonStatus::zeroed();
-            s.header = Header::new(0, now_ns());
-            s.request_id = rid;
-            s.daemon = Name::new(daemons::MARKER_DETECTOR);
-            s.pid = std::process::id();
-            s.uptime_s = started.elapsed().as_secs_f64();
+            let mut s = status_reply(daemons::MARKER_DETECTOR, rid, started);
             s.n_inputs = 1;
             s.inputs[0] = frames_in.status();
             s.degraded =

@@ -10,12 +10,14 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use assist_ipc::{now_ns, Domain, EventListener, InputMeter, StatusServer, TopicPublisher, TopicSubscriber};
+use assist_ipc::{
+    now_ns, status_reply, Domain, EventListener, InputMeter, StatusServer, TopicPublisher, TopicSubscriber,
+};
 use assist_model::Pose;
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
-    fixed_text, DaemonStatus, Header, InterventionGoals, Name, ObjectPoses, Payload, Prediction,
-    RobotCommand, RobotState, TrajectoryPoint, MAX_GOALS, MAX_OBJECTS, MAX_ROBOT_JOINTS,
+    fixed_text, Header, InterventionGoals, Name, ObjectPoses, Payload, Prediction, RobotCommand, RobotState,
+    TrajectoryPoint, MAX_GOALS, MAX_OBJECTS, MAX_ROBOT_JOINTS,
 };
 use assist_robot::driver::{ArmCommand, SimDriver};
 use assist_robot::{Planner, PlannerConfig};
@@ -263,12 +265,7 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
             eprintln!("robot-adapter: {line}");
         }
         let answered = status.serve(|rid| {
-            let mut st = DaemonStatus::zeroed();
-            st.header = Header::new(0, now_ns());
-            st.request_id = rid;
-            st.daemon = Name::new(daemons::ROBOT_ADAPTER);
-            st.pid = own_pid;
-            st.uptime_s = started.elapsed().as_secs_f64();
+            let mut st = status_reply(daemons::ROBOT_ADAPTER, rid, started);
             st.n_inputs = 3;
             st.inputs[0] = goals_stat.status();
             st.inputs[1] = objects_stat.status();

@@ -13,11 +13,11 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context, Result};
 use assist_ergonomics::reba::RebaConfig;
 use assist_ergonomics::reba_angles::{reba_score, PostureContext};
-use assist_ipc::{now_ns, Domain, InputMeter, StatusServer, TopicPublisher};
+use assist_ipc::{now_ns, status_reply, Domain, InputMeter, StatusServer, TopicPublisher};
 use assist_model::human::profile::SubjectProfile;
 use assist_model::update_frame_placements;
 use assist_msgs::services::{self, daemons};
-use assist_msgs::{fixed_text, DaemonStatus, Header, HumanPosture, Name, Payload, MAX_HUMAN_JOINTS};
+use assist_msgs::{fixed_text, Header, HumanPosture, Payload, MAX_HUMAN_JOINTS};
 use assist_skeleton::camera::KinectCalibration;
 use assist_skeleton::recording::{Frame, Recording};
 use assist_skeleton::retarget::{fitted_subject_model, Retargeter};
@@ -212,12 +212,7 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
             }
         }
         let answered = status.serve(|rid| {
-            let mut st = DaemonStatus::zeroed();
-            st.header = Header::new(0, now_ns());
-            st.request_id = rid;
-            st.daemon = Name::new(daemons::SKELETON_ADAPTER);
-            st.pid = std::process::id();
-            st.uptime_s = started.elapsed().as_secs_f64();
+            let mut st = status_reply(daemons::SKELETON_ADAPTER, rid, started);
             st.n_inputs = 1;
             st.inputs[0] = frames_in.status();
             st.degraded = u32::from(frames_in.age().is_none_or(|a| a > Duration::from_secs(1)));

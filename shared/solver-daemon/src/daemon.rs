@@ -13,7 +13,9 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use assist_ipc::{now_ns, Domain, InputMeter, Ipc, StatusServer, TopicPublisher, TopicSubscriber, Window};
+use assist_ipc::{
+    status_reply, Domain, InputMeter, Ipc, StatusServer, TopicPublisher, TopicSubscriber, Window,
+};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
     fixed_text, DaemonStatus, Header, HumanPosture, InputStatus, InterventionGoal, InterventionGoals,
@@ -319,12 +321,7 @@ impl Daemon {
     }
 
     fn status(&self, request_id: u64) -> DaemonStatus {
-        let mut st = DaemonStatus::zeroed();
-        st.header = Header::new(0, now_ns());
-        st.request_id = request_id;
-        st.daemon = Name::new(daemons::TCC_SOLVER);
-        st.pid = std::process::id();
-        st.uptime_s = self.started.elapsed().as_secs_f64();
+        let mut st = status_reply(daemons::TCC_SOLVER, request_id, self.started);
         st.n_inputs = 2;
         st.inputs[0] = self.objects_in.status();
         st.inputs[1] = self.posture_in.status();

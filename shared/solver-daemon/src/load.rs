@@ -6,9 +6,9 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use assist_ipc::{now_ns, Ipc, StatusServer};
+use assist_ipc::{status_reply, Ipc, StatusServer};
+use assist_msgs::fixed_text;
 use assist_msgs::services::daemons;
-use assist_msgs::{fixed_text, DaemonStatus, Header, Name, Payload};
 use assist_scenario::{BuildOptions, Scenario};
 use assist_tcc::solver::{SolverConfig, TccSolver};
 use assist_tcc::state::KeyframeState;
@@ -84,12 +84,7 @@ pub(crate) fn wait_for_scenario(
                 return Ok(None);
             }
             status.serve(|rid| {
-                let mut st = DaemonStatus::zeroed();
-                st.header = Header::new(0, now_ns());
-                st.request_id = rid;
-                st.daemon = Name::new(daemons::TCC_SOLVER);
-                st.pid = std::process::id();
-                st.uptime_s = started.elapsed().as_secs_f64();
+                let mut st = status_reply(daemons::TCC_SOLVER, rid, started);
                 st.degraded = 1;
                 st.errors = errors;
                 st.last_error = fixed_text(&last_error);

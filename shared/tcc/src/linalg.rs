@@ -183,8 +183,9 @@ impl NormalSolver {
             SymmetricOrdering::Amd,
             // Supernodal: each keyframe's unknowns form a dense block (a human keyframe's joints all
             // couple through its rows), where dense kernels beat the simplicial variant faer's
-            // automatic choice picks (the numeric factorisation per keyframe halves on 5–100
-            // keyframe chains; iterations 1.2–1.3× faster: docs/bench/solver.md).
+            // automatic choice picks (docs/bench/solver.md before and after the change, two runs:
+            // the numeric factorisation per keyframe halved on 5–100 keyframe chains, their
+            // iterations 1.2–1.3× faster).
             CholeskySymbolicParams {
                 supernodal_flop_ratio_threshold: faer::sparse::linalg::SupernodalThreshold::FORCE_SUPERNODAL,
                 ..Default::default()

@@ -201,29 +201,25 @@ def run_sample(doc, repeats, rng):
         pos = [c for (k, b, d), c in nlp.cols.items() if b.startswith("object:") and d < 3]
         return {"joints": float(np.abs(dx[joints]).max()), "object_positions_m": float(np.abs(dx[pos]).max()) if pos else 0.0}
 
+    def solve_once(solver_, x0, lbg_, ubg_):
+        """One IPOPT solve from x0: its time, iterations, status, costs and constraint error."""
+        t = time.perf_counter()
+        sol_ = solver_(x0=x0, lbg=lbg_, ubg=ubg_, lbx=lbx, ubx=ubx)
+        ms = (time.perf_counter() - t) * 1e3
+        st_ = solver_.stats()
+        x = np.array(sol_["x"]).ravel()
+        c = [float(v) for v in cost(x)]
+        return x, {"solve_ms": ms, "iterations": int(st_["iter_count"]), "status": st_["return_status"],
+                   "c": c[0], "c1": c[1], "c2": c[2],
+                   "max_error_ratio": error_ratio(nlp.rows, np.array(all_y(x)).ravel())}
+
     # IPOPT started from our solution: is ours a local minimum of the NLP (up to our tolerances)?
-    t = time.perf_counter()
-    sol2 = solver(x0=x_ours, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
-    ms2 = (time.perf_counter() - t) * 1e3
-    st2 = solver.stats()
-    x2 = np.array(sol2["x"]).ravel()
-    c2 = [float(v) for v in cost(x2)]
-    res["ipopt_from_ours"] = {"solve_ms": ms2, "iterations": int(st2["iter_count"]), "status": st2["return_status"],
-                              "c": c2[0], "c1": c2[1], "c2": c2[2],
-                              "max_error_ratio": error_ratio(nlp.rows, np.array(all_y(x2)).ravel()),
-                              "max_step_from_ours": moved(x2 - x_ours)}
+    x2, res["ipopt_from_ours"] = solve_once(solver, x_ours, lbg, ubg)
+    res["ipopt_from_ours"]["max_step_from_ours"] = moved(x2 - x_ours)
     # The same NLP with the constant rows kept (as exported), one solve.
     gc, lbgc, ubgc = gsys(bounded)
     solver_c = ca.nlpsol("ipopt_c", "ipopt", {"x": nlp.x, "f": nlp.c, "g": gc}, opts)
-    t = time.perf_counter()
-    sol3 = solver_c(x0=x_init, lbg=lbgc, ubg=ubgc, lbx=lbx, ubx=ubx)
-    ms3 = (time.perf_counter() - t) * 1e3
-    st3 = solver_c.stats()
-    x3 = np.array(sol3["x"]).ravel()
-    c3 = [float(v) for v in cost(x3)]
-    res["ipopt_with_constant_rows"] = {"solve_ms": ms3, "iterations": int(st3["iter_count"]),
-                                       "status": st3["return_status"], "c": c3[0], "c1": c3[1], "c2": c3[2],
-                                       "max_error_ratio": error_ratio(nlp.rows, np.array(all_y(x3)).ravel())}
+    _, res["ipopt_with_constant_rows"] = solve_once(solver_c, x_init, lbgc, ubgc)
     gi = nlp.objects.index("glass")
     cg = nlp.cols[(2, "object:glass", 0)]
     p0 = np.array(doc["initial_states"][2]["objects"][gi]["p"])

@@ -36,6 +36,12 @@ enum Command {
         /// Also write the timing report `skeleton.json` and `skeleton.md` into this folder.
         #[arg(long)]
         bench_out: Option<PathBuf>,
+        /// Passes over the recording (the first is reported; the others give the timing's spread).
+        #[arg(long, default_value_t = 1)]
+        repeats: usize,
+        /// Weight of the Kinect joint orientations in the fit, m per rad (0: positions only).
+        #[arg(long, default_value_t = assist_skeleton::orientation::DEFAULT_WEIGHT_M_PER_RAD)]
+        orientation_weight: f64,
     },
     /// Writes a synthetic recording of a scenario's predicted motion (offline_processor JSON).
     Synthesize {
@@ -80,6 +86,9 @@ enum Command {
         /// Subject profile.
         #[arg(long, default_value = "subjects/nominal_cane.toml")]
         subject: PathBuf,
+        /// Weight of the Kinect joint orientations in the fit (calibrated on the replayed recording; live UDP input keeps positions only), m per rad (0: positions only).
+        #[arg(long, default_value_t = assist_skeleton::orientation::DEFAULT_WEIGHT_M_PER_RAD)]
+        orientation_weight: f64,
     },
 }
 
@@ -91,7 +100,17 @@ fn main() -> Result<()> {
             subject,
             json,
             bench_out,
-        } => retarget_cmd::run(&cli.calibration, &input, &subject, json, bench_out),
+            repeats,
+            orientation_weight,
+        } => retarget_cmd::run(
+            &cli.calibration,
+            &input,
+            &subject,
+            json,
+            bench_out,
+            repeats.max(1),
+            orientation_weight,
+        ),
         Command::Synthesize {
             scenario,
             out,
@@ -115,11 +134,13 @@ fn main() -> Result<()> {
             repeat,
             rate_hz,
             subject,
+            orientation_weight,
         } => assist_skeleton_daemon::run(
             &cli.calibration,
             &assist_skeleton_daemon::Source::from_args(input, udp, fast, repeat)?,
             rate_hz,
             &subject,
+            orientation_weight,
         ),
     }
 }

@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 use assist_model::human::profile::SubjectProfile;
 use assist_skeleton::camera::KinectCalibration;
 use assist_skeleton::joints::JOINT_NAMES;
+use assist_skeleton::orientation::calibrate;
 use assist_skeleton::recording::Recording;
 use assist_skeleton::retarget::{fitted_subject_model, Retargeter};
 use serde::Serialize;
@@ -33,8 +34,15 @@ struct Summary {
     segment_scale: [f64; 5],
     median_residual_mm: f64,
     p95_residual_mm: f64,
+    /// Kinect joint orientations fitted (0: positions only).
+    orientation_terms: usize,
+    /// Median angle between the fitted model frames and the measured orientations, deg (NaN
+    /// without orientation terms).
+    orientation_residual_deg_median: f64,
     ms_per_frame: f64,
     ms_per_frame_p95: f64,
+    /// Median ms per frame of each repeated pass over the recording (the first pass is the one reported).
+    ms_per_frame_median_per_repeat: Vec<f64>,
 }
 
 pub fn quantile(v: &mut [f64], q: f64) -> f64 {
@@ -52,16 +60,18 @@ pub fn run(
     subject: &Path,
     json: bool,
     bench_out: Option<PathBuf>,
+    repeats: usize,
+    orientation_weight: f64,
 ) -> Result<()> {
     let rec = Recording::load(input)?;
     let profile = SubjectProfile::from_file(calibration.join(subject))?;
     let cam = KinectCalibration::load(calibration.join("kinect.toml"))?;
-    let first = rec
+    let track_id = rec
         .frames
         .iter()
         .find_map(|f| f.bodies.first())
-        .context("the recording has no body")?;
-    let track_id = first.id;
+        .context("the recording has no body")?
+        .id;
     let bodies: Vec<_> = rec
         .frames
         .iter()
@@ -70,23 +80,25 @@ pub fn run(
     let fitted = fitted_subject_model(&profile, &bodies, &subject.display().to_string())?;
     let (subject_model, fitted_stature_m, segment_scale) =
         (fitted.model, fitted.stature_m, fitted.segment_scale);
-    let retargeter = Retargeter::new(subject_model, cam.t_table_camera())?;
-    let mut data = assist_model::Data::new(retargeter.model());
-    let mut q = retargeter.initial_guess(first);
+    let mut retargeter = Retargeter::new(subject_model, cam.t_table_camera())?;
+    retargeter.set_orientations(calibrate(&retargeter, &bodies, orientation_weight)?);
+    let pass = fit_pass(&rec, &retargeter, track_id)?;
+    let mut per_repeat = vec![quantile(&mut pass.frame_ms.clone(), 0.5)];
+    for _ in 1..repeats {
+        per_repeat.push(quantile(
+            &mut fit_pass(&rec, &retargeter, track_id)?.frame_ms,
+            0.5,
+        ));
+    }
+    let Pass {
+        reports,
+        mut all,
+        mut orientation_rad,
+        fitted,
+        mut frame_ms,
+    } = pass;
     let t0 = rec.frames.first().map_or(0, |f| f.timestamp_us);
-    let mut all = Vec::new();
-    let mut fitted = 0;
-    let mut last_pelvis = None;
-    let mut frame_ms = Vec::new();
-    for f in &rec.frames {
-        let Some(body) = Recording::select(f, Some(track_id), last_pelvis.as_ref()) else {
-            continue;
-        };
-        let t = Instant::now();
-        let fit = retargeter.fit(body, &mut q, &mut data)?;
-        frame_ms.push(t.elapsed().as_secs_f64() * 1e3);
-        last_pelvis = Some(body.positions_m[0]);
-        fitted += 1;
+    for (frame, body_id, fit) in reports {
         let used: Vec<(String, f64)> = fit
             .residual_m
             .iter()
@@ -95,11 +107,11 @@ pub fn run(
             .map(|(j, r)| (JOINT_NAMES[j].to_owned(), r * 1e3))
             .collect();
         let mut mm: Vec<f64> = used.iter().map(|u| u.1).collect();
-        all.extend(&mm);
+        let f = &rec.frames[frame];
         let report = FrameReport {
             frame: f.index,
             time_s: (f.timestamp_us.saturating_sub(t0)) as f64 * 1e-6,
-            body_id: body.id,
+            body_id,
             iterations: fit.iterations,
             median_mm: quantile(&mut mm, 0.5),
             max_mm: quantile(&mut mm, 1.0),
@@ -132,8 +144,11 @@ pub fn run(
         ],
         median_residual_mm: quantile(&mut all.clone(), 0.5),
         p95_residual_mm: quantile(&mut all, 0.95),
+        orientation_terms: retargeter.orientations().map_or(0, |t| t.len()),
+        orientation_residual_deg_median: quantile(&mut orientation_rad, 0.5).to_degrees(),
         ms_per_frame: quantile(&mut frame_ms.clone(), 0.5),
         ms_per_frame_p95: quantile(&mut frame_ms, 0.95),
+        ms_per_frame_median_per_repeat: per_repeat,
     };
     if let Some(dir) = bench_out {
         std::fs::create_dir_all(&dir)?;
@@ -141,21 +156,35 @@ pub fn run(
             dir.join("skeleton.json"),
             serde_json::to_string_pretty(&summary)? + "\n",
         )?;
+        let mut passes = summary.ms_per_frame_median_per_repeat.clone();
+        let spread = (
+            quantile(&mut passes, 0.5),
+            quantile(&mut passes, 0.0),
+            quantile(&mut passes, 1.0),
+        );
         let md = format!(
             "# Retargeting\n\nWritten by `skeleton-adapter retarget --input {} --bench-out ...` (`scripts/bench.sh`): every \
              frame of the recording fitted onto the human model (stature rescaled to the measured segments, then upper arm, \
-             forearm, thigh, shank and trunk each to its own), warm-started \
-             from the previous frame, one thread, this 2-core VM. Target ≤ 5 ms per frame (5 Hz leaves 200 ms).\n\n\
-             | frames read | fitted | skipped | ms per frame (median / p95) | joint residual median mm | p95 mm | fitted stature m | segment scales (upper arm, forearm, thigh, shank, trunk) |\n\
-             |---|---|---|---|---|---|---|---|\n| {} | {} | {} | {:.2} / {:.2} | {:.1} | {:.1} | {:.3} | {:.2?} |\n",
+             forearm, thigh, shank and trunk each to its own) by its joint positions and, unless `--orientation-weight 0`, \
+             the Kinect joint orientations (offsets calibrated on the recording: `assist_skeleton::orientation`), warm-started \
+             from the previous frame, one thread, this 2-core VM. Target ≤ 5 ms per frame (5 Hz leaves 200 ms). \
+             The whole pass repeated {} times: the median ms per frame of each pass gives the range.\n\n\
+             | frames read | fitted | skipped | ms per frame (median / p95, first pass) | median ms per frame over the passes (min–max) | joint residual median mm | p95 mm | orientation terms | orientation residual median ° | fitted stature m | segment scales (upper arm, forearm, thigh, shank, trunk) |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|\n| {} | {} | {} | {:.2} / {:.2} | {:.2} ({:.2}–{:.2}) | {:.1} | {:.1} | {} | {:.1} | {:.3} | {:.2?} |\n",
             input.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+            summary.ms_per_frame_median_per_repeat.len(),
             summary.frames_read,
             summary.frames_fitted,
             summary.frames_skipped,
             summary.ms_per_frame,
             summary.ms_per_frame_p95,
+            spread.0,
+            spread.1,
+            spread.2,
             summary.median_residual_mm,
             summary.p95_residual_mm,
+            summary.orientation_terms,
+            summary.orientation_residual_deg_median,
             summary.fitted_stature_m,
             summary.segment_scale
         );
@@ -165,16 +194,64 @@ pub fn run(
         println!("{}", serde_json::to_string(&summary)?);
     } else {
         println!(
-            "summary: frames read {}, fitted {}, skipped {}; joint residual median {:.1} mm, p95 {:.1} mm; stature fitted {:.3} m, segment scales {:.2?}; {:.2} ms per frame",
+            "summary: frames read {}, fitted {}, skipped {}; joint residual median {:.1} mm, p95 {:.1} mm; {} orientation terms, residual median {:.1}°; stature fitted {:.3} m, segment scales {:.2?}; {:.2} ms per frame",
             summary.frames_read,
             summary.frames_fitted,
             summary.frames_skipped,
             summary.median_residual_mm,
             summary.p95_residual_mm,
+            summary.orientation_terms,
+            summary.orientation_residual_deg_median,
             summary.fitted_stature_m,
             summary.segment_scale,
             summary.ms_per_frame
         );
     }
     Ok(())
+}
+
+/// One pass of the fit over the recording.
+struct Pass {
+    /// (index into the recording's frames, body id, fit) per fitted frame.
+    reports: Vec<(usize, u32, assist_skeleton::retarget::Fit)>,
+    /// Every used joint's residual of every frame, mm.
+    all: Vec<f64>,
+    /// Every orientation term's residual of every frame, rad.
+    orientation_rad: Vec<f64>,
+    fitted: usize,
+    /// Fit time per frame, ms.
+    frame_ms: Vec<f64>,
+}
+
+fn fit_pass(rec: &Recording, retargeter: &Retargeter, track_id: u32) -> Result<Pass> {
+    let first = rec
+        .frames
+        .iter()
+        .find_map(|f| f.bodies.first())
+        .context("the recording has no body")?;
+    let mut data = assist_model::Data::new(retargeter.model());
+    let mut q = retargeter.initial_guess(first);
+    let mut pass = Pass {
+        reports: Vec::new(),
+        all: Vec::new(),
+        orientation_rad: Vec::new(),
+        fitted: 0,
+        frame_ms: Vec::new(),
+    };
+    let mut last_pelvis = None;
+    for (i, f) in rec.frames.iter().enumerate() {
+        let Some(body) = Recording::select(f, Some(track_id), last_pelvis.as_ref()) else {
+            continue;
+        };
+        let t = Instant::now();
+        let fit = retargeter.fit(body, &mut q, &mut data)?;
+        pass.frame_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        last_pelvis = Some(body.positions_m[0]);
+        pass.fitted += 1;
+        pass.all
+            .extend(fit.residual_m.iter().filter(|r| r.is_finite()).map(|r| r * 1e3));
+        pass.orientation_rad.extend(&fit.orientation_residual_rad);
+        pass.reports.push((i, body.id, fit));
+    }
+    Ok(pass)
 }

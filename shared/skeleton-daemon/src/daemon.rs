@@ -19,6 +19,7 @@ use assist_model::update_frame_placements;
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{fixed_text, Header, HumanPosture, Payload, MAX_HUMAN_JOINTS};
 use assist_skeleton::camera::KinectCalibration;
+use assist_skeleton::orientation::calibrate;
 use assist_skeleton::recording::{Frame, Recording};
 use assist_skeleton::retarget::{fitted_subject_model, Retargeter};
 
@@ -48,8 +49,16 @@ impl Source {
     }
 }
 
-/// Runs the daemon.
-pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) -> Result<()> {
+/// Runs the daemon; `orientation_weight` (m per rad) weighs the Kinect joint orientations in the
+/// fit, calibrated on the replayed recording (live input keeps positions only, as it keeps the
+/// profile's stature).
+pub fn run(
+    calibration: &Path,
+    source: &Source,
+    rate_hz: f64,
+    subject: &Path,
+    orientation_weight: f64,
+) -> Result<()> {
     let profile = SubjectProfile::from_file(calibration.join(subject))?;
     let cam = KinectCalibration::load(calibration.join("kinect.toml"))?;
     let recording = match source {
@@ -67,7 +76,8 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
     if nq > MAX_HUMAN_JOINTS {
         bail!("the model has {nq} joints, HumanPosture carries {MAX_HUMAN_JOINTS}");
     }
-    let retargeter = Retargeter::new(model, cam.t_table_camera())?;
+    let mut retargeter = Retargeter::new(model, cam.t_table_camera())?;
+    retargeter.set_orientations(calibrate(&retargeter, &bodies, orientation_weight)?);
     let table_in_camera = (cam.t_table_camera().inverse() * nalgebra::Point3::origin()).coords;
     let mut data = assist_model::Data::new(retargeter.model());
 
@@ -84,8 +94,9 @@ pub fn run(calibration: &Path, source: &Source, rate_hz: f64, subject: &Path) ->
         Source::File { .. } => None,
     };
     eprintln!(
-        "skeleton-adapter: subject stature {:.3} m, domain prefix {}, pid {}",
+        "skeleton-adapter: subject stature {:.3} m, {} orientation terms, domain prefix {}, pid {}",
         stature_m,
+        retargeter.orientations().map_or(0, |t| t.len()),
         domain.prefix,
         std::process::id()
     );

@@ -4,11 +4,13 @@
 //! - [`recording`]: the lenient offline_processor JSON parser (mm → m, skipped frames counted,
 //!   timestamp gaps, body selection);
 //! - [`retarget`]: Kinect joints → model frames, segment scaling, per-frame weighted IK;
+//! - [`orientation`]: the Kinect joint orientations as fit terms (offsets calibrated per recording);
 //! - [`camera`]: the depth camera's pose in the table frame (`calibration/kinect.toml`);
 //! - [`synthetic`]: a Kinect recording generated from the human model (demo and CI).
 
 pub mod camera;
 pub mod joints;
+pub mod orientation;
 pub mod recording;
 pub mod retarget;
 pub mod synthetic;

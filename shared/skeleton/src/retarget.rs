@@ -1,14 +1,16 @@
 //! Retargeting a Kinect body onto the human model: the Kinect joints are mapped to model frames at
 //! the corresponding joint centres, and each frame is fitted by damped least squares of the weighted
-//! position errors (floating base included), warm-started from the previous frame, with a small pull
-//! towards it, internal joints clamped to their limits.
+//! position errors (floating base included) and, once calibrated, the Kinect joint orientations
+//! ([`crate::orientation`]), warm-started from the previous frame, with a small pull towards it,
+//! internal joints clamped to their limits.
 
 use assist_model::human::generator::SegmentScale;
 use assist_model::human::profile::SubjectProfile;
 use assist_model::{forward_kinematics, frame_jacobian, frame_placement, FrameId, Model, Pose};
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Point3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Point3, UnitQuaternion, Vector3};
 
 use crate::joints::{joint_index, JOINT_COUNT};
+use crate::orientation::OrientationTerms;
 use crate::recording::Body;
 use crate::SkeletonError;
 
@@ -85,6 +87,9 @@ impl Default for RetargetConfig {
 pub struct Fit {
     /// Distance model frame ↔ Kinect joint per Kinect joint, m (NaN for unused joints).
     pub residual_m: [f64; JOINT_COUNT],
+    /// Rotation error per orientation term, rad, in the order of
+    /// [`OrientationTerms::kinect_joints`] (empty when the fit used none).
+    pub orientation_residual_rad: Vec<f64>,
     /// Iterations used.
     pub iterations: usize,
 }
@@ -95,6 +100,7 @@ pub struct Retargeter {
     frames: Vec<FrameId>,
     kinect: Vec<usize>,
     weights: Vec<f64>,
+    orientations: Option<OrientationTerms>,
     /// Depth-camera frame → table frame.
     pub t_table_camera: Pose,
     /// Tunables.
@@ -121,6 +127,7 @@ impl Retargeter {
             frames,
             kinect,
             weights,
+            orientations: None,
             t_table_camera,
             config: RetargetConfig::default(),
         })
@@ -129,6 +136,16 @@ impl Retargeter {
     /// The model.
     pub fn model(&self) -> &Model {
         &self.model
+    }
+
+    /// Uses these orientation terms in [`Self::fit`] (`None`: positions only).
+    pub fn set_orientations(&mut self, terms: Option<OrientationTerms>) {
+        self.orientations = terms;
+    }
+
+    /// The orientation terms in use.
+    pub fn orientations(&self) -> Option<&OrientationTerms> {
+        self.orientations.as_ref()
     }
 
     /// Kinect joint positions in the table frame, m.
@@ -164,12 +181,14 @@ impl Retargeter {
         q
     }
 
-    /// The fitted cost at `q`: Σ w² ‖target − p‖² + smoothing ‖q − q_prev‖² (FK into `data`).
+    /// The fitted cost at `q`: Σ w² ‖target − p‖² + Σ w_o² ‖log(R_target R_frameᵀ)‖² +
+    /// smoothing ‖q − q_prev‖² (FK into `data`).
     fn cost(
         &self,
         q: &[f64],
         q_prev: &[f64],
         targets: &[Vector3<f64>; JOINT_COUNT],
+        rotations: Option<(&OrientationTerms, &[UnitQuaternion<f64>])>,
         data: &mut assist_model::Data,
     ) -> Result<f64, SkeletonError> {
         forward_kinematics(&self.model, data, q).map_err(|e| SkeletonError::Model(e.to_string()))?;
@@ -178,20 +197,55 @@ impl Retargeter {
             let r = targets[k] - frame_placement(&self.model, data, f).translation.vector;
             c += w * w * r.norm_squared();
         }
+        if let Some((terms, rot)) = rotations {
+            let w = terms.weight_m_per_rad;
+            for (&f, target) in terms.frames.iter().zip(rot) {
+                let e = crate::orientation::rotation_error(
+                    target,
+                    &frame_placement(&self.model, data, f).rotation,
+                );
+                c += w * w * e.norm_squared();
+            }
+        }
         let reg: f64 = q.iter().zip(q_prev).map(|(a, b)| (a - b) * (a - b)).sum();
         Ok(c + self.config.smoothing * reg)
     }
 
     /// Fits `q` (warm start on entry) to `body` by Levenberg–Marquardt; `data` is the model's
-    /// workspace.
+    /// workspace. Uses the orientation terms when set and the body has orientations.
     pub fn fit(
         &self,
         body: &Body,
         q: &mut [f64],
         data: &mut assist_model::Data,
     ) -> Result<Fit, SkeletonError> {
+        let rot = self
+            .orientations
+            .as_ref()
+            .and_then(|t| Some((t, t.targets(body, &self.t_table_camera.rotation)?)));
+        self.fit_with(body, rot.as_ref().map(|(t, r)| (*t, r.as_slice())), q, data)
+    }
+
+    /// [`Self::fit`] on the positions alone.
+    pub fn fit_positions(
+        &self,
+        body: &Body,
+        q: &mut [f64],
+        data: &mut assist_model::Data,
+    ) -> Result<Fit, SkeletonError> {
+        self.fit_with(body, None, q, data)
+    }
+
+    fn fit_with(
+        &self,
+        body: &Body,
+        rotations: Option<(&OrientationTerms, &[UnitQuaternion<f64>])>,
+        q: &mut [f64],
+        data: &mut assist_model::Data,
+    ) -> Result<Fit, SkeletonError> {
         let n = self.model.nq();
         let targets = self.in_table(body);
+        let mut rot_err = vec![Vector3::zeros(); rotations.map_or(0, |(t, _)| t.len())];
         let q_prev = q.to_vec();
         let mut trial = q.to_vec();
         let mut jac = Matrix6xX::zeros(n);
@@ -199,7 +253,7 @@ impl Retargeter {
         let mut g = DVector::zeros(n);
         let mut lambda = self.config.damping;
         let mut iterations = 0;
-        let mut c0 = self.cost(q, &q_prev, &targets, data)?;
+        let mut c0 = self.cost(q, &q_prev, &targets, rotations, data)?;
         for it in 0..self.config.max_iterations {
             iterations = it + 1;
             forward_kinematics(&self.model, data, q).map_err(|e| SkeletonError::Model(e.to_string()))?;
@@ -212,6 +266,17 @@ impl Retargeter {
                 let jp = jac.fixed_rows::<3>(0);
                 h.gemm_tr(w * w, &jp, &jp, 1.0);
                 g.gemv_tr(w * w, &jp, &r, 1.0);
+            }
+            if let Some((terms, rot)) = rotations {
+                // e = log(R_target R_frameᵀ) changes by −J_ω dq to first order (world axes).
+                terms.errors(&self.model, data, rot, &mut rot_err);
+                let w = terms.weight_m_per_rad;
+                for (&f, e) in terms.frames.iter().zip(&rot_err) {
+                    frame_jacobian(&self.model, data, f, &mut jac);
+                    let jw = jac.fixed_rows::<3>(3);
+                    h.gemm_tr(w * w, &jw, &jw, 1.0);
+                    g.gemv_tr(w * w, &jw, e, 1.0);
+                }
             }
             for j in 0..n {
                 h[(j, j)] += self.config.smoothing;
@@ -247,7 +312,7 @@ impl Retargeter {
                         trial[j] = trial[j].clamp(joint.limits.lower, joint.limits.upper);
                     }
                 }
-                let c1 = self.cost(&trial, &q_prev, &targets, data)?;
+                let c1 = self.cost(&trial, &q_prev, &targets, rotations, data)?;
                 if c1 < c0 {
                     accepted = Some(c1);
                     lambda = (lambda / 3.0).max(1e-9);
@@ -268,8 +333,12 @@ impl Retargeter {
         for (&f, &k) in self.frames.iter().zip(&self.kinect) {
             residual_m[k] = (targets[k] - frame_placement(&self.model, data, f).translation.vector).norm();
         }
+        if let Some((terms, rot)) = rotations {
+            terms.errors(&self.model, data, rot, &mut rot_err);
+        }
         Ok(Fit {
             residual_m,
+            orientation_residual_rad: rot_err.iter().map(|e| e.norm()).collect(),
             iterations,
         })
     }

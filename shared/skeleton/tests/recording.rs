@@ -1,6 +1,8 @@
 //! The offline_processor parser on hand-written files (unknown keys, a truncated body, a gap,
 //! missing keys) and, when `../shared/data` is present, on the real 90-frame excerpt.
 
+mod data_support;
+
 use assist_skeleton::joints::{joint_index, JOINT_COUNT, PARENTS};
 use assist_skeleton::recording::Recording;
 
@@ -118,18 +120,11 @@ fn residuals(
     (all, q)
 }
 
-const EXCERPT: &str = "../../../shared/data/kinect/guenterg_excerpt90_offline_processor_format.json";
-
 #[test]
 fn the_real_excerpt_parses_and_retargets() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(EXCERPT);
-    if !path.exists() {
-        eprintln!(
-            "SKIPPED: {} is absent (reference data beside the repository)",
-            path.display()
-        );
+    let Some(path) = data_support::real_excerpt() else {
         return;
-    }
+    };
     let rec = Recording::load(&path).unwrap();
     assert_eq!(rec.frames_read, 90);
     assert_eq!(rec.frames.len(), 90);

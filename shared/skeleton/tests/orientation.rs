@@ -1,0 +1,303 @@
+//! Do the Kinect joint orientations help the fit? (issue 7: "orientations where they help").
+//!
+//! - Synthetic, with ground truth: a recording of the model's own motion in which the rotations
+//!   that positions hardly observe (pronation, humeral rotation; head rotation, which the terms
+//!   leave out) vary; positions with
+//!   10 mm noise, orientations with ~5° noise. Joint-angle errors against the script, positions
+//!   only against positions + orientations.
+//! - The real excerpt (when `../shared/data` is present): what the orientations do to the position
+//!   residual, and how well the model's frames then agree with the measured orientations.
+
+mod data_support;
+
+use assist_model::human::profile::SubjectProfile;
+use assist_model::{Data, Model};
+use assist_skeleton::camera::KinectCalibration;
+use assist_skeleton::orientation::{calibrate, DEFAULT_WEIGHT_M_PER_RAD};
+use assist_skeleton::recording::{Body, Recording};
+use assist_skeleton::retarget::{fitted_subject_model, Retargeter};
+use assist_skeleton::synthetic::synthesize;
+use nalgebra::{UnitQuaternion, Vector3};
+
+fn calibration() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../calibration")
+}
+
+/// Per frame: the fitted configuration, the used joints' position residuals (m) and the
+/// orientation residuals (rad).
+struct Pass {
+    q: Vec<Vec<f64>>,
+    position_m: Vec<f64>,
+    orientation_rad: Vec<f64>,
+}
+
+fn fit_all(r: &Retargeter, bodies: &[&Body]) -> Pass {
+    let mut data = Data::new(r.model());
+    let mut q = r.initial_guess(bodies[0]);
+    let mut pass = Pass {
+        q: Vec::new(),
+        position_m: Vec::new(),
+        orientation_rad: Vec::new(),
+    };
+    for b in bodies {
+        let fit = r.fit(b, &mut q, &mut data).unwrap();
+        pass.q.push(q.clone());
+        pass.position_m
+            .extend(fit.residual_m.iter().copied().filter(|x| x.is_finite()));
+        pass.orientation_rad.extend(&fit.orientation_residual_rad);
+    }
+    pass
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn rms(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
+    (s / n as f64).sqrt()
+}
+
+/// The orientation residuals of a position-only pass, measured with calibrated terms.
+fn orientation_agreement(r: &Retargeter, bodies: &[&Body], pass: &Pass) -> Vec<f64> {
+    let terms = r.orientations().expect("calibrated");
+    let mut data = Data::new(r.model());
+    let mut out = Vec::new();
+    for (b, q) in bodies.iter().zip(&pass.q) {
+        assist_model::forward_kinematics(r.model(), &mut data, q).unwrap();
+        let targets = terms.targets(b, &r.t_table_camera.rotation).unwrap();
+        for (&f, t) in terms_frames(r.model()).iter().zip(&targets) {
+            let rot = UnitQuaternion::from_rotation_matrix(
+                &assist_model::frame_placement(r.model(), &data, f).rotation,
+            );
+            out.push((t * rot.inverse()).angle());
+        }
+    }
+    out
+}
+
+fn terms_frames(model: &Model) -> Vec<assist_model::FrameId> {
+    assist_skeleton::orientation::ORIENTATION_TARGETS
+        .iter()
+        .map(|(_, f)| model.frame_id(f).unwrap())
+        .collect()
+}
+
+#[test]
+fn orientations_recover_the_rotations_positions_do_not_see() {
+    let cal = calibration();
+    let model = assist_model::human::profile::load_subject(cal.join("subjects/nominal_cane.toml"))
+        .unwrap()
+        .model;
+    let cam = KinectCalibration::load(cal.join("kinect.toml")).unwrap();
+    let id = |n: &str| model.joint_id(n).unwrap();
+    let mut base: Vec<f64> = model
+        .neutral_configuration()
+        .iter()
+        .zip(&model.joints)
+        .map(|(v, j)| v.clamp(j.limits.lower, j.limits.upper))
+        .collect();
+    base[id("base_px")] = -0.9;
+    base[id("base_pz")] = 0.2;
+    base[id("r_elbow_flexion")] = 20f64.to_radians();
+    base[id("l_elbow_flexion")] = 20f64.to_radians();
+    // Keyframes every second: the weakly observed rotations swing, the rest moves a little.
+    let weak = [
+        "r_pronation",
+        "l_pronation",
+        "r_shoulder_rotation",
+        "l_shoulder_rotation",
+        "neck_rotation",
+    ];
+    let script: Vec<(f64, Vec<f64>)> = (0..6)
+        .map(|k| {
+            let mut q = base.clone();
+            let s = if k % 2 == 0 { 1.0 } else { -1.0 };
+            for (i, name) in weak.iter().enumerate() {
+                let j = id(name);
+                let l = model.joints[j].limits;
+                let mid = 0.5 * (l.lower + l.upper);
+                q[j] = mid + s * (0.3 + 0.1 * i as f64) * (l.upper - l.lower) * 0.5;
+            }
+            q[id("r_shoulder_flexion")] = (20.0 + 10.0 * k as f64).to_radians();
+            q[id("lumbar_flexion")] = (5.0 * s).to_radians();
+            (k as f64, q)
+        })
+        .collect();
+    let text = synthesize(&model, &cam.t_table_camera(), &script, 15.0, 10.0, 11).unwrap();
+    let mut rec = Recording::parse(&text, "synthetic").unwrap();
+    // ~5° of orientation noise per joint and frame (a deterministic rotation vector per frame).
+    for (i, f) in rec.frames.iter_mut().enumerate() {
+        let o = f.bodies[0].orientations.as_mut().unwrap();
+        for (j, q) in o.iter_mut().enumerate() {
+            let a = (i * 32 + j) as f64;
+            let v = Vector3::new((a * 1.7).sin(), (a * 2.3).cos(), (a * 0.7).sin()) * 5f64.to_radians() / 1.2;
+            *q = (UnitQuaternion::from_scaled_axis(v) * UnitQuaternion::from_quaternion(*q)).into_inner();
+        }
+    }
+    let bodies: Vec<&Body> = rec.frames.iter().map(|f| &f.bodies[0]).collect();
+    let truth = |t: f64, j: usize| {
+        let w = script
+            .windows(2)
+            .find(|w| t <= w[1].0)
+            .unwrap_or(&script[script.len() - 2..]);
+        let a = ((t - w[0].0) / (w[1].0 - w[0].0)).clamp(0.0, 1.0);
+        w[0].1[j] + a * (w[1].1[j] - w[0].1[j])
+    };
+    let mut r = Retargeter::new(model.clone(), cam.t_table_camera()).unwrap();
+    let positions = fit_all(&r, &bodies);
+    r.set_orientations(calibrate(&r, &bodies, DEFAULT_WEIGHT_M_PER_RAD).unwrap());
+    let both = fit_all(&r, &bodies);
+    let times: Vec<f64> = rec.frames.iter().map(|f| f.timestamp_us as f64 * 1e-6).collect();
+    let error_deg = |pass: &Pass, name: &str| {
+        let j = id(name);
+        rms(pass.q.iter().zip(&times).map(|(q, &t)| q[j] - truth(t, j))).to_degrees()
+    };
+    let internal: Vec<usize> = (0..model.nq())
+        .filter(|&j| !model.joints[j].is_floating_base)
+        .collect();
+    let all_deg = |pass: &Pass| {
+        rms(pass
+            .q
+            .iter()
+            .zip(&times)
+            .flat_map(|(q, &t)| internal.iter().map(move |&j| q[j] - truth(t, j))))
+        .to_degrees()
+    };
+    for name in weak {
+        eprintln!(
+            "synthetic {name}: RMS error positions only {:.1}°, with orientations {:.1}°",
+            error_deg(&positions, name),
+            error_deg(&both, name)
+        );
+    }
+    let (p0, p1) = (
+        median(&positions.position_m) * 1e3,
+        median(&both.position_m) * 1e3,
+    );
+    eprintln!(
+        "synthetic all joints: RMS error positions only {:.1}°, with orientations {:.1}°; position residual median {p0:.1} → {p1:.1} mm; orientation residual median {:.1}°",
+        all_deg(&positions),
+        all_deg(&both),
+        median(&both.orientation_rad).to_degrees()
+    );
+    for name in &weak[..4] {
+        assert!(
+            error_deg(&both, name) < 0.7 * error_deg(&positions, name),
+            "{name}: orientations do not reduce the error enough"
+        );
+    }
+    assert!(
+        all_deg(&both) < all_deg(&positions),
+        "orientations worsen the joint angles overall"
+    );
+    assert!(
+        p1 < p0 + 2.0,
+        "orientations cost {p0:.1} → {p1:.1} mm of position residual"
+    );
+}
+
+#[test]
+fn orientations_on_the_real_excerpt() {
+    let Some(path) = data_support::real_excerpt() else {
+        return;
+    };
+    let cal = calibration();
+    let rec = Recording::load(&path).unwrap();
+    let profile = SubjectProfile::from_file(cal.join("subjects/nominal_cane.toml")).unwrap();
+    let bodies: Vec<&Body> = rec.frames.iter().filter_map(|f| f.bodies.first()).collect();
+    let model = fitted_subject_model(&profile, &bodies, "test").unwrap().model;
+    let cam = KinectCalibration::load(cal.join("kinect.toml")).unwrap();
+    let mut r = Retargeter::new(model, cam.t_table_camera()).unwrap();
+    let positions = fit_all(&r, &bodies);
+    r.set_orientations(calibrate(&r, &bodies, DEFAULT_WEIGHT_M_PER_RAD).unwrap());
+    let agreement0 = orientation_agreement(&r, &bodies, &positions);
+    let both = fit_all(&r, &bodies);
+    let (p0, p1) = (
+        median(&positions.position_m) * 1e3,
+        median(&both.position_m) * 1e3,
+    );
+    let (o0, o1) = (
+        median(&agreement0).to_degrees(),
+        median(&both.orientation_rad).to_degrees(),
+    );
+    // Frame-to-frame change of the weakly observed rotations (jitter: the person moves slowly).
+    let model = r.model();
+    let jitter = |pass: &Pass, name: &str| {
+        let j = model.joint_id(name).unwrap();
+        median(
+            &pass
+                .q
+                .windows(2)
+                .map(|w| (w[1][j] - w[0][j]).abs())
+                .collect::<Vec<_>>(),
+        )
+        .to_degrees()
+    };
+    eprintln!(
+        "excerpt: position residual median {p0:.1} → {p1:.1} mm; orientation disagreement median {o0:.1}° (positions only) → {o1:.1}°"
+    );
+    for name in [
+        "r_pronation",
+        "l_pronation",
+        "r_shoulder_rotation",
+        "l_shoulder_rotation",
+        "neck_rotation",
+    ] {
+        eprintln!(
+            "excerpt {name}: median change per frame {:.2}° → {:.2}°",
+            jitter(&positions, name),
+            jitter(&both, name)
+        );
+    }
+    // An independent check of the hand's rotation: the measured thumb (not fitted) seen from the
+    // hand centre, against the model hand frame's rotation times that direction's mean in it.
+    for side in ["LEFT", "RIGHT"] {
+        let (t0, t1) = (
+            thumb_error_deg(&r, &bodies, &positions, side),
+            thumb_error_deg(&r, &bodies, &both, side),
+        );
+        eprintln!("excerpt {side} thumb direction from the hand frame: median error {t0:.1}° → {t1:.1}°");
+    }
+    assert!(p1 < 30.0, "position residual median {p1} mm with orientations");
+    assert!(
+        o1 < o0,
+        "the fit with orientations agrees less with them ({o1}° against {o0}°)"
+    );
+}
+
+/// Median angle between the measured hand-centre → thumb direction and the model hand frame's
+/// rotation applied to that direction's mean in the hand frame (over the pass).
+fn thumb_error_deg(r: &Retargeter, bodies: &[&Body], pass: &Pass, side: &str) -> f64 {
+    use assist_skeleton::joints::joint_index;
+    let hand = r
+        .model()
+        .frame_id(if side == "LEFT" { "l_hand" } else { "r_hand" })
+        .unwrap();
+    let (kh, kt) = (
+        joint_index(&format!("HAND_{side}")).unwrap(),
+        joint_index(&format!("THUMB_{side}")).unwrap(),
+    );
+    let mut data = Data::new(r.model());
+    let mut pairs = Vec::new();
+    for (b, q) in bodies.iter().zip(&pass.q) {
+        assist_model::forward_kinematics(r.model(), &mut data, q).unwrap();
+        let t = r.in_table(b);
+        let d = (t[kt] - t[kh]).normalize();
+        pairs.push((assist_model::frame_placement(r.model(), &data, hand).rotation, d));
+    }
+    let mean_local = pairs
+        .iter()
+        .map(|(rot, d)| rot.inverse() * d)
+        .sum::<Vector3<f64>>()
+        .normalize();
+    median(
+        &pairs
+            .iter()
+            .map(|(rot, d)| (rot * mean_local).angle(d))
+            .collect::<Vec<_>>(),
+    )
+    .to_degrees()
+}

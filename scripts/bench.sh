@@ -12,24 +12,29 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 "$VENV/bin/python" scripts/pinocchio/bench_pin.py calibration/human_1.75m_75kg_male.urdf "$tmp/pin.json"
 target/release/assist-models bench --urdf calibration/human_1.75m_75kg_male.urdf --pinocchio-json "$tmp/pin.json" --out-dir docs/bench
 target/release/tcc-solver --calibration calibration bench --out docs/bench
-target/release/ipc-bench run --out docs/bench
+target/release/ipc-bench run --out docs/bench --runs 3
 target/release/robot-adapter --calibration calibration bench --out docs/bench
 target/release/marker-detector --calibration calibration bench --out docs/bench
 kinect=../shared/data/kinect/guenterg_excerpt90_offline_processor_format.json
 if [ -f "$kinect" ]; then
-  target/release/skeleton-adapter --calibration calibration retarget --input "$kinect" --bench-out docs/bench > /dev/null
+  target/release/skeleton-adapter --calibration calibration retarget --input "$kinect" --bench-out docs/bench --repeats 5 > /dev/null
 else
   echo "bench: SKIPPED the retargeting bench: $kinect is absent"
 fi
 scripts/casadi.sh docs/bench
-echo "bench: a 25 s live run of the daemon set (docs/bench/live/)"
-mkdir -p out/recordings docs/bench/live
+echo "bench: three 25 s live runs of the daemon set (docs/bench/live/: the first in full, all three in runs/)"
+mkdir -p out/recordings docs/bench/live/runs
 target/release/skeleton-adapter --calibration calibration synthesize --scenario linear_pour_live \
     --out out/recordings/kinect.json
 target/release/assistctl down > /dev/null 2>&1 || true
 trap 'target/release/assistctl down; rm -rf "$tmp"' EXIT
-target/release/assistctl up
-target/release/assistctl record --out "$tmp/live.mcap" --seconds 25
-target/release/assistctl down
-target/release/tcc-solver --calibration calibration live-report --mcap "$tmp/live.mcap" --out docs/bench/live > /dev/null
+for run in 1 2 3; do
+  target/release/assistctl up
+  target/release/assistctl record --out "$tmp/live$run.mcap" --seconds 25
+  target/release/assistctl down
+  dir=docs/bench/live
+  [ "$run" = 1 ] || dir="$tmp/live$run"
+  target/release/tcc-solver --calibration calibration live-report --mcap "$tmp/live$run.mcap" --out "$dir" > /dev/null
+  cp "$dir/report.json" "docs/bench/live/runs/run$run.json"
+done
 python3 scripts/performance.py

@@ -35,6 +35,10 @@ enum Cmd {
         /// Publishing rate, Hz.
         #[arg(long, default_value_t = 500.0)]
         rate_hz: f64,
+        /// Runs over all message types (interleaved); each quantile is reported as the median and
+        /// range over the runs.
+        #[arg(long, default_value_t = 3)]
+        runs: usize,
     },
     /// Child mode: subscribes `topic` and reports latencies of `count` messages.
     Subscriber {
@@ -56,6 +60,49 @@ struct Latency {
     p50_us: f64,
     p99_us: f64,
     max_us: f64,
+}
+
+/// One type's quantiles over the runs: median and range of each run's p50 and p99.
+#[derive(Debug, Serialize)]
+struct Summary {
+    message: String,
+    payload_bytes: usize,
+    /// Messages received over all runs.
+    received: usize,
+    runs: usize,
+    p50_us: f64,
+    p50_us_min: f64,
+    p50_us_max: f64,
+    p99_us: f64,
+    p99_us_min: f64,
+    p99_us_max: f64,
+    /// Largest latency of any run.
+    max_us: f64,
+}
+
+impl Summary {
+    fn of(runs: &[Latency]) -> Self {
+        let stat = |f: fn(&Latency) -> f64| {
+            let mut v: Vec<f64> = runs.iter().map(f).collect();
+            v.sort_by(f64::total_cmp);
+            (v[v.len() / 2], v[0], v[v.len() - 1])
+        };
+        let (p50, p50_min, p50_max) = stat(|l| l.p50_us);
+        let (p99, p99_min, p99_max) = stat(|l| l.p99_us);
+        Self {
+            message: runs[0].message.clone(),
+            payload_bytes: runs[0].payload_bytes,
+            received: runs.iter().map(|l| l.received).sum(),
+            runs: runs.len(),
+            p50_us: p50,
+            p50_us_min: p50_min,
+            p50_us_max: p50_max,
+            p99_us: p99,
+            p99_us_min: p99_min,
+            p99_us_max: p99_max,
+            max_us: stat(|l| l.max_us).2,
+        }
+    }
 }
 
 const KINDS: [&str; 7] = [
@@ -162,7 +209,12 @@ fn main() -> Result<()> {
             "RobotState" => subscribe::<RobotState>(&kind, count),
             other => bail!("unknown message type {other}"),
         }?,
-        Cmd::Run { out, count, rate_hz } => {
+        Cmd::Run {
+            out,
+            count,
+            rate_hz,
+            runs,
+        } => {
             let prefix = format!("assist_ipcbench_{}_", std::process::id());
             let root = std::env::temp_dir().join(format!("assist-ipcbench-{}", std::process::id()));
             // SAFETY: set before any thread exists; the children inherit the domain.
@@ -170,23 +222,27 @@ fn main() -> Result<()> {
                 std::env::set_var(PREFIX_ENV, &prefix);
                 std::env::set_var(ROOT_ENV, &root);
             }
-            let mut results = Vec::new();
-            for kind in KINDS {
-                let r = match kind {
-                    "ObjectPoses" => publish::<ObjectPoses>(kind, count, rate_hz)?,
-                    "BodySkeleton" => publish::<BodySkeleton>(kind, count, rate_hz)?,
-                    "HumanPosture" => publish::<HumanPosture>(kind, count, rate_hz)?,
-                    "Prediction" => publish::<Prediction>(kind, count, rate_hz)?,
-                    "InterventionGoals" => publish::<InterventionGoals>(kind, count, rate_hz)?,
-                    "RobotCommand" => publish::<RobotCommand>(kind, count, rate_hz)?,
-                    _ => publish::<RobotState>(kind, count, rate_hz)?,
-                };
-                eprintln!(
-                    "{:18} {:6} B: p50 {:7.1} µs, p99 {:7.1} µs ({} received)",
-                    r.message, r.payload_bytes, r.p50_us, r.p99_us, r.received
-                );
-                results.push(r);
+            let runs = runs.max(1);
+            let mut per_kind: Vec<Vec<Latency>> = KINDS.iter().map(|_| Vec::new()).collect();
+            for run in 0..runs {
+                for (kind, done) in KINDS.iter().zip(&mut per_kind) {
+                    let r = match *kind {
+                        "ObjectPoses" => publish::<ObjectPoses>(kind, count, rate_hz)?,
+                        "BodySkeleton" => publish::<BodySkeleton>(kind, count, rate_hz)?,
+                        "HumanPosture" => publish::<HumanPosture>(kind, count, rate_hz)?,
+                        "Prediction" => publish::<Prediction>(kind, count, rate_hz)?,
+                        "InterventionGoals" => publish::<InterventionGoals>(kind, count, rate_hz)?,
+                        "RobotCommand" => publish::<RobotCommand>(kind, count, rate_hz)?,
+                        _ => publish::<RobotState>(kind, count, rate_hz)?,
+                    };
+                    eprintln!(
+                        "run {run}: {:18} {:6} B: p50 {:7.1} µs, p99 {:7.1} µs ({} received)",
+                        r.message, r.payload_bytes, r.p50_us, r.p99_us, r.received
+                    );
+                    done.push(r);
+                }
             }
+            let results: Vec<Summary> = per_kind.iter().map(|r| Summary::of(r)).collect();
             for e in std::fs::read_dir("/dev/shm")?.flatten() {
                 if e.file_name().to_string_lossy().starts_with(&prefix) {
                     let _ = std::fs::remove_file(e.path());
@@ -201,13 +257,24 @@ fn main() -> Result<()> {
             let mut md = format!(
                 "# IPC latency\n\nWritten by `ipc-bench run` (`scripts/bench.sh`): one-way latency from `send` + `notify` in one \
                  process to the sample in the hands of a subscriber blocked in a WaitSet in another, iceoryx2 0.10, \
-                 {count} messages per type at {rate_hz} Hz (the subscriber wakes from idle every time), this 2-core VM.\n\n\
+                 {count} messages per type at {rate_hz} Hz (the subscriber wakes from idle every time), this 2-core VM; \
+                 {runs} runs over all types, interleaved: each quantile is the median (min–max) over the runs.\n\n\
                  | message | payload bytes | p50 µs | p99 µs | max µs | received |\n|---|---|---|---|---|---|\n"
             );
             for r in &results {
                 md += &format!(
-                    "| {} | {} | {:.1} | {:.1} | {:.1} | {}/{count} |\n",
-                    r.message, r.payload_bytes, r.p50_us, r.p99_us, r.max_us, r.received
+                    "| {} | {} | {:.1} ({:.1}–{:.1}) | {:.1} ({:.1}–{:.1}) | {:.1} | {}/{} |\n",
+                    r.message,
+                    r.payload_bytes,
+                    r.p50_us,
+                    r.p50_us_min,
+                    r.p50_us_max,
+                    r.p99_us,
+                    r.p99_us_min,
+                    r.p99_us_max,
+                    r.max_us,
+                    r.received,
+                    count * runs
                 );
             }
             std::fs::write(out.join("ipc.md"), md)?;

@@ -24,7 +24,11 @@ struct Report {
     plan_ms_max: f64,
     plan_ms_median_per_repeat: Vec<f64>,
     push_ms_median: f64,
+    /// Median push plan time of each repeat (its own seed of goals), ms.
+    push_ms_median_per_repeat: Vec<f64>,
     pick_and_place_ms_median: f64,
+    /// Median pick-and-place plan time of each repeat, ms.
+    pick_and_place_ms_median_per_repeat: Vec<f64>,
     candidates_median: usize,
     motion_s_median: f64,
     ik_us_median: f64,
@@ -70,10 +74,11 @@ pub fn run(
     let mut ws = PlannerData::new(&planner);
     let (mut all, mut push_ms, mut pick_ms, mut cands, mut motion_s) =
         (vec![], vec![], vec![], vec![], vec![]);
-    let mut per_repeat = Vec::new();
+    let (mut per_repeat, mut push_per_repeat, mut pick_per_repeat) = (Vec::new(), Vec::new(), Vec::new());
     let mut ik_targets = Vec::new();
     for r in 0..repeats {
         let mut this = Vec::new();
+        let (pushes_before, picks_before) = (push_ms.len(), pick_ms.len());
         for g in sample_goals(&planner, object, &others, n, 100 + r as u64) {
             let mut objects = scn.measured_objects.clone();
             objects[object] = g.current;
@@ -105,6 +110,8 @@ pub fn run(
             }
         }
         per_repeat.push(pct(&sorted(this), 0.5));
+        push_per_repeat.push(pct(&sorted(push_ms[pushes_before..].to_vec()), 0.5));
+        pick_per_repeat.push(pct(&sorted(pick_ms[picks_before..].to_vec()), 0.5));
     }
     // IK alone: the grasp pose of each planned goal's final object pose, from the working posture.
     let mut ik = IkData::new(&planner.robot);
@@ -152,7 +159,9 @@ pub fn run(
         plan_ms_max: pct(&all, 1.0),
         plan_ms_median_per_repeat: per_repeat,
         push_ms_median: pct(&sorted(push_ms), 0.5),
+        push_ms_median_per_repeat: push_per_repeat,
         pick_and_place_ms_median: pct(&sorted(pick_ms), 0.5),
+        pick_and_place_ms_median_per_repeat: pick_per_repeat,
         candidates_median: pct(&sorted(cands), 0.5) as usize,
         motion_s_median: pct(&sorted(motion_s), 0.5),
         ik_us_median: pct(&ik_us, 0.5),
@@ -164,6 +173,7 @@ pub fn run(
         out.join("robot.json"),
         serde_json::to_string_pretty(&report)? + "\n",
     )?;
+    let list = |v: &[f64]| v.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(", ");
     let md = format!(
         "# Robot planning\n\nWritten by `robot-adapter bench` (`scripts/bench.sh`): {} random reachable goals \
          ({} seeds × {} goals, `assist_robot::sampling`: both poses in one arm's workspace on the table, every fifth a \
@@ -173,7 +183,7 @@ pub fn run(
          | goals | planned | pushes | plan ms median / p95 / max | push ms | pick-and-place ms | candidates (median) | motion s (median) |\n\
          |---|---|---|---|---|---|---|---|\n\
          | {} | {} | {} | {:.2} / {:.2} / {:.2} | {:.2} | {:.2} | {} | {:.1} |\n\n\
-         Median plan time per repeat (ms): {}. One IK solve (grasp pose from the working posture) takes {:.1} µs median in the \
+         Median plan time per repeat (ms): {}; pushes: {}; pick-and-place: {}. One IK solve (grasp pose from the working posture) takes {:.1} µs median in the \
          same run, so a median plan costs as much as {:.0} IK solves.\n",
         report.goals,
         repeats,
@@ -191,12 +201,9 @@ pub fn run(
         report.pick_and_place_ms_median,
         report.candidates_median,
         report.motion_s_median,
-        report
-            .plan_ms_median_per_repeat
-            .iter()
-            .map(|v| format!("{v:.2}"))
-            .collect::<Vec<_>>()
-            .join(", "),
+        list(&report.plan_ms_median_per_repeat),
+        list(&report.push_ms_median_per_repeat),
+        list(&report.pick_and_place_ms_median_per_repeat),
         report.ik_us_median,
         report.plan_in_ik_solves
     );

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use assist_scenario::{synthetic, BuildOptions, Scenario};
+use assist_tcc::linalg::NormalEquations;
 use assist_tcc::solver::{SolverConfig, TccSolver};
 use serde::Serialize;
 
@@ -24,9 +25,12 @@ struct Case {
     active_rows: usize,
     samples: usize,
     converged: usize,
+    iteration_ms_p10: f64,
     iteration_ms_median: f64,
     iteration_ms_p90: f64,
+    convergence_ms_min: f64,
     convergence_ms_median: f64,
+    convergence_ms_max: f64,
     iterations_to_converge: f64,
     trials_per_iteration: f64,
     evaluations_per_iteration: f64,
@@ -93,9 +97,12 @@ fn measure(scn: &Scenario, samples: usize, dense: bool) -> Result<Case> {
         active_rows: quantile(&mut active, 0.5) as usize,
         samples,
         converged,
-        iteration_ms_median: quantile(&mut iteration_ms.clone(), 0.5),
+        iteration_ms_p10: quantile(&mut iteration_ms, 0.1),
+        iteration_ms_median: quantile(&mut iteration_ms, 0.5),
         iteration_ms_p90: quantile(&mut iteration_ms, 0.9),
+        convergence_ms_min: quantile(&mut convergence_ms, 0.0),
         convergence_ms_median: quantile(&mut convergence_ms, 0.5),
+        convergence_ms_max: quantile(&mut convergence_ms, 1.0),
         iterations_to_converge: quantile(&mut iterations, 0.5),
         trials_per_iteration: trials as f64 / iters.max(1) as f64,
         evaluations_per_iteration: evals as f64 / iters.max(1) as f64,
@@ -103,55 +110,148 @@ fn measure(scn: &Scenario, samples: usize, dense: bool) -> Result<Case> {
     })
 }
 
-/// Time per keyframe (µs) of each part of an iteration, at the initial guess of one sample.
+/// One part's time, µs per unknown keyframe: median and range over the interleaved rounds.
+#[derive(Debug, Serialize)]
+struct Spread {
+    median: f64,
+    min: f64,
+    max: f64,
+}
+
+impl Spread {
+    fn of(mut v: Vec<f64>) -> Self {
+        Self {
+            median: quantile(&mut v, 0.5),
+            min: quantile(&mut v, 0.0),
+            max: quantile(&mut v, 1.0),
+        }
+    }
+}
+
+/// Where a chain's iteration time goes, per unknown keyframe (keyframe 0 is the measurement and
+/// has none), at the initial guess of one sample; each part timed in [`PART_ROUNDS`] rounds that
+/// interleave the chain lengths, so that load on the machine hits every length alike.
 #[derive(Debug, Serialize)]
 struct Parts {
     keyframes: usize,
-    kinematics_us: f64,
-    rows_and_jacobian_us: f64,
-    cost_and_gradient_us: f64,
-    factorisation_us: f64,
-    solve_us: f64,
-    factor_entries_per_keyframe: f64,
+    unknown_keyframes: usize,
+    rounds: usize,
+    factor_entries_per_unknown_keyframe: f64,
+    kinematics_us: Spread,
+    rows_and_jacobian_us: Spread,
+    cost_and_gradient_us: Spread,
+    normal_assembly_us: Spread,
+    numeric_factorisation_us: Spread,
+    solve_us: Spread,
+    /// One of each part: the fixed work of an iteration with one trial (µs per unknown keyframe).
+    unit_iteration_us: Spread,
+    /// `unit_iteration_us` of this chain over the shortest chain's, per round (same round, same load).
+    unit_iteration_vs_shortest: Spread,
 }
 
-fn parts(scn: &Scenario) -> Result<Parts> {
-    use assist_tcc::kinematics::KinematicsCache;
-    use assist_tcc::linalg::{NormalEquations, NormalSolver};
-    let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0])?;
-    let b = scn.build(&sensed, BuildOptions::default())?;
-    let p = &b.problem;
-    let mut kin = KinematicsCache::new(&p.scene, b.states.len());
-    let (mut v, mut j, mut ws, mut cd) = (p.row_values(), p.jacobian(), p.workspace(), b.cost.data(p));
-    let mut g = vec![0.0; p.layout.n()];
-    let reps = 20;
-    let per_kf = 1e3 / (reps as f64 * p.graph.len() as f64);
-    let time = |f: &mut dyn FnMut()| {
-        let t = Instant::now();
-        for _ in 0..reps {
-            f();
+/// Interleaved rounds of the parts breakdown.
+const PART_ROUNDS: usize = 7;
+
+/// One chain's problem at a sampled initial guess, with everything a part needs.
+struct PartCase {
+    built: assist_scenario::Built,
+    kin: assist_tcc::kinematics::KinematicsCache,
+    values: assist_tcc::problem::RowValues,
+    jacobian: assist_tcc::linalg::SparseRows,
+    workspace: assist_tcc::problem::EvalWorkspace,
+    cost_data: assist_tcc::cost::CostData,
+    gradient: Vec<f64>,
+    normal: assist_tcc::linalg::NormalSolver,
+    /// `[round][part]` µs per unknown keyframe.
+    times: Vec<[f64; 6]>,
+}
+
+impl PartCase {
+    fn new(scn: &Scenario) -> Result<Self> {
+        let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0])?;
+        let built = scn.build(&sensed, BuildOptions::default())?;
+        let p = &built.problem;
+        let kin = assist_tcc::kinematics::KinematicsCache::new(&p.scene, built.states.len());
+        let jacobian = p.jacobian();
+        let normal = assist_tcc::linalg::NormalSolver::new(&jacobian)?;
+        Ok(Self {
+            kin,
+            values: p.row_values(),
+            workspace: p.workspace(),
+            cost_data: built.cost.data(p),
+            gradient: vec![0.0; p.layout.n()],
+            normal,
+            jacobian,
+            built,
+            times: Vec::new(),
+        })
+    }
+
+    /// Times each part once (repeated to ~20 ms of work per part).
+    fn round(&mut self) {
+        let Self {
+            built: b,
+            kin,
+            values,
+            jacobian: j,
+            workspace: ws,
+            cost_data: cd,
+            gradient: g,
+            normal,
+            ..
+        } = self;
+        let p = &b.problem;
+        let unknown = (p.graph.len() - 1) as f64;
+        let reps = (2000 / p.graph.len()).max(5);
+        let time = |f: &mut dyn FnMut()| {
+            let t = Instant::now();
+            for _ in 0..reps {
+                f();
+            }
+            t.elapsed().as_secs_f64() * 1e6 / (reps as f64 * unknown)
+        };
+        let (w, metric) = (vec![1.0; p.n_rows()], p.layout.metric.clone());
+        let mut x = vec![0.0; p.layout.n()];
+        let row = [
+            time(&mut || kin.update(&p.scene, &b.states).expect("finite states")),
+            time(&mut || p.evaluate(kin, &b.states, values, Some(j), ws)),
+            time(&mut || {
+                b.cost.evaluate(p, kin, &b.states, cd, Some(g));
+            }),
+            time(&mut || normal.assemble(j, &w, 1e-3, &metric)),
+            time(&mut || normal.factorize_assembled(1e-3).expect("SPD")),
+            time(&mut || {
+                x.copy_from_slice(g);
+                normal.solve_in_place(&mut x)
+            }),
+        ];
+        self.times.push(row);
+    }
+
+    fn parts(&self, shortest: &PartCase) -> Parts {
+        let p = &self.built.problem;
+        let column = |i: usize| Spread::of(self.times.iter().map(|t| t[i]).collect());
+        let unit = |c: &PartCase| c.times.iter().map(|t| t.iter().sum::<f64>()).collect::<Vec<_>>();
+        let ratio = unit(self)
+            .iter()
+            .zip(unit(shortest))
+            .map(|(a, b)| a / b)
+            .collect();
+        Parts {
+            keyframes: p.graph.len(),
+            unknown_keyframes: p.graph.len() - 1,
+            rounds: self.times.len(),
+            factor_entries_per_unknown_keyframe: self.normal.factor_len() as f64 / (p.graph.len() - 1) as f64,
+            kinematics_us: column(0),
+            rows_and_jacobian_us: column(1),
+            cost_and_gradient_us: column(2),
+            normal_assembly_us: column(3),
+            numeric_factorisation_us: column(4),
+            solve_us: column(5),
+            unit_iteration_us: Spread::of(unit(self)),
+            unit_iteration_vs_shortest: Spread::of(ratio),
         }
-        t.elapsed().as_secs_f64() * 1e3 * per_kf
-    };
-    let kinematics_us = time(&mut || kin.update(&p.scene, &b.states).expect("finite states"));
-    let rows_and_jacobian_us = time(&mut || p.evaluate(&kin, &b.states, &mut v, Some(&mut j), &mut ws));
-    let cost_and_gradient_us = time(&mut || {
-        b.cost.evaluate(p, &kin, &b.states, &mut cd, Some(&mut g));
-    });
-    let mut normal = NormalSolver::new(&j)?;
-    let (w, metric) = (vec![1.0; p.n_rows()], p.layout.metric.clone());
-    let factorisation_us = time(&mut || normal.factorize(&j, &w, 1e-3, &metric).expect("SPD"));
-    let mut x = g.clone();
-    let solve_us = time(&mut || normal.solve_in_place(&mut x));
-    Ok(Parts {
-        keyframes: p.graph.len(),
-        kinematics_us,
-        rows_and_jacobian_us,
-        cost_and_gradient_us,
-        factorisation_us,
-        solve_us,
-        factor_entries_per_keyframe: normal.factor_len() as f64 / p.graph.len() as f64,
-    })
+    }
 }
 
 /// Runs every case and writes the reports.
@@ -170,14 +270,18 @@ pub fn run(calibration: &Path, out: &Path, samples: usize, synthetic_samples: us
         push(measure(&load(name)?, samples, false)?);
     }
     let linear = load("linear_pour")?;
-    push(measure(&linear, synthetic_samples, true)?);
-    let mut part_rows = Vec::new();
+    push(measure(&linear, samples, true)?);
+    let mut part_cases = Vec::new();
     for k in [5, 20, 50, 100] {
         let spec = synthetic::chain(&linear.spec, k);
         let scn = Scenario::from_spec(spec, &format!("chain of {k}"), calibration)?;
         push(measure(&scn, synthetic_samples, false)?);
-        part_rows.push(parts(&scn)?);
+        part_cases.push(PartCase::new(&scn)?);
     }
+    for _ in 0..PART_ROUNDS {
+        part_cases.iter_mut().for_each(PartCase::round);
+    }
+    let part_rows: Vec<Parts> = part_cases.iter().map(|c| c.parts(&part_cases[0])).collect();
     for b in [2, 4, 8] {
         let spec = synthetic::tree(&linear.spec, b);
         let scn = Scenario::from_spec(spec, &format!("tree of {b}"), calibration)?;
@@ -201,14 +305,14 @@ pub fn run(calibration: &Path, out: &Path, samples: usize, synthetic_samples: us
 fn markdown(cases: &[Case]) -> String {
     let mut s = String::from(
         "# Solver benchmark\n\nWritten by `tcc-solver bench` (`scripts/bench.sh`). Per case: every iteration of every \
-         sample timed (median, p90), time and iterations to converge (median over the converged samples), the \
-         problem size and the rows active at the solution. Base poses of the person sampled with seed 7. One \
+         sample timed (median, p90), time to converge (median and range over the converged samples), iterations \
+         to converge (median), the problem size and the rows active at the solution. Base poses of the person sampled with seed 7. One \
          thread, this 2-core machine; the paper reports 50–70 ms per iteration and 1–2 s to converge on a \
-         3.8 GHz i5.\n\n| scenario | backend | keyframes | branches | variables | rows | active | iteration ms (median / p90) | converge ms | iterations | converged | trials / it. | evaluations / it. | factorisations / it. |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+         3.8 GHz i5.\n\n| scenario | backend | keyframes | branches | variables | rows | active | iteration ms (p10 / median / p90) | converge ms (median, min–max) | iterations | converged | trials / it. | evaluations / it. | factorisations / it. |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for c in cases {
         s += &format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {:.3} / {:.3} | {:.1} | {} | {}/{} | {:.2} | {:.2} | {:.2} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {:.3} / {:.3} / {:.3} | {:.1} ({:.1}–{:.1}) | {} | {}/{} | {:.2} | {:.2} | {:.2} |\n",
             c.scenario,
             c.backend,
             c.keyframes,
@@ -216,9 +320,12 @@ fn markdown(cases: &[Case]) -> String {
             c.variables,
             c.rows,
             c.active_rows,
+            c.iteration_ms_p10,
             c.iteration_ms_median,
             c.iteration_ms_p90,
             c.convergence_ms_median,
+            c.convergence_ms_min,
+            c.convergence_ms_max,
             c.iterations_to_converge,
             c.converged,
             c.samples,
@@ -236,24 +343,35 @@ fn markdown(cases: &[Case]) -> String {
     }
     let chains: Vec<&Case> = cases.iter().filter(|c| c.scenario.contains("_chain")).collect();
     if let (Some(first), Some(last)) = (chains.first(), chains.last()) {
+        // Keyframe 0 is the measurement: per unknown keyframe.
+        let per_kf = |c: &Case| c.iteration_ms_median / (c.keyframes - 1) as f64;
         s += &format!(
-            "\nScaling in keyframes: {:.3} ms per keyframe per iteration at {} keyframes, {:.3} at {} ({:.2}× per keyframe; \
-             ≤ 1 means no worse than linear).\n",
-            first.iteration_ms_median / first.keyframes as f64,
+            "\nScaling in keyframes (iterations of the convergence runs): {:.3} ms per unknown keyframe per iteration \
+             at {} keyframes, {:.3} at {} ({:.2}×; ≤ 1 means no worse than linear). Added cost per added keyframe:",
+            per_kf(first),
             first.keyframes,
-            last.iteration_ms_median / last.keyframes as f64,
+            per_kf(last),
             last.keyframes,
-            (last.iteration_ms_median / last.keyframes as f64) / (first.iteration_ms_median / first.keyframes as f64)
+            per_kf(last) / per_kf(first)
         );
-        let per_trial = |c: &Case| {
-            c.iteration_ms_median
-                / c.keyframes as f64
-                / (c.evaluations_per_iteration + c.factorizations_per_iteration)
-        };
+        for w in chains.windows(2) {
+            s += &format!(
+                " {:.3} ms from {} to {},",
+                (w[1].iteration_ms_median - w[0].iteration_ms_median)
+                    / (w[1].keyframes - w[0].keyframes) as f64,
+                w[0].keyframes,
+                w[1].keyframes
+            );
+        }
+        s.pop();
+        let per_trial = |c: &Case| per_kf(c) / c.trials_per_iteration;
         s += &format!(
-            "Per unit of work (an iteration's evaluations of kinematics, rows and cost plus its factorisations): {:.3} ms \
-             per keyframe at {} keyframes, {:.3} at {} ({:.2}×); the rest of the growth is more backtracking, \
-             corrections and releases on the longer chains.\n",
+            ". An iteration's step trials (the one secondary step size α of the whole problem, halved until \
+             every keyframe accepts it) grow from {:.2} to {:.2} per iteration; per trial an iteration costs {:.3} \
+             ms per unknown keyframe at {} keyframes and {:.3} at {} ({:.2}×). The fixed work of one trial, part by \
+             part, is below.\n",
+            first.trials_per_iteration,
+            last.trials_per_iteration,
             per_trial(first),
             first.keyframes,
             per_trial(last),
@@ -265,24 +383,34 @@ fn markdown(cases: &[Case]) -> String {
 }
 
 fn parts_markdown(rows: &[Parts]) -> String {
-    let mut s = String::from(
-        "\n## Where an iteration's time goes, per keyframe (chains, µs)\n\n| keyframes | kinematics | rows + Jacobian | cost + gradient | factorisation | solve | factor entries per keyframe |\n|---|---|---|---|---|---|---|\n",
+    let cell = |x: &Spread| format!("{:.1} ({:.1}–{:.1})", x.median, x.min, x.max);
+    let mut s = format!(
+        "\n## Where an iteration's time goes, per unknown keyframe (chains, µs)\n\nEach part timed at the initial \
+         guess of one sample, repeated to ~20 ms per part, in {} rounds that interleave the chain lengths; median \
+         (min–max) over the rounds. Keyframe 0 is the measurement and has no unknowns, so times are per unknown \
+         keyframe. A unit iteration is one of each part (one trial, one factorisation, one solve); its ratio \
+         to the shortest chain is taken per round.\n\n| keyframes | kinematics | rows + Jacobian | cost + gradient | \
+         H assembly | numeric factorisation | solve | unit iteration | unit iteration vs {} keyframes | factor \
+         entries per unknown keyframe |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        rows.first().map_or(0, |r| r.rounds),
+        rows.first().map_or(0, |r| r.keyframes),
     );
     for r in rows {
         s += &format!(
-            "| {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.0} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} ({:.2}–{:.2}) | {:.0} |\n",
             r.keyframes,
-            r.kinematics_us,
-            r.rows_and_jacobian_us,
-            r.cost_and_gradient_us,
-            r.factorisation_us,
-            r.solve_us,
-            r.factor_entries_per_keyframe
+            cell(&r.kinematics_us),
+            cell(&r.rows_and_jacobian_us),
+            cell(&r.cost_and_gradient_us),
+            cell(&r.normal_assembly_us),
+            cell(&r.numeric_factorisation_us),
+            cell(&r.solve_us),
+            cell(&r.unit_iteration_us),
+            r.unit_iteration_vs_shortest.median,
+            r.unit_iteration_vs_shortest.min,
+            r.unit_iteration_vs_shortest.max,
+            r.factor_entries_per_unknown_keyframe
         );
     }
-    s += "\nEverything but the numeric factorisation costs the same per keyframe at any length; the factorisation \
-          per keyframe grows with the chain: the AMD ordering's factor holds 1.7× more entries per keyframe at 100 \
-          keyframes than at 5 (1.35× per unknown keyframe; keyframe 0 has none), and the time per entry grows as \
-          the factor (2.7 MB at 100 keyframes) leaves the caches.\n";
     s
 }

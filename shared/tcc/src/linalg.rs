@@ -134,8 +134,9 @@ pub trait NormalEquations {
 pub struct NormalSolver {
     n: usize,
     h: SparseColMat<usize, f64>,
-    /// For each row of J, for each pair (a ≤ b) of its entries: index of H\[max, min\] in `h`'s values.
-    pair_index: Vec<usize>,
+    /// For each row of J, for each pair (a ≤ b) of its entries: index of H\[max, min\] in `h`'s values
+    /// (32 bits: this array is streamed once per assembly, ~1 MB per 10 keyframes).
+    pair_index: Vec<u32>,
     diag_index: Vec<usize>,
     symbolic: SymbolicCholesky<usize>,
     l_values: Vec<f64>,
@@ -170,7 +171,7 @@ impl NormalSolver {
             let cols = jacobian.row_cols(r);
             for (i, &a) in cols.iter().enumerate() {
                 for &b in &cols[i..] {
-                    pair_index.push(find(b, a));
+                    pair_index.push(u32::try_from(find(b, a)).expect("H has fewer than 2³² entries"));
                 }
             }
         }
@@ -229,6 +230,22 @@ impl NormalEquations for NormalSolver {
         metric: &[f64],
     ) -> Result<(), LinalgError> {
         self.factorised = false;
+        self.assemble(jacobian, row_weights, lambda, metric);
+        self.factorize_assembled(lambda)
+    }
+
+    fn solve_in_place(&mut self, x: &mut [f64]) {
+        assert!(self.factorised, "solve before a successful factorisation");
+        let llt = LltRef::new(&self.symbolic, &self.l_values);
+        let rhs = MatMut::from_column_major_slice_mut(x, self.n, 1);
+        llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.mem));
+    }
+}
+
+impl NormalSolver {
+    /// Assembles the values of `H = Jᵀ diag(row_weights) J + λ diag(metric)` into the fixed pattern
+    /// (the first half of [`NormalEquations::factorize`], public for the benchmark's breakdown).
+    pub fn assemble(&mut self, jacobian: &SparseRows, row_weights: &[f64], lambda: f64, metric: &[f64]) {
         let vals = self.h.val_mut();
         vals.fill(0.0);
         let mut p = 0;
@@ -241,7 +258,7 @@ impl NormalEquations for NormalSolver {
                 for (i, &a) in v.iter().enumerate() {
                     let wa = w * a;
                     for &b in &v[i..] {
-                        vals[self.pair_index[k]] += wa * b;
+                        vals[self.pair_index[k] as usize] += wa * b;
                         k += 1;
                     }
                 }
@@ -251,6 +268,11 @@ impl NormalEquations for NormalSolver {
         for (c, &d) in self.diag_index.iter().enumerate() {
             vals[d] += lambda * metric[c];
         }
+    }
+
+    /// Factorises the assembled H numerically (the second half of [`NormalEquations::factorize`];
+    /// `lambda` only names the damping in the error).
+    pub fn factorize_assembled(&mut self, lambda: f64) -> Result<(), LinalgError> {
         self.symbolic
             .factorize_numeric_llt::<f64>(
                 &mut self.l_values,
@@ -264,12 +286,5 @@ impl NormalEquations for NormalSolver {
             .map_err(|_| LinalgError::NotPositiveDefinite { lambda })?;
         self.factorised = true;
         Ok(())
-    }
-
-    fn solve_in_place(&mut self, x: &mut [f64]) {
-        assert!(self.factorised, "solve before a successful factorisation");
-        let llt = LltRef::new(&self.symbolic, &self.l_values);
-        let rhs = MatMut::from_column_major_slice_mut(x, self.n, 1);
-        llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.mem));
     }
 }

@@ -2,8 +2,9 @@
 """Writes docs/PERFORMANCE.md from the bench outputs in docs/bench/ (called by scripts/bench.sh).
 
 Plain python3, standard library only. Every number in the report is read from a file (the bench
-JSONs, docs/bench/live/report.json when present, README.md's Results for the test-only figures,
-the paper for its own figures); a missing file gives "not measured (... absent)", not a failure.
+JSONs, docs/bench/live/runs/run*.json or docs/bench/live/report.json when present, README.md's Results
+for the test-only figures, the paper for its own figures); a missing file gives "not measured (... absent)",
+not a failure, and a bench JSON in an older layout (without the spreads) gives its medians with "median only".
 Usage: python3 scripts/performance.py [--bench-dir docs/bench] [--out docs/PERFORMANCE.md]
 """
 import argparse
@@ -33,9 +34,18 @@ def load(bench, name):
         return json.load(f), "Source: `%s` (written %s)." % (rel(path), mtime)
 
 
+def ok(x):
+    """A finite number (the benches write NaN, or null, for a figure with no samples, e.g. nothing converged)."""
+    return isinstance(x, (int, float)) and x == x and abs(x) != float("inf")
+
+
+def div(a, b):
+    return a / b if ok(a) and ok(b) and b else None
+
+
 def n(x):
     """A number with 3-4 significant figures."""
-    if x is None:
+    if not ok(x):
         return "–"
     a = abs(x)
     if a >= 100:
@@ -50,11 +60,30 @@ def n(x):
 
 
 def r(x):
+    if not ok(x):
+        return "–"
     return ("%.0f×" if x >= 100 else "%.1f×" if x >= 10 else "%.2f×") % x
 
 
 def ni(x):
-    return "%d" % x if float(x).is_integer() else n(x)
+    return "%d" % x if ok(x) and float(x).is_integer() else n(x)
+
+
+def spread(d, key, lo=None, hi=None, fmt=n, none=" (median only)"):
+    """d[key] as `median (min–max)`: a {median, min, max} object, a list (e.g. one median per repeat: their
+    median and range), or a number whose range is d[lo]–d[hi] (default KEY_min, KEY_max). "–" when the median
+    is null/NaN; the median and `none` when the file records no range (an older bench layout)."""
+    v = d.get(key)
+    if isinstance(v, dict):
+        m, a, b = v.get("median"), v.get("min"), v.get("max")
+    elif isinstance(v, list):
+        v = [x for x in v if ok(x)]
+        m, a, b = (statistics.median(v), min(v), max(v)) if v else (None, None, None)
+    else:
+        m, a, b = v, d.get(lo or key + "_min"), d.get(hi or key + "_max")
+    if not ok(m):
+        return "–"
+    return "%s (%s–%s)" % (fmt(m), fmt(a), fmt(b)) if ok(a) and ok(b) else fmt(m) + none
 
 
 def md_find(bench, name, pattern):
@@ -113,6 +142,37 @@ def readme_results():
     return pin, pupil
 
 
+IT = "iteration ms median (p10–p90)"
+CV = "converge ms median (min–max)"
+
+
+def it_ms(c):
+    """Iteration ms: median (p10–p90); median (p90) from a solver.json without p10."""
+    if "iteration_ms_p10" in c:
+        return spread(c, "iteration_ms_median", "iteration_ms_p10", "iteration_ms_p90")
+    return "%s (p90 %s)" % (n(c["iteration_ms_median"]), n(c["iteration_ms_p90"]))
+
+
+def conv_ms(c, none=" (median only)"):
+    """Convergence ms: median (min–max) over the converged samples; "–" when none converged."""
+    return spread(c, "convergence_ms_median", "convergence_ms_min", "convergence_ms_max", none=none)
+
+
+def per_kf(c):
+    """Iteration ms per unknown keyframe (keyframe 0 is the measurement and has no unknowns)."""
+    return div(c["iteration_ms_median"], c["keyframes"] - 1)
+
+
+def per_trial(c):
+    """Iteration ms per step trial and unknown keyframe."""
+    return div(per_kf(c), c.get("trials_per_iteration"))
+
+
+def vs_paper(paper, key, ours):
+    """Paper / ours as "a×–b×" over the paper's range, or "–"."""
+    return "%s–%s" % (r(div(paper[key][0], ours)), r(div(paper[key][1], ours))) if paper and ok(ours) else "–"
+
+
 def section_solver(bench, paper):
     d, src = load(bench, "solver.json")
     parts, psrc = load(bench, "solver_parts.json")
@@ -121,95 +181,142 @@ def section_solver(bench, paper):
         GAPS.append(("Solver", src))
         return out + [src + "\n"], None
     case = {(c["scenario"], c["backend"]): c for c in d}
-    out.append("Per case: every iteration of every sample timed (median and p90 over the pooled iterations); "
-               "time to converge is the median over the converged samples (%s). One thread.\n" % SPREAD_NONE)
+    new = "iteration_ms_p10" in d[0] and "convergence_ms_min" in d[0]
+    out.append("Per case: every iteration of every sample timed (median and %s over the pooled iterations); time to converge is the median%s "
+               "over the converged samples (\"–\" when none converged). One thread.\n" % (
+                   "p10–p90" if "iteration_ms_p10" in d[0] else "p90", " and min–max" if "convergence_ms_min" in d[0] else "")
+               + ("" if "convergence_ms_min" in d[0] else "Convergence: %s.\n" % SPREAD_NONE))
     rows, lp = [], case.get(("linear_pour", "sparse"))
     for name in ("linear_pour", "tree_mug", "divergent_tree", "milk_mug"):
         c = case.get((name, "sparse"))
         if not c:
             continue
-        ratio_it = "%s–%s" % (r(paper["it"][0] / c["iteration_ms_median"]), r(paper["it"][1] / c["iteration_ms_median"])) if paper else "–"
-        ratio_cv = "%s–%s" % (r(paper["conv"][0] / c["convergence_ms_median"]), r(paper["conv"][1] / c["convergence_ms_median"])) if paper else "–"
-        rows.append((name, c["keyframes"], c["branches"], c["variables"], c["rows"], "%s / %s" % (n(c["iteration_ms_median"]), n(c["iteration_ms_p90"])),
-                     n(c["convergence_ms_median"]), ni(c["iterations_to_converge"]), "%d/%d" % (c["converged"], c["samples"]), ratio_it, ratio_cv))
+        rows.append((name, c["keyframes"], c["branches"], c["variables"], c["rows"], it_ms(c), conv_ms(c), ni(c["iterations_to_converge"]),
+                     "%d/%d" % (c["converged"], c["samples"]), vs_paper(paper, "it", c["iteration_ms_median"]), vs_paper(paper, "conv", c["convergence_ms_median"])))
     out.append("### The paper's scenarios against the paper's figures\n")
-    out.append(table(["scenario", "keyframes", "branches", "variables", "rows", "iteration ms median / p90", "converge ms (median only)",
-                      "iterations", "converged", "paper / ours, iteration", "paper / ours, converge"], rows))
+    out.append(table(["scenario", "keyframes", "branches", "variables", "rows", IT, CV, "iterations", "converged",
+                      "paper / ours, iteration (medians)", "paper / ours, converge (medians)"], rows))
     out.append(src + (" Paper: %d–%d ms per iteration, %.0f–%.0f s to converge, from %s.\n" % (
         paper["it"][0], paper["it"][1], paper["conv"][0] / 1e3, paper["conv"][1] / 1e3, paper["src"]) if paper else " Paper figures: not found.\n"))
     name, cores, mhz = cpu()
     if paper and lp:
         clock = mhz / 1e3 if mhz else None
         out.append("**Where we stand against the paper.** On the linear pour (the paper's live pour scenario) one iteration takes "
-                   "%s ms median (p90 %s) against the paper's %d–%d ms, and convergence %s ms against %.0f–%.0f s: %s–%s faster per "
-                   "iteration, %s–%s faster to converge. **This comparison is across machines and implementations**: the paper's figures "
-                   "were measured on a %s at %.1f GHz (Rcs, C++, in the interactive system), not here; ours on %s (%s logical cores%s). "
-                   "The paper does not state its problem size, nor what its iteration time includes. Its CPU has a %s higher clock "
+                   "%s ms (median%s) against the paper's %d–%d ms, and convergence %s ms (median%s over %d converged "
+                   "samples) against %.0f–%.0f s: %s faster per iteration, %s faster to converge (medians). **This comparison is across machines and "
+                   "implementations**: the paper's figures were measured on a %s at %.1f GHz (Rcs, C++, in the interactive system), not here; ours on %s "
+                   "(%s logical cores%s). The paper does not state its problem size, nor what its iteration time includes. Its CPU has a %s higher clock "
                    "(%.1f against %.2f GHz); clock is a poor proxy across CPU generations, so no correction is applied: there is no "
                    "same-machine ratio against the paper.\n" % (
-                       n(lp["iteration_ms_median"]), n(lp["iteration_ms_p90"]), paper["it"][0], paper["it"][1], n(lp["convergence_ms_median"]),
-                       paper["conv"][0] / 1e3, paper["conv"][1] / 1e3, r(paper["it"][0] / lp["iteration_ms_median"]), r(paper["it"][1] / lp["iteration_ms_median"]),
-                       r(paper["conv"][0] / lp["convergence_ms_median"]), r(paper["conv"][1] / lp["convergence_ms_median"]), paper["cpu"], paper["ghz"],
+                       it_ms(lp), " (p10–p90)" if "iteration_ms_p10" in lp else "", paper["it"][0], paper["it"][1], conv_ms(lp, ""),
+                       " (min–max)" if "convergence_ms_min" in lp else "", lp["converged"],
+                       paper["conv"][0] / 1e3, paper["conv"][1] / 1e3, vs_paper(paper, "it", lp["iteration_ms_median"]),
+                       vs_paper(paper, "conv", lp["convergence_ms_median"]), paper["cpu"], paper["ghz"],
                        name, cores, ", %.2f GHz" % clock if clock else "", r(paper["ghz"] / clock) if clock else "(unknown)", paper["ghz"], clock or 0))
-    # Scaling in keyframes.
+    # Scaling in keyframes, per unknown keyframe (keyframe 0 is the measurement).
     chains = sorted((c for c in d if re.fullmatch(r"linear_pour_chain\d+", c["scenario"])), key=lambda c: c["keyframes"])
+    pnew = bool(parts) and all(isinstance(p.get("unit_iteration_us"), dict) for p in parts)
     if chains:
-        base = chains[0]["iteration_ms_median"] / chains[0]["keyframes"]
-        rows = [(c["scenario"], c["keyframes"], c["variables"], "%s / %s" % (n(c["iteration_ms_median"]), n(c["iteration_ms_p90"])),
-                 n(c["iteration_ms_median"] / c["keyframes"]), r(c["iteration_ms_median"] / c["keyframes"] / base), n(c["convergence_ms_median"]),
-                 ni(c["iterations_to_converge"]), "%d/%d" % (c["converged"], c["samples"]), n(c["evaluations_per_iteration"]), n(c["factorizations_per_iteration"]))
-                for c in chains]
+        first, last = chains[0], chains[-1]
+        base = per_kf(first)
+        rows = [(c["scenario"], c["keyframes"], c["variables"], it_ms(c), n(per_kf(c)), r(div(per_kf(c), base)), n(c.get("trials_per_iteration")),
+                 n(per_trial(c)), conv_ms(c), ni(c["iterations_to_converge"]), "%d/%d" % (c["converged"], c["samples"]),
+                 n(c["evaluations_per_iteration"]), n(c["factorizations_per_iteration"])) for c in chains]
         out.append("### Scaling in keyframes (linear chains)\n")
-        out.append(table(["case", "keyframes", "variables", "iteration ms median / p90", "ms per keyframe per iteration", "per keyframe vs %d keyframes" % chains[0]["keyframes"],
-                          "converge ms (median only)", "iterations", "converged", "evaluations / it.", "factorisations / it."], rows))
-        out.append(src + "\n")
-        last = chains[-1]
-        worst = r(last["iteration_ms_median"] / last["keyframes"] / base)
-        GAPS.append(("Solver", "iteration time is not linear in keyframes: %s the per-keyframe cost at %d keyframes against %d (issue 3 open)" % (worst, last["keyframes"], chains[0]["keyframes"])))
-        work = md_find(bench, "solver.md", r"Per unit of work[^:]*: ([\d.]+) ms per keyframe at (\d+) keyframes, ([\d.]+) at (\d+) \(([\d.]+)×\)")
-        if work:
-            GAPS.append(("Solver", "per unit of work (evaluations + factorisations) an iteration costs %s ms per keyframe at %s keyframes and %s at %s "
-                         "(%s×, docs/bench/solver.md): the factorisation per keyframe grows with the chain" % work.groups()))
-        fail = [c for c in chains if c["converged"] < c["samples"]]
-        for c in fail:
-            GAPS.append(("Solver", "%s converged on %d of %d samples" % (c["scenario"], c["converged"], c["samples"])))
-        out.append("Not linear: an iteration costs %s per keyframe at %d keyframes what it costs at %d (1× would be linear), and "
-                   "convergence at %d keyframes takes %s ms, beyond the paper's %s s for its (smaller) problem.\n" % (
-                       worst, last["keyframes"], chains[0]["keyframes"], last["keyframes"], n(last["convergence_ms_median"]),
-                       "%.0f–%.0f" % (paper["conv"][0] / 1e3, paper["conv"][1] / 1e3) if paper else "?"))
-    if parts:
+        out.append(table(["case", "keyframes", "variables", IT, "ms per unknown keyframe per iteration", "per unknown keyframe vs %d keyframes" % first["keyframes"],
+                          "step trials / it.", "ms per trial per unknown keyframe", CV, "iterations", "converged", "evaluations / it.", "factorisations / it."], rows))
+        out.append(src + " Per unknown keyframe: keyframe 0 is the measurement and has no unknowns, so a chain of k keyframes has k − 1; "
+                   "per trial = iteration ms median / step trials per iteration / (k − 1).\n")
+        worst, trial = div(per_kf(last), base), div(per_trial(last), per_trial(first))
+        longest = max(parts, key=lambda p: p["keyframes"]) if pnew else None
+        unit = spread(longest, "unit_iteration_vs_shortest", fmt=r) if longest else None
+        fill = ""
+        if longest and len(parts) > 1:
+            later = [p["factor_entries_per_unknown_keyframe"] for p in parts if p["keyframes"] >= parts[1]["keyframes"]]
+            fill = "; the Cholesky factor holds %s entries per unknown keyframe at %d keyframes and %s–%s from %d keyframes on (%s at %d)" % (
+                n(parts[0]["factor_entries_per_unknown_keyframe"]), parts[0]["keyframes"], n(min(later)), n(max(later)), parts[1]["keyframes"],
+                r(div(longest["factor_entries_per_unknown_keyframe"], parts[0]["factor_entries_per_unknown_keyframe"])), longest["keyframes"])
+        t0, t1 = first.get("trials_per_iteration"), last.get("trials_per_iteration")
+        why = ("The fixed work of one trial grows little per unknown keyframe, mostly the factor's fill; whole iterations grow more because the "
+               "step trials per iteration (one global secondary step size, halved until the whole problem accepts it) grow with the chain. "
+               if unit and ok(t0) and ok(t1) and t1 > t0 and ok(trial) and ok(worst) and trial < worst else "")
+        conv_last = last["convergence_ms_median"]
+        out.append("%s: an iteration costs %s per unknown keyframe at %d keyframes what it costs at %d (1× would be linear: %s against %s ms). "
+                   "Per step trial it costs %s ms per unknown keyframe at %d keyframes and %s at %d (%s), while the trials per iteration grow from %s to %s. "
+                   "%s%sConvergence at %d keyframes takes %s ms%s.\n" % (
+                       "Not linear" if ok(worst) and worst > 1.1 else "Near linear", r(worst), last["keyframes"], first["keyframes"], n(per_kf(last)), n(base),
+                       n(per_trial(first)), first["keyframes"], n(per_trial(last)), last["keyframes"], r(trial), n(t0), n(t1),
+                       "The fixed work of one trial (one of each part below, solver_parts.json) per unknown keyframe at %d keyframes is %s that at %d "
+                       "(median (min–max) of the per-round ratios)%s. " % (longest["keyframes"], unit, parts[0]["keyframes"], fill) if unit else "", why,
+                       last["keyframes"], conv_ms(last, ""), (", %s the paper's %.0f–%.0f s for its (smaller) problem" % (
+                           "beyond" if conv_last > paper["conv"][1] else "within", paper["conv"][0] / 1e3, paper["conv"][1] / 1e3)) if paper and ok(conv_last) else ""))
+        if ok(worst) and worst > 1.1:
+            GAPS.append(("Solver", "whole iterations are not linear in keyframes: %s the per-unknown-keyframe cost at %d keyframes against %d (issue 3 open); "
+                         "per step trial %s, %sas the step trials per iteration grow from %s to %s" % (
+                             r(worst), last["keyframes"], first["keyframes"], r(trial),
+                             "the fixed work of one trial %s (solver_parts.json), " % unit if unit else "", n(t0), n(t1))))
+        for c in chains:
+            if c["converged"] < c["samples"]:
+                GAPS.append(("Solver", "%s converged on %d of %d samples" % (c["scenario"], c["converged"], c["samples"])))
+    if pnew:
+        cols = (("kinematics_us", "kinematics"), ("rows_and_jacobian_us", "rows + Jacobian"), ("cost_and_gradient_us", "cost + gradient"),
+                ("normal_assembly_us", "H assembly"), ("numeric_factorisation_us", "numeric factorisation"), ("solve_us", "solve"),
+                ("unit_iteration_us", "unit iteration (one of each)"))
+        rows = [[p["keyframes"]] + [spread(p, k) for k, _ in cols] + [spread(p, "unit_iteration_vs_shortest", fmt=r), n(p["factor_entries_per_unknown_keyframe"])]
+                for p in parts]
+        out.append("Where an iteration's time goes, µs per unknown keyframe: each part at the initial guess of one sample, median (min–max) over %d "
+                   "rounds that interleave the chain lengths; a unit iteration is one of each part, the fixed work of one step trial; its ratio to "
+                   "the shortest chain is taken per round:\n\n" % parts[0]["rounds"])
+        out.append(table(["keyframes"] + [h for _, h in cols] + ["unit iteration vs %d keyframes" % parts[0]["keyframes"], "factor entries per unknown keyframe"], rows))
+        out.append(psrc + "\n")
+        drops = []
+        for k, h in (("numeric_factorisation_us", "numeric factorisation"), ("unit_iteration_us", "unit iteration")):
+            down = [(a, b) for a, b in zip(parts, parts[1:]) if b[k]["median"] < a[k]["median"]]
+            if down:
+                drops.append("%s %s µs, its drops %s the round-to-round range" % (
+                    h, " / ".join(n(p[k]["median"]) for p in parts), "within" if all(b[k]["max"] >= a[k]["min"] for a, b in down) else "outside"))
+        if drops:
+            GAPS.append(("Solver", "solver_parts.json is not monotone in chain length (medians per unknown keyframe at %s keyframes over %d rounds on a shared "
+                         "2-core box: %s)" % (" / ".join(str(p["keyframes"]) for p in parts), parts[0]["rounds"], "; ".join(drops))))
+    elif parts:
         cols = ("kinematics_us", "rows_and_jacobian_us", "cost_and_gradient_us", "factorisation_us", "solve_us")
-        rows = [[p["keyframes"]] + [n(p[k]) for k in cols] + [n(p["factor_entries_per_keyframe"])] for p in parts]
-        out.append("Where an iteration's time goes, µs per keyframe (%s):\n\n" % SPREAD_NONE)
+        rows = [[p["keyframes"]] + [n(p.get(k)) for k in cols] + [n(p.get("factor_entries_per_keyframe"))] for p in parts]
+        out.append("Where an iteration's time goes, µs per keyframe (older solver_parts.json: %s):\n\n" % SPREAD_NONE)
         out.append(table(["keyframes", "kinematics", "rows + Jacobian", "cost + gradient", "factorisation", "solve", "factor entries per keyframe"], rows))
         out.append(psrc + "\n")
-        fac = [p["factorisation_us"] for p in parts]
-        if any(b < a for a, b in zip(fac, fac[1:])):
+        fac = [p.get("factorisation_us") for p in parts]
+        if any(ok(a) and ok(b) and b < a for a, b in zip(fac, fac[1:])):
             GAPS.append(("Solver", "solver_parts.json is not monotone (factorisation per keyframe %s µs at %s keyframes): single unrepeated timings on a shared 2-core box" % (
                 " / ".join(n(x) for x in fac), " / ".join(str(p["keyframes"]) for p in parts))))
-    # Scaling in branches.
+    # Scaling in branches, per unknown keyframe as for the chains (the trees share keyframe 0, the measurement).
     trees = sorted((c for c in d if re.fullmatch(r"linear_pour_tree\d+", c["scenario"])), key=lambda c: c["branches"])
     if trees and chains:
         b0 = chains[0]
-        rows = [(c["scenario"], c["branches"], c["keyframes"], "%s / %s" % (n(c["iteration_ms_median"]), n(c["iteration_ms_p90"])),
-                 n(c["iteration_ms_median"] / c["keyframes"]), r(c["iteration_ms_median"] / c["keyframes"] / (b0["iteration_ms_median"] / b0["keyframes"])),
-                 r(c["iteration_ms_median"] / b0["iteration_ms_median"]), n(c["convergence_ms_median"]), "%d/%d" % (c["converged"], c["samples"])) for c in [b0] + trees]
+        rows = [(c["scenario"], c["branches"], c["keyframes"], it_ms(c), n(per_kf(c)), r(div(per_kf(c), per_kf(b0))),
+                 r(div(c["iteration_ms_median"], b0["iteration_ms_median"])), conv_ms(c), "%d/%d" % (c["converged"], c["samples"])) for c in [b0] + trees]
         out.append("### Scaling in branches (trees of the linear pour)\n")
-        out.append(table(["case", "branches", "keyframes", "iteration ms median / p90", "ms per keyframe per iteration", "per keyframe vs 1 branch",
-                          "iteration vs 1 branch", "converge ms (median only)", "converged"], rows))
-        out.append(src + " The 1-branch row is %s.\n" % b0["scenario"])
+        out.append(table(["case", "branches", "keyframes", IT, "ms per unknown keyframe per iteration", "per unknown keyframe vs 1 branch",
+                          "iteration vs 1 branch", CV, "converged"], rows))
+        out.append(src + " The 1-branch row is %s; the branches share keyframe 0 (the measurement), so a tree of k keyframes has k − 1 unknown.\n" % b0["scenario"])
     # Sparse against dense.
     de = case.get(("linear_pour", "dense"))
     if lp and de:
         out.append("### Sparse against dense on the same problem (linear_pour, same run)\n")
-        out.append(table(["backend", "samples", "iteration ms median / p90", "converge ms (median only)", "iterations", "converged"],
-                         [(c["backend"], c["samples"], "%s / %s" % (n(c["iteration_ms_median"]), n(c["iteration_ms_p90"])), n(c["convergence_ms_median"]),
-                           ni(c["iterations_to_converge"]), "%d/%d" % (c["converged"], c["samples"])) for c in (lp, de)]))
-        out.append(src + " Dense / sparse: %s per iteration, %s to converge. The dense case runs %d sampled base poses, the sparse %d (both seed 7), "
-                   "so the ratio is of medians over different sample counts.\n" % (r(de["iteration_ms_median"] / lp["iteration_ms_median"]),
-                                                                                    r(de["convergence_ms_median"] / lp["convergence_ms_median"]), de["samples"], lp["samples"]))
-    GAPS.append(("Solver", "dense against sparse is measured at 5 keyframes only (no dense scaling)"))
-    GAPS.append(("Solver", "convergence time has no spread (median over samples only); iteration time has a p90 but no lower percentile; no repeated bench runs"))
+        out.append(table(["backend", "samples", IT, CV, "iterations", "converged"],
+                         [(c["backend"], c["samples"], it_ms(c), conv_ms(c), ni(c["iterations_to_converge"]), "%d/%d" % (c["converged"], c["samples"])) for c in (lp, de)]))
+        out.append(src + " Dense / sparse: %s per iteration, %s to converge (medians). %s\n" % (
+            r(div(de["iteration_ms_median"], lp["iteration_ms_median"])), r(div(de["convergence_ms_median"], lp["convergence_ms_median"])),
+            "Both run the same %d sampled base poses (seed 7)." % lp["samples"] if de["samples"] == lp["samples"] else
+            "The dense case runs %d sampled base poses, the sparse %d (both seed 7), so the ratio is of medians over different sample counts." % (de["samples"], lp["samples"])))
+    dense_kf = sorted({c["keyframes"] for c in d if c["backend"] == "dense"})
+    if len(dense_kf) < 2:
+        GAPS.append(("Solver", "dense against sparse is measured at %s only (no dense scaling)" % ("%d keyframes" % dense_kf[0] if dense_kf else "no size")))
+    if new:
+        GAPS.append(("Solver", "one bench run: the spreads are within it (iteration p10–p90 over the pooled iterations, convergence min–max over the converged "
+                     "samples: %s samples per paper scenario, %s per chain or tree), none across repeated bench runs" % (
+                         lp["samples"] if lp else "?", chains[0]["samples"] if chains else "?")))
+    else:
+        GAPS.append(("Solver", "convergence time has no spread (median over samples only); iteration time has a p90 but no lower percentile; no repeated bench runs"))
     return out, lp
 
 
@@ -297,7 +404,9 @@ def section_perception(bench, pupil):
                    "a different run on different images, so no ratio is given; our 1-thread detection of rendered frames (%s ms) is slower than that.\n" % (
                        lib[1], lib[2], n(d["detect_ms_1_thread"]["median"])))
     GAPS.append(("Perception", "detection time is not compared with pupil-apriltags (or libapriltag) in the same run: pupil is compared for correctness only"))
-    GAPS.append(("Perception", "detection on the rendered frames is slower than libapriltag on real images (other run); one bench run, spread within it only"))
+    slower = lib and d["detect_ms_1_thread"]["median"] > float(lib[2])
+    GAPS.append(("Perception", ("detection on the rendered frames is slower than libapriltag on real images (other run); " if slower else "") +
+                 "one bench run, spread within it only"))
     out.append("**Where we stand.** The paper detects fiducial markers but reports no detection time or rate.\n")
     return out, d
 
@@ -308,15 +417,18 @@ def section_ipc(bench):
     if d is None:
         GAPS.append(("IPC", src))
         return out + [src + "\n"], None
-    out.append("One-way latency, publisher to a WaitSet subscriber in another process; per type p50, p99 and max over the messages of one run.\n")
+    runs = min(x.get("runs", 1) for x in d)
+    out.append("One-way latency, publisher to a WaitSet subscriber in another process; %s.\n" % (
+        "per type the p50 and p99 of each of %d runs (interleaved over the types): median (min–max) over the runs; max and received over all runs" % runs
+        if runs > 1 else "per type p50, p99 and max over the messages of one run"))
     out.append(table(["message", "payload bytes", "p50 µs", "p99 µs", "max µs", "received"],
-                     [(x["message"], x["payload_bytes"], n(x["p50_us"]), n(x["p99_us"]), n(x["max_us"]), x["received"]) for x in d]))
+                     [(x["message"], x["payload_bytes"], spread(x, "p50_us", none=""), spread(x, "p99_us", none=""), n(x["max_us"]), x["received"]) for x in d]))
     worst = max(x["p99_us"] for x in d)
     out.append(src + "\n")
-    out.append("**Where we stand.** The paper reports no IPC figures and no peer transport was timed in this run; the worst p99 (%s µs) is %.1f %% of the solver daemon's default 50 ms tick (`--budget-ms`, README.md).\n" % (
-        n(worst), worst / 500.0))
-    GAPS.append(("IPC", "no peer transport measured in the same run; one run, no spread across runs"))
-    return out, (min(x["p50_us"] for x in d), max(x["p50_us"] for x in d), min(x["p99_us"] for x in d), worst)
+    out.append("**Where we stand.** The paper reports no IPC figures and no peer transport was timed in this run; the worst p99 (%s µs%s) is %.1f %% of the solver daemon's default 50 ms tick (`--budget-ms`, README.md).\n" % (
+        n(worst), ", median over %d runs" % runs if runs > 1 else "", worst / 500.0))
+    GAPS.append(("IPC", "no peer transport measured in the same run" + ("; the spread is over %d runs of one bench invocation" % runs if runs > 1 else "; one run, no spread across runs")))
+    return out, (min(x["p50_us"] for x in d), max(x["p50_us"] for x in d), min(x["p99_us"] for x in d), worst, runs)
 
 
 def section_skeleton(bench):
@@ -327,13 +439,17 @@ def section_skeleton(bench):
         return out + [src + "\n"], None
     t = md_find(bench, "skeleton.md", r"Target ≤ ([\d.]+) ms per frame \((\d+) Hz leaves (\d+) ms\)")
     tgt, per = (float(t[1]), float(t[3])) if t else (None, None)
-    out.append(table(["frames fitted / read", "ms per frame median / p95", "joint residual median / p95 mm", "fitted stature m",
-                      "p95 / %s ms target (skeleton.md)" % ni(tgt), "median / %s ms frame period" % ni(per)],
+    passes = [x for x in d.get("ms_per_frame_median_per_repeat") or [] if ok(x)]
+    out.append(table(["frames fitted / read", "ms per frame median / p95 (first pass)", "median ms per frame of each pass: median (min–max)",
+                      "joint residual median / p95 mm", "fitted stature m", "p95 / %s ms target (skeleton.md)" % ni(tgt), "median / %s ms frame period" % ni(per)],
                      [("%d / %d" % (d["frames_fitted"], d["frames_read"]), "%s / %s" % (n(d["ms_per_frame"]), n(d["ms_per_frame_p95"])),
+                       "%s over %d passes" % (spread(d, "ms_per_frame_median_per_repeat"), len(passes)) if passes else "one pass (not repeated)",
                        "%s / %s" % (n(d["median_residual_mm"]), n(d["p95_residual_mm"])), n(d["fitted_stature_m"]), r(d["ms_per_frame_p95"] / tgt) if tgt else "–", "%.2f %%" % (100 * d["ms_per_frame"] / per) if per else "–")]))
-    out.append(src + " Spread: p95 over the frames of one pass.\n")
+    out.append(src + " Spread: p95 over the frames of the first pass%s.\n" % (
+        "; median (min–max) of the per-pass medians over %d passes over the same recording" % len(passes) if passes else ""))
     out.append("**Where we stand.** The paper tracks the person with the Azure Kinect at 5 Hz and gives no retargeting time; no peer retargeting was timed.\n")
-    GAPS.append(("Retargeting", "one pass over 90 frames, no repeated runs; no peer"))
+    GAPS.append(("Retargeting", "no peer; " + ("%d passes over one %d-frame recording (spread across passes, not across recordings)" % (len(passes), d["frames_read"])
+                                               if len(passes) > 1 else "one pass over %d frames, no repeated runs" % d["frames_read"])))
     return out, d
 
 
@@ -343,15 +459,19 @@ def section_robot(bench):
     if d is None:
         GAPS.append(("Robot", src))
         return out + [src + "\n"], None
-    rep = d.get("plan_ms_median_per_repeat") or []
-    spread = "%s–%s over %d repeats" % (n(min(rep)), n(max(rep)), len(rep)) if rep else SPREAD_NONE
-    out.append(table(["goals planned", "plan ms median / p95 / max", "median per repeat (spread)", "push ms", "pick-and-place ms", "IK µs", "median plan / IK (same run)", "p95 / 20 ms target"],
-                     [("%d / %d" % (d["planned"], d["goals"]), "%s / %s / %s" % (n(d["plan_ms_median"]), n(d["plan_ms_p95"]), n(d["plan_ms_max"])), spread,
-                       n(d["push_ms_median"]) + " (median only)", n(d["pick_and_place_ms_median"]) + " (median only)", n(d["ik_us_median"]) + " (median only)",
+    reps = len(d.get("plan_ms_median_per_repeat") or [])
+    each = lambda k: ("%s; per repeat %s" % (n(d[k]), spread(d, k + "_per_repeat")) if d.get(k + "_per_repeat") else n(d[k]) + " (median only)")
+    out.append(table(["goals planned", "plan ms median / p95 / max (all goals)", "plan ms, median of each repeat: median (min–max)", "push ms: all goals; per repeat",
+                      "pick-and-place ms: all goals; per repeat", "IK µs", "median plan / IK (same run)", "p95 / 20 ms target"],
+                     [("%d / %d" % (d["planned"], d["goals"]), "%s / %s / %s" % (n(d["plan_ms_median"]), n(d["plan_ms_p95"]), n(d["plan_ms_max"])),
+                       "%s over %d repeats" % (spread(d, "plan_ms_median_per_repeat"), reps) if reps else SPREAD_NONE,
+                       each("push_ms_median"), each("pick_and_place_ms_median"), n(d["ik_us_median"]) + " (median only)",
                        r(d["plan_in_ik_solves"]), r(d["plan_ms_p95"] / d["target_ms"]))]))
-    out.append(src + "\n")
+    out.append(src + (" Per repeat: the median of each repeat, median (min–max) over the repeats; each repeat samples its own seed of goals, so the "
+                      "range mixes goal sets with machine noise.\n" if reps else "\n"))
     if d["plan_ms_max"] > d["target_ms"]:
-        GAPS.append(("Robot", "worst plan %s ms exceeds the %s ms target (p95 %s ms within)" % (n(d["plan_ms_max"]), n(d["target_ms"]), n(d["plan_ms_p95"]))))
+        GAPS.append(("Robot", "worst plan %s ms exceeds the %s ms target (p95 %s ms %s)" % (n(d["plan_ms_max"]), n(d["target_ms"]), n(d["plan_ms_p95"]),
+                                                                                         "within" if d["plan_ms_p95"] <= d["target_ms"] else "beyond it too")))
     out.append("**Where we stand.** The paper omits continuous trajectories and reports no planning time; no peer planner was timed.\n")
     return out, d
 
@@ -359,30 +479,54 @@ def section_robot(bench):
 def section_live(bench):
     path = os.path.join(bench, "live", "report.json")
     d, src = load(os.path.join(bench, "live"), "report.json")
+    paths = sorted(glob.glob(os.path.join(bench, "live", "runs", "run*.json")), key=lambda p: int(re.sub(r"\D", "", os.path.basename(p)) or 0))
+    runs = []
+    for p in paths:
+        with open(p, encoding="utf-8") as f:
+            runs.append(json.load(f))
     out = ["## End to end: camera frame → the intervention goal that first uses it\n"]
-    if d is None:
+    if d is None and not runs:
         GAPS.append(("End to end", src))
         out.append(table(["p50 ms", "p99 ms"], [("not measured (%s absent)" % rel(path), "–")]))
         return out + ["\n"], None
-    out.append(table(["scenario", "duration s", "frame → goal p50 ms", "frame → goal p99 ms", "camera Hz", "HumanPosture Hz", "goals Hz", "events"],
-                     [(d.get("scenario", "?"), n(d.get("duration_s")), n(d["frame_to_goal_ms_p50"]), n(d["frame_to_goal_ms_p99"]), n(d["camera_hz"]),
-                       n(d["posture_hz"]), n(d["goals_hz"]), len(d.get("events", [])))]))
-    out.append(src + " p50/p99 over the camera frames of one recorded run of the daemon set (`assistctl record`, `tcc-solver live-report`).\n")
+    if runs:
+        keys = ("duration_s", "frame_to_goal_ms_p50", "frame_to_goal_ms_p99", "camera_hz", "posture_hz", "goals_hz")
+        agg = {k: [x.get(k) for x in runs] for k in keys}
+        out.append(table(["scenario", "runs", "duration s", "frame → goal p50 ms", "frame → goal p99 ms", "camera Hz", "HumanPosture Hz", "goals Hz", "events per run"],
+                         [(runs[0].get("scenario", "?"), len(runs)) + tuple(spread(agg, k) for k in keys) + (" / ".join(str(len(x.get("events", []))) for x in runs),)]))
+        out.append("Source: `%s`%s (%d run%s, written %s). p50/p99 over the camera frames of each recorded run of the daemon set (`assistctl record`, "
+                   "`tcc-solver live-report`); median (min–max) over the runs%s.\n" % (
+                       rel(paths[0]), " … `%s`" % os.path.basename(paths[-1]) if len(paths) > 1 else "", len(runs), "s" if len(runs) > 1 else "",
+                       datetime.date.fromtimestamp(max(os.path.getmtime(p) for p in paths)).isoformat(),
+                       "; `%s` is the first run's full report" % rel(path) if d is not None else ""))
+        p50 = statistics.median(x for x in agg["frame_to_goal_ms_p50"] if ok(x)) if any(ok(x) for x in agg["frame_to_goal_ms_p50"]) else None
+        head = "p50 %s / p99 %s ms (%d run%s)" % (spread(agg, "frame_to_goal_ms_p50"), spread(agg, "frame_to_goal_ms_p99"), len(runs), "s" if len(runs) > 1 else "")
+        if len(runs) < 2:
+            GAPS.append(("End to end", "one live run: p50/p99 over its frames, no spread across runs"))
+        elif len({json.dumps(x, sort_keys=True) for x in runs}) == 1:
+            GAPS.append(("End to end", "the %d run files in %s are identical: no independent spread across runs" % (len(runs), rel(os.path.dirname(paths[0])))))
+    else:
+        out.append(table(["scenario", "duration s", "frame → goal p50 ms", "frame → goal p99 ms", "camera Hz", "HumanPosture Hz", "goals Hz", "events"],
+                         [(d.get("scenario", "?"), n(d.get("duration_s")), n(d["frame_to_goal_ms_p50"]), n(d["frame_to_goal_ms_p99"]), n(d["camera_hz"]),
+                           n(d["posture_hz"]), n(d["goals_hz"]), len(d.get("events", [])))]))
+        out.append(src + " p50/p99 over the camera frames of one recorded run of the daemon set (`assistctl record`, `tcc-solver live-report`).\n")
+        p50, head = d["frame_to_goal_ms_p50"], "p50 %s / p99 %s ms (one run)" % (n(d["frame_to_goal_ms_p50"]), n(d["frame_to_goal_ms_p99"]))
+        GAPS.append(("End to end", "one live run: p50/p99 over its frames, no spread across runs"))
     det, _ = load(bench, "perception.json")
-    part = (" The perception bench's frame → ObjectPoses alone is p50 %s ms (docs/bench/perception.json, another run), so roughly %s ms of the p50 (a difference of medians from two runs) "
-            "is the solver's tick, solve and IPC." % (n(det["daemon_latency_ms_p50"]), n(d["frame_to_goal_ms_p50"] - det["daemon_latency_ms_p50"]))) if det else ""
+    part = (" The perception bench's frame → ObjectPoses alone is p50 %s ms (docs/bench/perception.json, another run), so roughly %s ms of the p50 (a difference of medians from different runs) "
+            "is the solver's tick, solve and IPC." % (n(det["daemon_latency_ms_p50"]), n(p50 - det["daemon_latency_ms_p50"]))) if det and ok(p50) else ""
     out.append("**Where we stand.** The paper reports no end-to-end latency (only 5 Hz posture tracking and 1–2 s to converge).%s\n" % part)
-    GAPS.append(("End to end", "one live run: p50/p99 over its frames, no spread across runs"))
-    return out, d
+    return out, head
 
 
 def headline(paper, lp, cas, pin_ratio, perc, ipc, live):
     rows = []
     if lp and paper:
-        rows.append(("solver iteration, linear_pour", "%s ms" % n(lp["iteration_ms_median"]), "paper %d–%d ms" % paper["it"], "%s–%s faster" % (
-            r(paper["it"][0] / lp["iteration_ms_median"]), r(paper["it"][1] / lp["iteration_ms_median"])), "no: across machines"))
-        rows.append(("solver convergence, linear_pour", "%s ms" % n(lp["convergence_ms_median"]), "paper %.0f–%.0f s" % (paper["conv"][0] / 1e3, paper["conv"][1] / 1e3),
-                     "%s–%s faster" % (r(paper["conv"][0] / lp["convergence_ms_median"]), r(paper["conv"][1] / lp["convergence_ms_median"])), "no: across machines"))
+        rows.append(("solver iteration, linear_pour, median (p10–p90)" if "iteration_ms_p10" in lp else "solver iteration, linear_pour", "%s ms" % it_ms(lp),
+                     "paper %d–%d ms" % paper["it"], "%s faster (medians)" % vs_paper(paper, "it", lp["iteration_ms_median"]), "no: across machines"))
+        rows.append(("solver convergence, linear_pour, median (min–max)" if "convergence_ms_min" in lp else "solver convergence, linear_pour", "%s ms" % conv_ms(lp, ""),
+                     "paper %.0f–%.0f s" % (paper["conv"][0] / 1e3, paper["conv"][1] / 1e3), "%s faster (medians)" % vs_paper(paper, "conv", lp["convergence_ms_median"]),
+                     "no: across machines"))
     if cas:
         rows.append(("linear pour solve vs CasADi + IPOPT", "converged %d/%d" % (cas[5], cas[4]), "IPOPT converged %d/%d" % (cas[3], cas[4]),
                      "IPOPT takes %s ours (%s–%s)" % (r(cas[0]), r(cas[1]), r(cas[2])), "yes"))
@@ -391,9 +535,9 @@ def headline(paper, lp, cas, pin_ratio, perc, ipc, live):
     if perc:
         rows.append(("tag detection 1280×720, 1 / 2 threads", "%s / %s ms" % (n(perc["detect_ms_1_thread"]["median"]), n(perc["detect_ms_2_threads"]["median"])), "pupil: not timed", "–", "–"))
     if ipc:
-        rows.append(("IPC one-way, all types", "p50 %s–%s µs, p99 %s–%s µs" % tuple(n(x) for x in ipc), "no peer", "–", "–"))
-    rows.append(("camera frame → goal", "p50 %s / p99 %s ms" % (n(live["frame_to_goal_ms_p50"]), n(live["frame_to_goal_ms_p99"])) if live
-                 else "not measured (docs/bench/live/report.json absent)", "paper: not reported", "–", "–"))
+        rows.append(("IPC one-way, all types" + (" (medians over %d runs; range over the types)" % ipc[4] if ipc[4] > 1 else ""),
+                     "p50 %s–%s µs, p99 %s–%s µs" % tuple(n(x) for x in ipc[:4]), "no peer", "–", "–"))
+    rows.append(("camera frame → goal", live or "not measured (docs/bench/live/report.json absent)", "paper: not reported", "–", "–"))
     return "## Headlines\n\n" + table(["figure", "ours", "peer / paper", "ratio", "same run?"], rows)
 
 

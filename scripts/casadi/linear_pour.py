@@ -176,12 +176,13 @@ def run_sample(doc, repeats, rng):
     opts = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes"}
     solver = ca.nlpsol("ipopt", "ipopt", {"x": nlp.x, "f": nlp.c, "g": g}, opts)
     setup_s = time.perf_counter() - t1
-    times, sol, st = [], None, None
+    times, sol, st, outcomes = [], None, None, []
     for _ in range(repeats):
         t = time.perf_counter()
         sol = solver(x0=x_init, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
         times.append((time.perf_counter() - t) * 1e3)
         st = solver.stats()
+        outcomes.append([st["return_status"], int(st["iter_count"]), float(sol["f"])])
     x_ip = np.array(sol["x"]).ravel()
     c_ip = [float(v) for v in cost(x_ip)]
     y_ip = np.array(all_y(x_ip)).ravel()
@@ -189,7 +190,7 @@ def run_sample(doc, repeats, rng):
         "options": "CasADi defaults: tol 1e-8, constr_viol_tol 1e-4, max_iter 3000, MUMPS, exact Hessian (SX AD)",
         "build_nlp_s": build_s, "nlpsol_setup_s": setup_s,
         "solve_ms": stats(times), "iterations": int(st["iter_count"]), "status": st["return_status"],
-        "success": bool(st["success"]),
+        "success": bool(st["success"]), "outcome_per_repeat": outcomes,
         "t_wall_nlp_functions_ms": 1e3 * sum(v for k, v in st.items() if k.startswith("t_wall_nlp_")),
         "c": c_ip[0], "c1": c_ip[1], "c2": c_ip[2], "max_error_ratio": error_ratio(nlp.rows, y_ip),
     }
@@ -386,6 +387,11 @@ def main():
         summary += (f" Where it converged, its final c₂ was above ours by {pct(min(dc2))} to {pct(max(dc2))} "
                     f"and its c by {pct(min(dc))} to {pct(max(dc))} (samples "
                     + ", ".join(str(r["sample"]) for r in good) + "): a different local minimum from the same start.")
+    differing = [r["sample"] for r in results if len({(o[0], o[1]) for o in r["ipopt"]["outcome_per_repeat"]}) > 1]
+    summary += (f" IPOPT's status and iteration count were the same in all {len(results[0]['ipopt']['outcome_per_repeat'])} repeats of "
+                "every sample (deterministic within a run)." if not differing else
+                " IPOPT's status or iteration count differed between repeats of the same solve from the same start on "
+                f"samples {', '.join(map(str, differing))} (`outcome_per_repeat` in the JSON).")
     lower = []
     for r in results:
         cands = [(r[k]["c2"], k) for k in ("ipopt", "ipopt_with_constant_rows")

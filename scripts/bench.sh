@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the benchmark reports under docs/bench/: model kinematics (against Pinocchio) and the
 # TCC solver (paper scenarios, scaling, sparse against dense), the IPC latency per message type,
-# retargeting, robot planning, marker detection, the linear pour in CasADi/IPOPT against ours, and
+# retargeting, robot planning, marker detection (against pupil-apriltags), the linear pour in CasADi/IPOPT against ours, and
 # a 25 s live run of the daemon set (end-to-end latency); then docs/PERFORMANCE.md from all of them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,7 +14,13 @@ target/release/assist-models bench --urdf calibration/human_1.75m_75kg_male.urdf
 target/release/tcc-solver --calibration calibration bench --out docs/bench
 target/release/ipc-bench run --out docs/bench --runs 3
 target/release/robot-adapter --calibration calibration bench --out docs/bench
-target/release/marker-detector --calibration calibration bench --out docs/bench
+# Marker detection on a rendered recording (the motion of marker-detector's bench::BENCH_MOTION),
+# timed by us and by pupil-apriltags on the same frames.
+frames="$tmp/marker-frames"
+target/release/marker-detector --calibration calibration record --frames 60 --move "glass:-0.05,0.05,25@0.5+1" \
+    --out "$frames" > /dev/null
+"$VENV/bin/python" scripts/pupil/bench_pupil.py "$frames" "$tmp/pupil.json"
+target/release/marker-detector --calibration calibration bench --out docs/bench --images "$frames" --pupil-json "$tmp/pupil.json"
 kinect=../shared/data/kinect/guenterg_excerpt90_offline_processor_format.json
 if [ -f "$kinect" ]; then
   target/release/skeleton-adapter --calibration calibration retarget --input "$kinect" --bench-out docs/bench --repeats 5 > /dev/null

@@ -401,10 +401,25 @@ def section_perception(bench, pupil):
     lib = re.search(r"libapriltag alone was measured at ([\d.]+)–([\d.]+) ms", open(md, encoding="utf-8").read()) if os.path.isfile(md) else None
     if lib:
         out.append("libapriltag alone on real 1280×720 images: %s–%s ms (from `docs/bench/perception.md`, after `../shared/reference/perception-opencv-apriltag.md`): "
-                   "a different run on different images, so no ratio is given; our 1-thread detection of rendered frames (%s ms) is slower than that.\n" % (
-                       lib[1], lib[2], n(d["detect_ms_1_thread"]["median"])))
-    GAPS.append(("Perception", "detection time is not compared with pupil-apriltags (or libapriltag) in the same run: pupil is compared for correctness only"))
-    slower = lib and d["detect_ms_1_thread"]["median"] > float(lib[2])
+                   "a different run on different images, so no ratio is given; our 1-thread detection of rendered frames (%s ms) is slower than that%s.\n" % (
+                       lib[1], lib[2], n(d["detect_ms_1_thread"]["median"]),
+                       ", and so is pupil-apriltags on the same rendered frames (below): the frames, not the binding, cost the time" if d.get("pupil") else ""))
+    peer = d.get("pupil")
+    if peer:
+        out.append("pupil-apriltags %s (its own libapriltag build) on the same frames with the same settings, in the same `scripts/bench.sh` run "
+                   "(`scripts/pupil/bench_pupil.py`, 3 passes): median (p10–p90) ms per frame.\n" % peer["version"])
+        out.append(table(["detector", "1 thread ms", "2 threads ms", "tags per frame"],
+                         [("ours (Debian's libapriltag through our bindings)", p("detect_ms_1_thread"), p("detect_ms_2_threads"), n(d["tags_per_frame"])),
+                          ("pupil-apriltags", "%s (%s–%s)" % (n(peer["detect_ms_1_thread"]["median"]), n(peer["detect_ms_1_thread"]["p10"]), n(peer["detect_ms_1_thread"]["p90"])),
+                           "%s (%s–%s)" % (n(peer["detect_ms_2_threads"]["median"]), n(peer["detect_ms_2_threads"]["p10"]), n(peer["detect_ms_2_threads"]["p90"])),
+                           n(peer["tags_per_frame"]))]))
+        out.append("Ours takes %s pupil-apriltags' time with 1 thread and %s with 2 (ratio of medians, same run).\n" % (
+            r(peer["ours_over_pupil_1_thread"]), r(peer["ours_over_pupil_2_threads"])))
+        if abs(peer["tags_per_frame"] - d["tags_per_frame"]) > 1e-9:
+            GAPS.append(("Perception", "pupil-apriltags finds %s tags per frame on the bench frames, ours %s" % (n(peer["tags_per_frame"]), n(d["tags_per_frame"]))))
+    else:
+        GAPS.append(("Perception", "detection time is not compared with pupil-apriltags in the same run (perception.json has no `pupil`): pupil is compared for correctness only"))
+    slower = lib and d["detect_ms_1_thread"]["median"] > float(lib[2]) and not peer
     GAPS.append(("Perception", ("detection on the rendered frames is slower than libapriltag on real images (other run); " if slower else "") +
                  "one bench run, spread within it only"))
     out.append("**Where we stand.** The paper detects fiducial markers but reports no detection time or rate.\n")
@@ -421,14 +436,33 @@ def section_ipc(bench):
     out.append("One-way latency, publisher to a WaitSet subscriber in another process; %s.\n" % (
         "per type the p50 and p99 of each of %d runs (interleaved over the types): median (min–max) over the runs; max and received over all runs" % runs
         if runs > 1 else "per type p50, p99 and max over the messages of one run"))
-    out.append(table(["message", "payload bytes", "p50 µs", "p99 µs", "max µs", "received"],
-                     [(x["message"], x["payload_bytes"], spread(x, "p50_us", none=""), spread(x, "p99_us", none=""), n(x["max_us"]), x["received"]) for x in d]))
+    peer = all("unix_socket" in x for x in d)
+    head = ["message", "payload bytes", "iceoryx2 p50 µs", "iceoryx2 p99 µs", "iceoryx2 max µs", "received"]
+    rows = [(x["message"], x["payload_bytes"], spread(x, "p50_us", none=""), spread(x, "p99_us", none=""), n(x["max_us"]), x["received"]) for x in d]
+    if peer:
+        head += ["Unix socket p50 µs", "Unix socket p99 µs", "socket p50 / iceoryx2 p50 (same run)"]
+        rows = [row + (spread(x["unix_socket"], "p50_us", none=""), spread(x["unix_socket"], "p99_us", none=""), r(x["unix_socket_over_iceoryx2_p50"]))
+                for row, x in zip(rows, d)]
+        out.append("Peer, in the same runs: the same payload bytes over a Unix stream socket, the subscriber blocked in `read` (copied into and out of the kernel).\n")
+    out.append(table(head, rows))
     worst = max(x["p99_us"] for x in d)
     out.append(src + "\n")
-    out.append("**Where we stand.** The paper reports no IPC figures and no peer transport was timed in this run; the worst p99 (%s µs%s) is %.1f %% of the solver daemon's default 50 ms tick (`--budget-ms`, README.md).\n" % (
-        n(worst), ", median over %d runs" % runs if runs > 1 else "", worst / 500.0))
-    GAPS.append(("IPC", "no peer transport measured in the same run" + ("; the spread is over %d runs of one bench invocation" % runs if runs > 1 else "; one run, no spread across runs")))
-    return out, (min(x["p50_us"] for x in d), max(x["p50_us"] for x in d), min(x["p99_us"] for x in d), worst, runs)
+    if peer:
+        ratios = [x["unix_socket_over_iceoryx2_p50"] for x in d]
+        big = max(d, key=lambda x: x["payload_bytes"])
+        out.append("**Where we stand.** The paper reports no IPC figures. Against a Unix socket in the same run the p50 ratio socket / iceoryx2 is %s–%s "
+                   "(largest payload, %s of %d B: %s); the worst iceoryx2 p99 (%s µs%s) is %.1f %% of the solver daemon's default 50 ms tick (`--budget-ms`, README.md).\n" % (
+                       r(min(ratios)), r(max(ratios)), big["message"], big["payload_bytes"], r(big["unix_socket_over_iceoryx2_p50"]), n(worst),
+                       ", median over %d runs" % runs if runs > 1 else "", worst / 500.0))
+        if runs > 1:
+            GAPS.append(("IPC", "the spread is over %d runs of one bench invocation" % runs))
+    else:
+        out.append("**Where we stand.** The paper reports no IPC figures and no peer transport was timed in this run; the worst p99 (%s µs%s) is %.1f %% of the solver daemon's default 50 ms tick (`--budget-ms`, README.md).\n" % (
+            n(worst), ", median over %d runs" % runs if runs > 1 else "", worst / 500.0))
+        GAPS.append(("IPC", "no peer transport measured in the same run" + ("; the spread is over %d runs of one bench invocation" % runs if runs > 1 else "; one run, no spread across runs")))
+    sock = (min(x["unix_socket"]["p50_us"] for x in d), max(x["unix_socket"]["p50_us"] for x in d),
+            min(x["unix_socket_over_iceoryx2_p50"] for x in d), max(x["unix_socket_over_iceoryx2_p50"] for x in d)) if peer else None
+    return out, (min(x["p50_us"] for x in d), max(x["p50_us"] for x in d), min(x["p99_us"] for x in d), worst, runs, sock)
 
 
 def section_skeleton(bench):
@@ -533,10 +567,18 @@ def headline(paper, lp, cas, pin_ratio, perc, ipc, live):
     if pin_ratio:
         rows.append(("FK + 2 hand Jacobians vs Pinocchio (Python API)", "%s µs" % n(pin_ratio[0]), "Pinocchio %s µs" % n(pin_ratio[1]), "ours %s its time" % r(pin_ratio[0] / pin_ratio[1]), "yes"))
     if perc:
-        rows.append(("tag detection 1280×720, 1 / 2 threads", "%s / %s ms" % (n(perc["detect_ms_1_thread"]["median"]), n(perc["detect_ms_2_threads"]["median"])), "pupil: not timed", "–", "–"))
+        peer = perc.get("pupil")
+        ours = "%s / %s ms" % (n(perc["detect_ms_1_thread"]["median"]), n(perc["detect_ms_2_threads"]["median"]))
+        if peer:
+            rows.append(("tag detection 1280×720, 1 / 2 threads", ours, "pupil-apriltags %s / %s ms" % (n(peer["detect_ms_1_thread"]["median"]), n(peer["detect_ms_2_threads"]["median"])),
+                         "ours %s / %s its time" % (r(peer["ours_over_pupil_1_thread"]), r(peer["ours_over_pupil_2_threads"])), "yes"))
+        else:
+            rows.append(("tag detection 1280×720, 1 / 2 threads", ours, "pupil: not timed", "–", "–"))
     if ipc:
         rows.append(("IPC one-way, all types" + (" (medians over %d runs; range over the types)" % ipc[4] if ipc[4] > 1 else ""),
-                     "p50 %s–%s µs, p99 %s–%s µs" % tuple(n(x) for x in ipc[:4]), "no peer", "–", "–"))
+                     "p50 %s–%s µs, p99 %s–%s µs" % tuple(n(x) for x in ipc[:4]),
+                     "Unix socket p50 %s–%s µs" % (n(ipc[5][0]), n(ipc[5][1])) if ipc[5] else "no peer",
+                     "socket p50 / ours %s–%s" % (r(ipc[5][2]), r(ipc[5][3])) if ipc[5] else "–", "yes" if ipc[5] else "–"))
     rows.append(("camera frame → goal", live or "not measured (docs/bench/live/report.json absent)", "paper: not reported", "–", "–"))
     return "## Headlines\n\n" + table(["figure", "ours", "peer / paper", "ratio", "same run?"], rows)
 

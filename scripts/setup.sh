@@ -23,7 +23,7 @@ if [ ! -x "$VENV/bin/python" ]; then
     echo "setup: creating $VENV"
     python3 -m venv "$VENV"
 fi
-if ! "$VENV/bin/python" -c "import pinocchio, numpy, casadi" 2>/dev/null; then
-    echo "setup: installing pin (Pinocchio), casadi (IPOPT) and numpy into $VENV"
+if ! "$VENV/bin/python" -c "import pinocchio, numpy, casadi, pupil_apriltags, PIL" 2>/dev/null; then
+    echo "setup: installing pin (Pinocchio), casadi (IPOPT), pupil-apriltags, pillow and numpy into $VENV"
     "$VENV/bin/pip" install -q --disable-pip-version-check -r scripts/requirements.txt
 fi

@@ -1,7 +1,10 @@
 //! `ipc-bench`: one-way latency publisher → subscriber across processes, the subscriber blocking in
 //! a WaitSet on the topic's event (the daemons' mode), for every payload type. The parent publishes
 //! stamped messages at a fixed rate; a child process (this binary, `subscriber` mode) records
-//! `receive time − stamp` and prints the quantiles. Runs in a private iceoryx2 domain.
+//! `receive time − stamp` and prints the quantiles. Runs in a private iceoryx2 domain. The same
+//! payloads over a Unix stream socket ([`uds`]) are the peer, measured in the same run.
+
+mod uds;
 
 use std::io::{BufRead, BufReader, Write};
 use std::path::PathBuf;
@@ -48,7 +51,26 @@ enum Cmd {
         /// Messages to wait for.
         #[arg(long)]
         count: usize,
+        /// Read from this Unix socket instead of the iceoryx2 topic (the peer transport).
+        #[arg(long)]
+        socket: Option<PathBuf>,
     },
+}
+
+/// Calls `f::<T>(args)` with the payload type named `kind`.
+macro_rules! with_payload {
+    ($kind:expr, $($f:ident)::+ ($($arg:expr),*)) => {
+        match $kind {
+            "ObjectPoses" => $($f)::+::<ObjectPoses>($($arg),*),
+            "BodySkeleton" => $($f)::+::<BodySkeleton>($($arg),*),
+            "HumanPosture" => $($f)::+::<HumanPosture>($($arg),*),
+            "Prediction" => $($f)::+::<Prediction>($($arg),*),
+            "InterventionGoals" => $($f)::+::<InterventionGoals>($($arg),*),
+            "RobotCommand" => $($f)::+::<RobotCommand>($($arg),*),
+            "RobotState" => $($f)::+::<RobotState>($($arg),*),
+            other => bail!("unknown message type {other}"),
+        }
+    };
 }
 
 /// The quantiles of one type.
@@ -62,14 +84,32 @@ struct Latency {
     max_us: f64,
 }
 
-/// One type's quantiles over the runs: median and range of each run's p50 and p99.
+impl Latency {
+    /// The quantiles of latencies `lat_us` (µs) of `kind`.
+    fn of(kind: &str, payload_bytes: usize, mut lat_us: Vec<f64>) -> Self {
+        lat_us.sort_by(f64::total_cmp);
+        let q = |p: f64| {
+            lat_us
+                .get(((lat_us.len().max(1) - 1) as f64 * p).round() as usize)
+                .copied()
+                .unwrap_or(f64::NAN)
+        };
+        Self {
+            message: kind.to_owned(),
+            payload_bytes,
+            received: lat_us.len(),
+            p50_us: q(0.5),
+            p99_us: q(0.99),
+            max_us: lat_us.last().copied().unwrap_or(f64::NAN),
+        }
+    }
+}
+
+/// A transport's quantiles over the runs: median and range of each run's p50 and p99.
 #[derive(Debug, Serialize)]
-struct Summary {
-    message: String,
-    payload_bytes: usize,
+struct Quantiles {
     /// Messages received over all runs.
     received: usize,
-    runs: usize,
     p50_us: f64,
     p50_us_min: f64,
     p50_us_max: f64,
@@ -80,27 +120,51 @@ struct Summary {
     max_us: f64,
 }
 
-impl Summary {
+impl Quantiles {
     fn of(runs: &[Latency]) -> Self {
         let stat = |f: fn(&Latency) -> f64| {
             let mut v: Vec<f64> = runs.iter().map(f).collect();
             v.sort_by(f64::total_cmp);
             (v[v.len() / 2], v[0], v[v.len() - 1])
         };
-        let (p50, p50_min, p50_max) = stat(|l| l.p50_us);
-        let (p99, p99_min, p99_max) = stat(|l| l.p99_us);
+        let (p50_us, p50_us_min, p50_us_max) = stat(|l| l.p50_us);
+        let (p99_us, p99_us_min, p99_us_max) = stat(|l| l.p99_us);
+        Self {
+            received: runs.iter().map(|l| l.received).sum(),
+            p50_us,
+            p50_us_min,
+            p50_us_max,
+            p99_us,
+            p99_us_min,
+            p99_us_max,
+            max_us: stat(|l| l.max_us).2,
+        }
+    }
+}
+
+/// One type over the runs: iceoryx2 (the fields at the top level) and the Unix-socket peer.
+#[derive(Debug, Serialize)]
+struct Summary {
+    message: String,
+    payload_bytes: usize,
+    runs: usize,
+    #[serde(flatten)]
+    iceoryx2: Quantiles,
+    unix_socket: Quantiles,
+    /// Unix socket p50 over iceoryx2 p50 (medians over the runs).
+    unix_socket_over_iceoryx2_p50: f64,
+}
+
+impl Summary {
+    fn of(runs: &[Latency], uds_runs: &[Latency]) -> Self {
+        let (iceoryx2, unix_socket) = (Quantiles::of(runs), Quantiles::of(uds_runs));
         Self {
             message: runs[0].message.clone(),
             payload_bytes: runs[0].payload_bytes,
-            received: runs.iter().map(|l| l.received).sum(),
             runs: runs.len(),
-            p50_us: p50,
-            p50_us_min: p50_min,
-            p50_us_max: p50_max,
-            p99_us: p99,
-            p99_us_min: p99_min,
-            p99_us_max: p99_max,
-            max_us: stat(|l| l.max_us).2,
+            unix_socket_over_iceoryx2_p50: unix_socket.p50_us / iceoryx2.p50_us,
+            iceoryx2,
+            unix_socket,
         }
     }
 }
@@ -149,21 +213,10 @@ fn subscribe<T: Payload>(kind: &str, count: usize) -> Result<()> {
             break;
         }
     }
-    lat.sort_by(f64::total_cmp);
-    let q = |p: f64| {
-        lat.get(((lat.len().max(1) - 1) as f64 * p).round() as usize)
-            .copied()
-            .unwrap_or(f64::NAN)
-    };
-    let out = Latency {
-        message: kind.to_owned(),
-        payload_bytes: std::mem::size_of::<T>(),
-        received: lat.len(),
-        p50_us: q(0.5),
-        p99_us: q(0.99),
-        max_us: lat.last().copied().unwrap_or(f64::NAN),
-    };
-    println!("{}", serde_json::to_string(&out)?);
+    println!(
+        "{}",
+        serde_json::to_string(&Latency::of(kind, std::mem::size_of::<T>(), lat))?
+    );
     Ok(())
 }
 
@@ -199,16 +252,16 @@ fn publish<T: Payload>(kind: &str, count: usize, rate_hz: f64) -> Result<Latency
 
 fn main() -> Result<()> {
     match Cli::parse().command {
-        Cmd::Subscriber { kind, count } => match kind.as_str() {
-            "ObjectPoses" => subscribe::<ObjectPoses>(&kind, count),
-            "BodySkeleton" => subscribe::<BodySkeleton>(&kind, count),
-            "HumanPosture" => subscribe::<HumanPosture>(&kind, count),
-            "Prediction" => subscribe::<Prediction>(&kind, count),
-            "InterventionGoals" => subscribe::<InterventionGoals>(&kind, count),
-            "RobotCommand" => subscribe::<RobotCommand>(&kind, count),
-            "RobotState" => subscribe::<RobotState>(&kind, count),
-            other => bail!("unknown message type {other}"),
-        }?,
+        Cmd::Subscriber {
+            kind,
+            count,
+            socket: None,
+        } => with_payload!(kind.as_str(), subscribe(&kind, count))?,
+        Cmd::Subscriber {
+            kind,
+            count,
+            socket: Some(path),
+        } => with_payload!(kind.as_str(), uds::subscribe(&kind, count, &path))?,
         Cmd::Run {
             out,
             count,
@@ -224,25 +277,24 @@ fn main() -> Result<()> {
             }
             let runs = runs.max(1);
             let mut per_kind: Vec<Vec<Latency>> = KINDS.iter().map(|_| Vec::new()).collect();
+            let mut per_kind_uds: Vec<Vec<Latency>> = KINDS.iter().map(|_| Vec::new()).collect();
             for run in 0..runs {
-                for (kind, done) in KINDS.iter().zip(&mut per_kind) {
-                    let r = match *kind {
-                        "ObjectPoses" => publish::<ObjectPoses>(kind, count, rate_hz)?,
-                        "BodySkeleton" => publish::<BodySkeleton>(kind, count, rate_hz)?,
-                        "HumanPosture" => publish::<HumanPosture>(kind, count, rate_hz)?,
-                        "Prediction" => publish::<Prediction>(kind, count, rate_hz)?,
-                        "InterventionGoals" => publish::<InterventionGoals>(kind, count, rate_hz)?,
-                        "RobotCommand" => publish::<RobotCommand>(kind, count, rate_hz)?,
-                        _ => publish::<RobotState>(kind, count, rate_hz)?,
-                    };
+                for ((kind, done), done_uds) in KINDS.iter().zip(&mut per_kind).zip(&mut per_kind_uds) {
+                    let r = with_payload!(*kind, publish(kind, count, rate_hz))?;
+                    let u = with_payload!(*kind, uds::publish(kind, count, rate_hz))?;
                     eprintln!(
-                        "run {run}: {:18} {:6} B: p50 {:7.1} µs, p99 {:7.1} µs ({} received)",
-                        r.message, r.payload_bytes, r.p50_us, r.p99_us, r.received
+                        "run {run}: {:18} {:6} B: p50 {:7.1} µs, p99 {:7.1} µs ({} received); Unix socket p50 {:7.1} µs, p99 {:7.1} µs",
+                        r.message, r.payload_bytes, r.p50_us, r.p99_us, r.received, u.p50_us, u.p99_us
                     );
                     done.push(r);
+                    done_uds.push(u);
                 }
             }
-            let results: Vec<Summary> = per_kind.iter().map(|r| Summary::of(r)).collect();
+            let results: Vec<Summary> = per_kind
+                .iter()
+                .zip(&per_kind_uds)
+                .map(|(r, u)| Summary::of(r, u))
+                .collect();
             for e in std::fs::read_dir("/dev/shm")?.flatten() {
                 if e.file_name().to_string_lossy().starts_with(&prefix) {
                     let _ = std::fs::remove_file(e.path());
@@ -258,23 +310,29 @@ fn main() -> Result<()> {
                 "# IPC latency\n\nWritten by `ipc-bench run` (`scripts/bench.sh`): one-way latency from `send` + `notify` in one \
                  process to the sample in the hands of a subscriber blocked in a WaitSet in another, iceoryx2 0.10, \
                  {count} messages per type at {rate_hz} Hz (the subscriber wakes from idle every time), this 2-core VM; \
-                 {runs} runs over all types, interleaved: each quantile is the median (min–max) over the runs.\n\n\
-                 | message | payload bytes | p50 µs | p99 µs | max µs | received |\n|---|---|---|---|---|---|\n"
+                 {runs} runs over all types, interleaved: each quantile is the median (min–max) over the runs. The peer, \
+                 in the same runs: the same payload bytes written to a Unix stream socket, the subscriber blocked in \
+                 `read` (a copy into and out of the kernel).\n\n\
+                 | message | payload bytes | iceoryx2 p50 µs | iceoryx2 p99 µs | iceoryx2 max µs | received | Unix socket p50 µs \
+                 | Unix socket p99 µs | socket p50 / iceoryx2 p50 |\n|---|---|---|---|---|---|---|---|---|\n"
             );
+            let q = |x: &Quantiles| {
+                format!(
+                    "{:.1} ({:.1}–{:.1}) | {:.1} ({:.1}–{:.1})",
+                    x.p50_us, x.p50_us_min, x.p50_us_max, x.p99_us, x.p99_us_min, x.p99_us_max
+                )
+            };
             for r in &results {
                 md += &format!(
-                    "| {} | {} | {:.1} ({:.1}–{:.1}) | {:.1} ({:.1}–{:.1}) | {:.1} | {}/{} |\n",
+                    "| {} | {} | {} | {:.1} | {}/{} | {} | {:.2}× |\n",
                     r.message,
                     r.payload_bytes,
-                    r.p50_us,
-                    r.p50_us_min,
-                    r.p50_us_max,
-                    r.p99_us,
-                    r.p99_us_min,
-                    r.p99_us_max,
-                    r.max_us,
-                    r.received,
-                    count * runs
+                    q(&r.iceoryx2),
+                    r.iceoryx2.max_us,
+                    r.iceoryx2.received,
+                    count * runs,
+                    q(&r.unix_socket),
+                    r.unix_socket_over_iceoryx2_p50
                 );
             }
             std::fs::write(out.join("ipc.md"), md)?;

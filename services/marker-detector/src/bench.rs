@@ -28,13 +28,52 @@ struct Report {
     daemon_latency_ms_p50: f64,
     daemon_latency_ms_p99: f64,
     daemon_frames: u64,
+    /// pupil-apriltags on the same frames with the same settings (`scripts/pupil/bench_pupil.py`,
+    /// run by `scripts/bench.sh` just before), when given.
+    pupil: Option<Peer>,
 }
 
+/// The peer detector's times on the same frames, and ours over its (median over median).
 #[derive(Serialize)]
+struct Peer {
+    version: String,
+    tags_per_frame: f64,
+    detect_ms_1_thread: Stats,
+    detect_ms_2_threads: Stats,
+    ours_over_pupil_1_thread: f64,
+    ours_over_pupil_2_threads: f64,
+}
+
+#[derive(Serialize, serde::Deserialize)]
 struct Stats {
     median: f64,
     p10: f64,
     p90: f64,
+}
+
+/// The motion of the glass in the rendered bench recording (`record --move`).
+pub const BENCH_MOTION: &str = "glass:-0.05,0.05,25@0.5+1";
+
+/// The peer's figures from `scripts/pupil/bench_pupil.py`'s JSON.
+fn read_peer(path: &Path, ours_1: f64, ours_2: f64) -> Result<Peer> {
+    #[derive(serde::Deserialize)]
+    struct File {
+        pupil_apriltags: String,
+        tags_per_frame_1: f64,
+        detect_ms_1_thread: Stats,
+        detect_ms_2_threads: Stats,
+    }
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let f: File = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a bench_pupil.py result", path.display()))?;
+    Ok(Peer {
+        version: f.pupil_apriltags,
+        tags_per_frame: f.tags_per_frame_1,
+        ours_over_pupil_1_thread: ours_1 / f.detect_ms_1_thread.median,
+        ours_over_pupil_2_threads: ours_2 / f.detect_ms_2_threads.median,
+        detect_ms_1_thread: f.detect_ms_1_thread,
+        detect_ms_2_threads: f.detect_ms_2_threads,
+    })
 }
 
 fn stats(mut v: Vec<f64>) -> Stats {
@@ -46,26 +85,33 @@ fn stats(mut v: Vec<f64>) -> Stats {
     }
 }
 
-/// Runs the bench.
-pub fn run(calibration: &Path, out: &Path) -> Result<()> {
-    let dir = std::env::temp_dir().join(format!("assist-marker-bench-{}", std::process::id()));
+/// Runs the bench on the PNG recording `images` (rendered here when `None`: 60 frames of the pour
+/// scene, the glass moving); `pupil_json` is the peer's timing on the same frames.
+pub fn run(calibration: &Path, out: &Path, images: Option<&Path>, pupil_json: Option<&Path>) -> Result<()> {
     let exe = std::env::current_exe()?;
     let cal = calibration.display().to_string();
-    let status = Command::new(&exe)
-        .args([
-            "--calibration",
-            &cal,
-            "record",
-            "--frames",
-            "60",
-            "--move",
-            "glass:-0.05,0.05,25@0.5+1",
-        ])
-        .arg("--out")
-        .arg(&dir)
-        .stdout(std::process::Stdio::null())
-        .status()?;
-    anyhow::ensure!(status.success(), "rendering the bench recording failed");
+    let rendered = std::env::temp_dir().join(format!("assist-marker-bench-{}", std::process::id()));
+    let dir = match images {
+        Some(d) => d.to_path_buf(),
+        None => {
+            let status = Command::new(&exe)
+                .args([
+                    "--calibration",
+                    &cal,
+                    "record",
+                    "--frames",
+                    "60",
+                    "--move",
+                    BENCH_MOTION,
+                ])
+                .arg("--out")
+                .arg(&rendered)
+                .stdout(std::process::Stdio::null())
+                .status()?;
+            anyhow::ensure!(status.success(), "rendering the bench recording failed");
+            rendered.clone()
+        }
+    };
     let seq = ImageSequence::open(&dir)?;
     let frames: Vec<_> = (0..seq.frames.len())
         .map(|k| seq.frame(k))
@@ -131,20 +177,29 @@ pub fn run(calibration: &Path, out: &Path) -> Result<()> {
             let _ = std::fs::remove_file(e.path());
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
+    if images.is_none() {
+        let _ = std::fs::remove_dir_all(&rendered);
+    }
+    let one_median = stats(one.clone()).median;
+    let two_median = stats(two.clone()).median;
+    let pupil = match pupil_json {
+        Some(path) => Some(read_peer(path, one_median, two_median)?),
+        None => None,
+    };
 
     let report = Report {
         frames: frames.len(),
         width: w,
         height: h,
         tags_per_frame: tags,
-        two_thread_speedup: stats(one.clone()).median / stats(two.clone()).median,
+        two_thread_speedup: one_median / two_median,
         detect_ms_1_thread: stats(one),
         detect_ms_2_threads: stats(two),
         pipeline_ms_1_thread: stats(pipe),
         daemon_latency_ms_p50: st.marker.latency_ms_p50,
         daemon_latency_ms_p99: st.marker.latency_ms_p99,
         daemon_frames: st.marker.frames,
+        pupil,
     };
     std::fs::create_dir_all(out)?;
     std::fs::write(
@@ -171,6 +226,19 @@ pub fn run(calibration: &Path, out: &Path) -> Result<()> {
         report.daemon_latency_ms_p50,
         report.daemon_latency_ms_p99
     );
+    let mut md = md;
+    if let Some(p) = &report.pupil {
+        md += &format!(
+            "\npupil-apriltags {} on the same frames with the same settings, same run (`scripts/pupil/bench_pupil.py`): \
+             {} with 1 thread, {} with 2 ({:.1} tags per frame): ours takes {:.2}× its time with 1 thread, {:.2}× with 2.\n",
+            p.version,
+            s(&p.detect_ms_1_thread),
+            s(&p.detect_ms_2_threads),
+            p.tags_per_frame,
+            p.ours_over_pupil_1_thread,
+            p.ours_over_pupil_2_threads
+        );
+    }
     std::fs::write(out.join("perception.md"), &md)?;
     print!("{md}");
     Ok(())

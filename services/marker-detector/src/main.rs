@@ -131,6 +131,12 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "docs/bench")]
         out: PathBuf,
+        /// A PNG recording to time on (default: 60 frames rendered here, `bench::BENCH_MOTION`).
+        #[arg(long)]
+        images: Option<PathBuf>,
+        /// pupil-apriltags' timing on the same frames (`scripts/pupil/bench_pupil.py`).
+        #[arg(long)]
+        pupil_json: Option<PathBuf>,
     },
 }
 
@@ -192,6 +198,10 @@ fn main() -> Result<()> {
             fps,
             moves,
         } => commands::record(&cli.calibration, &scenario, &out, frames, fps, &moves),
-        Command::Bench { out } => bench::run(&cli.calibration, &out),
+        Command::Bench {
+            out,
+            images,
+            pupil_json,
+        } => bench::run(&cli.calibration, &out, images.as_deref(), pupil_json.as_deref()),
     }
 }

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Regenerates the benchmark reports under docs/bench/: model kinematics (against Pinocchio) and the
+# Regenerates the benchmark reports under docs/bench/: model kinematics (against Pinocchio's C++ and
+# Python APIs) and the
 # TCC solver (paper scenarios, scaling, sparse against dense), the IPC latency per message type,
 # retargeting, robot planning, marker detection (against pupil-apriltags), the linear pour in CasADi/IPOPT against ours, and
 # a 25 s live run of the daemon set (end-to-end latency); then docs/PERFORMANCE.md from all of them.
@@ -9,8 +10,10 @@ scripts/setup.sh
 VENV="${ASSIST_VENV:-.venv}"
 cargo build --release -p assist-models -p tcc-solver -p ipc-bench -p skeleton-adapter -p robot-adapter -p marker-detector -p assistctl
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+scripts/pinocchio/build_cpp.sh "$tmp/bench_pin_cpp"
 "$VENV/bin/python" scripts/pinocchio/bench_pin.py calibration/human_1.75m_75kg_male.urdf "$tmp/pin.json"
-target/release/assist-models bench --urdf calibration/human_1.75m_75kg_male.urdf --pinocchio-json "$tmp/pin.json" --out-dir docs/bench
+target/release/assist-models bench --urdf calibration/human_1.75m_75kg_male.urdf --pinocchio-json "$tmp/pin.json" \
+    --pinocchio-cpp-bin "$tmp/bench_pin_cpp" --out-dir docs/bench
 target/release/tcc-solver --calibration calibration bench --out docs/bench
 target/release/ipc-bench run --out docs/bench --runs 3
 target/release/robot-adapter --calibration calibration bench --out docs/bench

@@ -355,19 +355,32 @@ def section_kinematics(bench, pin):
         GAPS.append(("Kinematics", src))
         return out + [src + "\n"], None
     names = {"fk": "FK (all joints)", "fk_two_hand_jacobians": "FK + both hand Jacobians", "fk_gravity": "FK + gravity torques"}
-    rows = [(names.get(x["operation"], x["operation"]), "%s [%s–%s]" % (n(x["ours_us_median"]), n(x["ours_us_min"]), n(x["ours_us_max"])),
-             n(x["pinocchio_python_us"]), r(x["ours_us_median"] / x["pinocchio_python_us"]), r(x["ours_us_min"] / x["pinocchio_python_us"])) for x in d["results"]]
-    out.append("%s DoF human model (`%s`), %d calls × %d repeats, one thread; ours median [min–max] µs per call over the repeats; Pinocchio %s through "
-               "its Python API in the same run, best of 5 runs (`scripts/pinocchio/bench_pin.py`): a single figure, no spread recorded.\n" % (
-                   d["dof"], d["model"], d["calls"], d["repeats"], d["pinocchio"]["version"]))
-    out.append(table(["operation", "ours µs", "Pinocchio Python µs (best of 5)", "ours median / Pinocchio", "ours min / Pinocchio (best vs best)"], rows))
+    cpp = d.get("pinocchio_cpp")
+    py = lambda x: (n(x["pinocchio_python_us"]), r(x["ours_us_median"] / x["pinocchio_python_us"]))  # noqa: E731
+    cc = lambda x: ("%s [%s–%s]" % (n(x["pinocchio_cpp_us"]["median"]), n(x["pinocchio_cpp_us"]["min"]), n(x["pinocchio_cpp_us"]["max"])),  # noqa: E731
+                    r(x.get("ours_over_pinocchio_cpp") or x["ours_us_median"] / x["pinocchio_cpp_us"]["median"])) if x.get("pinocchio_cpp_us") else ("–", "–")
+    rows = [(names.get(x["operation"], x["operation"]), "%s [%s–%s]" % (n(x["ours_us_median"]), n(x["ours_us_min"]), n(x["ours_us_max"])))
+            + cc(x) + py(x) for x in d["results"]]
+    out.append("%s DoF human model (`%s`), %d calls × %d repeats, one thread; median [min–max] µs per call over the repeats. Pinocchio %s in the same run: "
+               "its C++ API (`scripts/pinocchio/bench_pin.cpp`, the same calls and repeats)%s, and its Python API, best of 5 runs "
+               "(`scripts/pinocchio/bench_pin.py`, no spread recorded; ~1 µs of Python per returned Jacobian).\n" % (
+                   d["dof"], d["model"], d["calls"], d["repeats"], d["pinocchio"]["version"], "" if cpp else " (not run: model.json has no `pinocchio_cpp`)"))
+    out.append(table(["operation", "ours µs", "Pinocchio C++ µs", "ours / Pinocchio C++ (medians)", "Pinocchio Python µs (best of 5)", "ours / Pinocchio Python"], rows))
     out.append(src + "\n")
     jac = next((x for x in d["results"] if x["operation"] == "fk_two_hand_jacobians"), None)
-    if jac and d.get("cpp_reference_us"):
+    if jac and cpp and cpp.get("fk_two_hand_jacobians_per_frame_api"):
+        alt = cpp["fk_two_hand_jacobians_per_frame_api"]
+        out.append("Pinocchio's C++ FK + hand Jacobians is timed with `computeJointJacobians` (every joint's Jacobian, then the two frames'); its per-frame "
+                   "`computeFrameJacobian` twice after FK takes %s [%s–%s] µs, ours %s of that. Ours and the C++ bench alternate over %d rounds (two processes); "
+                   "each ratio is the median of the rounds' ratios.\n" % (n(alt["median"]), n(alt["min"]), n(alt["max"]),
+                                                                       r(cpp.get("ours_over_per_frame_api") or jac["ours_us_median"] / alt["median"]), d.get("rounds", 1)))
+    elif jac and d.get("cpp_reference_us"):
         out.append("Pinocchio's C++ loop was not timed in this run: the reference figure %s µs (FK + two hand Jacobians, 39-DoF humanoid, this machine, "
                    "`../shared/reference/solver-peers.md`, via model.json `cpp_reference_us`) gives ours %s of it; **not a same-run ratio, and a different "
                    "model** (ours %d DoF).\n" % (n(d["cpp_reference_us"]), r(jac["ours_us_median"] / d["cpp_reference_us"]), d["dof"]))
         GAPS.append(("Kinematics", "no same-run timing against Pinocchio C++; the Python figure includes ~1 µs per returned Jacobian and is a best-of-5 (ours a median)"))
+    if cpp:
+        GAPS.append(("Kinematics", "ours and Pinocchio C++ alternate as two processes over %d rounds, not within one process" % d.get("rounds", 1)))
     c, _ = load(bench, "casadi.json")
     if pin:
         out.append("Correctness (`scripts/pinocchio/check_models.py`, run by `scripts/test.sh`; quoted from README.md Results, no JSON): frame poses, frame Jacobians "
@@ -375,9 +388,10 @@ def section_kinematics(bench, pin):
     if c:
         fk = max(max(s["check_fk_vs_pinocchio_max_abs"].values()) for s in c["samples"])
         out.append("On the CasADi export (docs/bench/casadi.json) our FK agrees with Pinocchio to %s (max abs over %d samples).\n" % (n(fk), len(c["samples"])))
-    out.append("**Where we stand.** The paper reports no kinematics timing (Rcs). Against Pinocchio's Python API we are at %s its time for "
-               "FK + both hand Jacobians (same run).\n" % (r(jac["ours_us_median"] / jac["pinocchio_python_us"]) if jac else "–"))
-    return out, jac and (jac["ours_us_median"], jac["pinocchio_python_us"])
+    out.append("**Where we stand.** The paper reports no kinematics timing (Rcs). For FK + both hand Jacobians we take %s Pinocchio's C++ time and %s "
+               "its Python API's (same run).\n" % (r(jac.get("ours_over_pinocchio_cpp") or jac["ours_us_median"] / jac["pinocchio_cpp_us"]["median"]) if jac and jac.get("pinocchio_cpp_us") else "–",
+                                                  r(jac["ours_us_median"] / jac["pinocchio_python_us"]) if jac else "–"))
+    return out, jac and (jac["ours_us_median"], jac["pinocchio_python_us"], (jac.get("pinocchio_cpp_us") or {}).get("median"), jac.get("ours_over_pinocchio_cpp"))
 
 
 def section_perception(bench, pupil):
@@ -564,7 +578,10 @@ def headline(paper, lp, cas, pin_ratio, perc, ipc, live):
     if cas:
         rows.append(("linear pour solve vs CasADi + IPOPT", "converged %d/%d" % (cas[5], cas[4]), "IPOPT converged %d/%d" % (cas[3], cas[4]),
                      "IPOPT takes %s ours (%s–%s)" % (r(cas[0]), r(cas[1]), r(cas[2])), "yes"))
-    if pin_ratio:
+    if pin_ratio and pin_ratio[2]:
+        rows.append(("FK + 2 hand Jacobians vs Pinocchio (C++ / Python API)", "%s µs" % n(pin_ratio[0]), "Pinocchio %s / %s µs" % (n(pin_ratio[2]), n(pin_ratio[1])),
+                     "ours %s / %s its time" % (r(pin_ratio[3] or pin_ratio[0] / pin_ratio[2]), r(pin_ratio[0] / pin_ratio[1])), "yes"))
+    elif pin_ratio:
         rows.append(("FK + 2 hand Jacobians vs Pinocchio (Python API)", "%s µs" % n(pin_ratio[0]), "Pinocchio %s µs" % n(pin_ratio[1]), "ours %s its time" % r(pin_ratio[0] / pin_ratio[1]), "yes"))
     if perc:
         peer = perc.get("pupil")

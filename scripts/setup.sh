@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-PACKAGES=(build-essential pkg-config clang libclang-dev libopencv-dev libapriltag-dev python3-venv python3-pip fonts-dejavu-core valgrind)
+PACKAGES=(build-essential pkg-config clang libclang-dev libopencv-dev libapriltag-dev python3-venv python3-pip fonts-dejavu-core valgrind libeigen3-dev)
 missing=()
 for p in "${PACKAGES[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -23,7 +23,10 @@ if [ ! -x "$VENV/bin/python" ]; then
     echo "setup: creating $VENV"
     python3 -m venv "$VENV"
 fi
-if ! "$VENV/bin/python" -c "import pinocchio, numpy, casadi, pupil_apriltags, PIL" 2>/dev/null; then
-    echo "setup: installing pin (Pinocchio), casadi (IPOPT), pupil-apriltags, pillow and numpy into $VENV"
+# Installed once per version of scripts/requirements.txt (a copy in the venv records what it holds).
+if ! cmp -s scripts/requirements.txt "$VENV/.assist-requirements.txt" \
+    || ! "$VENV/bin/python" -c "import pinocchio, numpy, casadi, pupil_apriltags, PIL" 2>/dev/null; then
+    echo "setup: installing scripts/requirements.txt (Pinocchio, CasADi, pupil-apriltags, ...) into $VENV"
     "$VENV/bin/pip" install -q --disable-pip-version-check -r scripts/requirements.txt
+    cp scripts/requirements.txt "$VENV/.assist-requirements.txt"
 fi

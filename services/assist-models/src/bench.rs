@@ -1,5 +1,6 @@
 //! Kinematics timings of the human model, written to `docs/bench/model.{json,md}`, next to
-//! Pinocchio's Python API measured in the same run by `scripts/pinocchio/bench_pin.py`.
+//! Pinocchio's C++ API (`scripts/pinocchio/bench_pin.cpp`) and its Python API
+//! (`scripts/pinocchio/bench_pin.py`), both measured in the same `scripts/bench.sh` run.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -32,7 +33,29 @@ fn time_us(mut f: impl FnMut(usize)) -> (f64, f64, f64) {
     (runs[REPEATS / 2], runs[0], runs[REPEATS - 1])
 }
 
-pub fn run(urdf: &Path, pinocchio_json: Option<&Path>, out_dir: &Path) -> Result<()> {
+/// Rounds of ours and Pinocchio's C++ bench, one after the other, when the C++ bench is given.
+const ROUNDS: usize = 3;
+
+/// Median, min and max of the three operations' per-round figures (`[round][operation]`):
+/// median of the rounds' medians, min and max over every repeat.
+fn over_rounds(rounds: &[[(f64, f64, f64); 3]]) -> [(f64, f64, f64); 3] {
+    std::array::from_fn(|k| {
+        let mut medians: Vec<f64> = rounds.iter().map(|r| r[k].0).collect();
+        medians.sort_by(f64::total_cmp);
+        let lo = rounds.iter().map(|r| r[k].1).fold(f64::INFINITY, f64::min);
+        let hi = rounds.iter().map(|r| r[k].2).fold(f64::NEG_INFINITY, f64::max);
+        (medians[medians.len() / 2], lo, hi)
+    })
+}
+
+/// Runs the bench; `pinocchio_json` is the Python peer's result, `pinocchio_cpp_bin` the C++ peer
+/// (`scripts/pinocchio/bench_pin.cpp`), run in [`ROUNDS`] rounds alternating with ours.
+pub fn run(
+    urdf: &Path,
+    pinocchio_json: Option<&Path>,
+    pinocchio_cpp_bin: Option<&Path>,
+    out_dir: &Path,
+) -> Result<()> {
     let model: Model = load_urdf_file(urdf, RootJoint::FloatingBase)?;
     let mut data = Data::new(&model);
     let mut rng = ChaCha8Rng::seed_from_u64(7);
@@ -45,55 +68,119 @@ pub fn run(urdf: &Path, pinocchio_json: Option<&Path>, out_dir: &Path) -> Result
     let mut jl = data.jacobian_scratch.clone();
     let mut tau = vec![0.0; model.nq()];
 
-    let fk = time_us(|i| {
-        forward_kinematics(&model, &mut data, black_box(&qs[i % qs.len()])).expect("valid q");
-        black_box(&data.t_world_joint);
-    });
-    let fk_jac = time_us(|i| {
-        forward_kinematics(&model, &mut data, black_box(&qs[i % qs.len()])).expect("valid q");
-        frame_jacobian(&model, &data, right, &mut jr);
-        frame_jacobian(&model, &data, left, &mut jl);
-        black_box((&jr, &jl));
-    });
-    let fk_grav = time_us(|i| {
-        forward_kinematics(&model, &mut data, black_box(&qs[i % qs.len()])).expect("valid q");
-        center_of_mass(&model, &mut data);
-        gravity_torques(&model, &data, &mut tau);
-        black_box(&tau);
-    });
-
-    let pin: Option<Value> = match pinocchio_json {
-        Some(p) => Some(serde_json::from_str(
-            &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
-        )?),
-        None => None,
+    let mut time_ours = || {
+        let fk = time_us(|i| {
+            forward_kinematics(&model, &mut data, black_box(&qs[i % qs.len()])).expect("valid q");
+            black_box(&data.t_world_joint);
+        });
+        let fk_jac = time_us(|i| {
+            forward_kinematics(&model, &mut data, black_box(&qs[i % qs.len()])).expect("valid q");
+            frame_jacobian(&model, &data, right, &mut jr);
+            frame_jacobian(&model, &data, left, &mut jl);
+            black_box((&jr, &jl));
+        });
+        let fk_grav = time_us(|i| {
+            forward_kinematics(&model, &mut data, black_box(&qs[i % qs.len()])).expect("valid q");
+            center_of_mass(&model, &mut data);
+            gravity_torques(&model, &data, &mut tau);
+            black_box(&tau);
+        });
+        [fk, fk_jac, fk_grav]
     };
+    let mut cpp_rounds = Vec::new();
+    let mut cpp_alt = Vec::new();
+    let mut our_rounds = Vec::new();
+    let cpp_json = std::env::temp_dir().join(format!("assist-pin-cpp-{}.json", std::process::id()));
+    for _ in 0..if pinocchio_cpp_bin.is_some() { ROUNDS } else { 1 } {
+        if let Some(bin) = pinocchio_cpp_bin {
+            let status = std::process::Command::new(bin)
+                .arg(urdf)
+                .arg(&cpp_json)
+                .stdout(std::process::Stdio::null())
+                .status()
+                .with_context(|| format!("running {}", bin.display()))?;
+            anyhow::ensure!(status.success(), "{} failed", bin.display());
+            let v: Value = serde_json::from_str(&std::fs::read_to_string(&cpp_json)?)?;
+            let op = |k: &str| -> Option<(f64, f64, f64)> {
+                Some((
+                    v[k]["median"].as_f64()?,
+                    v[k]["min"].as_f64()?,
+                    v[k]["max"].as_f64()?,
+                ))
+            };
+            let ops = [
+                "fk",
+                "fk_two_hand_jacobians",
+                "fk_gravity",
+                "fk_two_hand_jacobians_per_frame_api",
+            ];
+            let got: Option<Vec<_>> = ops.iter().map(|k| op(k)).collect();
+            let got = got.with_context(|| format!("{}: not a bench_pin.cpp result", cpp_json.display()))?;
+            cpp_rounds.push([got[0], got[1], got[2]]);
+            cpp_alt.push([got[3], got[3], got[3]]);
+        }
+        our_rounds.push(time_ours());
+    }
+    let _ = std::fs::remove_file(&cpp_json);
+    let [fk, fk_jac, fk_grav] = over_rounds(&our_rounds);
+    // Ours over C++ per operation: the median over rounds of the same round's ratio.
+    let ratio_in_rounds = |k: usize, peer: &[[(f64, f64, f64); 3]]| {
+        let mut r: Vec<f64> = our_rounds
+            .iter()
+            .zip(peer)
+            .map(|(o, c)| o[k].0 / c[k].0)
+            .collect();
+        r.sort_by(f64::total_cmp);
+        r.get(r.len() / 2).copied()
+    };
+    let read = |path: Option<&Path>| -> Result<Option<Value>> {
+        path.map(|p| {
+            let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            serde_json::from_str(&text).with_context(|| format!("{}: not JSON", p.display()))
+        })
+        .transpose()
+    };
+    let pin = read(pinocchio_json)?;
     let pin_us = |key: &str| pin.as_ref().and_then(|v| v[key].as_f64());
+    let cpp = (!cpp_rounds.is_empty()).then(|| over_rounds(&cpp_rounds));
     let rows = [
         ("fk", "FK (all joints)", fk),
         ("fk_two_hand_jacobians", "FK + both hand Jacobians", fk_jac),
         ("fk_gravity", "FK + gravity torques", fk_grav),
     ];
+    let rounds = our_rounds.len();
     let cpp_reference_us = 2.3;
     let mut md = format!(
         "# Human-model kinematics (`assist-models bench`)\n\nModel `{}`: {} DoF (floating base included), {} frames. \
-         {CALLS} calls × {REPEATS} repeats, single thread; median [min–max] µs per call. Pinocchio {} timed through \
-         its Python API in the same run (it carries ~1 µs of Python overhead per returned Jacobian).\n\n\
-         | operation | ours (µs) | Pinocchio Python (µs) | ours / Pinocchio Python |\n|---|---|---|---|\n",
+         {CALLS} calls × {REPEATS} repeats per round, {rounds} round(s), single thread; median of the rounds' medians \
+         [min–max over every repeat] µs per call. Pinocchio {} in the same run: its C++ API (`scripts/pinocchio/bench_pin.cpp`, \
+         the wheel's libraries, the same calls, repeats and 64 cycled random configurations, run as a process before ours \
+         in each round; ours / C++ is the median of the rounds' ratios) and its Python API (best of 5, one configuration; \
+         ~1 µs of Python overhead per returned Jacobian).\n\n\
+         | operation | ours (µs) | Pinocchio C++ (µs) | ours / Pinocchio C++ | Pinocchio Python (µs) | ours / Pinocchio Python |\n\
+         |---|---|---|---|---|---|\n",
         urdf.display(),
         model.nq(),
         model.frames.len(),
         pin.as_ref().and_then(|v| v["version"].as_str()).unwrap_or("(not run)")
     );
     let mut entries = Vec::new();
-    for (key, label, (med, lo, hi)) in rows {
-        let p = pin_us(key);
+    for (k, (key, label, (med, lo, hi))) in rows.into_iter().enumerate() {
+        let (p, c) = (pin_us(key), cpp.map(|c| c[k]));
+        let ratio = ratio_in_rounds(k, &cpp_rounds);
         md += &format!(
-            "| {label} | {med:.2} [{lo:.2}–{hi:.2}] | {} | {} |\n",
+            "| {label} | {med:.2} [{lo:.2}–{hi:.2}] | {} | {} | {} | {} |\n",
+            c.map_or("–".into(), |(m, a, b)| format!("{m:.2} [{a:.2}–{b:.2}]")),
+            ratio.map_or("–".into(), |r| format!("{r:.2}")),
             p.map_or("–".into(), |v| format!("{v:.2}")),
             p.map_or("–".into(), |v| format!("{:.2}", med / v))
         );
-        entries.push(json!({ "operation": key, "ours_us_median": med, "ours_us_min": lo, "ours_us_max": hi, "pinocchio_python_us": p }));
+        entries.push(
+            json!({ "operation": key, "ours_us_median": med, "ours_us_min": lo, "ours_us_max": hi,
+            "pinocchio_python_us": p,
+            "pinocchio_cpp_us": c.map(|(m, a, b)| json!({ "median": m, "min": a, "max": b })),
+            "ours_over_pinocchio_cpp": ratio }),
+        );
     }
     md += &format!(
         "\nGoal (issue 2): FK + both hand Jacobians within 1.5× of Pinocchio's C++ loop, 2.0–2.3 µs for a 39-DoF \
@@ -104,9 +191,23 @@ pub fn run(urdf: &Path, pinocchio_json: Option<&Path>, out_dir: &Path) -> Result
         fk_jac.0 / cpp_reference_us,
         model.nq()
     );
+    if let (Some(r), Some(r_alt)) = (ratio_in_rounds(1, &cpp_rounds), ratio_in_rounds(1, &cpp_alt)) {
+        let (c, a, b) = over_rounds(&cpp_alt)[1];
+        md += &format!(
+            "Against Pinocchio's C++ API on the same model in the same run: {r:.2}× its time (goal ≤ 1.5×), with \
+             `computeJointJacobians` (every joint's Jacobian, then the two frames'). Its per-frame \
+             `computeFrameJacobian` twice after FK takes {c:.2} [{a:.2}–{b:.2}] µs: ours {r_alt:.2}× that.\n"
+        );
+    }
     std::fs::create_dir_all(out_dir)?;
     let doc = json!({ "model": urdf.display().to_string(), "dof": model.nq(), "calls": CALLS, "repeats": REPEATS,
-        "pinocchio": pin, "cpp_reference_us": cpp_reference_us, "results": entries });
+        "pinocchio": pin, "rounds": rounds,
+        "pinocchio_cpp": cpp.map(|_| {
+            let (m, a, b) = over_rounds(&cpp_alt)[1];
+            json!({ "fk_two_hand_jacobians_per_frame_api": { "median": m, "min": a, "max": b },
+                "ours_over_per_frame_api": ratio_in_rounds(1, &cpp_alt) })
+        }),
+        "cpp_reference_us": cpp_reference_us, "results": entries });
     std::fs::write(out_dir.join("model.json"), serde_json::to_string_pretty(&doc)?)?;
     std::fs::write(out_dir.join("model.md"), &md)?;
     print!("{md}");

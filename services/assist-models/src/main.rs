@@ -68,6 +68,9 @@ enum Command {
         /// Pinocchio timings measured in the same run (JSON from scripts/pinocchio/bench_pin.py).
         #[arg(long)]
         pinocchio_json: Option<PathBuf>,
+        /// Pinocchio's C++ bench (built from scripts/pinocchio/bench_pin.cpp), run alternating with ours.
+        #[arg(long)]
+        pinocchio_cpp_bin: Option<PathBuf>,
         /// Output folder.
         #[arg(long, default_value = "docs/bench")]
         out_dir: PathBuf,
@@ -115,7 +118,13 @@ fn main() -> Result<()> {
         Command::Bench {
             urdf,
             pinocchio_json,
+            pinocchio_cpp_bin,
             out_dir,
-        } => bench::run(&urdf, pinocchio_json.as_deref(), &out_dir),
+        } => bench::run(
+            &urdf,
+            pinocchio_json.as_deref(),
+            pinocchio_cpp_bin.as_deref(),
+            &out_dir,
+        ),
     }
 }

@@ -86,7 +86,7 @@ enum Command {
         /// Subject profile.
         #[arg(long, default_value = "subjects/nominal_cane.toml")]
         subject: PathBuf,
-        /// Weight of the Kinect joint orientations in the fit (calibrated on the replayed recording; live UDP input keeps positions only), m per rad (0: positions only).
+        /// Weight of the Kinect joint orientations in the fit (calibrated on the replayed recording, or on the first 5 s of live UDP input), m per rad (0: positions only).
         #[arg(long, default_value_t = assist_skeleton::orientation::DEFAULT_WEIGHT_M_PER_RAD)]
         orientation_weight: f64,
     },

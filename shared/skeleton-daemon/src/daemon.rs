@@ -19,7 +19,7 @@ use assist_model::update_frame_placements;
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{fixed_text, Header, HumanPosture, Payload, MAX_HUMAN_JOINTS};
 use assist_skeleton::camera::KinectCalibration;
-use assist_skeleton::orientation::calibrate;
+use assist_skeleton::orientation::{calibrate, LiveCalibration, CALIBRATION_BODIES};
 use assist_skeleton::recording::{Frame, Recording};
 use assist_skeleton::retarget::{fitted_subject_model, Retargeter};
 
@@ -50,8 +50,9 @@ impl Source {
 }
 
 /// Runs the daemon; `orientation_weight` (m per rad) weighs the Kinect joint orientations in the
-/// fit, calibrated on the replayed recording (live input keeps positions only, as it keeps the
-/// profile's stature).
+/// fit, calibrated on the replayed recording, or on a live stream's first
+/// [`CALIBRATION_BODIES`] bodies (positions only until then; live input keeps the profile's
+/// stature).
 pub fn run(
     calibration: &Path,
     source: &Source,
@@ -78,6 +79,12 @@ pub fn run(
     }
     let mut retargeter = Retargeter::new(model, cam.t_table_camera())?;
     retargeter.set_orientations(calibrate(&retargeter, &bodies, orientation_weight)?);
+    // Live input: the orientation offsets are calibrated on the stream's first bodies.
+    let mut live_calibration = LiveCalibration::new(if recording.is_none() {
+        orientation_weight
+    } else {
+        0.0
+    });
     let table_in_camera = (cam.t_table_camera().inverse() * nalgebra::Point3::origin()).coords;
     let mut data = assist_model::Data::new(retargeter.model());
 
@@ -183,6 +190,17 @@ pub fn run(
             // The tracked body if it is still there, else the body nearest the table.
             if let Some(body) = Recording::select(&f, track, Some(&table_in_camera)) {
                 track = Some(body.id);
+                match live_calibration.push(&mut retargeter, body) {
+                    Ok(true) => eprintln!(
+                        "skeleton-adapter: {} orientation terms calibrated on the first {CALIBRATION_BODIES} live bodies",
+                        retargeter.orientations().map_or(0, |t| t.len())
+                    ),
+                    Ok(false) => {}
+                    Err(e) => {
+                        errors += 1;
+                        last_error = format!("orientation calibration: {e}");
+                    }
+                }
                 let mut qq = q.take().unwrap_or_else(|| retargeter.initial_guess(body));
                 match retargeter.fit(body, &mut qq, &mut data) {
                     Ok(fit) => {

@@ -179,3 +179,42 @@ pub fn calibrate(
         weight_m_per_rad,
     }))
 }
+
+/// The calibration window of a live stream: the first [`CALIBRATION_BODIES`] bodies with
+/// orientations are kept, and once there are that many the retargeter gets its orientation terms
+/// (until then it fits positions only).
+#[derive(Debug, Clone)]
+pub struct LiveCalibration {
+    bodies: Vec<Body>,
+    weight_m_per_rad: f64,
+    done: bool,
+}
+
+impl LiveCalibration {
+    /// A window for terms of weight `weight_m_per_rad` (not positive: never calibrates).
+    pub fn new(weight_m_per_rad: f64) -> Self {
+        Self {
+            bodies: Vec::new(),
+            weight_m_per_rad,
+            done: weight_m_per_rad <= 0.0,
+        }
+    }
+
+    /// Adds a live body; on the [`CALIBRATION_BODIES`]-th with orientations, calibrates and sets
+    /// `retargeter`'s terms. Returns whether it did so now.
+    pub fn push(&mut self, retargeter: &mut Retargeter, body: &Body) -> Result<bool, SkeletonError> {
+        if self.done || body.orientations.is_none() {
+            return Ok(false);
+        }
+        self.bodies.push(body.clone());
+        if self.bodies.len() < CALIBRATION_BODIES {
+            return Ok(false);
+        }
+        let refs: Vec<&Body> = self.bodies.iter().collect();
+        let terms = calibrate(retargeter, &refs, self.weight_m_per_rad)?;
+        retargeter.set_orientations(terms);
+        self.bodies = Vec::new();
+        self.done = true;
+        Ok(true)
+    }
+}

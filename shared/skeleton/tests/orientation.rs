@@ -87,20 +87,8 @@ fn terms_frames(model: &Model) -> Vec<assist_model::FrameId> {
 
 #[test]
 fn orientations_recover_the_rotations_positions_do_not_see() {
-    let cal = calibration();
-    let model = assist_model::human::profile::load_subject(cal.join("subjects/nominal_cane.toml"))
-        .unwrap()
-        .model;
-    let cam = KinectCalibration::load(cal.join("kinect.toml")).unwrap();
+    let (model, cam, mut base) = data_support::nominal_subject_standing();
     let id = |n: &str| model.joint_id(n).unwrap();
-    let mut base: Vec<f64> = model
-        .neutral_configuration()
-        .iter()
-        .zip(&model.joints)
-        .map(|(v, j)| v.clamp(j.limits.lower, j.limits.upper))
-        .collect();
-    base[id("base_px")] = -0.9;
-    base[id("base_pz")] = 0.2;
     base[id("r_elbow_flexion")] = 20f64.to_radians();
     base[id("l_elbow_flexion")] = 20f64.to_radians();
     // Keyframes every second: the weakly observed rotations swing, the rest moves a little.
@@ -300,4 +288,55 @@ fn thumb_error_deg(r: &Retargeter, bodies: &[&Body], pass: &Pass, side: &str) ->
             .collect::<Vec<_>>(),
     )
     .to_degrees()
+}
+
+#[test]
+fn a_live_stream_gets_its_orientation_terms_after_the_calibration_window() {
+    use assist_skeleton::orientation::{LiveCalibration, CALIBRATION_BODIES};
+    let (model, cam, q0) = data_support::nominal_subject_standing();
+    let mut q1 = q0.clone();
+    q1[model.joint_id("r_pronation").unwrap()] = 0.6;
+    q1[model.joint_id("r_elbow_flexion").unwrap()] = 0.8;
+    let text = synthesize(
+        &model,
+        &cam.t_table_camera(),
+        &[(0.0, q0), (6.0, q1)],
+        30.0,
+        5.0,
+        5,
+    )
+    .unwrap();
+    let rec = Recording::parse(&text, "synthetic").unwrap();
+    assert!(rec.frames.len() > CALIBRATION_BODIES);
+    let mut r = Retargeter::new(model, cam.t_table_camera()).unwrap();
+    let mut never = LiveCalibration::new(0.0);
+    let mut live = LiveCalibration::new(DEFAULT_WEIGHT_M_PER_RAD);
+    let mut data = Data::new(r.model());
+    let mut q = r.initial_guess(&rec.frames[0].bodies[0]);
+    let mut residuals = Vec::new();
+    for (i, f) in rec.frames.iter().enumerate() {
+        let body = &f.bodies[0];
+        assert!(!never.push(&mut r, body).unwrap());
+        let now = live.push(&mut r, body).unwrap();
+        assert_eq!(now, i + 1 == CALIBRATION_BODIES, "frame {i}");
+        assert_eq!(
+            r.orientations().is_some(),
+            i + 1 >= CALIBRATION_BODIES,
+            "frame {i}"
+        );
+        let fit = r.fit(body, &mut q, &mut data).unwrap();
+        assert_eq!(
+            fit.orientation_residual_rad.is_empty(),
+            i + 1 < CALIBRATION_BODIES
+        );
+        residuals.extend(fit.orientation_residual_rad.iter().map(|e| e.to_degrees()));
+    }
+    // The synthetic orientations are the model's own frames, noise-free: once calibrated the fit
+    // agrees with them within what the 5 mm position noise leaves.
+    let (m, worst) = (median(&residuals), residuals.iter().copied().fold(0.0, f64::max));
+    eprintln!("live calibration: orientation residual median {m:.2}°, worst {worst:.2}°");
+    assert!(
+        m < 2.0 && worst < 10.0,
+        "orientation residual median {m}°, worst {worst}°"
+    );
 }

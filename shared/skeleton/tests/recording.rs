@@ -179,18 +179,7 @@ fn the_real_excerpt_parses_and_retargets() {
 fn a_synthetic_recording_of_the_model_retargets_onto_the_model() {
     use assist_skeleton::retarget::{segment_scale, Retargeter};
     use assist_skeleton::synthetic::synthesize;
-    let cal = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../calibration");
-    let subject = assist_model::human::profile::load_subject(cal.join("subjects/nominal_cane.toml")).unwrap();
-    let model = subject.model;
-    let cam = assist_skeleton::camera::KinectCalibration::load(cal.join("kinect.toml")).unwrap();
-    let mut q0: Vec<f64> = model
-        .neutral_configuration()
-        .iter()
-        .zip(&model.joints)
-        .map(|(v, j)| v.clamp(j.limits.lower, j.limits.upper))
-        .collect();
-    q0[model.joint_id("base_px").unwrap()] = -0.9;
-    q0[model.joint_id("base_pz").unwrap()] = 0.2;
+    let (model, cam, q0) = data_support::nominal_subject_standing();
     let mut q1 = q0.clone();
     q1[model.joint_id("r_shoulder_flexion").unwrap()] = 40f64.to_radians();
     q1[model.joint_id("r_elbow_flexion").unwrap()] = 60f64.to_radians();

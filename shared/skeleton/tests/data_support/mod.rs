@@ -17,3 +17,27 @@ pub fn real_excerpt() -> Option<PathBuf> {
         None
     }
 }
+
+/// The nominal subject's model (`calibration/subjects/nominal_cane.toml`), the Kinect calibration,
+/// and the model standing at the table: neutral joints within their limits, the pelvis at
+/// x = −0.9 m, z = 0.2 m (table frame), for the synthetic recordings.
+pub fn nominal_subject_standing() -> (
+    assist_model::Model,
+    assist_skeleton::camera::KinectCalibration,
+    Vec<f64>,
+) {
+    let cal = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../calibration");
+    let model = assist_model::human::profile::load_subject(cal.join("subjects/nominal_cane.toml"))
+        .unwrap()
+        .model;
+    let cam = assist_skeleton::camera::KinectCalibration::load(cal.join("kinect.toml")).unwrap();
+    let mut q: Vec<f64> = model
+        .neutral_configuration()
+        .iter()
+        .zip(&model.joints)
+        .map(|(v, j)| v.clamp(j.limits.lower, j.limits.upper))
+        .collect();
+    q[model.joint_id("base_px").unwrap()] = -0.9;
+    q[model.joint_id("base_pz").unwrap()] = 0.2;
+    (model, cam, q)
+}

@@ -28,12 +28,7 @@ impl Scenario {
             source_name: self.source_name.clone(),
             source,
         };
-        let mut q: Vec<f64> = model
-            .neutral_configuration()
-            .iter()
-            .zip(&model.joints)
-            .map(|(v, j)| v.clamp(j.limits.lower, j.limits.upper))
-            .collect();
+        let mut q = model.neutral_configuration();
         let (roll, pitch, yaw) = base.rotation.euler_angles();
         for (name, v) in [
             ("base_px", base.translation.x),

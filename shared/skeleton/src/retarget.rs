@@ -158,13 +158,7 @@ impl Retargeter {
     /// hips say.
     pub fn initial_guess(&self, body: &Body) -> Vec<f64> {
         let t = self.in_table(body);
-        let mut q: Vec<f64> = self
-            .model
-            .neutral_configuration()
-            .iter()
-            .zip(&self.model.joints)
-            .map(|(v, j)| v.clamp(j.limits.lower, j.limits.upper))
-            .collect();
+        let mut q = self.model.neutral_configuration();
         let left = t[joint_index("HIP_LEFT").expect("joint")] - t[joint_index("HIP_RIGHT").expect("joint")];
         let yaw = (-left.x).atan2(left.y);
         let pelvis = t[0];
@@ -348,12 +342,7 @@ impl Retargeter {
 /// by the model's (at the neutral posture).
 pub fn segment_ratios(model: &Model, bodies: &[&Body]) -> Result<Vec<f64>, SkeletonError> {
     let mut data = assist_model::Data::new(model);
-    let q: Vec<f64> = model
-        .neutral_configuration()
-        .iter()
-        .zip(&model.joints)
-        .map(|(v, j)| v.clamp(j.limits.lower, j.limits.upper))
-        .collect();
+    let q = model.neutral_configuration();
     forward_kinematics(model, &mut data, &q).map_err(|e| SkeletonError::Model(e.to_string()))?;
     let frame_of = |kinect: &str| {
         TARGETS

@@ -31,12 +31,7 @@ pub fn nominal_subject_standing() -> (
         .unwrap()
         .model;
     let cam = assist_skeleton::camera::KinectCalibration::load(cal.join("kinect.toml")).unwrap();
-    let mut q: Vec<f64> = model
-        .neutral_configuration()
-        .iter()
-        .zip(&model.joints)
-        .map(|(v, j)| v.clamp(j.limits.lower, j.limits.upper))
-        .collect();
+    let mut q = model.neutral_configuration();
     q[model.joint_id("base_px").unwrap()] = -0.9;
     q[model.joint_id("base_pz").unwrap()] = 0.2;
     (model, cam, q)

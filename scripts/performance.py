@@ -106,7 +106,8 @@ def section_solver(bench, paper):
                 n(parts[0]["factor_entries_per_unknown_keyframe"]), parts[0]["keyframes"], n(min(later)), n(max(later)), parts[1]["keyframes"],
                 r(div(longest["factor_entries_per_unknown_keyframe"], parts[0]["factor_entries_per_unknown_keyframe"])), longest["keyframes"])
         t0, t1 = first.get("trials_per_iteration"), last.get("trials_per_iteration")
-        why = ("The fixed work of one trial grows little per unknown keyframe, mostly the factor's fill; whole iterations grow more because the "
+        why = ("The fixed work of one trial grows less per unknown keyframe (the factor's fill at the short chain's ends and the factorisation's time "
+               "per entry; see the parts below); whole iterations grow more because the "
                "step trials per iteration (one global secondary step size, halved until the whole problem accepts it) grow with the chain. "
                if unit and ok(t0) and ok(t1) and t1 > t0 and ok(trial) and ok(worst) and trial < worst else "")
         conv_last = last["convergence_ms_median"]
@@ -240,9 +241,12 @@ def section_kinematics(bench, pin):
     if jac and cpp and cpp.get("fk_two_hand_jacobians_per_frame_api"):
         alt = cpp["fk_two_hand_jacobians_per_frame_api"]
         out.append("Pinocchio's C++ FK + hand Jacobians is timed with `computeJointJacobians` (every joint's Jacobian, then the two frames'); its per-frame "
-                   "`computeFrameJacobian` twice after FK takes %s [%s–%s] µs, ours %s of that. Ours and the C++ bench alternate over %d rounds (two processes); "
+                   "`computeFrameJacobian` twice after FK takes %s [%s–%s] µs, ours %s of that%s. Ours and the C++ bench alternate over %d rounds (two processes); "
                    "each ratio is the median of the rounds' ratios.\n" % (n(alt["median"]), n(alt["min"]), n(alt["max"]),
-                                                                       r(cpp.get("ours_over_per_frame_api") or jac["ours_us_median"] / alt["median"]), d.get("rounds", 1)))
+                                                                       r(cpp.get("ours_over_per_frame_api") or jac["ours_us_median"] / alt["median"]),
+                                                                       "; with Pinocchio's usual free-flyer base instead of the composite of six 1-DoF joints (our coordinates) "
+                                                                       "%s µs, ours %s of that" % (n(cpp["fk_two_hand_jacobians_free_flyer"]["median"]), r(cpp["ours_over_free_flyer"]))
+                                                                       if cpp.get("fk_two_hand_jacobians_free_flyer") else "", d.get("rounds", 1)))
     elif jac and d.get("cpp_reference_us"):
         out.append("Pinocchio's C++ loop was not timed in this run: the reference figure %s µs (FK + two hand Jacobians, 39-DoF humanoid, this machine, "
                    "`../shared/reference/solver-peers.md`, via model.json `cpp_reference_us`) gives ours %s of it; **not a same-run ratio, and a different "

@@ -33,12 +33,22 @@ fn time_us(mut f: impl FnMut(usize)) -> (f64, f64, f64) {
     (runs[REPEATS / 2], runs[0], runs[REPEATS - 1])
 }
 
+/// The operations of `scripts/pinocchio/bench_pin.cpp`'s JSON: ours' three, then two other ways
+/// to FK + both hand Jacobians (the per-frame API; a free-flyer base).
+const CPP_OPS: [&str; 5] = [
+    "fk",
+    "fk_two_hand_jacobians",
+    "fk_gravity",
+    "fk_two_hand_jacobians_per_frame_api",
+    "fk_two_hand_jacobians_free_flyer",
+];
+
 /// Rounds of ours and Pinocchio's C++ bench, one after the other, when the C++ bench is given.
 const ROUNDS: usize = 3;
 
-/// Median, min and max of the three operations' per-round figures (`[round][operation]`):
-/// median of the rounds' medians, min and max over every repeat.
-fn over_rounds(rounds: &[[(f64, f64, f64); 3]]) -> [(f64, f64, f64); 3] {
+/// Median, min and max of the operations' per-round figures (`[round][operation]`): median of the
+/// rounds' medians, min and max over every repeat.
+fn over_rounds<const N: usize>(rounds: &[[(f64, f64, f64); N]]) -> [(f64, f64, f64); N] {
     std::array::from_fn(|k| {
         let mut medians: Vec<f64> = rounds.iter().map(|r| r[k].0).collect();
         medians.sort_by(f64::total_cmp);
@@ -88,7 +98,6 @@ pub fn run(
         [fk, fk_jac, fk_grav]
     };
     let mut cpp_rounds = Vec::new();
-    let mut cpp_alt = Vec::new();
     let mut our_rounds = Vec::new();
     let cpp_json = std::env::temp_dir().join(format!("assist-pin-cpp-{}.json", std::process::id()));
     for _ in 0..if pinocchio_cpp_bin.is_some() { ROUNDS } else { 1 } {
@@ -108,27 +117,21 @@ pub fn run(
                     v[k]["max"].as_f64()?,
                 ))
             };
-            let ops = [
-                "fk",
-                "fk_two_hand_jacobians",
-                "fk_gravity",
-                "fk_two_hand_jacobians_per_frame_api",
-            ];
-            let got: Option<Vec<_>> = ops.iter().map(|k| op(k)).collect();
+            let got: Option<Vec<_>> = CPP_OPS.iter().map(|k| op(k)).collect();
             let got = got.with_context(|| format!("{}: not a bench_pin.cpp result", cpp_json.display()))?;
-            cpp_rounds.push([got[0], got[1], got[2]]);
-            cpp_alt.push([got[3], got[3], got[3]]);
+            cpp_rounds.push(std::array::from_fn::<_, 5, _>(|k| got[k]));
         }
         our_rounds.push(time_ours());
     }
     let _ = std::fs::remove_file(&cpp_json);
     let [fk, fk_jac, fk_grav] = over_rounds(&our_rounds);
-    // Ours over C++ per operation: the median over rounds of the same round's ratio.
-    let ratio_in_rounds = |k: usize, peer: &[[(f64, f64, f64); 3]]| {
+    // Ours (operation `k`) over C++ (operation `c` of CPP_OPS): the median over rounds of the
+    // same round's ratio.
+    let ratio_in_rounds = |k: usize, c: usize| {
         let mut r: Vec<f64> = our_rounds
             .iter()
-            .zip(peer)
-            .map(|(o, c)| o[k].0 / c[k].0)
+            .zip(&cpp_rounds)
+            .map(|(o, p)| o[k].0 / p[c].0)
             .collect();
         r.sort_by(f64::total_cmp);
         r.get(r.len() / 2).copied()
@@ -143,6 +146,7 @@ pub fn run(
     let pin = read(pinocchio_json)?;
     let pin_us = |key: &str| pin.as_ref().and_then(|v| v[key].as_f64());
     let cpp = (!cpp_rounds.is_empty()).then(|| over_rounds(&cpp_rounds));
+    let cpp3 = cpp.map(|c| [c[0], c[1], c[2]]);
     let rows = [
         ("fk", "FK (all joints)", fk),
         ("fk_two_hand_jacobians", "FK + both hand Jacobians", fk_jac),
@@ -166,8 +170,8 @@ pub fn run(
     );
     let mut entries = Vec::new();
     for (k, (key, label, (med, lo, hi))) in rows.into_iter().enumerate() {
-        let (p, c) = (pin_us(key), cpp.map(|c| c[k]));
-        let ratio = ratio_in_rounds(k, &cpp_rounds);
+        let (p, c) = (pin_us(key), cpp3.map(|c| c[k]));
+        let ratio = ratio_in_rounds(k, k);
         md += &format!(
             "| {label} | {med:.2} [{lo:.2}–{hi:.2}] | {} | {} | {} | {} |\n",
             c.map_or("–".into(), |(m, a, b)| format!("{m:.2} [{a:.2}–{b:.2}]")),
@@ -191,21 +195,28 @@ pub fn run(
         fk_jac.0 / cpp_reference_us,
         model.nq()
     );
-    if let (Some(r), Some(r_alt)) = (ratio_in_rounds(1, &cpp_rounds), ratio_in_rounds(1, &cpp_alt)) {
-        let (c, a, b) = over_rounds(&cpp_alt)[1];
+    if let (Some(cpp), Some(r), Some(r_frame), Some(r_ff)) = (
+        cpp,
+        ratio_in_rounds(1, 1),
+        ratio_in_rounds(1, 3),
+        ratio_in_rounds(1, 4),
+    ) {
+        let ((c, a, b), (f, fa, fb)) = (cpp[3], cpp[4]);
         md += &format!(
             "Against Pinocchio's C++ API on the same model in the same run: {r:.2}× its time (goal ≤ 1.5×), with \
-             `computeJointJacobians` (every joint's Jacobian, then the two frames'). Its per-frame \
-             `computeFrameJacobian` twice after FK takes {c:.2} [{a:.2}–{b:.2}] µs: ours {r_alt:.2}× that.\n"
+             `computeJointJacobians` (every joint's Jacobian, then the two frames') and the composite floating base \
+             that matches our coordinates. Its per-frame `computeFrameJacobian` twice after FK takes {c:.2} \
+             [{a:.2}–{b:.2}] µs (ours {r_frame:.2}× that); with its usual free-flyer base instead of the composite \
+             {f:.2} [{fa:.2}–{fb:.2}] µs (ours {r_ff:.2}× that).\n"
         );
     }
     std::fs::create_dir_all(out_dir)?;
     let doc = json!({ "model": urdf.display().to_string(), "dof": model.nq(), "calls": CALLS, "repeats": REPEATS,
         "pinocchio": pin, "rounds": rounds,
-        "pinocchio_cpp": cpp.map(|_| {
-            let (m, a, b) = over_rounds(&cpp_alt)[1];
-            json!({ "fk_two_hand_jacobians_per_frame_api": { "median": m, "min": a, "max": b },
-                "ours_over_per_frame_api": ratio_in_rounds(1, &cpp_alt) })
+        "pinocchio_cpp": cpp.map(|c| {
+            let s = |(m, a, b): (f64, f64, f64)| json!({ "median": m, "min": a, "max": b });
+            json!({ "fk_two_hand_jacobians_per_frame_api": s(c[3]), "ours_over_per_frame_api": ratio_in_rounds(1, 3),
+                "fk_two_hand_jacobians_free_flyer": s(c[4]), "ours_over_free_flyer": ratio_in_rounds(1, 4) })
         }),
         "cpp_reference_us": cpp_reference_us, "results": entries });
     std::fs::write(out_dir.join("model.json"), serde_json::to_string_pretty(&doc)?)?;

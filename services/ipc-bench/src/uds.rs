@@ -1,5 +1,6 @@
-//! The peer transport: the same payload bytes over a Unix stream socket, copied into and out of
-//! the kernel, the subscriber blocked in `read` (as the iceoryx2 subscriber blocks in its WaitSet).
+//! The peer transport: as many bytes as each payload over a Unix stream socket, copied into and
+//! out of the kernel, the subscriber blocked in `read` (as the iceoryx2 subscriber blocks in its
+//! WaitSet). Only the size of the payload type is used, no unsafe byte view of it.
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::os::unix::net::{UnixListener, UnixStream};
@@ -9,23 +10,13 @@ use std::time::Duration;
 
 use anyhow::{bail, Context, Result};
 use assist_ipc::now_ns;
-use assist_msgs::{Header, Payload};
+use assist_msgs::Payload;
 
 use crate::Latency;
 
-/// The payload's bytes.
-fn bytes_of<T: Payload>(m: &T) -> &[u8] {
-    // SAFETY: payloads are `#[repr(C)]` plain data (ZeroCopySend: no pointers) that start from
-    // `Payload::zeroed()`, so every byte, padding included, is initialised.
-    unsafe { std::slice::from_raw_parts((m as *const T).cast::<u8>(), std::mem::size_of::<T>()) }
-}
-
-/// The payload's bytes, to overwrite with the bytes of another value of `T`.
-fn bytes_of_mut<T: Payload>(m: &mut T) -> &mut [u8] {
-    // SAFETY: as `bytes_of`; only bytes written by `bytes_of` of a valid `T` are stored here, and
-    // the value is read only after a complete `read_exact`.
-    unsafe { std::slice::from_raw_parts_mut((m as *mut T).cast::<u8>(), std::mem::size_of::<T>()) }
-}
+/// The wire format: as many bytes as the payload `T`, the send time (ns, native endianness) in the
+/// first 8, zeros after (the content does not matter to the latency, only the size does).
+const STAMP_BYTES: usize = 8;
 
 /// Child mode: connects to `socket`, reads `count` payloads and prints their latencies.
 pub fn subscribe<T: Payload>(kind: &str, count: usize, socket: &Path) -> Result<()> {
@@ -33,10 +24,11 @@ pub fn subscribe<T: Payload>(kind: &str, count: usize, socket: &Path) -> Result<
         UnixStream::connect(socket).with_context(|| format!("connecting to {}", socket.display()))?;
     println!("ready");
     std::io::stdout().flush()?;
-    let mut m = T::zeroed();
+    let mut buf = vec![0u8; std::mem::size_of::<T>().max(STAMP_BYTES)];
     let mut lat = Vec::with_capacity(count);
-    while lat.len() < count && stream.read_exact(bytes_of_mut(&mut m)).is_ok() {
-        lat.push(now_ns().saturating_sub(m.header().stamp_ns) as f64 / 1e3);
+    while lat.len() < count && stream.read_exact(&mut buf).is_ok() {
+        let stamp_ns = u64::from_ne_bytes(buf[..STAMP_BYTES].try_into().expect("8 bytes"));
+        lat.push(now_ns().saturating_sub(stamp_ns) as f64 / 1e3);
     }
     println!(
         "{}",
@@ -63,17 +55,20 @@ pub fn publish<T: Payload>(kind: &str, count: usize, rate_hz: f64) -> Result<Lat
         .stdout(Stdio::piped())
         .spawn()?;
     let mut lines = BufReader::new(child.stdout.take().context("child stdout")?).lines();
-    if lines.next().transpose()?.as_deref() != Some("ready") {
-        bail!("the {kind} socket subscriber did not start");
-    }
-    let (mut stream, _) = listener.accept()?;
+    let ready = lines.next().transpose()?.as_deref() == Some("ready");
+    let accepted = if ready { Some(listener.accept()) } else { None };
     let _ = std::fs::remove_file(&path);
+    let Some(Ok((mut stream, _))) = accepted else {
+        let _ = child.kill();
+        let _ = child.wait();
+        bail!("the {kind} socket subscriber did not start or connect");
+    };
     let period = Duration::from_secs_f64(1.0 / rate_hz);
-    let mut m = T::zeroed();
+    let mut buf = vec![0u8; std::mem::size_of::<T>().max(STAMP_BYTES)];
     std::thread::sleep(Duration::from_millis(50));
-    for seq in 0..count as u64 {
-        *m.header_mut() = Header::new(seq, now_ns());
-        stream.write_all(bytes_of(&m))?;
+    for _ in 0..count {
+        buf[..STAMP_BYTES].copy_from_slice(&now_ns().to_ne_bytes());
+        stream.write_all(&buf)?;
         std::thread::sleep(period);
     }
     drop(stream);

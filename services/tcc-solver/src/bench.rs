@@ -37,13 +37,16 @@ struct Case {
     factorizations_per_iteration: f64,
 }
 
+/// The `q` quantile of `v` (sorted in place), interpolated linearly between the neighbouring
+/// values (the median of an even count is the mean of the middle two); NaN when empty.
 fn quantile(v: &mut [f64], q: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
     v.sort_by(f64::total_cmp);
-    let i = ((v.len() - 1) as f64 * q).round() as usize;
-    v[i]
+    let at = (v.len() - 1) as f64 * q.clamp(0.0, 1.0);
+    let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
+    v[lo] + (v[hi] - v[lo]) * (at - lo as f64)
 }
 
 fn measure(scn: &Scenario, samples: usize, dense: bool) -> Result<Case> {

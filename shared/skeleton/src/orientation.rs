@@ -23,8 +23,8 @@ use crate::SkeletonError;
 
 /// Kinect joint → model frame whose orientation it measures. Leaf joints (hand tips, thumbs, face
 /// points) copy a parent's orientation in the SDK and carry no information. HEAD is left out: on the
-/// real excerpt its orientation made the fitted neck rotation jump by a median 3.6° per frame
-/// (0.1° without), noise rather than motion (`tests/orientation.rs`).
+/// real excerpt its orientation makes the fitted neck rotation jump several degrees per frame
+/// (a tenth of a degree without): noise rather than motion ([`HEAD_TARGET`], `tests/orientation.rs`).
 pub const ORIENTATION_TARGETS: [(&str, &str); 14] = [
     ("PELVIS", "pelvis"),
     ("SPINE_CHEST", "thorax"),
@@ -41,6 +41,17 @@ pub const ORIENTATION_TARGETS: [(&str, &str); 14] = [
     ("KNEE_RIGHT", "r_shank"),
     ("ANKLE_RIGHT", "r_foot"),
 ];
+
+/// The head's Kinect orientation and its model frame: left out of [`ORIENTATION_TARGETS`] (see
+/// there), kept to measure why (`tests/orientation.rs`).
+pub const HEAD_TARGET: (&str, &str) = ("HEAD", "head_com");
+
+/// Whether a measured orientation can be used: finite and of unit norm within 1 % (a zero or NaN
+/// quaternion from a tracker glitch is not a rotation).
+fn usable(q: &Quaternion<f64>) -> bool {
+    let norm = q.norm();
+    norm.is_finite() && (norm - 1.0).abs() < 0.01
+}
 
 /// Default weight of an orientation error, m per rad: 1° of error costs as much as ~0.9 mm of a
 /// position error of weight 1.
@@ -76,9 +87,13 @@ impl OrientationTerms {
     }
 
     /// The rotation each term's model frame should have in the table frame for `body` (its Kinect
-    /// orientation brought to the model frame's axes), or `None` without orientations.
+    /// orientation brought to the model frame's axes), or `None` without orientations or when one
+    /// of the terms' orientations is not a unit quaternion (the frame is then fitted on positions).
     pub fn targets(&self, body: &Body, r_table_camera: &Rotation3<f64>) -> Option<Vec<UnitQuaternion<f64>>> {
         let o = body.orientations.as_ref()?;
+        if !self.kinect.iter().all(|&k| usable(&o[k])) {
+            return None;
+        }
         let r_table_camera = UnitQuaternion::from_rotation_matrix(r_table_camera);
         Some(
             self.kinect
@@ -124,10 +139,29 @@ pub fn calibrate(
     bodies: &[&Body],
     weight_m_per_rad: f64,
 ) -> Result<Option<OrientationTerms>, SkeletonError> {
+    calibrate_targets(retargeter, bodies, weight_m_per_rad, &ORIENTATION_TARGETS)
+}
+
+/// [`calibrate`] for the given (Kinect joint, model frame) terms; bodies with an orientation of
+/// these joints that is not a unit quaternion are left out.
+pub fn calibrate_targets(
+    retargeter: &Retargeter,
+    bodies: &[&Body],
+    weight_m_per_rad: f64,
+    targets: &[(&str, &str)],
+) -> Result<Option<OrientationTerms>, SkeletonError> {
+    let joints: Vec<usize> = targets
+        .iter()
+        .map(|(k, _)| joint_index(k).ok_or_else(|| SkeletonError::Model(format!("{k} is not a K4ABT joint"))))
+        .collect::<Result<_, _>>()?;
     let with: Vec<&Body> = bodies
         .iter()
         .copied()
-        .filter(|b| b.orientations.is_some())
+        .filter(|b| {
+            b.orientations
+                .as_ref()
+                .is_some_and(|o| joints.iter().all(|&k| usable(&o[k])))
+        })
         .take(CALIBRATION_BODIES)
         .collect();
     if weight_m_per_rad <= 0.0 {
@@ -137,16 +171,11 @@ pub fn calibrate(
         return Ok(None);
     };
     let model = retargeter.model();
-    let mut frames = Vec::new();
-    let mut kinect = Vec::new();
-    for (k, f) in ORIENTATION_TARGETS {
-        frames.push(
-            model
-                .frame_id(f)
-                .map_err(|e| SkeletonError::Model(e.to_string()))?,
-        );
-        kinect.push(joint_index(k).expect("a K4ABT joint name"));
-    }
+    let frames = targets
+        .iter()
+        .map(|(_, f)| model.frame_id(f).map_err(|e| SkeletonError::Model(e.to_string())))
+        .collect::<Result<Vec<_>, _>>()?;
+    let kinect = joints;
     let r_table_camera = UnitQuaternion::from_rotation_matrix(&retargeter.t_table_camera.rotation);
     let mut sums = vec![Vector4::zeros(); frames.len()];
     let mut references: Vec<Option<Vector4<f64>>> = vec![None; frames.len()];
@@ -200,21 +229,27 @@ impl LiveCalibration {
         }
     }
 
-    /// Adds a live body; on the [`CALIBRATION_BODIES`]-th with orientations, calibrates and sets
-    /// `retargeter`'s terms. Returns whether it did so now.
+    /// Adds a live body; on the [`CALIBRATION_BODIES`]-th with usable orientations, calibrates and
+    /// sets `retargeter`'s terms (once: after a failed attempt it stays on positions). Returns
+    /// whether it calibrated now.
     pub fn push(&mut self, retargeter: &mut Retargeter, body: &Body) -> Result<bool, SkeletonError> {
-        if self.done || body.orientations.is_none() {
+        let used = ORIENTATION_TARGETS.map(|(k, _)| joint_index(k).expect("a K4ABT joint name"));
+        let ok = body
+            .orientations
+            .as_ref()
+            .is_some_and(|o| used.iter().all(|&k| usable(&o[k])));
+        if self.done || !ok {
             return Ok(false);
         }
         self.bodies.push(body.clone());
         if self.bodies.len() < CALIBRATION_BODIES {
             return Ok(false);
         }
-        let refs: Vec<&Body> = self.bodies.iter().collect();
-        let terms = calibrate(retargeter, &refs, self.weight_m_per_rad)?;
-        retargeter.set_orientations(terms);
-        self.bodies = Vec::new();
+        // One attempt: a failed calibration leaves the fit on positions (the error goes to the caller).
         self.done = true;
+        let bodies = std::mem::take(&mut self.bodies);
+        let refs: Vec<&Body> = bodies.iter().collect();
+        retargeter.set_orientations(calibrate(retargeter, &refs, self.weight_m_per_rad)?);
         Ok(true)
     }
 }

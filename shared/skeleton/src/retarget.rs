@@ -240,6 +240,12 @@ impl Retargeter {
         let n = self.model.nq();
         let targets = self.in_table(body);
         let mut rot_err = vec![Vector3::zeros(); rotations.map_or(0, |(t, _)| t.len())];
+        // Per position target, the orientation term on the same model frame.
+        let term_of_target: Vec<Option<usize>> = self
+            .frames
+            .iter()
+            .map(|f| rotations.and_then(|(t, _)| t.frames.iter().position(|tf| tf == f)))
+            .collect();
         let q_prev = q.to_vec();
         let mut trial = q.to_vec();
         let mut jac = Matrix6xX::zeros(n);
@@ -253,23 +259,42 @@ impl Retargeter {
             forward_kinematics(&self.model, data, q).map_err(|e| SkeletonError::Model(e.to_string()))?;
             h.fill(0.0);
             g.fill(0.0);
-            for ((&f, &k), &w) in self.frames.iter().zip(&self.kinect).zip(&self.weights) {
+            if let Some((terms, rot)) = rotations {
+                terms.errors(&self.model, data, rot, &mut rot_err);
+            }
+            // Each frame's Jacobian once: its linear rows for the position target, its angular
+            // rows for the orientation term on the same frame, if any. e = log(R_target R_frameᵀ)
+            // changes by −J_ω dq to first order (world axes), like r = target − p by −J_v dq.
+            let w_rot = rotations.map_or(0.0, |(t, _)| t.weight_m_per_rad);
+            let add_rotation =
+                |i: usize, jac: &Matrix6xX<f64>, h: &mut DMatrix<f64>, g: &mut DVector<f64>| {
+                    let jw = jac.fixed_rows::<3>(3);
+                    h.gemm_tr(w_rot * w_rot, &jw, &jw, 1.0);
+                    g.gemv_tr(w_rot * w_rot, &jw, &rot_err[i], 1.0);
+                };
+            for (t, ((&f, &k), &w)) in self
+                .frames
+                .iter()
+                .zip(&self.kinect)
+                .zip(&self.weights)
+                .enumerate()
+            {
                 let p = frame_placement(&self.model, data, f).translation.vector;
                 let r = targets[k] - p;
                 frame_jacobian(&self.model, data, f, &mut jac);
                 let jp = jac.fixed_rows::<3>(0);
                 h.gemm_tr(w * w, &jp, &jp, 1.0);
                 g.gemv_tr(w * w, &jp, &r, 1.0);
+                if let Some(i) = term_of_target[t] {
+                    add_rotation(i, &jac, &mut h, &mut g);
+                }
             }
-            if let Some((terms, rot)) = rotations {
-                // e = log(R_target R_frameᵀ) changes by −J_ω dq to first order (world axes).
-                terms.errors(&self.model, data, rot, &mut rot_err);
-                let w = terms.weight_m_per_rad;
-                for (&f, e) in terms.frames.iter().zip(&rot_err) {
-                    frame_jacobian(&self.model, data, f, &mut jac);
-                    let jw = jac.fixed_rows::<3>(3);
-                    h.gemm_tr(w * w, &jw, &jw, 1.0);
-                    g.gemv_tr(w * w, &jw, e, 1.0);
+            if let Some((terms, _)) = rotations {
+                for (i, &f) in terms.frames.iter().enumerate() {
+                    if !term_of_target.contains(&Some(i)) {
+                        frame_jacobian(&self.model, data, f, &mut jac);
+                        add_rotation(i, &jac, &mut h, &mut g);
+                    }
                 }
             }
             for j in 0..n {

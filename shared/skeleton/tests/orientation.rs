@@ -13,7 +13,9 @@ mod data_support;
 use assist_model::human::profile::SubjectProfile;
 use assist_model::{Data, Model};
 use assist_skeleton::camera::KinectCalibration;
-use assist_skeleton::orientation::{calibrate, DEFAULT_WEIGHT_M_PER_RAD};
+use assist_skeleton::orientation::{
+    calibrate, calibrate_targets, DEFAULT_WEIGHT_M_PER_RAD, HEAD_TARGET, ORIENTATION_TARGETS,
+};
 use assist_skeleton::recording::{Body, Recording};
 use assist_skeleton::retarget::{fitted_subject_model, Retargeter};
 use assist_skeleton::synthetic::synthesize;
@@ -79,7 +81,7 @@ fn orientation_agreement(r: &Retargeter, bodies: &[&Body], pass: &Pass) -> Vec<f
 }
 
 fn terms_frames(model: &Model) -> Vec<assist_model::FrameId> {
-    assist_skeleton::orientation::ORIENTATION_TARGETS
+    ORIENTATION_TARGETS
         .iter()
         .map(|(_, f)| model.frame_id(f).unwrap())
         .collect()
@@ -212,7 +214,7 @@ fn orientations_on_the_real_excerpt() {
         median(&both.orientation_rad).to_degrees(),
     );
     // Frame-to-frame change of the weakly observed rotations (jitter: the person moves slowly).
-    let model = r.model();
+    let model = r.model().clone();
     let jitter = |pass: &Pass, name: &str| {
         let j = model.joint_id(name).unwrap();
         median(
@@ -224,9 +226,7 @@ fn orientations_on_the_real_excerpt() {
         )
         .to_degrees()
     };
-    eprintln!(
-        "excerpt: position residual median {p0:.1} → {p1:.1} mm; orientation disagreement median {o0:.1}° (positions only) → {o1:.1}°"
-    );
+    eprintln!("excerpt: position residual median {p0:.1} → {p1:.1} mm");
     for name in [
         "r_pronation",
         "l_pronation",
@@ -240,19 +240,32 @@ fn orientations_on_the_real_excerpt() {
             jitter(&both, name)
         );
     }
-    // An independent check of the hand's rotation: the measured thumb (not fitted) seen from the
-    // hand centre, against the model hand frame's rotation times that direction's mean in it.
+    // An independent check of the hand's rotation: the measured thumb (used neither in the fit nor
+    // in the calibration) seen from the hand centre, against the model hand frame's rotation times
+    // that direction's mean in it. The orientations must bring the model's hands closer to it.
     for side in ["LEFT", "RIGHT"] {
         let (t0, t1) = (
             thumb_error_deg(&r, &bodies, &positions, side),
             thumb_error_deg(&r, &bodies, &both, side),
         );
         eprintln!("excerpt {side} thumb direction from the hand frame: median error {t0:.1}° → {t1:.1}°");
+        assert!(
+            t1 < t0,
+            "{side}: the thumb direction agrees less with orientations ({t1:.1}° against {t0:.1}°)"
+        );
     }
     assert!(p1 < 30.0, "position residual median {p1} mm with orientations");
+    eprintln!("excerpt: orientation disagreement after calibration {o0:.1}° (positions-only fit) → {o1:.1}°");
+    // Why HEAD is left out: with its orientation the fitted neck rotation jumps frame to frame.
+    let mut with_head = ORIENTATION_TARGETS.to_vec();
+    with_head.push(HEAD_TARGET);
+    r.set_orientations(calibrate_targets(&r, &bodies, DEFAULT_WEIGHT_M_PER_RAD, &with_head).unwrap());
+    let head = fit_all(&r, &bodies);
+    let (n0, n1) = (jitter(&both, "neck_rotation"), jitter(&head, "neck_rotation"));
+    eprintln!("excerpt neck_rotation with HEAD's orientation: median change per frame {n0:.2}° → {n1:.2}°");
     assert!(
-        o1 < o0,
-        "the fit with orientations agrees less with them ({o1}° against {o0}°)"
+        n1 > 5.0 * n0.max(0.1),
+        "HEAD's orientation no longer makes the neck jitter: {n0:.2}° → {n1:.2}°"
     );
 }
 

@@ -4,14 +4,14 @@
 //! `receive time − stamp` and prints the quantiles. Runs in a private iceoryx2 domain. The same
 //! payloads over a Unix stream socket ([`uds`]) are the peer, measured in the same run.
 
+mod child;
 mod uds;
 
-use std::io::{BufRead, BufReader, Write};
+use std::io::Write;
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
 use std::time::Duration;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use assist_ipc::{now_ns, Domain, Ipc, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::*;
 use clap::{Parser, Subcommand};
@@ -221,15 +221,7 @@ fn subscribe<T: Payload>(kind: &str, count: usize) -> Result<()> {
 }
 
 fn publish<T: Payload>(kind: &str, count: usize, rate_hz: f64) -> Result<Latency> {
-    let exe = std::env::current_exe()?;
-    let mut child = Command::new(exe)
-        .args(["subscriber", "--kind", kind, "--count", &count.to_string()])
-        .stdout(Stdio::piped())
-        .spawn()?;
-    let mut lines = BufReader::new(child.stdout.take().context("child stdout")?).lines();
-    if lines.next().transpose()?.as_deref() != Some("ready") {
-        bail!("the {kind} subscriber did not start");
-    }
+    let child = child::SubscriberChild::spawn(kind, count, None)?;
     let domain = Domain::from_env()?;
     let node = domain.node(&format!("ipc-bench-pub-{}", std::process::id()))?;
     let mut publisher = TopicPublisher::<T>::new(&node, &topic(kind))?;
@@ -242,12 +234,7 @@ fn publish<T: Payload>(kind: &str, count: usize, rate_hz: f64) -> Result<Latency
         publisher.send(&m)?;
         std::thread::sleep(period);
     }
-    let line = lines
-        .next()
-        .transpose()?
-        .context("no result from the subscriber")?;
-    child.wait()?;
-    Ok(serde_json::from_str(&line)?)
+    child.finish()
 }
 
 fn main() -> Result<()> {

@@ -2,16 +2,16 @@
 //! out of the kernel, the subscriber blocked in `read` (as the iceoryx2 subscriber blocks in its
 //! WaitSet). Only the size of the payload type is used, no unsafe byte view of it.
 
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{Read, Write};
 use std::os::unix::net::{UnixListener, UnixStream};
 use std::path::Path;
-use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use anyhow::{bail, Context, Result};
 use assist_ipc::now_ns;
 use assist_msgs::Payload;
 
+use crate::child::SubscriberChild;
 use crate::Latency;
 
 /// The wire format: as many bytes as the payload `T`, the send time (ns, native endianness) in the
@@ -42,26 +42,11 @@ pub fn publish<T: Payload>(kind: &str, count: usize, rate_hz: f64) -> Result<Lat
     let path = std::env::temp_dir().join(format!("assist-ipcbench-{}-{kind}.sock", std::process::id()));
     let _ = std::fs::remove_file(&path);
     let listener = UnixListener::bind(&path).with_context(|| format!("binding {}", path.display()))?;
-    let mut child = Command::new(std::env::current_exe()?)
-        .args([
-            "subscriber",
-            "--kind",
-            kind,
-            "--count",
-            &count.to_string(),
-            "--socket",
-        ])
-        .arg(&path)
-        .stdout(Stdio::piped())
-        .spawn()?;
-    let mut lines = BufReader::new(child.stdout.take().context("child stdout")?).lines();
-    let ready = lines.next().transpose()?.as_deref() == Some("ready");
-    let accepted = if ready { Some(listener.accept()) } else { None };
+    let spawned = SubscriberChild::spawn(kind, count, Some(&path));
+    let accepted = spawned.map(|child| (listener.accept(), child));
     let _ = std::fs::remove_file(&path);
-    let Some(Ok((mut stream, _))) = accepted else {
-        let _ = child.kill();
-        let _ = child.wait();
-        bail!("the {kind} socket subscriber did not start or connect");
+    let (Ok((mut stream, _)), child) = accepted? else {
+        bail!("the {kind} socket subscriber did not connect");
     };
     let period = Duration::from_secs_f64(1.0 / rate_hz);
     let mut buf = vec![0u8; std::mem::size_of::<T>().max(STAMP_BYTES)];
@@ -72,10 +57,5 @@ pub fn publish<T: Payload>(kind: &str, count: usize, rate_hz: f64) -> Result<Lat
         std::thread::sleep(period);
     }
     drop(stream);
-    let line = lines
-        .next()
-        .transpose()?
-        .context("no result from the socket subscriber")?;
-    child.wait()?;
-    Ok(serde_json::from_str(&line)?)
+    child.finish()
 }

@@ -163,6 +163,44 @@ fn a_new_measurement_warm_starts_from_the_last_solution() {
 }
 
 #[test]
+fn a_failing_primary_step_raises_the_damping_after_two_trials() {
+    // While rows are violated, a trial is judged on φ, which the secondary step does not change to
+    // first order: once the first trial fails, the primary step alone is tried, and if it fails
+    // too the iteration is rejected (λ × 10) without trying shorter secondary steps (which cost
+    // 4 more evaluations per rejection and, on long chains, made the trials grow with keyframes).
+    let scn = common::load("milk_mug");
+    let config = SolverConfig::default();
+    let (mut rejected, mut iterations) = (0, 0);
+    for base in scn.sampled_bases(3, 7) {
+        let built = scn
+            .build(&scn.sensed_state(&base).unwrap(), BuildOptions::default())
+            .unwrap();
+        let mut solver = TccSolver::new(built.problem, built.cost, built.states, config).unwrap();
+        for _ in 0..common::MAX_ITERATIONS {
+            let before = solver.report();
+            let r = solver.iterate().unwrap();
+            iterations += 1;
+            if before.max_error_ratio > 1.0 && !r.accepted {
+                rejected += 1;
+                assert_eq!(r.trials, 2, "iteration {}: {r:?}", r.iteration);
+                assert!(
+                    (r.lambda - 10.0 * before.lambda).abs() <= 1e-9 * r.lambda,
+                    "λ {} → {}",
+                    before.lambda,
+                    r.lambda
+                );
+            }
+            assert!(r.trials <= config.max_backtracks + 3, "{r:?}");
+            if r.converged || r.stalled {
+                break;
+            }
+        }
+    }
+    eprintln!("{rejected} of {iterations} iterations rejected while rows were violated, each after 2 trials");
+    assert!(rejected > 0, "no rejection while infeasible: the check above was never exercised");
+}
+
+#[test]
 fn a_nan_measurement_is_rejected_and_a_diverging_solve_reports_it() {
     let scn = common::load("linear_pour");
     let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0]).unwrap();

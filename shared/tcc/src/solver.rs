@@ -10,8 +10,10 @@
 //! Acceptance: with merit `φ = Σ w_r e²`, a trial is taken if it lowers φ while the primary rows are
 //! violated, or, once they are satisfied, if it lowers the cost and keeps every row within half its
 //! tolerance. A failed
-//! trial halves α; when the primary step alone fails too, λ grows ×10. Success divides λ by 3 (down
-//! to a floor). Robot joints are clamped to their hard limits; human joint limits are soft (barrier
+//! trial halves α; when the primary step alone fails too, λ grows ×10. While rows are violated the
+//! primary step alone is tried right after the first failed trial (the secondary step does not
+//! change φ to first order, so if the primary step fails, no α helps). Success divides λ by 3
+//! (down to a floor). Robot joints are clamped to their hard limits; human joint limits are soft (barrier
 //! and posture penalty), so a joint-limit violation remains measurable.
 //!
 //! Nothing in [`TccSolver::iterate`] allocates: every buffer is sized when the solver is built.
@@ -340,9 +342,20 @@ impl TccSolver {
         let mut alpha = (2.0 * self.alpha).min(alpha_cap);
         let mut accepted = None;
         let mut trials = 0;
+        let lowers_merit = |phi: f64, c: &CostValue| phi < phi0 || (phi <= phi0 && c.total < c0.total);
         for attempt in 0..=self.config.max_backtracks + 1 {
-            trials += 1;
             let last = attempt == self.config.max_backtracks + 1;
+            // While rows are violated, the secondary step does not change φ to first order, so
+            // when the first trial fails the primary step alone is checked before shorter
+            // secondary steps: if it fails too, halving α cannot help and λ grows at once.
+            if !feasible0 && attempt == 1 && !last {
+                trials += 1;
+                let (phi, _, c) = self.try_step(0.0)?;
+                if !lowers_merit(phi, &c) {
+                    break;
+                }
+            }
+            trials += 1;
             let a = if last { 0.0 } else { alpha };
             let (phi, ratio, c) = self.try_step(a)?;
             let ok = if feasible0 {
@@ -351,7 +364,7 @@ impl TccSolver {
                 let restores = last && phi < 0.5 * phi0;
                 descends || restores
             } else {
-                phi < phi0 || (phi <= phi0 && c.total < c0.total)
+                lowers_merit(phi, &c)
             };
             if ok {
                 accepted = Some((a, phi, ratio, c));

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the benchmark reports under docs/bench/: model kinematics (against Pinocchio's C++ and
 # Python APIs) and the
-# TCC solver (paper scenarios, scaling, sparse against dense), the IPC latency per message type,
+# TCC solver (paper scenarios, scaling, sparse against dense; the chains' work counted by cachegrind), the IPC latency per message type,
 # retargeting, robot planning, marker detection (against pupil-apriltags), the linear pour in CasADi/IPOPT against ours, and
 # a 25 s live run of the daemon set (end-to-end latency); then docs/PERFORMANCE.md from all of them.
 set -euo pipefail
@@ -15,6 +15,8 @@ scripts/pinocchio/build_cpp.sh "$tmp/bench_pin_cpp"
 target/release/assist-models bench --urdf calibration/human_1.75m_75kg_male.urdf --pinocchio-json "$tmp/pin.json" \
     --pinocchio-cpp-bin "$tmp/bench_pin_cpp" --out-dir docs/bench
 target/release/tcc-solver --calibration calibration bench --out docs/bench
+# The same chains counted under cachegrind (instructions and simulated L2 misses per keyframe).
+python3 scripts/solver_work.py target/release/tcc-solver docs/bench
 target/release/ipc-bench run --out docs/bench --runs 3
 target/release/robot-adapter --calibration calibration bench --out docs/bench
 # Marker detection on a rendered recording (the motion of marker-detector's bench::BENCH_MOTION),

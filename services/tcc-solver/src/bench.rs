@@ -156,7 +156,7 @@ struct Parts {
 const PART_ROUNDS: usize = 7;
 
 /// One chain's problem at a sampled initial guess, with everything a part needs.
-struct PartCase {
+pub(crate) struct PartCase {
     built: assist_scenario::Built,
     kin: assist_tcc::kinematics::KinematicsCache,
     values: assist_tcc::problem::RowValues,
@@ -170,7 +170,8 @@ struct PartCase {
 }
 
 impl PartCase {
-    fn new(scn: &Scenario) -> Result<Self> {
+    /// The problem of `scn` at its first sampled base pose (seed 7), with its workspaces.
+    pub(crate) fn new(scn: &Scenario) -> Result<Self> {
         let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0])?;
         let built = scn.build(&sensed, BuildOptions::default())?;
         let p = &built.problem;
@@ -188,6 +189,40 @@ impl PartCase {
             built,
             times: Vec::new(),
         })
+    }
+
+    /// Unknowns of the problem.
+    pub(crate) fn unknowns(&self) -> usize {
+        self.built.problem.layout.n()
+    }
+
+    /// One of each part, untimed: the fixed work of an iteration with one trial (for
+    /// `tcc-solver work`, whose instructions are counted from outside).
+    pub(crate) fn unit(&mut self) -> Result<()> {
+        let b = &self.built;
+        let p = &b.problem;
+        let (w, metric) = (vec![1.0; p.n_rows()], &p.layout.metric);
+        self.kin.update(&p.scene, &b.states)?;
+        p.evaluate(
+            &self.kin,
+            &b.states,
+            &mut self.values,
+            Some(&mut self.jacobian),
+            &mut self.workspace,
+        );
+        b.cost.evaluate(
+            p,
+            &self.kin,
+            &b.states,
+            &mut self.cost_data,
+            Some(&mut self.gradient),
+        );
+        self.normal.assemble(&self.jacobian, &w, 1e-3, metric);
+        self.normal.factorize_assembled(1e-3)?;
+        let mut x = self.gradient.clone();
+        self.normal.solve_in_place(&mut x);
+        std::hint::black_box(&x);
+        Ok(())
     }
 
     /// Times each part once (repeated to ~20 ms of work per part).

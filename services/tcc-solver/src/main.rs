@@ -4,6 +4,7 @@
 
 mod bench;
 mod export;
+mod work;
 
 use std::path::PathBuf;
 
@@ -78,6 +79,21 @@ enum Command {
         /// Base-pose samples per synthetic case.
         #[arg(long, default_value_t = 3)]
         synthetic_samples: usize,
+    },
+    /// A fixed amount of solver work on the linear pour repeated as a chain, for counting its
+    /// instructions from outside (`scripts/solver_work.py` runs it under cachegrind): `--units N`
+    /// unit iterations at the initial guess, or `--solve N` one solve of at most N iterations; 0
+    /// builds the problem only (the baseline).
+    Work {
+        /// Keyframes of the chain (≥ 2).
+        #[arg(long)]
+        keyframes: usize,
+        /// Unit iterations (one of each part) at the initial guess.
+        #[arg(long, conflicts_with = "solve")]
+        units: Option<usize>,
+        /// Iteration limit of one solve.
+        #[arg(long)]
+        solve: Option<usize>,
     },
     /// Write one scenario's compiled problem (models, initial states, unknowns, rows, cost) and our
     /// solve of it (median time over repeated solves, iterations, c1, c2, error ratio) as JSON, for
@@ -210,6 +226,18 @@ fn main() -> Result<()> {
             samples,
             synthetic_samples,
         } => bench::run(&cli.calibration, &out, samples, synthetic_samples)?,
+        Command::Work {
+            keyframes,
+            units,
+            solve,
+        } => {
+            let work = match (units, solve) {
+                (Some(n), None) => work::Work::Units(n),
+                (None, Some(n)) => work::Work::Solve(n),
+                _ => anyhow::bail!("work: give one of --units N or --solve N"),
+            };
+            work::run(&cli.calibration, keyframes, work)?
+        }
         Command::Export {
             scenario,
             sample,

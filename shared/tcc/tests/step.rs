@@ -7,12 +7,15 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// A random sparse problem shaped like keyframe chains: rows touch a block of columns, some rows
-/// couple two neighbouring blocks (constancy), some columns are touched by no row.
+/// couple two neighbouring blocks (constancy), some columns are touched by no row. Some rows come
+/// in runs with the same columns (like a 3-row position task), which the assembly of H groups;
+/// the first run of each block is inactive (weight 0) as a whole, others in part.
 fn problem(seed: u64) -> (SparseRows, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (blocks, per) = (5, 12);
     let n = blocks * per + 3;
     let mut pattern = Vec::new();
+    let mut silent = Vec::new();
     for b in 0..blocks {
         for _ in 0..6 {
             pattern.push(
@@ -20,6 +23,15 @@ fn problem(seed: u64) -> (SparseRows, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
                     .map(|_| b * per + rng.random_range(0..per))
                     .collect::<Vec<_>>(),
             );
+        }
+        for run in 0..2 {
+            let cols: Vec<usize> = (0..6).map(|_| b * per + rng.random_range(0..per)).collect();
+            for _ in 0..3 {
+                if run == 0 {
+                    silent.push(pattern.len());
+                }
+                pattern.push(cols.clone());
+            }
         }
         if b + 1 < blocks {
             pattern.push(vec![b * per + 1, (b + 1) * per + 1]);
@@ -33,7 +45,7 @@ fn problem(seed: u64) -> (SparseRows, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
     let e: Vec<f64> = (0..m).map(|_| rng.random_range(-0.1..0.1)).collect();
     let w: Vec<f64> = (0..m)
         .map(|r| {
-            if r % 7 == 3 {
+            if r % 7 == 3 || silent.contains(&r) {
                 0.0
             } else {
                 rng.random_range(0.5..2.0)

@@ -197,7 +197,10 @@ fn a_failing_primary_step_raises_the_damping_after_two_trials() {
         }
     }
     eprintln!("{rejected} of {iterations} iterations rejected while rows were violated, each after 2 trials");
-    assert!(rejected > 0, "no rejection while infeasible: the check above was never exercised");
+    assert!(
+        rejected > 0,
+        "no rejection while infeasible: the check above was never exercised"
+    );
 }
 
 #[test]

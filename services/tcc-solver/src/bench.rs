@@ -25,6 +25,8 @@ struct Case {
     active_rows: usize,
     samples: usize,
     converged: usize,
+    /// Mean over every iteration of every sample (total time / iterations).
+    iteration_ms_mean: f64,
     iteration_ms_p10: f64,
     iteration_ms_median: f64,
     iteration_ms_p90: f64,
@@ -49,34 +51,64 @@ fn quantile(v: &mut [f64], q: f64) -> f64 {
     v[lo] + (v[hi] - v[lo]) * (at - lo as f64)
 }
 
-fn measure(scn: &Scenario, samples: usize, dense: bool) -> Result<Case> {
-    let mut iteration_ms = Vec::new();
-    let mut convergence_ms = Vec::new();
-    let mut iterations = Vec::new();
-    let mut active = Vec::new();
-    let mut converged = 0;
-    let (mut trials, mut iters, mut evals, mut facts) = (0usize, 0usize, 0usize, 0usize);
-    let mut size = (0, 0, 0, 0);
-    for base in scn.sampled_bases(samples, 7) {
-        let sensed = scn.sensed_state(&base)?;
-        let built = scn.build(&sensed, BuildOptions::default())?;
-        let config = SolverConfig {
+/// The timings of one case, sample by sample (so that cases can be measured interleaved).
+struct Measurement<'a> {
+    scn: &'a Scenario,
+    dense: bool,
+    bases: Vec<assist_model::Pose>,
+    next: usize,
+    iteration_ms: Vec<f64>,
+    convergence_ms: Vec<f64>,
+    iterations: Vec<f64>,
+    active: Vec<f64>,
+    converged: usize,
+    counts: [usize; 4],
+    size: (usize, usize, usize, usize),
+}
+
+impl<'a> Measurement<'a> {
+    fn new(scn: &'a Scenario, samples: usize, dense: bool) -> Self {
+        Self {
+            scn,
             dense,
+            bases: scn.sampled_bases(samples, 7),
+            next: 0,
+            iteration_ms: Vec::new(),
+            convergence_ms: Vec::new(),
+            iterations: Vec::new(),
+            active: Vec::new(),
+            converged: 0,
+            counts: [0; 4],
+            size: (0, 0, 0, 0),
+        }
+    }
+
+    /// Solves the next sample, timing every iteration.
+    fn sample(&mut self) -> Result<()> {
+        let base = self.bases[self.next];
+        self.next += 1;
+        let sensed = self.scn.sensed_state(&base)?;
+        let built = self.scn.build(&sensed, BuildOptions::default())?;
+        let config = SolverConfig {
+            dense: self.dense,
             ..SolverConfig::default()
         };
         let p = &built.problem;
-        size = (p.graph.len(), p.graph.branch_count(), p.layout.n(), p.n_rows());
+        self.size = (p.graph.len(), p.graph.branch_count(), p.layout.n(), p.n_rows());
         let mut solver = TccSolver::new(built.problem, built.cost, built.states, config)?;
         let mut total = 0.0;
         for _ in 0..MAX_ITERATIONS {
             let t = Instant::now();
             let r = solver.iterate()?;
             let ms = t.elapsed().as_secs_f64() * 1e3;
-            iteration_ms.push(ms);
-            trials += r.trials;
-            evals += r.evaluations;
-            facts += r.factorizations;
-            iters += 1;
+            self.iteration_ms.push(ms);
+            for (c, v) in self
+                .counts
+                .iter_mut()
+                .zip([r.trials, r.evaluations, r.factorizations, 1])
+            {
+                *c += v;
+            }
             total += ms;
             if r.converged || r.stalled {
                 break;
@@ -84,33 +116,66 @@ fn measure(scn: &Scenario, samples: usize, dense: bool) -> Result<Case> {
         }
         let r = solver.report();
         if r.converged {
-            converged += 1;
-            convergence_ms.push(total);
-            iterations.push(r.iteration as f64);
+            self.converged += 1;
+            self.convergence_ms.push(total);
+            self.iterations.push(r.iteration as f64);
         }
-        active.push(solver.row_values().weight.iter().filter(|&&w| w > 0.0).count() as f64);
+        self.active
+            .push(solver.row_values().weight.iter().filter(|&&w| w > 0.0).count() as f64);
+        Ok(())
     }
-    Ok(Case {
-        scenario: scn.spec.name.clone(),
-        backend: if dense { "dense" } else { "sparse" },
-        keyframes: size.0,
-        branches: size.1,
-        variables: size.2,
-        rows: size.3,
-        active_rows: quantile(&mut active, 0.5) as usize,
-        samples,
-        converged,
-        iteration_ms_p10: quantile(&mut iteration_ms, 0.1),
-        iteration_ms_median: quantile(&mut iteration_ms, 0.5),
-        iteration_ms_p90: quantile(&mut iteration_ms, 0.9),
-        convergence_ms_min: quantile(&mut convergence_ms, 0.0),
-        convergence_ms_median: quantile(&mut convergence_ms, 0.5),
-        convergence_ms_max: quantile(&mut convergence_ms, 1.0),
-        iterations_to_converge: quantile(&mut iterations, 0.5),
-        trials_per_iteration: trials as f64 / iters.max(1) as f64,
-        evaluations_per_iteration: evals as f64 / iters.max(1) as f64,
-        factorizations_per_iteration: facts as f64 / iters.max(1) as f64,
-    })
+
+    fn done(&self) -> bool {
+        self.next == self.bases.len()
+    }
+
+    fn case(mut self) -> Case {
+        let [trials, evals, facts, iters] = self.counts.map(|c| c as f64);
+        let iters = iters.max(1.0);
+        Case {
+            scenario: self.scn.spec.name.clone(),
+            backend: if self.dense { "dense" } else { "sparse" },
+            keyframes: self.size.0,
+            branches: self.size.1,
+            variables: self.size.2,
+            rows: self.size.3,
+            active_rows: quantile(&mut self.active, 0.5) as usize,
+            samples: self.bases.len(),
+            converged: self.converged,
+            iteration_ms_mean: self.iteration_ms.iter().sum::<f64>() / iters,
+            iteration_ms_p10: quantile(&mut self.iteration_ms, 0.1),
+            iteration_ms_median: quantile(&mut self.iteration_ms, 0.5),
+            iteration_ms_p90: quantile(&mut self.iteration_ms, 0.9),
+            convergence_ms_min: quantile(&mut self.convergence_ms, 0.0),
+            convergence_ms_median: quantile(&mut self.convergence_ms, 0.5),
+            convergence_ms_max: quantile(&mut self.convergence_ms, 1.0),
+            iterations_to_converge: quantile(&mut self.iterations, 0.5),
+            trials_per_iteration: trials / iters,
+            evaluations_per_iteration: evals / iters,
+            factorizations_per_iteration: facts / iters,
+        }
+    }
+}
+
+/// Every sample of one case in turn.
+fn measure(scn: &Scenario, samples: usize, dense: bool) -> Result<Case> {
+    let mut m = Measurement::new(scn, samples, dense);
+    while !m.done() {
+        m.sample()?;
+    }
+    Ok(m.case())
+}
+
+/// The samples of several cases interleaved (sample 0 of each, then sample 1 of each, …), so that
+/// load on the machine hits every case alike.
+fn measure_interleaved(scns: &[Scenario], samples: usize) -> Result<Vec<Case>> {
+    let mut ms: Vec<Measurement> = scns.iter().map(|s| Measurement::new(s, samples, false)).collect();
+    for _ in 0..samples {
+        for m in &mut ms {
+            m.sample()?;
+        }
+    }
+    Ok(ms.into_iter().map(Measurement::case).collect())
 }
 
 /// One part's time, µs per unknown keyframe: median and range over the interleaved rounds.
@@ -309,13 +374,20 @@ pub fn run(calibration: &Path, out: &Path, samples: usize, synthetic_samples: us
     }
     let linear = load("linear_pour")?;
     push(measure(&linear, samples, true)?);
-    let mut part_cases = Vec::new();
-    for k in [5, 20, 50, 100] {
-        let spec = synthetic::chain(&linear.spec, k);
-        let scn = Scenario::from_spec(spec, &format!("chain of {k}"), calibration)?;
-        push(measure(&scn, synthetic_samples, false)?);
-        part_cases.push(PartCase::new(&scn)?);
-    }
+    let chains = [5, 20, 50, 100]
+        .iter()
+        .map(|&k| {
+            Scenario::from_spec(
+                synthetic::chain(&linear.spec, k),
+                &format!("chain of {k}"),
+                calibration,
+            )
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    measure_interleaved(&chains, synthetic_samples)?
+        .into_iter()
+        .for_each(&mut push);
+    let mut part_cases = chains.iter().map(PartCase::new).collect::<Result<Vec<_>>>()?;
     for _ in 0..PART_ROUNDS {
         part_cases.iter_mut().for_each(PartCase::round);
     }
@@ -383,14 +455,19 @@ fn markdown(cases: &[Case]) -> String {
     if let (Some(first), Some(last)) = (chains.first(), chains.last()) {
         // Keyframe 0 is the measurement: per unknown keyframe.
         let per_kf = |c: &Case| c.iteration_ms_median / (c.keyframes - 1) as f64;
+        let mean_per_kf = |c: &Case| c.iteration_ms_mean / (c.keyframes - 1) as f64;
         s += &format!(
-            "\nScaling in keyframes (iterations of the convergence runs): {:.3} ms per unknown keyframe per iteration \
-             at {} keyframes, {:.3} at {} ({:.2}×; ≤ 1 means no worse than linear). Added cost per added keyframe:",
+            "\nScaling in keyframes (the chains' convergence runs, their samples interleaved): per unknown keyframe an \
+             iteration costs {:.3} ms (median; mean {:.3}) at {} keyframes and {:.3} (mean {:.3}) at {}: {:.2}× \
+             (mean {:.2}×; ≤ 1 means no worse than linear). Added cost per added keyframe (medians):",
             per_kf(first),
+            mean_per_kf(first),
             first.keyframes,
             per_kf(last),
+            mean_per_kf(last),
             last.keyframes,
-            per_kf(last) / per_kf(first)
+            per_kf(last) / per_kf(first),
+            mean_per_kf(last) / mean_per_kf(first)
         );
         for w in chains.windows(2) {
             s += &format!(
@@ -403,13 +480,18 @@ fn markdown(cases: &[Case]) -> String {
         }
         s.pop();
         let per_trial = |c: &Case| per_kf(c) / c.trials_per_iteration;
+        let trials: Vec<String> = chains
+            .iter()
+            .map(|c| format!("{:.2}", c.trials_per_iteration))
+            .collect();
+        let sizes: Vec<String> = chains.iter().map(|c| c.keyframes.to_string()).collect();
         s += &format!(
-            ". An iteration's step trials (the one secondary step size α of the whole problem, halved until \
-             every keyframe accepts it) grow from {:.2} to {:.2} per iteration; per trial an iteration costs {:.3} \
-             ms per unknown keyframe at {} keyframes and {:.3} at {} ({:.2}×). The fixed work of one trial, part by \
-             part, is below.\n",
-            first.trials_per_iteration,
-            last.trials_per_iteration,
+            ". Step trials per iteration (the one secondary step size α of the whole problem, halved until \
+             every keyframe accepts it): {} at {} keyframes; per trial an iteration costs {:.3} ms per unknown \
+             keyframe at {} keyframes and {:.3} at {} ({:.2}×). The fixed work of one trial, part by part, is \
+             below; `solver_work.md` counts its instructions.\n",
+            trials.join(", "),
+            sizes.join(", "),
             per_trial(first),
             first.keyframes,
             per_trial(last),

@@ -143,12 +143,14 @@ def section_solver(bench, paper):
         else:
             GAPS.append(("Solver", "the chains' work is not counted (%s)" % wsrc))
         if ok(worst) and worst > 1.1:
-            GAPS.append(("Solver", "whole iterations cost %s per unknown keyframe at %d keyframes what they cost at %d in wall time (medians); "
-                         "per step trial %s, %sthe step trials per iteration from %s to %s%s" % (
-                             r(worst), last["keyframes"], first["keyframes"], r(trial),
+            GAPS.append(("Solver", "whole iterations cost %s per unknown keyframe at %d keyframes what they cost at %d in wall time (medians; "
+                         "issue 3 open); %sthe step trials per iteration from %s to %s%s" % (
+                             r(worst), last["keyframes"], first["keyframes"],
                              "the fixed work of one trial %s (solver_parts.json), " % unit if unit else "", n(t0), n(t1),
-                             "; counted instructions per unknown keyframe %s (unit iteration) and %s (solve iteration), so the growth is the memory "
-                             "hierarchy" % (r(counted[0]), r(counted[1])) if counted and all(ok(x) for x in counted) else "")))
+                             "; counted instructions per unknown keyframe %s (unit iteration) and %s (solve iteration): the growth is not in the "
+                             "work but beside it, where the simulated L2 misses per keyframe grow %s" % (
+                                 r(counted[0]), r(counted[1]), r(div(work[-1]["unit_l2_misses_per_unknown_keyframe"], work[0]["unit_l2_misses_per_unknown_keyframe"])))
+                             if counted and all(ok(x) for x in counted) else "")))
         for c in chains:
             if c["converged"] < c["samples"]:
                 GAPS.append(("Solver", "%s converged on %d of %d samples" % (c["scenario"], c["converged"], c["samples"])))

@@ -132,14 +132,16 @@ def section_solver(bench, paper):
             out.append("**Counted work** (`tcc-solver work` under cachegrind, deterministic): per unknown keyframe a unit iteration executes %s "
                        "instructions at %d keyframes and %s at %d (%s; %s from %d keyframes on); a solve iteration (the mean over the first %d iterations "
                        "of one solve, trials, second-order corrections and the second factorisation included) %s and %s (%s). The simulated L2 (2 MiB) "
-                       "misses per unknown keyframe of the unit iteration: %s at %d keyframes, %s at %d: the wall time that grows per keyframe is the "
-                       "memory hierarchy (the factor and H outgrow one core's L2), not the work. %s\n" % (
+                       "misses per unknown keyframe of the unit iteration: %s at %d keyframes, %s at %d%s. %s\n" % (
                            n(w0["unit_instructions_per_unknown_keyframe"]), w0["keyframes"], n(w1["unit_instructions_per_unknown_keyframe"]),
                            w1["keyframes"], r(counted[0]), r(div(w1["unit_instructions_per_unknown_keyframe"], work[1]["unit_instructions_per_unknown_keyframe"])),
                            work[1]["keyframes"], max(w["solve_iterations"] for w in work),
                            n(w0["solve_instructions_per_unknown_keyframe_per_iteration"]), n(w1["solve_instructions_per_unknown_keyframe_per_iteration"]),
                            r(counted[1]), n(w0["unit_l2_misses_per_unknown_keyframe"]), w0["keyframes"],
-                           n(w1["unit_l2_misses_per_unknown_keyframe"]), w1["keyframes"], wsrc))
+                           n(w1["unit_l2_misses_per_unknown_keyframe"]), w1["keyframes"],
+                           ": per unknown keyframe the work of an iteration's parts grows by at most 10 % over the chains, so a larger growth of their wall time is the memory "
+                           "hierarchy (the factor and H outgrow one core's L2)" if ok(counted[0]) and counted[0] <= 1.1 else
+                           ": the work itself grows by more than 10 % per keyframe", wsrc))
         else:
             GAPS.append(("Solver", "the chains' work is not counted (%s)" % wsrc))
         if ok(worst) and worst > 1.1:
@@ -147,9 +149,11 @@ def section_solver(bench, paper):
                          "issue 3 open); %sthe step trials per iteration from %s to %s%s" % (
                              r(worst), last["keyframes"], first["keyframes"],
                              "the fixed work of one trial %s (solver_parts.json), " % unit if unit else "", n(t0), n(t1),
-                             "; counted instructions per unknown keyframe %s (unit iteration) and %s (solve iteration): the growth is not in the "
-                             "work but beside it, where the simulated L2 misses per keyframe grow %s" % (
-                                 r(counted[0]), r(counted[1]), r(div(work[-1]["unit_l2_misses_per_unknown_keyframe"], work[0]["unit_l2_misses_per_unknown_keyframe"])))
+                             "; counted instructions per unknown keyframe %s (unit iteration) and %s (solve iteration, its own mix of trials), %s; "
+                             "the simulated L2 misses per keyframe grow %s" % (
+                                 r(counted[0]), r(counted[1]),
+                                 "so the growth is mostly beside the work" if counted[0] <= 1.1 else "so the work itself grows",
+                                 r(div(work[-1]["unit_l2_misses_per_unknown_keyframe"], work[0]["unit_l2_misses_per_unknown_keyframe"])))
                              if counted and all(ok(x) for x in counted) else "")))
         for c in chains:
             if c["converged"] < c["samples"]:

@@ -230,9 +230,16 @@ pub(crate) struct PartCase {
     cost_data: assist_tcc::cost::CostData,
     gradient: Vec<f64>,
     normal: assist_tcc::linalg::NormalSolver,
+    /// Row weights of the assembly part (all 1).
+    unit_weights: Vec<f64>,
+    /// The solve part's right-hand side and solution.
+    x: Vec<f64>,
     /// `[round][part]` µs per unknown keyframe.
-    times: Vec<[f64; 6]>,
+    times: Vec<[f64; PARTS]>,
 }
+
+/// Parts of an iteration timed and counted apart (see [`PartCase::part`]).
+const PARTS: usize = 6;
 
 impl PartCase {
     /// The problem of `scn` at its first sampled base pose (seed 7), with its workspaces.
@@ -250,6 +257,8 @@ impl PartCase {
             cost_data: built.cost.data(p),
             gradient: vec![0.0; p.layout.n()],
             normal,
+            unit_weights: vec![1.0; p.n_rows()],
+            x: vec![0.0; p.layout.n()],
             jacobian,
             built,
             times: Vec::new(),
@@ -261,74 +270,62 @@ impl PartCase {
         self.built.problem.layout.n()
     }
 
-    /// One of each part, untimed: the fixed work of an iteration with one trial (for
-    /// `tcc-solver work`, whose instructions are counted from outside).
-    pub(crate) fn unit(&mut self) -> Result<()> {
+    /// Part `i` of an iteration once: 0 kinematics, 1 rows + Jacobian, 2 cost + gradient, 3 H
+    /// assembly (row weights 1, λ = 1e-3), 4 numeric factorisation, 5 one solve.
+    fn part(&mut self, i: usize) -> Result<()> {
         let b = &self.built;
         let p = &b.problem;
-        let (w, metric) = (vec![1.0; p.n_rows()], &p.layout.metric);
-        self.kin.update(&p.scene, &b.states)?;
-        p.evaluate(
-            &self.kin,
-            &b.states,
-            &mut self.values,
-            Some(&mut self.jacobian),
-            &mut self.workspace,
-        );
-        b.cost.evaluate(
-            p,
-            &self.kin,
-            &b.states,
-            &mut self.cost_data,
-            Some(&mut self.gradient),
-        );
-        self.normal.assemble(&self.jacobian, &w, 1e-3, metric);
-        self.normal.factorize_assembled(1e-3)?;
-        let mut x = self.gradient.clone();
-        self.normal.solve_in_place(&mut x);
-        std::hint::black_box(&x);
+        match i {
+            0 => self.kin.update(&p.scene, &b.states)?,
+            1 => p.evaluate(
+                &self.kin,
+                &b.states,
+                &mut self.values,
+                Some(&mut self.jacobian),
+                &mut self.workspace,
+            ),
+            2 => {
+                b.cost.evaluate(
+                    p,
+                    &self.kin,
+                    &b.states,
+                    &mut self.cost_data,
+                    Some(&mut self.gradient),
+                );
+            }
+            3 => self
+                .normal
+                .assemble(&self.jacobian, &self.unit_weights, 1e-3, &p.layout.metric),
+            4 => self.normal.factorize_assembled(1e-3)?,
+            _ => {
+                self.x.copy_from_slice(&self.gradient);
+                self.normal.solve_in_place(&mut self.x);
+            }
+        }
         Ok(())
     }
 
+    /// One of each part, untimed: the fixed work of an iteration with one trial (for
+    /// `tcc-solver work`, whose instructions are counted from outside).
+    pub(crate) fn unit(&mut self) -> Result<()> {
+        (0..PARTS).try_for_each(|i| self.part(i))
+    }
+
     /// Times each part once (repeated to ~20 ms of work per part).
-    fn round(&mut self) {
-        let Self {
-            built: b,
-            kin,
-            values,
-            jacobian: j,
-            workspace: ws,
-            cost_data: cd,
-            gradient: g,
-            normal,
-            ..
-        } = self;
-        let p = &b.problem;
-        let unknown = (p.graph.len() - 1) as f64;
-        let reps = (2000 / p.graph.len()).max(5);
-        let time = |f: &mut dyn FnMut()| {
+    fn round(&mut self) -> Result<()> {
+        let keyframes = self.built.problem.graph.len();
+        let unknown = (keyframes - 1) as f64;
+        let reps = (2000 / keyframes).max(5);
+        let mut row = [0.0; PARTS];
+        for (i, us) in row.iter_mut().enumerate() {
             let t = Instant::now();
             for _ in 0..reps {
-                f();
+                self.part(i)?;
             }
-            t.elapsed().as_secs_f64() * 1e6 / (reps as f64 * unknown)
-        };
-        let (w, metric) = (vec![1.0; p.n_rows()], p.layout.metric.clone());
-        let mut x = vec![0.0; p.layout.n()];
-        let row = [
-            time(&mut || kin.update(&p.scene, &b.states).expect("finite states")),
-            time(&mut || p.evaluate(kin, &b.states, values, Some(j), ws)),
-            time(&mut || {
-                b.cost.evaluate(p, kin, &b.states, cd, Some(g));
-            }),
-            time(&mut || normal.assemble(j, &w, 1e-3, &metric)),
-            time(&mut || normal.factorize_assembled(1e-3).expect("SPD")),
-            time(&mut || {
-                x.copy_from_slice(g);
-                normal.solve_in_place(&mut x)
-            }),
-        ];
+            *us = t.elapsed().as_secs_f64() * 1e6 / (reps as f64 * unknown);
+        }
         self.times.push(row);
+        Ok(())
     }
 
     fn parts(&self, shortest: &PartCase) -> Parts {
@@ -389,7 +386,7 @@ pub fn run(calibration: &Path, out: &Path, samples: usize, synthetic_samples: us
         .for_each(&mut push);
     let mut part_cases = chains.iter().map(PartCase::new).collect::<Result<Vec<_>>>()?;
     for _ in 0..PART_ROUNDS {
-        part_cases.iter_mut().for_each(PartCase::round);
+        part_cases.iter_mut().try_for_each(PartCase::round)?;
     }
     let part_rows: Vec<Parts> = part_cases.iter().map(|c| c.parts(&part_cases[0])).collect();
     for b in [2, 4, 8] {

@@ -211,7 +211,13 @@ fn main() -> Result<()> {
             for (sc, metric, c, other, v, ok) in &run.coupled_best {
                 println!(
                     "{sc} {metric}: coupled {c:.3}, best other {other} {v:.3}: {}",
-                    if *ok { "coupled best" } else { "COUPLED NOT BEST" }
+                    if c == v {
+                        "tied with it"
+                    } else if *ok {
+                        "coupled best"
+                    } else {
+                        "COUPLED NOT BEST"
+                    }
                 );
             }
             println!(

@@ -169,9 +169,18 @@ fn a_failing_primary_step_raises_the_damping_after_two_trials() {
     // too the iteration is rejected (λ × 10) without trying shorter secondary steps (which cost
     // 4 more evaluations per rejection and, on long chains, made the trials grow with keyframes).
     let scn = common::load("milk_mug");
-    let config = SolverConfig::default();
     let (mut rejected, mut iterations) = (0, 0);
-    for base in scn.sampled_bases(3, 7) {
+    let configs = [
+        SolverConfig::default(),
+        SolverConfig {
+            max_backtracks: 0,
+            ..SolverConfig::default()
+        },
+    ];
+    for (config, base) in configs
+        .into_iter()
+        .flat_map(|c| scn.sampled_bases(3, 7).into_iter().map(move |b| (c, b)))
+    {
         let built = scn
             .build(&scn.sensed_state(&base).unwrap(), BuildOptions::default())
             .unwrap();

@@ -176,7 +176,13 @@ pub fn run_study(
         let _ = writeln!(
             md,
             "| {sc} | {metric} | {c:.3} | {other} {v:.3} | {} |",
-            if *ok { "yes" } else { "no" }
+            if c == v {
+                "tie"
+            } else if *ok {
+                "yes"
+            } else {
+                "no"
+            }
         );
     }
 

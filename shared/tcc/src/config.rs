@@ -17,7 +17,9 @@ pub struct SolverConfig {
     /// Scale of the layout's metric added to the cost curvature in W (keeps W positive where the
     /// cost has no curvature: objects, robot joints without motion cost).
     pub metric_floor: f64,
-    /// Halvings of α tried per iteration before the primary step alone is tried.
+    /// Halvings of α tried per iteration before the primary step alone is tried. While rows are
+    /// violated the primary step alone is checked right after the first failed trial, and the
+    /// halvings follow only if it passes.
     pub max_backtracks: usize,
     /// Relative cost change below which an iteration counts as stationary.
     pub cost_tolerance: f64,

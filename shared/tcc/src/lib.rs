@@ -5,7 +5,8 @@
 //! - [`graph`]: the keyframe tree; [`scene`]: bodies and sites; [`layout`]: unknowns, metric and
 //!   selection; [`state`]: keyframe configurations and the manifold update; [`kinematics`]: site
 //!   poses and twists; [`rows`]: constraint rows and their Jacobians; [`problem`]: assembly of the
-//!   sparse system; [`linalg`] and [`step`]: the sparse normal matrix and the hierarchical step.
+//!   sparse system; [`linalg`] and [`step`]: the sparse normal matrix and the hierarchical step;
+//!   [`measure`]: merit and error ratios of a solution.
 
 pub mod config;
 pub mod cost;
@@ -14,6 +15,7 @@ pub mod graph;
 pub mod kinematics;
 pub mod layout;
 pub mod linalg;
+pub mod measure;
 pub mod problem;
 pub mod rows;
 pub mod scene;

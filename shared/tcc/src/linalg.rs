@@ -138,8 +138,9 @@ pub struct NormalSolver {
     /// constancy's rows): group g is rows `group_ptr[g]..group_ptr[g + 1]`.
     group_ptr: Vec<usize>,
     /// For each group, for each pair (a ≤ b) of its columns: index of H\[max, min\] in `h`'s
-    /// values (32 bits, one entry per group and not per row: this array is streamed once per
-    /// assembly, ~0.17 MB per 10 keyframes of the linear pour instead of ~0.7 MB per row).
+    /// values (32 bits, one entry per group rather than per row: this array is streamed once per
+    /// assembly, ~0.17 MB per 10 keyframes of the linear pour instead of ~0.7 MB with one entry
+    /// set per row).
     pair_index: Vec<u32>,
     /// A group's sum `Σ_r w_r J_ra J_rb` over its pairs before it is added into H.
     group_sum: Vec<f64>,
@@ -262,6 +263,7 @@ impl NormalSolver {
     /// Assembles the values of `H = Jᵀ diag(row_weights) J + λ diag(metric)` into the fixed pattern
     /// (the first half of [`NormalEquations::factorize`], public for the benchmark's breakdown).
     pub fn assemble(&mut self, jacobian: &SparseRows, row_weights: &[f64], lambda: f64, metric: &[f64]) {
+        assert_eq!(row_weights.len(), jacobian.nrows(), "one weight per row of J");
         let vals = self.h.val_mut();
         vals.fill(0.0);
         let mut p = 0;

@@ -11,9 +11,10 @@
 //! violated, or, once they are satisfied, if it lowers the cost and keeps every row within half its
 //! tolerance. A failed
 //! trial halves α; when the primary step alone fails too, λ grows ×10. While rows are violated the
-//! primary step alone is tried right after the first failed trial (the secondary step does not
-//! change φ to first order, so if the primary step fails, no α helps). Success divides λ by 3
-//! (down to a floor). Robot joints are clamped to their hard limits; human joint limits are soft (barrier
+//! primary step alone is tried right after the first failed trial: the secondary step changes the
+//! active rows only by O(λ) (`J P g → 0` as λ → 0), so when the primary step alone fails, a shorter
+//! secondary step rarely rescues it, and the iteration is rejected after 2 trials. Success divides
+//! λ by 3 (down to a floor). Robot joints are clamped to their hard limits; human joint limits are soft (barrier
 //! and posture penalty), so a joint-limit violation remains measurable.
 //!
 //! Nothing in [`TccSolver::iterate`] allocates: every buffer is sized when the solver is built.
@@ -25,6 +26,8 @@ use crate::cost::{CostData, CostModel, CostValue};
 use crate::dense::DenseNormalSolver;
 use crate::kinematics::KinematicsCache;
 use crate::linalg::{LinalgError, NormalEquations, NormalSolver, SparseRows};
+use crate::measure::{inf_norm, limit_inf_norm, merit};
+pub use crate::measure::{max_error_ratio, worst_block};
 use crate::problem::{EvalWorkspace, Problem, RowValues};
 use crate::scene::Body;
 use crate::state::{apply_step, KeyframeState};
@@ -65,7 +68,9 @@ pub struct IterationReport {
     pub converged: bool,
     /// λ reached its maximum: the primary rows cannot be reduced further from here.
     pub stalled: bool,
-    /// Trial points evaluated in this iteration (1 + backtracks).
+    /// Trial points evaluated in this iteration: 1 + backtracks, + 1 when the rows were violated
+    /// and the primary step alone was checked after the first failed trial (a rejection there
+    /// takes 2 trials).
     pub trials: usize,
     /// Evaluations of kinematics, rows and cost in this iteration (linearisation, trials, their
     /// second-order corrections).
@@ -345,10 +350,14 @@ impl TccSolver {
         let lowers_merit = |phi: f64, c: &CostValue| phi < phi0 || (phi <= phi0 && c.total < c0.total);
         for attempt in 0..=self.config.max_backtracks + 1 {
             let last = attempt == self.config.max_backtracks + 1;
-            // While rows are violated, the secondary step does not change φ to first order, so
-            // when the first trial fails the primary step alone is checked before shorter
-            // secondary steps: if it fails too, halving α cannot help and λ grows at once.
+            // While rows are violated, the secondary step changes the active rows only by O(λ),
+            // so when the first trial fails the primary step alone is checked before shorter
+            // secondary steps: if it fails too, λ grows at once instead of after the halvings.
             if !feasible0 && attempt == 1 && !last {
+                if alpha == 0.0 {
+                    // No secondary step (α's cap is 0): the first trial was the primary step alone.
+                    break;
+                }
                 trials += 1;
                 let (phi, _, c) = self.try_step(0.0)?;
                 if !lowers_merit(phi, &c) {
@@ -580,48 +589,6 @@ impl NormalEquations for Backend {
     }
 }
 
-fn merit(values: &RowValues) -> f64 {
-    values
-        .error
-        .iter()
-        .zip(&values.weight)
-        .map(|(e, w)| w * e * e)
-        .sum()
-}
-
 /// Once every row is within tolerance, a step that lowers the cost may let rows drift up to this
 /// fraction of their tolerance (the next primary step pulls them back).
 const FEASIBLE_DRIFT: f64 = 0.5;
-
-/// Largest `|e| / tolerance` over every row.
-pub fn max_error_ratio(problem: &Problem, values: &RowValues) -> f64 {
-    worst_block(problem, values).map_or(0.0, |(_, ratio)| ratio)
-}
-
-/// The row block with the largest |error| / tolerance over its rows, and that ratio (`None`
-/// without rows): what keeps a solve from being feasible.
-pub fn worst_block(problem: &Problem, values: &RowValues) -> Option<(usize, f64)> {
-    let mut worst: Option<(usize, f64)> = None;
-    for (b, block) in problem.blocks.iter().enumerate() {
-        let first = problem.block_first_row[b];
-        for r in 0..block.kind.dims() {
-            let ratio = values.error[first + r].abs() / block.tolerance;
-            if worst.is_none_or(|(_, w)| ratio > w) {
-                worst = Some((b, ratio));
-            }
-        }
-    }
-    worst
-}
-
-fn inf_norm(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |m, x| m.max(x.abs()))
-}
-
-fn limit_inf_norm(v: &mut [f64], max: f64) {
-    let n = inf_norm(v);
-    if n > max {
-        let s = max / n;
-        v.iter_mut().for_each(|x| *x *= s);
-    }
-}

@@ -134,16 +134,9 @@ pub trait NormalEquations {
 pub struct NormalSolver {
     n: usize,
     h: SparseColMat<usize, f64>,
-    /// Rows of J in groups of consecutive rows with the same columns (a 3-row position task, a
-    /// constancy's rows): group g is rows `group_ptr[g]..group_ptr[g + 1]`.
-    group_ptr: Vec<usize>,
-    /// For each group, for each pair (a ≤ b) of its columns: index of H\[max, min\] in `h`'s
-    /// values (32 bits, one entry per group rather than per row: this array is streamed once per
-    /// assembly, ~0.17 MB per 10 keyframes of the linear pour instead of ~0.7 MB with one entry
-    /// set per row).
+    /// For each row of J, for each pair (a ≤ b) of its entries: index of H\[max, min\] in `h`'s values
+    /// (32 bits: this array is streamed once per assembly, ~1 MB per 10 keyframes).
     pair_index: Vec<u32>,
-    /// A group's sum `Σ_r w_r J_ra J_rb` over its pairs before it is added into H.
-    group_sum: Vec<f64>,
     diag_index: Vec<usize>,
     symbolic: SymbolicCholesky<usize>,
     l_values: Vec<f64>,
@@ -173,17 +166,9 @@ impl NormalSolver {
         }
         let find =
             |row: usize, col: usize| col_ptr[col] + col_rows[col].binary_search(&row).expect("in pattern");
-        let mut group_ptr = vec![0];
         let mut pair_index = Vec::new();
-        let mut largest_group = 0;
         for r in 0..jacobian.nrows() {
             let cols = jacobian.row_cols(r);
-            if r > 0 && cols == jacobian.row_cols(r - 1) {
-                *group_ptr.last_mut().expect("a group is open") = r + 1;
-                continue;
-            }
-            group_ptr.push(r + 1);
-            largest_group = largest_group.max(cols.len() * (cols.len() + 1) / 2);
             for (i, &a) in cols.iter().enumerate() {
                 for &b in &cols[i..] {
                     pair_index.push(u32::try_from(find(b, a)).expect("H has fewer than 2³² entries"));
@@ -216,9 +201,7 @@ impl NormalSolver {
         Ok(Self {
             n,
             h: SparseColMat::new(symbolic_h, vec![0.0; nnz]),
-            group_ptr,
             pair_index,
-            group_sum: vec![0.0; largest_group],
             diag_index,
             symbolic,
             l_values,
@@ -267,35 +250,21 @@ impl NormalSolver {
         let vals = self.h.val_mut();
         vals.fill(0.0);
         let mut p = 0;
-        for g in self.group_ptr.windows(2) {
-            let rows = g[0]..g[1];
-            let len = jacobian.row_ptr[rows.start + 1] - jacobian.row_ptr[rows.start];
-            let index = &self.pair_index[p..p + len * (len + 1) / 2];
-            p += index.len();
-            let sum = &mut self.group_sum[..index.len()];
-            sum.fill(0.0);
-            let mut any = false;
-            for r in rows {
-                let w = row_weights[r];
-                if w == 0.0 {
-                    continue;
-                }
-                any = true;
-                let v = &jacobian.vals[jacobian.row_ptr[r]..jacobian.row_ptr[r + 1]];
-                let mut k = 0;
+        for (r, &w) in row_weights.iter().enumerate() {
+            let span = jacobian.row_ptr[r]..jacobian.row_ptr[r + 1];
+            let v = &jacobian.vals[span];
+            let pairs = v.len() * (v.len() + 1) / 2;
+            if w != 0.0 {
+                let mut k = p;
                 for (i, &a) in v.iter().enumerate() {
                     let wa = w * a;
                     for &b in &v[i..] {
-                        sum[k] += wa * b;
+                        vals[self.pair_index[k] as usize] += wa * b;
                         k += 1;
                     }
                 }
             }
-            if any {
-                for (&ix, &x) in index.iter().zip(sum.iter()) {
-                    vals[ix as usize] += x;
-                }
-            }
+            p += pairs;
         }
         for (c, &d) in self.diag_index.iter().enumerate() {
             vals[d] += lambda * metric[c];

@@ -8,8 +8,8 @@ use rand_chacha::ChaCha8Rng;
 
 /// A random sparse problem shaped like keyframe chains: rows touch a block of columns, some rows
 /// couple two neighbouring blocks (constancy), some columns are touched by no row. Some rows come
-/// in runs with the same columns (like a 3-row position task), which the assembly of H groups;
-/// the first run of each block is inactive (weight 0) as a whole, others in part.
+/// in runs with the same columns (like a 3-row position task); the first run of each block is
+/// inactive (weight 0) as a whole, others in part.
 fn problem(seed: u64) -> (SparseRows, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (blocks, per) = (5, 12);

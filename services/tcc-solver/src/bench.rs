@@ -41,7 +41,7 @@ struct Case {
 
 /// The `q` quantile of `v` (sorted in place), interpolated linearly between the neighbouring
 /// values (the median of an even count is the mean of the middle two); NaN when empty.
-fn quantile(v: &mut [f64], q: f64) -> f64 {
+pub(crate) fn quantile(v: &mut [f64], q: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }

@@ -225,17 +225,10 @@ fn rows(p: &Problem, y0: &[f64], y1: &[f64]) -> Value {
     Value::Array(blocks)
 }
 
+/// The median of `v` (the bench's interpolated quantile: the mean of the middle two for an even
+/// count).
 fn median(v: &[f64]) -> f64 {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let n = s.len();
-    if n == 0 {
-        f64::NAN
-    } else if n % 2 == 1 {
-        s[n / 2]
-    } else {
-        0.5 * (s[n / 2 - 1] + s[n / 2])
-    }
+    crate::bench::quantile(&mut v.to_vec(), 0.5)
 }
 
 /// Builds the scenario for the sample, solves it `repeats` times and writes the JSON to `out`.

@@ -134,9 +134,15 @@ pub trait NormalEquations {
 pub struct NormalSolver {
     n: usize,
     h: SparseColMat<usize, f64>,
-    /// For each row of J, for each pair (a ≤ b) of its entries: index of H\[max, min\] in `h`'s values
-    /// (32 bits: this array is streamed once per assembly, ~1 MB per 10 keyframes).
+    /// Rows of J in groups of consecutive rows with the same columns (a 3-row position task, a
+    /// constancy's rows): group g is rows `group_ptr[g]..group_ptr[g + 1]`.
+    group_ptr: Vec<usize>,
+    /// For each group, for each pair (a ≤ b) of its columns: index of H\[max, min\] in `h`'s
+    /// values (32 bits, one set per group rather than per row: this array is streamed once per
+    /// assembly, ~0.17 MB per 10 keyframes of the linear pour instead of ~0.7 MB per row).
     pair_index: Vec<u32>,
+    /// A group's H entries while its rows are added (gathered from H, scattered back).
+    group_acc: Vec<f64>,
     diag_index: Vec<usize>,
     symbolic: SymbolicCholesky<usize>,
     l_values: Vec<f64>,
@@ -166,9 +172,17 @@ impl NormalSolver {
         }
         let find =
             |row: usize, col: usize| col_ptr[col] + col_rows[col].binary_search(&row).expect("in pattern");
+        let mut group_ptr = vec![0];
         let mut pair_index = Vec::new();
+        let mut largest_group = 0;
         for r in 0..jacobian.nrows() {
             let cols = jacobian.row_cols(r);
+            if r > 0 && cols == jacobian.row_cols(r - 1) {
+                *group_ptr.last_mut().expect("a group is open") = r + 1;
+                continue;
+            }
+            group_ptr.push(r + 1);
+            largest_group = largest_group.max(cols.len() * (cols.len() + 1) / 2);
             for (i, &a) in cols.iter().enumerate() {
                 for &b in &cols[i..] {
                     pair_index.push(u32::try_from(find(b, a)).expect("H has fewer than 2³² entries"));
@@ -201,7 +215,9 @@ impl NormalSolver {
         Ok(Self {
             n,
             h: SparseColMat::new(symbolic_h, vec![0.0; nnz]),
+            group_ptr,
             pair_index,
+            group_acc: vec![0.0; largest_group],
             diag_index,
             symbolic,
             l_values,
@@ -213,6 +229,12 @@ impl NormalSolver {
     /// Number of unknowns.
     pub fn n(&self) -> usize {
         self.n
+    }
+
+    /// The lower triangle of H as last assembled (by [`Self::assemble`] or a factorisation),
+    /// column-compressed; units those of `Jᵀ W_r J`.
+    pub fn normal_matrix(&self) -> faer::sparse::SparseColMatRef<'_, usize, f64> {
+        self.h.as_ref()
     }
 
     /// Stored entries of the Cholesky factor (the fill of the ordering).
@@ -249,22 +271,40 @@ impl NormalSolver {
         assert_eq!(row_weights.len(), jacobian.nrows(), "one weight per row of J");
         let vals = self.h.val_mut();
         vals.fill(0.0);
+        // Each H entry receives its rows' terms one by one in row order, `h ← h + (w a) b`, exactly
+        // as row-by-row scattering would add them (the same rounding), but the pair index is read
+        // once per group: the group's entries are gathered, its active rows added, and scattered.
         let mut p = 0;
-        for (r, &w) in row_weights.iter().enumerate() {
-            let span = jacobian.row_ptr[r]..jacobian.row_ptr[r + 1];
-            let v = &jacobian.vals[span];
-            let pairs = v.len() * (v.len() + 1) / 2;
-            if w != 0.0 {
-                let mut k = p;
+        for g in self.group_ptr.windows(2) {
+            let rows = g[0]..g[1];
+            let len = jacobian.row_ptr[rows.start + 1] - jacobian.row_ptr[rows.start];
+            let index = &self.pair_index[p..p + len * (len + 1) / 2];
+            p += index.len();
+            if row_weights[rows.clone()].iter().all(|&w| w == 0.0) {
+                continue;
+            }
+            let acc = &mut self.group_acc[..index.len()];
+            for (h, &ix) in acc.iter_mut().zip(index) {
+                *h = vals[ix as usize];
+            }
+            for r in rows {
+                let w = row_weights[r];
+                if w == 0.0 {
+                    continue;
+                }
+                let v = &jacobian.vals[jacobian.row_ptr[r]..jacobian.row_ptr[r + 1]];
+                let mut k = 0;
                 for (i, &a) in v.iter().enumerate() {
                     let wa = w * a;
                     for &b in &v[i..] {
-                        vals[self.pair_index[k] as usize] += wa * b;
+                        acc[k] += wa * b;
                         k += 1;
                     }
                 }
             }
-            p += pairs;
+            for (&h, &ix) in acc.iter().zip(index) {
+                vals[ix as usize] = h;
+            }
         }
         for (c, &d) in self.diag_index.iter().enumerate() {
             vals[d] += lambda * metric[c];

@@ -88,6 +88,55 @@ fn sparse_step_matches_dense_formulas() {
     }
 }
 
+/// H summed by groups of rows with the same columns is, bit for bit, H summed row by row: each
+/// entry gets its rows' terms `(w a) b` in row order (so the solver's results do not depend on
+/// how the assembly is organised).
+#[test]
+fn grouped_assembly_rounds_as_row_by_row_assembly() {
+    for seed in 20..25 {
+        let (j, _, w, metric, _) = problem(seed);
+        let lambda = 1e-2;
+        let mut reference = DMatrix::<f64>::zeros(j.ncols(), j.ncols());
+        for (r, &wr) in w.iter().enumerate() {
+            if wr == 0.0 {
+                continue;
+            }
+            let (cols, vals) = (j.row_cols(r), j.row_vals(r));
+            for (i, (&ci, &vi)) in cols.iter().zip(vals).enumerate() {
+                let wv = wr * vi;
+                for (&cj, &vj) in cols[i..].iter().zip(&vals[i..]) {
+                    reference[(cj, ci)] += wv * vj;
+                }
+            }
+        }
+        for (c, m) in metric.iter().enumerate() {
+            reference[(c, c)] += lambda * m;
+        }
+        let mut solver = NormalSolver::new(&j).unwrap();
+        solver.assemble(&j, &w, lambda, &metric);
+        let h = solver.normal_matrix();
+        let mut covered = DMatrix::<f64>::zeros(j.ncols(), j.ncols());
+        for c in 0..j.ncols() {
+            for (&r, &v) in h.row_idx_of_col_raw(c).iter().zip(h.val_of_col(c)) {
+                assert_eq!(
+                    v.to_bits(),
+                    reference[(r, c)].to_bits(),
+                    "H[{r}, {c}], seed {seed}"
+                );
+                covered[(r, c)] = 1.0;
+            }
+        }
+        for c in 0..j.ncols() {
+            for r in c..j.ncols() {
+                assert!(
+                    covered[(r, c)] == 1.0 || reference[(r, c)] == 0.0,
+                    "H[{r}, {c}] not stored"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn secondary_step_lies_in_the_null_space_of_weighted_rows() {
     for seed in 10..15 {

@@ -108,6 +108,8 @@ struct DaemonReport {
     iteration_ms_p50: Option<f64>,
     iteration_ms_p99: Option<f64>,
     goals_valid: Option<u32>,
+    /// Solver: the start of its coupled solve (moves on when the robot rejects a target).
+    start: Option<u32>,
     errors: Option<u64>,
     c2: Option<f64>,
     max_error_ratio: Option<f64>,
@@ -203,6 +205,7 @@ fn report(daemon: &str, nodes: &[assist_ipc::NodeInfo], status: Option<DaemonSta
         iteration_ms_p50: s.map(|s| s.iteration_ms_p50),
         iteration_ms_p99: s.map(|s| s.iteration_ms_p99),
         goals_valid: s.map(|s| s.goals_valid),
+        start: s.filter(|_| daemon == daemons::TCC_SOLVER).map(|s| s.start),
         errors: s.map(|s| s.errors),
         c2: s.map(|s| s.c2),
         max_error_ratio: s.map(|s| s.max_error_ratio),
@@ -283,12 +286,13 @@ fn print_table(reports: &[DaemonReport]) {
         }
         if let Some(it) = r.iterations {
             println!(
-                "    solver: {it} iterations, p50 {:.2} ms, p99 {:.2} ms, c2 {:.4}, max error/tolerance {:.2}, valid goals {}",
+                "    solver: {it} iterations, p50 {:.2} ms, p99 {:.2} ms, c2 {:.4}, max error/tolerance {:.2}, valid goals {}, start {}",
                 r.iteration_ms_p50.unwrap_or(0.0),
                 r.iteration_ms_p99.unwrap_or(0.0),
                 r.c2.unwrap_or(0.0),
                 r.max_error_ratio.unwrap_or(0.0),
-                r.goals_valid.unwrap_or(0)
+                r.goals_valid.unwrap_or(0),
+                r.start.unwrap_or(0)
             );
         }
         for g in &r.goals {

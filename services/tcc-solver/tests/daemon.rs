@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use assist_e2e::{object_poses_msg, posture_msg, terminate, Guarded, TestDomain};
 use assist_ipc::{query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
-use assist_msgs::{HumanPosture, InterventionGoals, ObjectPoses};
+use assist_msgs::{Header, HumanPosture, InterventionGoals, ObjectPoses, Payload, RobotState};
 use assist_scenario::Scenario;
 
 #[test]
@@ -113,11 +113,22 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
         let mut wrong = posture_msg(&sensed.human_q, human.next_seq());
         wrong.header.schema_version = 99;
         human.send(&wrong).unwrap();
+        let errors_before = stale.errors;
+        let robot = TopicPublisher::<RobotState>::new(&node, services::ROBOT_STATE).unwrap();
+        let mut garbage = RobotState::zeroed();
+        garbage.header = Header::new(1, 0);
+        garbage.n_rejected_goals = 1000;
+        robot.send(&garbage).unwrap();
         std::thread::sleep(Duration::from_millis(200));
         let status = query_status(&node, daemons::TCC_SOLVER, Duration::from_secs(2))
             .unwrap()
             .expect("the daemon answers its status");
         assert!(status.iterations > 0);
+        assert_eq!(
+            status.errors,
+            errors_before + 1,
+            "the bad RobotState was not counted"
+        );
         assert_eq!(status.inputs[0].rejected, 1, "the NaN pose was not counted");
         assert_eq!(
             status.inputs[1].rejected, 1,

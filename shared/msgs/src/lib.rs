@@ -10,7 +10,7 @@ pub mod services;
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of every payload layout in this crate; bump it on any change.
-pub const SCHEMA_VERSION: u32 = 3;
+pub const SCHEMA_VERSION: u32 = 4;
 /// Objects per [`ObjectPoses`] and per keyframe of a [`Prediction`].
 pub const MAX_OBJECTS: usize = 8;
 /// Joints of a human configuration (the default model has 47).
@@ -21,6 +21,13 @@ pub const MAX_ROBOT_JOINTS: usize = 32;
 pub const MAX_KEYFRAMES: usize = 16;
 /// Goals of one [`InterventionGoals`].
 pub const MAX_GOALS: usize = 4;
+/// Rejected goal targets listed in one [`RobotState`].
+pub const MAX_REJECTED_GOALS: usize = 8;
+/// Two targets of a goal closer than this are the same target (robot adapter and solver), m.
+pub const SAME_TARGET_M: f64 = 0.01;
+/// Two targets of a goal turned by less than this against each other are the same target, rad
+/// (2°, the robot adapter's goal angle tolerance).
+pub const SAME_TARGET_RAD: f64 = 2.0 * std::f64::consts::PI / 180.0;
 /// Joints of an Azure Kinect body (K4ABT_JOINT_COUNT).
 pub const KINECT_JOINTS: usize = 32;
 /// Points of a [`RobotCommand`] trajectory.
@@ -334,6 +341,21 @@ pub struct RobotState {
     pub done_goals: [u64; MAX_GOALS],
     /// Used entries of `done_goals`.
     pub n_done_goals: u32,
+    /// Targets the adapter rejected and will not plan again while the objects stay where they
+    /// were at the rejection (the newest last): the solver looks for another intervention.
+    pub rejected_goals: [RejectedGoal; MAX_REJECTED_GOALS],
+    /// Used entries of `rejected_goals`.
+    pub n_rejected_goals: u32,
+}
+
+/// A goal's target the robot adapter rejected (out of reach, colliding, ...).
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct RejectedGoal {
+    /// The goal's id ([`InterventionGoal::id`]).
+    pub id: u64,
+    /// The rejected target, `t_table_object`.
+    pub target: PoseMsg,
 }
 
 /// The robot adapter's part of its [`DaemonStatus`].
@@ -451,8 +473,9 @@ pub struct DaemonStatus {
     pub goals: [InterventionGoal; MAX_GOALS],
     /// Valid entries of `goals`.
     pub n_goals: u32,
-    /// Reserved, 0.
-    pub reserved: u32,
+    /// Solver only: the start its coupled solve runs from (0 = the scenario's initial guess; it
+    /// moves on when the robot adapter rejects a converged target).
+    pub start: u32,
     /// REBA score of the newest sensed posture (skeleton adapter; 0 if not applicable).
     pub reba: f64,
     /// Robot adapter only (zero elsewhere).

@@ -94,6 +94,10 @@ pub fn robot_state(m: &RobotState) -> Value {
         "mode": m.mode,
         "goal_id": m.goal_id,
         "done_goals": &m.done_goals[..(m.n_done_goals as usize).min(m.done_goals.len())],
+        "rejected_goals": m.rejected_goals[..(m.n_rejected_goals as usize).min(m.rejected_goals.len())]
+            .iter()
+            .map(|r| json!({"id": r.id, "target": pose(&r.target)}))
+            .collect::<Vec<_>>(),
     })
 }
 

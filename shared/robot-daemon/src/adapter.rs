@@ -3,33 +3,43 @@
 //! standing still).
 //!
 //! A valid goal is queued unless its id was already executed (or found already satisfied), it is
-//! being executed, or it was rejected for the same target (within [`SAME_TARGET_M`]) in the same
-//! world (no object moved since by as much). A newer goal
+//! being executed, or it was rejected for the same target ([`same_target`]) in the same world (no
+//! object moved since by [`SAME_TARGET_M`] or more); such rejected targets are listed in
+//! RobotState, for the solver to look for another intervention. A newer goal
 //! for an object replaces the queued one (preemption) until it starts; a started motion is never
 //! interrupted except by the e-stop. Queued goals the solver stops sending expire after
 //! [`GOAL_EXPIRY_S`].
 
-use std::collections::{HashMap, HashSet, VecDeque};
+use std::collections::{HashSet, VecDeque};
 
 use assist_ipc::Window;
 
 use assist_model::{Data, Model, Pose};
 use assist_msgs::{
-    motion, robot_mode, InterventionGoals, Prediction, RobotAdapterStatus, MAX_TRAJECTORY_POINTS,
+    motion, robot_mode, InterventionGoals, Prediction, RobotAdapterStatus, MAX_REJECTED_GOALS,
+    MAX_TRAJECTORY_POINTS, SAME_TARGET_M,
 };
 use assist_robot::collision::human_capsules;
 use assist_robot::driver::{ArmCommand, Driver, DriverMode};
 use assist_robot::geometry::Capsule;
 use assist_robot::trajectory::check_limits;
 use assist_robot::{Arm, Goal, MotionKind, Planner, PlannerData, PlanningScene, Rejection};
-use assist_scenario::inputs::{check_goals, check_prediction, Rejection as InputRejection};
+use assist_scenario::inputs::{check_goals, check_prediction, same_target, Rejection as InputRejection};
 
-/// A goal rejected for a target within this distance of the new one is not planned again, m.
-pub const SAME_TARGET_M: f64 = 0.01;
+/// Rejections remembered (the oldest are forgotten first).
+const REMEMBERED_REJECTIONS: usize = 64;
 /// Queued goals not refreshed by the solver for this long are dropped, s.
 pub const GOAL_EXPIRY_S: f64 = 2.0;
 /// Command points are at least this far apart, s.
 pub const COMMAND_DT_S: f64 = 0.02;
+
+/// A goal's target the planner rejected, and where the objects were then.
+#[derive(Debug, Clone)]
+struct Rejected {
+    id: u64,
+    target: Pose,
+    world: Vec<Option<Pose>>,
+}
 
 #[derive(Debug, Clone)]
 struct Queued {
@@ -64,7 +74,8 @@ pub struct Adapter<D: Driver> {
     queue: VecDeque<Queued>,
     active: Option<(u64, usize)>,
     executed: HashSet<u64>,
-    rejected_for: HashMap<u64, (Pose, Vec<Option<Pose>>)>,
+    /// Rejected targets, oldest first.
+    rejected: VecDeque<Rejected>,
     halted: bool,
     counters: RobotAdapterStatus,
     plan_ms: Window,
@@ -102,7 +113,7 @@ impl<D: Driver> Adapter<D> {
             queue: VecDeque::new(),
             active: None,
             executed: HashSet::new(),
-            rejected_for: HashMap::new(),
+            rejected: VecDeque::new(),
             halted: false,
             counters: RobotAdapterStatus::default(),
             plan_ms: Window::new(200),
@@ -173,12 +184,8 @@ impl<D: Driver> Adapter<D> {
             if self.executed.contains(&g.id) || self.active.is_some_and(|(id, _)| id == g.id) {
                 continue;
             }
-            if let Some((old, world)) = self.rejected_for.get(&g.id) {
-                let same_target =
-                    (old.translation.vector - g.target.translation.vector).norm() < SAME_TARGET_M;
-                if same_target && !self.world_changed(world) {
-                    continue;
-                }
+            if self.is_rejected(g.id, &g.target) {
+                continue;
             }
             let q = Queued {
                 id: g.id,
@@ -202,6 +209,33 @@ impl<D: Driver> Adapter<D> {
                 None => self.queue.push_back(q),
             }
         }
+    }
+
+    /// True if goal `id` was rejected for `target` and no object has moved since.
+    fn is_rejected(&self, id: u64, target: &Pose) -> bool {
+        self.rejected
+            .iter()
+            .any(|r| r.id == id && same_target(&r.target, target) && !self.world_changed(&r.world))
+    }
+
+    fn remember_rejection(&mut self, id: u64, target: Pose) {
+        let world = self.world();
+        self.rejected.push_back(Rejected { id, target, world });
+        if self.rejected.len() > REMEMBERED_REJECTIONS {
+            self.rejected.pop_front();
+        }
+    }
+
+    /// The targets rejected in the world as it is now (the newest [`MAX_REJECTED_GOALS`], oldest
+    /// first): goal id and `t_table_object`.
+    pub fn rejected_targets(&self) -> Vec<(u64, Pose)> {
+        let now: Vec<(u64, Pose)> = self
+            .rejected
+            .iter()
+            .filter(|r| !self.world_changed(&r.world))
+            .map(|r| (r.id, r.target))
+            .collect();
+        now[now.len().saturating_sub(MAX_REJECTED_GOALS)..].to_vec()
     }
 
     /// Object poses now, for remembering the world a goal was rejected in.
@@ -350,7 +384,7 @@ impl<D: Driver> Adapter<D> {
             }
             Err(r) => {
                 self.counters.rejected += 1;
-                self.rejected_for.insert(next.id, (next.target, self.world()));
+                self.remember_rejection(next.id, next.target);
                 let (c, t) = (current.translation.vector, next.target.translation.vector);
                 let msg = format!(
                     "goal {} ({} from ({:.3}, {:.3}) to ({:.3}, {:.3}, {:.3}) m): rejected: {r}",
@@ -365,7 +399,7 @@ impl<D: Driver> Adapter<D> {
         // Every command is checked against the limits before it reaches the driver.
         if let Err(v) = check_limits(&cmd.points, &self.planner.robot.arm(plan.arm).limits, 1e-6) {
             self.counters.rejected += 1;
-            self.rejected_for.insert(next.id, (next.target, self.world()));
+            self.remember_rejection(next.id, next.target);
             self.last_error = format!("goal {}: command refused: {v}", next.id);
             ev.log.push(self.last_error.clone());
             return ev;

@@ -16,8 +16,8 @@ use assist_ipc::{
 use assist_model::Pose;
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
-    fixed_text, Header, InterventionGoals, Name, ObjectPoses, Payload, Prediction, RobotCommand, RobotState,
-    TrajectoryPoint, MAX_GOALS, MAX_OBJECTS, MAX_ROBOT_JOINTS,
+    fixed_text, Header, InterventionGoals, Name, ObjectPoses, Payload, Prediction, RejectedGoal,
+    RobotCommand, RobotState, TrajectoryPoint, MAX_GOALS, MAX_OBJECTS, MAX_ROBOT_JOINTS,
 };
 use assist_robot::driver::{ArmCommand, SimDriver};
 use assist_robot::{Planner, PlannerConfig};
@@ -241,6 +241,14 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
             let recent = &done[done.len().saturating_sub(MAX_GOALS)..];
             st.done_goals[..recent.len()].copy_from_slice(recent);
             st.n_done_goals = recent.len() as u32;
+            let rejected = adapter.rejected_targets();
+            for (slot, (id, target)) in st.rejected_goals.iter_mut().zip(&rejected) {
+                *slot = RejectedGoal {
+                    id: *id,
+                    target: pose_msg(target),
+                };
+            }
+            st.n_rejected_goals = rejected.len() as u32;
             let mut sent = state_out.send(&st).map(|_| ());
             if let Some(out) = objects_out.as_mut() {
                 let moved = adapter.moved_objects();

@@ -8,6 +8,7 @@ use assist_msgs::{robot_mode, InterventionGoals, Payload, Prediction};
 use assist_robot::driver::SimDriver;
 use assist_robot::{Planner, PlannerConfig};
 use assist_robot_daemon::adapter::Adapter;
+use assist_scenario::inputs::same_target;
 use assist_scenario::Scenario;
 use nalgebra::{Rotation3, Translation3, Vector3};
 
@@ -130,12 +131,22 @@ fn bad_goals_are_rejected_once_with_a_reason_and_satisfied_goals_not_moved() {
         "{}",
         f.adapter.last_error
     );
+    // The rejected target is listed (for the solver to look elsewhere) and, re-sent, was not
+    // planned again; the same place turned by 90° is another target, planned (and rejected) too.
+    let listed = f.adapter.rejected_targets();
+    assert_eq!(listed.len(), 1);
+    assert_eq!(listed[0].0, 3);
+    assert!(same_target(&listed[0].1, &pose(0.9, 0.0, 0.0)));
+    f.goals(3, &pose(0.9, 0.0, 90.0), true);
+    f.run(0.1, None);
+    assert_eq!(f.adapter.status().rejected, 2);
+    assert_eq!(f.adapter.rejected_targets().len(), 2);
     // A goal at the glass's current pose.
     let here = Pose::from_parts(Translation3::new(-0.20, 0.22, 0.0), Rotation3::identity());
     f.goals(4, &here, true);
     f.run(0.1, None);
     let s = f.adapter.status();
-    assert_eq!((s.satisfied, s.completed, s.rejected), (1, 0, 1));
+    assert_eq!((s.satisfied, s.completed, s.rejected), (1, 0, 2));
     assert!(f.glass_pose().is_none(), "the robot did not touch the glass");
     // A message of another schema is counted, not used.
     let mut g = InterventionGoals::zeroed();

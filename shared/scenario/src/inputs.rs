@@ -4,8 +4,8 @@
 
 use assist_model::Pose;
 use assist_msgs::{
-    HumanPosture, InterventionGoals, ObjectPoses, PoseMsg, Prediction, MAX_GOALS, MAX_KEYFRAMES, MAX_OBJECTS,
-    SCHEMA_VERSION,
+    HumanPosture, InterventionGoals, ObjectPoses, PoseMsg, Prediction, RobotState, MAX_GOALS, MAX_KEYFRAMES,
+    MAX_OBJECTS, MAX_REJECTED_GOALS, SAME_TARGET_M, SAME_TARGET_RAD, SCHEMA_VERSION,
 };
 use nalgebra::{Quaternion, Translation3, UnitQuaternion};
 
@@ -96,6 +96,38 @@ pub struct CheckedGoal {
     pub arm: u32,
     /// The solver says it may be executed.
     pub valid: bool,
+}
+
+/// What a RobotState tells the solver: the goals executed, and the targets rejected
+/// (goal id, `t_table_object`).
+pub type RobotFeedback = (Vec<u64>, Vec<(u64, Pose)>);
+
+/// The executed goals and rejected targets of a robot adapter's message.
+pub fn check_robot_state(msg: &RobotState) -> std::result::Result<RobotFeedback, Rejection> {
+    check_schema("RobotState", &msg.header)?;
+    let seq = msg.header.seq;
+    if msg.n_done_goals as usize > MAX_GOALS || msg.n_rejected_goals as usize > MAX_REJECTED_GOALS {
+        return Err(reject(
+            "count",
+            format!(
+                "RobotState seq {seq}: {} done goals (at most {MAX_GOALS}), {} rejected (at most \
+                 {MAX_REJECTED_GOALS})",
+                msg.n_done_goals, msg.n_rejected_goals
+            ),
+        ));
+    }
+    let rejected = msg.rejected_goals[..msg.n_rejected_goals as usize]
+        .iter()
+        .map(|r| {
+            pose_of(&r.target).map(|p| (r.id, p)).map_err(|e| {
+                reject(
+                    "pose",
+                    format!("RobotState seq {seq}, rejected goal {}: {e}", r.id),
+                )
+            })
+        })
+        .collect::<std::result::Result<_, _>>()?;
+    Ok((msg.done_goals[..msg.n_done_goals as usize].to_vec(), rejected))
 }
 
 /// The goals of a solver message; `names` are the scenario's object names.
@@ -220,6 +252,15 @@ pub fn pose_msg(p: &Pose) -> PoseMsg {
     }
 }
 
+/// Two targets of one goal are the same target: positions within [`SAME_TARGET_M`] and
+/// orientations within [`SAME_TARGET_RAD`] of each other (both `t_table_object`).
+pub fn same_target(a: &Pose, b: &Pose) -> bool {
+    // The angle of the relative rotation from its trace, clamped: rounding can put the cosine of
+    // equal rotations just above 1, where `acos` is NaN.
+    let cos = ((a.rotation.rotation_to(&b.rotation).matrix().trace() - 1.0) / 2.0).clamp(-1.0, 1.0);
+    (a.translation.vector - b.translation.vector).norm() < SAME_TARGET_M && cos.acos() < SAME_TARGET_RAD
+}
+
 /// A measured object within this height of the table top counts as standing on it, m.
 pub const RESTING_HEIGHT_M: f64 = 0.02;
 /// A measured object within this tilt of upright counts as standing on the table, rad.
@@ -288,6 +329,53 @@ mod tests {
         let mut m = good(&scn);
         m.objects[0].pose.position_m[2] = f64::NAN;
         assert_eq!(kind(m), "pose");
+    }
+
+    #[test]
+    fn robot_states_are_checked_and_targets_compared() {
+        let target = scenario().measured_objects[1];
+        let mut m = RobotState::zeroed();
+        m.header = Header::new(1, 1);
+        m.n_done_goals = 1;
+        m.done_goals[0] = 7;
+        m.n_rejected_goals = 1;
+        m.rejected_goals[0] = assist_msgs::RejectedGoal {
+            id: 9,
+            target: pose_msg(&target),
+        };
+        let (done, rejected) = check_robot_state(&m).unwrap();
+        assert_eq!(done, vec![7]);
+        assert_eq!(rejected.len(), 1);
+        assert_eq!(rejected[0].0, 9);
+        // Equal poses are the same target (also through the message's quaternion), half the
+        // tolerances apart too; 1.5 times them apart they are not.
+        assert!(same_target(&rejected[0].1, &target));
+        let near = |scale: f64| {
+            let shifted = Pose::from_parts(
+                Translation3::from(
+                    target.translation.vector + nalgebra::Vector3::new(scale * SAME_TARGET_M, 0.0, 0.0),
+                ),
+                target.rotation,
+            );
+            let z = nalgebra::Vector3::z_axis();
+            let turned = Pose::from_parts(
+                target.translation,
+                target.rotation * nalgebra::Rotation3::from_axis_angle(&z, scale * SAME_TARGET_RAD),
+            );
+            (same_target(&shifted, &target), same_target(&turned, &target))
+        };
+        assert_eq!(near(0.5), (true, true));
+        assert_eq!(near(1.5), (false, false));
+        let kind = |m: RobotState| check_robot_state(&m).unwrap_err().kind;
+        let mut bad = m;
+        bad.n_rejected_goals = MAX_REJECTED_GOALS as u32 + 1;
+        assert_eq!(kind(bad), "count");
+        let mut bad = m;
+        bad.rejected_goals[0].target.position_m[0] = f64::NAN;
+        assert_eq!(kind(bad), "pose");
+        let mut bad = m;
+        bad.header.schema_version = 7;
+        assert_eq!(kind(bad), "schema");
     }
 
     #[test]

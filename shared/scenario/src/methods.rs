@@ -80,6 +80,16 @@ impl Scenario {
         v
     }
 
+    /// (keyframe, object) of every intervened object's pose that is an unknown of `problem`: what
+    /// the starts of a multistart solve differ in ([`turn_start`]).
+    pub fn intervened_unknowns(&self, problem: &assist_tcc::problem::Problem) -> Vec<(usize, usize)> {
+        let layout = &problem.layout;
+        (1..problem.graph.len())
+            .flat_map(|k| self.intervened_objects().into_iter().map(move |o| (k, o)))
+            .filter(|&(k, o)| layout.col(k, Body::Object(o), 0).is_some())
+            .collect()
+    }
+
     /// Keyframes in which the intervened `object` has its post-intervention pose (from an
     /// intervention keyframe on, until someone carries it), in topological order.
     pub fn linked_keyframes(&self, object: usize) -> Vec<KeyframeId> {
@@ -173,11 +183,7 @@ impl Scenario {
         method: Method,
         config: &MethodConfig,
     ) -> Result<(TccSolver, usize), ScenarioError> {
-        let layout = &built.problem.layout;
-        let free: Vec<(usize, usize)> = (1..built.problem.graph.len())
-            .flat_map(|k| self.intervened_objects().into_iter().map(move |o| (k, o)))
-            .filter(|&(k, o)| layout.col(k, Body::Object(o), 0).is_some())
-            .collect();
+        let free = self.intervened_unknowns(&built.problem);
         let starts = if free.is_empty() { 1 } else { config.starts.max(1) };
         let fail = |e: assist_tcc::solver::SolverError| ScenarioError::Solve {
             source_name: self.source_name.clone(),
@@ -193,11 +199,7 @@ impl Scenario {
                     st.robot_q.copy_from_slice(&w.robot_q);
                 }
             }
-            let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), TAU * s as f64 / starts as f64);
-            for &(k, o) in &free {
-                let p = &mut states[k].objects[o];
-                *p = Pose::from_parts(p.translation, p.rotation * turn);
-            }
+            turn_start(&mut states, &free, s, starts);
             let mut solver = TccSolver::new(built.problem.clone(), built.cost.clone(), states, config.solver)
                 .map_err(fail)?;
             let r = solver.solve(config.max_iterations).map_err(fail)?;
@@ -214,6 +216,17 @@ impl Scenario {
             }
         }
         Ok((best.expect("at least one start"), iterations))
+    }
+}
+
+/// The initial guess of start `s` of `starts`: the poses `unknowns` ((keyframe, object), from
+/// [`Scenario::intervened_unknowns`]) turned about their own vertical axis by `2π s / starts`
+/// (LM is local, and a mug's handle makes the cost multi-modal in its heading).
+pub fn turn_start(states: &mut [KeyframeState], unknowns: &[(usize, usize)], s: usize, starts: usize) {
+    let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), TAU * s as f64 / starts as f64);
+    for &(k, o) in unknowns {
+        let p = &mut states[k].objects[o];
+        *p = Pose::from_parts(p.translation, p.rotation * turn);
     }
 }
 

@@ -4,7 +4,8 @@
 //! of the tick, coupled and, for the expected gain, without intervention); publishes Prediction
 //! and InterventionGoals; answers status queries. RobotState's executed goals mark interventions
 //! done: from then on the published prediction is the no-intervention one (the objects where the
-//! robot put them). Inputs older than `max_input_age` (a WaitSet deadline per input topic) mark the
+//! robot put them). A converged target that RobotState lists as rejected is not valid, and the
+//! coupled solve starts again from the next initial guess (`starts`). Inputs older than `max_input_age` (a WaitSet deadline per input topic) mark the
 //! status degraded and the goals not valid. Bad input is logged once per kind, counted and
 //! dropped; the loop keeps serving. A scenario that fails to load is reported in the status
 //! (degraded, with the error) and tried again every 2 s. SIGINT/SIGTERM end the loop cleanly.
@@ -28,7 +29,10 @@ use assist_tcc::state::KeyframeState;
 use iceoryx2::prelude::*;
 
 use crate::load::{wait_for_scenario, Loaded};
-use assist_scenario::inputs::{check_object_poses, check_posture, pose_msg, rest_on_table, Rejection};
+use crate::starts::Starts;
+use assist_scenario::inputs::{
+    check_object_poses, check_posture, check_robot_state, pose_msg, rest_on_table, Rejection,
+};
 
 /// Iterations allowed for projecting one measured posture onto the sensed keyframe's tasks.
 const PROJECTION_ITERATIONS: usize = 40;
@@ -96,6 +100,10 @@ struct Daemon {
     stall_logged: bool,
     /// Goal ids the robot adapter reports executed (RobotState `done_goals`).
     done: std::collections::HashSet<u64>,
+    /// The coupled solve's starts and the targets the robot rejected.
+    starts: Starts,
+    /// Every start's target was rejected (logged once).
+    starts_exhausted: bool,
     /// A measurement arrived since the last tick.
     measurement_pending: bool,
     opts: DaemonOptions,
@@ -123,7 +131,63 @@ impl Daemon {
     /// no-intervention reference of the expected gain) have converged at least once. A goal the
     /// robot has done is not valid any more.
     fn goals_valid(&self) -> bool {
-        self.fresh() && self.settled[0] && self.settled[1] && self.coupled.report().max_error_ratio <= 1.0
+        self.fresh()
+            && self.settled[0]
+            && self.settled[1]
+            && self.coupled.report().max_error_ratio <= 1.0
+            && self.rejected_goal().is_none()
+    }
+
+    /// A goal (not done) whose current target the robot adapter lists as rejected.
+    fn rejected_goal(&self) -> Option<u64> {
+        let states = self.coupled.states();
+        let targets = self
+            .scn
+            .interventions
+            .iter()
+            .zip(self.goal_ids())
+            .filter(|(_, id)| !self.done.contains(id))
+            .map(|(&(o, k, _), id)| (id, &states[k].objects[o]));
+        self.starts.rejected_goal(targets)
+    }
+
+    /// Once the coupled solve has converged to a target the robot rejected, or a restarted solve
+    /// stalls before converging (its start leads nowhere feasible): the next start (or, with none
+    /// left, the goals stay not valid and the status says so).
+    fn restart_if_rejected(&mut self) {
+        let why = match self.rejected_goal() {
+            Some(id) if self.settled[0] => format!("goal {id}: the robot rejected its target"),
+            _ if self.starts.current > 0 && !self.settled[0] && self.coupled.report().stalled => {
+                format!("start {}: infeasible (stalled)", self.starts.current + 1)
+            }
+            _ => return,
+        };
+        match self.starts.next(&self.coupled, &self.measured) {
+            Ok(Some(solver)) => {
+                self.coupled = solver;
+                self.settled[0] = false;
+                self.note_error(format!(
+                    "{why}; solving again from start {} of {} (the intervened objects turned by {:.0}°)",
+                    self.starts.current + 1,
+                    self.starts.count,
+                    360.0 * self.starts.current as f64 / self.starts.count as f64
+                ));
+            }
+            Ok(None) => {
+                if !self.starts_exhausted {
+                    self.starts_exhausted = true;
+                    self.note_error(format!(
+                        "{why}; every start ({}) rejected by the robot or infeasible: no executable \
+                         intervention",
+                        self.starts.count
+                    ));
+                }
+            }
+            Err(e) => {
+                self.errors += 1;
+                self.note_error(format!("{why}; restarting the solve failed: {e}"));
+            }
+        }
     }
 
     /// Every intervention has been executed by the robot: the published prediction is then the
@@ -327,8 +391,12 @@ impl Daemon {
         st.inputs[1] = self.posture_in.status();
         let published = self.published();
         let report = self.solver(published).report();
-        // Degraded: stale inputs, or a prediction that has not converged or misses its constraints.
-        st.degraded = u32::from(!(self.fresh() && self.settled[published] && report.max_error_ratio <= 1.0));
+        // Degraded: stale inputs, a prediction that has not converged or misses its constraints, or
+        // a target the robot rejected with no start left.
+        let rejected_for_good = published == 0 && self.starts.exhausted() && self.rejected_goal().is_some();
+        st.degraded = u32::from(
+            !(self.fresh() && self.settled[published] && report.max_error_ratio <= 1.0) || rejected_for_good,
+        );
         let goals = self.goals(0);
         st.goals_valid = goals.goals[..goals.count as usize]
             .iter()
@@ -342,6 +410,7 @@ impl Daemon {
         st.last_error = fixed_text(&self.last_error);
         st.goals = goals.goals;
         st.n_goals = goals.count;
+        st.start = self.starts.current as u32;
         st
     }
 }
@@ -401,7 +470,10 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
         domain.prefix,
         std::process::id()
     );
+    let starts = Starts::new(&scn, &coupled);
     let mut d = Daemon {
+        starts,
+        starts_exhausted: false,
         scn,
         coupled,
         none,
@@ -483,17 +555,25 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
                 }
             }
         }
-        // The robot's executed goals (read at every wake-up; RobotState comes at its own rate).
+        // The robot's executed goals and rejected targets (read at every wake-up; RobotState comes
+        // at its own rate; the newest message's rejections are the adapter's current ones).
         let mut newly_done = Vec::new();
-        let drained = robot_sub.drain(|m| {
-            if m.header.schema_version != assist_msgs::SCHEMA_VERSION || m.n_done_goals as usize > MAX_GOALS {
-                return;
-            }
-            newly_done.extend(m.done_goals[..m.n_done_goals as usize].iter().copied());
-        });
-        if let Err(e) = drained {
+        let mut robot_msgs = Vec::new();
+        if let Err(e) = robot_sub.drain(|m| robot_msgs.push(*m)) {
             d.errors += 1;
             d.note_error(e.to_string());
+        }
+        for m in robot_msgs {
+            match check_robot_state(&m) {
+                Ok((done, rejected)) => {
+                    newly_done.extend(done);
+                    d.starts.rejected = rejected;
+                }
+                Err(e) => {
+                    d.errors += 1;
+                    d.note_rejection(services::ROBOT_STATE, e);
+                }
+            }
         }
         for id in newly_done {
             if d.goal_ids().any(|g| g == id) && d.done.insert(id) {
@@ -510,6 +590,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
                 d.apply_measurement();
             }
             d.run_iterations();
+            d.restart_if_rejected();
             let seq = prediction_pub.next_seq();
             let p = d.prediction(seq);
             let seq = goals_pub.next_seq();

@@ -1,7 +1,9 @@
 //! The TCC solver daemon (`tcc-solver run` wires it): [`daemon`] is the loop, `load` brings up
-//! its scenario; what arrives is checked by `assist_scenario::inputs`.
+//! its scenario, `starts` another start when the robot rejects a target; what arrives is checked
+//! by `assist_scenario::inputs`.
 
 pub mod daemon;
 mod load;
+mod starts;
 
 pub use daemon::{run, DaemonOptions};

@@ -31,8 +31,8 @@ pub struct SolverConfig {
     /// secondary part with one more solve through the same factor (no new factorisation) before
     /// judging the trial.
     pub second_order_correction: bool,
-    /// Release interval rows resting at a bound when the cost pulls them inwards (see
-    /// `release_bounds`).
+    /// Release interval rows resting at a bound when the cost pulls them inwards (the module
+    /// `release`: the released set is carried between iterations).
     pub release_bounds: bool,
 }
 

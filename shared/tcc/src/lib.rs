@@ -6,7 +6,8 @@
 //!   selection; [`state`]: keyframe configurations and the manifold update; [`kinematics`]: site
 //!   poses and twists; [`rows`]: constraint rows and their Jacobians; [`problem`]: assembly of the
 //!   sparse system; [`linalg`] and [`step`]: the sparse normal matrix and the hierarchical step;
-//!   [`measure`]: merit and error ratios of a solution.
+//!   [`measure`]: merit and error ratios of a solution; `release`: interval rows resting at a bound
+//!   released while the cost pulls them inwards, carried between iterations.
 
 pub mod config;
 pub mod cost;
@@ -17,6 +18,7 @@ pub mod layout;
 pub mod linalg;
 pub mod measure;
 pub mod problem;
+mod release;
 pub mod rows;
 pub mod scene;
 pub mod solver;

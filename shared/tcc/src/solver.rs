@@ -29,6 +29,7 @@ use crate::linalg::{LinalgError, NormalEquations, NormalSolver, SparseRows};
 use crate::measure::{inf_norm, limit_inf_norm, merit};
 pub use crate::measure::{max_error_ratio, worst_block};
 use crate::problem::{EvalWorkspace, Problem, RowValues};
+use crate::release::ReleasedRows;
 use crate::scene::Body;
 use crate::state::{apply_step, KeyframeState};
 use crate::step::{hierarchical_step, StepWorkspace};
@@ -101,6 +102,7 @@ pub struct TccSolver {
     weights0: Vec<f64>,
     correction: Vec<f64>,
     rate: Vec<f64>,
+    released: ReleasedRows,
     dx: Vec<f64>,
     lambda: f64,
     alpha: f64,
@@ -142,6 +144,7 @@ impl TccSolver {
             weights0: vec![0.0; m],
             correction: vec![0.0; n],
             rate: vec![0.0; m],
+            released: ReleasedRows::new(m),
             dx: vec![0.0; n],
             lambda: config.lambda_initial,
             alpha: 1.0,
@@ -267,6 +270,7 @@ impl TccSolver {
             self.alpha = 1.0;
             self.stationary = 0;
             self.rejections = 0;
+            self.released.clear();
             self.report.iteration = 0;
             self.report.converged = false;
         }
@@ -324,10 +328,13 @@ impl TccSolver {
         {
             *w = self.config.metric_floor * base + curv;
         }
+        if self.config.release_bounds {
+            self.released.carry(&self.problem, &mut self.values);
+        }
         self.compute_step()?;
         self.evaluations = 1;
         let mut factorizations = 1;
-        if self.config.release_bounds && self.release_bounds() {
+        if self.config.release_bounds && self.update_released() {
             self.compute_step()?;
             factorizations += 1;
         }
@@ -520,34 +527,12 @@ impl TccSolver {
         Ok(())
     }
 
-    /// Interval rows that are active only because they sit at a bound (error 0, within the margin)
-    /// whose multiplier says the cost pulls them into the interval are released (weight 0) for this
-    /// iteration: they are inequalities, not equalities. The multipliers come from the step just
-    /// computed: `P g = W⁻¹ (g − Jᵀ ν)` with `λ ν = W_r J P g`; KKT wants `ν_r ≥ 0` at a lower bound
-    /// and `ν_r ≤ 0` at an upper bound. Without this a row that once touched its bound would stay
-    /// there, since the projected step keeps every active row fixed. Returns whether any was
-    /// released (the step must then be recomputed).
-    fn release_bounds(&mut self) -> bool {
+    /// Updates the released rows from the step just computed ([`crate::release`]); true if the
+    /// step must be recomputed.
+    fn update_released(&mut self) -> bool {
         self.jacobian.mul(&self.step.projected_gradient, &mut self.rate);
-        let mut any = false;
-        for (b, block) in self.problem.blocks.iter().enumerate() {
-            let first = self.problem.block_first_row[b];
-            for r in 0..block.kind.dims() {
-                let row = first + r;
-                let w = self.values.weight[row];
-                if w == 0.0 || self.values.error[row] != 0.0 || block.lo[r] == block.hi[r] {
-                    continue;
-                }
-                let y = self.values.y[row];
-                let nu = w * self.rate[row] / self.lambda;
-                let at_lower = y - block.lo[r] < block.hi[r] - y;
-                if (at_lower && nu < 0.0) || (!at_lower && nu > 0.0) {
-                    self.values.weight[row] = 0.0;
-                    any = true;
-                }
-            }
-        }
-        any
+        self.released
+            .update(&self.problem, &mut self.values, &self.rate, self.lambda)
     }
 
     fn clamp_robot_in(&mut self, trial: bool) {

@@ -213,6 +213,46 @@ fn a_failing_primary_step_raises_the_damping_after_two_trials() {
 }
 
 #[test]
+fn released_rows_carried_between_iterations_save_factorisations() {
+    // Without the carry every iteration in which some row is released factorises twice; with it,
+    // only those in which the released set changes. Both reach the same kind of solution.
+    let scn = common::load("linear_pour");
+    let mut total = [0usize; 2];
+    for base in scn.sampled_bases(3, 7) {
+        for (i, carry_released) in [false, true].into_iter().enumerate() {
+            let built = scn
+                .build(&scn.sensed_state(&base).unwrap(), BuildOptions::default())
+                .unwrap();
+            let config = SolverConfig {
+                carry_released,
+                ..SolverConfig::default()
+            };
+            let mut solver = TccSolver::new(built.problem, built.cost, built.states, config).unwrap();
+            let (mut factorizations, mut iterations) = (0, 0);
+            for _ in 0..common::MAX_ITERATIONS {
+                let r = solver.iterate().unwrap();
+                factorizations += r.factorizations;
+                iterations += 1;
+                if r.converged || r.stalled {
+                    break;
+                }
+            }
+            let r = solver.report();
+            assert!(
+                r.converged && r.max_error_ratio <= 1.0,
+                "carry {carry_released}: {r:?}"
+            );
+            eprintln!("carry {carry_released}: {factorizations} factorisations in {iterations} iterations");
+            total[i] += factorizations;
+        }
+    }
+    assert!(
+        total[1] < total[0],
+        "factorisations without / with the carry: {total:?}"
+    );
+}
+
+#[test]
 fn a_nan_measurement_is_rejected_and_a_diverging_solve_reports_it() {
     let scn = common::load("linear_pour");
     let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0]).unwrap();

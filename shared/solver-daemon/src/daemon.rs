@@ -14,20 +14,19 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use assist_ipc::{
-    status_reply, Domain, InputMeter, Ipc, StatusServer, TopicPublisher, TopicSubscriber, Window,
-};
+use assist_ipc::{status_reply, Domain, Ipc, StatusServer, TopicPublisher, TopicSubscriber, Window};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
-    fixed_text, DaemonStatus, Header, HumanPosture, InputStatus, InterventionGoal, InterventionGoals,
-    KeyframeMsg, Name, ObjectPoses, Payload, Prediction, RobotState, MAX_GOALS, MAX_HUMAN_JOINTS,
-    MAX_KEYFRAMES, MAX_OBJECTS, MAX_ROBOT_JOINTS,
+    fixed_text, DaemonStatus, Header, HumanPosture, InterventionGoal, InterventionGoals, KeyframeMsg, Name,
+    ObjectPoses, Payload, Prediction, RobotState, MAX_GOALS, MAX_HUMAN_JOINTS, MAX_KEYFRAMES, MAX_OBJECTS,
+    MAX_ROBOT_JOINTS,
 };
 use assist_scenario::Scenario;
 use assist_tcc::solver::TccSolver;
 use assist_tcc::state::KeyframeState;
 use iceoryx2::prelude::*;
 
+use crate::input_stats::InputStats;
 use crate::load::{wait_for_scenario, Loaded};
 use crate::starts::Starts;
 use assist_scenario::inputs::{
@@ -44,35 +43,6 @@ pub struct DaemonOptions {
     pub budget: Duration,
     /// Inputs older than this mark the status degraded and the goals not valid.
     pub max_input_age: Duration,
-}
-
-/// Receive statistics of one input topic, and whether its deadline passed without a message.
-struct InputStats {
-    meter: InputMeter,
-    /// A deadline passed without a message (logged once until the next message).
-    silent: bool,
-}
-
-impl InputStats {
-    fn new(topic: &'static str) -> Self {
-        Self {
-            meter: InputMeter::new(topic),
-            silent: false,
-        }
-    }
-
-    fn accept(&mut self) {
-        self.silent = false;
-        self.meter.accept();
-    }
-
-    fn age(&self) -> Option<Duration> {
-        self.meter.age()
-    }
-
-    fn status(&self) -> InputStatus {
-        self.meter.status()
-    }
 }
 
 /// The daemon's state between wake-ups.

@@ -3,6 +3,7 @@
 //! by `assist_scenario::inputs`.
 
 pub mod daemon;
+mod input_stats;
 mod load;
 mod starts;
 

@@ -32,8 +32,12 @@ pub struct SolverConfig {
     /// judging the trial.
     pub second_order_correction: bool,
     /// Release interval rows resting at a bound when the cost pulls them inwards (the module
-    /// `release`: the released set is carried between iterations).
+    /// `release`).
     pub release_bounds: bool,
+    /// Carry the released rows to the next iteration (released before its first step, held again
+    /// if the step would move them out): a second factorisation only when the set changes, not
+    /// whenever any row is released.
+    pub carry_released: bool,
 }
 
 impl Default for SolverConfig {
@@ -51,6 +55,7 @@ impl Default for SolverConfig {
             dense: false,
             second_order_correction: true,
             release_bounds: true,
+            carry_released: true,
         }
     }
 }

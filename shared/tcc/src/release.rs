@@ -8,8 +8,12 @@
 //! one iteration to the next (an active set): rows released before that still rest at their bound
 //! are released before the first step, and after it a carried row whose free motion
 //! (`−α J_r P g`, the secondary step is `−α P g`) would leave its interval is held again. The step
-//! is recomputed (a second factorisation) only when the set changes, which along a solve is rare
-//! once the set has settled, instead of whenever any row is released.
+//! is recomputed (a second factorisation) only when the set changes instead of whenever any row is
+//! released. The set does not settle for good: near a solution rows still enter and leave it (on
+//! the linear pour about every second iteration still factorises twice), so this saves a quarter
+//! of the factorisations there (`SolverConfig::carry_released`, its test in
+//! `shared/scenario/tests/solver_behaviour.rs`), and less on long chains, where some row changes
+//! in almost every iteration.
 
 use crate::problem::{Problem, RowValues};
 

@@ -328,9 +328,10 @@ impl TccSolver {
         {
             *w = self.config.metric_floor * base + curv;
         }
-        if self.config.release_bounds {
-            self.released.carry(&self.problem, &mut self.values);
+        if !(self.config.release_bounds && self.config.carry_released) {
+            self.released.clear();
         }
+        self.released.carry(&self.problem, &mut self.values);
         self.compute_step()?;
         self.evaluations = 1;
         let mut factorizations = 1;

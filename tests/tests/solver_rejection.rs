@@ -12,10 +12,12 @@ use assist_ipc::{query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_E
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
     text_of, Header, HumanPosture, InterventionGoals, ObjectPoses, Payload, RejectedGoal, RobotState,
-    MAX_REJECTED_GOALS,
 };
 use assist_scenario::inputs::{pose_of, same_target};
-use assist_scenario::Scenario;
+use assist_scenario::{MethodConfig, Scenario};
+
+/// The daemon's starts: the study's multistart headings.
+const STARTS: usize = MethodConfig::DEFAULT_STARTS;
 
 #[test]
 fn each_rejected_target_sends_the_solver_to_its_next_start() {
@@ -67,9 +69,9 @@ fn each_rejected_target_sends_the_solver_to_its_next_start() {
                 .unwrap();
             for g in valid {
                 let target = pose_of(&g.target).unwrap();
-                let known = rejected
-                    .iter()
-                    .position(|r| r.id == g.id && same_target(&pose_of(&r.target).unwrap(), &target));
+                let known = rejected.iter().position(|r| {
+                    r.id == g.id && same_target(&pose_of(&r.target).unwrap(), &target, r.heading_free != 0)
+                });
                 // A target stays valid only until the solver has read its rejection: goals drained
                 // in the round after the rejection was sent may predate it (rounds are ≥ 50 ms, the
                 // solver's tick 20 ms), later ones may not.
@@ -83,11 +85,15 @@ fn each_rejected_target_sends_the_solver_to_its_next_start() {
                     );
                     continue;
                 }
-                assert!(rejected.len() < MAX_REJECTED_GOALS, "more targets than starts");
+                assert!(
+                    rejected.len() < STARTS * scn.interventions.len(),
+                    "more targets than starts × goals"
+                );
                 eprintln!("goal {}: target {:?}, rejected", g.id, g.target.position_m);
                 rejected.push(RejectedGoal {
                     id: g.id,
                     target: g.target,
+                    ..RejectedGoal::default()
                 });
                 rejected_in.push(round);
             }
@@ -109,14 +115,19 @@ fn each_rejected_target_sends_the_solver_to_its_next_start() {
             std::thread::sleep(Duration::from_millis(50));
         };
         eprintln!("{}", text_of(&status.last_error));
-        assert_eq!(status.start, 3, "the fourth (last) start");
+        assert_eq!(status.start as usize, STARTS - 1, "the last start");
         assert_eq!(
             status.goals_valid, 0,
             "no valid goal once every start's target is rejected"
         );
         assert_eq!(status.degraded, 1);
         // Different starts found different targets (the mug's heading makes the cost multi-modal).
-        assert!(rejected.len() >= 2, "{} distinct targets", rejected.len());
+        let targets = rejected.iter().filter(|r| r.id == rejected[0].id).count();
+        assert!(
+            targets >= 2,
+            "{targets} distinct targets of goal {}",
+            rejected[0].id
+        );
     }
     let exit = terminate(&mut solver.0, Duration::from_secs(10));
     assert!(exit.success(), "exit {exit}");

@@ -108,7 +108,7 @@ struct DaemonReport {
     iteration_ms_p50: Option<f64>,
     iteration_ms_p99: Option<f64>,
     goals_valid: Option<u32>,
-    /// Solver: the start of its coupled solve (moves on when the robot rejects a target).
+    /// Solver: the start of its coupled solve, 0-based (moves on when the robot rejects a target).
     start: Option<u32>,
     errors: Option<u64>,
     c2: Option<f64>,
@@ -286,7 +286,7 @@ fn print_table(reports: &[DaemonReport]) {
         }
         if let Some(it) = r.iterations {
             println!(
-                "    solver: {it} iterations, p50 {:.2} ms, p99 {:.2} ms, c2 {:.4}, max error/tolerance {:.2}, valid goals {}, start {}",
+                "    solver: {it} iterations, p50 {:.2} ms, p99 {:.2} ms, c2 {:.4}, max error/tolerance {:.2}, valid goals {}, start index {}",
                 r.iteration_ms_p50.unwrap_or(0.0),
                 r.iteration_ms_p99.unwrap_or(0.0),
                 r.c2.unwrap_or(0.0),

@@ -21,8 +21,8 @@ pub const MAX_ROBOT_JOINTS: usize = 32;
 pub const MAX_KEYFRAMES: usize = 16;
 /// Goals of one [`InterventionGoals`].
 pub const MAX_GOALS: usize = 4;
-/// Rejected goal targets listed in one [`RobotState`].
-pub const MAX_REJECTED_GOALS: usize = 8;
+/// Rejected goal targets listed in one [`RobotState`] (4 per goal of an [`InterventionGoals`]).
+pub const MAX_REJECTED_GOALS: usize = 16;
 /// Two targets of a goal closer than this are the same target (robot adapter and solver), m.
 pub const SAME_TARGET_M: f64 = 0.01;
 /// Two targets of a goal turned by less than this against each other are the same target, rad
@@ -356,6 +356,11 @@ pub struct RejectedGoal {
     pub id: u64,
     /// The rejected target, `t_table_object`.
     pub target: PoseMsg,
+    /// 1 if the object is symmetric about its vertical axis (the robot places it at any heading):
+    /// the rejection holds for every heading at that place.
+    pub heading_free: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
 }
 
 /// The robot adapter's part of its [`DaemonStatus`].
@@ -473,8 +478,8 @@ pub struct DaemonStatus {
     pub goals: [InterventionGoal; MAX_GOALS],
     /// Valid entries of `goals`.
     pub n_goals: u32,
-    /// Solver only: the start its coupled solve runs from (0 = the scenario's initial guess; it
-    /// moves on when the robot adapter rejects a converged target).
+    /// Solver only: the start its coupled solve runs from, 0-based (0 = the scenario's initial
+    /// guess; it moves on when the robot adapter rejects a converged target).
     pub start: u32,
     /// REBA score of the newest sensed posture (skeleton adapter; 0 if not applicable).
     pub reba: f64,

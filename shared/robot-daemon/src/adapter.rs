@@ -37,6 +37,7 @@ pub const COMMAND_DT_S: f64 = 0.02;
 #[derive(Debug, Clone)]
 struct Rejected {
     id: u64,
+    object: usize,
     target: Pose,
     world: Vec<Option<Pose>>,
 }
@@ -213,27 +214,40 @@ impl<D: Driver> Adapter<D> {
 
     /// True if goal `id` was rejected for `target` and no object has moved since.
     fn is_rejected(&self, id: u64, target: &Pose) -> bool {
-        self.rejected
-            .iter()
-            .any(|r| r.id == id && same_target(&r.target, target) && !self.world_changed(&r.world))
+        self.rejected.iter().any(|r| {
+            r.id == id
+                && same_target(&r.target, target, self.heading_free(r.object))
+                && !self.world_changed(&r.world)
+        })
     }
 
-    fn remember_rejection(&mut self, id: u64, target: Pose) {
+    /// The object is symmetric about its vertical axis: the planner places it at any heading.
+    fn heading_free(&self, object: usize) -> bool {
+        self.planner.shapes[object].symmetric
+    }
+
+    fn remember_rejection(&mut self, id: u64, object: usize, target: Pose) {
         let world = self.world();
-        self.rejected.push_back(Rejected { id, target, world });
+        self.rejected.push_back(Rejected {
+            id,
+            object,
+            target,
+            world,
+        });
         if self.rejected.len() > REMEMBERED_REJECTIONS {
             self.rejected.pop_front();
         }
     }
 
     /// The targets rejected in the world as it is now (the newest [`MAX_REJECTED_GOALS`], oldest
-    /// first): goal id and `t_table_object`.
-    pub fn rejected_targets(&self) -> Vec<(u64, Pose)> {
-        let now: Vec<(u64, Pose)> = self
+    /// first): goal id, `t_table_object`, and whether the rejection holds for every heading (a
+    /// symmetric object).
+    pub fn rejected_targets(&self) -> Vec<(u64, Pose, bool)> {
+        let now: Vec<(u64, Pose, bool)> = self
             .rejected
             .iter()
             .filter(|r| !self.world_changed(&r.world))
-            .map(|r| (r.id, r.target))
+            .map(|r| (r.id, r.target, self.heading_free(r.object)))
             .collect();
         now[now.len().saturating_sub(MAX_REJECTED_GOALS)..].to_vec()
     }
@@ -384,7 +398,7 @@ impl<D: Driver> Adapter<D> {
             }
             Err(r) => {
                 self.counters.rejected += 1;
-                self.remember_rejection(next.id, next.target);
+                self.remember_rejection(next.id, next.object, next.target);
                 let (c, t) = (current.translation.vector, next.target.translation.vector);
                 let msg = format!(
                     "goal {} ({} from ({:.3}, {:.3}) to ({:.3}, {:.3}, {:.3}) m): rejected: {r}",
@@ -399,7 +413,7 @@ impl<D: Driver> Adapter<D> {
         // Every command is checked against the limits before it reaches the driver.
         if let Err(v) = check_limits(&cmd.points, &self.planner.robot.arm(plan.arm).limits, 1e-6) {
             self.counters.rejected += 1;
-            self.remember_rejection(next.id, next.target);
+            self.remember_rejection(next.id, next.object, next.target);
             self.last_error = format!("goal {}: command refused: {v}", next.id);
             ev.log.push(self.last_error.clone());
             return ev;

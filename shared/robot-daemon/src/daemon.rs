@@ -242,10 +242,12 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
             st.done_goals[..recent.len()].copy_from_slice(recent);
             st.n_done_goals = recent.len() as u32;
             let rejected = adapter.rejected_targets();
-            for (slot, (id, target)) in st.rejected_goals.iter_mut().zip(&rejected) {
+            for (slot, &(id, target, heading_free)) in st.rejected_goals.iter_mut().zip(&rejected) {
                 *slot = RejectedGoal {
-                    id: *id,
-                    target: pose_msg(target),
+                    id,
+                    target: pose_msg(&target),
+                    heading_free: u32::from(heading_free),
+                    reserved: 0,
                 };
             }
             st.n_rejected_goals = rejected.len() as u32;

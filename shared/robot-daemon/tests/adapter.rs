@@ -131,13 +131,17 @@ fn bad_goals_are_rejected_once_with_a_reason_and_satisfied_goals_not_moved() {
         "{}",
         f.adapter.last_error
     );
-    // The rejected target is listed (for the solver to look elsewhere) and, re-sent, was not
-    // planned again; the same place turned by 90° is another target, planned (and rejected) too.
+    // The rejected target is listed (for the solver to look elsewhere), for every heading (the
+    // glass is symmetric), and, re-sent, was not planned again; neither is the same place turned
+    // by 90°; another place is planned (and rejected) too.
     let listed = f.adapter.rejected_targets();
     assert_eq!(listed.len(), 1);
-    assert_eq!(listed[0].0, 3);
-    assert!(same_target(&listed[0].1, &pose(0.9, 0.0, 0.0)));
+    assert_eq!((listed[0].0, listed[0].2), (3, true));
+    assert!(same_target(&listed[0].1, &pose(0.9, 0.0, 0.0), false));
     f.goals(3, &pose(0.9, 0.0, 90.0), true);
+    f.run(0.1, None);
+    assert_eq!(f.adapter.status().rejected, 1);
+    f.goals(3, &pose(0.95, 0.0, 0.0), true);
     f.run(0.1, None);
     assert_eq!(f.adapter.status().rejected, 2);
     assert_eq!(f.adapter.rejected_targets().len(), 2);

@@ -98,9 +98,9 @@ pub struct CheckedGoal {
     pub valid: bool,
 }
 
-/// What a RobotState tells the solver: the goals executed, and the targets rejected
-/// (goal id, `t_table_object`).
-pub type RobotFeedback = (Vec<u64>, Vec<(u64, Pose)>);
+/// What a RobotState tells the solver: the goals executed, and the targets rejected (goal id,
+/// `t_table_object`, heading free).
+pub type RobotFeedback = (Vec<u64>, Vec<(u64, Pose, bool)>);
 
 /// The executed goals and rejected targets of a robot adapter's message.
 pub fn check_robot_state(msg: &RobotState) -> std::result::Result<RobotFeedback, Rejection> {
@@ -119,12 +119,14 @@ pub fn check_robot_state(msg: &RobotState) -> std::result::Result<RobotFeedback,
     let rejected = msg.rejected_goals[..msg.n_rejected_goals as usize]
         .iter()
         .map(|r| {
-            pose_of(&r.target).map(|p| (r.id, p)).map_err(|e| {
-                reject(
-                    "pose",
-                    format!("RobotState seq {seq}, rejected goal {}: {e}", r.id),
-                )
-            })
+            pose_of(&r.target)
+                .map(|p| (r.id, p, r.heading_free != 0))
+                .map_err(|e| {
+                    reject(
+                        "pose",
+                        format!("RobotState seq {seq}, rejected goal {}: {e}", r.id),
+                    )
+                })
         })
         .collect::<std::result::Result<_, _>>()?;
     Ok((msg.done_goals[..msg.n_done_goals as usize].to_vec(), rejected))
@@ -252,13 +254,15 @@ pub fn pose_msg(p: &Pose) -> PoseMsg {
     }
 }
 
-/// Two targets of one goal are the same target: positions within [`SAME_TARGET_M`] and
+/// Two targets of one goal are the same target: positions within [`SAME_TARGET_M`] and, unless
+/// `heading_free` (an object symmetric about its vertical axis, placed at any heading),
 /// orientations within [`SAME_TARGET_RAD`] of each other (both `t_table_object`).
-pub fn same_target(a: &Pose, b: &Pose) -> bool {
+pub fn same_target(a: &Pose, b: &Pose, heading_free: bool) -> bool {
     // The angle of the relative rotation from its trace, clamped: rounding can put the cosine of
     // equal rotations just above 1, where `acos` is NaN.
     let cos = ((a.rotation.rotation_to(&b.rotation).matrix().trace() - 1.0) / 2.0).clamp(-1.0, 1.0);
-    (a.translation.vector - b.translation.vector).norm() < SAME_TARGET_M && cos.acos() < SAME_TARGET_RAD
+    (a.translation.vector - b.translation.vector).norm() < SAME_TARGET_M
+        && (heading_free || cos.acos() < SAME_TARGET_RAD)
 }
 
 /// A measured object within this height of the table top counts as standing on it, m.
@@ -342,14 +346,16 @@ mod tests {
         m.rejected_goals[0] = assist_msgs::RejectedGoal {
             id: 9,
             target: pose_msg(&target),
+            heading_free: 1,
+            reserved: 0,
         };
         let (done, rejected) = check_robot_state(&m).unwrap();
         assert_eq!(done, vec![7]);
         assert_eq!(rejected.len(), 1);
-        assert_eq!(rejected[0].0, 9);
+        assert_eq!((rejected[0].0, rejected[0].2), (9, true));
         // Equal poses are the same target (also through the message's quaternion), half the
         // tolerances apart too; 1.5 times them apart they are not.
-        assert!(same_target(&rejected[0].1, &target));
+        assert!(same_target(&rejected[0].1, &target, false));
         let near = |scale: f64| {
             let shifted = Pose::from_parts(
                 Translation3::from(
@@ -362,10 +368,15 @@ mod tests {
                 target.translation,
                 target.rotation * nalgebra::Rotation3::from_axis_angle(&z, scale * SAME_TARGET_RAD),
             );
-            (same_target(&shifted, &target), same_target(&turned, &target))
+            (
+                same_target(&shifted, &target, false),
+                same_target(&turned, &target, false),
+                same_target(&turned, &target, true),
+            )
         };
-        assert_eq!(near(0.5), (true, true));
-        assert_eq!(near(1.5), (false, false));
+        assert_eq!(near(0.5), (true, true, true));
+        // A symmetric object turned at the same place is still the same target.
+        assert_eq!(near(1.5), (false, false, true));
         let kind = |m: RobotState| check_robot_state(&m).unwrap_err().kind;
         let mut bad = m;
         bad.n_rejected_goals = MAX_REJECTED_GOALS as u32 + 1;

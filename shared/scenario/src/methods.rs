@@ -242,12 +242,17 @@ pub struct MethodConfig {
     pub starts: usize,
 }
 
+impl MethodConfig {
+    /// Initial headings tried by default (90° apart).
+    pub const DEFAULT_STARTS: usize = 4;
+}
+
 impl Default for MethodConfig {
     fn default() -> Self {
         Self {
             solver: SolverConfig::default(),
             max_iterations: 800,
-            starts: 4,
+            starts: Self::DEFAULT_STARTS,
         }
     }
 }

@@ -127,8 +127,8 @@ impl Daemon {
     fn restart_if_rejected(&mut self) {
         let why = match self.rejected_goal() {
             Some(id) if self.settled[0] => format!("goal {id}: the robot rejected its target"),
-            _ if self.starts.current > 0 && !self.settled[0] && self.coupled.report().stalled => {
-                format!("start {}: infeasible (stalled)", self.starts.current + 1)
+            _ if self.starts.restarted() && !self.settled[0] && self.coupled.report().stalled => {
+                format!("start {}: infeasible (stalled)", self.starts.current)
             }
             _ => return,
         };
@@ -137,9 +137,9 @@ impl Daemon {
                 self.coupled = solver;
                 self.settled[0] = false;
                 self.note_error(format!(
-                    "{why}; solving again from start {} of {} (the intervened objects turned by {:.0}°)",
-                    self.starts.current + 1,
-                    self.starts.count,
+                    "{why}; solving again from start {} (of 0–{}: the intervened objects turned by {:.0}°)",
+                    self.starts.current,
+                    self.starts.count - 1,
                     360.0 * self.starts.current as f64 / self.starts.count as f64
                 ));
             }
@@ -147,9 +147,9 @@ impl Daemon {
                 if !self.starts_exhausted {
                     self.starts_exhausted = true;
                     self.note_error(format!(
-                        "{why}; every start ({}) rejected by the robot or infeasible: no executable \
-                         intervention",
-                        self.starts.count
+                        "{why}; every start (0–{}) rejected by the robot or infeasible: no \
+                         executable intervention",
+                        self.starts.count - 1
                     ));
                 }
             }
@@ -537,7 +537,10 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
             match check_robot_state(&m) {
                 Ok((done, rejected)) => {
                     newly_done.extend(done);
-                    d.starts.rejected = rejected;
+                    d.starts.set_rejected(rejected);
+                    if d.starts_exhausted && !d.starts.exhausted() {
+                        d.starts_exhausted = false;
+                    }
                 }
                 Err(e) => {
                     d.errors += 1;

@@ -5,8 +5,9 @@
 //! `rejected_goals`), the coupled solve starts again from the next of [`Starts::count`] initial
 //! guesses — the study's multistart headings of the intervened objects
 //! (`assist_scenario::methods::turn_start`), the joints warm from the current solution — until a
-//! converged target is not among the rejected ones, or the starts are used up (then the goals
-//! stay not valid and the status says why).
+//! converged target is not among the rejected ones, or every start has been tried (then the goals
+//! stay not valid and the status says why). When the adapter lists no rejection any more (an
+//! object moved, so it would plan again), every start may be tried again.
 
 use assist_model::Pose;
 use assist_scenario::inputs::same_target;
@@ -21,12 +22,15 @@ pub(crate) struct Starts {
     initial: Vec<KeyframeState>,
     /// (keyframe, object) of the intervened objects' unknown poses.
     unknowns: Vec<(usize, usize)>,
-    /// The start the coupled solve runs from (0 = the scenario's initial guess).
+    /// The start the coupled solve runs from, 0-based (0 = the scenario's initial guess).
     pub current: usize,
+    /// Starts tried since the adapter last listed no rejection (the current one included).
+    tried: usize,
     /// Starts available (1 when no intervened pose is an unknown: nothing to turn).
     pub count: usize,
-    /// Targets the robot adapter currently lists as rejected: goal id, `t_table_object`.
-    pub rejected: Vec<(u64, Pose)>,
+    /// Targets the robot adapter currently lists as rejected: goal id, `t_table_object`, and
+    /// whether the rejection holds for every heading (a symmetric object).
+    rejected: Vec<(u64, Pose, bool)>,
 }
 
 impl Starts {
@@ -42,9 +46,19 @@ impl Starts {
             initial: coupled.states().to_vec(),
             unknowns,
             current: 0,
+            tried: 1,
             count,
             rejected: Vec::new(),
         }
+    }
+
+    /// The adapter's current rejections (from its newest RobotState); none means every start may
+    /// be tried again.
+    pub fn set_rejected(&mut self, rejected: Vec<(u64, Pose, bool)>) {
+        if rejected.is_empty() {
+            self.tried = 1;
+        }
+        self.rejected = rejected;
     }
 
     /// The first goal whose target is among the rejected ones: `targets` yields (goal id, target).
@@ -52,18 +66,23 @@ impl Starts {
         targets.into_iter().find_map(|(id, t)| {
             self.rejected
                 .iter()
-                .any(|(rid, r)| *rid == id && same_target(r, t))
+                .any(|(rid, r, heading_free)| *rid == id && same_target(r, t, *heading_free))
                 .then_some(id)
         })
     }
 
-    /// True if every start has been tried.
+    /// True once the solve has left the scenario's initial guess for another start.
+    pub fn restarted(&self) -> bool {
+        self.current != 0 || self.tried > 1
+    }
+
+    /// True if every start has been tried since the rejections began.
     pub fn exhausted(&self) -> bool {
-        self.current + 1 >= self.count
+        self.tried >= self.count
     }
 
     /// The coupled solver of the next start, measured as `measured`, its joints warm from
-    /// `current`; `None` when the starts are used up.
+    /// `current`; `None` when every start has been tried.
     pub fn next(
         &mut self,
         current: &TccSolver,
@@ -72,13 +91,13 @@ impl Starts {
         if self.exhausted() {
             return Ok(None);
         }
-        self.current += 1;
+        let start = (self.current + 1) % self.count;
         let mut states = self.initial.clone();
         for (st, warm) in states.iter_mut().zip(current.states()) {
             st.human_q.copy_from_slice(&warm.human_q);
             st.robot_q.copy_from_slice(&warm.robot_q);
         }
-        turn_start(&mut states, &self.unknowns, self.current, self.count);
+        turn_start(&mut states, &self.unknowns, start, self.count);
         let mut solver = TccSolver::new(
             current.problem.clone(),
             current.cost.clone(),
@@ -86,6 +105,8 @@ impl Starts {
             current.config,
         )?;
         solver.set_measurement(measured)?;
+        self.current = start;
+        self.tried += 1;
         Ok(Some(solver))
     }
 }

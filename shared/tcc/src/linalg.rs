@@ -139,7 +139,8 @@ pub struct NormalSolver {
     group_ptr: Vec<usize>,
     /// For each group, for each pair (a ≤ b) of its columns: index of H\[max, min\] in `h`'s
     /// values (32 bits, one set per group rather than per row: this array is streamed once per
-    /// assembly, ~0.17 MB per 10 keyframes of the linear pour instead of ~0.7 MB per row).
+    /// assembly, ~0.17 MB per 10 keyframes of the linear pour instead of ~0.7 MB with one set per
+    /// row).
     pair_index: Vec<u32>,
     /// A group's H entries while its rows are added (gathered from H, scattered back).
     group_acc: Vec<f64>,

@@ -10,8 +10,9 @@
 //! (`−α J_r P g`, the secondary step is `−α P g`) would leave its interval is held again. The step
 //! is recomputed (a second factorisation) only when the set changes instead of whenever any row is
 //! released. The set does not settle for good: near a solution rows still enter and leave it (on
-//! the linear pour about every second iteration still factorises twice), so this saves a quarter
-//! of the factorisations there (`SolverConfig::carry_released`, its test in
+//! the linear pour about one iteration in three still factorises twice: 1.29 factorisations per
+//! iteration in the bench, 1.63 without the carry), so this saves about a fifth of the
+//! factorisations there (`SolverConfig::carry_released`, its test in
 //! `shared/scenario/tests/solver_behaviour.rs`), and less on long chains, where some row changes
 //! in almost every iteration.
 

@@ -76,7 +76,8 @@ pub struct IterationReport {
     /// Evaluations of kinematics, rows and cost in this iteration (linearisation, trials, their
     /// second-order corrections).
     pub evaluations: usize,
-    /// Numeric factorisations in this iteration (1, or 2 when rows were released).
+    /// Numeric factorisations in this iteration (1, or 2 when the set of released rows changed
+    /// after the first step).
     pub factorizations: usize,
 }
 

@@ -16,6 +16,14 @@ pub fn pose_from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Pose {
     )
 }
 
+/// Angle of the rotation taking `a` to `b`, rad in [0, π]. Its cosine (from the trace) is clamped:
+/// rounding can put the cosine of equal rotations just above 1, where nalgebra's
+/// `Rotation3::angle` (a bare `acos`) is NaN.
+pub fn rotation_angle_between(a: &Rotation3<f64>, b: &Rotation3<f64>) -> f64 {
+    let cos = ((a.rotation_to(b).matrix().trace() - 1.0) / 2.0).clamp(-1.0, 1.0);
+    cos.acos()
+}
+
 /// Rotation by `angle_rad` about the unit axis `axis` (Rodrigues), without normalising.
 #[inline]
 pub fn rotation_about(axis: &Vector3<f64>, angle_rad: f64) -> Rotation3<f64> {

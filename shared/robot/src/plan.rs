@@ -2,7 +2,7 @@
 //! find the grasp, solve IK for every waypoint, time-parameterise, and check the whole motion for
 //! collisions and limits.
 
-use assist_model::{forward_kinematics_with_base, frame_placement, Data, Pose};
+use assist_model::{forward_kinematics_with_base, frame_placement, rotation_angle_between, Data, Pose};
 use nalgebra::{Point3, Rotation3, Translation3, Vector3};
 
 use crate::arm::{Arm, Robot};
@@ -211,7 +211,7 @@ impl Planner {
         if shape.symmetric {
             tilt(pose, target)
         } else {
-            pose.rotation.angle_to(&target.rotation)
+            rotation_angle_between(&pose.rotation, &target.rotation)
         }
     }
 

@@ -2,7 +2,7 @@
 //! values, unit quaternions. Each rejection has a kind, so that a daemon logs the first of each
 //! kind and counts the rest.
 
-use assist_model::Pose;
+use assist_model::{rotation_angle_between, Pose};
 use assist_msgs::{
     HumanPosture, InterventionGoals, ObjectPoses, PoseMsg, Prediction, RobotState, MAX_GOALS, MAX_KEYFRAMES,
     MAX_OBJECTS, MAX_REJECTED_GOALS, SAME_TARGET_M, SAME_TARGET_RAD, SCHEMA_VERSION,
@@ -258,11 +258,8 @@ pub fn pose_msg(p: &Pose) -> PoseMsg {
 /// `heading_free` (an object symmetric about its vertical axis, placed at any heading),
 /// orientations within [`SAME_TARGET_RAD`] of each other (both `t_table_object`).
 pub fn same_target(a: &Pose, b: &Pose, heading_free: bool) -> bool {
-    // The angle of the relative rotation from its trace, clamped: rounding can put the cosine of
-    // equal rotations just above 1, where `acos` is NaN.
-    let cos = ((a.rotation.rotation_to(&b.rotation).matrix().trace() - 1.0) / 2.0).clamp(-1.0, 1.0);
     (a.translation.vector - b.translation.vector).norm() < SAME_TARGET_M
-        && (heading_free || cos.acos() < SAME_TARGET_RAD)
+        && (heading_free || rotation_angle_between(&a.rotation, &b.rotation) < SAME_TARGET_RAD)
 }
 
 /// A measured object within this height of the table top counts as standing on it, m.

@@ -19,7 +19,7 @@
 use crate::problem::{Problem, RowValues};
 
 /// Whether each row was released in the last iteration (one entry per row of the problem).
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub(crate) struct ReleasedRows {
     released: Vec<bool>,
 }

@@ -11,6 +11,7 @@ import argparse
 import datetime
 import glob
 import json
+import math
 import os
 import re
 import statistics
@@ -99,6 +100,29 @@ def section_solver(bench, paper):
                           "step trials / it.", "ms per trial per unknown keyframe", CV, "iterations", "converged", "evaluations / it.", "factorisations / it."], rows))
         out.append(src + " Per unknown keyframe: keyframe 0 is the measurement and has no unknowns, so a chain of k keyframes has k − 1; "
                    "per trial = iteration ms median / step trials per iteration / (k − 1).\n")
+        samples_known = all(c.get("iteration_ms_median_per_sample") for c in chains)
+        exponent_last = None
+        if samples_known:
+            # Sample s of every chain ran in the same pass (interleaved): ratios per sample.
+            def ratios(a, b, f):
+                return [f(x, y) for x, y in zip(a["iteration_ms_median_per_sample"], b["iteration_ms_median_per_sample"])]
+            grow = lambda a, b: math.log((b["keyframes"] - 1) / (a["keyframes"] - 1))
+            rows = []
+            for i, c in enumerate(chains):
+                vs = ratios(first, c, lambda x, y: (y / (c["keyframes"] - 1)) / (x / (first["keyframes"] - 1)))
+                if i:
+                    p = chains[i - 1]
+                    ex = ratios(p, c, lambda x, y: math.log(y / x) / grow(p, c))
+                    med = math.log(c["iteration_ms_median"] / p["iteration_ms_median"]) / grow(p, c)
+                    cell = "%.2f (%.2f–%.2f)" % (med, min(ex), max(ex))
+                    exponent_last = (med, min(ex), max(ex), p["keyframes"], c["keyframes"])
+                else:
+                    cell = "–"
+                rows.append((c["keyframes"], "%s–%s" % (r(min(vs)), r(max(vs))), cell))
+            out.append(table(["keyframes", "per unknown keyframe vs %d keyframes, per sample (min–max)" % first["keyframes"],
+                              "growth exponent from the next shorter chain: medians (per sample min–max)"], rows))
+            out.append(src + " Exponent ln(T₂/T₁) / ln(u₂/u₁) for iteration times T and unknown keyframes u: 1 is linear; per sample = that sample's "
+                       "median iteration, sample s of every chain measured in the same pass.\n")
         worst, trial = div(per_kf(last), base), div(per_trial(last), per_trial(first))
         longest = max(parts, key=lambda p: p["keyframes"]) if pnew else None
         unit = spread(longest, "unit_iteration_vs_shortest", fmt=r) if longest else None
@@ -117,12 +141,17 @@ def section_solver(bench, paper):
         out.append("%s: an iteration costs %s per unknown keyframe at %d keyframes what it costs at %d (1× would be linear: %s against %s ms). "
                    "Per step trial it costs %s ms per unknown keyframe at %d keyframes and %s at %d (%s), while the trials per iteration go from %s to %s. "
                    "%s%sConvergence at %d keyframes takes %s ms%s.\n" % (
-                       "Not linear" if ok(worst) and worst > 1.1 else "Near linear", r(worst), last["keyframes"], first["keyframes"], n(per_kf(last)), n(base),
+                       "Not linear" if ok(worst) and worst > 1.1 and not (exponent_last and exponent_last[0] <= 1.1) else "Near linear",
+                       r(worst), last["keyframes"], first["keyframes"], n(per_kf(last)), n(base),
                        n(per_trial(first)), first["keyframes"], n(per_trial(last)), last["keyframes"], r(trial), n(t0), n(t1),
                        "The fixed work of one trial (one of each part below, solver_parts.json) per unknown keyframe at %d keyframes is %s that at %d "
                        "(median (min–max) of the per-round ratios)%s. " % (longest["keyframes"], unit, parts[0]["keyframes"], fill) if unit else "", why,
                        last["keyframes"], conv_ms(last, ""), (", %s the paper's %.0f–%.0f s for its (smaller) problem" % (
                            "beyond" if conv_last > paper["conv"][1] else "within", paper["conv"][0] / 1e3, paper["conv"][1] / 1e3)) if paper and ok(conv_last) else ""))
+        if exponent_last:
+            med, lo, hi, k1, k2 = exponent_last
+            out.append("Between the two longest chains (%d and %d keyframes) the iteration time grows with exponent %.2f (medians; %.2f–%.2f per "
+                       "sample; 1 is linear).\n" % (k1, k2, med, lo, hi))
         work, wsrc = load(bench, "solver_work.json")
         counted = None
         if work and len(work) > 1:
@@ -131,7 +160,7 @@ def section_solver(bench, paper):
                        div(w1["solve_instructions_per_unknown_keyframe_per_iteration"], w0["solve_instructions_per_unknown_keyframe_per_iteration"]))
             out.append("**Counted work** (`tcc-solver work` under cachegrind, deterministic): per unknown keyframe a unit iteration executes %s "
                        "instructions at %d keyframes and %s at %d (%s; %s from %d keyframes on); a solve iteration (the mean over the first %d iterations "
-                       "of one solve, trials, second-order corrections and the second factorisation included) %s and %s (%s). The simulated L2 (2 MiB) "
+                       "of one solve, trials, second-order corrections and any second factorisation included) %s and %s (%s). The simulated L2 (2 MiB) "
                        "misses per unknown keyframe of the unit iteration: %s at %d keyframes, %s at %d%s. %s\n" % (
                            n(w0["unit_instructions_per_unknown_keyframe"]), w0["keyframes"], n(w1["unit_instructions_per_unknown_keyframe"]),
                            w1["keyframes"], r(counted[0]), r(div(w1["unit_instructions_per_unknown_keyframe"], work[1]["unit_instructions_per_unknown_keyframe"])),
@@ -145,9 +174,10 @@ def section_solver(bench, paper):
         else:
             GAPS.append(("Solver", "the chains' work is not counted (%s)" % wsrc))
         if ok(worst) and worst > 1.1:
-            GAPS.append(("Solver", "whole iterations cost %s per unknown keyframe at %d keyframes what they cost at %d in wall time (medians; "
-                         "issue 3 open); %sthe step trials per iteration from %s to %s%s" % (
+            GAPS.append(("Solver", "whole iterations cost %s per unknown keyframe at %d keyframes what they cost at %d in wall time (medians%s); "
+                         "%sthe step trials per iteration from %s to %s%s" % (
                              r(worst), last["keyframes"], first["keyframes"],
+                             "; growth exponent %.2f between the two longest chains" % exponent_last[0] if exponent_last else "",
                              "the fixed work of one trial %s (solver_parts.json), " % unit if unit else "", n(t0), n(t1),
                              "; counted instructions per unknown keyframe %s (unit iteration) and %s (solve iteration, its own mix of trials), %s; "
                              "the simulated L2 misses per keyframe grow %s" % (
@@ -162,13 +192,18 @@ def section_solver(bench, paper):
         cols = (("kinematics_us", "kinematics"), ("rows_and_jacobian_us", "rows + Jacobian"), ("cost_and_gradient_us", "cost + gradient"),
                 ("normal_assembly_us", "H assembly"), ("numeric_factorisation_us", "numeric factorisation"), ("solve_us", "solve"),
                 ("unit_iteration_us", "unit iteration (one of each)"))
-        rows = [[p["keyframes"]] + [spread(p, k) for k, _ in cols] + [spread(p, "unit_iteration_vs_shortest", fmt=r), n(p["factor_entries_per_unknown_keyframe"])]
-                for p in parts]
+        evicted = all("unit_iteration_evicted_us" in p for p in parts)
+        rows = [[p["keyframes"]] + [spread(p, k) for k, _ in cols] + [spread(p, "unit_iteration_vs_shortest", fmt=r)]
+                + ([spread(p, "unit_iteration_evicted_us"), spread(p, "unit_iteration_evicted_vs_shortest", fmt=r)] if evicted else [])
+                + [n(p["factor_entries_per_unknown_keyframe"])] for p in parts]
         out.append("Where an iteration's time goes, µs per unknown keyframe: each part at the initial guess of one sample, median (min–max) over %d "
                    "rounds that interleave the chain lengths; a unit iteration is one of each part, the fixed work of one step trial; its ratio to "
                    "the shortest chain is taken per round:\n\n" % parts[0]["rounds"])
-        out.append(table(["keyframes"] + [h for _, h in cols] + ["unit iteration vs %d keyframes" % parts[0]["keyframes"], "factor entries per unknown keyframe"], rows))
-        out.append(psrc + "\n")
+        out.append(table(["keyframes"] + [h for _, h in cols] + ["unit iteration vs %d keyframes" % parts[0]["keyframes"]]
+                         + (["unit iteration, L2 evicted before each", "evicted vs %d keyframes" % parts[0]["keyframes"]] if evicted else [])
+                         + ["factor entries per unknown keyframe"], rows))
+        out.append(psrc + (" Evicted: the unit iteration timed alone after 8 MiB were written before each repetition, so that every chain starts "
+                           "with none of its data in the core's L2, as a long chain always does." if evicted else "") + "\n")
         drops = []
         for k, h in (("numeric_factorisation_us", "numeric factorisation"), ("unit_iteration_us", "unit iteration")):
             down = [(a, b) for a, b in zip(parts, parts[1:]) if b[k]["median"] < a[k]["median"]]
@@ -188,6 +223,16 @@ def section_solver(bench, paper):
         if any(ok(a) and ok(b) and b < a for a, b in zip(fac, fac[1:])):
             GAPS.append(("Solver", "solver_parts.json is not monotone (factorisation per keyframe %s µs at %s keyframes): single unrepeated timings on a shared 2-core box" % (
                 " / ".join(n(x) for x in fac), " / ".join(str(p["keyframes"]) for p in parts))))
+    policies, rsrc = load(bench, "solver_release.json")
+    if policies:
+        out.append("### When released rows take effect (`SolverConfig::release`)\n")
+        carried = {c["scenario"]: c["total_ms"] for c in policies if c["policy"] == "Carried"}
+        out.append(table(["scenario", "policy", "converged", "iterations", "factorisations / it.", "mean c₂ (converged)", "time vs Carried"],
+                         [(c["scenario"], c["policy"], "%d/%d" % (c["converged"], c["solves"]), c["iterations"], n(div(c["factorisations"], c["iterations"])),
+                           n(c["c2_mean"]), r(div(c["total_ms"], carried.get(c["scenario"])))) for c in policies]))
+        out.append(rsrc + " The same solves under each policy, interleaved (every sampled base pose with and without the interventions): "
+                   "EveryIteration decides the released rows afresh and factorises again when it releases one, Carried keeps them and factorises "
+                   "again when the set changes, NextIteration (the default) applies a change from the next iteration on.\n")
     # Scaling in branches, per unknown keyframe as for the chains (the trees share keyframe 0, the measurement).
     trees = sorted((c for c in d if re.fullmatch(r"linear_pour_tree\d+", c["scenario"])), key=lambda c: c["branches"])
     if trees and chains:

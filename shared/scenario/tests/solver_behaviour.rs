@@ -7,7 +7,7 @@ mod common;
 use assist_scenario::{BuildOptions, Scenario, ScenarioError};
 use assist_tcc::kinematics::KinematicsCache;
 use assist_tcc::linalg::NormalSolver;
-use assist_tcc::solver::{SolverConfig, SolverError, TccSolver};
+use assist_tcc::solver::{Release, SolverConfig, SolverError, TccSolver};
 use assist_tcc::state::apply_step;
 use assist_tcc::step::{hierarchical_step, StepWorkspace};
 
@@ -213,24 +213,29 @@ fn a_failing_primary_step_raises_the_damping_after_two_trials() {
 }
 
 #[test]
-fn released_rows_carried_between_iterations_save_factorisations() {
-    // Without the carry every iteration in which some row is released factorises twice; with it,
-    // only those in which the released set changes. Both reach the same kind of solution.
+fn released_rows_carried_and_deferred_save_factorisations() {
+    // Decided afresh, every iteration in which some row is released factorises twice; carried,
+    // only those in which the released set changes; deferred to the next iteration, none does.
+    // All three reach a solution within tolerance.
     let scn = common::load("linear_pour");
-    let mut total = [0usize; 2];
+    let policies = [Release::EveryIteration, Release::Carried, Release::NextIteration];
+    let mut total = [0usize; 3];
     for base in scn.sampled_bases(3, 7) {
-        for (i, carry_released) in [false, true].into_iter().enumerate() {
+        for (i, release) in policies.into_iter().enumerate() {
             let built = scn
                 .build(&scn.sensed_state(&base).unwrap(), BuildOptions::default())
                 .unwrap();
             let config = SolverConfig {
-                carry_released,
+                release,
                 ..SolverConfig::default()
             };
             let mut solver = TccSolver::new(built.problem, built.cost, built.states, config).unwrap();
             let (mut factorizations, mut iterations) = (0, 0);
             for _ in 0..common::MAX_ITERATIONS {
                 let r = solver.iterate().unwrap();
+                if release == Release::NextIteration {
+                    assert_eq!(r.factorizations, 1, "{release:?}: {r:?}");
+                }
                 factorizations += r.factorizations;
                 iterations += 1;
                 if r.converged || r.stalled {
@@ -238,17 +243,14 @@ fn released_rows_carried_between_iterations_save_factorisations() {
                 }
             }
             let r = solver.report();
-            assert!(
-                r.converged && r.max_error_ratio <= 1.0,
-                "carry {carry_released}: {r:?}"
-            );
-            eprintln!("carry {carry_released}: {factorizations} factorisations in {iterations} iterations");
+            assert!(r.converged && r.max_error_ratio <= 1.0, "{release:?}: {r:?}");
+            eprintln!("{release:?}: {factorizations} factorisations in {iterations} iterations");
             total[i] += factorizations;
         }
     }
     assert!(
-        total[1] < total[0],
-        "factorisations without / with the carry: {total:?}"
+        total[0] > total[1] && total[1] > total[2],
+        "factorisations afresh / carried / deferred: {total:?}"
     );
 }
 

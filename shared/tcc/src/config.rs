@@ -31,13 +31,24 @@ pub struct SolverConfig {
     /// secondary part with one more solve through the same factor (no new factorisation) before
     /// judging the trial.
     pub second_order_correction: bool,
-    /// Release interval rows resting at a bound when the cost pulls them inwards (the module
-    /// `release`).
-    pub release_bounds: bool,
-    /// Carry the released rows to the next iteration (released before its first step, held again
-    /// if the step would move them out): a second factorisation only when the set changes, not
-    /// whenever any row is released.
-    pub carry_released: bool,
+    /// When the interval rows resting at a bound that the cost pulls inwards are released (the
+    /// module `release`).
+    pub release: Release,
+}
+
+/// When rows resting at a bound are released ([`SolverConfig::release`]). Each iteration's first
+/// step gives the multipliers that decide the set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Release {
+    /// Decided afresh in every iteration: every row at a bound is held for the first step, and if
+    /// any is then released the step is recomputed (a second factorisation).
+    EveryIteration,
+    /// Carried from the last iteration (released before the first step while still at its bound),
+    /// and the step recomputed when the set changes.
+    Carried,
+    /// Carried, and a change applies from the next iteration on: exactly one factorisation per
+    /// iteration.
+    NextIteration,
 }
 
 impl Default for SolverConfig {
@@ -54,8 +65,7 @@ impl Default for SolverConfig {
             stationary_iterations: 3,
             dense: false,
             second_order_correction: true,
-            release_bounds: true,
-            carry_released: true,
+            release: Release::NextIteration,
         }
     }
 }

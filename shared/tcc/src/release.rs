@@ -7,14 +7,14 @@
 //! `ν_r ≥ 0` at a lower bound and `ν_r ≤ 0` at an upper bound. The released set is carried from
 //! one iteration to the next (an active set): rows released before that still rest at their bound
 //! are released before the first step, and after it a carried row whose free motion
-//! (`−α J_r P g`, the secondary step is `−α P g`) would leave its interval is held again. The step
-//! is recomputed (a second factorisation) only when the set changes instead of whenever any row is
-//! released. The set does not settle for good: near a solution rows still enter and leave it (on
-//! the linear pour about one iteration in three still factorises twice: 1.29 factorisations per
-//! iteration in the bench, 1.63 without the carry), so this saves about a fifth of the
-//! factorisations there (`SolverConfig::carry_released`, its test in
-//! `shared/scenario/tests/solver_behaviour.rs`), and less on long chains, where some row changes
-//! in almost every iteration.
+//! (`−α J_r P g`, the secondary step is `−α P g`) would leave its interval is held again. When a
+//! change takes effect is [`crate::config::Release`]: by default from the next iteration on, so
+//! that every iteration factorises once. Recomputing the step within the iteration instead
+//! (`Release::Carried`) needs a second factorisation whenever the set changes, and near a solution
+//! rows keep entering and leaving it: 1.3–1.6 factorisations per iteration on the paper's
+//! scenarios, up to 1.9 on a 100-keyframe chain where some row changes in almost every iteration
+//! (`docs/bench/solver.md`, its policy table; the test in
+//! `shared/scenario/tests/solver_behaviour.rs`).
 
 use crate::problem::{Problem, RowValues};
 
@@ -58,9 +58,18 @@ impl ReleasedRows {
 
     /// After a step whose secondary direction moves the rows at `rate = J P g` per unit α, with
     /// damping `lambda`: releases active rows resting at a bound whose multiplier pulls them
-    /// inwards, and holds again carried rows the step would move out through their bound. Returns
-    /// whether any weight changed (the step must then be recomputed).
-    pub fn update(&mut self, problem: &Problem, values: &mut RowValues, rate: &[f64], lambda: f64) -> bool {
+    /// inwards, and holds again carried rows the step would move out through their bound. With
+    /// `apply_now` their weights change at once (the step must then be recomputed); without, only
+    /// the set does, and [`Self::carry`] applies it before the next iteration's step. Returns
+    /// whether the set changed.
+    pub fn update(
+        &mut self,
+        problem: &Problem,
+        values: &mut RowValues,
+        rate: &[f64],
+        lambda: f64,
+        apply_now: bool,
+    ) -> bool {
         let mut changed = false;
         for (b, block) in problem.blocks.iter().enumerate() {
             let first = problem.block_first_row[b];
@@ -69,20 +78,27 @@ impl ReleasedRows {
                 let (lo, hi) = (block.lo[r], block.hi[r]);
                 let y = values.y[row];
                 let at_lower = y - lo < hi - y;
-                if self.released[row] {
+                let release = if self.released[row] {
                     // Free, the row moves by −α·rate: outwards is down at a lower bound.
                     if (at_lower && rate[row] > 0.0) || (!at_lower && rate[row] < 0.0) {
-                        values.weight[row] = block.weight;
-                        self.released[row] = false;
-                        changed = true;
+                        false
+                    } else {
+                        continue;
                     }
                 } else if resting_at_bound(values, row, lo, hi) {
                     let nu = values.weight[row] * rate[row] / lambda;
                     if (at_lower && nu < 0.0) || (!at_lower && nu > 0.0) {
-                        values.weight[row] = 0.0;
-                        self.released[row] = true;
-                        changed = true;
+                        true
+                    } else {
+                        continue;
                     }
+                } else {
+                    continue;
+                };
+                self.released[row] = release;
+                changed = true;
+                if apply_now {
+                    values.weight[row] = if release { 0.0 } else { block.weight };
                 }
             }
         }

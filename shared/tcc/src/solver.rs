@@ -21,7 +21,7 @@
 
 use thiserror::Error;
 
-pub use crate::config::SolverConfig;
+pub use crate::config::{Release, SolverConfig};
 use crate::cost::{CostData, CostModel, CostValue};
 use crate::dense::DenseNormalSolver;
 use crate::kinematics::KinematicsCache;
@@ -329,14 +329,16 @@ impl TccSolver {
         {
             *w = self.config.metric_floor * base + curv;
         }
-        if !(self.config.release_bounds && self.config.carry_released) {
+        if self.config.release == Release::EveryIteration {
             self.released.clear();
         }
         self.released.carry(&self.problem, &mut self.values);
         self.compute_step()?;
         self.evaluations = 1;
         let mut factorizations = 1;
-        if self.config.release_bounds && self.update_released() {
+        // Under `Release::NextIteration` a change of the set waits for the next iteration's step.
+        let apply_now = self.config.release != Release::NextIteration;
+        if self.update_released(apply_now) && apply_now {
             self.compute_step()?;
             factorizations += 1;
         }
@@ -529,12 +531,17 @@ impl TccSolver {
         Ok(())
     }
 
-    /// Updates the released rows from the step just computed ([`crate::release`]); true if the
-    /// step must be recomputed.
-    fn update_released(&mut self) -> bool {
+    /// Updates the released rows from the step just computed ([`crate::release`]), their weights
+    /// too if `apply_now`; true if the set changed.
+    fn update_released(&mut self, apply_now: bool) -> bool {
         self.jacobian.mul(&self.step.projected_gradient, &mut self.rate);
-        self.released
-            .update(&self.problem, &mut self.values, &self.rate, self.lambda)
+        self.released.update(
+            &self.problem,
+            &mut self.values,
+            &self.rate,
+            self.lambda,
+            apply_now,
+        )
     }
 
     fn clamp_robot_in(&mut self, trial: bool) {

@@ -216,10 +216,12 @@ fn a_failing_primary_step_raises_the_damping_after_two_trials() {
 fn released_rows_carried_and_deferred_save_factorisations() {
     // Decided afresh, every iteration in which some row is released factorises twice; carried,
     // only those in which the released set changes; deferred to the next iteration, none does.
-    // All three reach a solution within tolerance.
+    // All three reach a solution within tolerance, and of about the same cost: deferred, rows are
+    // still released (held for good, the cost would stay higher).
     let scn = common::load("linear_pour");
     let policies = [Release::EveryIteration, Release::Carried, Release::NextIteration];
     let mut total = [0usize; 3];
+    let mut c2 = [0.0; 3];
     for base in scn.sampled_bases(3, 7) {
         for (i, release) in policies.into_iter().enumerate() {
             let built = scn
@@ -244,14 +246,19 @@ fn released_rows_carried_and_deferred_save_factorisations() {
             }
             let r = solver.report();
             assert!(r.converged && r.max_error_ratio <= 1.0, "{release:?}: {r:?}");
-            eprintln!("{release:?}: {factorizations} factorisations in {iterations} iterations");
+            eprintln!(
+                "{release:?}: {factorizations} factorisations in {iterations} iterations, c2 {:.4}",
+                r.cost.ergonomic
+            );
             total[i] += factorizations;
+            c2[i] += r.cost.ergonomic;
         }
     }
     assert!(
         total[0] > total[1] && total[1] > total[2],
         "factorisations afresh / carried / deferred: {total:?}"
     );
+    assert!(c2[2] <= 1.01 * c2[1], "c2 afresh / carried / deferred: {c2:?}");
 }
 
 #[test]

@@ -43,7 +43,8 @@ pub struct SummaryRow {
     pub method: String,
     /// Metric name (see [`METRICS`]).
     pub metric: String,
-    /// Mean over the feasible samples.
+    /// Mean over every sample, within tolerance or not (`study.md` counts the solves that are not),
+    /// so that each method is averaged over the same base poses.
     pub mean: f64,
     /// Sample standard deviation.
     pub std: f64,

@@ -138,10 +138,13 @@ def section_solver(bench, paper):
                "step trials per iteration (one global secondary step size, halved until the whole problem accepts it) grow with the chain. "
                if unit and ok(t0) and ok(t1) and t1 > t0 and ok(trial) and ok(worst) and trial < worst else "")
         conv_last = last["convergence_ms_median"]
+        # One criterion for the verdict and the gaps: the growth between the two longest chains if
+        # measured per sample, else the ratio of the longest chain to the shortest.
+        near_linear = exponent_last[0] <= 1.1 if exponent_last else not (ok(worst) and worst > 1.1)
         out.append("%s: an iteration costs %s per unknown keyframe at %d keyframes what it costs at %d (1× would be linear: %s against %s ms). "
                    "Per step trial it costs %s ms per unknown keyframe at %d keyframes and %s at %d (%s), while the trials per iteration go from %s to %s. "
                    "%s%sConvergence at %d keyframes takes %s ms%s.\n" % (
-                       "Not linear" if ok(worst) and worst > 1.1 and not (exponent_last and exponent_last[0] <= 1.1) else "Near linear",
+                       "Near linear" if near_linear else "Not linear",
                        r(worst), last["keyframes"], first["keyframes"], n(per_kf(last)), n(base),
                        n(per_trial(first)), first["keyframes"], n(per_trial(last)), last["keyframes"], r(trial), n(t0), n(t1),
                        "The fixed work of one trial (one of each part below, solver_parts.json) per unknown keyframe at %d keyframes is %s that at %d "
@@ -168,14 +171,16 @@ def section_solver(bench, paper):
                            n(w0["solve_instructions_per_unknown_keyframe_per_iteration"]), n(w1["solve_instructions_per_unknown_keyframe_per_iteration"]),
                            r(counted[1]), n(w0["unit_l2_misses_per_unknown_keyframe"]), w0["keyframes"],
                            n(w1["unit_l2_misses_per_unknown_keyframe"]), w1["keyframes"],
-                           ": per unknown keyframe the work of an iteration's parts grows by at most 10 % over the chains, so a larger growth of their wall time is the memory "
-                           "hierarchy (the factor and H outgrow one core's L2)" if ok(counted[0]) and counted[0] <= 1.1 else
+                           ": per unknown keyframe the work of an iteration's parts grows by at most 10 % over the chains, so a larger growth of their wall time "
+                           "lies beside the work (memory: the factor and H outgrow one core's L2; the evicted sequence above says how much of it is L2)"
+                           if ok(counted[0]) and counted[0] <= 1.1 else
                            ": the work itself grows by more than 10 % per keyframe", wsrc))
         else:
             GAPS.append(("Solver", "the chains' work is not counted (%s)" % wsrc))
         if ok(worst) and worst > 1.1:
-            GAPS.append(("Solver", "whole iterations cost %s per unknown keyframe at %d keyframes what they cost at %d in wall time (medians%s); "
+            GAPS.append(("Solver", "%swhole iterations cost %s per unknown keyframe at %d keyframes what they cost at %d in wall time (medians%s); "
                          "%sthe step trials per iteration from %s to %s%s" % (
+                             "near linear between the two longest chains, but " if near_linear else "not linear: ",
                              r(worst), last["keyframes"], first["keyframes"],
                              "; growth exponent %.2f between the two longest chains" % exponent_last[0] if exponent_last else "",
                              "the fixed work of one trial %s (solver_parts.json), " % unit if unit else "", n(t0), n(t1),
@@ -192,18 +197,21 @@ def section_solver(bench, paper):
         cols = (("kinematics_us", "kinematics"), ("rows_and_jacobian_us", "rows + Jacobian"), ("cost_and_gradient_us", "cost + gradient"),
                 ("normal_assembly_us", "H assembly"), ("numeric_factorisation_us", "numeric factorisation"), ("solve_us", "solve"),
                 ("unit_iteration_us", "unit iteration (one of each)"))
-        evicted = all("unit_iteration_evicted_us" in p for p in parts)
+        evicted = all("unit_sequence_evicted_us" in p for p in parts)
         rows = [[p["keyframes"]] + [spread(p, k) for k, _ in cols] + [spread(p, "unit_iteration_vs_shortest", fmt=r)]
-                + ([spread(p, "unit_iteration_evicted_us"), spread(p, "unit_iteration_evicted_vs_shortest", fmt=r)] if evicted else [])
+                + ([spread(p, "unit_sequence_us"), spread(p, "unit_sequence_vs_shortest", fmt=r),
+                    spread(p, "unit_sequence_evicted_us"), spread(p, "unit_sequence_evicted_vs_shortest", fmt=r)] if evicted else [])
                 + [n(p["factor_entries_per_unknown_keyframe"])] for p in parts]
         out.append("Where an iteration's time goes, µs per unknown keyframe: each part at the initial guess of one sample, median (min–max) over %d "
                    "rounds that interleave the chain lengths; a unit iteration is one of each part, the fixed work of one step trial; its ratio to "
                    "the shortest chain is taken per round:\n\n" % parts[0]["rounds"])
         out.append(table(["keyframes"] + [h for _, h in cols] + ["unit iteration vs %d keyframes" % parts[0]["keyframes"]]
-                         + (["unit iteration, L2 evicted before each", "evicted vs %d keyframes" % parts[0]["keyframes"]] if evicted else [])
+                         + (["sequence", "sequence vs %d keyframes" % parts[0]["keyframes"], "sequence, L2 evicted",
+                             "evicted vs %d keyframes" % parts[0]["keyframes"]] if evicted else [])
                          + ["factor entries per unknown keyframe"], rows))
-        out.append(psrc + (" Evicted: the unit iteration timed alone after 8 MiB were written before each repetition, so that every chain starts "
-                           "with none of its data in the core's L2, as a long chain always does." if evicted else "") + "\n")
+        out.append(psrc + (" Sequence: the unit iteration timed as one run of its parts, repetitions alternating between a warm start and one "
+                           "after %d MiB were written (evicted), so that it starts with none of the problem in the core's L2 (the L3 still "
+                           "holds it), as a long chain's parts do." % (parts[0]["evict_bytes"] >> 20) if evicted else "") + "\n")
         drops = []
         for k, h in (("numeric_factorisation_us", "numeric factorisation"), ("unit_iteration_us", "unit iteration")):
             down = [(a, b) for a, b in zip(parts, parts[1:]) if b[k]["median"] < a[k]["median"]]
@@ -226,12 +234,13 @@ def section_solver(bench, paper):
     policies, rsrc = load(bench, "solver_release.json")
     if policies:
         out.append("### When released rows take effect (`SolverConfig::release`)\n")
-        carried = {c["scenario"]: c["total_ms"] for c in policies if c["policy"] == "Carried"}
-        out.append(table(["scenario", "policy", "converged", "iterations", "factorisations / it.", "mean c₂ (converged)", "time vs Carried"],
-                         [(c["scenario"], c["policy"], "%d/%d" % (c["converged"], c["solves"]), c["iterations"], n(div(c["factorisations"], c["iterations"])),
-                           n(c["c2_mean"]), r(div(c["total_ms"], carried.get(c["scenario"])))) for c in policies]))
-        out.append(rsrc + " The same solves under each policy, interleaved (every sampled base pose with and without the interventions): "
-                   "EveryIteration decides the released rows afresh and factorises again when it releases one, Carried keeps them and factorises "
+        carried = {c["scenario"]: c["total_ms"] for c in policies if c["policy"] == "AtOnce"}
+        out.append(table(["scenario", "policy", "converged", "iterations", "factorisations / it.", "mean c₂ (the solves converged under every policy)",
+                          "time vs AtOnce"],
+                         [(c["scenario"], c["policy"], "%d/%d" % (c["converged"], c["solves"]), c["iterations"], n(div(c["factorizations"], c["iterations"])),
+                           "%s (%d)" % (n(c["c2_mean"]), c["converged_under_all"]), r(div(c["total_ms"], carried.get(c["scenario"])))) for c in policies]))
+        out.append(rsrc + " The same solves under each policy, interleaved, their order rotated (every sampled base pose with and without the interventions): "
+                   "Afresh decides the released rows afresh and factorises again when it releases one, AtOnce keeps them and factorises "
                    "again when the set changes, NextIteration (the default) applies a change from the next iteration on.\n")
     # Scaling in branches, per unknown keyframe as for the chains (the trees share keyframe 0, the measurement).
     trees = sorted((c for c in d if re.fullmatch(r"linear_pour_tree\d+", c["scenario"])), key=lambda c: c["branches"])

@@ -7,7 +7,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use assist_scenario::BuildOptions;
-use assist_tcc::solver::{SolverConfig, TccSolver};
+use assist_tcc::solver::{Release, SolverConfig, TccSolver};
 
 struct Counting;
 
@@ -28,27 +28,42 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn iterations_do_not_allocate() {
-    for name in ["linear_pour", "tree_mug"] {
+    // Every release policy: the immediate ones recompute the step within an iteration.
+    let policies = [Release::NextIteration, Release::AtOnce, Release::Afresh];
+    for (name, release) in ["linear_pour", "tree_mug"]
+        .into_iter()
+        .flat_map(|n| policies.map(|p| (n, p)))
+    {
         let scn = common::load(name);
         let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0]).unwrap();
         let built = scn.build(&sensed, BuildOptions::default()).unwrap();
-        let mut solver =
-            TccSolver::new(built.problem, built.cost, built.states, SolverConfig::default()).unwrap();
+        let config = SolverConfig {
+            release,
+            ..SolverConfig::default()
+        };
+        let mut solver = TccSolver::new(built.problem, built.cost, built.states, config).unwrap();
         solver.iterate().unwrap();
         let mut accepted = 0;
         let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let mut recomputed = 0;
         for _ in 0..40 {
-            accepted += usize::from(solver.iterate().unwrap().accepted);
+            let r = solver.iterate().unwrap();
+            accepted += usize::from(r.accepted);
+            recomputed += usize::from(r.factorizations > 1);
         }
         let after = ALLOCATIONS.load(Ordering::SeqCst);
         assert!(
             accepted > 0,
-            "{name}: no step was taken, the test would prove nothing"
+            "{name} {release:?}: no step was taken, the test would prove nothing"
+        );
+        assert!(
+            release == Release::NextIteration || recomputed > 0,
+            "{name} {release:?}: no step was recomputed, that path went untested"
         );
         assert_eq!(
             after - before,
             0,
-            "{name}: 40 iterations allocated {} times",
+            "{name} {release:?}: 40 iterations allocated {} times",
             after - before
         );
         // The measurement update path too.
@@ -57,7 +72,7 @@ fn iterations_do_not_allocate() {
         assert_eq!(
             ALLOCATIONS.load(Ordering::SeqCst) - before,
             0,
-            "{name}: set_measurement allocated"
+            "{name} {release:?}: set_measurement allocated"
         );
     }
 }

@@ -219,7 +219,7 @@ fn released_rows_carried_and_deferred_save_factorisations() {
     // All three reach a solution within tolerance, and of about the same cost: deferred, rows are
     // still released (held for good, the cost would stay higher).
     let scn = common::load("linear_pour");
-    let policies = [Release::EveryIteration, Release::Carried, Release::NextIteration];
+    let policies = [Release::Afresh, Release::AtOnce, Release::NextIteration];
     let mut total = [0usize; 3];
     let mut c2 = [0.0; 3];
     for base in scn.sampled_bases(3, 7) {

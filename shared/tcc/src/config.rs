@@ -40,13 +40,13 @@ pub struct SolverConfig {
 /// step gives the multipliers that decide the set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Release {
-    /// Decided afresh in every iteration: every row at a bound is held for the first step, and if
-    /// any is then released the step is recomputed (a second factorisation).
-    EveryIteration,
+    /// Decided afresh in every iteration and applied at once: every row at a bound is held for the
+    /// first step, and if any is then released the step is recomputed (a second factorisation).
+    Afresh,
     /// Carried from the last iteration (released before the first step while still at its bound),
-    /// and the step recomputed when the set changes.
-    Carried,
-    /// Carried, and a change applies from the next iteration on: exactly one factorisation per
+    /// and a change applied at once: the step is recomputed when the set changes.
+    AtOnce,
+    /// Carried, and a change applied from the next iteration on: exactly one factorisation per
     /// iteration.
     NextIteration,
 }

@@ -10,15 +10,18 @@
 //! (`−α J_r P g`, the secondary step is `−α P g`) would leave its interval is held again. When a
 //! change takes effect is [`crate::config::Release`]: by default from the next iteration on, so
 //! that every iteration factorises once. Recomputing the step within the iteration instead
-//! (`Release::Carried`) needs a second factorisation whenever the set changes, and near a solution
-//! rows keep entering and leaving it: 1.3–1.6 factorisations per iteration on the paper's
-//! scenarios, up to 1.9 on a 100-keyframe chain where some row changes in almost every iteration
+//! (`Release::AtOnce`, or `Release::Afresh`, which also forgets the set each iteration) needs a
+//! second factorisation whenever the set changes, and near a solution rows keep entering and
+//! leaving it: 1.3–1.6 (`AtOnce`) and 1.6–1.7 (`Afresh`) factorisations per iteration on the
+//! paper's scenarios, 1.87 with `AtOnce` on a 100-keyframe chain in the run before the change
+//! (2f960c8), where some row changes in almost every iteration
 //! (`docs/bench/solver.md`, its policy table; the test in
 //! `shared/scenario/tests/solver_behaviour.rs`).
 
 use crate::problem::{Problem, RowValues};
 
-/// Whether each row was released in the last iteration (one entry per row of the problem).
+/// Whether each row is released: since the last iteration's step, or from the next iteration's
+/// on when a change is deferred (one entry per row of the problem).
 #[derive(Debug)]
 pub(crate) struct ReleasedRows {
     released: Vec<bool>,
@@ -37,8 +40,8 @@ impl ReleasedRows {
         self.released.fill(false);
     }
 
-    /// Before the first step of an iteration: rows released in the last one that still rest at a
-    /// bound get weight 0 again; the others are forgotten.
+    /// Before the first step of an iteration: rows marked released that still rest at a bound get
+    /// weight 0 (again, or for the first time after a deferred release); the others are forgotten.
     pub fn carry(&mut self, problem: &Problem, values: &mut RowValues) {
         for (b, block) in problem.blocks.iter().enumerate() {
             let first = problem.block_first_row[b];

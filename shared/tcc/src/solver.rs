@@ -76,8 +76,8 @@ pub struct IterationReport {
     /// Evaluations of kinematics, rows and cost in this iteration (linearisation, trials, their
     /// second-order corrections).
     pub evaluations: usize,
-    /// Numeric factorisations in this iteration (1, or 2 when the set of released rows changed
-    /// after the first step).
+    /// Numeric factorisations in this iteration: 1, or under [`Release::Afresh`] and
+    /// [`Release::AtOnce`] 2 when the set of released rows changed after the first step.
     pub factorizations: usize,
 }
 
@@ -329,7 +329,7 @@ impl TccSolver {
         {
             *w = self.config.metric_floor * base + curv;
         }
-        if self.config.release == Release::EveryIteration {
+        if self.config.release == Release::Afresh {
             self.released.clear();
         }
         self.released.carry(&self.problem, &mut self.values);

@@ -1,6 +1,8 @@
 //! The solver benchmark (issue 3): per case, the per-iteration time (median, p90 over every
 //! iteration of every sample), the time and iterations to converge (median over samples), the
-//! problem size; written as `solver.json` (one object per case) and `solver.md`.
+//! problem size; the chains' scaling in keyframes, the parts of an iteration
+//! ([`parts`]) and the release policies compared ([`release`]). Writes `solver.json` (one object
+//! per case), `solver_parts.json`, `solver_release.json` and `solver.md`.
 
 use std::path::Path;
 use std::time::Instant;

@@ -1,6 +1,6 @@
 //! Where a chain's iteration time goes (the solver benchmark's breakdown): each part of an
 //! iteration timed apart at the initial guess, µs per unknown keyframe, and the unit iteration (one
-//! of each part) also with the caches' contents evicted before each repetition.
+//! of each part) timed as one sequence, warm and with the core's L2 evicted before each repetition.
 
 use std::time::Instant;
 
@@ -48,11 +48,19 @@ pub(super) struct Parts {
     unit_iteration_us: Spread,
     /// `unit_iteration_us` of this chain over the shortest chain's, per round (same round, same load).
     unit_iteration_vs_shortest: Spread,
-    /// The unit iteration with the caches' contents evicted before each repetition (a sweep over
-    /// [`EVICT_BYTES`], untimed): every chain then starts from memory, as a long chain always does.
-    unit_iteration_evicted_us: Spread,
-    /// `unit_iteration_evicted_us` over the shortest chain's, per round.
-    unit_iteration_evicted_vs_shortest: Spread,
+    /// The unit iteration timed as one sequence (its parts one after the other, as in a solve),
+    /// repetitions alternating with the evicted ones below (µs per unknown keyframe).
+    unit_sequence_us: Spread,
+    /// `unit_sequence_us` over the shortest chain's, per round.
+    unit_sequence_vs_shortest: Spread,
+    /// The same sequence after [`EVICT_BYTES`] were swept (untimed) before each repetition, so that
+    /// none of the problem's data is left in the core's L2 (2 MiB; the L3 still holds it), as for
+    /// a long chain's parts (µs per unknown keyframe).
+    unit_sequence_evicted_us: Spread,
+    /// `unit_sequence_evicted_us` over the shortest chain's, per round.
+    unit_sequence_evicted_vs_shortest: Spread,
+    /// Bytes swept before each evicted repetition.
+    evict_bytes: usize,
 }
 
 /// Interleaved rounds of the parts breakdown.
@@ -74,8 +82,9 @@ pub(crate) struct PartCase {
     x: Vec<f64>,
     /// `[round][part]` µs per unknown keyframe.
     times: Vec<[f64; PARTS]>,
-    /// Per round: the unit iteration after an eviction, µs per unknown keyframe.
-    evicted: Vec<f64>,
+    /// Per round: the unit iteration as one sequence, µs per unknown keyframe, without and with
+    /// the L2 evicted before each repetition.
+    sequence: Vec<[f64; 2]>,
 }
 
 /// Bytes written between repetitions of the evicted unit iteration: 4× this machine's per-core L2
@@ -106,7 +115,7 @@ impl PartCase {
             jacobian,
             built,
             times: Vec::new(),
-            evicted: Vec::new(),
+            sequence: Vec::new(),
         })
     }
 
@@ -156,8 +165,9 @@ impl PartCase {
         (0..PARTS).try_for_each(|i| self.part(i))
     }
 
-    /// Times each part once (repeated to ~20 ms of work per part), then the unit iteration with
-    /// the caches evicted before each repetition (`sweep`: [`EVICT_BYTES`] of scratch).
+    /// Times each part once (repeated to ~20 ms of work per part), then the unit iteration as one
+    /// sequence, its repetitions alternating between a warm start and one after `sweep`
+    /// ([`EVICT_BYTES`] of scratch) was written.
     fn round(&mut self, sweep: &mut [u8]) -> Result<()> {
         let keyframes = self.built.problem.graph.len();
         let unknown = (keyframes - 1) as f64;
@@ -171,16 +181,23 @@ impl PartCase {
             *us = t.elapsed().as_secs_f64() * 1e6 / (reps as f64 * unknown);
         }
         self.times.push(row);
-        let mut total = 0.0;
-        for rep in 0..reps {
-            // A different byte each time, so that no pass can be skipped.
-            sweep.fill(rep as u8);
-            std::hint::black_box(&mut *sweep);
+        let mut total = [0.0; 2];
+        for rep in 0..2 * reps {
+            let evict = rep % 2 == 1;
+            if evict {
+                // A read-modify-write of every cache line brings each into the cache (a plain
+                // fill could use non-temporal stores); `black_box` keeps the writes.
+                for line in sweep.iter_mut().step_by(64) {
+                    *line = line.wrapping_add(1);
+                }
+                std::hint::black_box(&mut *sweep);
+            }
             let t = Instant::now();
             self.unit()?;
-            total += t.elapsed().as_secs_f64();
+            total[usize::from(evict)] += t.elapsed().as_secs_f64();
         }
-        self.evicted.push(total * 1e6 / (reps as f64 * unknown));
+        self.sequence
+            .push(total.map(|s| s * 1e6 / (reps as f64 * unknown)));
         Ok(())
     }
 
@@ -189,6 +206,7 @@ impl PartCase {
         let column = |i: usize| Spread::of(self.times.iter().map(|t| t[i]).collect());
         let unit = |c: &PartCase| c.times.iter().map(|t| t.iter().sum::<f64>()).collect::<Vec<_>>();
         let per_round = |a: &[f64], b: &[f64]| Spread::of(a.iter().zip(b).map(|(a, b)| a / b).collect());
+        let sequence = |c: &PartCase, k: usize| c.sequence.iter().map(|t| t[k]).collect::<Vec<_>>();
         Parts {
             keyframes: p.graph.len(),
             unknown_keyframes: p.graph.len() - 1,
@@ -202,8 +220,11 @@ impl PartCase {
             solve_us: column(5),
             unit_iteration_us: Spread::of(unit(self)),
             unit_iteration_vs_shortest: per_round(&unit(self), &unit(shortest)),
-            unit_iteration_evicted_us: Spread::of(self.evicted.clone()),
-            unit_iteration_evicted_vs_shortest: per_round(&self.evicted, &shortest.evicted),
+            unit_sequence_us: Spread::of(sequence(self, 0)),
+            unit_sequence_vs_shortest: per_round(&sequence(self, 0), &sequence(shortest, 0)),
+            unit_sequence_evicted_us: Spread::of(sequence(self, 1)),
+            unit_sequence_evicted_vs_shortest: per_round(&sequence(self, 1), &sequence(shortest, 1)),
+            evict_bytes: EVICT_BYTES,
         }
     }
 }
@@ -224,25 +245,28 @@ pub(super) fn breakdown(chains: &[Scenario]) -> Result<Vec<Parts>> {
 pub(super) fn markdown(rows: &[Parts]) -> String {
     let cell = |x: &Spread| format!("{:.1} ({:.1}–{:.1})", x.median, x.min, x.max);
     let ratio = |x: &Spread| format!("{:.2} ({:.2}–{:.2})", x.median, x.min, x.max);
+    let shortest = rows.first().map_or(0, |r| r.keyframes);
     let mut s = format!(
         "\n## Where an iteration's time goes, per unknown keyframe (chains, µs)\n\nEach part timed at the initial \
          guess of one sample, repeated to ~20 ms per part, in {} rounds that interleave the chain lengths; median \
          (min–max) over the rounds. Keyframe 0 is the measurement and has no unknowns, so times are per unknown \
          keyframe. A unit iteration is one of each part (one trial, one factorisation, one solve); its ratio \
-         to the shortest chain is taken per round. \"Evicted\": the unit iteration again, timed alone after {} MiB \
-         were written before each repetition, so that it starts with nothing of the problem in the core's L2 \
-         (2 MiB), as a long chain's parts always do.\n\n| keyframes | kinematics | rows + Jacobian | cost + gradient | \
-         H assembly | numeric factorisation | solve | unit iteration | unit iteration vs {} keyframes | evicted unit \
-         iteration | evicted vs {} keyframes | factor entries per unknown keyframe |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
+         to the shortest chain is taken per round. \"Sequence\": the unit iteration timed as one run of its parts, \
+         repetitions alternating between a warm start and one after {} MiB were written (\"evicted\"), so that it \
+         starts with nothing of the problem in the core's L2 (2 MiB; the L3 still holds it), as a long chain's parts \
+         do.\n\n| keyframes | kinematics | rows + Jacobian | cost + gradient | H assembly | numeric factorisation | \
+         solve | unit iteration | unit iteration vs {} keyframes | sequence | sequence vs {} keyframes | sequence, \
+         evicted | evicted vs {} keyframes | factor entries per unknown keyframe |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         rows.first().map_or(0, |r| r.rounds),
         EVICT_BYTES >> 20,
-        rows.first().map_or(0, |r| r.keyframes),
-        rows.first().map_or(0, |r| r.keyframes),
+        shortest,
+        shortest,
+        shortest,
     );
     for r in rows {
         s += &format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0} |\n",
             r.keyframes,
             cell(&r.kinematics_us),
             cell(&r.rows_and_jacobian_us),
@@ -252,8 +276,10 @@ pub(super) fn markdown(rows: &[Parts]) -> String {
             cell(&r.solve_us),
             cell(&r.unit_iteration_us),
             ratio(&r.unit_iteration_vs_shortest),
-            cell(&r.unit_iteration_evicted_us),
-            ratio(&r.unit_iteration_evicted_vs_shortest),
+            cell(&r.unit_sequence_us),
+            ratio(&r.unit_sequence_vs_shortest),
+            cell(&r.unit_sequence_evicted_us),
+            ratio(&r.unit_sequence_evicted_vs_shortest),
             r.factor_entries_per_unknown_keyframe
         );
     }

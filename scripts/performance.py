@@ -172,12 +172,12 @@ def section_solver(bench, paper):
                            r(counted[1]), n(w0["unit_l2_misses_per_unknown_keyframe"]), w0["keyframes"],
                            n(w1["unit_l2_misses_per_unknown_keyframe"]), w1["keyframes"],
                            ": per unknown keyframe the work of an iteration's parts grows by at most 10 % over the chains, so a larger growth of their wall time "
-                           "lies beside the work (memory: the factor and H outgrow one core's L2; the evicted sequence above says how much of it is L2)"
+                           "lies beside the work (memory: the factor and H outgrow one core's L2; the evicted sequence below says how much of it is L2)"
                            if ok(counted[0]) and counted[0] <= 1.1 else
                            ": the work itself grows by more than 10 % per keyframe", wsrc))
         else:
             GAPS.append(("Solver", "the chains' work is not counted (%s)" % wsrc))
-        if ok(worst) and worst > 1.1:
+        if not near_linear or (ok(worst) and worst > 1.1):
             GAPS.append(("Solver", "%swhole iterations cost %s per unknown keyframe at %d keyframes what they cost at %d in wall time (medians%s); "
                          "%sthe step trials per iteration from %s to %s%s" % (
                              "near linear between the two longest chains, but " if near_linear else "not linear: ",
@@ -234,11 +234,13 @@ def section_solver(bench, paper):
     policies, rsrc = load(bench, "solver_release.json")
     if policies:
         out.append("### When released rows take effect (`SolverConfig::release`)\n")
-        carried = {c["scenario"]: c["total_ms"] for c in policies if c["policy"] == "AtOnce"}
+        reference = {c["scenario"]: c["total_ms"] for c in policies if c["policy"] == "AtOnce"}
         out.append(table(["scenario", "policy", "converged", "iterations", "factorisations / it.", "mean c₂ (the solves converged under every policy)",
                           "time vs AtOnce"],
-                         [(c["scenario"], c["policy"], "%d/%d" % (c["converged"], c["solves"]), c["iterations"], n(div(c["factorizations"], c["iterations"])),
-                           "%s (%d)" % (n(c["c2_mean"]), c["converged_under_all"]), r(div(c["total_ms"], carried.get(c["scenario"])))) for c in policies]))
+                         [(c["scenario"], c["policy"], "%d/%d" % (c["converged"], c["solves"]), c["iterations"],
+                           n(div(c.get("factorizations", c.get("factorisations")), c["iterations"])),
+                           "%s (%s)" % (n(c.get("c2_mean")), c.get("converged_under_all", "–")), r(div(c["total_ms"], reference.get(c["scenario"]))))
+                          for c in policies]))
         out.append(rsrc + " The same solves under each policy, interleaved, their order rotated (every sampled base pose with and without the interventions): "
                    "Afresh decides the released rows afresh and factorises again when it releases one, AtOnce keeps them and factorises "
                    "again when the set changes, NextIteration (the default) applies a change from the next iteration on.\n")

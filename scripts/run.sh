@@ -3,8 +3,9 @@
 # (coupled, then without the robot's intervention); the daemon set (simulated camera, the skeleton
 # adapter on a synthetic Kinect recording of the person, the solver, the robot adapter with its
 # simulated robot) for 25 s, recorded to MCAP, with `assistctl status` at the end: the solver
-# emits the intervention, the simulated robot moves the glass, the camera sees it there and the
-# solver predicts with it; the run's report and prediction pictures in out/live/; and the paper's
+# emits the intervention, the simulated robot moves the glass, the solver predicts with it where
+# the robot reports it (the camera sees it there unless the standing bottle hides it, as at the
+# current target); the run's report and prediction pictures in out/live/; and the paper's
 # evaluation study written to out/results/ (scripts/study.sh regenerates docs/results/).
 set -euo pipefail
 cd "$(dirname "$0")/.."

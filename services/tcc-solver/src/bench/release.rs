@@ -32,7 +32,8 @@ pub(super) struct PolicyCase {
     factorizations: usize,
     /// Solves that converged under every policy (the c₂ mean is over these).
     converged_under_all: usize,
-    /// Mean c₂ (the ergonomic cost) over the solves that converged under every policy.
+    /// Mean c₂ (the ergonomic cost) over the solves that converged under every policy (NaN if
+    /// none did).
     c2_mean: f64,
     /// Wall time of all its solves, ms.
     total_ms: f64,
@@ -103,7 +104,11 @@ pub(super) fn compare(scenarios: &[Scenario], samples: usize) -> Result<Vec<Poli
             }
         }
         for c in &mut row {
-            c.c2_mean /= c.converged_under_all.max(1) as f64;
+            c.c2_mean = if c.converged_under_all == 0 {
+                f64::NAN
+            } else {
+                c.c2_mean / c.converged_under_all as f64
+            };
         }
         cases.extend(row);
     }
@@ -124,7 +129,7 @@ pub(super) fn markdown(cases: &[PolicyCase]) -> String {
          |---|---|---|---|---|---|---|\n",
     );
     for c in cases {
-        let carried = cases
+        let reference = cases
             .iter()
             .find(|o| o.scenario == c.scenario && o.policy == REFERENCE)
             .map_or(f64::NAN, |o| o.total_ms);
@@ -137,7 +142,7 @@ pub(super) fn markdown(cases: &[PolicyCase]) -> String {
             c.iterations,
             c.factorizations as f64 / c.iterations.max(1) as f64,
             c.c2_mean,
-            c.total_ms / carried
+            c.total_ms / reference
         );
     }
     s

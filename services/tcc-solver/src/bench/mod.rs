@@ -305,10 +305,8 @@ fn scaling_markdown(chains: &[&Case]) -> String {
     let unknown = |c: &Case| (c.keyframes - 1) as f64;
     let per_kf = |c: &Case| c.iteration_ms_median / unknown(c);
     let range = |v: Vec<f64>| {
-        let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
-            (lo.min(x), hi.max(x))
-        });
-        format!("{lo:.2}–{hi:.2}")
+        let s = parts::Spread::of(v);
+        format!("{:.2}–{:.2}", s.min, s.max)
     };
     // Sample s of every chain ran in the same pass, under the same load.
     let per_sample = |a: &Case, b: &Case, f: &dyn Fn(f64, f64) -> f64| {

@@ -11,16 +11,21 @@ use serde::Serialize;
 
 use super::quantile;
 
-/// One part's time, µs per unknown keyframe: median and range over the interleaved rounds.
+/// Median and range of repeated measurements (a part's time over the interleaved rounds, a ratio
+/// over the samples), in their unit.
 #[derive(Debug, Serialize)]
-struct Spread {
-    median: f64,
-    min: f64,
-    max: f64,
+pub(super) struct Spread {
+    /// Median.
+    pub(super) median: f64,
+    /// Smallest value.
+    pub(super) min: f64,
+    /// Largest value.
+    pub(super) max: f64,
 }
 
 impl Spread {
-    fn of(mut v: Vec<f64>) -> Self {
+    /// Median, min and max of `v` (NaN when empty).
+    pub(super) fn of(mut v: Vec<f64>) -> Self {
         Self {
             median: quantile(&mut v, 0.5),
             min: quantile(&mut v, 0.0),

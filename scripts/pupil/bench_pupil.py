@@ -18,9 +18,8 @@ from PIL import Image
 
 
 def quantiles(v):
-    v = sorted(v)
-    q = lambda p: v[round((len(v) - 1) * p)]  # noqa: E731
-    return {"median": q(0.5), "p10": q(0.1), "p90": q(0.9)}
+    """The quantiles of assist-stats (linear between neighbouring ranks: numpy's default)."""
+    return {"median": float(np.quantile(v, 0.5)), "p10": float(np.quantile(v, 0.1)), "p90": float(np.quantile(v, 0.9))}
 
 
 def main():

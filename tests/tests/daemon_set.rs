@@ -12,20 +12,18 @@
 //! replayed by `assistctl replay` to a solver in a fresh domain make it emit a valid goal again.
 //! Bounded to 90 s.
 
-mod set_support;
-
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_e2e::{terminate, Guarded, TestDomain};
+use assist_e2e::*;
 use assist_ipc::{query_status, Domain, Ipc, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{HumanPosture, InterventionGoals, ObjectPoses};
 use assist_scenario::{Method, MethodConfig, Scenario};
+use assist_test_support::{terminate, Guarded, TestDomain};
 use iceoryx2::prelude::Node;
 use nalgebra::Vector3;
-use set_support::*;
 
 #[test]
 fn the_daemon_set_closes_the_loop_and_survives_sigkill_of_each_daemon() {
@@ -41,7 +39,7 @@ fn the_daemon_set_closes_the_loop_and_survives_sigkill_of_each_daemon() {
     std::fs::create_dir_all(&dir).unwrap();
     let kinect = dir.join("kinect.json");
     // The person stands still for the whole test (the robot acts while they wait).
-    let made = Command::new(assist_e2e::workspace_binary("skeleton-adapter"))
+    let made = Command::new(assist_test_support::workspace_binary("skeleton-adapter"))
         .arg("--calibration")
         .arg(&cal)
         .args(["synthesize", "--scenario", SCENARIO, "--hold-s", "120", "--out"])
@@ -59,7 +57,7 @@ fn the_daemon_set_closes_the_loop_and_survives_sigkill_of_each_daemon() {
     set.ctl("up");
     let mcap = dir.join("run.mcap");
     let mut recorder = Guarded(
-        Command::new(assist_e2e::workspace_binary("assistctl"))
+        Command::new(assist_test_support::workspace_binary("assistctl"))
             .args(["record", "--out"])
             .arg(&mcap)
             .env(PREFIX_ENV, &dom.prefix)
@@ -68,7 +66,7 @@ fn the_daemon_set_closes_the_loop_and_survives_sigkill_of_each_daemon() {
             .unwrap(),
     );
     let scn = Scenario::load_named(&cal, SCENARIO).unwrap();
-    let glass = scn.names.iter().position(|n| n == "glass").unwrap();
+    let glass = scn.world.object_index("glass").unwrap();
     {
         let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
         let node = domain.node("dset-test").unwrap();
@@ -206,7 +204,7 @@ fn the_daemon_set_closes_the_loop_and_survives_sigkill_of_each_daemon() {
         let template = scn.measured_state(vec![0.0; p.nq as usize]);
         let after_states = states_of(&p, &template);
         let mut before = after_states[0].clone();
-        before.objects[glass] = scn.measured_objects[glass];
+        before.objects[glass] = scn.world.objects[glass].t_table_object;
         let none = scn
             .solve_method(&before, Method::NoIntervention, &MethodConfig::default())
             .unwrap();
@@ -323,16 +321,16 @@ fn bad_input(node: &Node<Ipc>, scn: &Scenario) {
     let posture = assist_ipc::TopicPublisher::<HumanPosture>::new(node, services::HUMAN_POSTURE).unwrap();
     let goals =
         assist_ipc::TopicPublisher::<InterventionGoals>::new(node, services::INTERVENTION_GOALS).unwrap();
-    let mut m = assist_e2e::object_poses_msg(scn, 1, None);
+    let mut m = assist_test_support::object_poses_msg(&scn.world, 1, None);
     m.objects[0].pose.position_m[0] = f64::NAN;
     objects.send(&m).unwrap();
-    let mut p = assist_e2e::posture_msg(&[0.0; 47], 1);
+    let mut p = assist_test_support::posture_msg(&[0.0; 47], 1);
     p.header.schema_version += 1;
     posture.send(&p).unwrap();
-    let mut target = scn.measured_objects[0];
+    let mut target = scn.world.objects[0].t_table_object;
     target.translation.x = f64::NAN;
     goals
-        .send(&assist_e2e::glass_goal_msg(99, &target, true, 1))
+        .send(&assist_test_support::glass_goal_msg(99, &target, true, 1))
         .unwrap();
     std::thread::sleep(Duration::from_millis(500));
     let (solver_after, robot_after) = (rejected(daemons::TCC_SOLVER), rejected(daemons::ROBOT_ADAPTER));
@@ -397,7 +395,7 @@ fn check_recording(mcap: &Path, cal: &Path, deadline: Instant) {
     let dom = TestDomain::new("drep");
     let spawn = |args: &[&str], bin: &str| {
         Guarded(
-            Command::new(assist_e2e::workspace_binary(bin))
+            Command::new(assist_test_support::workspace_binary(bin))
                 .args(args)
                 .env(PREFIX_ENV, &dom.prefix)
                 .env(ROOT_ENV, dom.root_str())

@@ -4,11 +4,11 @@
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_e2e::{object_poses_msg, posture_msg, workspace_binary, Guarded, TestDomain};
 use assist_ipc::{Domain, TopicPublisher, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services;
 use assist_msgs::{HumanPosture, ObjectPoses};
 use assist_scenario::Scenario;
+use assist_test_support::{object_poses_msg, posture_msg, workspace_binary, Guarded, TestDomain};
 
 #[test]
 fn assistctl_reports_the_running_solver() {
@@ -16,9 +16,7 @@ fn assistctl_reports_the_running_solver() {
     let calibration = repo.join("calibration");
     let dom = TestDomain::new("status");
     let scn = Scenario::load(calibration.join("scenarios/linear_pour.toml"), &calibration).unwrap();
-    let sensed = scn
-        .sensed_state(&assist_scenario::build::planar_pose(&scn.spec.human.base))
-        .unwrap();
+    let sensed = scn.sensed_state(&scn.world.t_table_pelvis).unwrap();
     let solver = Guarded(
         Command::new(workspace_binary("tcc-solver"))
             .arg("--calibration")
@@ -32,11 +30,11 @@ fn assistctl_reports_the_running_solver() {
     let status = {
         let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
         let node = domain.node("e2e-inputs").unwrap();
-        let mut objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
-        let mut human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
+        let objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
+        let human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
         let start = Instant::now();
         loop {
-            let msg = object_poses_msg(&scn, objects.next_seq(), None);
+            let msg = object_poses_msg(&scn.world, objects.next_seq(), None);
             objects.send(&msg).unwrap();
             let msg = posture_msg(&sensed.human_q, human.next_seq());
             human.send(&msg).unwrap();
@@ -81,6 +79,6 @@ fn assistctl_reports_the_running_solver() {
         .all(|i| i["received"].as_u64().unwrap() > 0));
     assert_eq!(status["goals"][0]["object"], "glass");
     let mut solver = solver;
-    let exit = assist_e2e::terminate(&mut solver.0, Duration::from_secs(10));
+    let exit = assist_test_support::terminate(&mut solver.0, Duration::from_secs(10));
     assert!(exit.success(), "the solver exited with {exit}");
 }

@@ -7,14 +7,14 @@
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_e2e::{object_poses_msg, posture_msg, terminate, workspace_binary, Guarded, TestDomain};
 use assist_ipc::{query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
     text_of, Header, HumanPosture, InterventionGoals, ObjectPoses, Payload, RejectedGoal, RobotState,
 };
-use assist_scenario::inputs::{pose_of, same_target};
 use assist_scenario::{MethodConfig, Scenario};
+use assist_test_support::{object_poses_msg, posture_msg, terminate, workspace_binary, Guarded, TestDomain};
+use assist_wire::{pose_of, same_target};
 
 /// The daemon's starts: the study's multistart headings.
 const STARTS: usize = MethodConfig::DEFAULT_STARTS;
@@ -25,9 +25,7 @@ fn each_rejected_target_sends_the_solver_to_its_next_start() {
     let calibration = repo.join("calibration");
     let dom = TestDomain::new("rejx");
     let scn = Scenario::load_named(&calibration, "tree_mug").unwrap();
-    let sensed = scn
-        .sensed_state(&assist_scenario::build::planar_pose(&scn.spec.human.base))
-        .unwrap();
+    let sensed = scn.sensed_state(&scn.world.t_table_pelvis).unwrap();
     let mut solver = Guarded(
         Command::new(workspace_binary("tcc-solver"))
             .arg("--calibration")
@@ -41,9 +39,9 @@ fn each_rejected_target_sends_the_solver_to_its_next_start() {
     {
         let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
         let node = domain.node("rejecting-robot").unwrap();
-        let mut objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
-        let mut human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
-        let mut robot = TopicPublisher::<RobotState>::new(&node, services::ROBOT_STATE).unwrap();
+        let objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
+        let human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
+        let robot = TopicPublisher::<RobotState>::new(&node, services::ROBOT_STATE).unwrap();
         let goals = TopicSubscriber::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS).unwrap();
         // Every valid target seen, each rejected from then on, and the round it was first sent in.
         let mut rejected: Vec<RejectedGoal> = Vec::new();
@@ -52,7 +50,7 @@ fn each_rejected_target_sends_the_solver_to_its_next_start() {
         let mut round = 0u32;
         let status = loop {
             round += 1;
-            let msg = object_poses_msg(&scn, objects.next_seq(), None);
+            let msg = object_poses_msg(&scn.world, objects.next_seq(), None);
             objects.send(&msg).unwrap();
             let msg = posture_msg(&sensed.human_q, human.next_seq());
             human.send(&msg).unwrap();

@@ -8,11 +8,11 @@
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_e2e::{object_poses_msg, posture_msg, terminate, workspace_binary, Guarded, TestDomain};
 use assist_ipc::{query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotCommand};
 use assist_scenario::Scenario;
+use assist_test_support::{object_poses_msg, posture_msg, terminate, workspace_binary, Guarded, TestDomain};
 use nalgebra::Vector3;
 
 #[test]
@@ -31,9 +31,7 @@ fn run_loop(scenario: &str, executable: bool) {
     // Short tags: iceoryx2 file names (prefix + hashes) must stay within its length limit.
     let dom = TestDomain::new(if executable { "loopx" } else { "loopr" });
     let scn = Scenario::load_named(&calibration, scenario).unwrap();
-    let sensed = scn
-        .sensed_state(&assist_scenario::build::planar_pose(&scn.spec.human.base))
-        .unwrap();
+    let sensed = scn.sensed_state(&scn.world.t_table_pelvis).unwrap();
     let spawn = |bin: &str, args: &[&str]| {
         Guarded(
             Command::new(workspace_binary(bin))
@@ -55,8 +53,8 @@ fn run_loop(scenario: &str, executable: bool) {
     {
         let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
         let node = domain.node("loop-test").unwrap();
-        let mut objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
-        let mut human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
+        let objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
+        let human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
         let goals = TopicSubscriber::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS).unwrap();
         let commands = TopicSubscriber::<RobotCommand>::new(&node, services::ROBOT_COMMAND).unwrap();
         let start = Instant::now();
@@ -67,7 +65,7 @@ fn run_loop(scenario: &str, executable: bool) {
             // The "camera": every object until the robot touches the moved one; from then on the
             // simulated robot reports it (it is in its gripper or where it put it).
             let skip = command.is_some().then_some(moved);
-            let msg = object_poses_msg(&scn, objects.next_seq(), skip);
+            let msg = object_poses_msg(&scn.world, objects.next_seq(), skip);
             objects.send(&msg).unwrap();
             let msg = posture_msg(&sensed.human_q, human.next_seq());
             human.send(&msg).unwrap();
@@ -115,7 +113,7 @@ fn run_loop(scenario: &str, executable: bool) {
                 &dom,
                 command,
                 goal_at_start,
-                &mut objects,
+                &objects,
                 &scn,
                 moved,
                 robot.0.id(),
@@ -142,7 +140,7 @@ fn check_execution(
     dom: &TestDomain,
     command: Option<RobotCommand>,
     goal_at_start: Option<assist_msgs::InterventionGoal>,
-    objects: &mut TopicPublisher<ObjectPoses>,
+    objects: &TopicPublisher<ObjectPoses>,
     scn: &Scenario,
     moved: usize,
     robot_pid: u32,
@@ -154,7 +152,7 @@ fn check_execution(
     let poses = TopicSubscriber::<ObjectPoses>::new(node, services::OBJECT_POSES).unwrap();
     // Keep the other objects fresh for a while; the same goal must not be executed again.
     for _ in 0..20 {
-        let msg = object_poses_msg(scn, objects.next_seq(), Some(moved));
+        let msg = object_poses_msg(&scn.world, objects.next_seq(), Some(moved));
         objects.send(&msg).unwrap();
         std::thread::sleep(Duration::from_millis(50));
     }
@@ -164,7 +162,7 @@ fn check_execution(
             if m.source_pid == robot_pid {
                 placed = m.objects[..m.count as usize]
                     .iter()
-                    .find(|o| o.name.as_str() == Some(scn.names[moved].as_str()))
+                    .find(|o| o.name.as_str() == Some(scn.world.objects[moved].name.as_str()))
                     .map(|o| Vector3::from(o.pose.position_m));
             }
         })

@@ -11,6 +11,7 @@ use assist_model::{
     center_of_mass, forward_kinematics, frame_jacobian, gravity_torques, load_urdf_file, Data, Model,
     RootJoint,
 };
+use assist_stats::{quantile_of, Spread};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::{json, Value};
@@ -20,7 +21,7 @@ const REPEATS: usize = 9;
 
 /// Median and min/max of `REPEATS` runs of `CALLS` calls, µs per call.
 fn time_us(mut f: impl FnMut(usize)) -> (f64, f64, f64) {
-    let mut runs: Vec<f64> = (0..REPEATS)
+    let runs: Vec<f64> = (0..REPEATS)
         .map(|_| {
             let start = Instant::now();
             for i in 0..CALLS {
@@ -29,8 +30,8 @@ fn time_us(mut f: impl FnMut(usize)) -> (f64, f64, f64) {
             start.elapsed().as_secs_f64() * 1e6 / CALLS as f64
         })
         .collect();
-    runs.sort_by(f64::total_cmp);
-    (runs[REPEATS / 2], runs[0], runs[REPEATS - 1])
+    let s = Spread::of(&runs);
+    (s.median, s.min, s.max)
 }
 
 /// The operations of `scripts/pinocchio/bench_pin.cpp`'s JSON: ours' three, then two other ways
@@ -50,11 +51,10 @@ const ROUNDS: usize = 3;
 /// rounds' medians, min and max over every repeat.
 fn over_rounds<const N: usize>(rounds: &[[(f64, f64, f64); N]]) -> [(f64, f64, f64); N] {
     std::array::from_fn(|k| {
-        let mut medians: Vec<f64> = rounds.iter().map(|r| r[k].0).collect();
-        medians.sort_by(f64::total_cmp);
+        let medians: Vec<f64> = rounds.iter().map(|r| r[k].0).collect();
         let lo = rounds.iter().map(|r| r[k].1).fold(f64::INFINITY, f64::min);
         let hi = rounds.iter().map(|r| r[k].2).fold(f64::NEG_INFINITY, f64::max);
-        (medians[medians.len() / 2], lo, hi)
+        (quantile_of(&medians, 0.5), lo, hi)
     })
 }
 
@@ -128,13 +128,12 @@ pub fn run(
     // Ours (operation `k`) over C++ (operation `c` of CPP_OPS): the median over rounds of the
     // same round's ratio.
     let ratio_in_rounds = |k: usize, c: usize| {
-        let mut r: Vec<f64> = our_rounds
+        let r: Vec<f64> = our_rounds
             .iter()
             .zip(&cpp_rounds)
             .map(|(o, p)| o[k].0 / p[c].0)
             .collect();
-        r.sort_by(f64::total_cmp);
-        r.get(r.len() / 2).copied()
+        assist_stats::quantile(&assist_stats::sorted(&r), 0.5)
     };
     let read = |path: Option<&Path>| -> Result<Option<Value>> {
         path.map(|p| {

@@ -11,7 +11,7 @@ use anyhow::Result;
 use assist_ipc::{query_status, Domain};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{robot_mode, text_of, DaemonStatus};
-use assist_supervisor::DaemonSetConfig;
+use assistctl::supervisor::{self, DaemonSetConfig};
 use clap::{Parser, Subcommand};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -373,7 +373,7 @@ fn main() -> Result<()> {
             }
         }
         Command::Up { config, wait_s } => {
-            let up = assist_supervisor::up(&domain, &config, &std::env::current_exe()?, wait_s)?;
+            let up = supervisor::up(&domain, &config, &std::env::current_exe()?, wait_s)?;
             println!(
                 "up: {} daemons alive (supervisor started as pid {}, logs in {})",
                 up.daemons,
@@ -381,7 +381,7 @@ fn main() -> Result<()> {
                 up.log_dir.display()
             );
         }
-        Command::Down { config } => match assist_supervisor::down(&domain, &config)? {
+        Command::Down { config } => match supervisor::down(&domain, &config)? {
             Some((pid, cleaned)) => {
                 println!("down: supervisor {pid} stopped, {cleaned} dead node(s) cleaned")
             }
@@ -389,7 +389,7 @@ fn main() -> Result<()> {
         },
         Command::Supervise { config } => {
             let cfg = DaemonSetConfig::load(&config)?;
-            assist_supervisor::supervise(&cfg, &bin_dir()?)?;
+            supervisor::supervise(&cfg, &bin_dir()?)?;
         }
         Command::Estop { release } => {
             let node = domain.node(&format!("assistctl-{}", std::process::id()))?;

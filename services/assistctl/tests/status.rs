@@ -8,7 +8,7 @@ use assist_msgs::{DaemonStatus, Name, Payload};
 
 #[test]
 fn status_reports_a_live_daemon_and_the_absent_ones() {
-    let dom = assist_e2e::TestDomain::new("ctl");
+    let dom = assist_test_support::TestDomain::new("ctl");
     let (prefix, root_s) = (dom.prefix.clone(), dom.root_str());
     let domain = Domain::new(&prefix, Some(&root_s)).unwrap();
     let (stop_tx, stop_rx) = std::sync::mpsc::channel::<()>();

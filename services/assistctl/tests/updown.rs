@@ -7,9 +7,9 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_e2e::TestDomain;
 use assist_ipc::{query_status, Domain, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::daemons;
+use assist_test_support::TestDomain;
 
 #[test]
 fn up_restarts_a_killed_daemon_and_down_stops_the_set() {

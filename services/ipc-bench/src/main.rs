@@ -14,6 +14,7 @@ use std::time::Duration;
 use anyhow::{bail, Result};
 use assist_ipc::{now_ns, Domain, Ipc, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::*;
+use assist_stats::{quantile_of, Spread};
 use clap::{Parser, Subcommand};
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::WaitSetRunResult;
@@ -86,21 +87,15 @@ struct Latency {
 
 impl Latency {
     /// The quantiles of latencies `lat_us` (µs) of `kind`.
-    fn of(kind: &str, payload_bytes: usize, mut lat_us: Vec<f64>) -> Self {
-        lat_us.sort_by(f64::total_cmp);
-        let q = |p: f64| {
-            lat_us
-                .get(((lat_us.len().max(1) - 1) as f64 * p).round() as usize)
-                .copied()
-                .unwrap_or(f64::NAN)
-        };
+    fn of(kind: &str, payload_bytes: usize, lat_us: Vec<f64>) -> Self {
+        let q = |p: f64| quantile_of(&lat_us, p);
         Self {
             message: kind.to_owned(),
             payload_bytes,
             received: lat_us.len(),
             p50_us: q(0.5),
             p99_us: q(0.99),
-            max_us: lat_us.last().copied().unwrap_or(f64::NAN),
+            max_us: q(1.0),
         }
     }
 }
@@ -123,9 +118,8 @@ struct Quantiles {
 impl Quantiles {
     fn of(runs: &[Latency]) -> Self {
         let stat = |f: fn(&Latency) -> f64| {
-            let mut v: Vec<f64> = runs.iter().map(f).collect();
-            v.sort_by(f64::total_cmp);
-            (v[v.len() / 2], v[0], v[v.len() - 1])
+            let s = Spread::of(&runs.iter().map(f).collect::<Vec<_>>());
+            (s.median, s.min, s.max)
         };
         let (p50_us, p50_us_min, p50_us_max) = stat(|l| l.p50_us);
         let (p99_us, p99_us_min, p99_us_max) = stat(|l| l.p99_us);
@@ -224,7 +218,7 @@ fn publish<T: Payload>(kind: &str, count: usize, rate_hz: f64) -> Result<Latency
     let child = child::SubscriberChild::spawn(kind, count, None)?;
     let domain = Domain::from_env()?;
     let node = domain.node(&format!("ipc-bench-pub-{}", std::process::id()))?;
-    let mut publisher = TopicPublisher::<T>::new(&node, &topic(kind))?;
+    let publisher = TopicPublisher::<T>::new(&node, &topic(kind))?;
     let period = Duration::from_secs_f64(1.0 / rate_hz);
     let mut m = T::zeroed();
     std::thread::sleep(Duration::from_millis(50));

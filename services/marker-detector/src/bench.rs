@@ -7,12 +7,12 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
-use assist_ipc::percentile;
 use assist_perception::apriltag::{Detector, DetectorOptions};
 use assist_perception::camera::Intrinsics;
 use assist_perception::pipeline::Pipeline;
 use assist_perception::recording::{read_pose_toml, ImageSequence};
 use assist_perception::tags::TagMap;
+use assist_stats::quantile_of;
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -76,12 +76,11 @@ fn read_peer(path: &Path, ours_1: f64, ours_2: f64) -> Result<Peer> {
     })
 }
 
-fn stats(mut v: Vec<f64>) -> Stats {
-    v.sort_by(f64::total_cmp);
+fn stats(v: Vec<f64>) -> Stats {
     Stats {
-        median: percentile(&v, 0.5),
-        p10: percentile(&v, 0.1),
-        p90: percentile(&v, 0.9),
+        median: quantile_of(&v, 0.5),
+        p10: quantile_of(&v, 0.1),
+        p90: quantile_of(&v, 0.9),
     }
 }
 

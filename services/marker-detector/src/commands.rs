@@ -11,7 +11,7 @@ use assist_perception::pipeline::table_extrinsics;
 use assist_perception::recording::{read_pose_toml, write_pose_toml, write_recording, Move, RecordingSpec};
 use assist_perception::render::{Degradation, Renderer};
 use assist_perception::tags::TagMap;
-use assist_scenario::Scenario;
+use assist_world::World;
 use nalgebra::{Rotation3, Translation3, Vector3};
 
 fn numbers(text: &str, n: usize, what: &str) -> Result<Vec<f64>> {
@@ -166,28 +166,23 @@ pub fn record(
     fps: f64,
     moves: &[String],
 ) -> Result<()> {
-    let scn = Scenario::load_named(calibration, scenario)?;
+    let cell = World::load_named(calibration, scenario)?;
     let camera = Intrinsics::load(calibration.join("camera.yml"))?;
     let map = TagMap::load(calibration.join("tags.toml"), calibration)?;
     let t_table_camera = read_pose_toml(&calibration.join("camera_extrinsics.toml"))?;
     let moves = moves.iter().map(|m| parse_move(m)).collect::<Result<Vec<_>>>()?;
     for m in &moves {
-        if !scn.names.contains(&m.object) {
+        if cell.object_index(&m.object).is_none() {
             bail!("--move: the scenario has no object \"{}\"", m.object);
         }
     }
     let spec = RecordingSpec {
         t_table_camera,
-        objects: scn
-            .names
-            .iter()
-            .cloned()
-            .zip(scn.measured_objects.iter().copied())
-            .collect(),
+        objects: cell.named_object_poses(),
         moves,
         fps,
         frames,
-        table_half_m: [scn.scene.table.half_x_m, scn.scene.table.half_y_m],
+        table_half_m: [cell.table.half_x_m, cell.table.half_y_m],
         degrade: Degradation {
             blur_px: 0.8,
             noise_gray: 2.0,

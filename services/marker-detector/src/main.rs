@@ -3,17 +3,14 @@
 //! from the table's tags; `record` renders a recording of a scenario's table with ground truth;
 //! `bench` measures detection and latency.
 
-mod bench;
-mod commands;
-
 use std::path::PathBuf;
 
 use anyhow::Result;
-use assist_marker_daemon::sim_camera::SimCamera;
-use assist_marker_daemon::source::Source;
-use assist_marker_daemon::CalibrationFiles;
 use assist_perception::apriltag::DetectorOptions;
 use clap::{Parser, Subcommand};
+use marker_detector::sim_camera::SimCamera;
+use marker_detector::source::Source;
+use marker_detector::{bench, commands, CalibrationFiles};
 
 #[derive(Parser)]
 #[command(about = "Object poses from AprilTag markers")]
@@ -176,7 +173,7 @@ fn main() -> Result<()> {
                 tags,
                 extrinsics: (extrinsics != "none").then(|| PathBuf::from(extrinsics)),
             };
-            assist_marker_daemon::run(&cli.calibration, &files, source, options)
+            marker_detector::run(&cli.calibration, &files, source, options)
         }
         Command::Detect {
             image,

@@ -8,10 +8,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_e2e::{terminate, Guarded, TestDomain};
 use assist_ipc::{query_status, Domain, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::ObjectPoses;
+use assist_test_support::{terminate, Guarded, TestDomain};
 use nalgebra::Vector3;
 
 fn bin() -> &'static str {

@@ -5,11 +5,11 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use assist_ipc::percentile as pct;
 use assist_robot::ik::{solve_ik, IkData};
 use assist_robot::sampling::sample_goals;
 use assist_robot::{Goal, MotionKind, Planner, PlannerConfig, PlannerData, PlanningScene};
-use assist_scenario::Scenario;
+use assist_stats::quantile_of;
+use assist_world::World;
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -36,38 +36,33 @@ struct Report {
     target_ms: f64,
 }
 
-fn sorted(mut v: Vec<f64>) -> Vec<f64> {
-    v.sort_by(f64::total_cmp);
-    v
-}
-
 /// Runs the bench and writes the reports.
 pub fn run(
     calibration: &Path,
     scenario: &Path,
     config: &Path,
+    object_name: &str,
     out: &Path,
     n: usize,
     repeats: usize,
 ) -> Result<()> {
-    let scn = Scenario::load(scenario, calibration)?;
-    let planner = Planner::from_scenario(&scn, calibration, PlannerConfig::from_file(config)?)?;
-    let &(object, _, _) = scn
-        .interventions
-        .first()
-        .context("the scenario has no intervention")?;
-    let others: Vec<_> = (0..scn.names.len())
+    let world = World::load(scenario, calibration)?;
+    let planner = Planner::from_world(&world, PlannerConfig::from_file(config)?)?;
+    let object = world
+        .object_index(object_name)
+        .with_context(|| format!("{}: no object \"{object_name}\"", world.source_name))?;
+    let others: Vec<_> = (0..world.objects.len())
         .filter(|&o| o != object)
-        .map(|o| scn.measured_objects[o])
+        .map(|o| world.objects[o].t_table_object)
         .collect();
-    let base = assist_scenario::build::planar_pose(&scn.spec.human.base);
-    let sensed = scn.sensed_state(&base)?;
-    let model = &scn.scene.subject.model;
+    // The person standing at the cell's nominal base (the subject's neutral posture).
+    let person_q = world.placed_posture(&world.t_table_pelvis, false)?;
+    let model = &world.subject.model;
     let mut person = Vec::new();
     assist_robot::collision::human_capsules(
         model,
         &mut assist_model::Data::new(model),
-        &sensed.human_q,
+        &person_q,
         |j| planner.config.human_radius(j),
         &mut person,
     );
@@ -80,7 +75,7 @@ pub fn run(
         let mut this = Vec::new();
         let (pushes_before, picks_before) = (push_ms.len(), pick_ms.len());
         for g in sample_goals(&planner, object, &others, n, 100 + r as u64) {
-            let mut objects = scn.measured_objects.clone();
+            let mut objects = world.object_poses();
             objects[object] = g.current;
             let scene = PlanningScene {
                 robot_q: &planner.robot.home_q,
@@ -109,9 +104,9 @@ pub fn run(
                 ik_targets.push((p.arm, p.t_table_object_final));
             }
         }
-        per_repeat.push(pct(&sorted(this), 0.5));
-        push_per_repeat.push(pct(&sorted(push_ms[pushes_before..].to_vec()), 0.5));
-        pick_per_repeat.push(pct(&sorted(pick_ms[picks_before..].to_vec()), 0.5));
+        per_repeat.push(quantile_of(&this, 0.5));
+        push_per_repeat.push(quantile_of(&push_ms[pushes_before..], 0.5));
+        pick_per_repeat.push(quantile_of(&pick_ms[picks_before..], 0.5));
     }
     // IK alone: the grasp pose of each planned goal's final object pose, from the working posture.
     let mut ik = IkData::new(&planner.robot);
@@ -146,26 +141,26 @@ pub fn run(
         );
         ik_us.push(t0.elapsed().as_secs_f64() * 1e6);
     }
-    let all = sorted(all);
-    let ik_us = sorted(ik_us);
     let report = Report {
-        scenario: scn.spec.name.clone(),
-        object: scn.names[object].clone(),
+        scenario: scenario
+            .file_stem()
+            .map_or_else(String::new, |s| s.to_string_lossy().into_owned()),
+        object: object_name.to_owned(),
         goals: n * repeats,
         planned: all.len(),
         pushes: push_ms.len(),
-        plan_ms_median: pct(&all, 0.5),
-        plan_ms_p95: pct(&all, 0.95),
-        plan_ms_max: pct(&all, 1.0),
+        plan_ms_median: quantile_of(&all, 0.5),
+        plan_ms_p95: quantile_of(&all, 0.95),
+        plan_ms_max: quantile_of(&all, 1.0),
         plan_ms_median_per_repeat: per_repeat,
-        push_ms_median: pct(&sorted(push_ms), 0.5),
+        push_ms_median: quantile_of(&push_ms, 0.5),
         push_ms_median_per_repeat: push_per_repeat,
-        pick_and_place_ms_median: pct(&sorted(pick_ms), 0.5),
+        pick_and_place_ms_median: quantile_of(&pick_ms, 0.5),
         pick_and_place_ms_median_per_repeat: pick_per_repeat,
-        candidates_median: pct(&sorted(cands), 0.5) as usize,
-        motion_s_median: pct(&sorted(motion_s), 0.5),
-        ik_us_median: pct(&ik_us, 0.5),
-        plan_in_ik_solves: pct(&all, 0.5) * 1e3 / pct(&ik_us, 0.5),
+        candidates_median: quantile_of(&cands, 0.5) as usize,
+        motion_s_median: quantile_of(&motion_s, 0.5),
+        ik_us_median: quantile_of(&ik_us, 0.5),
+        plan_in_ik_solves: quantile_of(&all, 0.5) * 1e3 / quantile_of(&ik_us, 0.5),
         target_ms: 20.0,
     };
     std::fs::create_dir_all(out)?;
@@ -177,7 +172,7 @@ pub fn run(
     let md = format!(
         "# Robot planning\n\nWritten by `robot-adapter bench` (`scripts/bench.sh`): {} random reachable goals \
          ({} seeds × {} goals, `assist_robot::sampling`: both poses in one arm's workspace on the table, every fifth a \
-         short move without turning) for the {} of the `{}` scenario, the person at the scenario's sensed posture, \
+         short move without turning) for the {} of the `{}` scenario, the person standing at the cell's nominal base (the subject's neutral posture), \
          the robot at rest; one thread, this 2-core VM. Plan = goal checks, arm and motion choice, IK of every \
          waypoint, time parameterisation, limit and collision checks of the whole motion (every {} s). Target ≤ 20 ms per goal.\n\n\
          | goals | planned | pushes | plan ms median / p95 / max | push ms | pick-and-place ms | candidates (median) | motion s (median) |\n\

@@ -2,14 +2,12 @@
 //! of the simulated bimanual robot); `bench` measures planning on random goals. The e-stop is
 //! `assistctl estop`.
 
-mod bench;
-
 use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::Result;
-use assist_robot_daemon::AdapterOptions;
 use clap::{Parser, Subcommand};
+use robot_adapter::AdapterOptions;
 
 #[derive(Parser)]
 #[command(about = "Intervention goals to bimanual robot motions")]
@@ -45,8 +43,12 @@ enum Command {
         #[arg(long)]
         journal: Option<PathBuf>,
     },
-    /// Plans random reachable goals (repeats × goals) and writes `robot.json` and `robot.md`.
+    /// Plans random reachable goals (repeats × goals) of one object and writes `robot.json` and
+    /// `robot.md`.
     Bench {
+        /// The object moved.
+        #[arg(long, default_value = "glass")]
+        object: String,
         /// Output folder.
         #[arg(long, default_value = "docs/bench")]
         out: PathBuf,
@@ -61,7 +63,7 @@ enum Command {
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
-    let scenario = assist_scenario::build::scenario_file(&cli.calibration, &cli.scenario);
+    let scenario = assist_world::scenario_file(&cli.calibration, &cli.scenario);
     let config = cli.calibration.join(&cli.config);
     match cli.command {
         Command::Run {
@@ -69,7 +71,7 @@ fn main() -> Result<()> {
             state_rate_hz,
             no_object_poses,
             journal,
-        } => assist_robot_daemon::run(
+        } => robot_adapter::run(
             &cli.calibration,
             &scenario,
             &config,
@@ -80,8 +82,19 @@ fn main() -> Result<()> {
                 journal,
             },
         ),
-        Command::Bench { out, goals, repeats } => {
-            bench::run(&cli.calibration, &scenario, &config, &out, goals, repeats)
-        }
+        Command::Bench {
+            object,
+            out,
+            goals,
+            repeats,
+        } => robot_adapter::bench::run(
+            &cli.calibration,
+            &scenario,
+            &config,
+            &object,
+            &out,
+            goals,
+            repeats,
+        ),
     }
 }

@@ -7,13 +7,13 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_e2e::{terminate, Guarded, TestDomain};
 use assist_ipc::{notify_event, query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
     motion, robot_mode, InterventionGoals, Name, ObjectPoses, Prediction, RobotCommand, RobotState,
 };
-use assist_scenario::Scenario;
+use assist_test_support::{terminate, Guarded, TestDomain};
+use assist_world::World;
 use nalgebra::{Rotation3, Translation3, Vector3};
 
 #[test]
@@ -21,7 +21,7 @@ fn the_adapter_executes_goals_halts_on_the_estop_and_stops_cleanly() {
     let calibration = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../calibration");
     let dom = TestDomain::new("robot");
     let (prefix, root_s) = (dom.prefix.clone(), dom.root_str());
-    let scn = Scenario::load_named(&calibration, "linear_pour").unwrap();
+    let world = World::load_named(&calibration, "linear_pour").unwrap();
     let mut daemon = Guarded(
         Command::new(env!("CARGO_BIN_EXE_robot-adapter"))
             .arg("--calibration")
@@ -39,13 +39,17 @@ fn the_adapter_executes_goals_halts_on_the_estop_and_stops_cleanly() {
     {
         let domain = Domain::new(&prefix, Some(&root_s)).unwrap();
         let node = domain.node("robot-test").unwrap();
-        let mut goals_out =
+        let goals_out =
             TopicPublisher::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS).unwrap();
         let prediction_out = TopicPublisher::<Prediction>::new(&node, services::PREDICTION).unwrap();
         let commands = TopicSubscriber::<RobotCommand>::new(&node, services::ROBOT_COMMAND).unwrap();
         let states = TopicSubscriber::<RobotState>::new(&node, services::ROBOT_STATE).unwrap();
         let objects = TopicSubscriber::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
-        let pred = *assist_e2e::sensed_prediction(&scn);
+        let standing = world.placed_posture(&world.t_table_pelvis, false).unwrap();
+        let pred = *assist_test_support::posture_prediction(
+            &assist_test_support::linear_pour_keyframes(),
+            &standing,
+        );
 
         // Wait for the daemon, then send a malformed goal message.
         let start = Instant::now();
@@ -58,7 +62,7 @@ fn the_adapter_executes_goals_halts_on_the_estop_and_stops_cleanly() {
                 "the adapter never answered"
             );
         }
-        let mut bad = assist_e2e::glass_goal_msg(1, &target, true, goals_out.next_seq());
+        let mut bad = assist_test_support::glass_goal_msg(1, &target, true, goals_out.next_seq());
         bad.goals[0].object = Name::new("teapot");
         goals_out.send(&bad).unwrap();
 
@@ -70,7 +74,7 @@ fn the_adapter_executes_goals_halts_on_the_estop_and_stops_cleanly() {
         let start = Instant::now();
         loop {
             prediction_out.send(&pred).unwrap();
-            let g = assist_e2e::glass_goal_msg(42, &target, true, goals_out.next_seq());
+            let g = assist_test_support::glass_goal_msg(42, &target, true, goals_out.next_seq());
             goals_out.send(&g).unwrap();
             commands.drain(|c| command = Some(*c)).unwrap();
             states.drain(|s| state_seen = Some(*s)).unwrap();
@@ -132,13 +136,13 @@ fn the_adapter_executes_goals_halts_on_the_estop_and_stops_cleanly() {
         assert!(c.kind == motion::PICK_AND_PLACE || c.kind == motion::PUSH);
         assert!(c.n_points > 10 && c.contact_end_s > c.contact_start_s);
         let s = state_seen.expect("RobotState was published");
-        assert_eq!(s.nq as usize, scn.scene.robot.nq());
+        assert_eq!(s.nq as usize, world.robot.nq());
         let g = glass_seen.expect("the moved glass was published on ObjectPoses");
         let d = Vector3::from(g.position_m) - target.translation.vector;
         assert!(d.norm() < 0.005, "glass {:.1} mm from the target", d.norm() * 1e3);
         // The solver keeps sending the goal: it is not executed again.
         for _ in 0..10 {
-            let g = assist_e2e::glass_goal_msg(42, &target, true, goals_out.next_seq());
+            let g = assist_test_support::glass_goal_msg(42, &target, true, goals_out.next_seq());
             goals_out.send(&g).unwrap();
             std::thread::sleep(Duration::from_millis(50));
         }

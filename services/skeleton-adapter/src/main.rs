@@ -1,14 +1,15 @@
 //! `skeleton-adapter`: the Kinect skeleton adapter. `run` is the daemon (replays a recording or
 //! listens for live frames on UDP, retargets every frame, publishes HumanPosture at 5 Hz);
-//! `retarget` fits a recording offline; `synthesize` writes a synthetic recording of the pour task.
+//! `retarget` fits a recording offline; `synthesize` writes a synthetic recording of a scenario's
+//! predicted motion (it needs the TCC solver, so it runs `tcc-solver synthesize`, the binary beside
+//! this one).
 
-mod retarget_cmd;
-mod synthesize;
+use std::path::{Path, PathBuf};
+use std::process::Command as Process;
 
-use std::path::PathBuf;
-
-use anyhow::Result;
+use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
+use skeleton_adapter::retarget_cmd;
 
 #[derive(Parser)]
 #[command(about = "Azure Kinect skeletons onto the human model")]
@@ -27,9 +28,13 @@ enum Command {
         /// The recording.
         #[arg(long)]
         input: PathBuf,
-        /// Subject profile (its stature is rescaled to the measured segments).
-        #[arg(long, default_value = "subjects/nominal_cane.toml")]
-        subject: PathBuf,
+        /// Subject profile, relative to the calibration folder (its stature is rescaled to the
+        /// measured segments); default the scenario's, or subjects/nominal_cane.toml.
+        #[arg(long)]
+        subject: Option<PathBuf>,
+        /// Take the subject of this scenario's cell (name or path), as the solver does.
+        #[arg(long, conflicts_with = "subject")]
+        scenario: Option<String>,
         /// One JSON object per frame and one for the summary.
         #[arg(long)]
         json: bool,
@@ -43,7 +48,8 @@ enum Command {
         #[arg(long, default_value_t = assist_skeleton::orientation::DEFAULT_WEIGHT_M_PER_RAD)]
         orientation_weight: f64,
     },
-    /// Writes a synthetic recording of a scenario's predicted motion (offline_processor JSON).
+    /// Writes a synthetic recording of a scenario's predicted motion (offline_processor JSON), by
+    /// `tcc-solver synthesize` with the same options.
     Synthesize {
         /// Scenario whose coupled prediction is the script.
         #[arg(long, default_value = "linear_pour")]
@@ -83,9 +89,13 @@ enum Command {
         /// HumanPosture rate, Hz.
         #[arg(long, default_value_t = 5.0)]
         rate_hz: f64,
-        /// Subject profile.
-        #[arg(long, default_value = "subjects/nominal_cane.toml")]
-        subject: PathBuf,
+        /// Subject profile, relative to the calibration folder; default the scenario's, or
+        /// subjects/nominal_cane.toml.
+        #[arg(long)]
+        subject: Option<PathBuf>,
+        /// Take the subject of this scenario's cell (name or path), as the solver does.
+        #[arg(long, conflicts_with = "subject")]
+        scenario: Option<String>,
         /// Weight of the Kinect joint orientations in the fit (calibrated on the replayed recording, or on the first 5 s of live UDP input), m per rad (0: positions only).
         #[arg(long, default_value_t = assist_skeleton::orientation::DEFAULT_WEIGHT_M_PER_RAD)]
         orientation_weight: f64,
@@ -98,6 +108,7 @@ fn main() -> Result<()> {
         Command::Retarget {
             input,
             subject,
+            scenario,
             json,
             bench_out,
             repeats,
@@ -105,7 +116,7 @@ fn main() -> Result<()> {
         } => retarget_cmd::run(
             &cli.calibration,
             &input,
-            &subject,
+            &skeleton_adapter::subject_file(&cli.calibration, subject, scenario.as_deref())?,
             json,
             bench_out,
             repeats.max(1),
@@ -118,14 +129,11 @@ fn main() -> Result<()> {
             hold_s,
             rate_hz,
             noise_mm,
-        } => synthesize::run(
+        } => synthesize_by_solver(
             &cli.calibration,
             &scenario,
             &out,
-            seconds_per_keyframe,
-            hold_s,
-            rate_hz,
-            noise_mm,
+            &[seconds_per_keyframe, hold_s, rate_hz, noise_mm],
         ),
         Command::Run {
             input,
@@ -134,13 +142,39 @@ fn main() -> Result<()> {
             repeat,
             rate_hz,
             subject,
+            scenario,
             orientation_weight,
-        } => assist_skeleton_daemon::run(
+        } => skeleton_adapter::run(
             &cli.calibration,
-            &assist_skeleton_daemon::Source::from_args(input, udp, fast, repeat)?,
+            &skeleton_adapter::Source::from_args(input, udp, fast, repeat)?,
             rate_hz,
-            &subject,
+            &skeleton_adapter::subject_file(&cli.calibration, subject, scenario.as_deref())?,
             orientation_weight,
         ),
     }
+}
+
+/// `synthesize`: `tcc-solver synthesize` (the binary beside this one) with the same options
+/// (`numbers`: seconds per keyframe, hold s, rate Hz, noise mm).
+fn synthesize_by_solver(calibration: &Path, scenario: &str, out: &Path, numbers: &[f64; 4]) -> Result<()> {
+    let solver = std::env::current_exe()?.with_file_name("tcc-solver");
+    let mut command = Process::new(&solver);
+    command
+        .arg("--calibration")
+        .arg(calibration)
+        .args(["synthesize", "--scenario", scenario, "--out"])
+        .arg(out);
+    for (flag, v) in ["--seconds-per-keyframe", "--hold-s", "--rate-hz", "--noise-mm"]
+        .iter()
+        .zip(numbers)
+    {
+        command.args([flag.to_string(), v.to_string()]);
+    }
+    let status = command
+        .status()
+        .with_context(|| format!("running {}", solver.display()))?;
+    if !status.success() {
+        bail!("{} synthesize failed ({status})", solver.display());
+    }
+    Ok(())
 }

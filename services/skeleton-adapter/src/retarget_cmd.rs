@@ -5,11 +5,12 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use assist_model::human::profile::SubjectProfile;
+use assist_skeleton::calibration::calibrate;
 use assist_skeleton::camera::KinectCalibration;
 use assist_skeleton::joints::JOINT_NAMES;
-use assist_skeleton::orientation::calibrate;
 use assist_skeleton::recording::Recording;
 use assist_skeleton::retarget::{fitted_subject_model, Retargeter};
+use assist_stats::quantile_of;
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -45,14 +46,6 @@ struct Summary {
     ms_per_frame_median_per_repeat: Vec<f64>,
 }
 
-pub fn quantile(v: &mut [f64], q: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * q).round() as usize]
-}
-
 /// Fits a whole recording and prints per-frame residuals and the summary.
 pub fn run(
     calibration: &Path,
@@ -83,19 +76,16 @@ pub fn run(
     let mut retargeter = Retargeter::new(subject_model, cam.t_table_camera())?;
     retargeter.set_orientations(calibrate(&retargeter, &bodies, orientation_weight)?);
     let pass = fit_pass(&rec, &retargeter, track_id)?;
-    let mut per_repeat = vec![quantile(&mut pass.frame_ms.clone(), 0.5)];
+    let mut per_repeat = vec![quantile_of(&pass.frame_ms, 0.5)];
     for _ in 1..repeats {
-        per_repeat.push(quantile(
-            &mut fit_pass(&rec, &retargeter, track_id)?.frame_ms,
-            0.5,
-        ));
+        per_repeat.push(quantile_of(&fit_pass(&rec, &retargeter, track_id)?.frame_ms, 0.5));
     }
     let Pass {
         reports,
-        mut all,
-        mut orientation_rad,
+        all,
+        orientation_rad,
         fitted,
-        mut frame_ms,
+        frame_ms,
     } = pass;
     let t0 = rec.frames.first().map_or(0, |f| f.timestamp_us);
     for (frame, body_id, fit) in reports {
@@ -106,15 +96,15 @@ pub fn run(
             .filter(|(_, r)| r.is_finite())
             .map(|(j, r)| (JOINT_NAMES[j].to_owned(), r * 1e3))
             .collect();
-        let mut mm: Vec<f64> = used.iter().map(|u| u.1).collect();
+        let mm: Vec<f64> = used.iter().map(|u| u.1).collect();
         let f = &rec.frames[frame];
         let report = FrameReport {
             frame: f.index,
             time_s: (f.timestamp_us.saturating_sub(t0)) as f64 * 1e-6,
             body_id,
             iterations: fit.iterations,
-            median_mm: quantile(&mut mm, 0.5),
-            max_mm: quantile(&mut mm, 1.0),
+            median_mm: quantile_of(&mm, 0.5),
+            max_mm: quantile_of(&mm, 1.0),
             residual_mm: used,
         };
         if json {
@@ -142,12 +132,12 @@ pub fn run(
             segment_scale.shank,
             segment_scale.trunk,
         ],
-        median_residual_mm: quantile(&mut all.clone(), 0.5),
-        p95_residual_mm: quantile(&mut all, 0.95),
+        median_residual_mm: quantile_of(&all, 0.5),
+        p95_residual_mm: quantile_of(&all, 0.95),
         orientation_terms: retargeter.orientations().map_or(0, |t| t.len()),
-        orientation_residual_deg_median: quantile(&mut orientation_rad, 0.5).to_degrees(),
-        ms_per_frame: quantile(&mut frame_ms.clone(), 0.5),
-        ms_per_frame_p95: quantile(&mut frame_ms, 0.95),
+        orientation_residual_deg_median: quantile_of(&orientation_rad, 0.5).to_degrees(),
+        ms_per_frame: quantile_of(&frame_ms, 0.5),
+        ms_per_frame_p95: quantile_of(&frame_ms, 0.95),
         ms_per_frame_median_per_repeat: per_repeat,
     };
     if let Some(dir) = bench_out {
@@ -156,11 +146,11 @@ pub fn run(
             dir.join("skeleton.json"),
             serde_json::to_string_pretty(&summary)? + "\n",
         )?;
-        let mut passes = summary.ms_per_frame_median_per_repeat.clone();
+        let passes = summary.ms_per_frame_median_per_repeat.clone();
         let spread = (
-            quantile(&mut passes, 0.5),
-            quantile(&mut passes, 0.0),
-            quantile(&mut passes, 1.0),
+            quantile_of(&passes, 0.5),
+            quantile_of(&passes, 0.0),
+            quantile_of(&passes, 1.0),
         );
         let md = format!(
             "# Retargeting\n\nWritten by `skeleton-adapter retarget --input {} --bench-out ...` (`scripts/bench.sh`): every \

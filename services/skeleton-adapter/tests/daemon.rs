@@ -7,10 +7,10 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_e2e::{terminate, Guarded, TestDomain};
 use assist_ipc::{query_status, Domain, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::HumanPosture;
+use assist_test_support::{terminate, Guarded, TestDomain};
 
 fn calibration() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../calibration")

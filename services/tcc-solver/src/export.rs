@@ -22,9 +22,10 @@ use assist_tcc::cost::BARRIER_FREE_RATIO;
 use assist_tcc::layout::VariableLayout;
 use assist_tcc::problem::Problem;
 use assist_tcc::rows::RowKind;
-use assist_tcc::scene::{Body, Scene, Site};
+use assist_tcc::site::Site;
 use assist_tcc::solver::{SolverConfig, TccSolver};
 use assist_tcc::state::KeyframeState;
+use assist_world::{Body, World};
 use serde_json::{json, Value};
 
 /// Iteration limit of each of our solves (as the benchmark's).
@@ -103,15 +104,15 @@ fn model(m: &Model) -> Value {
     })
 }
 
-fn body(scene: &Scene, b: Body) -> Value {
+fn body(world: &World, b: Body) -> Value {
     match b {
         Body::Human => json!("human"),
         Body::Robot => json!("robot"),
-        Body::Object(o) => json!(format!("object:{}", scene.objects[o].name)),
+        Body::Object(o) => json!(format!("object:{}", world.objects[o].name)),
     }
 }
 
-fn site(scene: &Scene, s: &Site) -> Value {
+fn site(world: &World, s: &Site) -> Value {
     match s {
         Site::World => json!({ "type": "world" }),
         Site::HumanCom => json!({ "type": "human_com" }),
@@ -121,16 +122,16 @@ fn site(scene: &Scene, s: &Site) -> Value {
             offset_m,
         } => json!({
             "type": "frame",
-            "body": body(scene, *b),
+            "body": body(world, *b),
             "frame": frame,
-            "frame_name": scene.model(*b).frames[*frame].name,
+            "frame_name": world.model(*b).frames[*frame].name,
             "offset_m": offset_m.as_slice(),
         }),
     }
 }
 
-fn kind(scene: &Scene, k: &RowKind) -> Value {
-    let s = |x: &Site| site(scene, x);
+fn kind(world: &World, k: &RowKind) -> Value {
+    let s = |x: &Site| site(world, x);
     match k {
         RowKind::Position { a, b, frame, axes } => {
             json!({ "kind": "position", "a": s(a), "b": s(b), "frame": s(frame), "axes": axes })
@@ -143,7 +144,7 @@ fn kind(scene: &Scene, k: &RowKind) -> Value {
         }
         RowKind::Distance { a, b } => json!({ "kind": "distance", "a": s(a), "b": s(b) }),
         RowKind::Joint { body: b, joint } => {
-            json!({ "kind": "joint", "body": body(scene, *b), "joint": joint })
+            json!({ "kind": "joint", "body": body(world, *b), "joint": joint })
         }
         RowKind::Balance {
             cane_tip,
@@ -165,35 +166,35 @@ fn state(st: &KeyframeState) -> Value {
     })
 }
 
-fn columns(scene: &Scene, layout: &VariableLayout) -> Value {
+fn columns(world: &World, layout: &VariableLayout) -> Value {
     let cols: Vec<Value> = layout
         .columns
         .iter()
         .zip(&layout.metric)
         .zip(&layout.selected)
         .map(|((c, m), s)| {
-            json!({ "keyframe": c.keyframe, "body": body(scene, c.body), "dim": c.dim, "metric": m, "selected": s })
+            json!({ "keyframe": c.keyframe, "body": body(world, c.body), "dim": c.dim, "metric": m, "selected": s })
         })
         .collect();
     Value::Array(cols)
 }
 
 fn mask(p: &Problem) -> Value {
-    let (scene, layout) = (&p.scene, &p.layout);
+    let (world, layout) = (&p.world, &p.layout);
     let n = p.graph.len();
     let human: Vec<Vec<bool>> = (0..n)
         .map(|k| {
-            (0..scene.subject.model.nq())
+            (0..world.subject.model.nq())
                 .map(|j| layout.col(k, Body::Human, j).is_some())
                 .collect()
         })
         .collect();
     let robot: Vec<bool> = (0..n)
-        .map(|k| scene.robot.nq() > 0 && layout.col(k, Body::Robot, 0).is_some())
+        .map(|k| world.robot.nq() > 0 && layout.col(k, Body::Robot, 0).is_some())
         .collect();
     let objects: Vec<Vec<bool>> = (0..n)
         .map(|k| {
-            (0..scene.objects.len())
+            (0..world.objects.len())
                 .map(|o| layout.col(k, Body::Object(o), 0).is_some())
                 .collect()
         })
@@ -210,7 +211,7 @@ fn rows(p: &Problem, y0: &[f64], y1: &[f64]) -> Value {
             let (first, d) = (p.block_first_row[i], b.kind.dims());
             json!({
                 "name": b.name,
-                "row": kind(&p.scene, &b.kind),
+                "row": kind(&p.world, &b.kind),
                 "keyframe": b.keyframe,
                 "other": b.other,
                 "lo": nums(&b.lo),
@@ -225,10 +226,9 @@ fn rows(p: &Problem, y0: &[f64], y1: &[f64]) -> Value {
     Value::Array(blocks)
 }
 
-/// The median of `v` (the bench's interpolated quantile: the mean of the middle two for an even
-/// count).
+/// The median of `v` ([`assist_stats::quantile_of`]).
 fn median(v: &[f64]) -> f64 {
-    crate::bench::quantile(&mut v.to_vec(), 0.5)
+    assist_stats::quantile_of(v, 0.5)
 }
 
 /// Builds the scenario for the sample, solves it `repeats` times and writes the JSON to `out`.
@@ -271,9 +271,9 @@ pub fn run(calibration: &Path, opts: &ExportOptions, out: &Path) -> Result<()> {
         .map(|t| json!({ "posture": t.posture, "static_effort": t.static_effort, "spine_loading": t.spine_loading }))
         .collect();
 
-    let scene = &problem.scene;
+    let world = &problem.world;
     let spec = &scn.spec;
-    let subject = &scene.subject;
+    let subject = &world.subject;
     let human_urdf = assist_model::human::generator::human_urdf(&subject.profile.parameters());
     let doc = json!({
         "scenario": spec.name,
@@ -283,11 +283,11 @@ pub fn run(calibration: &Path, opts: &ExportOptions, out: &Path) -> Result<()> {
         "models": {
             "human": model(&subject.model),
             "human_urdf": human_urdf,
-            "robot": model(&scene.robot),
-            "robot_urdf": calibration.join(&spec.robot),
-            "t_table_robot": pose(&scene.t_table_robot),
-            "objects": scene.objects.iter().zip(&spec.objects).map(|(o, so)| json!({
-                "name": o.name, "model": model(&o.model), "urdf": calibration.join(&so.urdf),
+            "robot": model(&world.robot),
+            "robot_urdf": calibration.join(&spec.world.robot),
+            "t_table_robot": pose(&world.t_table_robot),
+            "objects": world.objects.iter().map(|o| json!({
+                "name": o.name, "model": model(&o.model), "urdf": o.urdf,
             })).collect::<Vec<_>>(),
         },
         "keyframes": problem.graph.keyframes().iter().map(|k| json!({
@@ -296,7 +296,7 @@ pub fn run(calibration: &Path, opts: &ExportOptions, out: &Path) -> Result<()> {
         "sensed": state(&sensed),
         "initial_states": states.iter().map(state).collect::<Vec<_>>(),
         "mask": mask(problem),
-        "columns": columns(scene, &problem.layout),
+        "columns": columns(world, &problem.layout),
         "rows": rows(problem, &y0, &solver.row_values().y),
         "cost": {
             "w_motion": cost.w_motion,

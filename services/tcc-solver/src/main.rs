@@ -2,16 +2,13 @@
 //! the export of a compiled scenario for a general NLP solver (`export`), and the report of a
 //! recorded live run (`live-report`).
 
-mod bench;
-mod export;
-mod work;
-
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use assist_scenario::{BuildOptions, Scenario};
 use assist_tcc::solver::{SolverConfig, TccSolver};
 use clap::{Parser, Subcommand};
+use tcc_solver::{bench, export, live_report, synthesize, work};
 
 #[derive(Parser)]
 #[command(about = "The Tree-Consistent-Constraint solver")]
@@ -112,6 +109,28 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Writes a synthetic Kinect recording (offline_processor JSON) of a scenario's coupled
+    /// prediction played as a motion (also reached as `skeleton-adapter synthesize`).
+    Synthesize {
+        /// Scenario whose coupled prediction is the script.
+        #[arg(long, default_value = "linear_pour")]
+        scenario: String,
+        /// Output file.
+        #[arg(long)]
+        out: PathBuf,
+        /// Seconds per keyframe transition.
+        #[arg(long, default_value_t = 2.0)]
+        seconds_per_keyframe: f64,
+        /// Seconds the person first stands still in the sensed keyframe (the robot's time to act).
+        #[arg(long, default_value_t = 10.0)]
+        hold_s: f64,
+        /// Frame rate, Hz.
+        #[arg(long, default_value_t = 30.0)]
+        rate_hz: f64,
+        /// Noise per coordinate, mm.
+        #[arg(long, default_value_t = 8.0)]
+        noise_mm: f64,
+    },
     /// The report of a live run from its MCAP recording (`assistctl record`): timeline, rates,
     /// frame-to-goal latency, predicted ergonomics with and without the intervention, pictures;
     /// `report.md`, `report.json` and PNG/SVG pictures into `--out`.
@@ -172,10 +191,10 @@ fn main() -> Result<()> {
                     break;
                 }
             }
-            for (k, kf) in solver.problem.graph.keyframes().iter().enumerate() {
+            for (k, kf) in solver.problem().graph.keyframes().iter().enumerate() {
                 let names: Vec<String> = solver
-                    .problem
-                    .scene
+                    .problem()
+                    .world
                     .objects
                     .iter()
                     .zip(&solver.states()[k].objects)
@@ -193,10 +212,10 @@ fn main() -> Result<()> {
             scenario,
             budget_ms,
             max_input_age_s,
-        } => assist_solver_daemon::run(
+        } => tcc_solver::run(
             &cli.calibration,
-            &assist_scenario::build::scenario_file(&cli.calibration, &scenario),
-            assist_solver_daemon::DaemonOptions {
+            &assist_world::scenario_file(&cli.calibration, &scenario),
+            tcc_solver::DaemonOptions {
                 budget: std::time::Duration::from_millis(budget_ms.max(1)),
                 max_input_age: std::time::Duration::from_secs_f64(max_input_age_s.max(0.0)),
             },
@@ -258,9 +277,25 @@ fn main() -> Result<()> {
             },
             &out,
         )?,
+        Command::Synthesize {
+            scenario,
+            out,
+            seconds_per_keyframe,
+            hold_s,
+            rate_hz,
+            noise_mm,
+        } => synthesize::run(
+            &cli.calibration,
+            &scenario,
+            &out,
+            seconds_per_keyframe,
+            hold_s,
+            rate_hz,
+            noise_mm,
+        )?,
         Command::LiveReport { mcap, scenario, out } => {
             let scn = Scenario::load_named(&cli.calibration, &scenario)?;
-            print!("{}", assist_live_report::write_report(&mcap, &scn, &out)?);
+            print!("{}", live_report::write_report(&mcap, &scn, &out)?);
         }
     }
     Ok(())

@@ -53,7 +53,7 @@ pub fn run(calibration: &Path, keyframes: usize, work: Work) -> Result<()> {
             } else {
                 0
             };
-            (solver.problem.layout.n(), iterations)
+            (solver.problem().layout.n(), iterations)
         }
     };
     println!("keyframes={keyframes} unknowns={unknowns} iterations={iterations}");

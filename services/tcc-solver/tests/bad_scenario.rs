@@ -6,9 +6,9 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_e2e::{terminate, Guarded, TestDomain};
 use assist_ipc::{query_status, Domain, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::daemons;
+use assist_test_support::{terminate, Guarded, TestDomain};
 
 #[test]
 fn a_broken_scenario_is_reported_and_loaded_once_fixed() {

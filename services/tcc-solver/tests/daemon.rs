@@ -6,11 +6,11 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_e2e::{object_poses_msg, posture_msg, terminate, Guarded, TestDomain};
 use assist_ipc::{query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{Header, HumanPosture, InterventionGoals, ObjectPoses, Payload, RobotState};
 use assist_scenario::Scenario;
+use assist_test_support::{object_poses_msg, posture_msg, terminate, Guarded, TestDomain};
 
 #[test]
 fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
@@ -20,9 +20,7 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
     let dom = TestDomain::new("solver");
     let (prefix, root_s) = (dom.prefix.clone(), dom.root_str());
     let scn = Scenario::load(calibration.join("scenarios/linear_pour.toml"), &calibration).unwrap();
-    let sensed = scn
-        .sensed_state(&assist_scenario::build::planar_pose(&scn.spec.human.base))
-        .unwrap();
+    let sensed = scn.sensed_state(&scn.world.t_table_pelvis).unwrap();
 
     let mut daemon = Guarded(
         Command::new(env!("CARGO_BIN_EXE_tcc-solver"))
@@ -45,8 +43,8 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
     {
         let domain = Domain::new(&prefix, Some(&root_s)).unwrap();
         let node = domain.node("daemon-test").unwrap();
-        let mut objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
-        let mut human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
+        let objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
+        let human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
         let goals = TopicSubscriber::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS).unwrap();
 
         // Inputs at ~20 Hz until a valid goal arrives (at most 30 s).
@@ -54,7 +52,7 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
         let mut valid = None;
         while valid.is_none() && start.elapsed() < Duration::from_secs(30) {
             let s = objects.next_seq();
-            objects.send(&object_poses_msg(&scn, s, None)).unwrap();
+            objects.send(&object_poses_msg(&scn.world, s, None)).unwrap();
             let s = human.next_seq();
             human.send(&posture_msg(&sensed.human_q, s)).unwrap();
             goals
@@ -81,7 +79,7 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
         );
         assert_eq!(goal.object.as_str(), Some("glass"));
         assert_eq!(goal.before_keyframe.as_str(), Some("pour"));
-        let t = scn.scene.table;
+        let t = scn.world.table;
         let [x, y, z] = goal.target.position_m;
         assert!(
             x.abs() <= t.half_x_m && y.abs() <= t.half_y_m,
@@ -107,7 +105,7 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
         );
 
         // Garbage is counted and the daemon keeps serving.
-        let mut bad = object_poses_msg(&scn, objects.next_seq(), None);
+        let mut bad = object_poses_msg(&scn.world, objects.next_seq(), None);
         bad.objects[0].pose.position_m[0] = f64::NAN;
         objects.send(&bad).unwrap();
         let mut wrong = posture_msg(&sensed.human_q, human.next_seq());

@@ -8,24 +8,25 @@
 //! - [`TopicPublisher`] / [`TopicSubscriber`]: publish-subscribe with the companion event service,
 //!   so receivers block in a WaitSet and never busy-poll. QoS from [`assist_msgs::services`].
 //! - [`StatusServer`] / [`query_status`]: the request-response status every daemon answers;
-//!   [`InputMeter`], [`Window`] and [`percentile`] compute what it reports (counts, rates, ages,
-//!   timing percentiles).
+//!   [`InputMeter`] counts what it reports per input (counts, rates, ages).
 //! - SIGINT/SIGTERM: the WaitSet returns `TerminationRequest`/`Interrupt` (iceoryx2's default signal
 //!   handling); the daemons leave their loop and drop their ports, which removes their resources.
 
+pub mod daemon;
 pub mod meter;
+mod status;
 
-pub use meter::{percentile, InputMeter, Window};
+pub use daemon::{receive_checked, DaemonCore, ExternalFd, Problems};
+pub use meter::InputMeter;
+pub use status::{query_status, status_reply, StatusServer};
 
 use std::fmt::Debug;
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{SystemTime, UNIX_EPOCH};
 
-use assist_msgs::services::{status_service, TOPIC_QOS};
-use assist_msgs::{DaemonStatus, StatusQuery};
+use assist_msgs::services::TOPIC_QOS;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
-use iceoryx2::port::server::Server;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use thiserror::Error;
@@ -44,7 +45,7 @@ pub struct IpcError {
 }
 
 impl IpcError {
-    fn new(context: impl Into<String>, e: impl Debug) -> Self {
+    pub(crate) fn new(context: impl Into<String>, e: impl Debug) -> Self {
         Self {
             context: context.into(),
             message: format!("{e:?}"),
@@ -114,7 +115,7 @@ impl Domain {
     }
 }
 
-fn service_name(name: &str) -> Result<ServiceName> {
+pub(crate) fn service_name(name: &str) -> Result<ServiceName> {
     name.try_into()
         .map_err(|e| IpcError::new(format!("service name \"{name}\""), e))
 }
@@ -149,7 +150,7 @@ fn open_topic<T: Debug + ZeroCopySend + 'static>(node: &Node<Ipc>, name: &str) -
 pub struct TopicPublisher<T: Debug + ZeroCopySend + 'static> {
     publisher: Publisher<Ipc, T, ()>,
     notifier: Notifier<Ipc>,
-    seq: u64,
+    seq: std::cell::Cell<u64>,
 }
 
 impl<T: Debug + ZeroCopySend + Copy + 'static> TopicPublisher<T> {
@@ -167,14 +168,14 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> TopicPublisher<T> {
         Ok(Self {
             publisher,
             notifier,
-            seq: 0,
+            seq: std::cell::Cell::new(0),
         })
     }
 
     /// The next sequence number (starting at 1) for the message about to be sent.
-    pub fn next_seq(&mut self) -> u64 {
-        self.seq += 1;
-        self.seq
+    pub fn next_seq(&self) -> u64 {
+        self.seq.set(self.seq.get() + 1);
+        self.seq.get()
     }
 
     /// Sends a copy of `value` and wakes the subscribers; returns how many received it.
@@ -230,7 +231,8 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> TopicSubscriber<T> {
 
 /// A bare event service (no topic), e.g. the e-stop: listens for event ids.
 pub struct EventListener {
-    listener: Listener<Ipc>,
+    /// Wakes up when an event arrives (attach it to a WaitSet).
+    pub listener: Listener<Ipc>,
 }
 
 impl EventListener {
@@ -272,95 +274,6 @@ pub fn notify_event(node: &Node<Ipc>, name: &str, id: usize) -> Result<usize> {
     notifier
         .notify_with_custom_event_id(EventId::new(id))
         .map_err(|e| IpcError::new(format!("notifying {name}"), e))
-}
-
-/// Answers [`StatusQuery`]s of daemon `daemon`.
-pub struct StatusServer {
-    server: Server<Ipc, StatusQuery, (), DaemonStatus, ()>,
-}
-
-fn status_service_builder(
-    node: &Node<Ipc>,
-    daemon: &str,
-) -> Result<
-    iceoryx2::service::port_factory::request_response::PortFactory<Ipc, StatusQuery, (), DaemonStatus, ()>,
-> {
-    let name = status_service(daemon);
-    node.service_builder(&service_name(&name)?)
-        .request_response::<StatusQuery, DaemonStatus>()
-        .max_clients(8)
-        .open_or_create()
-        .map_err(|e| IpcError::new(format!("opening {name}"), e))
-}
-
-impl StatusServer {
-    /// The server of `daemon`'s status service.
-    pub fn new(node: &Node<Ipc>, daemon: &str) -> Result<Self> {
-        let server = status_service_builder(node, daemon)?
-            .server_builder()
-            .create()
-            .map_err(|e| IpcError::new("creating the status server", e))?;
-        Ok(Self { server })
-    }
-
-    /// Answers every pending query with `status(request_id)`; returns how many.
-    pub fn serve(&self, mut status: impl FnMut(u64) -> DaemonStatus) -> Result<usize> {
-        let mut n = 0;
-        while let Some(request) = self
-            .server
-            .receive()
-            .map_err(|e| IpcError::new("receiving a status query", e))?
-        {
-            let answer = status(request.payload().request_id);
-            request
-                .send_copy(answer)
-                .map_err(|e| IpcError::new("answering a status query", e))?;
-            n += 1;
-        }
-        Ok(n)
-    }
-}
-
-/// Asks daemon `daemon` for its status; `None` if it does not answer within `timeout`.
-pub fn query_status(node: &Node<Ipc>, daemon: &str, timeout: Duration) -> Result<Option<DaemonStatus>> {
-    let factory = status_service_builder(node, daemon)?;
-    let start = Instant::now();
-    while factory.dynamic_config().number_of_servers() == 0 {
-        if start.elapsed() > timeout {
-            return Ok(None);
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let client = factory
-        .client_builder()
-        .create()
-        .map_err(|e| IpcError::new("creating a status client", e))?;
-    let request_id = u64::from(std::process::id()) << 32 | (now_ns() & 0xffff_ffff);
-    let pending = client
-        .send_copy(StatusQuery { request_id })
-        .map_err(|e| IpcError::new("sending a status query", e))?;
-    while start.elapsed() <= timeout {
-        if let Some(r) = pending
-            .receive()
-            .map_err(|e| IpcError::new("receiving a status answer", e))?
-        {
-            return Ok(Some(*r.payload()));
-        }
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    Ok(None)
-}
-
-/// A status reply of `daemon` (this process) to request `request_id`, up since `started`:
-/// header stamped now, pid and uptime filled, everything else zero for the daemon to fill.
-pub fn status_reply(daemon: &str, request_id: u64, started: Instant) -> DaemonStatus {
-    let mut st = <DaemonStatus as assist_msgs::Payload>::zeroed();
-    st.header = assist_msgs::Header::new(0, now_ns());
-    st.request_id = request_id;
-    st.daemon = assist_msgs::Name::new(daemon);
-    st.pid = std::process::id();
-    st.uptime_s = started.elapsed().as_secs_f64();
-    st
 }
 
 /// Nanoseconds since the Unix epoch.

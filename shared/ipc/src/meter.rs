@@ -1,5 +1,5 @@
-//! What every daemon's status reports about its inputs and timings: message counts, rate and age
-//! per input ([`InputMeter`]), and percentiles of recent timings ([`percentile`], [`Window`]).
+//! What every daemon's status reports about its inputs: message counts, rate and age per input
+//! ([`InputMeter`]). Percentiles of recent timings come from `assist_stats::Window`.
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -73,71 +73,9 @@ impl InputMeter {
     }
 }
 
-/// The `p`-quantile (0..=1, nearest rank) of sorted values; 0 if there are none.
-pub fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return 0.0;
-    }
-    sorted[((sorted.len() - 1) as f64 * p.clamp(0.0, 1.0)).round() as usize]
-}
-
-/// The last `capacity` values of a timing (ms), for percentiles in the status.
-#[derive(Debug, Clone)]
-pub struct Window {
-    values: VecDeque<f64>,
-    capacity: usize,
-}
-
-impl Window {
-    /// A window of `capacity` values.
-    pub fn new(capacity: usize) -> Self {
-        Self {
-            values: VecDeque::with_capacity(capacity + 1),
-            capacity,
-        }
-    }
-
-    /// Adds a value, dropping the oldest beyond the capacity.
-    pub fn push(&mut self, v: f64) {
-        self.values.push_back(v);
-        while self.values.len() > self.capacity {
-            self.values.pop_front();
-        }
-    }
-
-    /// The newest value.
-    pub fn last(&self) -> Option<f64> {
-        self.values.back().copied()
-    }
-
-    /// Percentiles `ps` of the window's values (0 each if empty).
-    pub fn percentiles<const N: usize>(&self, ps: [f64; N]) -> [f64; N] {
-        let mut sorted: Vec<f64> = self.values.iter().copied().collect();
-        sorted.sort_by(f64::total_cmp);
-        ps.map(|p| percentile(&sorted, p))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn percentiles_and_windows() {
-        assert_eq!(percentile(&[], 0.5), 0.0);
-        assert_eq!(percentile(&[1.0, 2.0, 3.0, 4.0, 5.0], 0.5), 3.0);
-        assert_eq!(percentile(&[1.0, 2.0, 3.0, 4.0, 5.0], 1.0), 5.0);
-        let mut w = Window::new(3);
-        for v in [9.0, 1.0, 2.0, 3.0] {
-            w.push(v);
-        }
-        assert_eq!(
-            w.percentiles([0.0, 1.0]),
-            [1.0, 3.0],
-            "the oldest value left the window"
-        );
-        assert_eq!(w.last(), Some(3.0));
-    }
 
     #[test]
     fn the_meter_counts_and_measures_the_rate() {

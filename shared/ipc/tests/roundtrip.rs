@@ -31,7 +31,7 @@ fn a_notified_sample_wakes_the_waitset() {
     let (d, prefix, root) = domain("pubsub");
     {
         let node = d.node("test-node").unwrap();
-        let mut publisher = TopicPublisher::<ObjectPoses>::new(&node, "test/poses").unwrap();
+        let publisher = TopicPublisher::<ObjectPoses>::new(&node, "test/poses").unwrap();
         let subscriber = TopicSubscriber::<ObjectPoses>::new(&node, "test/poses").unwrap();
         let waitset = WaitSetBuilder::new().create::<Ipc>().unwrap();
         let guard = waitset.attach_notification(&subscriber.listener).unwrap();

@@ -29,7 +29,9 @@ pub use kinematics::{
     update_frame_placements,
 };
 pub use model::{Frame, FrameId, FrameKind, Joint, JointId, JointKind, JointLimits, Model};
-pub use spatial::{pose_from_xyz_rpy, rotation_about, rotation_angle_between, Inertia, Pose, Wrench};
+pub use spatial::{
+    heading_rad, pose_from_xyz_rpy, rotation_about, rotation_angle_between, Inertia, Pose, Wrench,
+};
 pub use statics::{add_wrench_torques, gravity_torques, static_torques};
 pub use statics_derivatives::{
     add_wrench_torque_derivatives, gravity_torque_derivatives, static_torque_derivatives,

@@ -24,6 +24,14 @@ pub fn rotation_angle_between(a: &Rotation3<f64>, b: &Rotation3<f64>) -> f64 {
     cos.acos()
 }
 
+/// Heading of a rotation about the z axis of its parent frame, rad in (−π, π]: the azimuth of the
+/// rotated x axis (`atan2(x_y, x_x)` with `x = R x̂`). For an upright object in the table frame,
+/// the angle it is turned by about the vertical.
+pub fn heading_rad(rotation: &Rotation3<f64>) -> f64 {
+    let x = rotation * Vector3::x();
+    x.y.atan2(x.x)
+}
+
 /// Rotation by `angle_rad` about the unit axis `axis` (Rodrigues), without normalising.
 #[inline]
 pub fn rotation_about(axis: &Vector3<f64>, angle_rad: f64) -> Rotation3<f64> {

@@ -489,6 +489,17 @@ pub struct DaemonStatus {
     pub marker: MarkerDetectorStatus,
 }
 
+/// Why a receiver refused a payload: a kind, which a daemon logs the first time it sees it, and the
+/// message naming the payload and the problem, which it counts and keeps as its last error.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rejection {
+    /// Kind of problem: `schema`, `count`, `name`, `unknown object`, `pose`, `joint count`, `nan`,
+    /// `arm`, `graph`.
+    pub kind: &'static str,
+    /// What exactly, naming the payload (type and sequence number).
+    pub message: String,
+}
+
 /// Copies a message into a fixed byte field (truncated, NUL-padded).
 pub fn fixed_text<const N: usize>(s: &str) -> [u8; N] {
     let mut out = [0u8; N];

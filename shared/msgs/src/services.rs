@@ -25,9 +25,16 @@ pub const ESTOP_HALT: usize = 1;
 pub const ESTOP_RELEASE: usize = 2;
 
 /// The status request-response service of daemon `daemon` ([`crate::StatusQuery`] →
-/// [`crate::DaemonStatus`]).
+/// [`crate::DaemonStatus`]). Its companion event service of the same name wakes the daemon: a
+/// client notifies it after sending a query.
 pub fn status_service(daemon: &str) -> String {
     format!("assist/{daemon}/status")
+}
+
+/// The event service on which daemon `daemon` wakes its status clients: once when its status
+/// server comes up, and after each batch of answers.
+pub fn status_reply_event(daemon: &str) -> String {
+    format!("assist/{daemon}/status_reply")
 }
 
 /// Daemon names (also their iceoryx2 node names).

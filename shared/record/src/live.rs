@@ -132,8 +132,8 @@ pub fn replay(opts: &ReplayOptions) -> Result<u64> {
     };
     let domain = Domain::from_env()?;
     let node = domain.node(&format!("assist-replay-{}", std::process::id()))?;
-    let mut objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES)?;
-    let mut posture = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE)?;
+    let objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES)?;
+    let posture = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE)?;
     let mut sent = 0u64;
     loop {
         let start = Instant::now();

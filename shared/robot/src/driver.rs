@@ -14,27 +14,15 @@
 //! - ignores [`ArmCommand::contact`], which only the simulator needs (a real arm moves real objects).
 
 use assist_model::{forward_kinematics_with_base, frame_placement, Data, Pose};
-use nalgebra::{Rotation3, Translation3, Vector3};
+use assist_world::on_table_top;
+use nalgebra::Vector3;
 
 use crate::arm::{Arm, Robot, AXES};
-use crate::plan::{Contact, MotionKind};
+use crate::motion::{ArmCommand, MotionKind};
 use crate::trajectory::Axes;
 
 /// Largest difference between a command's first point and the measured positions, rad or m.
 pub const START_TOLERANCE: f64 = 1e-3;
-
-/// A validated motion of one arm.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ArmCommand {
-    /// The goal it carries out.
-    pub goal_id: u64,
-    /// Which arm.
-    pub arm: Arm,
-    /// Points: time from start (s), positions, velocities (7 joints, gripper).
-    pub points: Vec<(f64, Axes, Axes)>,
-    /// When the planner expects to hold or push which object (simulation only).
-    pub contact: Option<Contact>,
-}
 
 /// What a driver is doing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -230,7 +218,7 @@ impl Driver for SimDriver {
                     self.moved[c.object] = true;
                 }
                 if t > c.end_s && self.hold.take().is_some() {
-                    self.objects[c.object] = self.objects[c.object].map(|p| settle(&p));
+                    self.objects[c.object] = self.objects[c.object].map(|p| on_table_top(&p));
                 }
             }
         }
@@ -278,16 +266,4 @@ impl Driver for SimDriver {
             .filter_map(|(i, p)| p.map(|p| (i, p)))
             .collect()
     }
-}
-
-/// A released object settles on the table top: bottom at z = 0, upright, keeping its heading.
-fn settle(p: &Pose) -> Pose {
-    let x = p.rotation * Vector3::x();
-    let yaw = x.y.atan2(x.x);
-    let mut t = p.translation.vector;
-    t.z = 0.0;
-    Pose::from_parts(
-        Translation3::from(t),
-        Rotation3::from_axis_angle(&Vector3::z_axis(), yaw),
-    )
 }

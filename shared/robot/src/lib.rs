@@ -6,6 +6,7 @@
 //! - [`ik`]: damped-least-squares IK with limits and a null-space posture.
 //! - [`trajectory`]: rest-to-rest trapezoidal segments, sampling, the limit check of every command.
 //! - [`geometry`], [`collision`], [`shapes`]: capsules, the table box, object cylinders, the person.
+//! - [`motion`]: the kinds of motion, contacts and the validated arm command planner and drivers share.
 //! - [`plan`]: goal checks, arm choice, push or pick-and-place, grasp candidates.
 //! - [`driver`]: the [`driver::Driver`] trait a real arm implements, and [`driver::SimDriver`].
 //!
@@ -19,6 +20,7 @@ pub mod driver;
 pub mod error;
 pub mod geometry;
 pub mod ik;
+pub mod motion;
 pub mod plan;
 pub mod sampling;
 pub mod setup;
@@ -28,4 +30,5 @@ pub mod trajectory;
 pub use arm::{Arm, Robot};
 pub use config::PlannerConfig;
 pub use error::{Result, RobotError};
-pub use plan::{Goal, MotionKind, Plan, Planner, PlannerData, PlanningScene, Rejection};
+pub use motion::{ArmCommand, Contact, MotionKind};
+pub use plan::{Goal, Plan, Planner, PlannerData, PlanningScene, Rejection};

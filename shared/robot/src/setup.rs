@@ -1,9 +1,7 @@
-//! A planner for a scenario: the scenario's robot, its placement and home configuration, the
-//! collision cylinders of its objects, and its table.
+//! A planner for a cell: its robot, the robot's placement and home configuration, the collision
+//! cylinders of its objects, and its table.
 
-use std::path::Path;
-
-use assist_scenario::Scenario;
+use assist_world::World;
 
 use crate::arm::Robot;
 use crate::config::PlannerConfig;
@@ -16,24 +14,23 @@ use crate::shapes::ObjectShape;
 pub const TABLE_THICKNESS_M: f64 = 0.04;
 
 impl Planner {
-    /// The planner of `scenario` (its files relative to `calibration_dir`).
-    pub fn from_scenario(scenario: &Scenario, calibration_dir: &Path, config: PlannerConfig) -> Result<Self> {
+    /// The planner of the cell `world`.
+    pub fn from_world(world: &World, config: PlannerConfig) -> Result<Self> {
         let robot = Robot::new(
-            scenario.scene.robot.clone(),
-            scenario.scene.t_table_robot,
-            scenario.robot_home.clone(),
+            world.robot.clone(),
+            world.t_table_robot,
+            world.robot_home.clone(),
             &config,
         )?;
-        let shapes = scenario
-            .spec
+        let shapes = world
             .objects
             .iter()
             .map(|o| {
                 let symmetric = config.symmetric_objects.contains(&o.name);
-                ObjectShape::from_urdf(&o.name, calibration_dir.join(&o.urdf), symmetric)
+                ObjectShape::from_urdf(&o.name, &o.urdf, symmetric)
             })
             .collect::<Result<Vec<_>>>()?;
-        let t = &scenario.scene.table;
+        let t = &world.table;
         let table = TableTop {
             half_x_m: t.half_x_m,
             half_y_m: t.half_y_m,

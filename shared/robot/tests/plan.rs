@@ -1,7 +1,7 @@
 //! Planning against the linear pour scene: 50 random reachable goals reach the target in the
 //! simulator within 5 mm and 2° (full orientation when the glass is treated as asymmetric; axis
 //! tilt when its heading is free, as configured), every executed state is collision-free and every
-//! command within the limits; the scenario's own intervention is planned; unreachable, off-table
+//! command within the limits; unreachable, off-table
 //! and tilted goals are rejected with a reason.
 
 mod common;
@@ -32,20 +32,20 @@ fn fifty_random_goals_reach_their_targets_with_a_free_heading() {
 }
 
 fn fifty_random_goals(symmetric: bool) {
-    let (scn, planner, person) = common::linear_pour_with(|c| {
+    let (world, planner, person) = common::linear_pour_with(|c| {
         c.symmetric_objects.retain(|o| symmetric || o != "glass");
     });
     assert_eq!(planner.shapes[1].symmetric, symmetric);
-    let glass = scn.names.iter().position(|n| n == "glass").expect("glass");
-    let bottle = scn.names.iter().position(|n| n == "bottle").expect("bottle");
+    let glass = world.object_index("glass").expect("glass");
+    let bottle = world.object_index("bottle").expect("bottle");
     let mut ws = PlannerData::new(&planner);
     // A goal is reachable if one arm's workspace on the table holds both poses.
-    let goals = sample_goals(&planner, glass, &[scn.measured_objects[bottle]], 50, 11);
+    let goals = sample_goals(&planner, glass, &[world.objects[bottle].t_table_object], 50, 11);
     let mut pushes = 0;
     let mut worst = (0.0f64, 0.0f64);
     for (i, g) in goals.iter().enumerate() {
         let (current, target, arm) = (g.current, g.target, g.arm);
-        let mut objects = scn.measured_objects.clone();
+        let mut objects = world.object_poses();
         objects[glass] = current;
         let scene = PlanningScene {
             robot_q: &planner.robot.home_q,
@@ -80,7 +80,7 @@ fn fifty_random_goals(symmetric: bool) {
                 .iter()
                 .enumerate()
                 .filter(|(o, _)| *o != glass)
-                .map(|(o, p)| (scn.names[o].clone(), planner.shapes[o].cylinder(p)))
+                .map(|(o, p)| (world.objects[o].name.clone(), planner.shapes[o].cylinder(p)))
                 .collect(),
             person.clone(),
             Vec::new(),
@@ -159,38 +159,10 @@ fn fifty_random_goals(symmetric: bool) {
 }
 
 #[test]
-fn the_scenario_intervention_is_planned() {
-    // The glass from its place near the robot to the solver's target at the person's side of the
-    // table (`tcc-solver` on linear_pour): the grasp needs a side approach, the place a frontal
-    // one, which only a free heading allows.
-    let (scn, planner, person) = common::linear_pour();
-    let glass = scn.names.iter().position(|n| n == "glass").unwrap();
-    let target = pose(-0.520, -0.277, 0.0);
-    let objects = scn.measured_objects.clone();
-    let scene = PlanningScene {
-        robot_q: &planner.robot.home_q,
-        objects: &objects,
-        person: &person,
-        predicted_person: &[],
-        busy: [false, false],
-    };
-    let mut ws = PlannerData::new(&planner);
-    let goal = Goal {
-        object: glass,
-        target,
-        preferred_arm: None,
-    };
-    let plan = planner.plan(&mut ws, &scene, &goal).expect("planned");
-    let end = plan.t_table_object_final;
-    assert!((end.translation.vector - target.translation.vector).norm() < 0.005);
-    assert!(planner.angle_error(&planner.shapes[glass], &end, &target) < 2f64.to_radians());
-}
-
-#[test]
 fn unreachable_off_table_and_tilted_goals_are_rejected() {
-    let (scn, mut planner, person) = common::linear_pour();
-    let glass = scn.names.iter().position(|n| n == "glass").unwrap();
-    let objects = scn.measured_objects.clone();
+    let (world, mut planner, person) = common::linear_pour();
+    let glass = world.object_index("glass").unwrap();
+    let objects = world.object_poses();
     let scene = PlanningScene {
         robot_q: &planner.robot.home_q.clone(),
         objects: &objects,

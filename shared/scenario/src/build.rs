@@ -15,38 +15,34 @@
 //! constancy `g(x_k) − g(x_p) = 0` is added (skipped when the object rule above already implies it).
 //! No chain is made across an intervention edge of an object the task relates.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use assist_ergonomics::objectives::ErgonomicObjective;
-use assist_model::human::profile::{load_subject, Hand};
-use assist_model::{load_urdf_file, Pose, RootJoint};
+use assist_model::human::profile::Hand;
+use assist_model::Pose;
 use assist_tcc::cost::CostModel;
 use assist_tcc::graph::{Keyframe, KeyframeGraph, KeyframeId};
 use assist_tcc::problem::Problem;
-use assist_tcc::scene::{Scene, SceneObject, Site, Table};
+use assist_tcc::site::Site;
 use assist_tcc::state::KeyframeState;
-use nalgebra::{Rotation3, Translation3, Vector3};
+use assist_world::{planar_pose, scenario_file, World};
 
 use crate::error::ScenarioError;
-use crate::spec::{PlanarPose, ScenarioSpec, TaskSpec};
+use crate::spec::{ScenarioSpec, TaskSpec};
 use crate::tasks::{self, Sites, Task};
 use crate::variant::VariantSpec;
 
-/// A loaded scenario: models, keyframe graph and expanded tasks.
+/// A loaded scenario: the cell, the keyframe graph and the expanded tasks.
 #[derive(Debug, Clone)]
 pub struct Scenario {
     /// The file as parsed.
     pub spec: ScenarioSpec,
     /// The file's name, for messages.
     pub source_name: String,
-    /// Models and table.
-    pub scene: Scene,
+    /// The cell: models, placements, the objects' measured (initial) poses, the table.
+    pub world: World,
     /// Keyframes (time slice = depth).
     pub graph: KeyframeGraph,
-    /// Measured object poses (keyframe 0), table frame.
-    pub measured_objects: Vec<Pose>,
-    /// The robot's configuration while not intervening, rad (m for fingers).
-    pub robot_home: Vec<f64>,
     /// Expanded tasks per keyframe.
     pub tasks: Vec<Vec<Task>>,
     /// Interventions: (object, keyframe before which it holds, arm).
@@ -55,9 +51,6 @@ pub struct Scenario {
     pub links: Vec<(usize, Vec<KeyframeId>)>,
     /// Keyframes the study evaluates.
     pub evaluated: Vec<KeyframeId>,
-    prefixes: Vec<String>,
-    /// Object names as the scenario calls them.
-    pub names: Vec<String>,
 }
 
 /// What to compile.
@@ -93,28 +86,10 @@ pub struct Built {
     pub cost: CostModel,
 }
 
-/// A pose on the table frame from a planar pose.
-pub fn planar_pose(p: &PlanarPose) -> Pose {
-    Pose::from_parts(
-        Translation3::new(p.xyz_m[0], p.xyz_m[1], p.xyz_m[2]),
-        Rotation3::from_axis_angle(&Vector3::z_axis(), p.yaw_deg.to_radians()),
-    )
-}
-
 fn model_err(source_name: &str) -> impl Fn(assist_model::ModelError) -> ScenarioError + '_ {
     move |source| ScenarioError::Model {
         source_name: source_name.to_owned(),
         source,
-    }
-}
-
-/// The file of scenario `name`: `<calibration>/scenarios/<name>.toml`, or `name` itself when it
-/// is a path to a `.toml` file.
-pub fn scenario_file(calibration: &Path, name: &str) -> PathBuf {
-    if name.ends_with(".toml") {
-        PathBuf::from(name)
-    } else {
-        calibration.join("scenarios").join(format!("{name}.toml"))
     }
 }
 
@@ -150,18 +125,18 @@ impl Scenario {
         if VariantSpec::is_variant(&base_text) {
             return Err(parse("a variant cannot extend another variant", &base_name));
         }
-        let base: ScenarioSpec = toml::from_str(&base_text).map_err(|e| parse(&e.to_string(), &base_name))?;
+        let base = ScenarioSpec::from_toml(&base_text, &base_name)?;
         let spec = variant.apply(base, &source_name)?;
         Self::from_spec(spec, &source_name, calibration_dir.as_ref())
     }
 
     /// Parses and loads a scenario from TOML text.
     pub fn from_toml(text: &str, source_name: &str, calibration_dir: &Path) -> Result<Self, ScenarioError> {
-        let spec: ScenarioSpec = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-            source_name: source_name.to_owned(),
-            message: e.to_string(),
-        })?;
-        Self::from_spec(spec, source_name, calibration_dir)
+        Self::from_spec(
+            ScenarioSpec::from_toml(text, source_name)?,
+            source_name,
+            calibration_dir,
+        )
     }
 
     /// Loads the models of a parsed (or generated) scenario and expands its tasks.
@@ -170,54 +145,9 @@ impl Scenario {
         source_name: &str,
         calibration_dir: &Path,
     ) -> Result<Self, ScenarioError> {
-        let at = |rel: &str| -> PathBuf { calibration_dir.join(rel) };
-        let err = model_err(source_name);
-        let subject = load_subject(at(&spec.subject)).map_err(&err)?;
-        let robot = load_urdf_file(at(&spec.robot), RootJoint::Fixed).map_err(&err)?;
-        if spec.robot_home_deg.len() != robot.nq() {
-            return Err(ScenarioError::Invalid {
-                context: format!("scenario {source_name}, robot_home_deg"),
-                problem: format!(
-                    "{} values for a robot with {} joints",
-                    spec.robot_home_deg.len(),
-                    robot.nq()
-                ),
-            });
-        }
-        let robot_home = spec
-            .robot_home_deg
-            .iter()
-            .zip(&robot.joints)
-            .map(|(v, j)| match j.kind {
-                assist_model::JointKind::Prismatic => v * 1e-3,
-                assist_model::JointKind::Revolute => v.to_radians(),
-            })
-            .collect();
-        let mut objects = Vec::new();
-        let mut prefixes = Vec::new();
-        for o in &spec.objects {
-            objects.push(SceneObject {
-                name: o.name.clone(),
-                model: load_urdf_file(at(&o.urdf), RootJoint::Fixed).map_err(&err)?,
-            });
-            prefixes.push(o.frames.clone().unwrap_or_else(|| o.name.clone()));
-        }
-        let names: Vec<String> = spec.objects.iter().map(|o| o.name.clone()).collect();
-        let measured_objects = spec.objects.iter().map(|o| planar_pose(&o.pose)).collect();
-        let t = spec.table;
-        let scene = Scene {
-            subject,
-            robot,
-            t_table_robot: planar_pose(&spec.robot_base),
-            objects,
-            table: Table {
-                half_x_m: t.half_x_m,
-                half_y_m: t.half_y_m,
-                floor_z_m: t.floor_z_m,
-            },
-        };
+        let world = World::from_spec(&spec.world, source_name, calibration_dir)?;
         let graph = build_graph(&spec, source_name)?;
-        let sites = Sites::new(&scene, &prefixes, &names);
+        let sites = Sites::new(&world);
         let mut all_tasks = Vec::new();
         for (k, kf) in spec.keyframes.iter().enumerate() {
             all_tasks.push(tasks::expand(&sites, k, &kf.name, &kf.tasks)?);
@@ -264,29 +194,25 @@ impl Scenario {
         Ok(Self {
             source_name: source_name.to_owned(),
             spec,
-            scene,
+            world,
             graph,
-            measured_objects,
-            robot_home,
             tasks: all_tasks,
             interventions,
             links,
             evaluated,
-            prefixes,
-            names,
         })
     }
 
     /// Site resolution for this scenario.
     pub fn sites(&self) -> Sites<'_> {
-        Sites::new(&self.scene, &self.prefixes, &self.names)
+        Sites::new(&self.world)
     }
 
     /// `count` base poses of the person around the nominal one, uniform within the scenario's
     /// sampling ranges, reproducible from `seed` (sample i is the same for any count > i).
     pub fn sampled_bases(&self, count: usize, seed: u64) -> Vec<Pose> {
         use rand::{Rng, SeedableRng};
-        let h = &self.spec.human;
+        let h = &self.spec.world.human;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         (0..count)
             .map(|_| {
@@ -310,7 +236,7 @@ impl Scenario {
     /// The cost: weights from the scenario, the sensed posture as the preferred one (the profile's
     /// preferred joints override it), branch probabilities as keyframe weights.
     pub fn cost_model(&self, sensed: &KeyframeState) -> Result<CostModel, ScenarioError> {
-        let subject = &self.scene.subject;
+        let subject = &self.world.subject;
         let mut preferred = sensed.human_q.clone();
         for pj in &subject.profile.preferred_posture {
             let j = subject
@@ -342,14 +268,14 @@ impl Scenario {
     pub fn measured_state(&self, human_q: Vec<f64>) -> KeyframeState {
         KeyframeState {
             human_q,
-            robot_q: self.robot_home.clone(),
-            objects: self.measured_objects.clone(),
+            robot_q: self.world.robot_home.clone(),
+            objects: self.world.object_poses(),
         }
     }
 
     /// Hands holding each object per keyframe, from the grasp tasks.
     pub(crate) fn held(&self) -> Vec<Vec<Vec<Hand>>> {
-        let n_obj = self.scene.objects.len();
+        let n_obj = self.world.objects.len();
         self.spec
             .keyframes
             .iter()
@@ -357,7 +283,7 @@ impl Scenario {
                 let mut h = vec![Vec::new(); n_obj];
                 for t in &kf.tasks {
                     if let TaskSpec::Grasp { hand, object, .. } = t {
-                        if let Some(o) = self.names.iter().position(|n| n == object) {
+                        if let Some(o) = self.world.object_index(object) {
                             h[o].push(*hand);
                         }
                     }
@@ -374,7 +300,7 @@ impl Scenario {
                 hand: h,
                 object,
                 grip,
-            } if *h == hand && *object == self.names[o] => Some(*grip),
+            } if *h == hand && *object == self.world.objects[o].name => Some(*grip),
             _ => None,
         });
         let kind = match grip {

@@ -6,7 +6,7 @@ use assist_tcc::graph::{KeyframeGraph, KeyframeId};
 use assist_tcc::layout::UnknownMask;
 use assist_tcc::problem::Problem;
 use assist_tcc::rows::{RowBlock, RowKind};
-use assist_tcc::scene::Site;
+use assist_tcc::site::Site;
 use assist_tcc::state::KeyframeState;
 
 use crate::build::{BuildOptions, Built, Scenario};
@@ -28,7 +28,7 @@ impl Scenario {
         poses: &[(usize, Pose)],
     ) -> Result<Built, ScenarioError> {
         let n = self.graph.len();
-        let n_obj = self.scene.objects.len();
+        let n_obj = self.world.objects.len();
         let parent = |k: KeyframeId| self.graph.parent(k).expect("only keyframe 0 is a root");
         let order = topological_order(&self.graph);
         let held = self.held();
@@ -100,14 +100,14 @@ impl Scenario {
                 if let Some(h) = held[k][o].iter().find(|h| held[p][o].contains(h)) {
                     let hand = self.grasp_site(k, o, *h)?;
                     blocks.push(rotation_constancy(
-                        format!("{}_in_{}_hand", self.names[o], h.prefix()),
+                        format!("{}_in_{}_hand", self.world.objects[o].name, h.prefix()),
                         root,
                         hand,
                         k,
                         p,
                     ));
                 } else if !moved(k, o) {
-                    blocks.extend(pose_constancy(&self.names[o], root, k, p));
+                    blocks.extend(pose_constancy(&self.world.objects[o].name, root, k, p));
                 }
             }
         }
@@ -116,7 +116,7 @@ impl Scenario {
             for w in ks.windows(2) {
                 if !(fixed[w[0]][*o] && fixed[w[1]][*o]) {
                     blocks.extend(pose_constancy(
-                        &format!("{}_link", self.names[*o]),
+                        &format!("{}_link", self.world.objects[*o].name),
                         root,
                         w[1],
                         w[0],
@@ -142,7 +142,7 @@ impl Scenario {
                 }
             }
         }
-        let human = &self.scene.subject.model;
+        let human = &self.world.subject.model;
         let mask = UnknownMask {
             human: (0..n)
                 .map(|k| {
@@ -157,7 +157,7 @@ impl Scenario {
             objects: fixed.iter().map(|f| f.iter().map(|x| !x).collect()).collect(),
             objects_selected: selected,
         };
-        let problem = Problem::new(self.scene.clone(), self.graph.clone(), blocks, &mask);
+        let problem = Problem::new(self.world.clone(), self.graph.clone(), blocks, &mask);
         let mut states = vec![sensed.clone(); n];
         for (k, st) in states.iter_mut().enumerate() {
             for (o, v) in value[k].iter().enumerate() {

@@ -21,7 +21,10 @@ pub enum ScenarioError {
         /// The parser's message (with line and column).
         message: String,
     },
-    /// A model (subject, robot, object) failed to load.
+    /// The cell (subject, robot, objects, table) failed to load.
+    #[error(transparent)]
+    World(#[from] assist_world::WorldError),
+    /// A model lookup failed (a joint or frame name).
     #[error("scenario {source_name}: {source}")]
     Model {
         /// The file.

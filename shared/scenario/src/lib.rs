@@ -9,7 +9,6 @@
 pub mod build;
 pub mod compile;
 pub mod error;
-pub mod inputs;
 pub mod methods;
 pub mod reach;
 pub mod sensed;

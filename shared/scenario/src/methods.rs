@@ -15,7 +15,7 @@ use assist_tcc::solver::{SolverConfig, TccSolver};
 use assist_tcc::state::KeyframeState;
 use std::f64::consts::TAU;
 
-use assist_tcc::scene::Body;
+use assist_world::Body;
 use nalgebra::{Matrix3, Rotation3, Translation3, Vector3};
 
 use crate::build::{BuildOptions, Built, Scenario};

@@ -2,7 +2,7 @@
 
 use assist_model::human::profile::Hand;
 use assist_tcc::graph::KeyframeId;
-use assist_tcc::scene::Site;
+use assist_tcc::site::Site;
 use nalgebra::Vector3;
 
 use crate::error::ScenarioError;
@@ -17,7 +17,10 @@ pub fn robot_reach(
     object: usize,
     arm: Hand,
 ) -> Result<Vec<Task>, ScenarioError> {
-    let ctx = format!("intervention on \"{}\" before \"{kf_name}\"", sites.names[object]);
+    let ctx = format!(
+        "intervention on \"{}\" before \"{kf_name}\"",
+        sites.world.objects[object].name
+    );
     let mut out = Out {
         kf,
         name: kf_name,
@@ -29,7 +32,7 @@ pub fn robot_reach(
         .or_else(|_| sites.object_frame(object, "power_grasp", &ctx))?;
     let (w, ez, ey) = (Site::World, Vector3::z(), Vector3::y());
     let s10 = 10f64.to_radians().sin();
-    let name = &sites.names[object];
+    let name = &sites.world.objects[object].name;
     out.push(
         &format!("robot_reach_{name}"),
         position(tcp, target, w, XYZ),

@@ -3,7 +3,7 @@
 //! first keyframe's tasks (cane on the floor, balance, ...) with the feet or the seat kept where
 //! they were placed, minimising the deviation from the preferred posture.
 
-use assist_model::{forward_kinematics, frame_placement, update_frame_placements, Data, Pose};
+use assist_model::Pose;
 use assist_tcc::graph::KeyframeGraph;
 use assist_tcc::layout::UnknownMask;
 use assist_tcc::problem::Problem;
@@ -20,52 +20,15 @@ use crate::tasks;
 pub const SENSED_MAX_ITERATIONS: usize = 400;
 
 impl Scenario {
-    /// The neutral posture with the pelvis at `base` (x, y and heading; z is found from the floor or
-    /// the seat), locked joints at their angles.
-    pub fn placed_posture(&self, base: &Pose) -> Result<Vec<f64>, ScenarioError> {
-        let model = &self.scene.subject.model;
-        let err = |source| ScenarioError::Model {
-            source_name: self.source_name.clone(),
-            source,
-        };
-        let mut q = model.neutral_configuration();
-        let (roll, pitch, yaw) = base.rotation.euler_angles();
-        for (name, v) in [
-            ("base_px", base.translation.x),
-            ("base_py", base.translation.y),
-            ("base_pz", 0.0),
-            ("base_rz", yaw),
-            ("base_ry", pitch),
-            ("base_rx", roll),
-        ] {
-            q[model.joint_id(name).map_err(err)?] = v;
-        }
-        let mut data = Data::new(model);
-        forward_kinematics(model, &mut data, &q).map_err(err)?;
-        update_frame_placements(model, &mut data);
-        let z_of = |data: &Data, name: &str| -> Result<f64, ScenarioError> {
-            Ok(frame_placement(model, data, model.frame_id(name).map_err(err)?)
-                .translation
-                .z)
-        };
-        let floor = self.scene.table.floor_z_m;
-        let shift = match &self.scene.subject.profile.wheelchair {
-            Some(w) if self.seated() => floor + w.seat_height_m - z_of(&data, "seat_contact")?,
-            _ => floor - z_of(&data, "l_sole")?.min(z_of(&data, "r_sole")?),
-        };
-        q[model.joint_id("base_pz").map_err(err)?] = shift;
-        Ok(q)
-    }
-
     /// Solves the sensed posture for a pelvis at `base`; the returned state holds the measured
     /// objects and the robot at home.
     pub fn sensed_state(&self, base: &Pose) -> Result<KeyframeState, ScenarioError> {
-        let placed = self.measured_state(self.placed_posture(base)?);
+        let placed = self.measured_state(self.world.placed_posture(base, self.seated())?);
         // The feet (or the seat) stay where the subject was placed; every other task is solved,
         // minimising the deviation from the subject's preferred posture.
         let mut cost = self.cost_model(&placed)?;
         cost.keyframe_weight = vec![0.0, 1.0];
-        let subject_preferred = self.scene.subject.preferred_q.clone();
+        let subject_preferred = self.world.subject.preferred_q.clone();
         cost.ergonomic = cost.ergonomic.with_preferred_posture(&subject_preferred);
         let mut solver = self.first_keyframe_solver(&placed, true, cost)?;
         let report = solver
@@ -121,7 +84,7 @@ impl Scenario {
                 blocks.extend(at_sensed.into_iter().map(|t| t.block));
             }
         }
-        let model = &self.scene.subject.model;
+        let model = &self.world.subject.model;
         let mask = UnknownMask {
             human: vec![
                 vec![false; model.nq()],
@@ -132,10 +95,10 @@ impl Scenario {
                     .collect(),
             ],
             robot: vec![false; 2],
-            objects: vec![vec![false; self.scene.objects.len()]; 2],
-            objects_selected: vec![vec![false; self.scene.objects.len()]; 2],
+            objects: vec![vec![false; self.world.objects.len()]; 2],
+            objects_selected: vec![vec![false; self.world.objects.len()]; 2],
         };
-        let problem = Problem::new(self.scene.clone(), graph, blocks, &mask);
+        let problem = Problem::new(self.world.clone(), graph, blocks, &mask);
         let states = vec![start.clone(), start.clone()];
         TccSolver::new(problem, cost, states, SolverConfig::default())
             .map_err(|e| self.sensed_error(e.to_string()))

@@ -1,19 +1,16 @@
 //! Name resolution of the sites a scenario refers to: human, robot and object frames, the cane tip.
 
 use assist_model::human::profile::Hand;
-use assist_tcc::scene::{Body, Scene, Site};
+use assist_tcc::site::Site;
+use assist_world::{Body, World};
 use nalgebra::Vector3;
 
 use crate::error::ScenarioError;
 
 /// Name resolution of sites for one scenario.
 pub struct Sites<'a> {
-    /// The scene.
-    pub scene: &'a Scene,
-    /// URDF frame prefix per object.
-    pub prefixes: &'a [String],
-    /// Object names as the scenario calls them.
-    pub names: &'a [String],
+    /// The cell.
+    pub world: &'a World,
     /// The cane: hand, length from the power grasp to the tip (m), support force (N).
     pub cane: Option<(Hand, f64, f64)>,
     /// Seat height above the floor, m (None without a wheelchair).
@@ -21,13 +18,11 @@ pub struct Sites<'a> {
 }
 
 impl<'a> Sites<'a> {
-    /// Sites of `scene`, with the cane and the seat of its subject's profile.
-    pub fn new(scene: &'a Scene, prefixes: &'a [String], names: &'a [String]) -> Self {
-        let profile = &scene.subject.profile;
+    /// Sites of `world`, with the cane and the seat of its subject's profile.
+    pub fn new(world: &'a World) -> Self {
+        let profile = &world.subject.profile;
         Self {
-            scene,
-            prefixes,
-            names,
+            world,
             cane: profile
                 .cane
                 .as_ref()
@@ -37,7 +32,7 @@ impl<'a> Sites<'a> {
     }
 
     fn frame(&self, body: Body, name: &str, context: &str) -> Result<Site, ScenarioError> {
-        let model = self.scene.model(body);
+        let model = self.world.model(body);
         model
             .frame_id(name)
             .map(|f| Site::frame(body, f))
@@ -50,9 +45,8 @@ impl<'a> Sites<'a> {
 
     /// Index of an object by its scenario name.
     pub fn object(&self, name: &str, context: &str) -> Result<usize, ScenarioError> {
-        self.names
-            .iter()
-            .position(|n| n == name)
+        self.world
+            .object_index(name)
             .ok_or_else(|| ScenarioError::UnknownName {
                 what: "object",
                 name: name.to_owned(),
@@ -62,10 +56,11 @@ impl<'a> Sites<'a> {
 
     /// An object's frame `<prefix>_<suffix>` (or the root for an empty suffix).
     pub fn object_frame(&self, o: usize, suffix: &str, context: &str) -> Result<Site, ScenarioError> {
+        let prefix = &self.world.objects[o].frames;
         let name = if suffix.is_empty() {
-            self.prefixes[o].clone()
+            prefix.clone()
         } else {
-            format!("{}_{suffix}", self.prefixes[o])
+            format!("{prefix}_{suffix}")
         };
         self.frame(Body::Object(o), &name, context)
     }

@@ -1,41 +1,46 @@
-//! The scenario file (`calibration/scenarios/*.toml`), as parsed. Every table rejects unknown keys.
+//! The scenario file (`calibration/scenarios/*.toml`), as parsed: the cell ([`WorldSpec`], the keys
+//! of [`WORLD_KEYS`]) and the tasks (the keys of [`TASK_KEYS`]). Every table rejects unknown keys.
 //! Lengths are metres, angles degrees, positions in the table frame (origin at the centre of the
 //! table top, z up, x along the long side, the person on the −x side facing +x).
 
 use serde::Deserialize;
 
 use assist_model::human::profile::Hand;
+pub use assist_world::spec::{HumanSpec, ObjectSpec, PlanarPose, TableSpec, WorldSpec, WORLD_KEYS};
 
-/// A whole scenario.
+use crate::error::ScenarioError;
+
+/// The top-level keys of a scenario file that describe its tasks (the others, [`WORLD_KEYS`],
+/// describe the cell). Keep in step with [`ScenarioSpec`]'s fields.
+pub const TASK_KEYS: [&str; 9] = [
+    "name",
+    "description",
+    "hand_load_kg",
+    "head_load_kg",
+    "cost",
+    "keyframe",
+    "intervention",
+    "link",
+    "evaluate",
+];
+
+/// A whole scenario: the cell ([`WorldSpec`], read by [`assist_world`]) and the tasks.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct ScenarioSpec {
+    /// The cell: subject, robot and its placement, table, person, objects.
+    #[serde(skip)]
+    pub world: WorldSpec,
     /// Short name, e.g. `linear_pour`.
     pub name: String,
     /// One line for people.
     #[serde(default)]
     pub description: String,
-    /// Subject profile, relative to the calibration folder.
-    pub subject: String,
-    /// Robot URDF, relative to the calibration folder.
-    pub robot: String,
-    /// Robot base (torso) pose in the table frame.
-    pub robot_base: PlanarPose,
-    /// Robot configuration while it is not intervening (deg; prismatic fingers in mm).
-    pub robot_home_deg: Vec<f64>,
     /// Load held at the right hand for the static-effort term, kg.
     pub hand_load_kg: f64,
     /// Load at the head's centre of mass for the spine-loading term, kg.
     pub head_load_kg: f64,
     /// Weights of the secondary cost.
     pub cost: CostSpec,
-    /// The table.
-    pub table: TableSpec,
-    /// Nominal pose of the person (pelvis), and how the study samples it.
-    pub human: HumanSpec,
-    /// Movable objects with their measured poses.
-    #[serde(rename = "object")]
-    pub objects: Vec<ObjectSpec>,
     /// Keyframes; the first is the sensed present (its tasks shape the sensed posture).
     #[serde(rename = "keyframe")]
     pub keyframes: Vec<KeyframeSpec>,
@@ -51,15 +56,33 @@ pub struct ScenarioSpec {
     pub evaluate: Vec<String>,
 }
 
-/// A position on the table frame with a yaw about z.
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct PlanarPose {
-    /// Position, m.
-    pub xyz_m: [f64; 3],
-    /// Rotation about z, deg.
-    #[serde(default)]
-    pub yaw_deg: f64,
+impl ScenarioSpec {
+    /// Parses scenario text (`source_name` names it in errors): the cell and the tasks, each with the
+    /// parser's line and column on a mistake; a top-level key that is neither is refused.
+    pub fn from_toml(text: &str, source_name: &str) -> Result<Self, ScenarioError> {
+        let parse = |message: String| ScenarioError::Parse {
+            source_name: source_name.to_owned(),
+            message,
+        };
+        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| parse(e.to_string()))?;
+        if let Some(key) = table
+            .keys()
+            .find(|k| !TASK_KEYS.contains(&k.as_str()) && !WORLD_KEYS.contains(&k.as_str()))
+        {
+            return Err(parse(format!(
+                "unknown field `{key}`, expected one of {}",
+                TASK_KEYS
+                    .iter()
+                    .chain(&WORLD_KEYS)
+                    .map(|k| format!("`{k}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+        let mut spec: ScenarioSpec = toml::from_str(text).map_err(|e| parse(e.to_string()))?;
+        spec.world = WorldSpec::from_toml(text, source_name)?;
+        Ok(spec)
+    }
 }
 
 /// Weights of c = w₁ c₁ + w₂ c₂.
@@ -72,45 +95,6 @@ pub struct CostSpec {
     pub ergonomic: f64,
     /// Weight of the human joint-limit barrier inside c₁.
     pub barrier: f64,
-}
-
-/// The table top.
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct TableSpec {
-    /// Half extent along x, m.
-    pub half_x_m: f64,
-    /// Half extent along y, m.
-    pub half_y_m: f64,
-    /// Floor height (negative: below the top), m.
-    pub floor_z_m: f64,
-}
-
-/// The person's placement.
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct HumanSpec {
-    /// Pelvis position (x, y; z is found from the floor or the seat) and heading.
-    pub base: PlanarPose,
-    /// Study sampling: uniform offsets within ± this many metres in x and y.
-    pub sample_position_m: f64,
-    /// Study sampling: uniform heading offset within ± this many degrees.
-    pub sample_yaw_deg: f64,
-}
-
-/// A movable object.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct ObjectSpec {
-    /// Name used by tasks (may differ from the URDF's, e.g. a `milk` carton modelled as a bottle).
-    pub name: String,
-    /// URDF, relative to the calibration folder.
-    pub urdf: String,
-    /// Frame name prefix in the URDF (`bottle` for `bottle_grasp`); defaults to `name`.
-    #[serde(default)]
-    pub frames: Option<String>,
-    /// Measured pose of the root frame.
-    pub pose: PlanarPose,
 }
 
 /// One keyframe.

@@ -14,9 +14,10 @@ use assist_tcc::kinematics::KinematicsCache;
 use assist_tcc::layout::UnknownMask;
 use assist_tcc::problem::Problem;
 use assist_tcc::rows::{RowBlock, RowKind};
-use assist_tcc::scene::{Body, Site};
+use assist_tcc::site::Site;
 use assist_tcc::solver::max_error_ratio;
 use assist_tcc::state::{apply_step, KeyframeState};
+use assist_world::Body;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use rand::{Rng, SeedableRng};
 
@@ -25,7 +26,7 @@ use rand::{Rng, SeedableRng};
 /// Algorithm 1, as the task in keyframe 3 plus constancies 1–2 and 2–3.
 fn problems() -> (Problem, Problem, Vec<KeyframeState>) {
     let scn = common::load("linear_pour");
-    let scene = scn.scene.clone();
+    let scene = scn.world.clone();
     let human = &scene.subject.model;
     let hand = Site::frame(Body::Human, human.frame_id("r_power_grasp").unwrap());
     let sole = Site::frame(Body::Human, human.frame_id("l_sole").unwrap());
@@ -63,7 +64,10 @@ fn problems() -> (Problem, Problem, Vec<KeyframeState>) {
         objects: vec![vec![false; n_obj]; 4],
         objects_selected: vec![vec![false; n_obj]; 4],
     };
-    let q0 = scn.placed_posture(&scn.sampled_bases(1, 7)[0]).unwrap();
+    let q0 = scn
+        .world
+        .placed_posture(&scn.sampled_bases(1, 7)[0], false)
+        .unwrap();
     let states = vec![scn.measured_state(q0); 4];
     (
         Problem::new(scene.clone(), graph.clone(), plain, &mask),
@@ -73,8 +77,8 @@ fn problems() -> (Problem, Problem, Vec<KeyframeState>) {
 }
 
 fn dense_jacobian(problem: &Problem, states: &[KeyframeState]) -> (DMatrix<f64>, f64) {
-    let mut kin = KinematicsCache::new(&problem.scene, states.len());
-    kin.update(&problem.scene, states).unwrap();
+    let mut kin = KinematicsCache::new(&problem.world, states.len());
+    kin.update(&problem.world, states).unwrap();
     let mut values = problem.row_values();
     let mut jac = problem.jacobian();
     let mut ws = problem.workspace();
@@ -131,10 +135,10 @@ fn relative(
     object: usize,
     hand: &str,
 ) -> (Vector3<f64>, Matrix3<f64>) {
-    let p = solver.problem.scene.subject.model.frame_id(hand).unwrap();
+    let p = solver.problem().world.subject.model.frame_id(hand).unwrap();
     let kin = solver.kinematics();
     let site = Site::frame(Body::Human, p);
-    let (ph, rh) = kin.site_pose(&solver.problem.scene, k, &site);
+    let (ph, rh) = kin.site_pose(&solver.problem().world, k, &site);
     let o = &solver.states()[k].objects[object];
     (
         rh.transpose() * (o.translation.vector - ph),

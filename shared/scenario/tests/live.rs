@@ -19,7 +19,7 @@ fn the_live_variant_changes_only_what_it_says() {
     assert_eq!(pick(&live).len(), pick(&base).len() + 1);
     assert_eq!(pick(&live)[..pick(&base).len()], pick(&base)[..]);
     assert_eq!(live.spec.keyframes[2..], base.spec.keyframes[2..]);
-    assert_eq!(live.spec.objects, base.spec.objects);
+    assert_eq!(live.spec.world, base.spec.world);
 }
 
 #[test]
@@ -50,9 +50,9 @@ fn a_variant_naming_an_unknown_keyframe_or_extending_a_variant_is_refused() {
 #[test]
 fn a_measured_posture_off_the_floor_is_projected_and_the_prediction_is_feasible_again() {
     let scn = common::load("linear_pour_live");
-    let base = assist_scenario::build::planar_pose(&scn.spec.human.base);
+    let base = scn.world.t_table_pelvis;
     let sensed = scn.sensed_state(&base).unwrap();
-    let model = &scn.scene.subject.model;
+    let model = &scn.world.subject.model;
     // A retargeted skeleton: 3 cm above the floor, 4 cm off in x, every joint a little off.
     let mut measured = sensed.clone();
     measured.human_q[model.joint_id("base_pz").unwrap()] += 0.03;

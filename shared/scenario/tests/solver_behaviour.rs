@@ -25,10 +25,10 @@ fn secondary_step_lies_in_the_null_space_of_the_active_rows() {
             let mut solver =
                 TccSolver::new(built.problem, built.cost, built.states, SolverConfig::default()).unwrap();
             while solver.iterate().unwrap().max_error_ratio > 1.0 {}
-            let problem = &solver.problem;
+            let problem = &solver.problem();
             let states = solver.states();
-            let mut kin = KinematicsCache::new(&problem.scene, states.len());
-            kin.update(&problem.scene, states).unwrap();
+            let mut kin = KinematicsCache::new(&problem.world, states.len());
+            kin.update(&problem.world, states).unwrap();
             let mut values = problem.row_values();
             let mut jac = problem.jacobian();
             problem.evaluate(
@@ -38,9 +38,11 @@ fn secondary_step_lies_in_the_null_space_of_the_active_rows() {
                 Some(&mut jac),
                 &mut problem.workspace(),
             );
-            let mut cd = solver.cost.data(problem);
+            let mut cd = solver.cost().data(problem);
             let mut g = vec![0.0; problem.layout.n()];
-            solver.cost.evaluate(problem, &kin, states, &mut cd, Some(&mut g));
+            solver
+                .cost()
+                .evaluate(problem, &kin, states, &mut cd, Some(&mut g));
             let metric: Vec<f64> = problem
                 .layout
                 .metric
@@ -95,13 +97,13 @@ fn cost_gradient_matches_finite_differences() {
     for _ in 0..15 {
         solver.iterate().unwrap();
     }
-    let (problem, cost) = (&solver.problem, &solver.cost);
+    let (problem, cost) = (&solver.problem(), &solver.cost());
     let states = solver.states().to_vec();
-    let mut kin = KinematicsCache::new(&problem.scene, states.len());
+    let mut kin = KinematicsCache::new(&problem.world, states.len());
     let mut cd = cost.data(problem);
     let n = problem.layout.n();
     let mut g = vec![0.0; n];
-    kin.update(&problem.scene, &states).unwrap();
+    kin.update(&problem.world, &states).unwrap();
     cost.evaluate(problem, &kin, &states, &mut cd, Some(&mut g));
     let h = 1e-6;
     let mut worst: f64 = 0.0;
@@ -111,7 +113,7 @@ fn cost_gradient_matches_finite_differences() {
             let mut dx = vec![0.0; n];
             dx[c] = s;
             apply_step(&mut st, &problem.layout, &dx);
-            kin.update(&problem.scene, &st).unwrap();
+            kin.update(&problem.world, &st).unwrap();
             cost.evaluate(problem, &kin, &st, &mut cd, None).total
         };
         let fd = (value(h) - value(-h)) / (2.0 * h);
@@ -448,7 +450,7 @@ fn held_joints_keep_one_value_along_the_chain() {
         TccSolver::new(built.problem, built.cost, built.states, SolverConfig::default()).unwrap();
     let r = solver.solve(common::MAX_ITERATIONS).unwrap();
     assert!(r.max_error_ratio <= 1.0);
-    let model = &scn.scene.subject.model;
+    let model = &scn.world.subject.model;
     // The grasp of the bottle stands in keyframes 1, 2, 3: the joints are one value there.
     for name in ["neck_rotation", "r_wrist_deviation"] {
         let j = model.joint_id(name).unwrap();

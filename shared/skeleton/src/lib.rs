@@ -4,10 +4,12 @@
 //! - [`recording`]: the lenient offline_processor JSON parser (mm → m, skipped frames counted,
 //!   timestamp gaps, body selection);
 //! - [`retarget`]: Kinect joints → model frames, segment scaling, per-frame weighted IK;
-//! - [`orientation`]: the Kinect joint orientations as fit terms (offsets calibrated per recording);
+//! - [`orientation`]: the Kinect joint orientations as fit terms; [`calibration`]: their offsets,
+//!   calibrated per recording or on a live stream's first bodies;
 //! - [`camera`]: the depth camera's pose in the table frame (`calibration/kinect.toml`);
 //! - [`synthetic`]: a Kinect recording generated from the human model (demo and CI).
 
+pub mod calibration;
 pub mod camera;
 pub mod joints;
 pub mod orientation;

@@ -7,6 +7,7 @@
 use assist_model::human::generator::SegmentScale;
 use assist_model::human::profile::SubjectProfile;
 use assist_model::{forward_kinematics, frame_jacobian, frame_placement, FrameId, Model, Pose};
+use assist_stats::quantile_of;
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Point3, UnitQuaternion, Vector3};
 
 use crate::joints::{joint_index, JOINT_COUNT};
@@ -388,24 +389,21 @@ pub fn segment_ratios(model: &Model, bodies: &[&Body]) -> Result<Vec<f64>, Skele
             - frame_placement(model, &data, fb).translation.vector)
             .norm();
         let (ia, ib) = (joint_index(a).expect("joint"), joint_index(b).expect("joint"));
-        let mut lens: Vec<f64> = bodies
+        let lens: Vec<f64> = bodies
             .iter()
             .map(|b| (b.positions_m[ia] - b.positions_m[ib]).norm())
             .collect();
         if lens.is_empty() {
             return Err(SkeletonError::Model("no bodies to measure segments on".into()));
         }
-        lens.sort_by(f64::total_cmp);
-        ratios.push(lens[lens.len() / 2] / model_len);
+        ratios.push(quantile_of(&lens, 0.5) / model_len);
     }
     Ok(ratios)
 }
 
 /// The median of [`segment_ratios`]: the factor by which to scale the subject's stature.
 pub fn segment_scale(model: &Model, bodies: &[&Body]) -> Result<f64, SkeletonError> {
-    let mut ratios = segment_ratios(model, bodies)?;
-    ratios.sort_by(f64::total_cmp);
-    Ok(ratios[ratios.len() / 2])
+    Ok(quantile_of(&segment_ratios(model, bodies)?, 0.5))
 }
 
 /// Per-segment factors are kept within this band around the stature's (a recording with a bad
@@ -449,9 +447,7 @@ pub fn fit_subject(
     let mut fitted = profile.clone();
     if !bodies.is_empty() {
         let r = segment_ratios(&build(profile.clone())?.model, bodies)?;
-        let mut sorted = r.clone();
-        sorted.sort_by(f64::total_cmp);
-        let overall = sorted[sorted.len() / 2];
+        let overall = quantile_of(&r, 0.5);
         let (lo, hi) = SEGMENT_FACTOR_RANGE;
         let f = |x: f64| (x / overall).clamp(lo, hi);
         fitted.height_m *= overall;

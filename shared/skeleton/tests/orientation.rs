@@ -12,10 +12,9 @@ mod data_support;
 
 use assist_model::human::profile::SubjectProfile;
 use assist_model::{Data, Model};
+use assist_skeleton::calibration::{calibrate, calibrate_targets};
 use assist_skeleton::camera::KinectCalibration;
-use assist_skeleton::orientation::{
-    calibrate, calibrate_targets, DEFAULT_WEIGHT_M_PER_RAD, HEAD_TARGET, ORIENTATION_TARGETS,
-};
+use assist_skeleton::orientation::{DEFAULT_WEIGHT_M_PER_RAD, HEAD_TARGET, ORIENTATION_TARGETS};
 use assist_skeleton::recording::{Body, Recording};
 use assist_skeleton::retarget::{fitted_subject_model, Retargeter};
 use assist_skeleton::synthetic::synthesize;
@@ -52,9 +51,7 @@ fn fit_all(r: &Retargeter, bodies: &[&Body]) -> Pass {
 }
 
 fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    assist_stats::quantile_of(v, 0.5)
 }
 
 fn rms(v: impl Iterator<Item = f64>) -> f64 {
@@ -305,7 +302,7 @@ fn thumb_error_deg(r: &Retargeter, bodies: &[&Body], pass: &Pass, side: &str) ->
 
 #[test]
 fn a_live_stream_gets_its_orientation_terms_after_the_calibration_window() {
-    use assist_skeleton::orientation::{LiveCalibration, CALIBRATION_BODIES};
+    use assist_skeleton::calibration::{LiveCalibration, CALIBRATION_BODIES};
     let (model, cam, q0) = data_support::nominal_subject_standing();
     let mut q1 = q0.clone();
     q1[model.joint_id("r_pronation").unwrap()] = 0.6;

@@ -5,6 +5,7 @@ mod data_support;
 
 use assist_skeleton::joints::{joint_index, JOINT_COUNT, PARENTS};
 use assist_skeleton::recording::Recording;
+use assist_stats::quantile_of;
 
 fn body_json(id: u32, joints: usize, x_mm: f64) -> String {
     let pos: Vec<String> = (0..joints)
@@ -116,7 +117,6 @@ fn residuals(
         let fit = r.fit(b, &mut q, data).unwrap();
         all.extend(fit.residual_m.iter().copied().filter(|x| x.is_finite()));
     }
-    all.sort_by(f64::total_cmp);
     (all, q)
 }
 
@@ -141,7 +141,7 @@ fn the_real_excerpt_parses_and_retargets() {
     let r = assist_skeleton::retarget::Retargeter::new(model, cam.t_table_camera()).unwrap();
     let mut data = assist_model::Data::new(r.model());
     let (all, _) = residuals(&r, &bodies, &mut data);
-    let (median, p95) = (all[all.len() / 2], all[all.len() * 95 / 100]);
+    let (median, p95) = (quantile_of(&all, 0.5), quantile_of(&all, 0.95));
     eprintln!(
         "excerpt: stature {:.3} m, residual median {:.1} mm, p95 {:.1} mm",
         stature_m,
@@ -155,7 +155,7 @@ fn the_real_excerpt_parses_and_retargets() {
     let r0 = assist_skeleton::retarget::Retargeter::new(stature_only.model, cam.t_table_camera()).unwrap();
     let mut data0 = assist_model::Data::new(r0.model());
     let (all0, _) = residuals(&r0, &bodies, &mut data0);
-    let (median0, p95_0) = (all0[all0.len() / 2], all0[all0.len() * 95 / 100]);
+    let (median0, p95_0) = (quantile_of(&all0, 0.5), quantile_of(&all0, 0.95));
     eprintln!(
         "excerpt, stature only: residual median {:.1} mm, p95 {:.1} mm",
         median0 * 1e3,
@@ -204,7 +204,7 @@ fn a_synthetic_recording_of_the_model_retargets_onto_the_model() {
     let r = Retargeter::new(model, cam.t_table_camera()).unwrap();
     let mut data = assist_model::Data::new(r.model());
     let (all, q) = residuals(&r, &bodies, &mut data);
-    let median = all[all.len() / 2];
+    let median = quantile_of(&all, 0.5);
     eprintln!(
         "synthetic: scale {scale:.4}, residual median {:.1} mm (noise 5 mm per axis)",
         median * 1e3

@@ -43,7 +43,7 @@ impl Metrics {
 
 /// Metrics of keyframe `k` of the solver's solution.
 pub fn keyframe_metrics(scn: &Scenario, solver: &TccSolver, k: usize) -> Result<Metrics, String> {
-    let model = &scn.scene.subject.model;
+    let model = &scn.world.subject.model;
     let q = &solver.states()[k].human_q;
     let mut data = Data::new(model);
     forward_kinematics(model, &mut data, q).map_err(|e| e.to_string())?;
@@ -51,12 +51,12 @@ pub fn keyframe_metrics(scn: &Scenario, solver: &TccSolver, k: usize) -> Result<
     let context = PostureContext {
         sitting: scn.seated(),
         // A cane user leans on the cane with that arm.
-        left_arm_supported: scn.scene.subject.profile.cane.is_some(),
+        left_arm_supported: scn.world.subject.profile.cane.is_some(),
         ..PostureContext::default()
     };
     let reba = reba_score(model, &data, &context, &RebaConfig::default()).map_err(|e| e.to_string())?;
-    let mut od = solver.cost.ergonomic.data(model);
-    let terms = solver.cost.ergonomic.evaluate(model, &data, q, &mut od, None);
+    let mut od = solver.cost().ergonomic.data(model);
+    let terms = solver.cost().ergonomic.evaluate(model, &data, q, &mut od, None);
     let violation = model
         .joints
         .iter()

@@ -81,7 +81,7 @@ fn draw_panel<DB: DrawingBackend>(
     caption: &str,
 ) -> Result<(), String> {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    let t = scn.scene.table;
+    let t = scn.world.table;
     let (h0, h1) = match view {
         View::Side => (-1.3, 1.0),
         View::Front => (-0.9, 0.9),
@@ -112,7 +112,7 @@ fn draw_panel<DB: DrawingBackend>(
         )
         .map_err(e)?;
     let kin = &solver.kinematics().keyframes[k];
-    let scene = &scn.scene;
+    let scene = &scn.world;
     chart
         .draw_series(
             skeleton(&scene.robot, &kin.robot)
@@ -175,7 +175,7 @@ fn draw<DB: DrawingBackend>(
     top.titled(title, ("sans-serif", 18)).map_err(|e| e.to_string())?;
     let cells = body.split_evenly((2, keyframes.len()));
     for (c, &k) in keyframes.iter().enumerate() {
-        let name = &solver.problem.graph.keyframes()[k].name;
+        let name = &solver.problem().graph.keyframes()[k].name;
         draw_panel(&cells[c], scn, solver, k, View::Side, &format!("{name} (side)"))?;
         draw_panel(
             &cells[keyframes.len() + c],

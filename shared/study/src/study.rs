@@ -227,10 +227,10 @@ pub fn personalised(
     let mut out = Vec::new();
     for subject in subjects {
         let mut spec = base.spec.clone();
-        spec.subject = format!("subjects/{subject}.toml");
+        spec.world.subject = format!("subjects/{subject}.toml");
         spec.name = format!("{}_{subject}", base.spec.name);
         let scn = Scenario::from_spec(spec, &format!("{} with {subject}", base.source_name), calibration)?;
-        let pose = assist_scenario::build::planar_pose(&scn.spec.human.base);
+        let pose = scn.world.t_table_pelvis;
         let sensed = scn.sensed_state(&pose)?;
         let outcome = scn.solve_method(&sensed, Method::Coupled, &MethodConfig::default())?;
         let metrics = solution_metrics(&scn, &outcome.solver).map_err(StudyError::Metric)?;
@@ -257,9 +257,9 @@ pub struct DivergentReport {
 
 /// Sum of the weighted ergonomic terms over the keyframes of `branch`.
 fn branch_c2(solver: &TccSolver, branch: u32) -> f64 {
-    let weights = &solver.cost.ergonomic.weights;
+    let weights = &solver.cost().ergonomic.weights;
     solver
-        .problem
+        .problem()
         .graph
         .keyframes()
         .iter()
@@ -273,7 +273,7 @@ fn branch_c2(solver: &TccSolver, branch: u32) -> f64 {
 /// Runs the coupled tree and the divergent tree at the nominal base pose, then evaluates both
 /// branches with the mug at each candidate pose.
 pub fn divergent_vs_coupled(tree: &Scenario, divergent: &Scenario) -> Result<DivergentReport, StudyError> {
-    let pose = assist_scenario::build::planar_pose(&tree.spec.human.base);
+    let pose = tree.world.t_table_pelvis;
     let sensed = tree.sensed_state(&pose)?;
     let coupled = tree.solve_method(&sensed, Method::Coupled, &MethodConfig::default())?;
     let div = divergent.solve_method(&sensed, Method::Coupled, &MethodConfig::default())?;

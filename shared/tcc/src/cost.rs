@@ -12,8 +12,8 @@ use assist_ergonomics::objectives::{
 
 use crate::kinematics::KinematicsCache;
 use crate::problem::Problem;
-use crate::scene::Body;
 use crate::state::KeyframeState;
+use assist_world::Body;
 
 /// Fraction of each human joint range (centred) free of the barrier.
 pub const BARRIER_FREE_RATIO: f64 = 0.9;
@@ -63,7 +63,7 @@ pub struct CostData {
 impl CostModel {
     /// Workspace for `problem`.
     pub fn data(&self, problem: &Problem) -> CostData {
-        let model = &problem.scene.subject.model;
+        let model = &problem.world.subject.model;
         CostData {
             od: self.ergonomic.data(model),
             human_gradient: vec![0.0; model.nq()],
@@ -83,8 +83,8 @@ impl CostModel {
         mut gradient: Option<&mut [f64]>,
     ) -> CostValue {
         let layout = &problem.layout;
-        let human = &problem.scene.subject.model;
-        let robot = &problem.scene.robot;
+        let human = &problem.world.subject.model;
+        let robot = &problem.world.robot;
         if let Some(g) = gradient.as_deref_mut() {
             g.fill(0.0);
             cd.curvature.fill(0.0);

@@ -7,8 +7,9 @@ use assist_model::{
 use nalgebra::{Matrix3, Matrix3xX, Matrix6xX, Point3, Vector3};
 
 use crate::graph::KeyframeId;
-use crate::scene::{Body, Scene, Site};
+use crate::site::Site;
 use crate::state::KeyframeState;
+use assist_world::{Body, World};
 
 /// Kinematics of one keyframe.
 #[derive(Debug, Clone)]
@@ -17,7 +18,7 @@ pub struct KeyframeKinematics {
     pub human: Data,
     /// Human CoM Jacobian (3 × nq).
     pub human_com_jacobian: Matrix3xX<f64>,
-    /// Robot FK (base at `Scene::t_table_robot`).
+    /// Robot FK (base at `World::t_table_robot`).
     pub robot: Data,
     /// Object FK (root at the object's pose).
     pub objects: Vec<Data>,
@@ -32,12 +33,12 @@ pub struct KinematicsCache {
 
 impl KinematicsCache {
     /// Allocates for `n_keyframes` keyframes.
-    pub fn new(scene: &Scene, n_keyframes: usize) -> Self {
+    pub fn new(world: &World, n_keyframes: usize) -> Self {
         let one = KeyframeKinematics {
-            human: Data::new(&scene.subject.model),
-            human_com_jacobian: Matrix3xX::zeros(scene.subject.model.nq()),
-            robot: Data::new(&scene.robot),
-            objects: scene.objects.iter().map(|o| Data::new(&o.model)).collect(),
+            human: Data::new(&world.subject.model),
+            human_com_jacobian: Matrix3xX::zeros(world.subject.model.nq()),
+            robot: Data::new(&world.robot),
+            objects: world.objects.iter().map(|o| Data::new(&o.model)).collect(),
         };
         Self {
             keyframes: vec![one; n_keyframes],
@@ -45,14 +46,14 @@ impl KinematicsCache {
     }
 
     /// Recomputes every keyframe from its state.
-    pub fn update(&mut self, scene: &Scene, states: &[KeyframeState]) -> assist_model::Result<()> {
+    pub fn update(&mut self, world: &World, states: &[KeyframeState]) -> assist_model::Result<()> {
         for (kin, st) in self.keyframes.iter_mut().zip(states) {
-            let human = &scene.subject.model;
+            let human = &world.subject.model;
             forward_kinematics(human, &mut kin.human, &st.human_q)?;
             center_of_mass(human, &mut kin.human);
             center_of_mass_jacobian(human, &kin.human, &mut kin.human_com_jacobian);
-            forward_kinematics_with_base(&scene.robot, &mut kin.robot, &scene.t_table_robot, &st.robot_q)?;
-            for ((o, d), pose) in scene.objects.iter().zip(&mut kin.objects).zip(&st.objects) {
+            forward_kinematics_with_base(&world.robot, &mut kin.robot, &world.t_table_robot, &st.robot_q)?;
+            for ((o, d), pose) in world.objects.iter().zip(&mut kin.objects).zip(&st.objects) {
                 forward_kinematics_with_base(&o.model, d, pose, &[])?;
             }
         }
@@ -69,7 +70,7 @@ impl KinematicsCache {
     }
 
     /// World position (m) and orientation of a site. The centre of mass has the identity orientation.
-    pub fn site_pose(&self, scene: &Scene, kf: KeyframeId, site: &Site) -> (Vector3<f64>, Matrix3<f64>) {
+    pub fn site_pose(&self, world: &World, kf: KeyframeId, site: &Site) -> (Vector3<f64>, Matrix3<f64>) {
         match site {
             Site::World => (Vector3::zeros(), Matrix3::identity()),
             Site::HumanCom => (self.keyframes[kf].human.com_world_m, Matrix3::identity()),
@@ -78,7 +79,7 @@ impl KinematicsCache {
                 frame,
                 offset_m,
             } => {
-                let t: Pose = frame_placement(scene.model(*body), self.data(kf, *body), *frame);
+                let t: Pose = frame_placement(world.model(*body), self.data(kf, *body), *frame);
                 ((t * Point3::from(*offset_m)).coords, *t.rotation.matrix())
             }
         }
@@ -89,7 +90,7 @@ impl KinematicsCache {
     /// The centre of mass fills only the linear rows.
     pub fn site_jacobian(
         &self,
-        scene: &Scene,
+        world: &World,
         kf: KeyframeId,
         site: &Site,
         out: &mut Matrix6xX<f64>,
@@ -103,7 +104,7 @@ impl KinematicsCache {
                 Some(Body::Human)
             }
             Site::Frame { body, frame, .. } => {
-                let (p, _) = self.site_pose(scene, kf, site);
+                let (p, _) = self.site_pose(world, kf, site);
                 match body {
                     Body::Object(o) => {
                         let r = p - self.keyframes[kf].objects[*o].t_world_root.translation.vector;
@@ -115,7 +116,7 @@ impl KinematicsCache {
                         out.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-r.cross_matrix()));
                     }
                     _ => {
-                        let model = scene.model(*body);
+                        let model = world.model(*body);
                         point_jacobian(
                             model,
                             self.data(kf, *body),

@@ -7,7 +7,7 @@
 //! constants too (SOLVER.md): a projected step moves every unknown coupled to a moving one.
 
 use crate::graph::KeyframeId;
-use crate::scene::{Body, Scene};
+use assist_world::{Body, World};
 
 /// What one column is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -52,7 +52,7 @@ pub const OBJECT_ROTATION_METRIC: f64 = 0.04;
 
 impl VariableLayout {
     /// Assigns columns keyframe by keyframe (human, robot, objects). Keyframe 0 has none.
-    pub fn new(scene: &Scene, mask: &UnknownMask) -> Self {
+    pub fn new(world: &World, mask: &UnknownMask) -> Self {
         let n_kf = mask.human.len();
         let mut layout = Self {
             human: vec![Vec::new(); n_kf],
@@ -74,18 +74,18 @@ impl VariableLayout {
             }
         };
         for k in 0..n_kf {
-            let human = &scene.subject.model;
+            let human = &world.subject.model;
             for j in 0..human.nq() {
                 let col = (k > 0 && mask.human[k][j])
                     .then(|| layout.push(k, Body::Human, j, joint_metric(human, j), true));
                 layout.human[k].push(col);
             }
-            for j in 0..scene.robot.nq() {
+            for j in 0..world.robot.nq() {
                 let col = (k > 0 && mask.robot[k])
-                    .then(|| layout.push(k, Body::Robot, j, joint_metric(&scene.robot, j), false));
+                    .then(|| layout.push(k, Body::Robot, j, joint_metric(&world.robot, j), false));
                 layout.robot[k].push(col);
             }
-            for o in 0..scene.objects.len() {
+            for o in 0..world.objects.len() {
                 let col = (k > 0 && mask.objects[k][o]).then(|| {
                     let first = layout.columns.len();
                     for d in 0..6 {

@@ -2,7 +2,8 @@
 //! constancy constraints, and a hierarchical Levenberg–Marquardt iteration whose secondary
 //! (assistance) step lies in the null space of the primary (prediction) constraints.
 //!
-//! - [`graph`]: the keyframe tree; [`scene`]: bodies and sites; [`layout`]: unknowns, metric and
+//! - [`graph`]: the keyframe tree; [`site`]: points and frames on the cell's bodies
+//!   ([`assist_world::World`]); [`layout`]: unknowns, metric and
 //!   selection; [`state`]: keyframe configurations and the manifold update; [`kinematics`]: site
 //!   poses and twists; [`rows`]: constraint rows and their Jacobians; [`problem`]: assembly of the
 //!   sparse system; [`linalg`] and [`step`]: the sparse normal matrix and the hierarchical step;
@@ -20,7 +21,7 @@ pub mod measure;
 pub mod problem;
 mod release;
 pub mod rows;
-pub mod scene;
+pub mod site;
 pub mod solver;
 pub mod state;
 pub mod step;

@@ -9,14 +9,15 @@ use crate::kinematics::KinematicsCache;
 use crate::layout::{UnknownMask, VariableLayout};
 use crate::linalg::SparseRows;
 use crate::rows::{evaluate_block, BlockValue, RowBlock, RowKind};
-use crate::scene::{Body, Scene, Site};
+use crate::site::Site;
 use crate::state::KeyframeState;
+use assist_world::{Body, World};
 
 /// The problem a solver iterates on.
 #[derive(Debug, Clone)]
 pub struct Problem {
     /// Models.
-    pub scene: Scene,
+    pub world: World,
     /// Keyframes.
     pub graph: KeyframeGraph,
     /// Constraint blocks (tasks and constancies).
@@ -48,24 +49,24 @@ pub struct EvalWorkspace {
     jac_object: Matrix6xX<f64>,
 }
 
-fn body_dims(scene: &Scene, body: Body) -> usize {
+fn body_dims(world: &World, body: Body) -> usize {
     match body {
         Body::Object(_) => 6,
-        b => scene.model(b).nq(),
+        b => world.model(b).nq(),
     }
 }
 
 /// Dimensions of `body` that can move `site` (the frame's ancestor joints, all for the CoM).
-fn site_dims(scene: &Scene, site: &Site) -> Vec<usize> {
+fn site_dims(world: &World, site: &Site) -> Vec<usize> {
     match site {
         Site::World => vec![],
-        Site::HumanCom => (0..scene.subject.model.nq()).collect(),
+        Site::HumanCom => (0..world.subject.model.nq()).collect(),
         Site::Frame {
             body: Body::Object(_),
             ..
         } => (0..6).collect(),
         Site::Frame { body, frame, .. } => {
-            let model: &Model = scene.model(*body);
+            let model: &Model = world.model(*body);
             let mut dims = Vec::new();
             let mut k = model.frames[*frame].parent;
             while let Some(j) = k {
@@ -79,8 +80,8 @@ fn site_dims(scene: &Scene, site: &Site) -> Vec<usize> {
 
 impl Problem {
     /// Builds the layout from `mask` and the Jacobian pattern of `blocks`.
-    pub fn new(scene: Scene, graph: KeyframeGraph, blocks: Vec<RowBlock>, mask: &UnknownMask) -> Self {
-        let layout = VariableLayout::new(&scene, mask);
+    pub fn new(world: World, graph: KeyframeGraph, blocks: Vec<RowBlock>, mask: &UnknownMask) -> Self {
+        let layout = VariableLayout::new(&world, mask);
         let mut rows = Vec::new();
         let mut block_first_row = Vec::new();
         for b in &blocks {
@@ -91,7 +92,7 @@ impl Problem {
                 for site in b.kind.sites() {
                     if let Some(body) = site.body() {
                         cols.extend(
-                            site_dims(&scene, &site)
+                            site_dims(&world, &site)
                                 .into_iter()
                                 .filter_map(|d| layout.col(kf, body, d)),
                         );
@@ -107,7 +108,7 @@ impl Problem {
         }
         let pattern = SparseRows::from_pattern(layout.n(), &rows);
         Self {
-            scene,
+            world,
             graph,
             blocks,
             layout,
@@ -131,8 +132,8 @@ impl Problem {
         let n = self.layout.n();
         EvalWorkspace {
             dense: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
-            jac_human: Matrix6xX::zeros(self.scene.subject.model.nq()),
-            jac_robot: Matrix6xX::zeros(self.scene.robot.nq()),
+            jac_human: Matrix6xX::zeros(self.world.subject.model.nq()),
+            jac_robot: Matrix6xX::zeros(self.world.robot.nq()),
             jac_object: Matrix6xX::zeros(6),
         }
     }
@@ -147,7 +148,7 @@ impl Problem {
         ws: &mut EvalWorkspace,
     ) {
         for (bi, block) in self.blocks.iter().enumerate() {
-            let bv: BlockValue = evaluate_block(block, &self.scene, kin, states);
+            let bv: BlockValue = evaluate_block(block, &self.world, kin, states);
             let first = self.block_first_row[bi];
             let dims = block.kind.dims();
             for r in 0..dims {
@@ -184,8 +185,8 @@ impl Problem {
                 Body::Robot => &mut ws.jac_robot,
                 Body::Object(_) => &mut ws.jac_object,
             };
-            kin.site_jacobian(&self.scene, term.keyframe, &term.site, jac);
-            for d in 0..body_dims(&self.scene, body) {
+            kin.site_jacobian(&self.world, term.keyframe, &term.site, jac);
+            for d in 0..body_dims(&self.world, body) {
                 if let Some(col) = self.layout.col(term.keyframe, body, d) {
                     let jc = jac.column(d);
                     for r in 0..dims {

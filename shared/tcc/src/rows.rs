@@ -9,8 +9,9 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::graph::KeyframeId;
 use crate::kinematics::KinematicsCache;
-use crate::scene::{Body, Scene, Site};
+use crate::site::Site;
 use crate::state::KeyframeState;
+use assist_world::{Body, World};
 
 /// What a row block measures (at one keyframe).
 #[derive(Debug, Clone, PartialEq)]
@@ -225,14 +226,14 @@ fn vee_asym(m: &Matrix3<f64>) -> Vector3<f64> {
 /// accumulating into `out`.
 fn evaluate_kind(
     kind: &RowKind,
-    scene: &Scene,
+    world: &World,
     kin: &KinematicsCache,
     states: &[KeyframeState],
     kf: KeyframeId,
     sign: f64,
     out: &mut BlockValue,
 ) {
-    let pose = |s: &Site| kin.site_pose(scene, kf, s);
+    let pose = |s: &Site| kin.site_pose(world, kf, s);
     match kind {
         RowKind::Position { a, b, frame, axes } => {
             let ((pa, _), (pb, _), (_, rf)) = (pose(a), pose(b), pose(frame));
@@ -301,7 +302,7 @@ fn evaluate_kind(
             feet,
             cane_force_n,
         } => {
-            let w = scene.subject.model.total_mass_kg() * 9.81;
+            let w = world.subject.model.total_mass_kg() * 9.81;
             let f = *cane_force_n;
             let (c, tip, l, r) = (
                 pose(&Site::HumanCom).0,
@@ -327,7 +328,7 @@ fn evaluate_kind(
 /// Value and Jacobian terms of a block.
 pub fn evaluate_block(
     block: &RowBlock,
-    scene: &Scene,
+    world: &World,
     kin: &KinematicsCache,
     states: &[KeyframeState],
 ) -> BlockValue {
@@ -335,8 +336,8 @@ pub fn evaluate_block(
     if let RowKind::RelativeRotation { a, b } = &block.kind {
         let j = block.other.expect("a relative rotation is a constancy block");
         let i = block.keyframe;
-        let (ra_i, rb_i) = (kin.site_pose(scene, i, a).1, kin.site_pose(scene, i, b).1);
-        let (ra_j, rb_j) = (kin.site_pose(scene, j, a).1, kin.site_pose(scene, j, b).1);
+        let (ra_i, rb_i) = (kin.site_pose(world, i, a).1, kin.site_pose(world, i, b).1);
+        let (ra_j, rb_j) = (kin.site_pose(world, j, a).1, kin.site_pose(world, j, b).1);
         let (rel_i, rel_j) = (rb_i.transpose() * ra_i, rb_j.transpose() * ra_j);
         let m = rel_i * rel_j.transpose();
         let y = vee_asym(&m);
@@ -357,9 +358,9 @@ pub fn evaluate_block(
         out.push(j, *b, ang(&rows(&-cj)));
         return out;
     }
-    evaluate_kind(&block.kind, scene, kin, states, block.keyframe, 1.0, &mut out);
+    evaluate_kind(&block.kind, world, kin, states, block.keyframe, 1.0, &mut out);
     if let Some(j) = block.other {
-        evaluate_kind(&block.kind, scene, kin, states, j, -1.0, &mut out);
+        evaluate_kind(&block.kind, world, kin, states, j, -1.0, &mut out);
     }
     out
 }

@@ -4,7 +4,7 @@ use assist_model::Pose;
 use nalgebra::{Rotation3, Translation3, Vector3};
 
 use crate::layout::VariableLayout;
-use crate::scene::Body;
+use assist_world::Body;
 
 /// One keyframe's configuration.
 #[derive(Debug, Clone, PartialEq)]

@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use assist_scenario::{synthetic, BuildOptions, Scenario};
+use assist_stats::{quantile_of, Spread};
 use assist_tcc::solver::{SolverConfig, TccSolver};
 use serde::Serialize;
 
@@ -46,18 +47,6 @@ struct Case {
     /// Each sample's median iteration time, in sample order (the chains' samples are interleaved,
     /// so sample s of every chain ran under the same load).
     iteration_ms_median_per_sample: Vec<f64>,
-}
-
-/// The `q` quantile of `v` (sorted in place), interpolated linearly between the neighbouring
-/// values (the median of an even count is the mean of the middle two); NaN when empty.
-pub(crate) fn quantile(v: &mut [f64], q: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let at = (v.len() - 1) as f64 * q.clamp(0.0, 1.0);
-    let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
-    v[lo] + (v[hi] - v[lo]) * (at - lo as f64)
 }
 
 /// The timings of one case, sample by sample (so that cases can be measured interleaved).
@@ -127,7 +116,7 @@ impl<'a> Measurement<'a> {
             }
         }
         self.sample_median_ms
-            .push(quantile(&mut self.iteration_ms[first..].to_vec(), 0.5));
+            .push(quantile_of(&self.iteration_ms[first..], 0.5));
         let r = solver.report();
         if r.converged {
             self.converged += 1;
@@ -143,7 +132,7 @@ impl<'a> Measurement<'a> {
         self.next == self.bases.len()
     }
 
-    fn case(mut self) -> Case {
+    fn case(self) -> Case {
         let [trials, evals, facts, iters] = self.counts.map(|c| c as f64);
         let iters = iters.max(1.0);
         Case {
@@ -153,17 +142,17 @@ impl<'a> Measurement<'a> {
             branches: self.size.1,
             variables: self.size.2,
             rows: self.size.3,
-            active_rows: quantile(&mut self.active, 0.5) as usize,
+            active_rows: quantile_of(&self.active, 0.5) as usize,
             samples: self.bases.len(),
             converged: self.converged,
             iteration_ms_mean: self.iteration_ms.iter().sum::<f64>() / iters,
-            iteration_ms_p10: quantile(&mut self.iteration_ms, 0.1),
-            iteration_ms_median: quantile(&mut self.iteration_ms, 0.5),
-            iteration_ms_p90: quantile(&mut self.iteration_ms, 0.9),
-            convergence_ms_min: quantile(&mut self.convergence_ms, 0.0),
-            convergence_ms_median: quantile(&mut self.convergence_ms, 0.5),
-            convergence_ms_max: quantile(&mut self.convergence_ms, 1.0),
-            iterations_to_converge: quantile(&mut self.iterations, 0.5),
+            iteration_ms_p10: quantile_of(&self.iteration_ms, 0.1),
+            iteration_ms_median: quantile_of(&self.iteration_ms, 0.5),
+            iteration_ms_p90: quantile_of(&self.iteration_ms, 0.9),
+            convergence_ms_min: quantile_of(&self.convergence_ms, 0.0),
+            convergence_ms_median: quantile_of(&self.convergence_ms, 0.5),
+            convergence_ms_max: quantile_of(&self.convergence_ms, 1.0),
+            iterations_to_converge: quantile_of(&self.iterations, 0.5),
             trials_per_iteration: trials / iters,
             evaluations_per_iteration: evals / iters,
             factorizations_per_iteration: facts / iters,
@@ -305,7 +294,7 @@ fn scaling_markdown(chains: &[&Case]) -> String {
     let unknown = |c: &Case| (c.keyframes - 1) as f64;
     let per_kf = |c: &Case| c.iteration_ms_median / unknown(c);
     let range = |v: Vec<f64>| {
-        let s = parts::Spread::of(v);
+        let s = Spread::of(&v);
         format!("{:.2}–{:.2}", s.min, s.max)
     };
     // Sample s of every chain ran in the same pass, under the same load.

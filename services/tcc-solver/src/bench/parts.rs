@@ -9,30 +9,7 @@ use assist_scenario::{BuildOptions, Scenario};
 use assist_tcc::linalg::NormalEquations;
 use serde::Serialize;
 
-use super::quantile;
-
-/// Median and range of repeated measurements (a part's time over the interleaved rounds, a ratio
-/// over the samples), in their unit.
-#[derive(Debug, Serialize)]
-pub(super) struct Spread {
-    /// Median.
-    pub(super) median: f64,
-    /// Smallest value.
-    pub(super) min: f64,
-    /// Largest value.
-    pub(super) max: f64,
-}
-
-impl Spread {
-    /// Median, min and max of `v` (NaN when empty).
-    pub(super) fn of(mut v: Vec<f64>) -> Self {
-        Self {
-            median: quantile(&mut v, 0.5),
-            min: quantile(&mut v, 0.0),
-            max: quantile(&mut v, 1.0),
-        }
-    }
-}
+use assist_stats::Spread;
 
 /// Where a chain's iteration time goes, per unknown keyframe (keyframe 0 is the measurement and
 /// has none), at the initial guess of one sample; each part timed in [`PART_ROUNDS`] rounds that
@@ -105,7 +82,7 @@ impl PartCase {
         let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0])?;
         let built = scn.build(&sensed, BuildOptions::default())?;
         let p = &built.problem;
-        let kin = assist_tcc::kinematics::KinematicsCache::new(&p.scene, built.states.len());
+        let kin = assist_tcc::kinematics::KinematicsCache::new(&p.world, built.states.len());
         let jacobian = p.jacobian();
         let normal = assist_tcc::linalg::NormalSolver::new(&jacobian)?;
         Ok(Self {
@@ -135,7 +112,7 @@ impl PartCase {
         let b = &self.built;
         let p = &b.problem;
         match i {
-            0 => self.kin.update(&p.scene, &b.states)?,
+            0 => self.kin.update(&p.world, &b.states)?,
             1 => p.evaluate(
                 &self.kin,
                 &b.states,
@@ -208,9 +185,10 @@ impl PartCase {
 
     fn parts(&self, shortest: &PartCase) -> Parts {
         let p = &self.built.problem;
-        let column = |i: usize| Spread::of(self.times.iter().map(|t| t[i]).collect());
+        let column = |i: usize| Spread::of(&self.times.iter().map(|t| t[i]).collect::<Vec<_>>());
         let unit = |c: &PartCase| c.times.iter().map(|t| t.iter().sum::<f64>()).collect::<Vec<_>>();
-        let per_round = |a: &[f64], b: &[f64]| Spread::of(a.iter().zip(b).map(|(a, b)| a / b).collect());
+        let per_round =
+            |a: &[f64], b: &[f64]| Spread::of(&a.iter().zip(b).map(|(a, b)| a / b).collect::<Vec<_>>());
         let sequence = |c: &PartCase, k: usize| c.sequence.iter().map(|t| t[k]).collect::<Vec<_>>();
         Parts {
             keyframes: p.graph.len(),
@@ -223,11 +201,11 @@ impl PartCase {
             normal_assembly_us: column(3),
             numeric_factorisation_us: column(4),
             solve_us: column(5),
-            unit_iteration_us: Spread::of(unit(self)),
+            unit_iteration_us: Spread::of(&unit(self)),
             unit_iteration_vs_shortest: per_round(&unit(self), &unit(shortest)),
-            unit_sequence_us: Spread::of(sequence(self, 0)),
+            unit_sequence_us: Spread::of(&sequence(self, 0)),
             unit_sequence_vs_shortest: per_round(&sequence(self, 0), &sequence(shortest, 0)),
-            unit_sequence_evicted_us: Spread::of(sequence(self, 1)),
+            unit_sequence_evicted_us: Spread::of(&sequence(self, 1)),
             unit_sequence_evicted_vs_shortest: per_round(&sequence(self, 1), &sequence(shortest, 1)),
             evict_bytes: EVICT_BYTES,
         }

@@ -6,14 +6,15 @@ use std::path::PathBuf;
 
 use assist_model::human::profile::load_subject;
 use assist_model::{load_urdf_file, Pose, RootJoint};
-use assist_tcc::scene::{Body, Scene, SceneObject, Site, Table};
+use assist_tcc::site::Site;
+use assist_world::{Body, Table, World, WorldObject};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 
 pub fn repo_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-pub fn scene() -> Scene {
+pub fn scene() -> World {
     let root = repo_root();
     let subject = load_subject(root.join("calibration/subjects/nominal_cane.toml")).unwrap();
     let robot = load_urdf_file(
@@ -23,16 +24,20 @@ pub fn scene() -> Scene {
     .unwrap();
     let objects = ["bottle", "glass"]
         .iter()
-        .map(|n| SceneObject {
-            name: (*n).into(),
-            model: load_urdf_file(
-                root.join(format!("calibration/objects/{n}.urdf")),
-                RootJoint::Fixed,
-            )
-            .unwrap(),
+        .map(|n| {
+            let urdf = root.join(format!("calibration/objects/{n}.urdf"));
+            WorldObject {
+                name: (*n).into(),
+                model: load_urdf_file(&urdf, RootJoint::Fixed).unwrap(),
+                urdf,
+                frames: (*n).into(),
+                t_table_object: Pose::identity(),
+            }
         })
         .collect();
-    Scene {
+    World {
+        source_name: "the solver tests' scene".into(),
+        robot_home: vec![0.0; robot.nq()],
         subject,
         robot,
         t_table_robot: Pose::from_parts(
@@ -45,9 +50,10 @@ pub fn scene() -> Scene {
             half_y_m: 0.4,
             floor_z_m: -0.74,
         },
+        t_table_pelvis: Pose::identity(),
     }
 }
 
-pub fn site(scene: &Scene, body: Body, frame: &str) -> Site {
+pub fn site(scene: &World, body: Body, frame: &str) -> Site {
     Site::frame(body, scene.model(body).frame_id(frame).unwrap())
 }

@@ -1,0 +1,266 @@
+//! `marker-detector run`: the daemon. Reads frames from its source, runs the perception pipeline
+//! and publishes ObjectPoses (table frame; stamp = when the frame was acquired) for every frame
+//! that shows an object. A missing or corrupt calibration file (intrinsics, tag map, extrinsics) is
+//! logged and reported in the status, and loading is retried every 2 s while the daemon keeps
+//! serving; unreadable frames, a camera that disappears and unknown tag ids are counted. With the
+//! simulated camera it also subscribes ObjectPoses and moves what other processes (the simulated
+//! robot) report in its rendered world. SIGINT/SIGTERM stop it.
+//!
+//! One WaitSet: the status service, (simulated camera) the ObjectPoses of the simulated robot, and
+//! the source's next frame as the wake-up deadline.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::Result;
+use assist_ipc::{
+    now_ns, receive_checked, DaemonCore, InputMeter, Problems, TopicPublisher, TopicSubscriber,
+};
+use assist_msgs::services::{self, daemons};
+use assist_msgs::{DaemonStatus, Header, MarkerDetectorStatus, Name, ObjectPoses, Payload, MAX_OBJECTS};
+use assist_perception::apriltag::DetectorOptions;
+use assist_perception::camera::{GrayImage, Intrinsics};
+use assist_perception::pipeline::{FrameResult, Pipeline};
+use assist_perception::recording::read_pose_toml;
+use assist_perception::tags::TagMap;
+use assist_stats::Window;
+use assist_wire::{check_object_poses, pose_msg};
+
+use crate::frame::Next;
+use crate::source::Source;
+
+/// How often a calibration that fails to load is tried again.
+const RELOAD_PERIOD: Duration = Duration::from_secs(2);
+
+/// Calibration files of the daemon, relative to the calibration folder.
+#[derive(Debug, Clone)]
+pub struct CalibrationFiles {
+    /// Intrinsics (OpenCV FileStorage YAML).
+    pub intrinsics: PathBuf,
+    /// Tag map.
+    pub tags: PathBuf,
+    /// Extrinsics (`t_table_camera` TOML); optional: without it the table's tags must be in view.
+    pub extrinsics: Option<PathBuf>,
+}
+
+/// Loads the pipeline, or says which file is wrong.
+pub fn load_pipeline(
+    calibration: &Path,
+    files: &CalibrationFiles,
+    options: &DetectorOptions,
+) -> anyhow::Result<Pipeline> {
+    let camera = Intrinsics::load(calibration.join(&files.intrinsics))?;
+    let map = TagMap::load(calibration.join(&files.tags), calibration)?;
+    let extrinsics = match &files.extrinsics {
+        Some(e) => Some(read_pose_toml(&calibration.join(e))?),
+        None => None,
+    };
+    Ok(Pipeline::new(options, map, camera, extrinsics, 0.5))
+}
+
+/// The daemon's state between wake-ups.
+struct State {
+    calibration: PathBuf,
+    files: CalibrationFiles,
+    options: DetectorOptions,
+    pipeline: Option<Pipeline>,
+    last_load: Option<Instant>,
+    source: Source,
+    counts: MarkerDetectorStatus,
+    latency_ms: Window,
+    detect_ms: Window,
+    frames_in: InputMeter,
+    /// The simulated robot's ObjectPoses (simulated camera only).
+    world_in: InputMeter,
+    problems: Problems,
+}
+
+/// Runs the daemon until SIGINT/SIGTERM or the end of a non-repeating source.
+pub fn run(
+    calibration: &Path,
+    files: &CalibrationFiles,
+    source: Source,
+    options: DetectorOptions,
+) -> Result<()> {
+    let core = DaemonCore::new(daemons::MARKER_DETECTOR)?;
+    let out = TopicPublisher::<ObjectPoses>::new(&core.node, services::OBJECT_POSES)?;
+    // The simulated camera follows the objects the simulated robot moves.
+    let world = match &source {
+        Source::Simulated(_) => Some(TopicSubscriber::<ObjectPoses>::new(
+            &core.node,
+            services::OBJECT_POSES,
+        )?),
+        _ => None,
+    };
+    let mut d = State {
+        calibration: calibration.to_owned(),
+        files: files.clone(),
+        options,
+        pipeline: None,
+        last_load: None,
+        source,
+        counts: MarkerDetectorStatus::default(),
+        latency_ms: Window::new(500),
+        detect_ms: Window::new(500),
+        frames_in: InputMeter::new("camera frames"),
+        world_in: InputMeter::new(services::OBJECT_POSES),
+        problems: Problems::new(daemons::MARKER_DETECTOR),
+    };
+    let waitset = core.waitset()?;
+    let _status = waitset.attach_notification(&core.status.listener)?;
+    let g_world = world
+        .as_ref()
+        .map(|w| waitset.attach_notification(&w.listener))
+        .transpose()?;
+    let mut fired = Vec::new();
+    while core.wait(&waitset, Some(d.next_due()), &mut fired)? {
+        if let (Some(g), Some(sub)) = (&g_world, &world) {
+            if fired.iter().any(|id| id.has_event_from(g)) {
+                d.on_world(sub);
+            }
+        }
+        d.load_if_due();
+        if d.pipeline.is_some() && d.source.next_due() <= Instant::now() && !d.on_frame(&out) {
+            break;
+        }
+        if let Err(e) = core.serve_status(&d.problems, |st| d.status(st)) {
+            d.problems.error("status", e.to_string());
+        }
+    }
+    d.problems
+        .log(format_args!("stopping after {} frames", d.frames_in.received));
+    Ok(())
+}
+
+impl State {
+    /// The next frame, or the next try of a calibration that failed to load.
+    fn next_due(&self) -> Instant {
+        match (&self.pipeline, self.last_load) {
+            (None, Some(t)) => t + RELOAD_PERIOD,
+            (None, None) => Instant::now(),
+            (Some(_), _) => self.source.next_due(),
+        }
+    }
+
+    fn load_if_due(&mut self) {
+        if self.pipeline.is_some() || self.last_load.is_some_and(|t| t.elapsed() < RELOAD_PERIOD) {
+            return;
+        }
+        self.last_load = Some(Instant::now());
+        match load_pipeline(&self.calibration, &self.files, &self.options) {
+            Ok(p) => {
+                self.problems.log(format_args!(
+                    "camera {}×{}, calibration loaded",
+                    p.camera().width,
+                    p.camera().height
+                ));
+                self.pipeline = Some(p);
+            }
+            Err(e) => self.problems.error("calibration", format!("calibration: {e}")),
+        }
+    }
+
+    /// The simulated robot's object poses, moved in the simulated camera's world.
+    fn on_world(&mut self, sub: &TopicSubscriber<ObjectPoses>) {
+        let Source::Simulated(camera) = &mut self.source else {
+            return;
+        };
+        let names = camera.names();
+        let own_pid = std::process::id();
+        receive_checked(
+            sub,
+            services::OBJECT_POSES,
+            &mut self.world_in,
+            &mut self.problems,
+            // Our own detections come back on the same topic: skipped.
+            |m| {
+                if m.source_pid == own_pid {
+                    return Ok(None);
+                }
+                check_object_poses(m, &names).map(Some)
+            },
+            |poses| poses.iter().for_each(|(o, p)| camera.observe(*o, p)),
+        );
+    }
+
+    /// Takes the source's frame if one is due and processes it; false at the end of the source.
+    fn on_frame(&mut self, out: &TopicPublisher<ObjectPoses>) -> bool {
+        match self.source.next_frame() {
+            Next::End => {
+                self.problems.log(format_args!(
+                    "end of the source after {} frames",
+                    self.frames_in.received
+                ));
+                return false;
+            }
+            Next::NotYet => {}
+            Next::Failed(e) => {
+                self.frames_in.reject();
+                self.problems.note("frame", e);
+            }
+            Next::Frame(img) => self.process(&img, out),
+        }
+        true
+    }
+
+    fn process(&mut self, img: &GrayImage, out: &TopicPublisher<ObjectPoses>) {
+        let acquired_ns = now_ns();
+        let Some(p) = self.pipeline.as_mut() else {
+            return;
+        };
+        let r = match p.process(img) {
+            Ok(r) => r,
+            Err(e) => {
+                self.frames_in.reject();
+                return self.problems.note("process", e.to_string());
+            }
+        };
+        self.frames_in.accept();
+        self.counts.unknown_tags += r.unknown_ids.len() as u64;
+        if let Some(id) = r.unknown_ids.first() {
+            self.problems
+                .note("unknown tag", format!("tag id {id} is not in the tag map"));
+        }
+        self.counts.camera_from_table_tags = u32::from(r.camera_from_table_tags);
+        self.counts.objects_seen = r.objects.len() as u32;
+        self.detect_ms.push(r.detect_ms);
+        if r.objects.is_empty() {
+            return;
+        }
+        match out.send(&poses_msg(&r, out.next_seq(), acquired_ns)) {
+            Ok(_) => self
+                .latency_ms
+                .push((now_ns().saturating_sub(acquired_ns)) as f64 / 1e6),
+            Err(e) => self.problems.error("publish", e.to_string()),
+        }
+    }
+
+    fn status(&self, s: &mut DaemonStatus) {
+        s.n_inputs = 1;
+        s.inputs[0] = self.frames_in.status();
+        s.degraded = u32::from(
+            self.pipeline.is_none() || self.frames_in.age().is_none_or(|a| a > Duration::from_secs(1)),
+        );
+        let mut m = self.counts;
+        m.frames = self.frames_in.received;
+        m.frames_failed = self.frames_in.rejected;
+        [m.latency_ms_p50, m.latency_ms_p99] = self.latency_ms.percentiles([0.5, 0.99]);
+        [m.detect_ms_p50] = self.detect_ms.percentiles([0.5]);
+        s.marker = m;
+    }
+}
+
+/// The ObjectPoses of one processed frame acquired at `acquired_ns`.
+fn poses_msg(r: &FrameResult, seq: u64, acquired_ns: u64) -> ObjectPoses {
+    let mut m = ObjectPoses::zeroed();
+    m.header = Header::new(seq, acquired_ns);
+    m.source_pid = std::process::id();
+    for (slot, o) in m.objects.iter_mut().zip(r.objects.iter().take(MAX_OBJECTS)) {
+        slot.name = Name::new(&o.object);
+        slot.pose = pose_msg(&o.t_table_object);
+        slot.tags_seen = o.tags as u32;
+        slot.reprojection_px = o.reprojection_px as f32;
+        m.count += 1;
+    }
+    m
+}

@@ -1,0 +1,330 @@
+//! `robot-adapter run`: the daemon. Subscribes InterventionGoals, ObjectPoses and Prediction;
+//! plans and executes goals through the simulated robot ([`assist_robot::driver::SimDriver`]);
+//! publishes each RobotCommand as it starts, RobotState at `state_rate_hz`, and (simulation) the
+//! poses of the objects it moved on ObjectPoses, so that the solver sees the result; halts on the
+//! e-stop event service (`assist/estop`: id 1 halt, 2 release; halt wins if both are pending).
+//! Until perception reports an object, the cell's initial pose is assumed (as the solver does).
+//! Malformed messages are logged once per kind, counted, and dropped. SIGINT/SIGTERM stop it.
+//!
+//! One WaitSet: the three subscribers, the e-stop, the status service and the control tick.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::Result;
+use assist_ipc::{
+    receive_checked, DaemonCore, EventListener, InputMeter, Ipc, Problems, TopicPublisher, TopicSubscriber,
+};
+use assist_msgs::services::{self, daemons};
+use assist_msgs::{
+    robot_mode, InterventionGoals, ObjectPoses, Prediction, RobotCommand, RobotState, MAX_ROBOT_JOINTS,
+};
+use assist_robot::driver::SimDriver;
+use assist_robot::{Planner, PlannerConfig};
+use assist_wire::{check_goals, check_object_poses, check_prediction};
+use assist_world::World;
+use iceoryx2::prelude::*;
+
+use crate::adapter::Adapter;
+use crate::journal::Journal;
+use crate::messages::{command_msg, moved_objects_msg, state_msg};
+
+/// Options of the daemon.
+#[derive(Debug, Clone)]
+pub struct AdapterOptions {
+    /// Control tick: the driver is advanced this often.
+    pub tick: Duration,
+    /// RobotState (and simulated object poses) publication rate, Hz.
+    pub state_rate_hz: f64,
+    /// Publish the poses of objects the simulated robot moved on ObjectPoses.
+    pub publish_object_poses: bool,
+    /// The executed-goal journal ([`crate::journal`]); none: a restart forgets what was done.
+    pub journal: Option<PathBuf>,
+}
+
+impl Default for AdapterOptions {
+    fn default() -> Self {
+        Self {
+            tick: Duration::from_millis(10),
+            state_rate_hz: 30.0,
+            publish_object_poses: true,
+            journal: None,
+        }
+    }
+}
+
+/// The daemon's ports.
+struct Ports {
+    goals: TopicSubscriber<InterventionGoals>,
+    objects: TopicSubscriber<ObjectPoses>,
+    prediction: TopicSubscriber<Prediction>,
+    estop: EventListener,
+    commands: TopicPublisher<RobotCommand>,
+    state: TopicPublisher<RobotState>,
+    moved: Option<TopicPublisher<ObjectPoses>>,
+}
+
+impl Ports {
+    fn new(node: &Node<Ipc>, publish_object_poses: bool) -> Result<Self> {
+        Ok(Self {
+            goals: TopicSubscriber::new(node, services::INTERVENTION_GOALS)?,
+            objects: TopicSubscriber::new(node, services::OBJECT_POSES)?,
+            prediction: TopicSubscriber::new(node, services::PREDICTION)?,
+            estop: EventListener::new(node, services::ESTOP)?,
+            commands: TopicPublisher::new(node, services::ROBOT_COMMAND)?,
+            state: TopicPublisher::new(node, services::ROBOT_STATE)?,
+            moved: if publish_object_poses {
+                Some(TopicPublisher::new(node, services::OBJECT_POSES)?)
+            } else {
+                None
+            },
+        })
+    }
+}
+
+/// The daemon's state between wake-ups.
+struct State {
+    adapter: Adapter<SimDriver>,
+    names: Vec<String>,
+    journal: Option<Journal>,
+    /// Executed goals in the order they were seen (the journal's first, in id order).
+    done: Vec<u64>,
+    goals_in: InputMeter,
+    objects_in: InputMeter,
+    prediction_in: InputMeter,
+    problems: Problems,
+    started: Instant,
+    next_state: Instant,
+    state_period: Duration,
+    log: Vec<String>,
+}
+
+/// Runs the daemon until SIGINT/SIGTERM: the cell of scenario file `scenario`, the planner
+/// configuration `config`.
+pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOptions) -> Result<()> {
+    let world = World::load(scenario, calibration)?;
+    let planner = Planner::from_world(&world, PlannerConfig::from_file(config)?)?;
+    let nq = planner.robot.model.nq();
+    anyhow::ensure!(
+        nq <= MAX_ROBOT_JOINTS,
+        "the robot has {nq} joints, RobotState carries {MAX_ROBOT_JOINTS}"
+    );
+    let core = DaemonCore::new(daemons::ROBOT_ADAPTER)?;
+    let mut d = State::new(&world, planner, &opts)?;
+    let name = scenario
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    d.problems.log(format_args!("scenario {name} (its cell)"));
+    let ports = Ports::new(&core.node, opts.publish_object_poses)?;
+    let waitset = core.waitset()?;
+    let attach = |l| waitset.attach_notification(l);
+    let (g_goals, g_objects) = (attach(&ports.goals.listener)?, attach(&ports.objects.listener)?);
+    let (g_prediction, g_estop) = (
+        attach(&ports.prediction.listener)?,
+        attach(&ports.estop.listener)?,
+    );
+    let _status = attach(&core.status.listener)?;
+    let g_tick = waitset.attach_interval(opts.tick)?;
+    let mut fired = Vec::new();
+    while core.wait(&waitset, None, &mut fired)? {
+        for id in &fired {
+            if id.has_event_from(&g_estop) {
+                d.on_estop(&ports);
+            }
+            if id.has_event_from(&g_objects) {
+                d.on_objects(&ports);
+            }
+            if id.has_event_from(&g_prediction) {
+                d.on_prediction(&ports);
+            }
+            if id.has_event_from(&g_goals) {
+                d.on_goals(&ports);
+            }
+            if id.has_event_from(&g_tick) {
+                d.on_tick(&ports);
+            }
+        }
+        d.flush_log();
+        if let Err(e) = core.serve_status(&d.problems, |st| d.status(st)) {
+            d.problems.error("status", e.to_string());
+        }
+    }
+    d.problems.log("stopping");
+    Ok(())
+}
+
+impl State {
+    fn new(world: &World, planner: Planner, opts: &AdapterOptions) -> Result<Self> {
+        let names = world.object_names();
+        let sim = SimDriver::new(planner.robot.clone(), names.len());
+        let mut adapter = Adapter::new(planner, sim, names.clone(), world.subject.model.clone());
+        for (o, p) in world.object_poses().iter().enumerate() {
+            adapter.observe_object(o, p);
+        }
+        let problems = Problems::new(daemons::ROBOT_ADAPTER);
+        let journal = match &opts.journal {
+            Some(path) => {
+                let (j, unreadable) = Journal::open(path)?;
+                for p in unreadable {
+                    problems.log(format_args!("journal: {p}"));
+                }
+                if !j.ids().is_empty() {
+                    problems.log(format_args!(
+                        "{} goal(s) already executed (journal {})",
+                        j.ids().len(),
+                        path.display()
+                    ));
+                }
+                adapter.mark_executed(j.ids().iter().copied());
+                Some(j)
+            }
+            None => None,
+        };
+        let mut done: Vec<u64> = adapter.executed().iter().copied().collect();
+        done.sort_unstable();
+        Ok(Self {
+            adapter,
+            names,
+            journal,
+            done,
+            goals_in: InputMeter::new(services::INTERVENTION_GOALS),
+            objects_in: InputMeter::new(services::OBJECT_POSES),
+            prediction_in: InputMeter::new(services::PREDICTION),
+            problems,
+            started: Instant::now(),
+            next_state: Instant::now(),
+            state_period: Duration::from_secs_f64(1.0 / opts.state_rate_hz.max(0.1)),
+            log: Vec::new(),
+        })
+    }
+
+    fn now_s(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+
+    fn on_estop(&mut self, ports: &Ports) {
+        let ids = match ports.estop.drain() {
+            Ok(ids) => ids,
+            Err(e) => return self.problems.error("estop", e.to_string()),
+        };
+        if ids.contains(&services::ESTOP_HALT) {
+            self.adapter.halt(&mut self.log);
+        } else if ids.contains(&services::ESTOP_RELEASE) {
+            self.adapter.release(&mut self.log);
+        }
+    }
+
+    fn on_objects(&mut self, ports: &Ports) {
+        let own_pid = std::process::id();
+        let (names, adapter) = (&self.names, &mut self.adapter);
+        receive_checked(
+            &ports.objects,
+            services::OBJECT_POSES,
+            &mut self.objects_in,
+            &mut self.problems,
+            // Our own simulated poses come back on the same topic: skipped.
+            |m| {
+                if m.source_pid == own_pid {
+                    return Ok(None);
+                }
+                check_object_poses(m, names).map(Some)
+            },
+            |poses| poses.iter().for_each(|(o, p)| adapter.observe_object(*o, p)),
+        );
+    }
+
+    fn on_prediction(&mut self, ports: &Ports) {
+        let (nq, adapter) = (self.adapter.human_nq(), &mut self.adapter);
+        receive_checked(
+            &ports.prediction,
+            services::PREDICTION,
+            &mut self.prediction_in,
+            &mut self.problems,
+            |m| check_prediction(m, nq).map(|()| Some(*m)),
+            |p| adapter.on_prediction(&p),
+        );
+    }
+
+    fn on_goals(&mut self, ports: &Ports) {
+        let now_s = self.now_s();
+        let (names, adapter, log) = (&self.names, &mut self.adapter, &mut self.log);
+        receive_checked(
+            &ports.goals,
+            services::INTERVENTION_GOALS,
+            &mut self.goals_in,
+            &mut self.problems,
+            |m| check_goals(m, names).map(Some),
+            |goals| adapter.on_goals(goals, now_s, log),
+        );
+    }
+
+    /// The control tick: the driver advanced, the executed goals journaled, a started command
+    /// published; RobotState and the moved objects at their rate.
+    fn on_tick(&mut self, ports: &Ports) {
+        let ev = self.adapter.step(self.now_s());
+        self.log.extend(ev.log);
+        if self.adapter.executed().len() != self.done.len() {
+            self.journal_executed();
+        }
+        if let Some((cmd, object, target)) = ev.started {
+            let m = command_msg(&cmd, &object, &target, ports.commands.next_seq());
+            if let Err(e) = ports.commands.send(&m) {
+                self.problems.error("publish", e.to_string());
+            }
+        }
+        if Instant::now() >= self.next_state {
+            self.next_state += self.state_period;
+            self.publish_state(ports);
+        }
+    }
+
+    fn journal_executed(&mut self) {
+        let mut new: Vec<u64> = self
+            .adapter
+            .executed()
+            .iter()
+            .filter(|id| !self.done.contains(id))
+            .copied()
+            .collect();
+        new.sort_unstable();
+        self.done.extend(new);
+        if let Some(j) = self.journal.as_mut() {
+            if let Err(e) = j.record(self.adapter.executed()) {
+                self.problems.error("journal", format!("journal: {e:#}"));
+            }
+        }
+    }
+
+    fn publish_state(&mut self, ports: &Ports) {
+        let st = state_msg(&self.adapter, &self.done, ports.state.next_seq());
+        let mut sent = ports.state.send(&st).map(|_| ());
+        if let Some(out) = &ports.moved {
+            let moved = self.adapter.moved_objects();
+            if !moved.is_empty() {
+                let m = moved_objects_msg(&self.names, &moved, out.next_seq());
+                sent = sent.and(out.send(&m).map(|_| ()));
+            }
+        }
+        if let Err(e) = sent {
+            self.problems.error("publish", e.to_string());
+        }
+    }
+
+    fn flush_log(&mut self) {
+        for line in self.log.drain(..) {
+            self.problems.log(line);
+        }
+        if !self.adapter.last_error.is_empty() {
+            self.problems.last_error = std::mem::take(&mut self.adapter.last_error);
+        }
+    }
+
+    fn status(&self, st: &mut assist_msgs::DaemonStatus) {
+        st.n_inputs = 3;
+        st.inputs[0] = self.goals_in.status();
+        st.inputs[1] = self.objects_in.status();
+        st.inputs[2] = self.prediction_in.status();
+        st.robot = self.adapter.status();
+        st.degraded = u32::from(st.robot.mode == robot_mode::HALTED);
+    }
+}

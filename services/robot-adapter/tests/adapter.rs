@@ -1,0 +1,184 @@
+//! The adapter's goal logic with the simulated robot: one execution per goal, preemption before
+//! start, rejections with reasons, already-satisfied goals, invalid goals ignored, the e-stop.
+
+use std::path::PathBuf;
+
+use assist_model::Pose;
+use assist_msgs::{robot_mode, Prediction};
+use assist_robot::driver::SimDriver;
+use assist_robot::{Planner, PlannerConfig};
+use assist_wire::{check_goals, check_prediction, same_target};
+use assist_world::World;
+use nalgebra::{Rotation3, Translation3, Vector3};
+use robot_adapter::adapter::Adapter;
+
+struct Fixture {
+    adapter: Adapter<SimDriver>,
+    prediction: Box<Prediction>,
+    glass: usize,
+    now_s: f64,
+    log: Vec<String>,
+}
+
+fn fixture() -> Fixture {
+    let cal = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../calibration");
+    let world = World::load_named(&cal, "linear_pour").unwrap();
+    let cfg = PlannerConfig::from_file(cal.join("robot/adapter.toml")).unwrap();
+    let planner = Planner::from_world(&world, cfg).unwrap();
+    let sim = SimDriver::new(planner.robot.clone(), world.objects.len());
+    let mut adapter = Adapter::new(planner, sim, world.object_names(), world.subject.model.clone());
+    for (o, p) in world.object_poses().iter().enumerate() {
+        adapter.observe_object(o, p);
+    }
+    // The person standing at the cell's nominal base.
+    let standing = world.placed_posture(&world.t_table_pelvis, false).unwrap();
+    let prediction =
+        assist_test_support::posture_prediction(&assist_test_support::linear_pour_keyframes(), &standing);
+    let glass = world.object_index("glass").unwrap();
+    Fixture {
+        adapter,
+        prediction,
+        glass,
+        now_s: 0.0,
+        log: Vec::new(),
+    }
+}
+
+fn pose(x: f64, y: f64, yaw_deg: f64) -> Pose {
+    Pose::from_parts(
+        Translation3::new(x, y, 0.0),
+        Rotation3::from_axis_angle(&Vector3::z_axis(), yaw_deg.to_radians()),
+    )
+}
+
+impl Fixture {
+    fn goals(&mut self, id: u64, target: &Pose, valid: bool) {
+        let g = assist_test_support::glass_goal_msg(id, target, valid, id);
+        check_prediction(&self.prediction, self.adapter.human_nq()).unwrap();
+        self.adapter.on_prediction(&self.prediction);
+        let goals = check_goals(&g, self.adapter.names()).unwrap();
+        self.adapter.on_goals(goals, self.now_s, &mut self.log);
+    }
+
+    /// Steps 10 ms at a time for `seconds`, re-sending goal `resend` (the solver keeps publishing).
+    fn run(&mut self, seconds: f64, resend: Option<(u64, Pose)>) {
+        let end = self.now_s + seconds;
+        while self.now_s < end {
+            self.now_s += 0.01;
+            if let Some((id, t)) = resend {
+                self.goals(id, &t, true);
+            }
+            let ev = self.adapter.step(self.now_s);
+            self.log.extend(ev.log);
+        }
+    }
+
+    fn glass_pose(&self) -> Option<Pose> {
+        self.adapter
+            .moved_objects()
+            .into_iter()
+            .find(|(o, _)| *o == self.glass)
+            .map(|m| m.1)
+    }
+}
+
+#[test]
+fn a_goal_is_executed_once_and_reaches_its_target() {
+    let mut f = fixture();
+    let target = pose(-0.25, 0.05, 30.0);
+    f.goals(7, &target, true);
+    f.run(20.0, Some((7, target)));
+    let s = f.adapter.status();
+    assert_eq!(
+        (s.completed, s.rejected, s.queued, s.mode),
+        (1, 0, 0, robot_mode::IDLE),
+        "{:?}",
+        f.log
+    );
+    let at = f.glass_pose().expect("the glass moved");
+    assert!((at.translation.vector - target.translation.vector).norm() < 0.005);
+    // The glass is symmetric about its axis (adapter.toml): only its tilt counts.
+    let planner = f.adapter.planner();
+    assert!(planner.angle_error(&planner.shapes[f.glass], &at, &target) < 2f64.to_radians());
+    assert!(s.plan_ms_max > 0.0);
+}
+
+#[test]
+fn a_newer_goal_preempts_a_queued_one_and_invalid_goals_are_ignored() {
+    let mut f = fixture();
+    f.goals(1, &pose(-0.3, 0.0, 0.0), false);
+    assert_eq!(
+        f.adapter.status().queued,
+        0,
+        "a goal not marked valid is not queued"
+    );
+    f.goals(1, &pose(-0.3, 0.0, 0.0), true);
+    let second = pose(-0.25, 0.05, 0.0);
+    f.goals(2, &second, true);
+    let s = f.adapter.status();
+    assert_eq!((s.queued, s.preempted), (1, 1));
+    f.run(20.0, Some((2, second)));
+    let s = f.adapter.status();
+    assert_eq!(s.completed, 1);
+    assert!((f.glass_pose().unwrap().translation.vector - second.translation.vector).norm() < 0.005);
+}
+
+#[test]
+fn bad_goals_are_rejected_once_with_a_reason_and_satisfied_goals_not_moved() {
+    let mut f = fixture();
+    f.goals(3, &pose(0.9, 0.0, 0.0), true);
+    f.run(0.1, Some((3, pose(0.9, 0.0, 0.0))));
+    let s = f.adapter.status();
+    assert_eq!((s.rejected, s.completed), (1, 0));
+    assert!(
+        f.adapter.last_error.contains("off the table"),
+        "{}",
+        f.adapter.last_error
+    );
+    // The rejected target is listed (for the solver to look elsewhere), for every heading (the
+    // glass is symmetric), and, re-sent, was not planned again; neither is the same place turned
+    // by 90°; another place is planned (and rejected) too.
+    let listed = f.adapter.rejected_targets();
+    assert_eq!(listed.len(), 1);
+    assert_eq!((listed[0].0, listed[0].2), (3, true));
+    assert!(same_target(&listed[0].1, &pose(0.9, 0.0, 0.0), false));
+    f.goals(3, &pose(0.9, 0.0, 90.0), true);
+    f.run(0.1, None);
+    assert_eq!(f.adapter.status().rejected, 1);
+    f.goals(3, &pose(0.95, 0.0, 0.0), true);
+    f.run(0.1, None);
+    assert_eq!(f.adapter.status().rejected, 2);
+    assert_eq!(f.adapter.rejected_targets().len(), 2);
+    // A goal at the glass's current pose.
+    let here = Pose::from_parts(Translation3::new(-0.20, 0.22, 0.0), Rotation3::identity());
+    f.goals(4, &here, true);
+    f.run(0.1, None);
+    let s = f.adapter.status();
+    assert_eq!((s.satisfied, s.completed, s.rejected), (1, 0, 2));
+    assert!(f.glass_pose().is_none(), "the robot did not touch the glass");
+}
+
+#[test]
+fn the_estop_halts_at_once_and_the_goal_resumes_after_release() {
+    let mut f = fixture();
+    let target = pose(-0.25, 0.05, 0.0);
+    f.goals(5, &target, true);
+    f.run(1.0, Some((5, target)));
+    assert_eq!(f.adapter.status().mode, robot_mode::EXECUTING);
+    let mut log = Vec::new();
+    f.adapter.halt(&mut log);
+    let frozen = f.adapter.driver_positions().to_vec();
+    f.run(2.0, Some((5, target)));
+    let s = f.adapter.status();
+    assert_eq!((s.mode, s.aborted, s.completed), (robot_mode::HALTED, 1, 0));
+    assert_eq!(
+        f.adapter.driver_positions(),
+        &frozen[..],
+        "no motion while halted"
+    );
+    f.adapter.release(&mut log);
+    f.run(25.0, Some((5, target)));
+    let s = f.adapter.status();
+    assert_eq!((s.mode, s.completed), (robot_mode::IDLE, 1), "{:?}", f.log);
+    assert!((f.glass_pose().unwrap().translation.vector - target.translation.vector).norm() < 0.005);
+}

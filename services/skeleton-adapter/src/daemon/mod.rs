@@ -1,0 +1,256 @@
+//! `skeleton-adapter run`: the daemon. Frames come from a recording (replayed at their timestamps,
+//! or as fast as possible) or live from a body-tracking bridge: one offline_processor frame object
+//! (`{"timestamp_usec": …, "bodies": [{"body_id": …, "joint_positions": [[x,y,z] ×32 mm], …}]}`) per
+//! UDP datagram on loopback, since the Kinect SDK is not available here. Every frame is retargeted
+//! (warm start, `fit`); HumanPosture (the newest fit, with its residual per joint) is published at
+//! `rate_hz`; the status reports the input rate, rejected frames and the REBA score of the newest
+//! posture. Malformed frames are logged once per kind and counted. SIGINT/SIGTERM stop it.
+//!
+//! One WaitSet: the status service, the UDP socket, and the next replayed frame or publication as
+//! the wake-up deadline.
+
+mod fit;
+
+use std::io::ErrorKind;
+use std::net::UdpSocket;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context, Result};
+use assist_ipc::{DaemonCore, ExternalFd, InputMeter, Problems, TopicPublisher};
+use assist_msgs::services::{self, daemons};
+use assist_msgs::{DaemonStatus, Header, HumanPosture, Payload};
+use assist_skeleton::recording::{Frame, Recording};
+
+use fit::Fitter;
+
+/// Where frames come from.
+pub enum Source {
+    /// A recording.
+    File {
+        /// The file.
+        path: PathBuf,
+        /// Do not wait for the timestamps.
+        fast: bool,
+        /// Start again at the end.
+        repeat: bool,
+    },
+    /// Live frames on UDP.
+    Udp(String),
+}
+
+impl Source {
+    /// From the command line: exactly one of `input` and `udp`.
+    pub fn from_args(input: Option<PathBuf>, udp: Option<String>, fast: bool, repeat: bool) -> Result<Self> {
+        match (input, udp) {
+            (Some(path), None) => Ok(Source::File { path, fast, repeat }),
+            (None, Some(addr)) => Ok(Source::Udp(addr)),
+            _ => bail!("give exactly one of --input FILE and --udp ADDRESS"),
+        }
+    }
+}
+
+/// A recording replayed at its timestamps (or as fast as it is fitted).
+struct Replay {
+    recording: Recording,
+    cursor: usize,
+    started: Instant,
+    fast: bool,
+    repeat: bool,
+}
+
+impl Replay {
+    /// When the next frame is due (now when fast or at the end).
+    fn due(&self) -> Instant {
+        let frames = &self.recording.frames;
+        match frames.get(self.cursor) {
+            Some(f) if !self.fast => {
+                self.started + Duration::from_micros(f.timestamp_us.saturating_sub(frames[0].timestamp_us))
+            }
+            _ => Instant::now(),
+        }
+    }
+
+    /// The next frame if it is due; `Err(())` at the end of a recording that does not repeat.
+    fn next(&mut self) -> std::result::Result<Option<Frame>, ()> {
+        if self.cursor >= self.recording.frames.len() {
+            if !self.repeat || self.recording.frames.is_empty() {
+                return Err(());
+            }
+            self.cursor = 0;
+            self.started = Instant::now();
+        }
+        if self.due() > Instant::now() {
+            return Ok(None);
+        }
+        self.cursor += 1;
+        Ok(Some(self.recording.frames[self.cursor - 1].clone()))
+    }
+}
+
+/// The daemon's state between wake-ups.
+struct State {
+    fitter: Fitter,
+    replay: Option<Replay>,
+    frames_in: InputMeter,
+    problems: Problems,
+    next_publish: Instant,
+    period: Duration,
+    buf: Vec<u8>,
+}
+
+/// Runs the daemon; `orientation_weight` (m per rad) weighs the Kinect joint orientations in the
+/// fit, calibrated on the replayed recording, or on a live stream's first bodies.
+pub fn run(
+    calibration: &Path,
+    source: &Source,
+    rate_hz: f64,
+    subject: &Path,
+    orientation_weight: f64,
+) -> Result<()> {
+    let problems = Problems::new(daemons::SKELETON_ADAPTER);
+    let replay = match source {
+        Source::File { path, fast, repeat } => Some(Replay {
+            recording: Recording::load(path)?,
+            cursor: 0,
+            started: Instant::now(),
+            fast: *fast,
+            repeat: *repeat,
+        }),
+        Source::Udp(_) => None,
+    };
+    let recording = replay.as_ref().map(|r| &r.recording);
+    let fitter = Fitter::new(calibration, subject, recording, orientation_weight, &problems)?;
+    let core = DaemonCore::new(daemons::SKELETON_ADAPTER)?;
+    let posture_pub = TopicPublisher::<HumanPosture>::new(&core.node, services::HUMAN_POSTURE)?;
+    let socket = match source {
+        Source::Udp(addr) => {
+            let s = UdpSocket::bind(addr).with_context(|| format!("binding {addr}"))?;
+            s.set_nonblocking(true)?;
+            Some(s)
+        }
+        Source::File { .. } => None,
+    };
+    let mut d = State {
+        fitter,
+        replay,
+        frames_in: InputMeter::new("kinect frames"),
+        problems,
+        next_publish: Instant::now(),
+        period: Duration::from_secs_f64(1.0 / rate_hz.max(0.1)),
+        buf: vec![0u8; 65536],
+    };
+    let waitset = core.waitset()?;
+    let _status = waitset.attach_notification(&core.status.listener)?;
+    let udp_fd = socket.as_ref().map(ExternalFd::of).transpose()?;
+    let _udp = udp_fd
+        .as_ref()
+        .map(|fd| waitset.attach_notification(fd))
+        .transpose()?;
+    let mut fired = Vec::new();
+    while core.wait(&waitset, Some(d.next_due()), &mut fired)? {
+        if let Some(s) = &socket {
+            d.on_datagrams(s);
+        }
+        if d.replay.is_some() && !d.on_replay() {
+            break;
+        }
+        if Instant::now() >= d.next_publish {
+            d.next_publish += d.period;
+            d.publish(&posture_pub);
+        }
+        if let Err(e) = core.serve_status(&d.problems, |st| d.status(st)) {
+            d.problems.error("status", e.to_string());
+        }
+    }
+    d.problems
+        .log(format_args!("stopping after {} frames", d.frames_in.received));
+    Ok(())
+}
+
+impl State {
+    /// The next publication, or the next replayed frame if that comes first.
+    fn next_due(&self) -> Instant {
+        let publish = self.next_publish;
+        self.replay.as_ref().map_or(publish, |r| r.due().min(publish))
+    }
+
+    /// Fits every datagram waiting on the socket (one frame object each).
+    fn on_datagrams(&mut self, socket: &UdpSocket) {
+        loop {
+            let n = match socket.recv(&mut self.buf) {
+                Ok(n) => n,
+                Err(e) if e.kind() == ErrorKind::WouldBlock => return,
+                Err(e) => return self.problems.error("udp", format!("receiving on UDP: {e}")),
+            };
+            let text = String::from_utf8_lossy(&self.buf[..n]);
+            match Recording::parse(&format!("{{\"frames\": [{text}]}}"), "udp frame") {
+                Ok(mut r) if !r.frames.is_empty() => {
+                    let frame = r.frames.pop().expect("not empty");
+                    self.fit(&frame);
+                }
+                Ok(r) => {
+                    self.frames_in.reject();
+                    let why = r
+                        .skipped
+                        .first()
+                        .map_or("empty frame".to_owned(), |s| s.1.clone());
+                    self.problems
+                        .note("malformed", format!("rejected a UDP frame: {why}"));
+                }
+                Err(e) => {
+                    self.frames_in.reject();
+                    self.problems
+                        .note("json", format!("rejected a UDP datagram: {e}"));
+                }
+            }
+        }
+    }
+
+    /// Fits the replay's frame if one is due; false at the end of a recording without repeat.
+    fn on_replay(&mut self) -> bool {
+        let Some(replay) = self.replay.as_mut() else {
+            return true;
+        };
+        match replay.next() {
+            Ok(Some(frame)) => self.fit(&frame),
+            Ok(None) => {}
+            Err(()) => {
+                self.problems.log(format_args!(
+                    "end of the recording after {} frames",
+                    self.frames_in.received
+                ));
+                return false;
+            }
+        }
+        true
+    }
+
+    fn fit(&mut self, frame: &Frame) {
+        if self.fitter.fit(frame, &mut self.problems) {
+            self.frames_in.accept();
+        }
+    }
+
+    fn publish(&mut self, out: &TopicPublisher<HumanPosture>) {
+        let Some(f) = &self.fitter.fitted else {
+            return;
+        };
+        let nq = f.q.len();
+        let mut m = HumanPosture::zeroed();
+        m.header = Header::new(out.next_seq(), f.stamp_ns);
+        m.nq = nq as u32;
+        m.q[..nq].copy_from_slice(&f.q);
+        m.residual_m = f.residual_m;
+        if let Err(e) = out.send(&m) {
+            self.problems.error("publish", e.to_string());
+        }
+    }
+
+    fn status(&self, st: &mut DaemonStatus) {
+        st.n_inputs = 1;
+        st.inputs[0] = self.frames_in.status();
+        st.degraded = u32::from(self.frames_in.age().is_none_or(|a| a > Duration::from_secs(1)));
+        st.reba = self.fitter.reba;
+    }
+}

@@ -1,0 +1,86 @@
+//! Loading the daemon's scenario: the scenario, the sensed state and the three solvers (coupled,
+//! no intervention, the measurement projector); a scenario that fails to load is reported in the
+//! status and tried again.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use anyhow::Result;
+use assist_ipc::{DaemonCore, Problems};
+use assist_scenario::{BuildOptions, Scenario};
+use assist_tcc::solver::{SolverConfig, TccSolver};
+use assist_tcc::state::KeyframeState;
+
+/// The scenario and its solvers, ready for the loop.
+pub(super) struct Loaded {
+    pub scn: Scenario,
+    pub measured: KeyframeState,
+    pub coupled: TccSolver,
+    pub none: TccSolver,
+    pub projector: TccSolver,
+}
+
+fn load(calibration: &Path, scenario: &Path) -> Result<Loaded> {
+    let scn = Scenario::load(scenario, calibration)?;
+    let measured = scn.sensed_state(&scn.world.t_table_pelvis)?;
+    let config = SolverConfig::default();
+    let solver = |interventions| -> Result<TccSolver> {
+        let b = scn.build(
+            &measured,
+            BuildOptions {
+                interventions,
+                ..BuildOptions::default()
+            },
+        )?;
+        Ok(TccSolver::new(b.problem, b.cost, b.states, config)?)
+    };
+    let (coupled, none) = (solver(true)?, solver(false)?);
+    let projector = scn.measurement_projector(&measured)?;
+    Ok(Loaded {
+        scn,
+        measured,
+        coupled,
+        none,
+        projector,
+    })
+}
+
+/// How often a scenario that fails to load is tried again.
+const RELOAD_PERIOD: Duration = Duration::from_secs(2);
+
+/// Loads the scenario, trying again every [`RELOAD_PERIOD`] while it fails; meanwhile the status
+/// answers degraded with the error (and the count of failed loads), so a broken scenario file is
+/// reported and fixed in place rather than crash-looping the daemon. `None`: a signal came first.
+pub(super) fn wait_for_scenario(
+    core: &DaemonCore,
+    problems: &mut Problems,
+    calibration: &Path,
+    scenario: &Path,
+) -> Result<Option<Loaded>> {
+    let waitset = core.waitset()?;
+    let _status = waitset.attach_notification(&core.status.listener)?;
+    let mut fired = Vec::new();
+    loop {
+        match load(calibration, scenario) {
+            Ok(l) => return Ok(Some(l)),
+            Err(e) => {
+                let message = format!("scenario {}: {e:#}", scenario.display());
+                if message != problems.last_error {
+                    problems.log(format_args!(
+                        "{message}; trying again every {} s",
+                        RELOAD_PERIOD.as_secs()
+                    ));
+                }
+                problems.errors += 1;
+                problems.last_error = message;
+            }
+        }
+        let until = Instant::now() + RELOAD_PERIOD;
+        while Instant::now() < until {
+            if !core.wait(&waitset, Some(until), &mut fired)? {
+                return Ok(None);
+            }
+            core.serve_status(problems, |st| st.degraded = 1)?;
+        }
+    }
+}

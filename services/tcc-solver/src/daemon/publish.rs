@@ -1,0 +1,104 @@
+//! What the daemon publishes: the prediction of the published solve, the intervention goals of the
+//! coupled one, and its status.
+
+use assist_model::human::profile::Hand;
+use assist_msgs::{
+    DaemonStatus, Header, InterventionGoal, InterventionGoals, Name, Payload, Prediction, MAX_GOALS,
+    MAX_HUMAN_JOINTS, MAX_KEYFRAMES, MAX_OBJECTS, MAX_ROBOT_JOINTS,
+};
+use assist_wire::pose_msg;
+
+use super::Daemon;
+
+impl Daemon {
+    /// The prediction (sequence number `seq`) of the published solve.
+    pub(super) fn prediction(&self, seq: u64) -> Prediction {
+        let s = self.solver(self.published());
+        let mut p = Prediction::zeroed();
+        p.header = Header::new(seq, self.newest_stamp_ns);
+        p.iteration = self.iterations;
+        let kfs = s.problem().graph.keyframes();
+        let st0 = &s.states()[0];
+        p.n_keyframes = kfs.len().min(MAX_KEYFRAMES) as u32;
+        p.nq = st0.human_q.len().min(MAX_HUMAN_JOINTS) as u32;
+        p.robot_nq = st0.robot_q.len().min(MAX_ROBOT_JOINTS) as u32;
+        p.n_objects = st0.objects.len().min(MAX_OBJECTS) as u32;
+        p.max_error_ratio = s.report().max_error_ratio;
+        p.c2 = s.report().cost.ergonomic;
+        let weights = &s.cost().ergonomic.weights;
+        for (k, (kf, m)) in kfs.iter().zip(p.keyframes.iter_mut()).enumerate() {
+            let st = &s.states()[k];
+            m.name = Name::new(&kf.name);
+            m.parent = kf.parent.map_or(u32::MAX, |x| x as u32);
+            m.branch = kf.branch;
+            for (d, v) in m.human_q.iter_mut().zip(&st.human_q) {
+                *d = *v;
+            }
+            for (d, v) in m.robot_q.iter_mut().zip(&st.robot_q) {
+                *d = *v;
+            }
+            for (d, v) in m.objects.iter_mut().zip(&st.objects) {
+                *d = pose_msg(v);
+            }
+            m.c2 = s.ergonomic_terms()[k].weighted(weights);
+        }
+        p
+    }
+
+    /// The intervention goals (sequence number `seq`) of the coupled solve.
+    pub(super) fn goals(&self, seq: u64) -> InterventionGoals {
+        let s = &self.coupled;
+        let valid = self.goals_valid();
+        let gain = self.none.report().cost.ergonomic - s.report().cost.ergonomic;
+        let mut g = InterventionGoals::zeroed();
+        g.header = Header::new(seq, self.newest_stamp_ns);
+        let ids: Vec<u64> = self.goal_ids().collect();
+        for (i, (&(o, k, arm), id)) in self.scn.interventions.iter().zip(ids).take(MAX_GOALS).enumerate() {
+            let done = self.done.contains(&id);
+            g.goals[i] = InterventionGoal {
+                id,
+                object: Name::new(&self.names[o]),
+                // A done goal: where the robot put the object.
+                target: pose_msg(if done {
+                    &self.measured.objects[o]
+                } else {
+                    &s.states()[k].objects[o]
+                }),
+                before_keyframe: Name::new(&s.problem().graph.keyframes()[k].name),
+                arm: u32::from(arm == Hand::Right),
+                valid: u32::from(valid && !done),
+                done: u32::from(done),
+                expected_gain: if done { 0.0 } else { gain },
+            };
+            g.count += 1;
+        }
+        g
+    }
+
+    /// The solver's part of its status.
+    pub(super) fn status(&self, st: &mut DaemonStatus) {
+        st.n_inputs = 2;
+        st.inputs[0] = self.objects_in.status();
+        st.inputs[1] = self.posture_in.status();
+        let published = self.published();
+        let report = self.solver(published).report();
+        // Degraded: stale inputs, a prediction that has not converged or misses its constraints, or
+        // a target the robot rejected with no start left.
+        let rejected_for_good = published == 0 && self.starts.exhausted() && self.rejected_goal().is_some();
+        st.degraded = u32::from(
+            !(self.fresh() && self.settled[published] && report.max_error_ratio <= 1.0) || rejected_for_good,
+        );
+        let goals = self.goals(0);
+        st.goals_valid = goals.goals[..goals.count as usize]
+            .iter()
+            .filter(|g| g.valid == 1)
+            .count() as u32;
+        st.iterations = self.iterations;
+        [st.iteration_ms_p50, st.iteration_ms_p99] = self.iteration_ms.percentiles([0.5, 0.99]);
+        st.c2 = report.cost.ergonomic;
+        st.max_error_ratio = report.max_error_ratio;
+        st.goals = goals.goals;
+        st.n_goals = goals.count;
+        st.start = self.starts.current as u32;
+    }
+}

@@ -1,0 +1,215 @@
+//! The daemon's solving: each measured posture projected onto the sensed keyframe's tasks, a new
+//! measurement applied to both solves, iterations within a tick's budget, and another start when
+//! the robot rejects a converged target.
+
+use std::time::Instant;
+
+use assist_tcc::solver::TccSolver;
+
+use super::{Daemon, PROJECTION_ITERATIONS};
+
+impl Daemon {
+    /// Goals may be executed: fresh inputs, a feasible prediction, and both solves (coupled and the
+    /// no-intervention reference of the expected gain) have converged at least once. A goal the
+    /// robot has done is not valid any more.
+    pub(super) fn goals_valid(&self) -> bool {
+        self.fresh()
+            && self.settled[0]
+            && self.settled[1]
+            && self.coupled.report().max_error_ratio <= 1.0
+            && self.rejected_goal().is_none()
+    }
+
+    /// A goal (not done) whose current target the robot adapter lists as rejected.
+    pub(super) fn rejected_goal(&self) -> Option<u64> {
+        let states = self.coupled.states();
+        let targets = self
+            .scn
+            .interventions
+            .iter()
+            .zip(self.goal_ids())
+            .filter(|(_, id)| !self.done.contains(id))
+            .map(|(&(o, k, _), id)| (id, &states[k].objects[o]));
+        self.starts.rejected_goal(targets)
+    }
+
+    /// Once the coupled solve has converged to a target the robot rejected, or a restarted solve
+    /// stalls before converging (its start leads nowhere feasible): the next start (or, with none
+    /// left, the goals stay not valid and the status says so).
+    pub(super) fn restart_if_rejected(&mut self) {
+        let why = match self.rejected_goal() {
+            Some(id) if self.settled[0] => format!("goal {id}: the robot rejected its target"),
+            _ if self.starts.restarted() && !self.settled[0] && self.coupled.report().stalled => {
+                format!("start {}: infeasible (stalled)", self.starts.current)
+            }
+            _ => return,
+        };
+        match self.starts.next(&self.coupled, &self.measured) {
+            Ok(Some(solver)) => {
+                self.coupled = solver;
+                self.settled[0] = false;
+                self.problems.report(format!(
+                    "{why}; solving again from start {} (of 0–{}: the intervened objects turned by {:.0}°)",
+                    self.starts.current,
+                    self.starts.count - 1,
+                    360.0 * self.starts.current as f64 / self.starts.count as f64
+                ));
+            }
+            Ok(None) => {
+                if !self.starts_exhausted {
+                    self.starts_exhausted = true;
+                    self.problems.report(format!(
+                        "{why}; every start (0–{}) rejected by the robot or infeasible: no \
+                         executable intervention",
+                        self.starts.count - 1
+                    ));
+                }
+            }
+            Err(e) => {
+                self.problems.errors += 1;
+                self.problems
+                    .report(format!("{why}; restarting the solve failed: {e}"));
+            }
+        }
+    }
+
+    /// Every intervention has been executed by the robot: the published prediction is then the
+    /// no-intervention one (the objects stay where they now are).
+    pub(super) fn all_done(&self) -> bool {
+        self.goal_ids().all(|id| self.done.contains(&id))
+    }
+
+    /// Goal id of each intervention: the object and keyframe (stable across restarts).
+    pub(super) fn goal_ids(&self) -> impl Iterator<Item = u64> + '_ {
+        self.scn
+            .interventions
+            .iter()
+            .map(|&(o, k, _)| ((o as u64 + 1) << 16) | k as u64)
+    }
+
+    /// The solve whose prediction is published (0 coupled, 1 no intervention).
+    pub(super) fn published(&self) -> usize {
+        usize::from(self.all_done())
+    }
+
+    pub(super) fn solver(&self, which: usize) -> &TccSolver {
+        if which == 0 {
+            &self.coupled
+        } else {
+            &self.none
+        }
+    }
+
+    fn solver_mut(&mut self, which: usize) -> &mut TccSolver {
+        if which == 0 {
+            &mut self.coupled
+        } else {
+            &mut self.none
+        }
+    }
+
+    /// Both inputs arrived within the allowed age.
+    pub(super) fn fresh(&self) -> bool {
+        let max = self.opts.max_input_age;
+        let fresh = |s: &super::input_stats::InputStats| s.age().is_some_and(|a| a <= max);
+        fresh(&self.objects_in) && fresh(&self.posture_in)
+    }
+
+    /// The measured posture `q` projected onto the sensed keyframe's tasks (feet on the floor, cane
+    /// tip down, balance: a retargeted skeleton meets them only within its fit residual), warm-
+    /// started from the last projection. A posture the tasks cannot be met near is kept as
+    /// projected so far and reported.
+    pub(super) fn project(&mut self, q: Vec<f64>) -> Vec<f64> {
+        let mut m = self.measured.clone();
+        m.human_q = q;
+        let report = self
+            .projector
+            .set_measurement(&m)
+            .and_then(|_| self.projector.solve(PROJECTION_ITERATIONS));
+        match report {
+            Ok(r) if r.max_error_ratio <= 1.0 => self.projection_failing = false,
+            Ok(r) => {
+                if !self.projection_failing {
+                    self.problems.report(format!(
+                        "the measured posture is {:.1}× a tolerance away from the sensed keyframe's \
+                         tasks after {PROJECTION_ITERATIONS} iterations",
+                        r.max_error_ratio
+                    ));
+                }
+                self.projection_failing = true;
+            }
+            Err(e) => {
+                self.problems.errors += 1;
+                self.problems
+                    .report(format!("projecting the measured posture failed: {e}"));
+                return m.human_q;
+            }
+        }
+        self.projector.states()[1].human_q.clone()
+    }
+
+    /// The measurement into both solves.
+    pub(super) fn apply_measurement(&mut self) {
+        for solver in [&mut self.coupled, &mut self.none] {
+            if let Err(e) = solver.set_measurement(&self.measured) {
+                self.problems.errors += 1;
+                self.problems.log(format_args!("measurement refused: {e}"));
+            }
+        }
+    }
+
+    /// Runs iterations for 80 % of the budget (60 % coupled, 20 % reference).
+    pub(super) fn run_iterations(&mut self) {
+        let start = Instant::now();
+        let (coupled_until, none_until) = (self.opts.budget.mul_f64(0.6), self.opts.budget.mul_f64(0.8));
+        let published = self.published();
+        for (which, until) in [(0, coupled_until), (1, none_until)] {
+            if which == 0 && published == 1 {
+                continue;
+            }
+            while self.iterate_once(which, published, || start.elapsed() >= until) {}
+        }
+    }
+
+    /// One iteration of solve `which` unless it converged, stalled or its time is `up`; false when
+    /// the solve should not go on in this tick.
+    fn iterate_once(&mut self, which: usize, published: usize, up: impl Fn() -> bool) -> bool {
+        let r = self.solver(which).report();
+        if r.converged {
+            self.settled[which] = true;
+        }
+        if which == published && r.stalled && !self.stall_logged {
+            // Once per stall: name the row that keeps the prediction infeasible.
+            self.stall_logged = true;
+            let worst = self
+                .solver(which)
+                .worst_row()
+                .map(|(n, r)| format!("{n} at {r:.1}× its tolerance"))
+                .unwrap_or_default();
+            self.problems.report(format!(
+                "the prediction is infeasible (stalled): worst row {worst}"
+            ));
+            return false;
+        }
+        if which == published && !r.stalled {
+            self.stall_logged = false;
+        }
+        if r.converged || r.stalled || up() {
+            return false;
+        }
+        let t = Instant::now();
+        if let Err(e) = self.solver_mut(which).iterate() {
+            self.problems.errors += 1;
+            self.problems
+                .report(format!("solve failed: {e}; restarting from the measurement"));
+            let m = self.measured.clone();
+            let _ = self.solver_mut(which).set_measurement(&m);
+            return false;
+        }
+        if which == published {
+            self.iterations += 1;
+            self.iteration_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        true
+    }
+}

@@ -1,0 +1,63 @@
+//! `tcc-solver synthesize` (also reached as `skeleton-adapter synthesize`): the coupled prediction
+//! of a scenario played as a motion, through the Kinect's eyes (`assist_skeleton::synthetic`). It
+//! needs the solver, so it lives with it.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use assist_scenario::{Method, MethodConfig, Scenario};
+use assist_skeleton::camera::KinectCalibration;
+use assist_skeleton::synthetic::synthesize;
+
+/// Writes the recording to `out`: the person stands still in the sensed keyframe for `hold_s`,
+/// then moves through the keyframes, `seconds` per transition.
+pub fn run(
+    calibration: &Path,
+    scenario: &str,
+    out: &Path,
+    seconds: f64,
+    hold_s: f64,
+    rate_hz: f64,
+    noise_mm: f64,
+) -> Result<()> {
+    let scn = Scenario::load_named(calibration, scenario)?;
+    let sensed = scn.sensed_state(&scn.world.t_table_pelvis)?;
+    let outcome = scn.solve_method(&sensed, Method::Coupled, &MethodConfig::default())?;
+    // The script follows the first branch (keyframes along parent links from the deepest one).
+    let graph = &outcome.solver.problem().graph;
+    let leaf = (0..graph.len())
+        .filter(|&k| graph.branch_count() <= 1 || graph.keyframes()[k].branch == 0)
+        .max_by_key(|&k| graph.keyframes()[k].time_slice)
+        .context("no keyframes")?;
+    let mut chain = vec![leaf];
+    while let Some(p) = graph.parent(*chain.last().expect("non-empty")) {
+        chain.push(p);
+    }
+    chain.reverse();
+    let q_of = |k: usize| outcome.solver.states()[k].human_q.clone();
+    let script: Vec<(f64, Vec<f64>)> = std::iter::once((0.0, q_of(chain[0])))
+        .chain(
+            chain
+                .iter()
+                .enumerate()
+                .map(|(i, &k)| (hold_s + i as f64 * seconds, q_of(k))),
+        )
+        .collect();
+    let cam = KinectCalibration::load(calibration.join("kinect.toml"))?;
+    let text = synthesize(
+        &scn.world.subject.model,
+        &cam.t_table_camera(),
+        &script,
+        rate_hz,
+        noise_mm,
+        7,
+    )?;
+    std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))?;
+    eprintln!(
+        "tcc-solver: wrote {} ({} keyframes, {:.1} s at {rate_hz} Hz, noise {noise_mm} mm)",
+        out.display(),
+        chain.len(),
+        script.last().map_or(0.0, |s| s.0)
+    );
+    Ok(())
+}

@@ -1,0 +1,152 @@
+//! The status every daemon answers: request-response ([`StatusQuery`] → [`DaemonStatus`]) with two
+//! companion event services, so that neither side polls. A client notifies the request event
+//! (`status_service(daemon)`) after sending its query, which wakes the daemon's WaitSet; the daemon
+//! notifies the reply event (`status_reply_event(daemon)`) when its server comes up and after it
+//! answered, which wakes a waiting client.
+
+use std::time::{Duration, Instant};
+
+use assist_msgs::services::{status_reply_event, status_service};
+use assist_msgs::{DaemonStatus, Header, Name, Payload, StatusQuery};
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::server::Server;
+use iceoryx2::prelude::*;
+
+use crate::{now_ns, service_name, Ipc, IpcError, Result};
+
+type StatusFactory =
+    iceoryx2::service::port_factory::request_response::PortFactory<Ipc, StatusQuery, (), DaemonStatus, ()>;
+
+fn status_factory(node: &Node<Ipc>, daemon: &str) -> Result<StatusFactory> {
+    let name = status_service(daemon);
+    node.service_builder(&service_name(&name)?)
+        .request_response::<StatusQuery, DaemonStatus>()
+        .max_clients(8)
+        .open_or_create()
+        .map_err(|e| IpcError::new(format!("opening {name}"), e))
+}
+
+fn event(node: &Node<Ipc>, name: &str) -> Result<iceoryx2::service::port_factory::event::PortFactory<Ipc>> {
+    node.service_builder(&service_name(name)?)
+        .event()
+        .open_or_create()
+        .map_err(|e| IpcError::new(format!("opening event service {name}"), e))
+}
+
+/// Answers [`StatusQuery`]s of daemon `daemon`; attach [`Self::listener`] to the daemon's WaitSet.
+pub struct StatusServer {
+    server: Server<Ipc, StatusQuery, (), DaemonStatus, ()>,
+    /// Wakes up when a client has sent a query.
+    pub listener: Listener<Ipc>,
+    replied: Notifier<Ipc>,
+}
+
+impl StatusServer {
+    /// The server of `daemon`'s status service; announces itself to waiting clients.
+    pub fn new(node: &Node<Ipc>, daemon: &str) -> Result<Self> {
+        let server = status_factory(node, daemon)?
+            .server_builder()
+            .create()
+            .map_err(|e| IpcError::new("creating the status server", e))?;
+        let listener = event(node, &status_service(daemon))?
+            .listener_builder()
+            .create()
+            .map_err(|e| IpcError::new("creating the status listener", e))?;
+        let replied = event(node, &status_reply_event(daemon))?
+            .notifier_builder()
+            .create()
+            .map_err(|e| IpcError::new("creating the status reply notifier", e))?;
+        let _ = replied.notify();
+        Ok(Self {
+            server,
+            listener,
+            replied,
+        })
+    }
+
+    /// Consumes the wake-ups and answers every pending query with `status(request_id)`; returns
+    /// how many.
+    pub fn serve(&self, mut status: impl FnMut(u64) -> DaemonStatus) -> Result<usize> {
+        let _ = self.listener.try_wait(|_| {});
+        let mut n = 0;
+        while let Some(request) = self
+            .server
+            .receive()
+            .map_err(|e| IpcError::new("receiving a status query", e))?
+        {
+            let answer = status(request.payload().request_id);
+            request
+                .send_copy(answer)
+                .map_err(|e| IpcError::new("answering a status query", e))?;
+            n += 1;
+        }
+        if n > 0 {
+            self.replied
+                .notify()
+                .map_err(|e| IpcError::new("notifying the status clients", e))?;
+        }
+        Ok(n)
+    }
+}
+
+/// Asks daemon `daemon` for its status; `None` if it does not answer within `timeout` (waiting
+/// first for its status server to come up, then for the answer, each on the reply event).
+pub fn query_status(node: &Node<Ipc>, daemon: &str, timeout: Duration) -> Result<Option<DaemonStatus>> {
+    let start = Instant::now();
+    let remaining = || timeout.saturating_sub(start.elapsed());
+    // The listener first: a server that comes up after the check below still wakes it.
+    let woken = event(node, &status_reply_event(daemon))?
+        .listener_builder()
+        .create()
+        .map_err(|e| IpcError::new("creating the status reply listener", e))?;
+    let wait = |left: Duration| {
+        woken
+            .timed_wait(|_| {}, left)
+            .map_err(|e| IpcError::new("waiting for the status reply event", e))
+    };
+    let factory = status_factory(node, daemon)?;
+    while factory.dynamic_config().number_of_servers() == 0 {
+        if remaining().is_zero() {
+            return Ok(None);
+        }
+        wait(remaining())?;
+    }
+    let client = factory
+        .client_builder()
+        .create()
+        .map_err(|e| IpcError::new("creating a status client", e))?;
+    let request_id = u64::from(std::process::id()) << 32 | (now_ns() & 0xffff_ffff);
+    let pending = client
+        .send_copy(StatusQuery { request_id })
+        .map_err(|e| IpcError::new("sending a status query", e))?;
+    let wake = event(node, &status_service(daemon))?
+        .notifier_builder()
+        .create()
+        .map_err(|e| IpcError::new("creating the status request notifier", e))?;
+    wake.notify().map_err(|e| IpcError::new("waking the daemon", e))?;
+    loop {
+        if let Some(r) = pending
+            .receive()
+            .map_err(|e| IpcError::new("receiving a status answer", e))?
+        {
+            return Ok(Some(*r.payload()));
+        }
+        if remaining().is_zero() {
+            return Ok(None);
+        }
+        wait(remaining())?;
+    }
+}
+
+/// A status reply of `daemon` (this process) to request `request_id`, up since `started`:
+/// header stamped now, pid and uptime filled, everything else zero for the daemon to fill.
+pub fn status_reply(daemon: &str, request_id: u64, started: Instant) -> DaemonStatus {
+    let mut st = DaemonStatus::zeroed();
+    st.header = Header::new(0, now_ns());
+    st.request_id = request_id;
+    st.daemon = Name::new(daemon);
+    st.pid = std::process::id();
+    st.uptime_s = started.elapsed().as_secs_f64();
+    st
+}

@@ -1,0 +1,203 @@
+//! Task macros → row blocks of one keyframe. Each block says whether the paper's Algorithm 1 may turn
+//! it into a constancy when the same task stands in the parent keyframe (`chained`): relations that
+//! persist physically (a grasp, feet or a cane tip on the floor, an object resting on the table) are
+//! chained; ones that merely hold at that instant (balance, pouring, clearances) are not.
+//!
+//! A chained block may have an unbounded interval: it then constrains nothing by itself, but
+//! repeated along a chain it becomes "this quantity does not change" (the feet stay where they are).
+
+use assist_tcc::graph::KeyframeId;
+use assist_tcc::rows::{RowBlock, RowKind};
+use assist_tcc::site::Site;
+use assist_world::Body;
+use nalgebra::Vector3;
+
+use crate::error::ScenarioError;
+pub use crate::sites::Sites;
+use crate::spec::TaskSpec;
+
+mod body;
+mod objects;
+
+/// Tolerance of length rows at convergence, m.
+pub const LENGTH_TOLERANCE_M: f64 = 1e-3;
+/// Tolerance of cosine rows at convergence: about 0.25° at 90° (dimensionless).
+pub const COSINE_TOLERANCE: f64 = 0.0044;
+/// Tolerance of rotation-vector rows, rad (0.5°).
+pub const ROTATION_TOLERANCE_RAD: f64 = 0.5 * std::f64::consts::PI / 180.0;
+/// Half size of the support box the centre of pressure must stay in (x, y), m.
+pub const SUPPORT_HALF_M: [f64; 2] = [0.06, 0.08];
+/// Margin between an object's centre and the table edge, m.
+pub const TABLE_EDGE_MARGIN_M: f64 = 0.08;
+
+/// One expanded block with its Algorithm 1 metadata.
+#[derive(Debug, Clone)]
+pub struct Task {
+    /// The rows (at the keyframe it was expanded for; `other` is None).
+    pub block: RowBlock,
+    /// Whether Algorithm 1 may chain it.
+    pub chained: bool,
+    /// Objects the task relates (a chain across an intervention edge of one of them is not made).
+    pub objects: Vec<usize>,
+    /// Whether a human site is involved.
+    pub human: bool,
+}
+
+/// Collects the blocks of one keyframe's tasks.
+pub(crate) struct Out<'a> {
+    pub(crate) kf: KeyframeId,
+    pub(crate) name: &'a str,
+    pub(crate) tasks: Vec<Task>,
+}
+
+impl Out<'_> {
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn push(
+        &mut self,
+        label: &str,
+        kind: RowKind,
+        lo: Vec<f64>,
+        hi: Vec<f64>,
+        tolerance: f64,
+        chained: bool,
+        objects: Vec<usize>,
+    ) -> Result<(), ScenarioError> {
+        let name = format!("{}:{label}", self.name);
+        for (l, h) in lo.iter().zip(&hi) {
+            if l.is_nan() || h.is_nan() || l > h {
+                return Err(ScenarioError::InfeasibleInterval {
+                    task: name,
+                    lo: *l,
+                    hi: *h,
+                });
+            }
+        }
+        let human = kind.sites().iter().any(|s| s.body() == Some(Body::Human))
+            || matches!(
+                kind,
+                RowKind::Joint {
+                    body: Body::Human,
+                    ..
+                }
+            );
+        self.tasks.push(Task {
+            block: RowBlock {
+                name,
+                kind,
+                keyframe: self.kf,
+                other: None,
+                lo,
+                hi,
+                weight: 1.0,
+                tolerance,
+            },
+            chained,
+            objects,
+            human,
+        });
+        Ok(())
+    }
+}
+
+impl Out<'_> {
+    /// A chained row with an unbounded interval: constrains nothing by itself, and along a chain
+    /// (Algorithm 1) makes the quantity constant.
+    fn anchor(&mut self, label: &str, kind: RowKind, tolerance: f64) -> Result<(), ScenarioError> {
+        let d = kind.dims();
+        self.push(label, kind, vec![-INF; d], vec![INF; d], tolerance, true, vec![])
+    }
+
+    /// Rows equal to `value` (every dimension).
+    fn equal(
+        &mut self,
+        label: &str,
+        kind: RowKind,
+        value: f64,
+        tolerance: f64,
+        chained: bool,
+        objects: Vec<usize>,
+    ) -> Result<(), ScenarioError> {
+        let d = kind.dims();
+        self.push(
+            label,
+            kind,
+            vec![value; d],
+            vec![value; d],
+            tolerance,
+            chained,
+            objects,
+        )
+    }
+}
+
+pub(crate) fn position(a: Site, b: Site, frame: Site, axes: [bool; 3]) -> RowKind {
+    RowKind::Position { a, b, frame, axes }
+}
+
+pub(crate) fn cosine(a: Site, axis_a: Vector3<f64>, b: Site, axis_b: Vector3<f64>) -> RowKind {
+    RowKind::AxisCosine { a, axis_a, b, axis_b }
+}
+
+pub(crate) const XYZ: [bool; 3] = [true, true, true];
+const XY: [bool; 3] = [true, true, false];
+const X: [bool; 3] = [true, false, false];
+const Z: [bool; 3] = [false, false, true];
+const INF: f64 = f64::INFINITY;
+
+fn joint_id(sites: &Sites, joint: &str, ctx: &str) -> Result<usize, ScenarioError> {
+    sites
+        .world
+        .subject
+        .model
+        .joint_id(joint)
+        .map_err(|_| ScenarioError::UnknownName {
+            what: "joint",
+            name: joint.to_owned(),
+            context: ctx.to_owned(),
+        })
+}
+
+/// Expands the tasks of keyframe `kf` (named `kf_name`) into blocks.
+pub fn expand(
+    sites: &Sites,
+    kf: KeyframeId,
+    kf_name: &str,
+    specs: &[TaskSpec],
+) -> Result<Vec<Task>, ScenarioError> {
+    let mut out = Out {
+        kf,
+        name: kf_name,
+        tasks: Vec::new(),
+    };
+    for spec in specs {
+        let ctx = format!("keyframe \"{kf_name}\", task {spec:?}");
+        match spec {
+            TaskSpec::Stand => body::stand(&mut out, sites, &ctx)?,
+            TaskSpec::Seat => body::seat(&mut out, sites, &ctx)?,
+            TaskSpec::Cane => body::cane(&mut out, sites, &ctx)?,
+            TaskSpec::Balance => body::balance(&mut out, sites, &ctx)?,
+            TaskSpec::Grasp { hand, object, grip } => {
+                objects::grasp(&mut out, sites, &ctx, *hand, object, *grip)?
+            }
+            TaskSpec::OnTable { object } => objects::on_table(&mut out, sites, &ctx, object)?,
+            TaskSpec::Pour { object, into } => objects::pour(&mut out, sites, &ctx, object, into)?,
+            TaskSpec::Lift { object, min_m } => objects::lift(&mut out, sites, &ctx, object, *min_m)?,
+            TaskSpec::Apart { a, b, min_m } => objects::apart(&mut out, sites, &ctx, a, b, *min_m)?,
+            TaskSpec::KeepOut { frames, margin_m } => {
+                body::keep_out(&mut out, sites, &ctx, frames, *margin_m)?
+            }
+            TaskSpec::Clear {
+                frames,
+                objects,
+                min_m,
+            } => objects::clear(&mut out, sites, &ctx, frames, objects, *min_m)?,
+            TaskSpec::HoldJoints { joints } => body::hold_joints(&mut out, sites, &ctx, joints)?,
+            TaskSpec::Joint {
+                joint,
+                lo_deg,
+                hi_deg,
+            } => body::joint(&mut out, sites, &ctx, joint, *lo_deg, *hi_deg)?,
+        }
+    }
+    Ok(out.tasks)
+}

@@ -1,0 +1,382 @@
+//! Checks of what the daemons receive: schema version, counts, names (the receiver's object names,
+//! in its order), finite values, unit quaternions. Each rejection has a kind, so that a daemon logs
+//! the first of each kind and counts the rest.
+
+use assist_model::Pose;
+pub use assist_msgs::Rejection;
+use assist_msgs::{
+    HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotState, MAX_GOALS, MAX_KEYFRAMES,
+    MAX_OBJECTS, MAX_REJECTED_GOALS, SCHEMA_VERSION,
+};
+
+use crate::pose::pose_of;
+
+fn reject(kind: &'static str, message: String) -> Rejection {
+    Rejection { kind, message }
+}
+
+fn check_schema(what: &str, header: &assist_msgs::Header) -> std::result::Result<(), Rejection> {
+    if header.schema_version != SCHEMA_VERSION {
+        return Err(reject(
+            "schema",
+            format!(
+                "{what} seq {}: schema version {} (expected {SCHEMA_VERSION})",
+                header.seq, header.schema_version
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn object_index(
+    what: &str,
+    seq: u64,
+    name: &assist_msgs::Name,
+    names: &[String],
+) -> std::result::Result<usize, Rejection> {
+    let name = name
+        .as_str()
+        .ok_or_else(|| reject("name", format!("{what} seq {seq}: a name is not UTF-8")))?;
+    names.iter().position(|n| n == name).ok_or_else(|| {
+        reject(
+            "unknown object",
+            format!("{what} seq {seq}: unknown object \"{name}\""),
+        )
+    })
+}
+
+/// The object poses of a detector message; `names` are the receiver's object names (the index
+/// returned is into them).
+pub fn check_object_poses(
+    msg: &ObjectPoses,
+    names: &[String],
+) -> std::result::Result<Vec<(usize, Pose)>, Rejection> {
+    check_schema("ObjectPoses", &msg.header)?;
+    if msg.count as usize > MAX_OBJECTS {
+        return Err(reject(
+            "count",
+            format!(
+                "ObjectPoses seq {}: count {} > {MAX_OBJECTS}",
+                msg.header.seq, msg.count
+            ),
+        ));
+    }
+    let mut out = Vec::new();
+    for o in &msg.objects[..msg.count as usize] {
+        let index = object_index("ObjectPoses", msg.header.seq, &o.name, names)?;
+        let pose = pose_of(&o.pose).map_err(|e| {
+            reject(
+                "pose",
+                format!("ObjectPoses seq {}, {}: {e}", msg.header.seq, names[index]),
+            )
+        })?;
+        out.push((index, pose));
+    }
+    Ok(out)
+}
+
+/// One checked intervention goal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckedGoal {
+    /// The solver's goal id.
+    pub id: u64,
+    /// Object index (into the receiver's names).
+    pub object: usize,
+    /// Target pose, table frame.
+    pub target: Pose,
+    /// Keyframe name before which it must be done.
+    pub before_keyframe: String,
+    /// Arm index (0 left, 1 right).
+    pub arm: u32,
+    /// The solver says it may be executed.
+    pub valid: bool,
+}
+
+/// What a RobotState tells the solver: the goals executed, and the targets rejected (goal id,
+/// `t_table_object`, heading free).
+pub type RobotFeedback = (Vec<u64>, Vec<(u64, Pose, bool)>);
+
+/// The executed goals and rejected targets of a robot adapter's message.
+pub fn check_robot_state(msg: &RobotState) -> std::result::Result<RobotFeedback, Rejection> {
+    check_schema("RobotState", &msg.header)?;
+    let seq = msg.header.seq;
+    if msg.n_done_goals as usize > MAX_GOALS || msg.n_rejected_goals as usize > MAX_REJECTED_GOALS {
+        return Err(reject(
+            "count",
+            format!(
+                "RobotState seq {seq}: {} done goals (at most {MAX_GOALS}), {} rejected (at most \
+                 {MAX_REJECTED_GOALS})",
+                msg.n_done_goals, msg.n_rejected_goals
+            ),
+        ));
+    }
+    let rejected = msg.rejected_goals[..msg.n_rejected_goals as usize]
+        .iter()
+        .map(|r| {
+            pose_of(&r.target)
+                .map(|p| (r.id, p, r.heading_free != 0))
+                .map_err(|e| {
+                    reject(
+                        "pose",
+                        format!("RobotState seq {seq}, rejected goal {}: {e}", r.id),
+                    )
+                })
+        })
+        .collect::<std::result::Result<_, _>>()?;
+    Ok((msg.done_goals[..msg.n_done_goals as usize].to_vec(), rejected))
+}
+
+/// The goals of a solver message; `names` are the receiver's object names.
+pub fn check_goals(
+    msg: &InterventionGoals,
+    names: &[String],
+) -> std::result::Result<Vec<CheckedGoal>, Rejection> {
+    check_schema("InterventionGoals", &msg.header)?;
+    let seq = msg.header.seq;
+    if msg.count as usize > MAX_GOALS {
+        return Err(reject(
+            "count",
+            format!("InterventionGoals seq {seq}: count {} > {MAX_GOALS}", msg.count),
+        ));
+    }
+    msg.goals[..msg.count as usize]
+        .iter()
+        .map(|g| {
+            let object = object_index("InterventionGoals", seq, &g.object, names)?;
+            let target = pose_of(&g.target)
+                .map_err(|e| reject("pose", format!("InterventionGoals seq {seq}, goal {}: {e}", g.id)))?;
+            if g.arm > 1 {
+                return Err(reject(
+                    "arm",
+                    format!(
+                        "InterventionGoals seq {seq}, goal {}: arm {} (0 left, 1 right)",
+                        g.id, g.arm
+                    ),
+                ));
+            }
+            Ok(CheckedGoal {
+                id: g.id,
+                object,
+                target,
+                before_keyframe: g.before_keyframe.as_str().unwrap_or_default().to_owned(),
+                arm: g.arm,
+                valid: g.valid == 1,
+            })
+        })
+        .collect()
+}
+
+/// Checks a prediction's header and counts against the human model's joint count `nq`.
+pub fn check_prediction(msg: &Prediction, nq: usize) -> std::result::Result<(), Rejection> {
+    check_schema("Prediction", &msg.header)?;
+    let seq = msg.header.seq;
+    if msg.n_keyframes as usize > MAX_KEYFRAMES || msg.nq as usize != nq {
+        return Err(reject(
+            "count",
+            format!(
+                "Prediction seq {seq}: {} keyframes (at most {MAX_KEYFRAMES}), {} human joints (the model has {nq})",
+                msg.n_keyframes, msg.nq
+            ),
+        ));
+    }
+    let kfs = &msg.keyframes[..msg.n_keyframes as usize];
+    if kfs.iter().any(|k| k.human_q[..nq].iter().any(|v| !v.is_finite())) {
+        return Err(reject(
+            "nan",
+            format!("Prediction seq {seq}: NaN or infinite joint value"),
+        ));
+    }
+    if kfs
+        .iter()
+        .enumerate()
+        .any(|(i, k)| k.parent != u32::MAX && k.parent as usize >= i)
+    {
+        return Err(reject(
+            "graph",
+            format!("Prediction seq {seq}: a keyframe's parent does not precede it"),
+        ));
+    }
+    Ok(())
+}
+
+/// The human configuration of a posture message, checked against the model size.
+pub fn check_posture(msg: &HumanPosture, nq: usize) -> std::result::Result<Vec<f64>, Rejection> {
+    check_schema("HumanPosture", &msg.header)?;
+    if msg.nq as usize != nq {
+        return Err(reject(
+            "joint count",
+            format!(
+                "HumanPosture seq {}: {} joints, the model has {nq}",
+                msg.header.seq, msg.nq
+            ),
+        ));
+    }
+    let q = msg.q[..nq].to_vec();
+    if q.iter().any(|v| !v.is_finite()) {
+        return Err(reject(
+            "nan",
+            format!("HumanPosture seq {}: NaN or infinite joint value", msg.header.seq),
+        ));
+    }
+    Ok(q)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{pose_msg, same_target};
+    use assist_msgs::{Header, Name, Payload, SAME_TARGET_M, SAME_TARGET_RAD};
+    use nalgebra::{Rotation3, Translation3, Vector3};
+
+    fn names() -> Vec<String> {
+        vec!["bottle".into(), "glass".into()]
+    }
+
+    /// The glass of the linear pour, turned a little.
+    fn glass_pose() -> Pose {
+        Pose::from_parts(
+            Translation3::new(-0.2, 0.22, 0.0),
+            Rotation3::from_axis_angle(&Vector3::z_axis(), 0.3),
+        )
+    }
+
+    fn good() -> ObjectPoses {
+        let mut m = ObjectPoses::zeroed();
+        m.header = Header::new(1, 1);
+        m.count = 1;
+        m.objects[0].name = Name::new("glass");
+        m.objects[0].pose = pose_msg(&glass_pose());
+        m
+    }
+
+    #[test]
+    fn object_poses_are_checked() {
+        let names = names();
+        let ok = check_object_poses(&good(), &names).unwrap();
+        assert_eq!(ok.len(), 1);
+        assert_eq!(ok[0].0, 1);
+        let kind = |m: ObjectPoses| check_object_poses(&m, &names).unwrap_err().kind;
+        let mut m = good();
+        m.header.schema_version = 7;
+        assert_eq!(kind(m), "schema");
+        let mut m = good();
+        m.count = 99;
+        assert_eq!(kind(m), "count");
+        let mut m = good();
+        m.objects[0].name = Name::new("teapot");
+        assert_eq!(kind(m), "unknown object");
+        let mut m = good();
+        m.objects[0].pose.quaternion_xyzw = [0.0, 0.0, 0.5, 0.5];
+        assert_eq!(kind(m), "pose");
+        let mut m = good();
+        m.objects[0].pose.position_m[2] = f64::NAN;
+        assert_eq!(kind(m), "pose");
+    }
+
+    #[test]
+    fn robot_states_are_checked_and_targets_compared() {
+        let target = glass_pose();
+        let mut m = RobotState::zeroed();
+        m.header = Header::new(1, 1);
+        m.n_done_goals = 1;
+        m.done_goals[0] = 7;
+        m.n_rejected_goals = 1;
+        m.rejected_goals[0] = assist_msgs::RejectedGoal {
+            id: 9,
+            target: pose_msg(&target),
+            heading_free: 1,
+            reserved: 0,
+        };
+        let (done, rejected) = check_robot_state(&m).unwrap();
+        assert_eq!(done, vec![7]);
+        assert_eq!(rejected.len(), 1);
+        assert_eq!((rejected[0].0, rejected[0].2), (9, true));
+        // Equal poses are the same target (also through the message's quaternion), half the
+        // tolerances apart too; 1.5 times them apart they are not.
+        assert!(same_target(&rejected[0].1, &target, false));
+        let near = |scale: f64| {
+            let shifted = Pose::from_parts(
+                Translation3::from(target.translation.vector + Vector3::new(scale * SAME_TARGET_M, 0.0, 0.0)),
+                target.rotation,
+            );
+            let turned = Pose::from_parts(
+                target.translation,
+                target.rotation * Rotation3::from_axis_angle(&Vector3::z_axis(), scale * SAME_TARGET_RAD),
+            );
+            (
+                same_target(&shifted, &target, false),
+                same_target(&turned, &target, false),
+                same_target(&turned, &target, true),
+            )
+        };
+        assert_eq!(near(0.5), (true, true, true));
+        // A symmetric object turned at the same place is still the same target.
+        assert_eq!(near(1.5), (false, false, true));
+        let kind = |m: RobotState| check_robot_state(&m).unwrap_err().kind;
+        let mut bad = m;
+        bad.n_rejected_goals = MAX_REJECTED_GOALS as u32 + 1;
+        assert_eq!(kind(bad), "count");
+        let mut bad = m;
+        bad.rejected_goals[0].target.position_m[0] = f64::NAN;
+        assert_eq!(kind(bad), "pose");
+        let mut bad = m;
+        bad.header.schema_version = 7;
+        assert_eq!(kind(bad), "schema");
+    }
+
+    #[test]
+    fn postures_are_checked() {
+        let mut m = HumanPosture::zeroed();
+        m.header = Header::new(1, 1);
+        m.nq = 47;
+        assert_eq!(check_posture(&m, 47).unwrap().len(), 47);
+        assert_eq!(check_posture(&m, 41).unwrap_err().kind, "joint count");
+        m.q[3] = f64::INFINITY;
+        assert_eq!(check_posture(&m, 47).unwrap_err().kind, "nan");
+        m.header.schema_version = 0;
+        assert_eq!(check_posture(&m, 47).unwrap_err().kind, "schema");
+    }
+
+    #[test]
+    fn goals_and_predictions_are_checked() {
+        let names = names();
+        let mut g = InterventionGoals::zeroed();
+        g.header = Header::new(3, 1);
+        g.count = 1;
+        g.goals[0].id = 9;
+        g.goals[0].object = Name::new("glass");
+        g.goals[0].target = pose_msg(&glass_pose());
+        g.goals[0].arm = 1;
+        g.goals[0].valid = 1;
+        let ok = check_goals(&g, &names).unwrap();
+        assert_eq!((ok[0].id, ok[0].object, ok[0].valid), (9, 1, true));
+        let kind = |m: InterventionGoals| check_goals(&m, &names).unwrap_err().kind;
+        let mut m = g;
+        m.goals[0].object = Name::new("teapot");
+        assert_eq!(kind(m), "unknown object");
+        let mut m = g;
+        m.goals[0].arm = 4;
+        assert_eq!(kind(m), "arm");
+        let mut m = g;
+        m.goals[0].target.position_m[0] = f64::NAN;
+        assert_eq!(kind(m), "pose");
+        let mut m = g;
+        m.count = 40;
+        assert_eq!(kind(m), "count");
+
+        let mut p = Prediction::zeroed();
+        p.header = Header::new(1, 1);
+        p.n_keyframes = 2;
+        p.nq = 47;
+        p.keyframes[0].parent = u32::MAX;
+        p.keyframes[1].parent = 0;
+        check_prediction(&p, 47).unwrap();
+        assert_eq!(check_prediction(&p, 41).unwrap_err().kind, "count");
+        let mut m = p;
+        m.keyframes[1].parent = 1;
+        assert_eq!(check_prediction(&m, 47).unwrap_err().kind, "graph");
+        let mut m = p;
+        m.keyframes[1].human_q[5] = f64::NAN;
+        assert_eq!(check_prediction(&m, 47).unwrap_err().kind, "nan");
+    }
+}

@@ -4,6 +4,7 @@ import datetime
 import glob
 import json
 import os
+import subprocess
 import re
 import statistics
 
@@ -16,14 +17,30 @@ def rel(path):
     return os.path.relpath(path, ROOT)
 
 
+def written(*paths):
+    """When the newest of `paths` was written: its last commit's date if git holds it unchanged (a
+    checkout's file times say when it was checked out), else its file time."""
+    dates = []
+    for path in paths:
+        try:
+            changed = subprocess.run(["git", "status", "--porcelain", "--", path], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+            committed = subprocess.run(["git", "log", "-1", "--format=%cs", "--", path], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+        except OSError:
+            changed, committed = "?", ""
+        if not changed and committed:
+            dates.append(committed)
+        else:
+            dates.append(datetime.date.fromtimestamp(os.path.getmtime(path)).isoformat())
+    return max(dates)
+
+
 def load(bench, name):
     """(data, source line) or (None, reason) for docs/bench/NAME."""
     path = os.path.join(bench, name)
     if not os.path.isfile(path):
         return None, "not measured (%s absent)" % rel(path)
-    mtime = datetime.date.fromtimestamp(os.path.getmtime(path)).isoformat()
     with open(path, encoding="utf-8") as f:
-        return json.load(f), "Source: `%s` (written %s)." % (rel(path), mtime)
+        return json.load(f), "Source: `%s` (written %s)." % (rel(path), written(path))
 
 
 def ok(x):

@@ -10,7 +10,8 @@ use std::time::{Duration, Instant};
 use assist_ipc::{query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
-    text_of, Header, HumanPosture, InterventionGoals, ObjectPoses, Payload, RejectedGoal, RobotState,
+    text_of, Header, HumanPosture, InterventionGoal, InterventionGoals, ObjectPoses, Payload, RejectedGoal,
+    RobotState,
 };
 use assist_scenario::{MethodConfig, Scenario};
 use assist_test_support::{object_poses_msg, posture_msg, terminate, workspace_binary, Guarded, TestDomain};
@@ -54,52 +55,9 @@ fn each_rejected_target_sends_the_solver_to_its_next_start() {
             objects.send(&msg).unwrap();
             let msg = posture_msg(&sensed.human_q, human.next_seq());
             human.send(&msg).unwrap();
-            let mut valid = Vec::new();
-            goals
-                .drain(|g| {
-                    valid.extend(
-                        g.goals[..g.count as usize]
-                            .iter()
-                            .filter(|g| g.valid == 1)
-                            .copied(),
-                    )
-                })
-                .unwrap();
-            for g in valid {
-                let target = pose_of(&g.target).unwrap();
-                let known = rejected.iter().position(|r| {
-                    r.id == g.id && same_target(&pose_of(&r.target).unwrap(), &target, r.heading_free != 0)
-                });
-                // A target stays valid only until the solver has read its rejection: goals drained
-                // in the round after the rejection was sent may predate it (rounds are ≥ 50 ms, the
-                // solver's tick 20 ms), later ones may not.
-                if let Some(i) = known {
-                    assert!(
-                        round <= rejected_in[i] + 2,
-                        "goal {} still valid at the rejected target {:?}, {} rounds after its rejection",
-                        g.id,
-                        g.target.position_m,
-                        round - rejected_in[i]
-                    );
-                    continue;
-                }
-                assert!(
-                    rejected.len() < STARTS * scn.interventions.len(),
-                    "more targets than starts × goals"
-                );
-                eprintln!("goal {}: target {:?}, rejected", g.id, g.target.position_m);
-                rejected.push(RejectedGoal {
-                    id: g.id,
-                    target: g.target,
-                    ..RejectedGoal::default()
-                });
-                rejected_in.push(round);
-            }
-            let mut st = RobotState::zeroed();
-            st.header = Header::new(robot.next_seq(), 0);
-            st.rejected_goals[..rejected.len()].copy_from_slice(&rejected);
-            st.n_rejected_goals = rejected.len() as u32;
-            robot.send(&st).unwrap();
+            let valid = drain_valid_goals(&goals);
+            reject_new_targets(&scn, valid, round, &mut rejected, &mut rejected_in);
+            send_rejections(&robot, &rejected);
             let s = query_status(&node, daemons::TCC_SOLVER, Duration::from_millis(200)).unwrap();
             if let Some(s) = s.filter(|s| text_of(&s.last_error).contains("every start")) {
                 break s;
@@ -134,4 +92,71 @@ fn each_rejected_target_sends_the_solver_to_its_next_start() {
         "shared memory left: {:?}",
         dom.leftovers()
     );
+}
+
+/// Every valid goal on `goals` since the last drain, in order.
+fn drain_valid_goals(goals: &TopicSubscriber<InterventionGoals>) -> Vec<InterventionGoal> {
+    let mut valid = Vec::new();
+    goals
+        .drain(|g| {
+            valid.extend(
+                g.goals[..g.count as usize]
+                    .iter()
+                    .filter(|g| g.valid == 1)
+                    .copied(),
+            )
+        })
+        .unwrap();
+    valid
+}
+
+/// Adds each goal of `valid` whose target is new to `rejected`, with `round` (the current round)
+/// in `rejected_in`; a goal at an already rejected target may only come within 2 rounds of its
+/// rejection, and there are no more targets than the starts times the scenario's interventions.
+fn reject_new_targets(
+    scn: &Scenario,
+    valid: Vec<InterventionGoal>,
+    round: u32,
+    rejected: &mut Vec<RejectedGoal>,
+    rejected_in: &mut Vec<u32>,
+) {
+    for g in valid {
+        let target = pose_of(&g.target).unwrap();
+        let known = rejected.iter().position(|r| {
+            r.id == g.id && same_target(&pose_of(&r.target).unwrap(), &target, r.heading_free != 0)
+        });
+        // A target stays valid only until the solver has read its rejection: goals drained
+        // in the round after the rejection was sent may predate it (rounds are ≥ 50 ms, the
+        // solver's tick 20 ms), later ones may not.
+        if let Some(i) = known {
+            assert!(
+                round <= rejected_in[i] + 2,
+                "goal {} still valid at the rejected target {:?}, {} rounds after its rejection",
+                g.id,
+                g.target.position_m,
+                round - rejected_in[i]
+            );
+            continue;
+        }
+        assert!(
+            rejected.len() < STARTS * scn.interventions.len(),
+            "more targets than starts × goals"
+        );
+        eprintln!("goal {}: target {:?}, rejected", g.id, g.target.position_m);
+        rejected.push(RejectedGoal {
+            id: g.id,
+            target: g.target,
+            ..RejectedGoal::default()
+        });
+        rejected_in.push(round);
+    }
+}
+
+/// Publishes a RobotState on `robot` that lists `rejected` as the rejected goals.
+fn send_rejections(robot: &TopicPublisher<RobotState>, rejected: &[RejectedGoal]) {
+    let mut st = RobotState::zeroed();
+    st.header = Header::new(robot.next_seq(), 0);
+    st.rejected_goals[..rejected.len()].copy_from_slice(rejected);
+    st.n_rejected_goals = rejected.len() as u32;
+    robot.send(&st).unwrap();
 }

@@ -8,11 +8,12 @@
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_ipc::{query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
+use assist_ipc::{query_status, Domain, Ipc, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
-use assist_msgs::{HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotCommand};
+use assist_msgs::{HumanPosture, InterventionGoal, InterventionGoals, ObjectPoses, Prediction, RobotCommand};
 use assist_scenario::Scenario;
 use assist_test_support::{object_poses_msg, posture_msg, terminate, workspace_binary, Guarded, TestDomain};
+use iceoryx2::prelude::Node;
 use nalgebra::Vector3;
 
 #[test]
@@ -25,6 +26,8 @@ fn the_linear_pour_intervention_is_rejected_with_its_reason() {
     run_loop("linear_pour", false);
 }
 
+/// The solver and the robot adapter on `scenario`, fed by the test: the goal is executed and
+/// checked ([`check_execution`]) when `executable`, rejected with its reason otherwise.
 fn run_loop(scenario: &str, executable: bool) {
     let repo = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let calibration = repo.join("calibration");
@@ -53,67 +56,16 @@ fn run_loop(scenario: &str, executable: bool) {
     {
         let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
         let node = domain.node("loop-test").unwrap();
-        let objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
-        let human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
-        let goals = TopicSubscriber::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS).unwrap();
-        let commands = TopicSubscriber::<RobotCommand>::new(&node, services::ROBOT_COMMAND).unwrap();
-        let start = Instant::now();
-        let mut command: Option<RobotCommand> = None;
-        let mut goal_at_start = None;
-        let mut latest_goal = None;
-        loop {
-            // The "camera": every object until the robot touches the moved one; from then on the
-            // simulated robot reports it (it is in its gripper or where it put it).
-            let skip = command.is_some().then_some(moved);
-            let msg = object_poses_msg(&scn.world, objects.next_seq(), skip);
-            objects.send(&msg).unwrap();
-            let msg = posture_msg(&sensed.human_q, human.next_seq());
-            human.send(&msg).unwrap();
-            goals
-                .drain(|g| {
-                    if g.count > 0 && g.goals[0].valid == 1 {
-                        latest_goal = Some(g.goals[0]);
-                    }
-                })
-                .unwrap();
-            commands
-                .drain(|c| {
-                    if command.is_none() {
-                        command = Some(*c);
-                        goal_at_start = latest_goal;
-                    }
-                })
-                .unwrap();
-            let st = query_status(&node, daemons::ROBOT_ADAPTER, Duration::from_millis(200)).unwrap();
-            if let Some(st) = st {
-                if st.robot.completed >= 1 {
-                    break;
-                }
-                if !executable && st.robot.rejected >= 1 {
-                    let why = assist_msgs::text_of(&st.last_error);
-                    assert!(why.contains("rejected"), "{why}");
-                    assert_eq!(
-                        (st.robot.completed, st.robot.mode),
-                        (0, assist_msgs::robot_mode::IDLE)
-                    );
-                    assert!(command.is_none(), "no command for a rejected goal");
-                    break;
-                }
-                assert!(
-                    start.elapsed() < Duration::from_secs(60),
-                    "the robot did not complete the goal: {}",
-                    assist_msgs::text_of(&st.last_error)
-                );
-            }
-            std::thread::sleep(Duration::from_millis(50));
-        }
+        let topics = LoopTopics::new(&node);
+        let (command, goal_at_start) =
+            until_completed_or_rejected(&node, &topics, &scn, &sensed.human_q, moved, executable);
         if executable {
             check_execution(
                 &node,
                 &dom,
                 command,
                 goal_at_start,
-                &objects,
+                &topics.objects,
                 &scn,
                 moved,
                 robot.0.id(),
@@ -131,15 +83,107 @@ fn run_loop(scenario: &str, executable: bool) {
     );
 }
 
+/// The test's publishers of the solver's inputs and its subscribers to the goals and commands.
+struct LoopTopics {
+    objects: TopicPublisher<ObjectPoses>,
+    human: TopicPublisher<HumanPosture>,
+    goals: TopicSubscriber<InterventionGoals>,
+    commands: TopicSubscriber<RobotCommand>,
+}
+
+impl LoopTopics {
+    /// Opens the topics on `node`.
+    fn new(node: &Node<Ipc>) -> Self {
+        Self {
+            objects: TopicPublisher::<ObjectPoses>::new(node, services::OBJECT_POSES).unwrap(),
+            human: TopicPublisher::<HumanPosture>::new(node, services::HUMAN_POSTURE).unwrap(),
+            goals: TopicSubscriber::<InterventionGoals>::new(node, services::INTERVENTION_GOALS).unwrap(),
+            commands: TopicSubscriber::<RobotCommand>::new(node, services::ROBOT_COMMAND).unwrap(),
+        }
+    }
+}
+
+/// Publishes the scenario's objects (all, until a command comes: then all but object `moved`,
+/// which the simulated robot reports) and the posture `human_q` (rad) every 50 ms until the robot
+/// adapter has completed a goal or, when the goal is not `executable`, rejected it with the
+/// reason and sent no command (within 60 s). Returns the first RobotCommand and the latest valid
+/// goal when it came.
+fn until_completed_or_rejected(
+    node: &Node<Ipc>,
+    topics: &LoopTopics,
+    scn: &Scenario,
+    human_q: &[f64],
+    moved: usize,
+    executable: bool,
+) -> (Option<RobotCommand>, Option<InterventionGoal>) {
+    let LoopTopics {
+        objects,
+        human,
+        goals,
+        commands,
+    } = topics;
+    let start = Instant::now();
+    let mut command: Option<RobotCommand> = None;
+    let mut goal_at_start = None;
+    let mut latest_goal = None;
+    loop {
+        // The "camera": every object until the robot touches the moved one; from then on the
+        // simulated robot reports it (it is in its gripper or where it put it).
+        let skip = command.is_some().then_some(moved);
+        let msg = object_poses_msg(&scn.world, objects.next_seq(), skip);
+        objects.send(&msg).unwrap();
+        let msg = posture_msg(human_q, human.next_seq());
+        human.send(&msg).unwrap();
+        goals
+            .drain(|g| {
+                if g.count > 0 && g.goals[0].valid == 1 {
+                    latest_goal = Some(g.goals[0]);
+                }
+            })
+            .unwrap();
+        commands
+            .drain(|c| {
+                if command.is_none() {
+                    command = Some(*c);
+                    goal_at_start = latest_goal;
+                }
+            })
+            .unwrap();
+        let st = query_status(node, daemons::ROBOT_ADAPTER, Duration::from_millis(200)).unwrap();
+        if let Some(st) = st {
+            if st.robot.completed >= 1 {
+                break;
+            }
+            if !executable && st.robot.rejected >= 1 {
+                let why = assist_msgs::text_of(&st.last_error);
+                assert!(why.contains("rejected"), "{why}");
+                assert_eq!(
+                    (st.robot.completed, st.robot.mode),
+                    (0, assist_msgs::robot_mode::IDLE)
+                );
+                assert!(command.is_none(), "no command for a rejected goal");
+                break;
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(60),
+                "the robot did not complete the goal: {}",
+                assist_msgs::text_of(&st.last_error)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    (command, goal_at_start)
+}
+
 /// After the robot completed the goal: the command was the solver's goal, the solver's keyframe 0
 /// holds the object where the simulated robot put it, the goal is not executed again, assistctl
 /// reports the robot.
 #[allow(clippy::too_many_arguments)]
 fn check_execution(
-    node: &iceoryx2::prelude::Node<assist_ipc::Ipc>,
+    node: &Node<Ipc>,
     dom: &TestDomain,
     command: Option<RobotCommand>,
-    goal_at_start: Option<assist_msgs::InterventionGoal>,
+    goal_at_start: Option<InterventionGoal>,
     objects: &TopicPublisher<ObjectPoses>,
     scn: &Scenario,
     moved: usize,
@@ -199,6 +243,11 @@ fn check_execution(
         c.n_points,
         st.robot.plan_ms_max
     );
+    assistctl_reports_the_robot(dom);
+}
+
+/// `assistctl status --json` in `dom` reports the robot adapter alive, with one goal completed.
+fn assistctl_reports_the_robot(dom: &TestDomain) {
     let out = Command::new(workspace_binary("assistctl"))
         .args(["status", "--json"])
         .env(PREFIX_ENV, &dom.prefix)

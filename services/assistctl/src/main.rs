@@ -244,103 +244,121 @@ fn report(daemon: &str, nodes: &[assist_ipc::NodeInfo], status: Option<DaemonSta
     }
 }
 
+/// Prints the status table: per daemon its state and, when it answered, what it reports.
 fn print_table(reports: &[DaemonReport]) {
     for r in reports {
-        let state = match (r.alive, r.dead_nodes) {
-            (true, _) => "alive".to_owned(),
-            (false, 0) => "not running".to_owned(),
-            (false, n) => format!("dead ({n} stale node(s): assistctl cleanup)"),
-        };
-        println!(
-            "{:18} {state}{}",
-            r.daemon,
-            r.pid.map(|p| format!(", pid {p}")).unwrap_or_default()
-        );
-        if !r.answered {
-            if r.alive {
-                println!("    no answer to the status query");
-            }
-            continue;
-        }
-        println!(
-            "    uptime {:.1} s, {}, errors {}",
-            r.uptime_s.unwrap_or(0.0),
-            if r.degraded == Some(true) {
-                "DEGRADED"
-            } else {
-                "ok"
-            },
-            r.errors.unwrap_or(0)
-        );
-        for i in &r.inputs {
-            println!(
-                "    input {:28} {:6} received {:4} rejected {:6.1} Hz, last {}",
-                i.topic,
-                i.received,
-                i.rejected,
-                i.rate_hz,
-                i.last_age_s
-                    .map(|a| format!("{a:.2} s ago"))
-                    .unwrap_or_else(|| "never".into())
-            );
-        }
-        if let Some(it) = r.iterations {
-            println!(
-                "    solver: {it} iterations, p50 {:.2} ms, p99 {:.2} ms, c2 {:.4}, max error/tolerance {:.2}, valid goals {}, start index {}",
-                r.iteration_ms_p50.unwrap_or(0.0),
-                r.iteration_ms_p99.unwrap_or(0.0),
-                r.c2.unwrap_or(0.0),
-                r.max_error_ratio.unwrap_or(0.0),
-                r.goals_valid.unwrap_or(0),
-                r.start.unwrap_or(0)
-            );
-        }
-        for g in &r.goals {
-            println!(
-                "    goal {}: {} to ({:.3}, {:.3}, {:.3}) before {}, gain {:.3}, {}",
-                g.id,
-                g.object,
-                g.target_m[0],
-                g.target_m[1],
-                g.target_m[2],
-                g.before_keyframe,
-                g.expected_gain,
-                match (g.done, g.valid) {
-                    (true, _) => "done",
-                    (false, true) => "valid",
-                    (false, false) => "not valid",
-                }
-            );
-        }
-        if let Some(b) = &r.robot {
-            println!(
-                "    robot: {}{}, queued {}, completed {}, rejected {}, preempted {}, already there {}, aborted {}, plan p50 {:.1} ms (max {:.1})",
-                b.mode,
-                if b.active_goal != 0 {
-                    format!(" goal {}", b.active_goal)
-                } else {
-                    String::new()
-                },
-                b.queued,
-                b.completed,
-                b.rejected,
-                b.preempted,
-                b.satisfied,
-                b.aborted,
-                b.plan_ms_p50,
-                b.plan_ms_max
-            );
-        }
-        if let Some(m) = &r.marker {
-            println!(
-                "    markers: {} frames ({} failed), {} objects in the newest, unknown tags {}, detection p50 {:.1} ms, frame→message p50 {:.1} ms p99 {:.1} ms",
-                m.frames, m.frames_failed, m.objects_seen, m.unknown_tags, m.detect_ms_p50, m.latency_ms_p50, m.latency_ms_p99
-            );
-        }
-        if let Some(e) = &r.last_error {
-            println!("    last error: {e}");
-        }
+        print_daemon(r);
     }
+}
+
+/// Prints one daemon's lines of the status table: alive or not, uptime (s), inputs (rates in Hz,
+/// ages in s), and its own part (solver, robot, markers), last error.
+fn print_daemon(r: &DaemonReport) {
+    let state = match (r.alive, r.dead_nodes) {
+        (true, _) => "alive".to_owned(),
+        (false, 0) => "not running".to_owned(),
+        (false, n) => format!("dead ({n} stale node(s): assistctl cleanup)"),
+    };
+    println!(
+        "{:18} {state}{}",
+        r.daemon,
+        r.pid.map(|p| format!(", pid {p}")).unwrap_or_default()
+    );
+    if !r.answered {
+        if r.alive {
+            println!("    no answer to the status query");
+        }
+        return;
+    }
+    println!(
+        "    uptime {:.1} s, {}, errors {}",
+        r.uptime_s.unwrap_or(0.0),
+        if r.degraded == Some(true) {
+            "DEGRADED"
+        } else {
+            "ok"
+        },
+        r.errors.unwrap_or(0)
+    );
+    for i in &r.inputs {
+        println!(
+            "    input {:28} {:6} received {:4} rejected {:6.1} Hz, last {}",
+            i.topic,
+            i.received,
+            i.rejected,
+            i.rate_hz,
+            i.last_age_s
+                .map(|a| format!("{a:.2} s ago"))
+                .unwrap_or_else(|| "never".into())
+        );
+    }
+    print_solver(r);
+    if let Some(b) = &r.robot {
+        print_robot(b);
+    }
+    if let Some(m) = &r.marker {
+        println!(
+            "    markers: {} frames ({} failed), {} objects in the newest, unknown tags {}, detection p50 {:.1} ms, frame→message p50 {:.1} ms p99 {:.1} ms",
+            m.frames, m.frames_failed, m.objects_seen, m.unknown_tags, m.detect_ms_p50, m.latency_ms_p50, m.latency_ms_p99
+        );
+    }
+    if let Some(e) = &r.last_error {
+        println!("    last error: {e}");
+    }
+}
+
+/// Prints the solver's lines: its iterations (times in ms), cost and error ratio if it is the
+/// solver, then each of its goals (target in the table frame, m).
+fn print_solver(r: &DaemonReport) {
+    if let Some(it) = r.iterations {
+        println!(
+            "    solver: {it} iterations, p50 {:.2} ms, p99 {:.2} ms, c2 {:.4}, max error/tolerance {:.2}, valid goals {}, start index {}",
+            r.iteration_ms_p50.unwrap_or(0.0),
+            r.iteration_ms_p99.unwrap_or(0.0),
+            r.c2.unwrap_or(0.0),
+            r.max_error_ratio.unwrap_or(0.0),
+            r.goals_valid.unwrap_or(0),
+            r.start.unwrap_or(0)
+        );
+    }
+    for g in &r.goals {
+        println!(
+            "    goal {}: {} to ({:.3}, {:.3}, {:.3}) before {}, gain {:.3}, {}",
+            g.id,
+            g.object,
+            g.target_m[0],
+            g.target_m[1],
+            g.target_m[2],
+            g.before_keyframe,
+            g.expected_gain,
+            match (g.done, g.valid) {
+                (true, _) => "done",
+                (false, true) => "valid",
+                (false, false) => "not valid",
+            }
+        );
+    }
+}
+
+/// Prints the robot adapter's line: its mode and goal counters, plan time (ms).
+fn print_robot(b: &RobotReport) {
+    println!(
+        "    robot: {}{}, queued {}, completed {}, rejected {}, preempted {}, already there {}, aborted {}, plan p50 {:.1} ms (max {:.1})",
+        b.mode,
+        if b.active_goal != 0 {
+            format!(" goal {}", b.active_goal)
+        } else {
+            String::new()
+        },
+        b.queued,
+        b.completed,
+        b.rejected,
+        b.preempted,
+        b.satisfied,
+        b.aborted,
+        b.plan_ms_p50,
+        b.plan_ms_max
+    );
 }
 
 /// The folder of this executable (the daemons are built beside it).

@@ -129,19 +129,69 @@ fn stop(child: &mut Child, grace: Duration) {
     let _ = child.wait();
 }
 
-/// Runs the set until SIGTERM/SIGINT: binaries from `bin_dir`, iceoryx2 domain from the
-/// environment (inherited by the daemons).
-pub fn supervise(config: &DaemonSetConfig, bin_dir: &Path) -> Result<()> {
+/// Prepares a new start of the set: the log and run folders, the pid file, and an empty session
+/// folder (the last start's daemon state goes).
+fn start_session(config: &DaemonSetConfig) -> Result<()> {
     std::fs::create_dir_all(&config.log_dir)?;
     std::fs::create_dir_all(&config.run_dir)?;
     std::fs::write(config.pid_file(), format!("{}\n", std::process::id()))?;
-    // A new start of the set: the last one's daemon state goes.
     match std::fs::remove_dir_all(config.session_dir()) {
         Ok(()) => {}
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
         Err(e) => return Err(e).with_context(|| format!("emptying {}", config.session_dir().display())),
     }
     std::fs::create_dir_all(config.session_dir())?;
+    Ok(())
+}
+
+impl Slot {
+    /// One look at the slot: if its daemon exited, logs it, cleans the dead nodes of `domain` and
+    /// schedules the restart after `delay`; if none runs and its start is due, starts it (binary
+    /// from `bin_dir`, output to `log_dir`), or on failure tries again after `delay` (at least 1 s).
+    fn tend(&mut self, domain: &assist_ipc::Domain, bin_dir: &Path, log_dir: &Path, delay: Duration) {
+        if let Some(c) = self.child.as_mut() {
+            if let Ok(Some(status)) = c.try_wait() {
+                log(&format!(
+                    "{} (pid {}) exited: {status}; restarting in {:.1} s",
+                    self.spec.name,
+                    c.id(),
+                    delay.as_secs_f64()
+                ));
+                self.child = None;
+                self.start_at = Instant::now() + delay;
+                self.restarts += 1;
+                // What the dead process left (its node, ports) must go before it starts again.
+                if let Err(e) = domain.cleanup_dead_nodes() {
+                    log(&format!("cleaning dead nodes: {e}"));
+                }
+            }
+        } else if Instant::now() >= self.start_at {
+            match spawn(bin_dir, &self.spec, log_dir) {
+                Ok(c) => {
+                    log(&format!(
+                        "{} started, pid {} (restarts {})",
+                        self.spec.name,
+                        c.id(),
+                        self.restarts
+                    ));
+                    self.child = Some(c);
+                }
+                Err(e) => {
+                    log(&format!(
+                        "{e:#}; retrying in {:.1} s",
+                        delay.max(Duration::from_secs(1)).as_secs_f64()
+                    ));
+                    self.start_at = Instant::now() + delay.max(Duration::from_secs(1));
+                }
+            }
+        }
+    }
+}
+
+/// Runs the set until SIGTERM/SIGINT: binaries from `bin_dir`, iceoryx2 domain from the
+/// environment (inherited by the daemons).
+pub fn supervise(config: &DaemonSetConfig, bin_dir: &Path) -> Result<()> {
+    start_session(config)?;
     let domain = assist_ipc::Domain::from_env()?;
     // The node only serves to receive SIGTERM/SIGINT through iceoryx2's signal handling.
     let node = domain.node(&format!("assist-supervisor-{}", std::process::id()))?;
@@ -163,42 +213,7 @@ pub fn supervise(config: &DaemonSetConfig, bin_dir: &Path) -> Result<()> {
     ));
     while node.wait(Duration::from_millis(100)).is_ok() {
         for s in &mut slots {
-            if let Some(c) = s.child.as_mut() {
-                if let Ok(Some(status)) = c.try_wait() {
-                    log(&format!(
-                        "{} (pid {}) exited: {status}; restarting in {:.1} s",
-                        s.spec.name,
-                        c.id(),
-                        delay.as_secs_f64()
-                    ));
-                    s.child = None;
-                    s.start_at = Instant::now() + delay;
-                    s.restarts += 1;
-                    // What the dead process left (its node, ports) must go before it starts again.
-                    if let Err(e) = domain.cleanup_dead_nodes() {
-                        log(&format!("cleaning dead nodes: {e}"));
-                    }
-                }
-            } else if Instant::now() >= s.start_at {
-                match spawn(bin_dir, &s.spec, &config.log_dir) {
-                    Ok(c) => {
-                        log(&format!(
-                            "{} started, pid {} (restarts {})",
-                            s.spec.name,
-                            c.id(),
-                            s.restarts
-                        ));
-                        s.child = Some(c);
-                    }
-                    Err(e) => {
-                        log(&format!(
-                            "{e:#}; retrying in {:.1} s",
-                            delay.max(Duration::from_secs(1)).as_secs_f64()
-                        ));
-                        s.start_at = Instant::now() + delay.max(Duration::from_secs(1));
-                    }
-                }
-            }
+            s.tend(&domain, bin_dir, &config.log_dir, delay);
         }
     }
     log("stopping");

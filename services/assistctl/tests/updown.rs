@@ -46,50 +46,7 @@ fn up_restarts_a_killed_daemon_and_down_stops_the_set() {
         "up: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    {
-        let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
-        let node = domain.node("updown-test").unwrap();
-        let pid_of = |daemon: &str| {
-            query_status(&node, daemon, Duration::from_millis(300))
-                .ok()
-                .flatten()
-                .map(|s| s.pid)
-        };
-        let start = Instant::now();
-        let first = loop {
-            if let Some(p) = pid_of(daemons::ROBOT_ADAPTER) {
-                break p;
-            }
-            assert!(
-                start.elapsed() < Duration::from_secs(30),
-                "the robot adapter never answered"
-            );
-        };
-        assert!(Command::new("kill")
-            .args(["-KILL", &first.to_string()])
-            .status()
-            .unwrap()
-            .success());
-        let start = Instant::now();
-        let second = loop {
-            match pid_of(daemons::ROBOT_ADAPTER) {
-                Some(p) if p != first => break p,
-                _ => {}
-            }
-            assert!(
-                start.elapsed() < Duration::from_secs(30),
-                "the killed robot adapter was not restarted"
-            );
-            std::thread::sleep(Duration::from_millis(100));
-        };
-        assert_ne!(first, second);
-        assert!(pid_of(daemons::TCC_SOLVER).is_some(), "the solver kept running");
-        let nodes = domain.list_nodes().unwrap();
-        assert!(
-            !nodes.iter().any(|n| n.name == daemons::ROBOT_ADAPTER && !n.alive),
-            "the dead node was cleaned"
-        );
-    }
+    a_killed_daemon_is_restarted(&dom);
     let log = std::fs::read_to_string(dir.join("logs/robot-adapter.log")).unwrap();
     assert_eq!(log.matches("robot-adapter: scenario").count(), 2, "{log}");
     let out = ctl(&["down"]);
@@ -110,4 +67,51 @@ fn up_restarts_a_killed_daemon_and_down_stops_the_set() {
         dom.leftovers()
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// With the daemon set running in `dom`: the robot adapter, killed with SIGKILL, comes back under
+/// a new pid within 30 s, the solver keeps running, and the dead node is cleaned.
+fn a_killed_daemon_is_restarted(dom: &TestDomain) {
+    let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
+    let node = domain.node("updown-test").unwrap();
+    let pid_of = |daemon: &str| {
+        query_status(&node, daemon, Duration::from_millis(300))
+            .ok()
+            .flatten()
+            .map(|s| s.pid)
+    };
+    let start = Instant::now();
+    let first = loop {
+        if let Some(p) = pid_of(daemons::ROBOT_ADAPTER) {
+            break p;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "the robot adapter never answered"
+        );
+    };
+    assert!(Command::new("kill")
+        .args(["-KILL", &first.to_string()])
+        .status()
+        .unwrap()
+        .success());
+    let start = Instant::now();
+    let second = loop {
+        match pid_of(daemons::ROBOT_ADAPTER) {
+            Some(p) if p != first => break p,
+            _ => {}
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "the killed robot adapter was not restarted"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    assert_ne!(first, second);
+    assert!(pid_of(daemons::TCC_SOLVER).is_some(), "the solver kept running");
+    let nodes = domain.list_nodes().unwrap();
+    assert!(
+        !nodes.iter().any(|n| n.name == daemons::ROBOT_ADAPTER && !n.alive),
+        "the dead node was cleaned"
+    );
 }

@@ -8,7 +8,7 @@ mod child;
 mod uds;
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::{bail, Result};
@@ -248,76 +248,94 @@ fn main() -> Result<()> {
             count,
             rate_hz,
             runs,
-        } => {
-            let prefix = format!("assist_ipcbench_{}_", std::process::id());
-            let root = std::env::temp_dir().join(format!("assist-ipcbench-{}", std::process::id()));
-            // SAFETY: set before any thread exists; the children inherit the domain.
-            unsafe {
-                std::env::set_var(PREFIX_ENV, &prefix);
-                std::env::set_var(ROOT_ENV, &root);
-            }
-            let runs = runs.max(1);
-            let mut per_kind: Vec<Vec<Latency>> = KINDS.iter().map(|_| Vec::new()).collect();
-            let mut per_kind_uds: Vec<Vec<Latency>> = KINDS.iter().map(|_| Vec::new()).collect();
-            for run in 0..runs {
-                for ((kind, done), done_uds) in KINDS.iter().zip(&mut per_kind).zip(&mut per_kind_uds) {
-                    let r = with_payload!(*kind, publish(kind, count, rate_hz))?;
-                    let u = with_payload!(*kind, uds::publish(kind, count, rate_hz))?;
-                    eprintln!(
-                        "run {run}: {:18} {:6} B: p50 {:7.1} µs, p99 {:7.1} µs ({} received); Unix socket p50 {:7.1} µs, p99 {:7.1} µs",
-                        r.message, r.payload_bytes, r.p50_us, r.p99_us, r.received, u.p50_us, u.p99_us
-                    );
-                    done.push(r);
-                    done_uds.push(u);
-                }
-            }
-            let results: Vec<Summary> = per_kind
-                .iter()
-                .zip(&per_kind_uds)
-                .map(|(r, u)| Summary::of(r, u))
-                .collect();
-            for e in std::fs::read_dir("/dev/shm")?.flatten() {
-                if e.file_name().to_string_lossy().starts_with(&prefix) {
-                    let _ = std::fs::remove_file(e.path());
-                }
-            }
-            let _ = std::fs::remove_dir_all(&root);
-            std::fs::create_dir_all(&out)?;
-            std::fs::write(
-                out.join("ipc.json"),
-                serde_json::to_string_pretty(&results)? + "\n",
-            )?;
-            let mut md = format!(
-                "# IPC latency\n\nWritten by `ipc-bench run` (`scripts/bench.sh`): one-way latency from `send` + `notify` in one \
-                 process to the sample in the hands of a subscriber blocked in a WaitSet in another, iceoryx2 0.10, \
-                 {count} messages per type at {rate_hz} Hz (the subscriber wakes from idle every time), this 2-core VM; \
-                 {runs} runs over all types, interleaved: each quantile is the median (min–max) over the runs. The peer, \
-                 in the same runs: the same payload bytes written to a Unix stream socket, the subscriber blocked in \
-                 `read` (a copy into and out of the kernel).\n\n\
-                 | message | payload bytes | iceoryx2 p50 µs | iceoryx2 p99 µs | iceoryx2 max µs | received | Unix socket p50 µs \
-                 | Unix socket p99 µs | socket p50 / iceoryx2 p50 |\n|---|---|---|---|---|---|---|---|---|\n"
-            );
-            let q = |x: &Quantiles| {
-                format!(
-                    "{:.1} ({:.1}–{:.1}) | {:.1} ({:.1}–{:.1})",
-                    x.p50_us, x.p50_us_min, x.p50_us_max, x.p99_us, x.p99_us_min, x.p99_us_max
-                )
-            };
-            for r in &results {
-                md += &format!(
-                    "| {} | {} | {} | {:.1} | {}/{} | {} | {:.2}× |\n",
-                    r.message,
-                    r.payload_bytes,
-                    q(&r.iceoryx2),
-                    r.iceoryx2.max_us,
-                    r.iceoryx2.received,
-                    count * runs,
-                    q(&r.unix_socket),
-                    r.unix_socket_over_iceoryx2_p50
-                );
-            }
-            std::fs::write(out.join("ipc.md"), md)?;
-        }
+        } => run(&out, count, rate_hz, runs.max(1))?,
     }
     Ok(())
+}
+
+/// `run`: measures every type `runs` times (`count` messages at `rate_hz`, Hz, each), over
+/// iceoryx2 in a private domain (its files removed afterwards) and over a Unix socket; writes
+/// `ipc.json` and `ipc.md` into `out`.
+fn run(out: &Path, count: usize, rate_hz: f64, runs: usize) -> Result<()> {
+    let prefix = format!("assist_ipcbench_{}_", std::process::id());
+    let root = std::env::temp_dir().join(format!("assist-ipcbench-{}", std::process::id()));
+    // SAFETY: set before any thread exists; the children inherit the domain.
+    unsafe {
+        std::env::set_var(PREFIX_ENV, &prefix);
+        std::env::set_var(ROOT_ENV, &root);
+    }
+    let results = measure(count, rate_hz, runs)?;
+    for e in std::fs::read_dir("/dev/shm")?.flatten() {
+        if e.file_name().to_string_lossy().starts_with(&prefix) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(out)?;
+    std::fs::write(
+        out.join("ipc.json"),
+        serde_json::to_string_pretty(&results)? + "\n",
+    )?;
+    std::fs::write(out.join("ipc.md"), markdown(&results, count, rate_hz, runs))?;
+    Ok(())
+}
+
+/// Runs over all types, interleaved, `runs` times: per type `count` messages at `rate_hz` (Hz)
+/// over iceoryx2, then over the Unix socket; one line per type and run on stderr (µs); the
+/// summary per type over the runs.
+fn measure(count: usize, rate_hz: f64, runs: usize) -> Result<Vec<Summary>> {
+    let mut per_kind: Vec<Vec<Latency>> = KINDS.iter().map(|_| Vec::new()).collect();
+    let mut per_kind_uds: Vec<Vec<Latency>> = KINDS.iter().map(|_| Vec::new()).collect();
+    for run in 0..runs {
+        for ((kind, done), done_uds) in KINDS.iter().zip(&mut per_kind).zip(&mut per_kind_uds) {
+            let r = with_payload!(*kind, publish(kind, count, rate_hz))?;
+            let u = with_payload!(*kind, uds::publish(kind, count, rate_hz))?;
+            eprintln!(
+                "run {run}: {:18} {:6} B: p50 {:7.1} µs, p99 {:7.1} µs ({} received); Unix socket p50 {:7.1} µs, p99 {:7.1} µs",
+                r.message, r.payload_bytes, r.p50_us, r.p99_us, r.received, u.p50_us, u.p99_us
+            );
+            done.push(r);
+            done_uds.push(u);
+        }
+    }
+    Ok(per_kind
+        .iter()
+        .zip(&per_kind_uds)
+        .map(|(r, u)| Summary::of(r, u))
+        .collect())
+}
+
+/// `ipc.md`: the table of `results` (µs) of `runs` runs of `count` messages per type at
+/// `rate_hz`, Hz.
+fn markdown(results: &[Summary], count: usize, rate_hz: f64, runs: usize) -> String {
+    let mut md = format!(
+        "# IPC latency\n\nWritten by `ipc-bench run` (`scripts/bench.sh`): one-way latency from `send` + `notify` in one \
+         process to the sample in the hands of a subscriber blocked in a WaitSet in another, iceoryx2 0.10, \
+         {count} messages per type at {rate_hz} Hz (the subscriber wakes from idle every time), this 2-core VM; \
+         {runs} runs over all types, interleaved: each quantile is the median (min–max) over the runs. The peer, \
+         in the same runs: the same payload bytes written to a Unix stream socket, the subscriber blocked in \
+         `read` (a copy into and out of the kernel).\n\n\
+         | message | payload bytes | iceoryx2 p50 µs | iceoryx2 p99 µs | iceoryx2 max µs | received | Unix socket p50 µs \
+         | Unix socket p99 µs | socket p50 / iceoryx2 p50 |\n|---|---|---|---|---|---|---|---|---|\n"
+    );
+    let q = |x: &Quantiles| {
+        format!(
+            "{:.1} ({:.1}–{:.1}) | {:.1} ({:.1}–{:.1})",
+            x.p50_us, x.p50_us_min, x.p50_us_max, x.p99_us, x.p99_us_min, x.p99_us_max
+        )
+    };
+    for r in results {
+        md += &format!(
+            "| {} | {} | {} | {:.1} | {}/{} | {} | {:.2}× |\n",
+            r.message,
+            r.payload_bytes,
+            q(&r.iceoryx2),
+            r.iceoryx2.max_us,
+            r.iceoryx2.received,
+            count * runs,
+            q(&r.unix_socket),
+            r.unix_socket_over_iceoryx2_p50
+        );
+    }
+    md
 }

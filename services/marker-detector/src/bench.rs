@@ -7,8 +7,9 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
+use assist_msgs::DaemonStatus;
 use assist_perception::apriltag::{Detector, DetectorOptions};
-use assist_perception::camera::Intrinsics;
+use assist_perception::camera::{GrayImage, Intrinsics};
 use assist_perception::pipeline::Pipeline;
 use assist_perception::recording::{read_pose_toml, ImageSequence};
 use assist_perception::tags::TagMap;
@@ -93,21 +94,7 @@ pub fn run(calibration: &Path, out: &Path, images: Option<&Path>, pupil_json: Op
     let dir = match images {
         Some(d) => d.to_path_buf(),
         None => {
-            let status = Command::new(&exe)
-                .args([
-                    "--calibration",
-                    &cal,
-                    "record",
-                    "--frames",
-                    "60",
-                    "--move",
-                    BENCH_MOTION,
-                ])
-                .arg("--out")
-                .arg(&rendered)
-                .stdout(std::process::Stdio::null())
-                .status()?;
-            anyhow::ensure!(status.success(), "rendering the bench recording failed");
+            render_recording(&exe, &cal, &rendered)?;
             rendered.clone()
         }
     };
@@ -116,66 +103,10 @@ pub fn run(calibration: &Path, out: &Path, images: Option<&Path>, pupil_json: Op
         .map(|k| seq.frame(k))
         .collect::<std::result::Result<_, _>>()?;
     let (w, h) = (frames[0].width, frames[0].height);
-    let detect = |threads: i32| {
-        let mut d = Detector::new(&DetectorOptions {
-            threads,
-            ..DetectorOptions::default()
-        });
-        let mut ms = Vec::new();
-        let mut tags = 0;
-        for _ in 0..3 {
-            for f in &frames {
-                let t0 = Instant::now();
-                tags += d.detect(&f.data, f.width, f.height, f.width, None).len();
-                ms.push(t0.elapsed().as_secs_f64() * 1e3);
-            }
-        }
-        (ms, tags as f64 / (3 * frames.len()) as f64)
-    };
-    let (one, tags) = detect(1);
-    let (two, _) = detect(2);
-    let camera = Intrinsics::load(calibration.join("camera.yml"))?;
-    let map = TagMap::load(calibration.join("tags.toml"), calibration)?;
-    let ext = read_pose_toml(&calibration.join("camera_extrinsics.toml"))?;
-    let mut p = Pipeline::new(&DetectorOptions::default(), map, camera, Some(ext), 0.5);
-    let mut pipe = Vec::new();
-    for f in &frames {
-        let t0 = Instant::now();
-        p.process(f)?;
-        pipe.push(t0.elapsed().as_secs_f64() * 1e3);
-    }
-
-    // The daemon on the recording at its own rate, in a private domain.
-    let prefix = format!("assist_mbench_{}_", std::process::id());
-    let mut child = Command::new(&exe)
-        .args(["--calibration", &cal, "run", "--loop"])
-        .arg("--images")
-        .arg(&dir)
-        .env(assist_ipc::PREFIX_ENV, &prefix)
-        .stderr(std::process::Stdio::null())
-        .spawn()?;
-    let domain = assist_ipc::Domain::new(&prefix, None)?;
-    let node = domain.node("marker-bench")?;
-    std::thread::sleep(Duration::from_secs(5));
-    let st = assist_ipc::query_status(
-        &node,
-        assist_msgs::services::daemons::MARKER_DETECTOR,
-        Duration::from_millis(500),
-    )?
-    .context("the daemon did not answer")?;
-    let _ = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status();
-    let _ = child.wait();
-    drop(node);
-    let _ = domain.cleanup_dead_nodes();
-    drop(domain);
-    // The private domain's persistent node counter is the last file of the bench's prefix.
-    for e in std::fs::read_dir("/dev/shm").into_iter().flatten().flatten() {
-        if e.file_name().to_string_lossy().starts_with(&prefix) {
-            let _ = std::fs::remove_file(e.path());
-        }
-    }
+    let (one, tags) = time_detection(&frames, 1);
+    let (two, _) = time_detection(&frames, 2);
+    let pipe = time_pipeline(calibration, &frames)?;
+    let st = daemon_status(&exe, &cal, &dir)?;
     if images.is_none() {
         let _ = std::fs::remove_dir_all(&rendered);
     }
@@ -205,8 +136,108 @@ pub fn run(calibration: &Path, out: &Path, images: Option<&Path>, pupil_json: Op
         out.join("perception.json"),
         serde_json::to_string_pretty(&report)? + "\n",
     )?;
+    let md = markdown(&report);
+    std::fs::write(out.join("perception.md"), &md)?;
+    print!("{md}");
+    Ok(())
+}
+
+/// Renders the bench recording (60 frames, the glass moving by [`BENCH_MOTION`]) into `out` by
+/// running this executable's `record`.
+fn render_recording(exe: &Path, cal: &str, out: &Path) -> Result<()> {
+    let status = Command::new(exe)
+        .args([
+            "--calibration",
+            cal,
+            "record",
+            "--frames",
+            "60",
+            "--move",
+            BENCH_MOTION,
+        ])
+        .arg("--out")
+        .arg(out)
+        .stdout(std::process::Stdio::null())
+        .status()?;
+    anyhow::ensure!(status.success(), "rendering the bench recording failed");
+    Ok(())
+}
+
+/// Detection time of each frame over 3 passes with `threads` threads, ms, and the tags found per
+/// frame.
+fn time_detection(frames: &[GrayImage], threads: i32) -> (Vec<f64>, f64) {
+    let mut d = Detector::new(&DetectorOptions {
+        threads,
+        ..DetectorOptions::default()
+    });
+    let mut ms = Vec::new();
+    let mut tags = 0;
+    for _ in 0..3 {
+        for f in frames {
+            let t0 = Instant::now();
+            tags += d.detect(&f.data, f.width, f.height, f.width, None).len();
+            ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    (ms, tags as f64 / (3 * frames.len()) as f64)
+}
+
+/// Time of the whole pipeline (detection, PnP, filter; the calibration's camera, tags and
+/// extrinsics) per frame, one pass, ms.
+fn time_pipeline(calibration: &Path, frames: &[GrayImage]) -> Result<Vec<f64>> {
+    let camera = Intrinsics::load(calibration.join("camera.yml"))?;
+    let map = TagMap::load(calibration.join("tags.toml"), calibration)?;
+    let ext = read_pose_toml(&calibration.join("camera_extrinsics.toml"))?;
+    let mut p = Pipeline::new(&DetectorOptions::default(), map, camera, Some(ext), 0.5);
+    let mut pipe = Vec::new();
+    for f in frames {
+        let t0 = Instant::now();
+        p.process(f)?;
+        pipe.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+    Ok(pipe)
+}
+
+/// Runs the daemon (this executable's `run`) on the recording `dir` at its own rate, in a private
+/// domain, for 5 s; returns its status then, and removes what the domain left in /dev/shm.
+fn daemon_status(exe: &Path, cal: &str, dir: &Path) -> Result<DaemonStatus> {
+    let prefix = format!("assist_mbench_{}_", std::process::id());
+    let mut child = Command::new(exe)
+        .args(["--calibration", cal, "run", "--loop"])
+        .arg("--images")
+        .arg(dir)
+        .env(assist_ipc::PREFIX_ENV, &prefix)
+        .stderr(std::process::Stdio::null())
+        .spawn()?;
+    let domain = assist_ipc::Domain::new(&prefix, None)?;
+    let node = domain.node("marker-bench")?;
+    std::thread::sleep(Duration::from_secs(5));
+    let st = assist_ipc::query_status(
+        &node,
+        assist_msgs::services::daemons::MARKER_DETECTOR,
+        Duration::from_millis(500),
+    )?
+    .context("the daemon did not answer")?;
+    let _ = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status();
+    let _ = child.wait();
+    drop(node);
+    let _ = domain.cleanup_dead_nodes();
+    drop(domain);
+    // The private domain's persistent node counter is the last file of the bench's prefix.
+    for e in std::fs::read_dir("/dev/shm").into_iter().flatten().flatten() {
+        if e.file_name().to_string_lossy().starts_with(&prefix) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+    Ok(st)
+}
+
+/// `perception.md`: the report's table (ms), and the peer's figures when it was run.
+fn markdown(report: &Report) -> String {
     let s = |x: &Stats| format!("{:.1} ({:.1}–{:.1})", x.median, x.p10, x.p90);
-    let md = format!(
+    let mut md = format!(
         "# Perception\n\nWritten by `marker-detector bench` (`scripts/bench.sh`) on a rendered recording of the pour scene \
          ({} frames, {}×{} px, {:.1} tags per frame, decimate 2, the glass moving), this 2-core VM. Times are medians with the \
          10th–90th percentiles over 3 passes. libapriltag alone was measured at 8–14 ms per 1280×720 frame on this machine \
@@ -214,8 +245,8 @@ pub fn run(calibration: &Path, out: &Path, images: Option<&Path>, pupil_json: Op
          | detection 1 thread ms | detection 2 threads ms | 2-thread speed-up | pipeline (detect + PnP + filter) ms | daemon frame→ObjectPoses latency p50 / p99 ms ({} frames) |\n\
          |---|---|---|---|---|\n| {} | {} | {:.2}× | {} | {:.1} / {:.1} |\n",
         report.frames,
-        w,
-        h,
+        report.width,
+        report.height,
         report.tags_per_frame,
         report.daemon_frames,
         s(&report.detect_ms_1_thread),
@@ -225,7 +256,6 @@ pub fn run(calibration: &Path, out: &Path, images: Option<&Path>, pupil_json: Op
         report.daemon_latency_ms_p50,
         report.daemon_latency_ms_p99
     );
-    let mut md = md;
     if let Some(p) = &report.pupil {
         md += &format!(
             "\npupil-apriltags {} on the same frames with the same settings, same run (`scripts/pupil/bench_pupil.py`): \
@@ -238,7 +268,5 @@ pub fn run(calibration: &Path, out: &Path, images: Option<&Path>, pupil_json: Op
             p.ours_over_pupil_2_threads
         );
     }
-    std::fs::write(out.join("perception.md"), &md)?;
-    print!("{md}");
-    Ok(())
+    md
 }

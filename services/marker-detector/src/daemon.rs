@@ -123,9 +123,7 @@ pub fn run(
         if d.pipeline.is_some() && d.source.next_due() <= Instant::now() && !d.on_frame(&out) {
             break;
         }
-        if let Err(e) = core.serve_status(&d.problems, |st| d.status(st)) {
-            d.problems.error("status", e.to_string());
-        }
+        core.answer_status(&mut d, |d| &mut d.problems, State::status);
     }
     d.problems
         .log(format_args!("stopping after {} frames", d.frames_in.received));
@@ -234,20 +232,6 @@ impl State {
             Err(e) => self.problems.error("publish", e.to_string()),
         }
     }
-
-    fn status(&self, s: &mut DaemonStatus) {
-        s.n_inputs = 1;
-        s.inputs[0] = self.frames_in.status();
-        s.degraded = u32::from(
-            self.pipeline.is_none() || self.frames_in.age().is_none_or(|a| a > Duration::from_secs(1)),
-        );
-        let mut m = self.counts;
-        m.frames = self.frames_in.received;
-        m.frames_failed = self.frames_in.rejected;
-        [m.latency_ms_p50, m.latency_ms_p99] = self.latency_ms.percentiles([0.5, 0.99]);
-        [m.detect_ms_p50] = self.detect_ms.percentiles([0.5]);
-        s.marker = m;
-    }
 }
 
 /// The ObjectPoses of one processed frame acquired at `acquired_ns`.
@@ -263,4 +247,22 @@ fn poses_msg(r: &FrameResult, seq: u64, acquired_ns: u64) -> ObjectPoses {
         m.count += 1;
     }
     m
+}
+
+impl State {
+    /// The daemon's part of its status (the skeleton fills pid, uptime, errors and the last
+    /// error).
+    fn status(&self, s: &mut DaemonStatus) {
+        s.n_inputs = 1;
+        s.inputs[0] = self.frames_in.status();
+        s.degraded = u32::from(
+            self.pipeline.is_none() || self.frames_in.age().is_none_or(|a| a > Duration::from_secs(1)),
+        );
+        let mut m = self.counts;
+        m.frames = self.frames_in.received;
+        m.frames_failed = self.frames_in.rejected;
+        [m.latency_ms_p50, m.latency_ms_p99] = self.latency_ms.percentiles([0.5, 0.99]);
+        [m.detect_ms_p50] = self.detect_ms.percentiles([0.5]);
+        s.marker = m;
+    }
 }

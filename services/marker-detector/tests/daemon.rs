@@ -45,10 +45,48 @@ fn the_detector_publishes_object_poses_and_reports_bad_input() {
     let tmp = std::env::temp_dir().join(format!("assist-marker-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
     let rec = tmp.join("rec");
-    // 20 frames at 10 Hz; the glass moves between 0.5 s and 1.5 s.
+    render_recording(&repo_cal, &rec);
+    detect_json_on_the_first_frame(&rec);
+    let glass_end = final_glass_position(&rec);
+    // An unreadable frame in the middle of the sequence (it sorts between frame 10 and 11).
+    std::fs::write(rec.join("frame_00010b.png"), b"not a png").unwrap();
+    let stamps = std::fs::read_to_string(rec.join("timestamps.txt")).unwrap();
+    let mut lines: Vec<&str> = stamps.lines().collect();
+    lines.insert(11, "1050000000");
+    std::fs::write(rec.join("timestamps.txt"), lines.join("\n") + "\n").unwrap();
+
+    let cal = tmp.join("cal");
+    scratch_calibration(&repo_cal, &cal);
+    let dom = TestDomain::new("marker");
+    let mut daemon = Guarded(
+        Command::new(bin())
+            .arg("--calibration")
+            .arg(&cal)
+            .args(["run", "--loop"])
+            .arg("--images")
+            .arg(&rec)
+            .env(PREFIX_ENV, &dom.prefix)
+            .env(ROOT_ENV, dom.root_str())
+            .spawn()
+            .unwrap(),
+    );
+    check_the_running_detector(&dom, &repo_cal, &cal, glass_end);
+    let exit = terminate(&mut daemon.0, Duration::from_secs(10));
+    assert!(exit.success(), "exit {exit}");
+    assert!(
+        dom.leftovers().is_empty(),
+        "shared memory left: {:?}",
+        dom.leftovers()
+    );
+    let _ = std::fs::remove_dir_all(&tmp);
+}
+
+/// Renders the recording into `rec` with the calibration `repo_cal`: 20 frames at 10 Hz, the
+/// glass moving between 0.5 s and 1.5 s.
+fn render_recording(repo_cal: &Path, rec: &Path) {
     let ok = Command::new(bin())
         .arg("--calibration")
-        .arg(&repo_cal)
+        .arg(repo_cal)
         .args([
             "record",
             "--frames",
@@ -59,11 +97,15 @@ fn the_detector_publishes_object_poses_and_reports_bad_input() {
             "glass:-0.05,0.05,25@0.5+1",
         ])
         .arg("--out")
-        .arg(&rec)
+        .arg(rec)
         .status()
         .unwrap();
     assert!(ok.success());
-    // detect --json on the first frame: every tag of the scene in view, with its pose.
+}
+
+/// `detect --json` on the recording's first frame lists every tag of the scene in view (the
+/// bottle's id 10, the glass's id 20), each with 4 corners and a rotation matrix.
+fn detect_json_on_the_first_frame(rec: &Path) {
     let out = Command::new(bin())
         .args([
             "detect",
@@ -91,114 +133,90 @@ fn the_detector_publishes_object_poses_and_reports_bad_input() {
         ids.contains(&10) && ids.contains(&20),
         "bottle and glass tags in {ids:?}"
     );
-    // The last frame: the glass where it went.
+}
+
+/// The glass's position in the recording's last frame (its ground truth), table frame, m.
+fn final_glass_position(rec: &Path) -> Vector3<f64> {
     let truth: Vec<serde_json::Value> = std::fs::read_to_string(rec.join("ground_truth.jsonl"))
         .unwrap()
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    let glass_end = Vector3::from_iterator(
+    Vector3::from_iterator(
         truth.last().unwrap()["objects"]["glass"]["position_m"]
             .as_array()
             .unwrap()
             .iter()
             .map(|v| v.as_f64().unwrap()),
-    );
-    // An unreadable frame in the middle of the sequence (it sorts between frame 10 and 11).
-    std::fs::write(rec.join("frame_00010b.png"), b"not a png").unwrap();
-    let stamps = std::fs::read_to_string(rec.join("timestamps.txt")).unwrap();
-    let mut lines: Vec<&str> = stamps.lines().collect();
-    lines.insert(11, "1050000000");
-    std::fs::write(rec.join("timestamps.txt"), lines.join("\n") + "\n").unwrap();
+    )
+}
 
-    let cal = tmp.join("cal");
-    scratch_calibration(&repo_cal, &cal);
-    let dom = TestDomain::new("marker");
-    let mut daemon = Guarded(
-        Command::new(bin())
-            .arg("--calibration")
-            .arg(&cal)
-            .args(["run", "--loop"])
-            .arg("--images")
-            .arg(&rec)
-            .env(PREFIX_ENV, &dom.prefix)
-            .env(ROOT_ENV, dom.root_str())
-            .spawn()
-            .unwrap(),
-    );
-    {
-        let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
-        let node = domain.node("marker-test").unwrap();
-        let poses = TopicSubscriber::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
-        // Without camera.yml: running, degraded, the file named in the status.
-        let start = Instant::now();
-        let st = loop {
-            if let Some(s) =
-                query_status(&node, daemons::MARKER_DETECTOR, Duration::from_millis(200)).unwrap()
-            {
-                if s.errors > 0 {
-                    break s;
-                }
+/// The running detector (in `dom`, on the scratch calibration `cal`): without `camera.yml` it runs
+/// degraded and names the file in its status; once the file is copied from `repo_cal` it
+/// publishes the glass within 5 mm of `glass_end` (its final pose, table frame, m) and its status
+/// counts at least 20 frames, the unreadable one and the unknown (bottle) tags.
+fn check_the_running_detector(dom: &TestDomain, repo_cal: &Path, cal: &Path, glass_end: Vector3<f64>) {
+    let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
+    let node = domain.node("marker-test").unwrap();
+    let poses = TopicSubscriber::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
+    // Without camera.yml: running, degraded, the file named in the status.
+    let start = Instant::now();
+    let st = loop {
+        if let Some(s) = query_status(&node, daemons::MARKER_DETECTOR, Duration::from_millis(200)).unwrap() {
+            if s.errors > 0 {
+                break s;
             }
-            assert!(
-                start.elapsed() < Duration::from_secs(20),
-                "no status with the calibration error"
-            );
-        };
-        let why = assist_msgs::text_of(&st.last_error);
-        assert!(st.degraded == 1 && why.contains("camera.yml"), "{why}");
-        std::fs::copy(repo_cal.join("camera.yml"), cal.join("camera.yml")).unwrap();
-
-        // Now it loads, and publishes the glass where it went (after the move, the loop restarts
-        // at the first frames, so take the newest estimate near the end of a pass).
-        let mut glass_seen = Vec::new();
-        let start = Instant::now();
-        while start.elapsed() < Duration::from_secs(8) {
-            poses
-                .drain(|m| {
-                    for o in &m.objects[..m.count as usize] {
-                        if o.name.as_str() == Some("glass") {
-                            glass_seen.push(Vector3::from(o.pose.position_m));
-                        }
-                    }
-                })
-                .unwrap();
-            std::thread::sleep(Duration::from_millis(20));
         }
-        let best = glass_seen
-            .iter()
-            .map(|p| (p - glass_end).norm())
-            .fold(f64::INFINITY, f64::min);
         assert!(
-            best < 0.005,
-            "closest glass estimate {:.1} mm from its final pose",
-            best * 1e3
+            start.elapsed() < Duration::from_secs(20),
+            "no status with the calibration error"
         );
-        let st = query_status(&node, daemons::MARKER_DETECTOR, Duration::from_millis(300))
-            .unwrap()
+    };
+    let why = assist_msgs::text_of(&st.last_error);
+    assert!(st.degraded == 1 && why.contains("camera.yml"), "{why}");
+    std::fs::copy(repo_cal.join("camera.yml"), cal.join("camera.yml")).unwrap();
+
+    // Now it loads, and publishes the glass where it went (after the move, the loop restarts
+    // at the first frames, so take the newest estimate near the end of a pass).
+    let mut glass_seen = Vec::new();
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(8) {
+        poses
+            .drain(|m| {
+                for o in &m.objects[..m.count as usize] {
+                    if o.name.as_str() == Some("glass") {
+                        glass_seen.push(Vector3::from(o.pose.position_m));
+                    }
+                }
+            })
             .unwrap();
-        eprintln!(
-            "marker-detector: {} frames, {} failed, {} unknown tags, latency p50 {:.1} ms p99 {:.1} ms, detect p50 {:.1} ms",
-            st.marker.frames,
-            st.marker.frames_failed,
-            st.marker.unknown_tags,
-            st.marker.latency_ms_p50,
-            st.marker.latency_ms_p99,
-            st.marker.detect_ms_p50
-        );
-        assert!(st.marker.frames >= 20);
-        assert!(st.marker.frames_failed >= 1, "the corrupt frame is counted");
-        assert!(
-            st.marker.unknown_tags >= 1,
-            "the bottle's tags are not in this map"
-        );
+        std::thread::sleep(Duration::from_millis(20));
     }
-    let exit = terminate(&mut daemon.0, Duration::from_secs(10));
-    assert!(exit.success(), "exit {exit}");
+    let best = glass_seen
+        .iter()
+        .map(|p| (p - glass_end).norm())
+        .fold(f64::INFINITY, f64::min);
     assert!(
-        dom.leftovers().is_empty(),
-        "shared memory left: {:?}",
-        dom.leftovers()
+        best < 0.005,
+        "closest glass estimate {:.1} mm from its final pose",
+        best * 1e3
     );
-    let _ = std::fs::remove_dir_all(&tmp);
+    let st = query_status(&node, daemons::MARKER_DETECTOR, Duration::from_millis(300))
+        .unwrap()
+        .unwrap();
+    eprintln!(
+        "marker-detector: {} frames, {} failed, {} unknown tags, latency p50 {:.1} ms p99 {:.1} ms, detect p50 {:.1} ms",
+        st.marker.frames,
+        st.marker.frames_failed,
+        st.marker.unknown_tags,
+        st.marker.latency_ms_p50,
+        st.marker.latency_ms_p99,
+        st.marker.detect_ms_p50
+    );
+    assert!(st.marker.frames >= 20);
+    assert!(st.marker.frames_failed >= 1, "the corrupt frame is counted");
+    assert!(
+        st.marker.unknown_tags >= 1,
+        "the bottle's tags are not in this map"
+    );
 }

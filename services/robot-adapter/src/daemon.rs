@@ -145,9 +145,7 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
             }
         }
         d.flush_log();
-        if let Err(e) = core.serve_status(&d.problems, |st| d.status(st)) {
-            d.problems.error("status", e.to_string());
-        }
+        core.answer_status(&mut d, |d| &mut d.problems, State::status);
     }
     d.problems.log("stopping");
     Ok(())
@@ -318,7 +316,11 @@ impl State {
             self.problems.last_error = std::mem::take(&mut self.adapter.last_error);
         }
     }
+}
 
+impl State {
+    /// The daemon's part of its status (the skeleton fills pid, uptime, errors and the last
+    /// error).
     fn status(&self, st: &mut assist_msgs::DaemonStatus) {
         st.n_inputs = 3;
         st.inputs[0] = self.goals_in.status();

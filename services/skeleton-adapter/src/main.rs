@@ -48,27 +48,13 @@ enum Command {
         #[arg(long, default_value_t = assist_skeleton::orientation::DEFAULT_WEIGHT_M_PER_RAD)]
         orientation_weight: f64,
     },
-    /// Writes a synthetic recording of a scenario's predicted motion (offline_processor JSON), by
-    /// `tcc-solver synthesize` with the same options.
+    /// Writes a synthetic recording of a scenario's predicted motion (offline_processor JSON): runs
+    /// `tcc-solver synthesize` (the binary beside this one) with these arguments (`--scenario`,
+    /// `--out`, `--seconds-per-keyframe`, `--hold-s`, `--rate-hz`, `--noise-mm`; see its `--help`).
     Synthesize {
-        /// Scenario whose coupled prediction is the script.
-        #[arg(long, default_value = "linear_pour")]
-        scenario: String,
-        /// Output file.
-        #[arg(long)]
-        out: PathBuf,
-        /// Seconds per keyframe transition.
-        #[arg(long, default_value_t = 2.0)]
-        seconds_per_keyframe: f64,
-        /// Seconds the person first stands still in the sensed keyframe (the robot's time to act).
-        #[arg(long, default_value_t = 10.0)]
-        hold_s: f64,
-        /// Frame rate, Hz.
-        #[arg(long, default_value_t = 30.0)]
-        rate_hz: f64,
-        /// Noise per coordinate, mm.
-        #[arg(long, default_value_t = 8.0)]
-        noise_mm: f64,
+        /// The arguments of `tcc-solver synthesize`.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
     },
     /// The daemon: retargets every frame of `--input` (replayed at its timestamps, or as fast as
     /// possible with `--fast`) or of live JSON frames on `--udp`, publishes HumanPosture at
@@ -122,19 +108,7 @@ fn main() -> Result<()> {
             repeats.max(1),
             orientation_weight,
         ),
-        Command::Synthesize {
-            scenario,
-            out,
-            seconds_per_keyframe,
-            hold_s,
-            rate_hz,
-            noise_mm,
-        } => synthesize_by_solver(
-            &cli.calibration,
-            &scenario,
-            &out,
-            &[seconds_per_keyframe, hold_s, rate_hz, noise_mm],
-        ),
+        Command::Synthesize { args } => synthesize_by_solver(&cli.calibration, &args),
         Command::Run {
             input,
             udp,
@@ -154,23 +128,14 @@ fn main() -> Result<()> {
     }
 }
 
-/// `synthesize`: `tcc-solver synthesize` (the binary beside this one) with the same options
-/// (`numbers`: seconds per keyframe, hold s, rate Hz, noise mm).
-fn synthesize_by_solver(calibration: &Path, scenario: &str, out: &Path, numbers: &[f64; 4]) -> Result<()> {
+/// `synthesize`: `tcc-solver synthesize` (the binary beside this one) with `args`.
+fn synthesize_by_solver(calibration: &Path, args: &[String]) -> Result<()> {
     let solver = std::env::current_exe()?.with_file_name("tcc-solver");
-    let mut command = Process::new(&solver);
-    command
+    let status = Process::new(&solver)
         .arg("--calibration")
         .arg(calibration)
-        .args(["synthesize", "--scenario", scenario, "--out"])
-        .arg(out);
-    for (flag, v) in ["--seconds-per-keyframe", "--hold-s", "--rate-hz", "--noise-mm"]
-        .iter()
-        .zip(numbers)
-    {
-        command.args([flag.to_string(), v.to_string()]);
-    }
-    let status = command
+        .arg("synthesize")
+        .args(args)
         .status()
         .with_context(|| format!("running {}", solver.display()))?;
     if !status.success() {

@@ -9,7 +9,7 @@ use assist_skeleton::calibration::calibrate;
 use assist_skeleton::camera::KinectCalibration;
 use assist_skeleton::joints::JOINT_NAMES;
 use assist_skeleton::recording::Recording;
-use assist_skeleton::retarget::{fitted_subject_model, Retargeter};
+use assist_skeleton::retarget::{fitted_subject_model, Fit, Retargeter};
 use assist_stats::quantile_of;
 use serde::Serialize;
 
@@ -46,17 +46,28 @@ struct Summary {
     ms_per_frame_median_per_repeat: Vec<f64>,
 }
 
-/// Fits a whole recording and prints per-frame residuals and the summary.
-pub fn run(
+/// The retargeter for a recording, with the subject fitted to its tracked body.
+struct Fitted {
+    /// The retargeter: the fitted subject model, the camera's placement, the calibrated
+    /// orientation terms.
+    retargeter: Retargeter,
+    /// The tracked body: the first body of the recording.
+    track_id: u32,
+    /// The fitted stature, m.
+    stature_m: f64,
+    /// Upper arm, forearm, thigh, shank, trunk lengths relative to the stature-scaled table.
+    segment_scale: [f64; 5],
+}
+
+/// Fits the subject `subject` (a profile under `calibration`) to the first tracked body of `rec`
+/// and builds its retargeter (the calibration's Kinect placement), with the orientation offsets
+/// calibrated on the recording at `orientation_weight`.
+fn fitted_retargeter(
     calibration: &Path,
-    input: &Path,
+    rec: &Recording,
     subject: &Path,
-    json: bool,
-    bench_out: Option<PathBuf>,
-    repeats: usize,
     orientation_weight: f64,
-) -> Result<()> {
-    let rec = Recording::load(input)?;
+) -> Result<Fitted> {
     let profile = SubjectProfile::from_file(calibration.join(subject))?;
     let cam = KinectCalibration::load(calibration.join("kinect.toml"))?;
     let track_id = rec
@@ -71,114 +82,60 @@ pub fn run(
         .filter_map(|f| Recording::select(f, Some(track_id), None))
         .collect();
     let fitted = fitted_subject_model(&profile, &bodies, &subject.display().to_string())?;
-    let (subject_model, fitted_stature_m, segment_scale) =
-        (fitted.model, fitted.stature_m, fitted.segment_scale);
-    let mut retargeter = Retargeter::new(subject_model, cam.t_table_camera())?;
+    let s = fitted.segment_scale;
+    let mut retargeter = Retargeter::new(fitted.model, cam.t_table_camera())?;
     retargeter.set_orientations(calibrate(&retargeter, &bodies, orientation_weight)?);
+    Ok(Fitted {
+        retargeter,
+        track_id,
+        stature_m: fitted.stature_m,
+        segment_scale: [s.upper_arm, s.forearm, s.thigh, s.shank, s.trunk],
+    })
+}
+
+/// Fits a whole recording and prints per-frame residuals and the summary.
+pub fn run(
+    calibration: &Path,
+    input: &Path,
+    subject: &Path,
+    json: bool,
+    bench_out: Option<PathBuf>,
+    repeats: usize,
+    orientation_weight: f64,
+) -> Result<()> {
+    let rec = Recording::load(input)?;
+    let Fitted {
+        retargeter,
+        track_id,
+        stature_m,
+        segment_scale,
+    } = fitted_retargeter(calibration, &rec, subject, orientation_weight)?;
     let pass = fit_pass(&rec, &retargeter, track_id)?;
     let mut per_repeat = vec![quantile_of(&pass.frame_ms, 0.5)];
     for _ in 1..repeats {
         per_repeat.push(quantile_of(&fit_pass(&rec, &retargeter, track_id)?.frame_ms, 0.5));
     }
-    let Pass {
-        reports,
-        all,
-        orientation_rad,
-        fitted,
-        frame_ms,
-    } = pass;
-    let t0 = rec.frames.first().map_or(0, |f| f.timestamp_us);
-    for (frame, body_id, fit) in reports {
-        let used: Vec<(String, f64)> = fit
-            .residual_m
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| r.is_finite())
-            .map(|(j, r)| (JOINT_NAMES[j].to_owned(), r * 1e3))
-            .collect();
-        let mm: Vec<f64> = used.iter().map(|u| u.1).collect();
-        let f = &rec.frames[frame];
-        let report = FrameReport {
-            frame: f.index,
-            time_s: (f.timestamp_us.saturating_sub(t0)) as f64 * 1e-6,
-            body_id,
-            iterations: fit.iterations,
-            median_mm: quantile_of(&mm, 0.5),
-            max_mm: quantile_of(&mm, 1.0),
-            residual_mm: used,
-        };
-        if json {
-            println!("{}", serde_json::to_string(&report)?);
-        } else {
-            println!(
-                "frame {:4} t {:6.3} s: {:2} iterations, residual median {:5.1} mm, max {:5.1} mm",
-                report.frame, report.time_s, report.iterations, report.median_mm, report.max_mm
-            );
-        }
-    }
+    print_frames(&rec, &pass.reports, json)?;
     for (i, why) in &rec.skipped {
         eprintln!("skeleton-adapter: skipped frame {i}: {why}");
     }
     let summary = Summary {
         frames_read: rec.frames_read,
-        frames_fitted: fitted,
+        frames_fitted: pass.fitted,
         frames_skipped: rec.skipped.len(),
         gaps: rec.gaps.clone(),
-        fitted_stature_m,
-        segment_scale: [
-            segment_scale.upper_arm,
-            segment_scale.forearm,
-            segment_scale.thigh,
-            segment_scale.shank,
-            segment_scale.trunk,
-        ],
-        median_residual_mm: quantile_of(&all, 0.5),
-        p95_residual_mm: quantile_of(&all, 0.95),
+        fitted_stature_m: stature_m,
+        segment_scale,
+        median_residual_mm: quantile_of(&pass.all, 0.5),
+        p95_residual_mm: quantile_of(&pass.all, 0.95),
         orientation_terms: retargeter.orientations().map_or(0, |t| t.len()),
-        orientation_residual_deg_median: quantile_of(&orientation_rad, 0.5).to_degrees(),
-        ms_per_frame: quantile_of(&frame_ms, 0.5),
-        ms_per_frame_p95: quantile_of(&frame_ms, 0.95),
+        orientation_residual_deg_median: quantile_of(&pass.orientation_rad, 0.5).to_degrees(),
+        ms_per_frame: quantile_of(&pass.frame_ms, 0.5),
+        ms_per_frame_p95: quantile_of(&pass.frame_ms, 0.95),
         ms_per_frame_median_per_repeat: per_repeat,
     };
     if let Some(dir) = bench_out {
-        std::fs::create_dir_all(&dir)?;
-        std::fs::write(
-            dir.join("skeleton.json"),
-            serde_json::to_string_pretty(&summary)? + "\n",
-        )?;
-        let passes = summary.ms_per_frame_median_per_repeat.clone();
-        let spread = (
-            quantile_of(&passes, 0.5),
-            quantile_of(&passes, 0.0),
-            quantile_of(&passes, 1.0),
-        );
-        let md = format!(
-            "# Retargeting\n\nWritten by `skeleton-adapter retarget --input {} --bench-out ...` (`scripts/bench.sh`): every \
-             frame of the recording fitted onto the human model (stature rescaled to the measured segments, then upper arm, \
-             forearm, thigh, shank and trunk each to its own) by its joint positions and, unless `--orientation-weight 0`, \
-             the Kinect joint orientations (offsets calibrated on the recording: `assist_skeleton::orientation`), warm-started \
-             from the previous frame, one thread, this 2-core VM. Target ≤ 5 ms per frame (5 Hz leaves 200 ms). \
-             The whole pass repeated {} times: the median ms per frame of each pass gives the range.\n\n\
-             | frames read | fitted | skipped | ms per frame (median / p95, first pass) | median ms per frame over the passes (min–max) | joint residual median mm | p95 mm | orientation terms | orientation residual median ° | fitted stature m | segment scales (upper arm, forearm, thigh, shank, trunk) |\n\
-             |---|---|---|---|---|---|---|---|---|---|---|\n| {} | {} | {} | {:.2} / {:.2} | {:.2} ({:.2}–{:.2}) | {:.1} | {:.1} | {} | {:.1} | {:.3} | {:.2?} |\n",
-            input.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
-            summary.ms_per_frame_median_per_repeat.len(),
-            summary.frames_read,
-            summary.frames_fitted,
-            summary.frames_skipped,
-            summary.ms_per_frame,
-            summary.ms_per_frame_p95,
-            spread.0,
-            spread.1,
-            spread.2,
-            summary.median_residual_mm,
-            summary.p95_residual_mm,
-            summary.orientation_terms,
-            summary.orientation_residual_deg_median,
-            summary.fitted_stature_m,
-            summary.segment_scale
-        );
-        std::fs::write(dir.join("skeleton.md"), md)?;
+        write_bench(&dir, input, &summary)?;
     }
     if json {
         println!("{}", serde_json::to_string(&summary)?);
@@ -200,10 +157,89 @@ pub fn run(
     Ok(())
 }
 
+/// Prints one line per fitted frame (`reports` of a pass over `rec`): its time (s from the first
+/// frame), iterations and joint residuals (mm); a JSON object per line when `json`.
+fn print_frames(rec: &Recording, reports: &[(usize, u32, Fit)], json: bool) -> Result<()> {
+    let t0 = rec.frames.first().map_or(0, |f| f.timestamp_us);
+    for (frame, body_id, fit) in reports {
+        let used: Vec<(String, f64)> = fit
+            .residual_m
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.is_finite())
+            .map(|(j, r)| (JOINT_NAMES[j].to_owned(), r * 1e3))
+            .collect();
+        let mm: Vec<f64> = used.iter().map(|u| u.1).collect();
+        let f = &rec.frames[*frame];
+        let report = FrameReport {
+            frame: f.index,
+            time_s: (f.timestamp_us.saturating_sub(t0)) as f64 * 1e-6,
+            body_id: *body_id,
+            iterations: fit.iterations,
+            median_mm: quantile_of(&mm, 0.5),
+            max_mm: quantile_of(&mm, 1.0),
+            residual_mm: used,
+        };
+        if json {
+            println!("{}", serde_json::to_string(&report)?);
+        } else {
+            println!(
+                "frame {:4} t {:6.3} s: {:2} iterations, residual median {:5.1} mm, max {:5.1} mm",
+                report.frame, report.time_s, report.iterations, report.median_mm, report.max_mm
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Writes `skeleton.json` (the summary) and `skeleton.md` (its table, ms per frame over the
+/// passes) into `dir`; `input` is the recording's path.
+fn write_bench(dir: &Path, input: &Path, summary: &Summary) -> Result<()> {
+    std::fs::create_dir_all(dir)?;
+    std::fs::write(
+        dir.join("skeleton.json"),
+        serde_json::to_string_pretty(summary)? + "\n",
+    )?;
+    let passes = &summary.ms_per_frame_median_per_repeat;
+    let spread = (
+        quantile_of(passes, 0.5),
+        quantile_of(passes, 0.0),
+        quantile_of(passes, 1.0),
+    );
+    let md = format!(
+        "# Retargeting\n\nWritten by `skeleton-adapter retarget --input {} --bench-out ...` (`scripts/bench.sh`): every \
+         frame of the recording fitted onto the human model (stature rescaled to the measured segments, then upper arm, \
+         forearm, thigh, shank and trunk each to its own) by its joint positions and, unless `--orientation-weight 0`, \
+         the Kinect joint orientations (offsets calibrated on the recording: `assist_skeleton::orientation`), warm-started \
+         from the previous frame, one thread, this 2-core VM. Target ≤ 5 ms per frame (5 Hz leaves 200 ms). \
+         The whole pass repeated {} times: the median ms per frame of each pass gives the range.\n\n\
+         | frames read | fitted | skipped | ms per frame (median / p95, first pass) | median ms per frame over the passes (min–max) | joint residual median mm | p95 mm | orientation terms | orientation residual median ° | fitted stature m | segment scales (upper arm, forearm, thigh, shank, trunk) |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n| {} | {} | {} | {:.2} / {:.2} | {:.2} ({:.2}–{:.2}) | {:.1} | {:.1} | {} | {:.1} | {:.3} | {:.2?} |\n",
+        input.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+        summary.ms_per_frame_median_per_repeat.len(),
+        summary.frames_read,
+        summary.frames_fitted,
+        summary.frames_skipped,
+        summary.ms_per_frame,
+        summary.ms_per_frame_p95,
+        spread.0,
+        spread.1,
+        spread.2,
+        summary.median_residual_mm,
+        summary.p95_residual_mm,
+        summary.orientation_terms,
+        summary.orientation_residual_deg_median,
+        summary.fitted_stature_m,
+        summary.segment_scale
+    );
+    std::fs::write(dir.join("skeleton.md"), md)?;
+    Ok(())
+}
+
 /// One pass of the fit over the recording.
 struct Pass {
     /// (index into the recording's frames, body id, fit) per fitted frame.
-    reports: Vec<(usize, u32, assist_skeleton::retarget::Fit)>,
+    reports: Vec<(usize, u32, Fit)>,
     /// Every used joint's residual of every frame, mm.
     all: Vec<f64>,
     /// Every orientation term's residual of every frame, rad.

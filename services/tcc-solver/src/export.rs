@@ -18,12 +18,12 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use assist_model::{FrameKind, JointKind, Model, Pose};
 use assist_scenario::{BuildOptions, Scenario};
-use assist_tcc::cost::BARRIER_FREE_RATIO;
+use assist_tcc::cost::{CostModel, BARRIER_FREE_RATIO};
 use assist_tcc::layout::VariableLayout;
 use assist_tcc::problem::Problem;
 use assist_tcc::rows::RowKind;
 use assist_tcc::site::Site;
-use assist_tcc::solver::{SolverConfig, TccSolver};
+use assist_tcc::solver::{IterationReport, SolverConfig, TccSolver};
 use assist_tcc::state::KeyframeState;
 use assist_world::{Body, World};
 use serde_json::{json, Value};
@@ -231,20 +231,35 @@ fn median(v: &[f64]) -> f64 {
     assist_stats::quantile_of(v, 0.5)
 }
 
-/// Builds the scenario for the sample, solves it `repeats` times and writes the JSON to `out`.
-pub fn run(calibration: &Path, opts: &ExportOptions, out: &Path) -> Result<()> {
-    let scn = Scenario::load_named(calibration, &opts.scenario)?;
-    let base = scn.sampled_bases(opts.sample + 1, SEED)[opts.sample];
-    let sensed = scn.sensed_state(&base)?;
-    let built = scn.build(&sensed, BuildOptions::default())?;
-    let (problem, cost, states) = (&built.problem, &built.cost, &built.states);
+/// Our repeated solves of one problem: the time of each, and how the first started and the last
+/// ended.
+struct Solves {
+    /// Each solve with building its solver, ms.
+    total_ms: Vec<f64>,
+    /// Each solve's iterations alone, ms.
+    iterate_ms: Vec<f64>,
+    /// The first solve's report at the initial state, and its row values there.
+    initial: (IterationReport, Vec<f64>),
+    /// The last solve's final report.
+    report: IterationReport,
+    /// The last solve's solver, at its solution.
+    solver: TccSolver,
+}
 
+/// Solves the problem (`problem`, `cost`, initial `states`) afresh `repeats` times (at least once),
+/// each for at most [`MAX_ITERATIONS`], timing each.
+fn solve_repeatedly(
+    problem: &Problem,
+    cost: &CostModel,
+    states: &[KeyframeState],
+    repeats: usize,
+) -> Result<Solves> {
     let mut total_ms = Vec::new();
     let mut iterate_ms = Vec::new();
     let mut last = None;
     let mut initial = None;
-    for _ in 0..opts.repeats.max(1) {
-        let (p, c, s) = (problem.clone(), cost.clone(), states.clone());
+    for _ in 0..repeats.max(1) {
+        let (p, c, s) = (problem.clone(), cost.clone(), states.to_vec());
         let t0 = Instant::now();
         let mut solver = TccSolver::new(p, c, s, SolverConfig::default()).context("building the solver")?;
         let t1 = Instant::now();
@@ -264,32 +279,30 @@ pub fn run(calibration: &Path, opts: &ExportOptions, out: &Path) -> Result<()> {
         last = Some((report, solver));
     }
     let (report, solver) = last.expect("at least one solve");
-    let (r0, y0) = initial.expect("at least one solve");
-    let terms: Vec<Value> = solver
-        .ergonomic_terms()
-        .iter()
-        .map(|t| json!({ "posture": t.posture, "static_effort": t.static_effort, "spine_loading": t.spine_loading }))
-        .collect();
+    Ok(Solves {
+        total_ms,
+        iterate_ms,
+        initial: initial.expect("at least one solve"),
+        report,
+        solver,
+    })
+}
 
+/// Builds the scenario for the sample, solves it `repeats` times and writes the JSON to `out`.
+pub fn run(calibration: &Path, opts: &ExportOptions, out: &Path) -> Result<()> {
+    let scn = Scenario::load_named(calibration, &opts.scenario)?;
+    let base = scn.sampled_bases(opts.sample + 1, SEED)[opts.sample];
+    let sensed = scn.sensed_state(&base)?;
+    let built = scn.build(&sensed, BuildOptions::default())?;
+    let (problem, cost, states) = (&built.problem, &built.cost, &built.states);
+    let solves = solve_repeatedly(problem, cost, states, opts.repeats)?;
     let world = &problem.world;
-    let spec = &scn.spec;
-    let subject = &world.subject;
-    let human_urdf = assist_model::human::generator::human_urdf(&subject.profile.parameters());
     let doc = json!({
-        "scenario": spec.name,
+        "scenario": scn.spec.name,
         "sample": opts.sample,
         "seed": SEED,
         "base": pose(&base),
-        "models": {
-            "human": model(&subject.model),
-            "human_urdf": human_urdf,
-            "robot": model(&world.robot),
-            "robot_urdf": calibration.join(&spec.world.robot),
-            "t_table_robot": pose(&world.t_table_robot),
-            "objects": world.objects.iter().map(|o| json!({
-                "name": o.name, "model": model(&o.model), "urdf": o.urdf,
-            })).collect::<Vec<_>>(),
-        },
+        "models": models(calibration, &scn, world),
         "keyframes": problem.graph.keyframes().iter().map(|k| json!({
             "name": k.name, "parent": k.parent, "probability": k.probability,
         })).collect::<Vec<_>>(),
@@ -297,66 +310,105 @@ pub fn run(calibration: &Path, opts: &ExportOptions, out: &Path) -> Result<()> {
         "initial_states": states.iter().map(state).collect::<Vec<_>>(),
         "mask": mask(problem),
         "columns": columns(world, &problem.layout),
-        "rows": rows(problem, &y0, &solver.row_values().y),
-        "cost": {
-            "w_motion": cost.w_motion,
-            "w_ergonomic": cost.w_ergonomic,
-            "w_barrier": cost.w_barrier,
-            "barrier_free_ratio": BARRIER_FREE_RATIO,
-            "limit_violation_weight": assist_ergonomics::objectives::LIMIT_VIOLATION_WEIGHT,
-            "weights": {
-                "posture": cost.ergonomic.weights.posture,
-                "static_effort": cost.ergonomic.weights.static_effort,
-                "spine_loading": cost.ergonomic.weights.spine_loading,
-            },
-            "keyframe_weight": cost.keyframe_weight,
-            "preferred_q": cost.ergonomic.preferred_posture(),
-            "hand_frame": "r_power_grasp",
-            "hand_load_kg": spec.hand_load_kg,
-            "head_frame": "head_com",
-            "head_load_kg": spec.head_load_kg,
-            "load_gravity_mps2": 9.81,
-            "spine_joints": assist_ergonomics::objectives::SPINE_JOINTS,
-        },
-        "ours": {
-            "config": "SolverConfig::default()",
-            "max_iterations": MAX_ITERATIONS,
-            "repeats": total_ms.len(),
-            "solve_ms": total_ms,
-            "solve_ms_median": median(&total_ms),
-            "iterate_ms": iterate_ms,
-            "iterate_ms_median": median(&iterate_ms),
-            "iterations": report.iteration,
-            "converged": report.converged,
-            "stalled": report.stalled,
-            "initial": { "c": r0.cost.total, "c1": r0.cost.motion, "c2": r0.cost.ergonomic, "max_error_ratio": r0.max_error_ratio },
-            "final": {
-                "c": report.cost.total, "c1": report.cost.motion, "c2": report.cost.ergonomic,
-                "max_error_ratio": report.max_error_ratio, "merit": report.merit,
-                "ergonomic_terms": terms,
-            },
-            "final_states": solver.states().iter().map(state).collect::<Vec<_>>(),
-        },
+        "rows": rows(problem, &solves.initial.1, &solves.solver.row_values().y),
+        "cost": cost_json(&scn, cost),
+        "ours": ours(&solves),
     });
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     std::fs::write(out, serde_json::to_string(&doc)?)
         .with_context(|| format!("writing {}", out.display()))?;
+    let (report, total_ms) = (&solves.report, &solves.total_ms);
     println!(
         "{} sample {}: {} unknowns, {} rows; ours {} iterations, {:.1} ms median of {} (iterations only {:.1} ms), c1 {:.4}, c2 {:.4}, error/tol {:.2}; wrote {}",
-        spec.name,
+        scn.spec.name,
         opts.sample,
         problem.layout.n(),
         problem.n_rows(),
         report.iteration,
-        median(&total_ms),
+        median(total_ms),
         total_ms.len(),
-        median(&iterate_ms),
+        median(&solves.iterate_ms),
         report.cost.motion,
         report.cost.ergonomic,
         report.max_error_ratio,
         out.display()
     );
     Ok(())
+}
+
+/// The models of `world` (the compiled problem's): the human (with the URDF our generator makes for
+/// the subject), the robot (its URDF path under `calibration`) and its placement on the table, the
+/// objects.
+fn models(calibration: &Path, scn: &Scenario, world: &World) -> Value {
+    let subject = &world.subject;
+    let human_urdf = assist_model::human::generator::human_urdf(&subject.profile.parameters());
+    json!({
+        "human": model(&subject.model),
+        "human_urdf": human_urdf,
+        "robot": model(&world.robot),
+        "robot_urdf": calibration.join(&scn.spec.world.robot),
+        "t_table_robot": pose(&world.t_table_robot),
+        "objects": world.objects.iter().map(|o| json!({
+            "name": o.name, "model": model(&o.model), "urdf": o.urdf,
+        })).collect::<Vec<_>>(),
+    })
+}
+
+/// The secondary cost: its weights, the preferred posture, and the loads (kg, at the named frames,
+/// under 9.81 m/s² gravity).
+fn cost_json(scn: &Scenario, cost: &CostModel) -> Value {
+    json!({
+        "w_motion": cost.w_motion,
+        "w_ergonomic": cost.w_ergonomic,
+        "w_barrier": cost.w_barrier,
+        "barrier_free_ratio": BARRIER_FREE_RATIO,
+        "limit_violation_weight": assist_ergonomics::objectives::LIMIT_VIOLATION_WEIGHT,
+        "weights": {
+            "posture": cost.ergonomic.weights.posture,
+            "static_effort": cost.ergonomic.weights.static_effort,
+            "spine_loading": cost.ergonomic.weights.spine_loading,
+        },
+        "keyframe_weight": cost.keyframe_weight,
+        "preferred_q": cost.ergonomic.preferred_posture(),
+        "hand_frame": "r_power_grasp",
+        "hand_load_kg": scn.spec.hand_load_kg,
+        "head_frame": "head_com",
+        "head_load_kg": scn.spec.head_load_kg,
+        "load_gravity_mps2": 9.81,
+        "spine_joints": assist_ergonomics::objectives::SPINE_JOINTS,
+    })
+}
+
+/// Our solve: the times (ms) of every repeat and their medians, the iterations, the costs and
+/// largest error ratio at the start and the end, the final ergonomic terms per keyframe and the
+/// final states.
+fn ours(solves: &Solves) -> Value {
+    let (report, (r0, _)) = (&solves.report, &solves.initial);
+    let terms: Vec<Value> = solves
+        .solver
+        .ergonomic_terms()
+        .iter()
+        .map(|t| json!({ "posture": t.posture, "static_effort": t.static_effort, "spine_loading": t.spine_loading }))
+        .collect();
+    json!({
+        "config": "SolverConfig::default()",
+        "max_iterations": MAX_ITERATIONS,
+        "repeats": solves.total_ms.len(),
+        "solve_ms": solves.total_ms,
+        "solve_ms_median": median(&solves.total_ms),
+        "iterate_ms": solves.iterate_ms,
+        "iterate_ms_median": median(&solves.iterate_ms),
+        "iterations": report.iteration,
+        "converged": report.converged,
+        "stalled": report.stalled,
+        "initial": { "c": r0.cost.total, "c1": r0.cost.motion, "c2": r0.cost.ergonomic, "max_error_ratio": r0.max_error_ratio },
+        "final": {
+            "c": report.cost.total, "c1": report.cost.motion, "c2": report.cost.ergonomic,
+            "max_error_ratio": report.max_error_ratio, "merit": report.merit,
+            "ergonomic_terms": terms,
+        },
+        "final_states": solves.solver.states().iter().map(state).collect::<Vec<_>>(),
+    })
 }

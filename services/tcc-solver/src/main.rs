@@ -2,7 +2,7 @@
 //! the export of a compiled scenario for a general NLP solver (`export`), and the report of a
 //! recorded live run (`live-report`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use assist_scenario::{BuildOptions, Scenario};
@@ -155,59 +155,13 @@ fn main() -> Result<()> {
             sample,
             no_intervention,
             max_iterations,
-        } => {
-            let scn = Scenario::load_named(&cli.calibration, &scenario)?;
-            let base = scn.sampled_bases(sample + 1, 7)[sample];
-            let sensed = scn.sensed_state(&base)?;
-            let opts = BuildOptions {
-                interventions: !no_intervention,
-                ..BuildOptions::default()
-            };
-            let built = scn.build(&sensed, opts)?;
-            println!(
-                "{}: {} keyframes, {} unknowns, {} rows",
-                scn.spec.name,
-                built.problem.graph.len(),
-                built.problem.layout.n(),
-                built.problem.n_rows()
-            );
-            let mut solver = TccSolver::new(built.problem, built.cost, built.states, SolverConfig::default())
-                .context("building the solver")?;
-            for _ in 0..max_iterations {
-                let r = solver.iterate()?;
-                println!(
-                    "{:4}  merit {:.3e}  error/tol {:7.2}  c {:.4}  c1 {:.4}  c2 {:.4}  λ {:.1e}  α {:.2e}",
-                    r.iteration,
-                    r.merit,
-                    r.max_error_ratio,
-                    r.cost.total,
-                    r.cost.motion,
-                    r.cost.ergonomic,
-                    r.lambda,
-                    r.alpha
-                );
-                if r.converged || r.stalled {
-                    println!("{}", if r.converged { "converged" } else { "stalled" });
-                    break;
-                }
-            }
-            for (k, kf) in solver.problem().graph.keyframes().iter().enumerate() {
-                let names: Vec<String> = solver
-                    .problem()
-                    .world
-                    .objects
-                    .iter()
-                    .zip(&solver.states()[k].objects)
-                    .map(|(o, p)| {
-                        format!(
-                            "{} ({:.3}, {:.3}, {:.3})",
-                            o.name, p.translation.x, p.translation.y, p.translation.z
-                        )
-                    })
-                    .collect();
-                println!("keyframe {k} {}: {}", kf.name, names.join(", "));
-            }
-        }
+        } => solve(
+            &cli.calibration,
+            &scenario,
+            sample,
+            no_intervention,
+            max_iterations,
+        )?,
         Command::Run {
             scenario,
             budget_ms,
@@ -220,32 +174,7 @@ fn main() -> Result<()> {
                 max_input_age: std::time::Duration::from_secs_f64(max_input_age_s.max(0.0)),
             },
         )?,
-        Command::Study { samples, seed, out } => {
-            let command = format!(
-                "tcc-solver --calibration {} study --samples {samples} --seed {seed} --out {}",
-                cli.calibration.display(),
-                out.display()
-            );
-            let run = assist_study::report::run_study(&cli.calibration, &out, samples, seed, &command)?;
-            for (sc, metric, c, other, v, ok) in &run.coupled_best {
-                println!(
-                    "{sc} {metric}: coupled {c:.3}, best other {other} {v:.3}: {}",
-                    if c == v {
-                        "tied with it"
-                    } else if *ok {
-                        "coupled best"
-                    } else {
-                        "COUPLED NOT BEST"
-                    }
-                );
-            }
-            println!(
-                "wrote {} files to {} in {:.1} s",
-                run.files.len(),
-                out.display(),
-                run.wall_s
-            );
-        }
+        Command::Study { samples, seed, out } => study(&cli.calibration, samples, seed, &out)?,
         Command::Bench {
             out,
             samples,
@@ -255,14 +184,7 @@ fn main() -> Result<()> {
             keyframes,
             units,
             solve,
-        } => {
-            let work = match (units, solve) {
-                (Some(n), None) => work::Work::Units(n),
-                (None, Some(n)) => work::Work::Solve(n),
-                _ => anyhow::bail!("work: give one of --units N or --solve N"),
-            };
-            work::run(&cli.calibration, keyframes, work)?
-        }
+        } => run_work(&cli.calibration, keyframes, units, solve)?,
         Command::Export {
             scenario,
             sample,
@@ -298,5 +220,115 @@ fn main() -> Result<()> {
             print!("{}", live_report::write_report(&mcap, &scn, &out)?);
         }
     }
+    Ok(())
+}
+
+/// `solve`: solves `scenario` for base-pose sample `sample` (seed 7), with or without the robot's
+/// interventions, for at most `max_iterations`; prints the problem's size, each iteration's
+/// progress, and every keyframe's object positions (table frame, m).
+fn solve(
+    calibration: &Path,
+    scenario: &str,
+    sample: usize,
+    no_intervention: bool,
+    max_iterations: usize,
+) -> Result<()> {
+    let scn = Scenario::load_named(calibration, scenario)?;
+    let base = scn.sampled_bases(sample + 1, 7)[sample];
+    let sensed = scn.sensed_state(&base)?;
+    let opts = BuildOptions {
+        interventions: !no_intervention,
+        ..BuildOptions::default()
+    };
+    let built = scn.build(&sensed, opts)?;
+    println!(
+        "{}: {} keyframes, {} unknowns, {} rows",
+        scn.spec.name,
+        built.problem.graph.len(),
+        built.problem.layout.n(),
+        built.problem.n_rows()
+    );
+    let mut solver = TccSolver::new(built.problem, built.cost, built.states, SolverConfig::default())
+        .context("building the solver")?;
+    for _ in 0..max_iterations {
+        let r = solver.iterate()?;
+        println!(
+            "{:4}  merit {:.3e}  error/tol {:7.2}  c {:.4}  c1 {:.4}  c2 {:.4}  λ {:.1e}  α {:.2e}",
+            r.iteration,
+            r.merit,
+            r.max_error_ratio,
+            r.cost.total,
+            r.cost.motion,
+            r.cost.ergonomic,
+            r.lambda,
+            r.alpha
+        );
+        if r.converged || r.stalled {
+            println!("{}", if r.converged { "converged" } else { "stalled" });
+            break;
+        }
+    }
+    print_object_positions(&solver);
+    Ok(())
+}
+
+/// Prints one line per keyframe of `solver`: every object's position (table frame, m).
+fn print_object_positions(solver: &TccSolver) {
+    for (k, kf) in solver.problem().graph.keyframes().iter().enumerate() {
+        let names: Vec<String> = solver
+            .problem()
+            .world
+            .objects
+            .iter()
+            .zip(&solver.states()[k].objects)
+            .map(|(o, p)| {
+                format!(
+                    "{} ({:.3}, {:.3}, {:.3})",
+                    o.name, p.translation.x, p.translation.y, p.translation.z
+                )
+            })
+            .collect();
+        println!("keyframe {k} {}: {}", kf.name, names.join(", "));
+    }
+}
+
+/// `work`: the solver work on a chain of `keyframes` keyframes, either `units` unit iterations
+/// or one solve of at most `solve` iterations (exactly one of them given).
+fn run_work(calibration: &Path, keyframes: usize, units: Option<usize>, solve: Option<usize>) -> Result<()> {
+    let work = match (units, solve) {
+        (Some(n), None) => work::Work::Units(n),
+        (None, Some(n)) => work::Work::Solve(n),
+        _ => anyhow::bail!("work: give one of --units N or --solve N"),
+    };
+    work::run(calibration, keyframes, work)
+}
+
+/// `study`: runs the paper's evaluation with `samples` base poses per scenario from `seed` into
+/// `out`, then prints whether Coupled is best per scenario and metric, and what it wrote.
+fn study(calibration: &Path, samples: usize, seed: u64, out: &Path) -> Result<()> {
+    let command = format!(
+        "tcc-solver --calibration {} study --samples {samples} --seed {seed} --out {}",
+        calibration.display(),
+        out.display()
+    );
+    let run = assist_study::report::run_study(calibration, out, samples, seed, &command)?;
+    for (sc, metric, c, other, v, ok) in &run.coupled_best {
+        println!(
+            "{sc} {metric}: coupled {c:.3}, best other {other} {v:.3}: {}",
+            if c == v {
+                "tied with it"
+            } else if *ok {
+                "coupled best"
+            } else {
+                "COUPLED NOT BEST"
+            }
+        );
+    }
+    println!(
+        "wrote {} files to {} in {:.1} s",
+        run.files.len(),
+        out.display(),
+        run.wall_s
+    );
     Ok(())
 }

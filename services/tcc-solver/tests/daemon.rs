@@ -6,11 +6,12 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_ipc::{query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
+use assist_ipc::{query_status, Domain, Ipc, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{Header, HumanPosture, InterventionGoals, ObjectPoses, Payload, RobotState};
 use assist_scenario::Scenario;
 use assist_test_support::{object_poses_msg, posture_msg, terminate, Guarded, TestDomain};
+use iceoryx2::prelude::Node;
 
 #[test]
 fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
@@ -46,51 +47,7 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
         let objects = TopicPublisher::<ObjectPoses>::new(&node, services::OBJECT_POSES).unwrap();
         let human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
         let goals = TopicSubscriber::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS).unwrap();
-
-        // Inputs at ~20 Hz until a valid goal arrives (at most 30 s).
-        let start = Instant::now();
-        let mut valid = None;
-        while valid.is_none() && start.elapsed() < Duration::from_secs(30) {
-            let s = objects.next_seq();
-            objects.send(&object_poses_msg(&scn.world, s, None)).unwrap();
-            let s = human.next_seq();
-            human.send(&posture_msg(&sensed.human_q, s)).unwrap();
-            goals
-                .drain(|g| {
-                    if g.count > 0 && g.goals[0].valid == 1 {
-                        valid = Some(*g);
-                    }
-                })
-                .unwrap();
-            std::thread::sleep(Duration::from_millis(50));
-        }
-        let g = valid.expect("no valid intervention goal within 30 s");
-        let goal = g.goals[0];
-        eprintln!(
-            "goal {}: {} to ({:.3}, {:.3}, {:.3}) before {}, expected gain {:.3}, after {:.1} s",
-            goal.id,
-            goal.object.as_str().unwrap(),
-            goal.target.position_m[0],
-            goal.target.position_m[1],
-            goal.target.position_m[2],
-            goal.before_keyframe.as_str().unwrap(),
-            goal.expected_gain,
-            start.elapsed().as_secs_f64()
-        );
-        assert_eq!(goal.object.as_str(), Some("glass"));
-        assert_eq!(goal.before_keyframe.as_str(), Some("pour"));
-        let t = scn.world.table;
-        let [x, y, z] = goal.target.position_m;
-        assert!(
-            x.abs() <= t.half_x_m && y.abs() <= t.half_y_m,
-            "target ({x}, {y}) is off the table"
-        );
-        assert!(z.abs() < 2e-3, "target height {z} is not on the table top");
-        assert!(
-            goal.expected_gain > 0.0,
-            "the intervention does not lower c2: gain {}",
-            goal.expected_gain
-        );
+        a_valid_goal_on_the_table(&scn, &sensed.human_q, &objects, &human, &goals);
 
         // Silence: after the allowed input age the status is degraded and no goal is valid.
         std::thread::sleep(Duration::from_millis(1300));
@@ -103,43 +60,7 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
             stale.n_goals > 0 && stale.goals[0].valid == 0,
             "a goal stays valid on stale inputs"
         );
-
-        // Garbage is counted and the daemon keeps serving.
-        let mut bad = object_poses_msg(&scn.world, objects.next_seq(), None);
-        bad.objects[0].pose.position_m[0] = f64::NAN;
-        objects.send(&bad).unwrap();
-        let mut wrong = posture_msg(&sensed.human_q, human.next_seq());
-        wrong.header.schema_version = 99;
-        human.send(&wrong).unwrap();
-        let errors_before = stale.errors;
-        let robot = TopicPublisher::<RobotState>::new(&node, services::ROBOT_STATE).unwrap();
-        let mut garbage = RobotState::zeroed();
-        garbage.header = Header::new(1, 0);
-        garbage.n_rejected_goals = 1000;
-        robot.send(&garbage).unwrap();
-        std::thread::sleep(Duration::from_millis(200));
-        let status = query_status(&node, daemons::TCC_SOLVER, Duration::from_secs(2))
-            .unwrap()
-            .expect("the daemon answers its status");
-        assert!(status.iterations > 0);
-        assert_eq!(
-            status.errors,
-            errors_before + 1,
-            "the bad RobotState was not counted"
-        );
-        assert_eq!(status.inputs[0].rejected, 1, "the NaN pose was not counted");
-        assert_eq!(
-            status.inputs[1].rejected, 1,
-            "the wrong schema version was not counted"
-        );
-        assert!(status.inputs[0].received > 0 && status.inputs[1].received > 0);
-        eprintln!(
-            "status: {} iterations, p50 {:.2} ms, p99 {:.2} ms, last error: {}",
-            status.iterations,
-            status.iteration_ms_p50,
-            status.iteration_ms_p99,
-            assist_msgs::text_of(&status.last_error)
-        );
+        garbage_is_counted(&node, &scn, &sensed.human_q, &objects, &human, stale.errors);
     }
 
     // SIGTERM: the daemon leaves its loop and exits 0.
@@ -149,4 +70,107 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
     // Nothing left but iceoryx2's per-prefix management file (the domain removes that on drop).
     let stale = dom.leftovers();
     assert!(stale.is_empty(), "shared memory left behind: {stale:?}");
+}
+
+/// Publishes the scenario's objects and the posture `human_q` (rad, the subject's model order) at
+/// ~20 Hz until a valid goal arrives on `goals` (at most 30 s): the glass, before the pour, to a
+/// place on the table top, lowering c2.
+fn a_valid_goal_on_the_table(
+    scn: &Scenario,
+    human_q: &[f64],
+    objects: &TopicPublisher<ObjectPoses>,
+    human: &TopicPublisher<HumanPosture>,
+    goals: &TopicSubscriber<InterventionGoals>,
+) {
+    // Inputs at ~20 Hz until a valid goal arrives (at most 30 s).
+    let start = Instant::now();
+    let mut valid = None;
+    while valid.is_none() && start.elapsed() < Duration::from_secs(30) {
+        let s = objects.next_seq();
+        objects.send(&object_poses_msg(&scn.world, s, None)).unwrap();
+        let s = human.next_seq();
+        human.send(&posture_msg(human_q, s)).unwrap();
+        goals
+            .drain(|g| {
+                if g.count > 0 && g.goals[0].valid == 1 {
+                    valid = Some(*g);
+                }
+            })
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let g = valid.expect("no valid intervention goal within 30 s");
+    let goal = g.goals[0];
+    eprintln!(
+        "goal {}: {} to ({:.3}, {:.3}, {:.3}) before {}, expected gain {:.3}, after {:.1} s",
+        goal.id,
+        goal.object.as_str().unwrap(),
+        goal.target.position_m[0],
+        goal.target.position_m[1],
+        goal.target.position_m[2],
+        goal.before_keyframe.as_str().unwrap(),
+        goal.expected_gain,
+        start.elapsed().as_secs_f64()
+    );
+    assert_eq!(goal.object.as_str(), Some("glass"));
+    assert_eq!(goal.before_keyframe.as_str(), Some("pour"));
+    let t = scn.world.table;
+    let [x, y, z] = goal.target.position_m;
+    assert!(
+        x.abs() <= t.half_x_m && y.abs() <= t.half_y_m,
+        "target ({x}, {y}) is off the table"
+    );
+    assert!(z.abs() < 2e-3, "target height {z} is not on the table top");
+    assert!(
+        goal.expected_gain > 0.0,
+        "the intervention does not lower c2: gain {}",
+        goal.expected_gain
+    );
+}
+
+/// A NaN object pose, a posture (`human_q`, rad) of a wrong schema version and a bad RobotState
+/// are each counted (the errors up by one from `errors_before`), and the daemon keeps serving.
+fn garbage_is_counted(
+    node: &Node<Ipc>,
+    scn: &Scenario,
+    human_q: &[f64],
+    objects: &TopicPublisher<ObjectPoses>,
+    human: &TopicPublisher<HumanPosture>,
+    errors_before: u64,
+) {
+    // Garbage is counted and the daemon keeps serving.
+    let mut bad = object_poses_msg(&scn.world, objects.next_seq(), None);
+    bad.objects[0].pose.position_m[0] = f64::NAN;
+    objects.send(&bad).unwrap();
+    let mut wrong = posture_msg(human_q, human.next_seq());
+    wrong.header.schema_version = 99;
+    human.send(&wrong).unwrap();
+    let robot = TopicPublisher::<RobotState>::new(node, services::ROBOT_STATE).unwrap();
+    let mut garbage = RobotState::zeroed();
+    garbage.header = Header::new(1, 0);
+    garbage.n_rejected_goals = 1000;
+    robot.send(&garbage).unwrap();
+    std::thread::sleep(Duration::from_millis(200));
+    let status = query_status(node, daemons::TCC_SOLVER, Duration::from_secs(2))
+        .unwrap()
+        .expect("the daemon answers its status");
+    assert!(status.iterations > 0);
+    assert_eq!(
+        status.errors,
+        errors_before + 1,
+        "the bad RobotState was not counted"
+    );
+    assert_eq!(status.inputs[0].rejected, 1, "the NaN pose was not counted");
+    assert_eq!(
+        status.inputs[1].rejected, 1,
+        "the wrong schema version was not counted"
+    );
+    assert!(status.inputs[0].received > 0 && status.inputs[1].received > 0);
+    eprintln!(
+        "status: {} iterations, p50 {:.2} ms, p99 {:.2} ms, last error: {}",
+        status.iterations,
+        status.iteration_ms_p50,
+        status.iteration_ms_p99,
+        assist_msgs::text_of(&status.last_error)
+    );
 }

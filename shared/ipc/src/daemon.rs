@@ -4,7 +4,7 @@
 //!
 //! - [`DaemonCore`]: the daemon's node, its status server and its start time. [`DaemonCore::wait`]
 //!   blocks until an attachment fires or the daemon's next timed work is due, and says when
-//!   SIGINT/SIGTERM asks the daemon to stop; [`DaemonCore::serve_status`] answers the pending
+//!   SIGINT/SIGTERM asks the daemon to stop; [`DaemonCore::answer_status`] answers the pending
 //!   status queries.
 //! - [`receive_checked`]: drains one subscriber: each sample checked, counted as accepted or
 //!   rejected, the first rejection of each kind logged.
@@ -212,6 +212,31 @@ impl DaemonCore {
         match r.map_err(|e| IpcError::new("waiting in the WaitSet", e))? {
             WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt => Ok(false),
             WaitSetRunResult::StopRequest | WaitSetRunResult::AllEventsHandled => Ok(true),
+        }
+    }
+
+    /// Answers the pending status queries of daemon state `d`: its `problems` and its own fields
+    /// (`fill`) as [`Self::serve_status`] puts them; a failure to answer is counted in its
+    /// problems.
+    pub fn answer_status<S>(
+        &self,
+        d: &mut S,
+        problems: fn(&mut S) -> &mut Problems,
+        fill: fn(&S, &mut DaemonStatus),
+    ) {
+        let (errors, last) = {
+            let p = problems(d);
+            (p.errors, p.last_error.clone())
+        };
+        let served = self.status.serve(|rid| {
+            let mut st = crate::status_reply(self.name, rid, self.started);
+            st.errors = errors;
+            st.last_error = fixed_text(&last);
+            fill(d, &mut st);
+            st
+        });
+        if let Err(e) = served {
+            problems(d).error("status", e.to_string());
         }
     }
 

@@ -34,36 +34,14 @@ pub struct Calibration {
 /// Calibrates from `images` of `board` (all of the same size).
 pub fn calibrate(images: &[GrayImage], board: &Board) -> Result<Calibration> {
     let pattern = Size::new(board.columns as i32, board.rows as i32);
-    let mut object = Vector::<Point3f>::new();
-    for r in 0..board.rows {
-        for c in 0..board.columns {
-            object.push(Point3f::new(
-                (c as f64 * board.square_m) as f32,
-                (r as f64 * board.square_m) as f32,
-                0.0,
-            ));
-        }
-    }
+    let object = board_points(board);
     let mut object_points = Vector::<Vector<Point3f>>::new();
     let mut image_points = Vector::<Vector<Point2f>>::new();
     let mut size = None;
     for img in images {
-        let m = img.to_mat()?;
-        let mut corners = Vector::<Point2f>::new();
-        let flags = opencv::calib3d::CALIB_CB_ADAPTIVE_THRESH | opencv::calib3d::CALIB_CB_NORMALIZE_IMAGE;
-        if !opencv::calib3d::find_chessboard_corners(&m, pattern, &mut corners, flags)
-            .cv("findChessboardCorners")?
-        {
+        let Some(corners) = find_corners(img, pattern)? else {
             continue;
-        }
-        let criteria = TermCriteria::new(
-            TermCriteria_Type::EPS as i32 + TermCriteria_Type::COUNT as i32,
-            30,
-            1e-3,
-        )
-        .cv("criteria")?;
-        opencv::imgproc::corner_sub_pix(&m, &mut corners, Size::new(11, 11), Size::new(-1, -1), criteria)
-            .cv("cornerSubPix")?;
+        };
         size = Some(Size::new(img.width as i32, img.height as i32));
         object_points.push(object.clone());
         image_points.push(corners);
@@ -75,6 +53,59 @@ pub fn calibrate(images: &[GrayImage], board: &Board) -> Result<Calibration> {
             images.len()
         )));
     };
+    let (intrinsics, rms) = solve_intrinsics(&object_points, &image_points, size)?;
+    Ok(Calibration {
+        intrinsics,
+        rms_px: rms,
+        views_used: image_points.len(),
+        views_given: images.len(),
+    })
+}
+
+/// The board's inner corners in the board frame, m (row by row, z = 0).
+fn board_points(board: &Board) -> Vector<Point3f> {
+    let mut object = Vector::<Point3f>::new();
+    for r in 0..board.rows {
+        for c in 0..board.columns {
+            object.push(Point3f::new(
+                (c as f64 * board.square_m) as f32,
+                (r as f64 * board.square_m) as f32,
+                0.0,
+            ));
+        }
+    }
+    object
+}
+
+/// The inner corners of a board of `pattern` (corners per row, per column) in `img`, px,
+/// refined to sub-pixel; `None` when the board is not found.
+fn find_corners(img: &GrayImage, pattern: Size) -> Result<Option<Vector<Point2f>>> {
+    let m = img.to_mat()?;
+    let mut corners = Vector::<Point2f>::new();
+    let flags = opencv::calib3d::CALIB_CB_ADAPTIVE_THRESH | opencv::calib3d::CALIB_CB_NORMALIZE_IMAGE;
+    if !opencv::calib3d::find_chessboard_corners(&m, pattern, &mut corners, flags)
+        .cv("findChessboardCorners")?
+    {
+        return Ok(None);
+    }
+    let criteria = TermCriteria::new(
+        TermCriteria_Type::EPS as i32 + TermCriteria_Type::COUNT as i32,
+        30,
+        1e-3,
+    )
+    .cv("criteria")?;
+    opencv::imgproc::corner_sub_pix(&m, &mut corners, Size::new(11, 11), Size::new(-1, -1), criteria)
+        .cv("cornerSubPix")?;
+    Ok(Some(corners))
+}
+
+/// `calibrateCamera` (aspect ratio fixed) on the board's corners per view, board frame (m), and
+/// their images (px) in images of `size`: the intrinsics and the RMS reprojection error, px.
+fn solve_intrinsics(
+    object_points: &Vector<Vector<Point3f>>,
+    image_points: &Vector<Vector<Point2f>>,
+    size: Size,
+) -> Result<(Intrinsics, f64)> {
     let mut k = Mat::eye(3, 3, opencv::core::CV_64F).cv("K")?.to_mat().cv("K")?;
     let mut dist = Mat::zeros(5, 1, opencv::core::CV_64F)
         .cv("dist")?
@@ -89,8 +120,8 @@ pub fn calibrate(images: &[GrayImage], board: &Board) -> Result<Calibration> {
     )
     .cv("criteria")?;
     let rms = opencv::calib3d::calibrate_camera(
-        &object_points,
-        &image_points,
+        object_points,
+        image_points,
         size,
         &mut k,
         &mut dist,
@@ -101,24 +132,20 @@ pub fn calibrate(images: &[GrayImage], board: &Board) -> Result<Calibration> {
     )
     .cv("calibrateCamera")?;
     let at = |m: &Mat, r: i32, c: i32| m.at_2d::<f64>(r, c).copied().cv("result");
-    Ok(Calibration {
-        intrinsics: Intrinsics {
-            fx: at(&k, 0, 0)?,
-            fy: at(&k, 1, 1)?,
-            cx: at(&k, 0, 2)?,
-            cy: at(&k, 1, 2)?,
-            distortion: [
-                at(&dist, 0, 0)?,
-                at(&dist, 1, 0)?,
-                at(&dist, 2, 0)?,
-                at(&dist, 3, 0)?,
-                at(&dist, 4, 0)?,
-            ],
-            width: size.width as u32,
-            height: size.height as u32,
-        },
-        rms_px: rms,
-        views_used: image_points.len(),
-        views_given: images.len(),
-    })
+    let intrinsics = Intrinsics {
+        fx: at(&k, 0, 0)?,
+        fy: at(&k, 1, 1)?,
+        cx: at(&k, 0, 2)?,
+        cy: at(&k, 1, 2)?,
+        distortion: [
+            at(&dist, 0, 0)?,
+            at(&dist, 1, 0)?,
+            at(&dist, 2, 0)?,
+            at(&dist, 3, 0)?,
+            at(&dist, 4, 0)?,
+        ],
+        width: size.width as u32,
+        height: size.height as u32,
+    };
+    Ok((intrinsics, rms))
 }

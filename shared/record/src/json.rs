@@ -143,7 +143,11 @@ fn header_of(v: &Value) -> Result<Header> {
     })
 }
 
-fn pose_of(v: &Value) -> Result<PoseMsg> {
+/// A pose message from a recorded pose's JSON: `position_m` (m) and `quaternion_xyzw`, in the
+/// payload's frame (the table frame). An error when either is missing, holds a non-number or has
+/// the wrong length; the values are taken as they are (the quaternion is not checked to be a
+/// rotation).
+pub fn pose_msg_of_json(v: &Value) -> Result<PoseMsg> {
     let (p, q) = (f64s(v, "position_m")?, f64s(v, "quaternion_xyzw")?);
     if p.len() != 3 || q.len() != 4 {
         bail!("a pose needs 3 position and 4 quaternion values");
@@ -172,7 +176,7 @@ pub fn object_poses_from(v: &Value) -> Result<ObjectPoses> {
                 .and_then(Value::as_str)
                 .context("an object without \"name\"")?,
         );
-        slot.pose = pose_of(o.get("pose").context("an object without \"pose\"")?)?;
+        slot.pose = pose_msg_of_json(o.get("pose").context("an object without \"pose\"")?)?;
         slot.tags_seen = u64_of(o, "tags_seen")? as u32;
         slot.reprojection_px = o.get("reprojection_px").and_then(Value::as_f64).unwrap_or(0.0) as f32;
     }

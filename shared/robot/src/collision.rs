@@ -195,13 +195,6 @@ pub fn check_configuration(
 ) -> Result<(), Collision> {
     let mine = arm_capsules(robot, data, arm, config);
     let other = arm_capsules(robot, data, arm.other(), config);
-    let hit = |what: String, d: f64, need: f64| {
-        if d < need {
-            Err(Collision { what, distance_m: d })
-        } else {
-            Ok(())
-        }
-    };
     for (part, c) in ARM_PARTS.iter().zip(&mine) {
         if table.capsule_distance_lower_bound(c) < config.clearance_table_m {
             hit(
@@ -230,43 +223,67 @@ pub fn check_configuration(
         .enumerate()
         .chain(moving.carried.map(|c| (ARM_CAPSULES, (CARRIED, c))));
     for (index, (part, c)) in movers {
-        for (name, o) in &obstacles.objects {
-            if c.distance_lower_bound(&cylinder_sphere(o)) < config.clearance_objects_m {
-                hit(
-                    format!("{part} – {name}"),
-                    o.capsule_distance(c),
-                    config.clearance_objects_m,
-                )?;
-            }
+        check_mover(index, part, c, &other, obstacles, config)?;
+    }
+    Ok(())
+}
+
+/// A [`Collision`] of `what` at surface distance `d` if that is below the clearance `need`, m.
+fn hit(what: String, d: f64, need: f64) -> Result<(), Collision> {
+    if d < need {
+        Err(Collision { what, distance_m: d })
+    } else {
+        Ok(())
+    }
+}
+
+/// Checks one moving capsule `c` (the arm's capsule number `index`, or [`ARM_CAPSULES`] for the
+/// carried object), named `part`, against the objects, the person now and at the predicted
+/// keyframes, and the `other` arm's capsules, in this order.
+fn check_mover(
+    index: usize,
+    part: &str,
+    c: &Capsule,
+    other: &[Capsule; ARM_CAPSULES],
+    obstacles: &Obstacles,
+    config: &PlannerConfig,
+) -> Result<(), Collision> {
+    for (name, o) in &obstacles.objects {
+        if c.distance_lower_bound(&cylinder_sphere(o)) < config.clearance_objects_m {
+            hit(
+                format!("{part} – {name}"),
+                o.capsule_distance(c),
+                config.clearance_objects_m,
+            )?;
         }
-        // The predicted postures bound the arm's links only: the gripper, fingers and moved object end
-        // where the solver put the object, next to the predicted hands by design (the solver's
-        // own constraints keep the person clear of it there); they keep clear of the person now.
-        let later_count = if index >= ARM_CAPSULES - HAND_PARTS {
-            0
-        } else {
-            obstacles.predicted_person.len()
-        };
-        let now = obstacles
-            .person
-            .iter()
-            .map(|h| (h, "person", config.clearance_person_m));
-        let later = obstacles.predicted_person[..later_count]
-            .iter()
-            .map(|h| (h, "predicted person", config.clearance_predicted_person_m));
-        for ((h, who, need), s) in now.chain(later).zip(&obstacles.spheres) {
-            if c.distance_lower_bound(s) < need {
-                hit(format!("{part} – {who}"), c.distance(h), need)?;
-            }
+    }
+    // The predicted postures bound the arm's links only: the gripper, fingers and moved object end
+    // where the solver put the object, next to the predicted hands by design (the solver's
+    // own constraints keep the person clear of it there); they keep clear of the person now.
+    let later_count = if index >= ARM_CAPSULES - HAND_PARTS {
+        0
+    } else {
+        obstacles.predicted_person.len()
+    };
+    let now = obstacles
+        .person
+        .iter()
+        .map(|h| (h, "person", config.clearance_person_m));
+    let later = obstacles.predicted_person[..later_count]
+        .iter()
+        .map(|h| (h, "predicted person", config.clearance_predicted_person_m));
+    for ((h, who, need), s) in now.chain(later).zip(&obstacles.spheres) {
+        if c.distance_lower_bound(s) < need {
+            hit(format!("{part} – {who}"), c.distance(h), need)?;
         }
-        for (op, oc) in ARM_PARTS.iter().zip(&other) {
-            if c.distance_lower_bound(&oc.bounding_sphere()) < config.clearance_arms_m {
-                hit(
-                    format!("{part} – other arm's {op}"),
-                    c.distance(oc),
-                    config.clearance_arms_m,
-                )?;
-            }
+    }
+    for (op, oc) in ARM_PARTS.iter().zip(other) {
+        if c.distance_lower_bound(&oc.bounding_sphere()) < config.clearance_arms_m {
+            hit(
+                format!("{part} – other arm's {op}"),
+                c.distance(oc),
+                config.clearance_arms_m,
+            )?;
         }
     }
     Ok(())

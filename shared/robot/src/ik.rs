@@ -3,9 +3,9 @@
 //! (null-space gradient). Fixed-size matrices only: no allocation per iteration.
 
 use assist_model::{forward_kinematics_with_base, frame_jacobian, frame_placement, Data, Pose};
-use nalgebra::{Matrix6, SMatrix, SVector, Vector3, Vector6};
+use nalgebra::{Matrix6, Matrix6xX, SMatrix, SVector, Vector3, Vector6};
 
-use crate::arm::{Arm, Robot};
+use crate::arm::{Arm, ArmJoints, Robot};
 
 /// Options of [`solve_ik`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -112,43 +112,9 @@ pub fn solve_ik(
         for (c, &jid) in a.joints.iter().enumerate() {
             pull[c] = options.posture_gain * (posture[c] - q[jid]);
         }
-        // Active set: a joint at a limit that the step pushes further is frozen (its column
-        // removed) and the step recomputed.
-        let mut frozen = [false; 7];
-        let mut dq = SVector::<f64, 7>::zeros();
-        for _pass in 0..3 {
-            let mut j = SMatrix::<f64, 6, 7>::zeros();
-            for (c, &jid) in a.joints.iter().enumerate() {
-                if !frozen[c] {
-                    j.set_column(c, &ws.jacobian.column(jid));
-                }
-            }
-            let jt = j.transpose();
-            let damped: Matrix6<f64> = j * jt + Matrix6::identity() * options.damping.powi(2);
-            let nearly: Matrix6<f64> = j * jt + Matrix6::identity() * 1e-8;
-            let (Some(chol), Some(exact)) = (damped.cholesky(), nearly.cholesky()) else {
-                return result;
-            };
-            let mut free_pull = pull;
-            for c in 0..7 {
-                if frozen[c] {
-                    free_pull[c] = 0.0;
-                }
-            }
-            dq = jt * chol.solve(&e) + free_pull - jt * exact.solve(&(j * free_pull));
-            let mut changed = false;
-            for (c, &jid) in a.joints.iter().enumerate() {
-                let pushes_out = (q[jid] <= lim.lower[c] + 1e-9 && dq[c] < 0.0)
-                    || (q[jid] >= lim.upper[c] - 1e-9 && dq[c] > 0.0);
-                if pushes_out && !frozen[c] {
-                    frozen[c] = true;
-                    changed = true;
-                }
-            }
-            if !changed {
-                break;
-            }
-        }
+        let Some(mut dq) = limited_step(a, &ws.jacobian, &e, &pull, options.damping, q) else {
+            return result;
+        };
         let largest = dq.amax();
         if largest > options.max_step_rad {
             dq *= options.max_step_rad / largest;
@@ -158,4 +124,56 @@ pub fn solve_ik(
         }
     }
     result
+}
+
+/// The joint step of arm `a` (7 joints, rad) at `q` towards the TCP error `e` (position m, then
+/// rotation vector rad, table frame) by least squares damped by `damping` on the TCP Jacobian
+/// (`jacobian`, all model joints), plus the posture `pull` projected onto its null space. Active
+/// set: a joint at a limit that the step pushes further is frozen (its column removed) and the
+/// step recomputed, up to 3 passes. `None` when a Cholesky factorisation fails.
+fn limited_step(
+    a: &ArmJoints,
+    jacobian: &Matrix6xX<f64>,
+    e: &Vector6<f64>,
+    pull: &SVector<f64, 7>,
+    damping: f64,
+    q: &[f64],
+) -> Option<SVector<f64, 7>> {
+    let lim = &a.limits;
+    let mut frozen = [false; 7];
+    let mut dq = SVector::<f64, 7>::zeros();
+    for _pass in 0..3 {
+        let mut j = SMatrix::<f64, 6, 7>::zeros();
+        for (c, &jid) in a.joints.iter().enumerate() {
+            if !frozen[c] {
+                j.set_column(c, &jacobian.column(jid));
+            }
+        }
+        let jt = j.transpose();
+        let damped: Matrix6<f64> = j * jt + Matrix6::identity() * damping.powi(2);
+        let nearly: Matrix6<f64> = j * jt + Matrix6::identity() * 1e-8;
+        let (Some(chol), Some(exact)) = (damped.cholesky(), nearly.cholesky()) else {
+            return None;
+        };
+        let mut free_pull = *pull;
+        for c in 0..7 {
+            if frozen[c] {
+                free_pull[c] = 0.0;
+            }
+        }
+        dq = jt * chol.solve(e) + free_pull - jt * exact.solve(&(j * free_pull));
+        let mut changed = false;
+        for (c, &jid) in a.joints.iter().enumerate() {
+            let pushes_out = (q[jid] <= lim.lower[c] + 1e-9 && dq[c] < 0.0)
+                || (q[jid] >= lim.upper[c] - 1e-9 && dq[c] > 0.0);
+            if pushes_out && !frozen[c] {
+                frozen[c] = true;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    Some(dq)
 }

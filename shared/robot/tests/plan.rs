@@ -9,9 +9,13 @@ mod common;
 use assist_model::{forward_kinematics_with_base, Data, Pose};
 use assist_robot::collision::{check_configuration, Moving, Obstacles};
 use assist_robot::driver::{Driver, SimDriver};
+use assist_robot::geometry::Capsule;
 use assist_robot::sampling::sample_goals;
 use assist_robot::trajectory::check_limits;
-use assist_robot::{Goal, MotionKind, PlannerData, PlanningScene, Rejection};
+use assist_robot::{
+    ArmCommand, Goal, MotionKind, Plan, Planner, PlannerConfig, PlannerData, PlanningScene, Rejection,
+};
+use assist_world::World;
 use nalgebra::{Rotation3, Translation3, Vector3};
 
 fn pose(x: f64, y: f64, yaw_rad: f64) -> Pose {
@@ -31,6 +35,9 @@ fn fifty_random_goals_reach_their_targets_with_a_free_heading() {
     fifty_random_goals(true);
 }
 
+/// 50 sampled goals for the glass in the linear pour scene (the glass symmetric about its axis
+/// or not): each is planned, its command within the limits, executed collision-free in the
+/// simulator, and the glass ends within 5 mm and 2° of the target; some short moves are pushed.
 fn fifty_random_goals(symmetric: bool) {
     let (world, planner, person) = common::linear_pour_with(|c| {
         c.symmetric_objects.retain(|o| symmetric || o != "glass");
@@ -38,6 +45,12 @@ fn fifty_random_goals(symmetric: bool) {
     assert_eq!(planner.shapes[1].symmetric, symmetric);
     let glass = world.object_index("glass").expect("glass");
     let bottle = world.object_index("bottle").expect("bottle");
+    let cell = Cell {
+        world: &world,
+        planner: &planner,
+        person: &person,
+        glass,
+    };
     let mut ws = PlannerData::new(&planner);
     // A goal is reachable if one arm's workspace on the table holds both poses.
     let goals = sample_goals(&planner, glass, &[world.objects[bottle].t_table_object], 50, 11);
@@ -69,72 +82,7 @@ fn fifty_random_goals(symmetric: bool) {
         let lim = &planner.robot.arm(plan.arm).limits;
         check_limits(&cmd.points, lim, 1e-6).unwrap_or_else(|v| panic!("goal {i}: {v}"));
 
-        // Execute in the simulator; check every executed state for collisions.
-        let mut sim = SimDriver::new(planner.robot.clone(), objects.len());
-        for (o, p) in objects.iter().enumerate() {
-            sim.observe_object(o, p);
-        }
-        sim.start(cmd, 0.0).expect("start");
-        let others = Obstacles::new(
-            objects
-                .iter()
-                .enumerate()
-                .filter(|(o, _)| *o != glass)
-                .map(|(o, p)| (world.objects[o].name.clone(), planner.shapes[o].cylinder(p)))
-                .collect(),
-            person.clone(),
-            Vec::new(),
-        );
-        let mut data = Data::new(&planner.robot.model);
-        let mut t = 0.0;
-        loop {
-            t += 0.01;
-            let st = sim.update(t);
-            let q = sim.joint_positions().to_vec();
-            forward_kinematics_with_base(&planner.robot.model, &mut data, &planner.robot.t_table_robot, &q)
-                .unwrap();
-            let held = t >= plan.contact.start_s && t <= plan.contact.end_s;
-            let glass_now = sim.moved_objects().first().map_or(current, |m| m.1);
-            let capsule = planner.shapes[glass].capsule(&glass_now);
-            let standing = ("glass", planner.shapes[glass].cylinder(&glass_now));
-            let moving = if held {
-                Moving {
-                    carried: Some(&capsule),
-                    standing: None,
-                }
-            } else {
-                Moving {
-                    carried: None,
-                    standing: Some(&standing),
-                }
-            };
-            // The planner checked at its own samples with the required clearance; between them and
-            // with the simulator's interpolation, allow 1 mm.
-            let mut relaxed = planner.config.clone();
-            for c in [
-                &mut relaxed.clearance_table_m,
-                &mut relaxed.clearance_objects_m,
-                &mut relaxed.clearance_person_m,
-                &mut relaxed.clearance_arms_m,
-            ] {
-                *c -= 0.001;
-            }
-            check_configuration(
-                &planner.robot,
-                &data,
-                plan.arm,
-                moving,
-                &planner.table,
-                &others,
-                &relaxed,
-            )
-            .unwrap_or_else(|c| panic!("goal {i} at {t:.2} s: {} ({:.1} mm)", c.what, c.distance_m * 1e3));
-            if st.finished.is_some() {
-                break;
-            }
-            assert!(t < 60.0, "goal {i}: the command never finished");
-        }
-        let reached = sim.moved_objects().first().map(|m| m.1).expect("the glass moved");
+        let reached = execute_collision_free(&cell, i, &plan, cmd, &objects);
         let dp = (reached.translation.vector - target.translation.vector).norm();
         let da = planner
             .angle_error(&planner.shapes[glass], &reached, &target)
@@ -156,6 +104,95 @@ fn fifty_random_goals(symmetric: bool) {
         pushes >= 3,
         "expected short moves to be pushed, got {pushes} pushes"
     );
+}
+
+/// The linear pour's cell as the goals see it: the world, its planner, the person's capsules and
+/// the glass's object index.
+struct Cell<'a> {
+    world: &'a World,
+    planner: &'a Planner,
+    person: &'a [Capsule],
+    glass: usize,
+}
+
+/// Executes `cmd` (of `plan`, goal number `i`) in the simulator with the objects at `objects`
+/// (table frame), checking every executed state every 10 ms for collisions (with the glass
+/// carried during the contact, standing otherwise) until the command finishes (within 60 s);
+/// returns where the glass ended, table frame.
+fn execute_collision_free(cell: &Cell, i: usize, plan: &Plan, cmd: ArmCommand, objects: &[Pose]) -> Pose {
+    let (world, planner, glass) = (cell.world, cell.planner, cell.glass);
+    let current = objects[glass];
+    // Execute in the simulator; check every executed state for collisions.
+    let mut sim = SimDriver::new(planner.robot.clone(), objects.len());
+    for (o, p) in objects.iter().enumerate() {
+        sim.observe_object(o, p);
+    }
+    sim.start(cmd, 0.0).expect("start");
+    let others = Obstacles::new(
+        objects
+            .iter()
+            .enumerate()
+            .filter(|(o, _)| *o != glass)
+            .map(|(o, p)| (world.objects[o].name.clone(), planner.shapes[o].cylinder(p)))
+            .collect(),
+        cell.person.to_vec(),
+        Vec::new(),
+    );
+    let mut data = Data::new(&planner.robot.model);
+    let mut t = 0.0;
+    loop {
+        t += 0.01;
+        let st = sim.update(t);
+        let q = sim.joint_positions().to_vec();
+        forward_kinematics_with_base(&planner.robot.model, &mut data, &planner.robot.t_table_robot, &q)
+            .unwrap();
+        let held = t >= plan.contact.start_s && t <= plan.contact.end_s;
+        let glass_now = sim.moved_objects().first().map_or(current, |m| m.1);
+        let capsule = planner.shapes[glass].capsule(&glass_now);
+        let standing = ("glass", planner.shapes[glass].cylinder(&glass_now));
+        let moving = if held {
+            Moving {
+                carried: Some(&capsule),
+                standing: None,
+            }
+        } else {
+            Moving {
+                carried: None,
+                standing: Some(&standing),
+            }
+        };
+        check_configuration(
+            &planner.robot,
+            &data,
+            plan.arm,
+            moving,
+            &planner.table,
+            &others,
+            &relaxed(&planner.config),
+        )
+        .unwrap_or_else(|c| panic!("goal {i} at {t:.2} s: {} ({:.1} mm)", c.what, c.distance_m * 1e3));
+        if st.finished.is_some() {
+            break;
+        }
+        assert!(t < 60.0, "goal {i}: the command never finished");
+    }
+    sim.moved_objects().first().map(|m| m.1).expect("the glass moved")
+}
+
+/// `config` with the table, object, person and arm clearances 1 mm smaller.
+fn relaxed(config: &PlannerConfig) -> PlannerConfig {
+    // The planner checked at its own samples with the required clearance; between them and
+    // with the simulator's interpolation, allow 1 mm.
+    let mut relaxed = config.clone();
+    for c in [
+        &mut relaxed.clearance_table_m,
+        &mut relaxed.clearance_objects_m,
+        &mut relaxed.clearance_person_m,
+        &mut relaxed.clearance_arms_m,
+    ] {
+        *c -= 0.001;
+    }
+    relaxed
 }
 
 #[test]

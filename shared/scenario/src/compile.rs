@@ -27,114 +27,15 @@ impl Scenario {
         opts: BuildOptions,
         poses: &[(usize, Pose)],
     ) -> Result<Built, ScenarioError> {
-        let n = self.graph.len();
-        let n_obj = self.world.objects.len();
-        let parent = |k: KeyframeId| self.graph.parent(k).expect("only keyframe 0 is a root");
+        let rules = EdgeRules::new(self, opts, poses);
         let order = topological_order(&self.graph);
-        let held = self.held();
-        let iv_edge = |k: KeyframeId, o: usize| {
-            opts.interventions && self.interventions.iter().any(|&(io, ik, _)| io == o && ik == k)
-        };
-        let mut selected = vec![vec![false; n_obj]; n];
-        for &k in order.iter().skip(1) {
-            let above = selected[parent(k)].clone();
-            for (o, (sel, up)) in selected[k].iter_mut().zip(above).enumerate() {
-                *sel = up || iv_edge(k, o);
-            }
-        }
-        // Free across the edge for the robot: the intervention edge, and with `decoupled` every
-        // edge after it (each keyframe its own copy of the object).
-        let free = |k: KeyframeId, o: usize| iv_edge(k, o) || (opts.decoupled && selected[parent(k)][o]);
-        // Carried (held in both keyframes) or moved by the robot; a pick or a release happens where
-        // the object lies.
-        let moved = |k: KeyframeId, o: usize| {
-            (!held[parent(k)][o].is_empty() && !held[k][o].is_empty()) || free(k, o)
-        };
-        let given = |k: KeyframeId, o: usize| {
-            poses
-                .iter()
-                .find(|(po, _)| *po == o)
-                .filter(|_| iv_edge(k, o))
-                .map(|(_, p)| *p)
-        };
-        let mut fixed = vec![vec![true; n_obj]; n];
-        let mut value: Vec<Vec<Option<Pose>>> = vec![vec![None; n_obj]; n];
-        for &k in order.iter().skip(1) {
-            for o in 0..n_obj {
-                if let Some(p) = given(k, o) {
-                    value[k][o] = Some(p);
-                } else {
-                    fixed[k][o] = fixed[parent(k)][o] && !moved(k, o);
-                    value[k][o] = value[parent(k)][o];
-                }
-            }
-        }
-        let sites = self.sites();
         let mut removed: Vec<Vec<bool>> = self.tasks.iter().map(|t| vec![false; t.len()]).collect();
         let mut blocks = Vec::new();
         for &k in order.iter().skip(1) {
-            let p = parent(k);
-            if opts.algorithm1 {
-                for t in self.tasks[k].iter().filter(|t| t.chained) {
-                    if t.objects.iter().any(|&o| free(k, o)) {
-                        continue;
-                    }
-                    let Some(i) = self.tasks[p]
-                        .iter()
-                        .position(|tp| tp.chained && same_task(&tp.block, &t.block))
-                    else {
-                        continue;
-                    };
-                    removed[p][i] = true;
-                    let implied = !t.human && t.objects.iter().all(|&o| !moved(k, o));
-                    if !implied {
-                        blocks.push(constancy(&t.block, k, p));
-                    }
-                }
-            }
-            for o in 0..n_obj {
-                if fixed[k][o] {
-                    continue;
-                }
-                let root = sites.object_frame(o, "", "object motion rule")?;
-                if let Some(h) = held[k][o].iter().find(|h| held[p][o].contains(h)) {
-                    let hand = self.grasp_site(k, o, *h)?;
-                    blocks.push(rotation_constancy(
-                        format!("{}_in_{}_hand", self.world.objects[o].name, h.prefix()),
-                        root,
-                        hand,
-                        k,
-                        p,
-                    ));
-                } else if !moved(k, o) {
-                    blocks.extend(pose_constancy(&self.world.objects[o].name, root, k, p));
-                }
-            }
+            self.chain_edge(&rules, k, &mut removed, &mut blocks)?;
         }
-        for (o, ks) in self.links.iter().filter(|_| !opts.decoupled) {
-            let root = sites.object_frame(*o, "", "link")?;
-            for w in ks.windows(2) {
-                if !(fixed[w[0]][*o] && fixed[w[1]][*o]) {
-                    blocks.extend(pose_constancy(
-                        &format!("{}_link", self.world.objects[*o].name),
-                        root,
-                        w[1],
-                        w[0],
-                    ));
-                }
-            }
-        }
-        let mut robot_mask = vec![false; n];
-        if opts.interventions {
-            for &(o, k, arm) in &self.interventions {
-                robot_mask[k] = true;
-                blocks.extend(
-                    crate::reach::robot_reach(&sites, k, &self.graph.keyframes()[k].name, o, arm)?
-                        .into_iter()
-                        .map(|t| t.block),
-                );
-            }
-        }
+        self.link_blocks(&rules, &mut blocks)?;
+        let robot_mask = self.reach_blocks(opts, &mut blocks)?;
         for &k in order.iter().skip(1) {
             for (i, t) in self.tasks[k].iter().enumerate() {
                 if !removed[k][i] {
@@ -142,25 +43,11 @@ impl Scenario {
                 }
             }
         }
-        let human = &self.world.subject.model;
-        let mask = UnknownMask {
-            human: (0..n)
-                .map(|k| {
-                    human
-                        .joints
-                        .iter()
-                        .map(|j| k > 0 && j.limits.lower < j.limits.upper)
-                        .collect()
-                })
-                .collect(),
-            robot: robot_mask,
-            objects: fixed.iter().map(|f| f.iter().map(|x| !x).collect()).collect(),
-            objects_selected: selected,
-        };
+        let mask = self.unknown_mask(&rules, robot_mask);
         let problem = Problem::new(self.world.clone(), self.graph.clone(), blocks, &mask);
-        let mut states = vec![sensed.clone(); n];
+        let mut states = vec![sensed.clone(); self.graph.len()];
         for (k, st) in states.iter_mut().enumerate() {
-            for (o, v) in value[k].iter().enumerate() {
+            for (o, v) in rules.value[k].iter().enumerate() {
                 if let Some(p) = v {
                     st.objects[o] = *p;
                 }
@@ -171,6 +58,209 @@ impl Scenario {
             problem,
             states,
         })
+    }
+
+    /// The blocks of edge `parent(k) → k`: Algorithm 1's constancies of chained tasks standing in
+    /// both keyframes (the parent's copy marked `removed`), and the object motion rules.
+    fn chain_edge(
+        &self,
+        rules: &EdgeRules,
+        k: KeyframeId,
+        removed: &mut [Vec<bool>],
+        blocks: &mut Vec<RowBlock>,
+    ) -> Result<(), ScenarioError> {
+        let p = rules.parent(k);
+        if rules.opts.algorithm1 {
+            for t in self.tasks[k].iter().filter(|t| t.chained) {
+                if t.objects.iter().any(|&o| rules.free(k, o)) {
+                    continue;
+                }
+                let Some(i) = self.tasks[p]
+                    .iter()
+                    .position(|tp| tp.chained && same_task(&tp.block, &t.block))
+                else {
+                    continue;
+                };
+                removed[p][i] = true;
+                let implied = !t.human && t.objects.iter().all(|&o| !rules.moved(k, o));
+                if !implied {
+                    blocks.push(constancy(&t.block, k, p));
+                }
+            }
+        }
+        let sites = self.sites();
+        for o in 0..self.world.objects.len() {
+            if rules.fixed[k][o] {
+                continue;
+            }
+            let root = sites.object_frame(o, "", "object motion rule")?;
+            if let Some(h) = rules.held[k][o].iter().find(|h| rules.held[p][o].contains(h)) {
+                let hand = self.grasp_site(k, o, *h)?;
+                blocks.push(rotation_constancy(
+                    format!("{}_in_{}_hand", self.world.objects[o].name, h.prefix()),
+                    root,
+                    hand,
+                    k,
+                    p,
+                ));
+            } else if !rules.moved(k, o) {
+                blocks.extend(pose_constancy(&self.world.objects[o].name, root, k, p));
+            }
+        }
+        Ok(())
+    }
+
+    /// The same-time-slice links across branches: one pose of the object in the linked keyframes
+    /// (none under `decoupled`, nor where the pose is a constant in both).
+    fn link_blocks(&self, rules: &EdgeRules, blocks: &mut Vec<RowBlock>) -> Result<(), ScenarioError> {
+        let sites = self.sites();
+        for (o, ks) in self.links.iter().filter(|_| !rules.opts.decoupled) {
+            let root = sites.object_frame(*o, "", "link")?;
+            for w in ks.windows(2) {
+                if !(rules.fixed[w[0]][*o] && rules.fixed[w[1]][*o]) {
+                    blocks.extend(pose_constancy(
+                        &format!("{}_link", self.world.objects[*o].name),
+                        root,
+                        w[1],
+                        w[0],
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The robot's reach of each intervened object at its intervention keyframe (with
+    /// interventions); returns which keyframes have the robot's joints as unknowns.
+    fn reach_blocks(
+        &self,
+        opts: BuildOptions,
+        blocks: &mut Vec<RowBlock>,
+    ) -> Result<Vec<bool>, ScenarioError> {
+        let mut robot_mask = vec![false; self.graph.len()];
+        if opts.interventions {
+            let sites = self.sites();
+            for &(o, k, arm) in &self.interventions {
+                robot_mask[k] = true;
+                blocks.extend(
+                    crate::reach::robot_reach(&sites, k, &self.graph.keyframes()[k].name, o, arm)?
+                        .into_iter()
+                        .map(|t| t.block),
+                );
+            }
+        }
+        Ok(robot_mask)
+    }
+
+    /// The unknowns: the human joints with a range in every keyframe after the sensed one, the
+    /// robot where it intervenes, the objects' poses that are not constants.
+    fn unknown_mask(&self, rules: &EdgeRules, robot: Vec<bool>) -> UnknownMask {
+        let human = &self.world.subject.model;
+        UnknownMask {
+            human: (0..self.graph.len())
+                .map(|k| {
+                    human
+                        .joints
+                        .iter()
+                        .map(|j| k > 0 && j.limits.lower < j.limits.upper)
+                        .collect()
+                })
+                .collect(),
+            robot,
+            objects: rules
+                .fixed
+                .iter()
+                .map(|f| f.iter().map(|x| !x).collect())
+                .collect(),
+            objects_selected: rules.selected.clone(),
+        }
+    }
+}
+
+/// What happens to each object across each edge `parent(k) → k` (the rules of the `build`
+/// module's documentation), per keyframe and object.
+struct EdgeRules<'a> {
+    scn: &'a Scenario,
+    opts: BuildOptions,
+    /// Hands holding each object per keyframe, from the grasp tasks.
+    held: Vec<Vec<Vec<assist_model::human::profile::Hand>>>,
+    /// The object has been intervened on at or before the keyframe (the secondary cost may move
+    /// it there).
+    selected: Vec<Vec<bool>>,
+    /// The object's pose is a constant (no unknown) in the keyframe.
+    fixed: Vec<Vec<bool>>,
+    /// The object's given pose in the keyframe, if any (`poses` of the heuristics' second phase).
+    value: Vec<Vec<Option<Pose>>>,
+}
+
+impl<'a> EdgeRules<'a> {
+    fn new(scn: &'a Scenario, opts: BuildOptions, poses: &[(usize, Pose)]) -> Self {
+        let (n, n_obj) = (scn.graph.len(), scn.world.objects.len());
+        let order = topological_order(&scn.graph);
+        let mut rules = Self {
+            scn,
+            opts,
+            held: scn.held(),
+            selected: vec![vec![false; n_obj]; n],
+            fixed: vec![vec![true; n_obj]; n],
+            value: vec![vec![None; n_obj]; n],
+        };
+        for &k in order.iter().skip(1) {
+            let above = rules.selected[rules.parent(k)].clone();
+            for (o, up) in above.into_iter().enumerate() {
+                rules.selected[k][o] = up || rules.iv_edge(k, o);
+            }
+        }
+        let given = |k: KeyframeId, o: usize| {
+            poses
+                .iter()
+                .find(|(po, _)| *po == o)
+                .filter(|_| rules.iv_edge(k, o))
+                .map(|(_, p)| *p)
+        };
+        let mut fixed = rules.fixed.clone();
+        let mut value = rules.value.clone();
+        for &k in order.iter().skip(1) {
+            let p = rules.parent(k);
+            for o in 0..n_obj {
+                if let Some(pose) = given(k, o) {
+                    value[k][o] = Some(pose);
+                } else {
+                    fixed[k][o] = fixed[p][o] && !rules.moved(k, o);
+                    value[k][o] = value[p][o];
+                }
+            }
+        }
+        rules.fixed = fixed;
+        rules.value = value;
+        rules
+    }
+
+    fn parent(&self, k: KeyframeId) -> KeyframeId {
+        self.scn.graph.parent(k).expect("only keyframe 0 is a root")
+    }
+
+    /// The robot intervenes on object `o` before keyframe `k` (with interventions).
+    fn iv_edge(&self, k: KeyframeId, o: usize) -> bool {
+        self.opts.interventions
+            && self
+                .scn
+                .interventions
+                .iter()
+                .any(|&(io, ik, _)| io == o && ik == k)
+    }
+
+    /// Free across the edge for the robot: the intervention edge, and with `decoupled` every edge
+    /// after it (each keyframe its own copy of the object).
+    fn free(&self, k: KeyframeId, o: usize) -> bool {
+        self.iv_edge(k, o) || (self.opts.decoupled && self.selected[self.parent(k)][o])
+    }
+
+    /// Carried (held in both keyframes) or moved by the robot; a pick or a release happens where
+    /// the object lies.
+    fn moved(&self, k: KeyframeId, o: usize) -> bool {
+        let p = self.parent(k);
+        (!self.held[p][o].is_empty() && !self.held[k][o].is_empty()) || self.free(k, o)
     }
 }
 

@@ -231,6 +231,9 @@ impl Retargeter {
         self.fit_with(body, None, q, data)
     }
 
+    /// Fits `q` (warm start on entry) to `body` by Levenberg–Marquardt on the weighted position
+    /// errors (table frame, m) and, when given, the orientation terms (rad, weighted to m);
+    /// `data` is the model's workspace.
     fn fit_with(
         &self,
         body: &Body,
@@ -239,122 +242,172 @@ impl Retargeter {
         data: &mut assist_model::Data,
     ) -> Result<Fit, SkeletonError> {
         let n = self.model.nq();
-        let targets = self.in_table(body);
-        let mut rot_err = vec![Vector3::zeros(); rotations.map_or(0, |(t, _)| t.len())];
-        // Per position target, the orientation term on the same model frame.
-        let term_of_target: Vec<Option<usize>> = self
-            .frames
-            .iter()
-            .map(|f| rotations.and_then(|(t, _)| t.frames.iter().position(|tf| tf == f)))
-            .collect();
-        let q_prev = q.to_vec();
-        let mut trial = q.to_vec();
-        let mut jac = Matrix6xX::zeros(n);
-        let mut h = DMatrix::zeros(n, n);
-        let mut g = DVector::zeros(n);
-        let mut lambda = self.config.damping;
+        let goal = FitGoal {
+            targets: self.in_table(body),
+            rotations,
+            // Per position target, the orientation term on the same model frame.
+            term_of_target: self
+                .frames
+                .iter()
+                .map(|f| rotations.and_then(|(t, _)| t.frames.iter().position(|tf| tf == f)))
+                .collect(),
+            q_prev: q.to_vec(),
+        };
+        let mut ws = FitWorkspace {
+            rot_err: vec![Vector3::zeros(); rotations.map_or(0, |(t, _)| t.len())],
+            trial: q.to_vec(),
+            jac: Matrix6xX::zeros(n),
+            h: DMatrix::zeros(n, n),
+            g: DVector::zeros(n),
+            lambda: self.config.damping,
+        };
         let mut iterations = 0;
-        let mut c0 = self.cost(q, &q_prev, &targets, rotations, data)?;
+        let mut c0 = self.cost(q, &goal.q_prev, &goal.targets, rotations, data)?;
         for it in 0..self.config.max_iterations {
             iterations = it + 1;
             forward_kinematics(&self.model, data, q).map_err(|e| SkeletonError::Model(e.to_string()))?;
-            h.fill(0.0);
-            g.fill(0.0);
-            if let Some((terms, rot)) = rotations {
-                terms.errors(&self.model, data, rot, &mut rot_err);
-            }
-            // Each frame's Jacobian once: its linear rows for the position target, its angular
-            // rows for the orientation term on the same frame, if any. e = log(R_target R_frameᵀ)
-            // changes by −J_ω dq to first order (world axes), like r = target − p by −J_v dq.
-            let w_rot = rotations.map_or(0.0, |(t, _)| t.weight_m_per_rad);
-            let add_rotation =
-                |i: usize, jac: &Matrix6xX<f64>, h: &mut DMatrix<f64>, g: &mut DVector<f64>| {
-                    let jw = jac.fixed_rows::<3>(3);
-                    h.gemm_tr(w_rot * w_rot, &jw, &jw, 1.0);
-                    g.gemv_tr(w_rot * w_rot, &jw, &rot_err[i], 1.0);
-                };
-            for (t, ((&f, &k), &w)) in self
-                .frames
-                .iter()
-                .zip(&self.kinect)
-                .zip(&self.weights)
-                .enumerate()
-            {
-                let p = frame_placement(&self.model, data, f).translation.vector;
-                let r = targets[k] - p;
-                frame_jacobian(&self.model, data, f, &mut jac);
-                let jp = jac.fixed_rows::<3>(0);
-                h.gemm_tr(w * w, &jp, &jp, 1.0);
-                g.gemv_tr(w * w, &jp, &r, 1.0);
-                if let Some(i) = term_of_target[t] {
-                    add_rotation(i, &jac, &mut h, &mut g);
-                }
-            }
-            if let Some((terms, _)) = rotations {
-                for (i, &f) in terms.frames.iter().enumerate() {
-                    if !term_of_target.contains(&Some(i)) {
-                        frame_jacobian(&self.model, data, f, &mut jac);
-                        add_rotation(i, &jac, &mut h, &mut g);
-                    }
-                }
-            }
-            for j in 0..n {
-                h[(j, j)] += self.config.smoothing;
-                g[j] -= self.config.smoothing * (q[j] - q_prev[j]);
-            }
-            // Joints at a limit that the step would push further out are held (active set), so
-            // that clamping does not turn every step into a tiny one.
-            for (j, joint) in self.model.joints.iter().enumerate() {
-                let l = joint.limits;
-                let at_upper = q[j] >= l.upper - 1e-9 && g[j] > 0.0;
-                let at_lower = q[j] <= l.lower + 1e-9 && g[j] < 0.0;
-                if !joint.is_floating_base && (at_upper || at_lower) {
-                    h.row_mut(j).fill(0.0);
-                    h.column_mut(j).fill(0.0);
-                    h[(j, j)] = 1.0;
-                    g[j] = 0.0;
-                }
-            }
-            let mut accepted = None;
-            for _ in 0..8 {
-                let mut hl = h.clone();
-                for j in 0..n {
-                    hl[(j, j)] += lambda * (h[(j, j)] + 1e-9);
-                }
-                let Some(chol) = hl.cholesky() else {
-                    lambda *= 10.0;
-                    continue;
-                };
-                let dq = chol.solve(&g);
-                for (j, joint) in self.model.joints.iter().enumerate() {
-                    trial[j] = q[j] + dq[j];
-                    if !joint.is_floating_base {
-                        trial[j] = trial[j].clamp(joint.limits.lower, joint.limits.upper);
-                    }
-                }
-                let c1 = self.cost(&trial, &q_prev, &targets, rotations, data)?;
-                if c1 < c0 {
-                    accepted = Some(c1);
-                    lambda = (lambda / 3.0).max(1e-9);
-                    break;
-                }
-                lambda *= 10.0;
-            }
-            let Some(c1) = accepted else { break };
-            q.copy_from_slice(&trial);
+            self.normal_equations(&goal, data, &mut ws);
+            self.smooth_and_hold_limits(q, &goal.q_prev, &mut ws);
+            let Some(c1) = self.damped_step(&goal, q, c0, data, &mut ws)? else {
+                break;
+            };
+            q.copy_from_slice(&ws.trial);
             let improvement = c0 - c1;
             c0 = c1;
             if improvement < 1e-6 * c0 {
                 break;
             }
         }
+        self.fit_report(&goal, q, iterations, data, &mut ws.rot_err)
+    }
+
+    /// Fills `ws.h` and `ws.g` with the Gauss–Newton normal equations `h dq = g` of the position
+    /// targets (table frame, m) and the orientation terms at the configuration whose forward
+    /// kinematics is in `data`; updates `ws.rot_err` (rad, world axes) on the way.
+    fn normal_equations(&self, goal: &FitGoal, data: &assist_model::Data, ws: &mut FitWorkspace) {
+        let FitWorkspace {
+            rot_err, jac, h, g, ..
+        } = ws;
+        let rotations = goal.rotations;
+        h.fill(0.0);
+        g.fill(0.0);
+        if let Some((terms, rot)) = rotations {
+            terms.errors(&self.model, data, rot, rot_err);
+        }
+        // Each frame's Jacobian once: its linear rows for the position target, its angular
+        // rows for the orientation term on the same frame, if any. e = log(R_target R_frameᵀ)
+        // changes by −J_ω dq to first order (world axes), like r = target − p by −J_v dq.
+        let w_rot = rotations.map_or(0.0, |(t, _)| t.weight_m_per_rad);
+        let add_rotation = |i: usize, jac: &Matrix6xX<f64>, h: &mut DMatrix<f64>, g: &mut DVector<f64>| {
+            let jw = jac.fixed_rows::<3>(3);
+            h.gemm_tr(w_rot * w_rot, &jw, &jw, 1.0);
+            g.gemv_tr(w_rot * w_rot, &jw, &rot_err[i], 1.0);
+        };
+        for (t, ((&f, &k), &w)) in self
+            .frames
+            .iter()
+            .zip(&self.kinect)
+            .zip(&self.weights)
+            .enumerate()
+        {
+            let p = frame_placement(&self.model, data, f).translation.vector;
+            let r = goal.targets[k] - p;
+            frame_jacobian(&self.model, data, f, jac);
+            let jp = jac.fixed_rows::<3>(0);
+            h.gemm_tr(w * w, &jp, &jp, 1.0);
+            g.gemv_tr(w * w, &jp, &r, 1.0);
+            if let Some(i) = goal.term_of_target[t] {
+                add_rotation(i, jac, h, g);
+            }
+        }
+        if let Some((terms, _)) = rotations {
+            for (i, &f) in terms.frames.iter().enumerate() {
+                if !goal.term_of_target.contains(&Some(i)) {
+                    frame_jacobian(&self.model, data, f, jac);
+                    add_rotation(i, jac, h, g);
+                }
+            }
+        }
+    }
+
+    /// Adds the pull towards `q_prev` to the normal equations in `ws`, then holds the internal
+    /// joints at a limit that the step would push further out (active set), so that clamping
+    /// does not turn every step into a tiny one.
+    fn smooth_and_hold_limits(&self, q: &[f64], q_prev: &[f64], ws: &mut FitWorkspace) {
+        let (h, g) = (&mut ws.h, &mut ws.g);
+        for j in 0..self.model.nq() {
+            h[(j, j)] += self.config.smoothing;
+            g[j] -= self.config.smoothing * (q[j] - q_prev[j]);
+        }
+        for (j, joint) in self.model.joints.iter().enumerate() {
+            let l = joint.limits;
+            let at_upper = q[j] >= l.upper - 1e-9 && g[j] > 0.0;
+            let at_lower = q[j] <= l.lower + 1e-9 && g[j] < 0.0;
+            if !joint.is_floating_base && (at_upper || at_lower) {
+                h.row_mut(j).fill(0.0);
+                h.column_mut(j).fill(0.0);
+                h[(j, j)] = 1.0;
+                g[j] = 0.0;
+            }
+        }
+    }
+
+    /// Up to 8 Levenberg–Marquardt steps from `q` on the normal equations in `ws`, the damping
+    /// `ws.lambda` raised tenfold after each failure: the first whose clamped configuration (in
+    /// `ws.trial`) costs less than `c0` gives its cost and lowers the damping; `None` if none did.
+    fn damped_step(
+        &self,
+        goal: &FitGoal,
+        q: &[f64],
+        c0: f64,
+        data: &mut assist_model::Data,
+        ws: &mut FitWorkspace,
+    ) -> Result<Option<f64>, SkeletonError> {
+        let (h, g) = (&ws.h, &ws.g);
+        for _ in 0..8 {
+            let mut hl = h.clone();
+            for j in 0..self.model.nq() {
+                hl[(j, j)] += ws.lambda * (h[(j, j)] + 1e-9);
+            }
+            let Some(chol) = hl.cholesky() else {
+                ws.lambda *= 10.0;
+                continue;
+            };
+            let dq = chol.solve(g);
+            for (j, joint) in self.model.joints.iter().enumerate() {
+                ws.trial[j] = q[j] + dq[j];
+                if !joint.is_floating_base {
+                    ws.trial[j] = ws.trial[j].clamp(joint.limits.lower, joint.limits.upper);
+                }
+            }
+            let c1 = self.cost(&ws.trial, &goal.q_prev, &goal.targets, goal.rotations, data)?;
+            if c1 < c0 {
+                ws.lambda = (ws.lambda / 3.0).max(1e-9);
+                return Ok(Some(c1));
+            }
+            ws.lambda *= 10.0;
+        }
+        Ok(None)
+    }
+
+    /// The fit at the final `q`: each target's position residual, m, and each orientation term's
+    /// rotation error, rad (written into `rot_err` on the way).
+    fn fit_report(
+        &self,
+        goal: &FitGoal,
+        q: &[f64],
+        iterations: usize,
+        data: &mut assist_model::Data,
+        rot_err: &mut [Vector3<f64>],
+    ) -> Result<Fit, SkeletonError> {
         forward_kinematics(&self.model, data, q).map_err(|e| SkeletonError::Model(e.to_string()))?;
         let mut residual_m = [f64::NAN; JOINT_COUNT];
         for (&f, &k) in self.frames.iter().zip(&self.kinect) {
-            residual_m[k] = (targets[k] - frame_placement(&self.model, data, f).translation.vector).norm();
+            residual_m[k] =
+                (goal.targets[k] - frame_placement(&self.model, data, f).translation.vector).norm();
         }
-        if let Some((terms, rot)) = rotations {
-            terms.errors(&self.model, data, rot, &mut rot_err);
+        if let Some((terms, rot)) = goal.rotations {
+            terms.errors(&self.model, data, rot, rot_err);
         }
         Ok(Fit {
             residual_m,
@@ -362,6 +415,34 @@ impl Retargeter {
             iterations,
         })
     }
+}
+
+/// What one frame's fit aims at.
+struct FitGoal<'a> {
+    /// The Kinect joints in the table frame, m.
+    targets: [Vector3<f64>; JOINT_COUNT],
+    /// The orientation terms and their target rotations (table frame), if used.
+    rotations: Option<(&'a OrientationTerms, &'a [UnitQuaternion<f64>])>,
+    /// Per position target, the orientation term on the same model frame.
+    term_of_target: Vec<Option<usize>>,
+    /// The warm start, which the fit is pulled towards.
+    q_prev: Vec<f64>,
+}
+
+/// The working state of one frame's fit.
+struct FitWorkspace {
+    /// Rotation error per orientation term, rad (world axes).
+    rot_err: Vec<Vector3<f64>>,
+    /// The configuration a step tries.
+    trial: Vec<f64>,
+    /// One frame's Jacobian (linear rows, then angular).
+    jac: Matrix6xX<f64>,
+    /// Normal matrix Jᵀ W J (+ smoothing).
+    h: DMatrix<f64>,
+    /// Right-hand side Jᵀ W r (+ smoothing).
+    g: DVector<f64>,
+    /// Levenberg–Marquardt damping (relative to `h`'s diagonal).
+    lambda: f64,
 }
 
 /// Per segment of [`SCALE_SEGMENTS`], the median over frames of the Kinect segment length divided

@@ -78,30 +78,9 @@ pub fn synthesize(
     let mut q = script[0].1.clone();
     for i in 0..n {
         let t = i as f64 / rate_hz;
-        let s = script
-            .windows(2)
-            .find(|w| t <= w[1].0)
-            .unwrap_or(&script[script.len() - 2..]);
-        let a = ((t - s[0].0) / (s[1].0 - s[0].0)).clamp(0.0, 1.0);
-        for (j, v) in q.iter_mut().enumerate() {
-            *v = s[0].1[j] + a * (s[1].1[j] - s[0].1[j]);
-        }
+        interpolate(script, t, &mut q);
         forward_kinematics(model, &mut data, &q).map_err(|e| SkeletonError::Model(e.to_string()))?;
-        let mut table = [Vector3::zeros(); JOINT_COUNT];
-        let mut rot = [UnitQuaternion::identity(); JOINT_COUNT];
-        for &(k, f) in &frame_ids {
-            let p = frame_placement(model, &data, f);
-            table[k] = p.translation.vector;
-            rot[k] = UnitQuaternion::from_rotation_matrix(&(t_camera_table.rotation * p.rotation));
-        }
-        for (name, near, off) in NEAR {
-            let (k, m) = (
-                joint_index(name).expect("joint"),
-                joint_index(near).expect("joint"),
-            );
-            table[k] = table[m] + Vector3::from(off);
-            rot[k] = rot[m];
-        }
+        let (table, rot) = joint_poses(model, &data, &frame_ids, &t_camera_table);
         let positions: Vec<Value> = table
             .iter()
             .map(|p| {
@@ -128,4 +107,44 @@ pub fn synthesize(
         "source_file": "synthetic",
     });
     serde_json::to_string(&doc).map_err(|e| SkeletonError::Model(e.to_string()))
+}
+
+/// Writes into `q` the configuration of `script` at time `t`, s: linear between the keyframes
+/// around `t`, held at the first or last keyframe outside the script's span.
+fn interpolate(script: &[(f64, Vec<f64>)], t: f64, q: &mut [f64]) {
+    let s = script
+        .windows(2)
+        .find(|w| t <= w[1].0)
+        .unwrap_or(&script[script.len() - 2..]);
+    let a = ((t - s[0].0) / (s[1].0 - s[0].0)).clamp(0.0, 1.0);
+    for (j, v) in q.iter_mut().enumerate() {
+        *v = s[0].1[j] + a * (s[1].1[j] - s[0].1[j]);
+    }
+}
+
+/// Every Kinect joint after forward kinematics in `data`: its position in the table frame, m,
+/// and its orientation in the depth-camera frame; `frame_ids` maps Kinect joints to model
+/// frames, the unmapped ones are placed by [`NEAR`].
+fn joint_poses(
+    model: &Model,
+    data: &Data,
+    frame_ids: &[(usize, usize)],
+    t_camera_table: &Pose,
+) -> ([Vector3<f64>; JOINT_COUNT], [UnitQuaternion<f64>; JOINT_COUNT]) {
+    let mut table = [Vector3::zeros(); JOINT_COUNT];
+    let mut rot = [UnitQuaternion::identity(); JOINT_COUNT];
+    for &(k, f) in frame_ids {
+        let p = frame_placement(model, data, f);
+        table[k] = p.translation.vector;
+        rot[k] = UnitQuaternion::from_rotation_matrix(&(t_camera_table.rotation * p.rotation));
+    }
+    for (name, near, off) in NEAR {
+        let (k, m) = (
+            joint_index(name).expect("joint"),
+            joint_index(near).expect("joint"),
+        );
+        table[k] = table[m] + Vector3::from(off);
+        rot[k] = rot[m];
+    }
+    (table, rot)
 }

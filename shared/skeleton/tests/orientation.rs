@@ -98,32 +98,10 @@ fn orientations_recover_the_rotations_positions_do_not_see() {
         "l_shoulder_rotation",
         "neck_rotation",
     ];
-    let script: Vec<(f64, Vec<f64>)> = (0..6)
-        .map(|k| {
-            let mut q = base.clone();
-            let s = if k % 2 == 0 { 1.0 } else { -1.0 };
-            for (i, name) in weak.iter().enumerate() {
-                let j = id(name);
-                let l = model.joints[j].limits;
-                let mid = 0.5 * (l.lower + l.upper);
-                q[j] = mid + s * (0.3 + 0.1 * i as f64) * (l.upper - l.lower) * 0.5;
-            }
-            q[id("r_shoulder_flexion")] = (20.0 + 10.0 * k as f64).to_radians();
-            q[id("lumbar_flexion")] = (5.0 * s).to_radians();
-            (k as f64, q)
-        })
-        .collect();
+    let script = swinging_script(&model, &base, &weak);
     let text = synthesize(&model, &cam.t_table_camera(), &script, 15.0, 10.0, 11).unwrap();
     let mut rec = Recording::parse(&text, "synthetic").unwrap();
-    // ~5° of orientation noise per joint and frame (a deterministic rotation vector per frame).
-    for (i, f) in rec.frames.iter_mut().enumerate() {
-        let o = f.bodies[0].orientations.as_mut().unwrap();
-        for (j, q) in o.iter_mut().enumerate() {
-            let a = (i * 32 + j) as f64;
-            let v = Vector3::new((a * 1.7).sin(), (a * 2.3).cos(), (a * 0.7).sin()) * 5f64.to_radians() / 1.2;
-            *q = (UnitQuaternion::from_scaled_axis(v) * UnitQuaternion::from_quaternion(*q)).into_inner();
-        }
-    }
+    add_orientation_noise(&mut rec);
     let bodies: Vec<&Body> = rec.frames.iter().map(|f| &f.bodies[0]).collect();
     let truth = |t: f64, j: usize| {
         let w = script
@@ -264,6 +242,41 @@ fn orientations_on_the_real_excerpt() {
         n1 > 5.0 * n0.max(0.1),
         "HEAD's orientation no longer makes the neck jitter: {n0:.2}° → {n1:.2}°"
     );
+}
+
+/// Six keyframes a second apart from `base` (rad, the model's order): the i-th of the `weak`
+/// joints at its mid-range ± (0.3 + 0.1 i) of its half range, the sign alternating per keyframe;
+/// the right shoulder flexed 20° and 10° more per keyframe; the lumbar spine flexed ±5°.
+fn swinging_script(model: &Model, base: &[f64], weak: &[&str]) -> Vec<(f64, Vec<f64>)> {
+    let id = |n: &str| model.joint_id(n).unwrap();
+    (0..6)
+        .map(|k| {
+            let mut q = base.to_vec();
+            let s = if k % 2 == 0 { 1.0 } else { -1.0 };
+            for (i, name) in weak.iter().enumerate() {
+                let j = id(name);
+                let l = model.joints[j].limits;
+                let mid = 0.5 * (l.lower + l.upper);
+                q[j] = mid + s * (0.3 + 0.1 * i as f64) * (l.upper - l.lower) * 0.5;
+            }
+            q[id("r_shoulder_flexion")] = (20.0 + 10.0 * k as f64).to_radians();
+            q[id("lumbar_flexion")] = (5.0 * s).to_radians();
+            (k as f64, q)
+        })
+        .collect()
+}
+
+/// ~5° of orientation noise per joint and frame of the first body (a deterministic rotation
+/// vector per frame, applied in the camera frame).
+fn add_orientation_noise(rec: &mut Recording) {
+    for (i, f) in rec.frames.iter_mut().enumerate() {
+        let o = f.bodies[0].orientations.as_mut().unwrap();
+        for (j, q) in o.iter_mut().enumerate() {
+            let a = (i * 32 + j) as f64;
+            let v = Vector3::new((a * 1.7).sin(), (a * 2.3).cos(), (a * 0.7).sin()) * 5f64.to_radians() / 1.2;
+            *q = (UnitQuaternion::from_scaled_axis(v) * UnitQuaternion::from_quaternion(*q)).into_inner();
+        }
+    }
 }
 
 /// Median angle between the measured hand-centre → thumb direction and the model hand frame's

@@ -9,6 +9,7 @@ use assist_model::{frame_placement, Data, Model};
 use assist_scenario::Scenario;
 use assist_tcc::solver::TccSolver;
 use nalgebra::Vector3;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -72,6 +73,11 @@ fn object_height(model: &Model) -> f64 {
         .fold(0.05, f64::max)
 }
 
+/// A panel's chart: horizontal and vertical axes in metres (world frame, projected by its view).
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draws keyframe `k` of `solver` into `area` as seen in `view`: the table, the robot, the person,
+/// the cane and the objects, with the world frame's metres on both axes.
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     scn: &Scenario,
@@ -91,9 +97,40 @@ fn draw_panel<DB: DrawingBackend>(
         .margin(4)
         .build_cartesian_2d(h0..h1, (t.floor_z_m - 0.05)..1.25)
         .map_err(e)?;
-    let line = |a: &Vector3<f64>, b: &Vector3<f64>, style: ShapeStyle| {
-        PathElement::new(vec![view.project(a), view.project(b)], style)
-    };
+    draw_table(&mut chart, scn, view, (h0, h1))?;
+    let kin = &solver.kinematics().keyframes[k];
+    let scene = &scn.world;
+    chart
+        .draw_series(
+            skeleton(&scene.robot, &kin.robot)
+                .iter()
+                .map(|[a, b]| segment(view, a, b, ROBOT.stroke_width(2))),
+        )
+        .map_err(e)?;
+    chart
+        .draw_series(
+            skeleton(&scene.subject.model, &kin.human)
+                .iter()
+                .map(|[a, b]| segment(view, a, b, HUMAN.stroke_width(2))),
+        )
+        .map_err(e)?;
+    draw_cane(&mut chart, scn, &kin.human, view)?;
+    draw_objects(&mut chart, scn, solver, k, view)
+}
+
+/// The line from `a` to `b` (world frame, m) projected by `view`.
+fn segment(view: View, a: &Vector3<f64>, b: &Vector3<f64>, style: ShapeStyle) -> PathElement<(f64, f64)> {
+    PathElement::new(vec![view.project(a), view.project(b)], style)
+}
+
+/// Draws the table top (at height 0), two of its legs and the floor across `(h0, h1)`, m.
+fn draw_table<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    scn: &Scenario,
+    view: View,
+    (h0, h1): (f64, f64),
+) -> Result<(), String> {
+    let t = scn.world.table;
     let half = match view {
         View::Side => t.half_x_m,
         View::Front => t.half_y_m,
@@ -110,45 +147,54 @@ fn draw_panel<DB: DrawingBackend>(
                 .iter()
                 .map(|(a, b)| PathElement::new(vec![*a, *b], TABLE.stroke_width(3))),
         )
-        .map_err(e)?;
-    let kin = &solver.kinematics().keyframes[k];
-    let scene = &scn.world;
-    chart
-        .draw_series(
-            skeleton(&scene.robot, &kin.robot)
-                .iter()
-                .map(|[a, b]| line(a, b, ROBOT.stroke_width(2))),
-        )
-        .map_err(e)?;
-    chart
-        .draw_series(
-            skeleton(&scene.subject.model, &kin.human)
-                .iter()
-                .map(|[a, b]| line(a, b, HUMAN.stroke_width(2))),
-        )
-        .map_err(e)?;
-    if let Some(c) = &scene.subject.profile.cane {
-        let model = &scene.subject.model;
-        if let Ok(f) = model.frame_id(&format!("{}_power_grasp", c.hand.prefix())) {
-            let g = frame_placement(model, &kin.human, f);
-            let tip =
-                g * nalgebra::Point3::from(assist_scenario::sites::Sites::cane_shaft(c.hand) * c.length_m);
-            chart
-                .draw_series(std::iter::once(line(
-                    &g.translation.vector,
-                    &tip.coords,
-                    BLACK.stroke_width(2),
-                )))
-                .map_err(e)?;
-        }
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Draws the subject's cane, if it has one, from the grasping hand (kinematics `human`) along the
+/// shaft for its length.
+fn draw_cane<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    scn: &Scenario,
+    human: &Data,
+    view: View,
+) -> Result<(), String> {
+    let Some(c) = &scn.world.subject.profile.cane else {
+        return Ok(());
+    };
+    let model = &scn.world.subject.model;
+    if let Ok(f) = model.frame_id(&format!("{}_power_grasp", c.hand.prefix())) {
+        let g = frame_placement(model, human, f);
+        let tip = g * nalgebra::Point3::from(assist_scenario::sites::Sites::cane_shaft(c.hand) * c.length_m);
+        chart
+            .draw_series(std::iter::once(segment(
+                view,
+                &g.translation.vector,
+                &tip.coords,
+                BLACK.stroke_width(2),
+            )))
+            .map_err(|e| e.to_string())?;
     }
+    Ok(())
+}
+
+/// Draws each object at keyframe `k` along its height; an intervened one in green, over its
+/// measured pose (keyframe 0) in grey.
+fn draw_objects<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    scn: &Scenario,
+    solver: &TccSolver,
+    k: usize,
+    view: View,
+) -> Result<(), String> {
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     let intervened = scn.intervened_objects();
-    for (o, obj) in scene.objects.iter().enumerate() {
+    for (o, obj) in scn.world.objects.iter().enumerate() {
         let h = object_height(&obj.model);
         let draw_at = |pose: &assist_model::Pose, colour: RGBColor| {
             let a = pose.translation.vector;
             let b = pose * nalgebra::Point3::new(0.0, 0.0, h);
-            line(&a, &b.coords, colour.stroke_width(7))
+            segment(view, &a, &b.coords, colour.stroke_width(7))
         };
         if intervened.contains(&o) {
             chart

@@ -6,10 +6,12 @@ use std::path::Path;
 use std::time::Instant;
 
 use assist_scenario::Scenario;
+use assist_tcc::solver::TccSolver;
 
 use crate::metrics::METRICS;
 use crate::study::{
     compare_methods, coupled_is_best, csv, divergent_vs_coupled, markdown_table, personalised, summarise,
+    SampleResult, SummaryRow,
 };
 use crate::{picture, plot, StudyError};
 
@@ -46,6 +48,30 @@ fn load(calibration: &Path, name: &str) -> Result<Scenario, StudyError> {
     Ok(Scenario::load_named(calibration, name)?)
 }
 
+/// The scenarios of the comparative study: `(scenario, figure stem, figure title)`.
+const COMPARED: [(&str, &str, &str); 2] = [
+    (
+        "linear_pour",
+        "fig5_linear_pour",
+        "Linear sequence, standing with a cane (cf. the paper's Fig. 5)",
+    ),
+    (
+        "tree_mug",
+        "fig6_tree_mug",
+        "Tree sequence, wheelchair (cf. the paper's Fig. 6)",
+    ),
+];
+
+/// What the comparative study gathers over its scenarios.
+struct Comparative {
+    /// Every method on every sample of every compared scenario.
+    results: Vec<SampleResult>,
+    /// The Markdown table of c₂ per scenario and method (mean ± std over the samples).
+    c2_table: String,
+    /// The text of `study_samples.csv`.
+    sample_csv: String,
+}
+
 /// Runs everything with `samples` base poses per scenario from `seed`; `command` is recorded in
 /// `study.md`.
 pub fn run_study(
@@ -68,67 +94,82 @@ pub fn run_study(
     );
 
     // The comparative study (Figs. 5–6).
-    let mut all = Vec::new();
-    let mut c2_table =
-        String::from("| scenario | method | c₂ (the optimised ergonomic cost) |\n|---|---|---|\n");
-    let mut sample_csv = String::from("scenario,method,sample,feasible,iterations,c2");
+    let compared = comparative_study(calibration, out, samples, seed, &mut md, &mut files)?;
+    let rows = summarise(&compared.results);
+    write(out, "study.csv", &csv(&rows), &mut files)?;
+    write(out, "study_samples.csv", &compared.sample_csv, &mut files)?;
+    let best = comparative_section(&mut md, &rows, &compared.c2_table);
+
+    // Personalised predictions (Fig. 7).
+    personalised_section(calibration, out, &mut md, &mut files)?;
+
+    // Divergent against coupled tree (Fig. 8).
+    divergent_section(calibration, out, &mut md, &mut files)?;
+
+    let wall_s = start.elapsed().as_secs_f64();
+    let _ = writeln!(
+        md,
+        "\nWall time of the whole study: {wall_s:.1} s on this 2-core machine."
+    );
+    write(out, "study.md", &md, &mut files)?;
+    Ok(StudyRun {
+        wall_s,
+        files,
+        coupled_best: best,
+    })
+}
+
+/// Writes `<stem>.svg` and `<stem>.png` of `solver`'s keyframes into `out` and lists both in
+/// `files`.
+fn picture_files(
+    out: &Path,
+    stem: &str,
+    title: &str,
+    scn: &Scenario,
+    solver: &TccSolver,
+    files: &mut Vec<String>,
+) -> Result<(), StudyError> {
+    picture::keyframes_picture(out, stem, title, scn, solver)?;
+    files.push(format!("{stem}.svg"));
+    files.push(format!("{stem}.png"));
+    Ok(())
+}
+
+/// Mean and sample standard deviation of `v` (the deviation divides by `n − 1`, at least 1).
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    (
+        m,
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt(),
+    )
+}
+
+/// Runs every method on the compared scenarios: adds one line per scenario to `md`, writes the bar
+/// charts and the pictures of sample 0 into `out` (listed in `files`), and returns the results with
+/// the c₂ table and `study_samples.csv`.
+fn comparative_study(
+    calibration: &Path,
+    out: &Path,
+    samples: usize,
+    seed: u64,
+    md: &mut String,
+    files: &mut Vec<String>,
+) -> Result<Comparative, StudyError> {
+    let mut compared = Comparative {
+        results: Vec::new(),
+        c2_table: String::from("| scenario | method | c₂ (the optimised ergonomic cost) |\n|---|---|---|\n"),
+        sample_csv: String::from("scenario,method,sample,feasible,iterations,c2"),
+    };
     for m in METRICS {
-        let _ = write!(sample_csv, ",{m}");
+        let _ = write!(compared.sample_csv, ",{m}");
     }
-    sample_csv += "\n";
-    for (name, fig, title) in [
-        (
-            "linear_pour",
-            "fig5_linear_pour",
-            "Linear sequence, standing with a cane (cf. the paper's Fig. 5)",
-        ),
-        (
-            "tree_mug",
-            "fig6_tree_mug",
-            "Tree sequence, wheelchair (cf. the paper's Fig. 6)",
-        ),
-    ] {
+    compared.sample_csv += "\n";
+    for (name, fig, title) in COMPARED {
         let scn = load(calibration, name)?;
         let (results, first, seeded) = compare_methods(&scn, samples, seed)?;
-        let stats = |v: &[f64]| {
-            let n = v.len() as f64;
-            let m = v.iter().sum::<f64>() / n;
-            (
-                m,
-                (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt(),
-            )
-        };
-        for method in assist_scenario::Method::ALL {
-            let v: Vec<f64> = results
-                .iter()
-                .filter(|r| r.method == method)
-                .map(|r| r.c2)
-                .collect();
-            let (m, sd) = stats(&v);
-            let _ = writeln!(c2_table, "| {name} | {} | {m:.3} ± {sd:.3} |", method.name());
-        }
-        let v: Vec<f64> = seeded.iter().map(|s| s.1).collect();
-        let (m, sd) = stats(&v);
-        let _ = writeln!(
-            c2_table,
-            "| {name} | coupled, started from the average solution (diagnostic) | {m:.3} ± {sd:.3} |"
-        );
-        for r in &results {
-            let _ = write!(
-                sample_csv,
-                "{},{},{},{},{},{:.6}",
-                r.scenario,
-                r.method.name(),
-                r.sample,
-                r.feasible,
-                r.iterations,
-                r.c2
-            );
-            for v in r.metrics.values() {
-                let _ = write!(sample_csv, ",{v:.6}");
-            }
-            sample_csv += "\n";
-        }
+        c2_rows(&mut compared.c2_table, name, &results, &seeded);
+        sample_rows(&mut compared.sample_csv, &results);
         let infeasible = results.iter().filter(|r| !r.feasible).count();
         let _ = writeln!(
             md,
@@ -146,32 +187,72 @@ pub fn run_study(
         files.push(format!("{fig}.png"));
         for o in &first {
             let stem = format!("{name}_{}", o.method.name());
-            picture::keyframes_picture(
-                out,
-                &stem,
-                &format!("{name}: {} (sample 0)", o.method.name()),
-                &scn,
-                &o.solver,
-            )?;
-            files.push(format!("{stem}.svg"));
-            files.push(format!("{stem}.png"));
+            let title = format!("{name}: {} (sample 0)", o.method.name());
+            picture_files(out, &stem, &title, &scn, &o.solver, files)?;
         }
-        all.extend(results);
+        compared.results.extend(results);
     }
-    let rows = summarise(&all);
-    write(out, "study.csv", &csv(&rows), &mut files)?;
-    write(out, "study_samples.csv", &sample_csv, &mut files)?;
-    md += "\n## Comparative study (mean ± std over the samples, averaged over the evaluated keyframes)\n\n";
-    md += &markdown_table(&rows);
-    md += "\nFigures: `fig5_linear_pour.{svg,png}`, `fig6_tree_mug.{svg,png}`; predicted keyframes of sample 0 per \
+    Ok(compared)
+}
+
+/// Appends to `table` the c₂ rows of scenario `name`: one per method, then the coupled solve seeded
+/// with the Average solution (`seeded`: per sample, its c₂).
+fn c2_rows(table: &mut String, name: &str, results: &[SampleResult], seeded: &[(usize, f64)]) {
+    for method in assist_scenario::Method::ALL {
+        let v: Vec<f64> = results
+            .iter()
+            .filter(|r| r.method == method)
+            .map(|r| r.c2)
+            .collect();
+        let (m, sd) = mean_std(&v);
+        let _ = writeln!(table, "| {name} | {} | {m:.3} ± {sd:.3} |", method.name());
+    }
+    let v: Vec<f64> = seeded.iter().map(|s| s.1).collect();
+    let (m, sd) = mean_std(&v);
+    let _ = writeln!(
+        table,
+        "| {name} | coupled, started from the average solution (diagnostic) | {m:.3} ± {sd:.3} |"
+    );
+}
+
+/// Appends one line of `study_samples.csv` per result to `csv`.
+fn sample_rows(csv: &mut String, results: &[SampleResult]) {
+    for r in results {
+        let _ = write!(
+            csv,
+            "{},{},{},{},{},{:.6}",
+            r.scenario,
+            r.method.name(),
+            r.sample,
+            r.feasible,
+            r.iterations,
+            r.c2
+        );
+        for v in r.metrics.values() {
+            let _ = write!(csv, ",{v:.6}");
+        }
+        *csv += "\n";
+    }
+}
+
+/// Appends the comparative study's section to `md`: the summary table of `rows`, the `c2_table`,
+/// and Coupled against the best other method, which it returns (see [`StudyRun::coupled_best`]).
+fn comparative_section(
+    md: &mut String,
+    rows: &[SummaryRow],
+    c2_table: &str,
+) -> Vec<(String, String, f64, String, f64, bool)> {
+    *md += "\n## Comparative study (mean ± std over the samples, averaged over the evaluated keyframes)\n\n";
+    *md += &markdown_table(rows);
+    *md += "\nFigures: `fig5_linear_pour.{svg,png}`, `fig6_tree_mug.{svg,png}`; predicted keyframes of sample 0 per \
            method: `<scenario>_<method>.{svg,png}` (green: the intervened object, grey: where it was measured).\n\n";
-    md += "\nThe objective all methods optimise, c₂ (mean ± std over the samples). Coupled solves from the measured \
+    *md += "\nThe objective all methods optimise, c₂ (mean ± std over the samples). Coupled solves from the measured \
            state with 4 initial headings of the intervened object; the last row starts the coupled problem from the \
            Average method's final solution instead, which shows how far a local solver's basin matters.\n\n";
-    md += &c2_table;
-    md += "\n";
-    let best = coupled_is_best(&rows);
-    md += "Coupled against the best other method (the paper: Coupled is best on all three):\n\n| scenario | metric | coupled | best other | holds |\n|---|---|---|---|---|\n";
+    *md += c2_table;
+    *md += "\n";
+    let best = coupled_is_best(rows);
+    *md += "Coupled against the best other method (the paper: Coupled is best on all three):\n\n| scenario | metric | coupled | best other | holds |\n|---|---|---|---|---|\n";
     for (sc, metric, c, other, v, ok) in &best {
         let _ = writeln!(
             md,
@@ -185,11 +266,20 @@ pub fn run_study(
             }
         );
     }
+    best
+}
 
-    // Personalised predictions (Fig. 7).
+/// Solves the linear pour for each of [`PERSONALISED_SUBJECTS`], appends their table (metrics and
+/// the glass position in the table frame, m) to `md`, and writes their pictures into `out`.
+fn personalised_section(
+    calibration: &Path,
+    out: &Path,
+    md: &mut String,
+    files: &mut Vec<String>,
+) -> Result<(), StudyError> {
     let linear = load(calibration, "linear_pour")?;
     let cases = personalised(&linear, &PERSONALISED_SUBJECTS, calibration)?;
-    md += "\n## Personalised predictions (linear pour, coupled, nominal base pose)\n\nThe glass is rotationally symmetric, so only its position is reported.\n\n| subject | REBA − 1 | static effort | spine loading | limit violation | glass x | glass y | feasible |\n|---|---|---|---|---|---|---|---|\n";
+    *md += "\n## Personalised predictions (linear pour, coupled, nominal base pose)\n\nThe glass is rotationally symmetric, so only its position is reported.\n\n| subject | REBA − 1 | static effort | spine loading | limit violation | glass x | glass y | feasible |\n|---|---|---|---|---|---|---|---|\n";
     let glass = linear.intervened_objects()[0];
     for c in &cases {
         let k = c.scenario.linked_keyframes(glass)[0];
@@ -201,22 +291,24 @@ pub fn run_study(
             c.subject, g.translation.x, g.translation.y, c.outcome.feasible
         );
         let stem = format!("personalised_{}", c.subject);
-        picture::keyframes_picture(
-            out,
-            &stem,
-            &format!("linear pour, {}", c.subject),
-            &c.scenario,
-            &c.outcome.solver,
-        )?;
-        files.push(format!("{stem}.svg"));
-        files.push(format!("{stem}.png"));
+        let title = format!("linear pour, {}", c.subject);
+        picture_files(out, &stem, &title, &c.scenario, &c.outcome.solver, files)?;
     }
+    Ok(())
+}
 
-    // Divergent against coupled tree (Fig. 8).
+/// Solves the coupled and the divergent tree, appends their table (mug poses in the table frame,
+/// m and degrees of yaw; each branch's c₂) to `md`, and writes both pictures into `out`.
+fn divergent_section(
+    calibration: &Path,
+    out: &Path,
+    md: &mut String,
+    files: &mut Vec<String>,
+) -> Result<(), StudyError> {
     let tree = load(calibration, "tree_mug")?;
     let divergent = load(calibration, "divergent_tree")?;
     let d = divergent_vs_coupled(&tree, &divergent)?;
-    md += "\n## Divergent against coupled tree (nominal base pose)\n\nEach row fixes the mug at one pose and re-solves both branches; c₂ per branch (weighted ergonomic cost summed over the branch's keyframes).\n\n| mug pose from | x | y | yaw (deg) | c₂ right-hand branch | c₂ left-hand branch | sum | feasible |\n|---|---|---|---|---|---|---|---|\n";
+    *md += "\n## Divergent against coupled tree (nominal base pose)\n\nEach row fixes the mug at one pose and re-solves both branches; c₂ per branch (weighted ergonomic cost summed over the branch's keyframes).\n\n| mug pose from | x | y | yaw (deg) | c₂ right-hand branch | c₂ left-hand branch | sum | feasible |\n|---|---|---|---|---|---|---|---|\n";
     for (label, p, r, l, ok) in &d.rows {
         let _ = writeln!(
             md,
@@ -227,39 +319,16 @@ pub fn run_study(
             r + l
         );
     }
-    picture::keyframes_picture(
-        out,
-        "tree_coupled",
-        "tree, coupled: one mug pose",
-        &tree,
-        &d.coupled,
-    )?;
-    picture::keyframes_picture(
+    let coupled_title = "tree, coupled: one mug pose";
+    picture_files(out, "tree_coupled", coupled_title, &tree, &d.coupled, files)?;
+    let divergent_title = "tree, divergent: one mug pose per branch";
+    picture_files(
         out,
         "tree_divergent",
-        "tree, divergent: one mug pose per branch",
+        divergent_title,
         &divergent,
         &d.divergent,
-    )?;
-    files.extend(
-        [
-            "tree_coupled.svg",
-            "tree_coupled.png",
-            "tree_divergent.svg",
-            "tree_divergent.png",
-        ]
-        .map(String::from),
-    );
-
-    let wall_s = start.elapsed().as_secs_f64();
-    let _ = writeln!(
-        md,
-        "\nWall time of the whole study: {wall_s:.1} s on this 2-core machine."
-    );
-    write(out, "study.md", &md, &mut files)?;
-    Ok(StudyRun {
-        wall_s,
         files,
-        coupled_best: best,
-    })
+    )?;
+    Ok(())
 }

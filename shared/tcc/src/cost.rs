@@ -82,99 +82,154 @@ impl CostModel {
         cd: &mut CostData,
         mut gradient: Option<&mut [f64]>,
     ) -> CostValue {
-        let layout = &problem.layout;
-        let human = &problem.world.subject.model;
-        let robot = &problem.world.robot;
         if let Some(g) = gradient.as_deref_mut() {
             g.fill(0.0);
             cd.curvature.fill(0.0);
         }
         let mut value = CostValue::default();
         for k in 1..problem.graph.len() {
-            let parent = problem.graph.parent(k).expect("only keyframe 0 is a root");
-            for (body, model, q, qp) in [
-                (Body::Human, human, &states[k].human_q, &states[parent].human_q),
-                (Body::Robot, robot, &states[k].robot_q, &states[parent].robot_q),
-            ] {
-                for j in 0..model.nq() {
-                    let (ck, cp) = (layout.col(k, body, j), layout.col(parent, body, j));
-                    if ck.is_none() && cp.is_none() {
-                        continue;
-                    }
-                    let w = layout.metric[ck.or(cp).expect("one is some")];
-                    let d = q[j] - qp[j];
-                    value.motion += w * d * d;
-                    if let Some(g) = gradient.as_deref_mut() {
-                        if let Some(c) = ck {
-                            g[c] += self.w_motion * 2.0 * w * d;
-                            cd.curvature[c] += self.w_motion * 2.0 * w;
-                        }
-                        if let Some(c) = cp {
-                            g[c] -= self.w_motion * 2.0 * w * d;
-                            cd.curvature[c] += self.w_motion * 2.0 * w;
-                        }
-                    }
-                }
-            }
-            for j in 0..human.nq() {
-                let Some(c) = layout.col(k, Body::Human, j) else {
-                    continue;
-                };
-                let l = human.joints[j].limits;
-                if !l.range().is_finite() {
-                    continue;
-                }
-                let half = 0.5 * l.range();
-                let mid = 0.5 * (l.upper + l.lower);
-                let border = BARRIER_FREE_RATIO * half;
-                let scale = ((1.0 - BARRIER_FREE_RATIO) * half).max(1e-3);
-                let over = (states[k].human_q[j] - mid).abs() - border;
-                if over > 0.0 {
-                    let u = over / scale;
-                    value.motion += self.w_barrier * u * u;
-                    if let Some(g) = gradient.as_deref_mut() {
-                        g[c] += self.w_motion * self.w_barrier * 2.0 * u / scale
-                            * (states[k].human_q[j] - mid).signum();
-                        cd.curvature[c] += self.w_motion * self.w_barrier * 2.0 / (scale * scale);
-                    }
-                }
-            }
-            let p = self.keyframe_weight[k];
-            if p == 0.0 {
-                continue;
-            }
-            cd.human_gradient.fill(0.0);
-            let want_grad = gradient.is_some();
-            let terms = self.ergonomic.evaluate(
-                human,
-                &kin.keyframes[k].human,
+            self.add_motion(problem, states, k, cd, gradient.as_deref_mut(), &mut value);
+            self.add_barrier(problem, states, k, cd, gradient.as_deref_mut(), &mut value);
+            self.add_ergonomic(problem, kin, states, k, cd, gradient.as_deref_mut(), &mut value);
+        }
+        value.total = self.w_motion * value.motion + self.w_ergonomic * value.ergonomic;
+        value
+    }
+
+    /// c₁'s motion term of edge `parent(k) → k`: the metric-weighted squared change of every
+    /// human and robot joint that is an unknown in either keyframe.
+    fn add_motion(
+        &self,
+        problem: &Problem,
+        states: &[KeyframeState],
+        k: usize,
+        cd: &mut CostData,
+        mut gradient: Option<&mut [f64]>,
+        value: &mut CostValue,
+    ) {
+        let layout = &problem.layout;
+        let parent = problem.graph.parent(k).expect("only keyframe 0 is a root");
+        for (body, model, q, qp) in [
+            (
+                Body::Human,
+                &problem.world.subject.model,
                 &states[k].human_q,
-                &mut cd.od,
-                want_grad.then_some((&mut cd.human_gradient[..], p * self.w_ergonomic)),
-            );
-            cd.terms[k] = terms;
-            value.ergonomic += p * terms.weighted(&self.ergonomic.weights);
-            if let Some(g) = gradient.as_deref_mut() {
-                let posture = 2.0 * p * self.w_ergonomic * self.ergonomic.weights.posture;
-                for (j, gj) in cd.human_gradient.iter().enumerate() {
-                    if let Some(c) = layout.col(k, Body::Human, j).filter(|&c| layout.selected[c]) {
-                        g[c] += gj;
-                        let joint = &human.joints[j];
-                        if !joint.is_floating_base {
-                            let q = states[k].human_q[j];
-                            let outside = q < joint.limits.lower || q > joint.limits.upper;
-                            cd.curvature[c] += posture
-                                * if outside {
-                                    1.0 + LIMIT_VIOLATION_WEIGHT
-                                } else {
-                                    1.0
-                                };
-                        }
+                &states[parent].human_q,
+            ),
+            (
+                Body::Robot,
+                &problem.world.robot,
+                &states[k].robot_q,
+                &states[parent].robot_q,
+            ),
+        ] {
+            for j in 0..model.nq() {
+                let (ck, cp) = (layout.col(k, body, j), layout.col(parent, body, j));
+                if ck.is_none() && cp.is_none() {
+                    continue;
+                }
+                let w = layout.metric[ck.or(cp).expect("one is some")];
+                let d = q[j] - qp[j];
+                value.motion += w * d * d;
+                if let Some(g) = gradient.as_deref_mut() {
+                    if let Some(c) = ck {
+                        g[c] += self.w_motion * 2.0 * w * d;
+                        cd.curvature[c] += self.w_motion * 2.0 * w;
+                    }
+                    if let Some(c) = cp {
+                        g[c] -= self.w_motion * 2.0 * w * d;
+                        cd.curvature[c] += self.w_motion * 2.0 * w;
                     }
                 }
             }
         }
-        value.total = self.w_motion * value.motion + self.w_ergonomic * value.ergonomic;
-        value
+    }
+
+    /// c₁'s joint-limit barrier of keyframe `k`: quadratic in how far each unknown human joint is
+    /// past the free middle [`BARRIER_FREE_RATIO`] of its range.
+    fn add_barrier(
+        &self,
+        problem: &Problem,
+        states: &[KeyframeState],
+        k: usize,
+        cd: &mut CostData,
+        mut gradient: Option<&mut [f64]>,
+        value: &mut CostValue,
+    ) {
+        let human = &problem.world.subject.model;
+        for j in 0..human.nq() {
+            let Some(c) = problem.layout.col(k, Body::Human, j) else {
+                continue;
+            };
+            let l = human.joints[j].limits;
+            if !l.range().is_finite() {
+                continue;
+            }
+            let half = 0.5 * l.range();
+            let mid = 0.5 * (l.upper + l.lower);
+            let border = BARRIER_FREE_RATIO * half;
+            let scale = ((1.0 - BARRIER_FREE_RATIO) * half).max(1e-3);
+            let over = (states[k].human_q[j] - mid).abs() - border;
+            if over > 0.0 {
+                let u = over / scale;
+                value.motion += self.w_barrier * u * u;
+                if let Some(g) = gradient.as_deref_mut() {
+                    g[c] += self.w_motion * self.w_barrier * 2.0 * u / scale
+                        * (states[k].human_q[j] - mid).signum();
+                    cd.curvature[c] += self.w_motion * self.w_barrier * 2.0 / (scale * scale);
+                }
+            }
+        }
+    }
+
+    /// c₂ of keyframe `k` weighted by its probability, and its gradient on the selected human
+    /// dimensions (with the posture term's curvature).
+    #[allow(clippy::too_many_arguments)]
+    fn add_ergonomic(
+        &self,
+        problem: &Problem,
+        kin: &KinematicsCache,
+        states: &[KeyframeState],
+        k: usize,
+        cd: &mut CostData,
+        gradient: Option<&mut [f64]>,
+        value: &mut CostValue,
+    ) {
+        let p = self.keyframe_weight[k];
+        if p == 0.0 {
+            return;
+        }
+        let (layout, human) = (&problem.layout, &problem.world.subject.model);
+        cd.human_gradient.fill(0.0);
+        let want_grad = gradient.is_some();
+        let terms = self.ergonomic.evaluate(
+            human,
+            &kin.keyframes[k].human,
+            &states[k].human_q,
+            &mut cd.od,
+            want_grad.then_some((&mut cd.human_gradient[..], p * self.w_ergonomic)),
+        );
+        cd.terms[k] = terms;
+        value.ergonomic += p * terms.weighted(&self.ergonomic.weights);
+        let Some(g) = gradient else {
+            return;
+        };
+        let posture = 2.0 * p * self.w_ergonomic * self.ergonomic.weights.posture;
+        for (j, gj) in cd.human_gradient.iter().enumerate() {
+            if let Some(c) = layout.col(k, Body::Human, j).filter(|&c| layout.selected[c]) {
+                g[c] += gj;
+                let joint = &human.joints[j];
+                if !joint.is_floating_base {
+                    let q = states[k].human_q[j];
+                    let outside = q < joint.limits.lower || q > joint.limits.upper;
+                    cd.curvature[c] += posture
+                        * if outside {
+                            1.0 + LIMIT_VIOLATION_WEIGHT
+                        } else {
+                            1.0
+                        };
+                }
+            }
+        }
     }
 }

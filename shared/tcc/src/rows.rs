@@ -233,55 +233,12 @@ fn evaluate_kind(
     sign: f64,
     out: &mut BlockValue,
 ) {
-    let pose = |s: &Site| kin.site_pose(world, kf, s);
+    let at = At { world, kin, kf, sign };
     match kind {
-        RowKind::Position { a, b, frame, axes } => {
-            let ((pa, _), (pb, _), (_, rf)) = (pose(a), pose(b), pose(frame));
-            let d = pa - pb;
-            let y = rf.transpose() * d;
-            let rt = rf.transpose();
-            let dc = rt * d.cross_matrix();
-            let mut r = 0;
-            let (mut ca, mut cf) = ([Vector3::zeros(); 3], [Vector3::zeros(); 3]);
-            for axis in 0..3 {
-                if axes[axis] {
-                    out.y[r] += sign * y[axis];
-                    ca[r] = rt.row(axis).transpose();
-                    cf[r] = dc.row(axis).transpose();
-                    r += 1;
-                }
-            }
-            out.push(kf, *a, scaled(lin(&ca[..r]), sign));
-            out.push(kf, *b, scaled(lin(&ca[..r]), -sign));
-            out.push(kf, *frame, scaled(ang(&cf[..r]), sign));
-        }
-        RowKind::AxisCosine { a, axis_a, b, axis_b } => {
-            let ((_, ra), (_, rb)) = (pose(a), pose(b));
-            let (u, v) = (ra * axis_a, rb * axis_b);
-            out.y[0] += sign * u.dot(&v);
-            out.push(kf, *a, scaled(ang(&[u.cross(&v)]), sign));
-            out.push(kf, *b, scaled(ang(&[v.cross(&u)]), sign));
-        }
-        RowKind::AxisAzimuth { a, axis_a, b } => {
-            let ((_, ra), (_, rb)) = (pose(a), pose(b));
-            let w = ra * axis_a;
-            let u = rb.transpose() * w;
-            let r2 = (u.x * u.x + u.y * u.y).max(1e-12);
-            out.y[0] += sign * u.y.atan2(u.x);
-            // dφ = cᵀ du_b with c = (−u_y, u_x, 0)/r², du_b = R_bᵀ ((ω_a − ω_b) × w).
-            let c = rb * Vector3::new(-u.y / r2, u.x / r2, 0.0);
-            let k = w.cross(&c);
-            out.push(kf, *a, scaled(ang(&[k]), sign));
-            out.push(kf, *b, scaled(ang(&[k]), -sign));
-        }
-        RowKind::Distance { a, b } => {
-            let d = pose(a).0 - pose(b).0;
-            let len = d.norm().max(1e-12);
-            out.y[0] += sign * len;
-            let n = d / len;
-            out.push(kf, *a, scaled(lin(&[n]), sign));
-            out.push(kf, *b, scaled(lin(&[n]), -sign));
-        }
+        RowKind::Position { a, b, frame, axes } => at.position(a, b, frame, axes, out),
+        RowKind::AxisCosine { a, axis_a, b, axis_b } => at.axis_cosine(a, axis_a, b, axis_b, out),
+        RowKind::AxisAzimuth { a, axis_a, b } => at.axis_azimuth(a, axis_a, b, out),
+        RowKind::Distance { a, b } => at.distance(a, b, out),
         RowKind::Joint { body, joint } => {
             out.y[0] += sign * KinematicsCache::joint_value(states, kf, *body, *joint);
             let term = JointTerm {
@@ -301,27 +258,112 @@ fn evaluate_kind(
             cane_tip,
             feet,
             cane_force_n,
-        } => {
-            let w = world.subject.model.total_mass_kg() * 9.81;
-            let f = *cane_force_n;
-            let (c, tip, l, r) = (
-                pose(&Site::HumanCom).0,
-                pose(cane_tip).0,
-                pose(&feet[0]).0,
-                pose(&feet[1]).0,
-            );
-            let cop = (c * w - tip * f) / (w - f) - (l + r) * 0.5;
-            out.y[0] += sign * cop.x;
-            out.y[1] += sign * cop.y;
-            let (ex, ey) = (Vector3::x(), Vector3::y());
-            out.push(kf, Site::HumanCom, scaled(lin(&[ex, ey]), sign * w / (w - f)));
-            if f != 0.0 {
-                out.push(kf, *cane_tip, scaled(lin(&[ex, ey]), -sign * f / (w - f)));
-            }
-            out.push(kf, feet[0], scaled(lin(&[ex, ey]), -sign * 0.5));
-            out.push(kf, feet[1], scaled(lin(&[ex, ey]), -sign * 0.5));
-        }
+        } => at.balance(cane_tip, feet, *cane_force_n, out),
         RowKind::RelativeRotation { .. } => unreachable!("evaluated as a pair in evaluate_block"),
+    }
+}
+
+/// One side of a block's evaluation: keyframe `kf` of `world`, entering with `sign`.
+struct At<'a> {
+    world: &'a World,
+    kin: &'a KinematicsCache,
+    kf: KeyframeId,
+    sign: f64,
+}
+
+impl At<'_> {
+    fn pose(&self, s: &Site) -> (Vector3<f64>, Matrix3<f64>) {
+        self.kin.site_pose(self.world, self.kf, s)
+    }
+
+    /// `R_frameᵀ (p_a − p_b)` on the chosen axes.
+    fn position(&self, a: &Site, b: &Site, frame: &Site, axes: &[bool; 3], out: &mut BlockValue) {
+        let (kf, sign) = (self.kf, self.sign);
+        let ((pa, _), (pb, _), (_, rf)) = (self.pose(a), self.pose(b), self.pose(frame));
+        let d = pa - pb;
+        let y = rf.transpose() * d;
+        let rt = rf.transpose();
+        let dc = rt * d.cross_matrix();
+        let mut r = 0;
+        let (mut ca, mut cf) = ([Vector3::zeros(); 3], [Vector3::zeros(); 3]);
+        for axis in 0..3 {
+            if axes[axis] {
+                out.y[r] += sign * y[axis];
+                ca[r] = rt.row(axis).transpose();
+                cf[r] = dc.row(axis).transpose();
+                r += 1;
+            }
+        }
+        out.push(kf, *a, scaled(lin(&ca[..r]), sign));
+        out.push(kf, *b, scaled(lin(&ca[..r]), -sign));
+        out.push(kf, *frame, scaled(ang(&cf[..r]), sign));
+    }
+
+    /// `(R_a axis_a) · (R_b axis_b)`.
+    fn axis_cosine(
+        &self,
+        a: &Site,
+        axis_a: &Vector3<f64>,
+        b: &Site,
+        axis_b: &Vector3<f64>,
+        out: &mut BlockValue,
+    ) {
+        let (kf, sign) = (self.kf, self.sign);
+        let ((_, ra), (_, rb)) = (self.pose(a), self.pose(b));
+        let (u, v) = (ra * axis_a, rb * axis_b);
+        out.y[0] += sign * u.dot(&v);
+        out.push(kf, *a, scaled(ang(&[u.cross(&v)]), sign));
+        out.push(kf, *b, scaled(ang(&[v.cross(&u)]), sign));
+    }
+
+    /// The azimuth of `R_a axis_a` in b's frame.
+    fn axis_azimuth(&self, a: &Site, axis_a: &Vector3<f64>, b: &Site, out: &mut BlockValue) {
+        let (kf, sign) = (self.kf, self.sign);
+        let ((_, ra), (_, rb)) = (self.pose(a), self.pose(b));
+        let w = ra * axis_a;
+        let u = rb.transpose() * w;
+        let r2 = (u.x * u.x + u.y * u.y).max(1e-12);
+        out.y[0] += sign * u.y.atan2(u.x);
+        // dφ = cᵀ du_b with c = (−u_y, u_x, 0)/r², du_b = R_bᵀ ((ω_a − ω_b) × w).
+        let c = rb * Vector3::new(-u.y / r2, u.x / r2, 0.0);
+        let k = w.cross(&c);
+        out.push(kf, *a, scaled(ang(&[k]), sign));
+        out.push(kf, *b, scaled(ang(&[k]), -sign));
+    }
+
+    /// `‖p_a − p_b‖`.
+    fn distance(&self, a: &Site, b: &Site, out: &mut BlockValue) {
+        let (kf, sign) = (self.kf, self.sign);
+        let d = self.pose(a).0 - self.pose(b).0;
+        let len = d.norm().max(1e-12);
+        out.y[0] += sign * len;
+        let n = d / len;
+        out.push(kf, *a, scaled(lin(&[n]), sign));
+        out.push(kf, *b, scaled(lin(&[n]), -sign));
+    }
+
+    /// The centre of pressure (x, y, table frame) relative to the middle of the feet, with the
+    /// cane carrying `cane_force_n` of the weight.
+    fn balance(&self, cane_tip: &Site, feet: &[Site; 2], cane_force_n: f64, out: &mut BlockValue) {
+        let (kf, sign) = (self.kf, self.sign);
+        let w = self.world.subject.model.total_mass_kg() * 9.81;
+        let f = cane_force_n;
+        let (c, tip, l, r) = (
+            self.pose(&Site::HumanCom).0,
+            self.pose(cane_tip).0,
+            self.pose(&feet[0]).0,
+            self.pose(&feet[1]).0,
+        );
+        let cop = (c * w - tip * f) / (w - f) - (l + r) * 0.5;
+        out.y[0] += sign * cop.x;
+        out.y[1] += sign * cop.y;
+        let (ex, ey) = (Vector3::x(), Vector3::y());
+        out.push(kf, Site::HumanCom, scaled(lin(&[ex, ey]), sign * w / (w - f)));
+        if f != 0.0 {
+            out.push(kf, *cane_tip, scaled(lin(&[ex, ey]), -sign * f / (w - f)));
+        }
+        out.push(kf, feet[0], scaled(lin(&[ex, ey]), -sign * 0.5));
+        out.push(kf, feet[1], scaled(lin(&[ex, ey]), -sign * 0.5));
     }
 }
 

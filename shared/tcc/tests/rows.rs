@@ -11,7 +11,7 @@ use assist_tcc::problem::Problem;
 use assist_tcc::rows::{RowBlock, RowKind};
 use assist_tcc::site::Site;
 use assist_tcc::state::{apply_step, KeyframeState};
-use assist_world::Body;
+use assist_world::{Body, World};
 use nalgebra::{Rotation3, Translation3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -30,23 +30,26 @@ fn block(name: &str, kind: RowKind, keyframe: usize, other: Option<usize>) -> Ro
     }
 }
 
-#[test]
-fn row_jacobians_match_finite_differences() {
-    let scene = common::scene();
-    let graph = KeyframeGraph::linear(&["sensed", "a", "b"]).unwrap();
-    let h = |f: &str| common::site(&scene, Body::Human, f);
+/// One block of every row kind over the three keyframes (tasks on keyframes 1 and 2, constancies
+/// between them), on every body of the common scene.
+fn every_kind(scene: &World) -> Vec<RowBlock> {
+    let mut blocks = human_kinds(scene);
+    blocks.extend(balance_and_constancy_kinds(scene));
+    blocks
+}
+
+/// Positions, cosines, azimuths, distances and joints of the person against the objects and the
+/// world.
+fn human_kinds(scene: &World) -> Vec<RowBlock> {
+    let h = |f: &str| common::site(scene, Body::Human, f);
     let (bottle, glass) = (Body::Object(0), Body::Object(1));
-    let mut cane_tip = h("l_power_grasp");
-    if let Site::Frame { offset_m, .. } = &mut cane_tip {
-        *offset_m = Vector3::new(0.0, 0.0, -0.75);
-    }
-    let blocks = vec![
+    vec![
         block(
             "grasp position",
             RowKind::Position {
                 a: h("r_power_grasp"),
-                b: common::site(&scene, glass, "glass_grasp"),
-                frame: common::site(&scene, glass, "glass_grasp"),
+                b: common::site(scene, glass, "glass_grasp"),
+                frame: common::site(scene, glass, "glass_grasp"),
                 axes: [true, true, true],
             },
             1,
@@ -68,7 +71,7 @@ fn row_jacobians_match_finite_differences() {
             RowKind::AxisAzimuth {
                 a: h("r_power_grasp"),
                 axis_a: Vector3::x(),
-                b: common::site(&scene, bottle, "bottle"),
+                b: common::site(scene, bottle, "bottle"),
             },
             2,
             None,
@@ -87,7 +90,7 @@ fn row_jacobians_match_finite_differences() {
             "distance",
             RowKind::Distance {
                 a: h("head_com"),
-                b: common::site(&scene, bottle, "bottle"),
+                b: common::site(scene, bottle, "bottle"),
             },
             2,
             None,
@@ -110,6 +113,18 @@ fn row_jacobians_match_finite_differences() {
             2,
             Some(1),
         ),
+    ]
+}
+
+/// The balance with a cane, relative rotations and position constancies, and the robot's reach.
+fn balance_and_constancy_kinds(scene: &World) -> Vec<RowBlock> {
+    let h = |f: &str| common::site(scene, Body::Human, f);
+    let (bottle, glass) = (Body::Object(0), Body::Object(1));
+    let mut cane_tip = h("l_power_grasp");
+    if let Site::Frame { offset_m, .. } = &mut cane_tip {
+        *offset_m = Vector3::new(0.0, 0.0, -0.75);
+    }
+    vec![
         block(
             "balance",
             RowKind::Balance {
@@ -124,7 +139,7 @@ fn row_jacobians_match_finite_differences() {
             "held grasp",
             RowKind::RelativeRotation {
                 a: h("r_power_grasp"),
-                b: common::site(&scene, bottle, "bottle"),
+                b: common::site(scene, bottle, "bottle"),
             },
             2,
             Some(1),
@@ -132,7 +147,7 @@ fn row_jacobians_match_finite_differences() {
         block(
             "object rotation",
             RowKind::RelativeRotation {
-                a: common::site(&scene, glass, "glass"),
+                a: common::site(scene, glass, "glass"),
                 b: Site::World,
             },
             2,
@@ -141,7 +156,7 @@ fn row_jacobians_match_finite_differences() {
         block(
             "object position constancy",
             RowKind::Position {
-                a: common::site(&scene, bottle, "bottle_spout"),
+                a: common::site(scene, bottle, "bottle_spout"),
                 b: Site::World,
                 frame: h("r_power_grasp"),
                 axes: [true, false, true],
@@ -152,8 +167,8 @@ fn row_jacobians_match_finite_differences() {
         block(
             "robot reach",
             RowKind::Position {
-                a: common::site(&scene, Body::Robot, "right_tcp"),
-                b: common::site(&scene, glass, "glass_grasp"),
+                a: common::site(scene, Body::Robot, "right_tcp"),
+                b: common::site(scene, glass, "glass_grasp"),
                 frame: Site::World,
                 axes: [true, true, true],
             },
@@ -163,29 +178,20 @@ fn row_jacobians_match_finite_differences() {
         block(
             "robot axis",
             RowKind::AxisCosine {
-                a: common::site(&scene, Body::Robot, "right_tcp"),
+                a: common::site(scene, Body::Robot, "right_tcp"),
                 axis_a: Vector3::z(),
-                b: common::site(&scene, glass, "glass"),
+                b: common::site(scene, glass, "glass"),
                 axis_b: Vector3::x(),
             },
             2,
             None,
         ),
-    ];
+    ]
+}
+
+/// Random states of the three keyframes (the pelvis placed near the table).
+fn random_states(scene: &World) -> Vec<KeyframeState> {
     let human = &scene.subject.model;
-    let mask = UnknownMask {
-        human: (0..3)
-            .map(|_| {
-                (0..human.nq())
-                    .map(|j| human.joints[j].limits.range() > 0.0)
-                    .collect()
-            })
-            .collect(),
-        robot: vec![false, false, true],
-        objects: vec![vec![false, false], vec![true, true], vec![true, true]],
-        objects_selected: vec![vec![false, false]; 3],
-    };
-    let problem = Problem::new(scene.clone(), graph, blocks, &mask);
     let mut rng = ChaCha8Rng::seed_from_u64(8);
     let random_pose = |rng: &mut ChaCha8Rng| {
         Pose::from_parts(
@@ -211,23 +217,59 @@ fn row_jacobians_match_finite_differences() {
     for s in &mut states {
         s.human_q[..3].copy_from_slice(&[-0.5, 0.1, 0.9]);
     }
-    let mut kin = KinematicsCache::new(&scene, 3);
+    states
+}
+
+#[test]
+fn row_jacobians_match_finite_differences() {
+    let scene = common::scene();
+    let graph = KeyframeGraph::linear(&["sensed", "a", "b"]).unwrap();
+    let human = &scene.subject.model;
+    let mask = UnknownMask {
+        human: (0..3)
+            .map(|_| {
+                (0..human.nq())
+                    .map(|j| human.joints[j].limits.range() > 0.0)
+                    .collect()
+            })
+            .collect(),
+        robot: vec![false, false, true],
+        objects: vec![vec![false, false], vec![true, true], vec![true, true]],
+        objects_selected: vec![vec![false, false]; 3],
+    };
+    let problem = Problem::new(scene.clone(), graph, every_kind(&scene), &mask);
+    let states = random_states(&scene);
+    let (worst, r, c) = worst_difference(&problem, &states);
+    let block_of = |r: usize| problem.block_first_row.iter().rposition(|&f| f <= r).unwrap();
+    assert!(
+        worst < 1e-6,
+        "row {r} ({}) column {:?}: analytic and finite-difference Jacobians differ by {worst:e}",
+        problem.blocks[block_of(r)].name,
+        problem.layout.columns[c],
+    );
+}
+
+/// The largest difference between the analytic Jacobian at `states` and central finite differences
+/// (step 1e-6 through the manifold update), with its row and column.
+fn worst_difference(problem: &Problem, states: &[KeyframeState]) -> (f64, usize, usize) {
+    let scene = &problem.world;
+    let mut kin = KinematicsCache::new(scene, 3);
     let mut ws = problem.workspace();
     let mut values = problem.row_values();
     let mut jac = problem.jacobian();
-    kin.update(&scene, &states).unwrap();
-    problem.evaluate(&kin, &states, &mut values, Some(&mut jac), &mut ws);
+    kin.update(scene, states).unwrap();
+    problem.evaluate(&kin, states, &mut values, Some(&mut jac), &mut ws);
     let n = problem.layout.n();
     let (m, step) = (problem.n_rows(), 1e-6);
     let mut worst = (0.0f64, 0usize, 0usize);
     for c in 0..n {
         let mut y = [vec![0.0; m], vec![0.0; m]];
         for (side, sign) in [(0, 1.0), (1, -1.0)] {
-            let mut s = states.clone();
+            let mut s = states.to_vec();
             let mut dx = vec![0.0; n];
             dx[c] = sign * step;
             apply_step(&mut s, &problem.layout, &dx);
-            kin.update(&scene, &s).unwrap();
+            kin.update(scene, &s).unwrap();
             let mut v = problem.row_values();
             problem.evaluate(&kin, &s, &mut v, None, &mut ws);
             y[side] = v.y;
@@ -245,13 +287,5 @@ fn row_jacobians_match_finite_differences() {
             }
         }
     }
-    let block_of = |r: usize| problem.block_first_row.iter().rposition(|&f| f <= r).unwrap();
-    assert!(
-        worst.0 < 1e-6,
-        "row {} ({}) column {:?}: analytic and finite-difference Jacobians differ by {:e}",
-        worst.1,
-        problem.blocks[block_of(worst.1)].name,
-        problem.layout.columns[worst.2],
-        worst.0
-    );
+    worst
 }

@@ -159,9 +159,7 @@ pub fn run(
             d.next_publish += d.period;
             d.publish(&posture_pub);
         }
-        if let Err(e) = core.serve_status(&d.problems, |st| d.status(st)) {
-            d.problems.error("status", e.to_string());
-        }
+        core.answer_status(&mut d, |d| &mut d.problems, State::status);
     }
     d.problems
         .log(format_args!("stopping after {} frames", d.frames_in.received));
@@ -246,7 +244,11 @@ impl State {
             self.problems.error("publish", e.to_string());
         }
     }
+}
 
+impl State {
+    /// The daemon's part of its status (the skeleton fills pid, uptime, errors and the last
+    /// error).
     fn status(&self, st: &mut DaemonStatus) {
         st.n_inputs = 1;
         st.inputs[0] = self.frames_in.status();

@@ -147,9 +147,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
         if fired.iter().any(|id| id.has_event_from(&g_tick)) {
             d.on_tick(&ports);
         }
-        if let Err(e) = core.serve_status(&d.problems, |st| d.status(st)) {
-            d.problems.error("status", e.to_string());
-        }
+        core.answer_status(&mut d, |d| &mut d.problems, Daemon::status);
     }
     d.problems
         .log(format_args!("stopping after {} iterations", d.iterations));

@@ -74,8 +74,11 @@ impl Daemon {
         }
         g
     }
+}
 
-    /// The solver's part of its status.
+impl Daemon {
+    /// The daemon's part of its status (the skeleton fills pid, uptime, errors and the last
+    /// error).
     pub(super) fn status(&self, st: &mut DaemonStatus) {
         st.n_inputs = 2;
         st.inputs[0] = self.objects_in.status();

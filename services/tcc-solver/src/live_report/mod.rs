@@ -42,65 +42,19 @@ fn holding(scn: &Scenario, states: Vec<KeyframeState>, interventions: bool) -> R
     )?)
 }
 
+/// One predicted solution to report: its label, a solver holding it, and its pictures' stem.
+type Row = (&'static str, TccSolver, &'static str);
+
 /// Reads `mcap`, writes the report of scenario `scn`'s live run into `out`; returns the
 /// Markdown.
 pub fn write_report(mcap: &Path, scn: &Scenario, out: &Path) -> Result<String> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     assist_study::plot::register_font()?;
     let t = Timeline::read(mcap, scn)?;
-    let mut md = format!(
-        "# Live run: {} ({})\n\nFrom `{}` ({} messages over {:.1} s).\n\n## Timeline (s from the first message)\n\n| event | t (s) | details |\n|---|---|---|\n",
-        scn.spec.name,
-        scn.spec.description,
-        mcap.display(),
-        t.messages,
-        t.duration_s
-    );
-    for e in &t.events {
-        md += &format!("| {} | {:.2} | {} |\n", e.what, e.t_s, e.details);
-    }
-    md += &format!(
-        "\n## Rates and latency\n\n| | |\n|---|---|\n| ObjectPoses from the camera | {:.1} Hz |\n| ObjectPoses from the simulated robot | {:.1} Hz |\n| HumanPosture | {:.2} Hz |\n| InterventionGoals | {:.1} Hz |\n| camera frame → first goal using it, p50 / p99 | {:.1} / {:.1} ms ({} frames) |\n",
-        t.camera_hz, t.robot_objects_hz, t.posture_hz, t.goals_hz, t.latency_ms[0], t.latency_ms[1], t.latency_frames
-    );
-    let mut summary = json!({
-        "scenario": scn.spec.name,
-        "messages": t.messages,
-        "duration_s": t.duration_s,
-        "events": t.events.iter().map(|e| json!({"event": e.what, "t_s": e.t_s, "details": e.details})).collect::<Vec<_>>(),
-        "camera_hz": t.camera_hz,
-        "robot_objects_hz": t.robot_objects_hz,
-        "posture_hz": t.posture_hz,
-        "goals_hz": t.goals_hz,
-        "frame_to_goal_ms_p50": t.latency_ms[0],
-        "frame_to_goal_ms_p99": t.latency_ms[1],
-        "frame_to_goal_frames": t.latency_frames,
-    });
+    let mut md = timeline_markdown(mcap, scn, &t);
+    let mut summary = summary_json(scn, &t);
     md += "\n## Predicted ergonomics (mean over the evaluated keyframes)\n\n| prediction | REBA − 1 | static effort (N·m)² | spine loading (N·m)² |\n|---|---|---|---|\n";
-    let mut rows = Vec::new();
-    if let Some(first) = t.first_valid_prediction.clone() {
-        let mut before = first[0].clone();
-        // Without the robot: the same measurement, every object where the camera first saw it.
-        before.objects.clone_from(&t.first_objects);
-        let none = scn.solve_method(&before, Method::NoIntervention, &MethodConfig::default())?;
-        rows.push((
-            "without the intervention (solved here from the first measurement)",
-            none.solver,
-            "prediction_without",
-        ));
-        rows.push((
-            "with the planned intervention (the first valid prediction)",
-            holding(scn, first, true)?,
-            "prediction_planned",
-        ));
-    }
-    if let Some(last) = t.last_prediction.clone() {
-        rows.push((
-            "after the run (the last prediction)",
-            holding(scn, last, !t.done)?,
-            "prediction_last",
-        ));
-    }
+    let rows = predictions(scn, &t)?;
     let mut metrics = Vec::new();
     for (label, solver, stem) in &rows {
         let m = solution_metrics(scn, solver).map_err(anyhow::Error::msg)?;
@@ -129,4 +83,73 @@ pub fn write_report(mcap: &Path, scn: &Scenario, out: &Path) -> Result<String> {
     std::fs::write(out.join("report.json"), serde_json::to_string_pretty(&summary)?)
         .with_context(|| format!("writing {}", out.display()))?;
     Ok(md)
+}
+
+/// The report's first sections: the run's events (s from the first message) and its input rates
+/// (Hz) and camera frame → goal latency (ms).
+fn timeline_markdown(mcap: &Path, scn: &Scenario, t: &Timeline) -> String {
+    let mut md = format!(
+        "# Live run: {} ({})\n\nFrom `{}` ({} messages over {:.1} s).\n\n## Timeline (s from the first message)\n\n| event | t (s) | details |\n|---|---|---|\n",
+        scn.spec.name,
+        scn.spec.description,
+        mcap.display(),
+        t.messages,
+        t.duration_s
+    );
+    for e in &t.events {
+        md += &format!("| {} | {:.2} | {} |\n", e.what, e.t_s, e.details);
+    }
+    md += &format!(
+        "\n## Rates and latency\n\n| | |\n|---|---|\n| ObjectPoses from the camera | {:.1} Hz |\n| ObjectPoses from the simulated robot | {:.1} Hz |\n| HumanPosture | {:.2} Hz |\n| InterventionGoals | {:.1} Hz |\n| camera frame → first goal using it, p50 / p99 | {:.1} / {:.1} ms ({} frames) |\n",
+        t.camera_hz, t.robot_objects_hz, t.posture_hz, t.goals_hz, t.latency_ms[0], t.latency_ms[1], t.latency_frames
+    );
+    md
+}
+
+/// `report.json` without its predictions: the events (s), rates (Hz) and latency (ms).
+fn summary_json(scn: &Scenario, t: &Timeline) -> serde_json::Value {
+    json!({
+        "scenario": scn.spec.name,
+        "messages": t.messages,
+        "duration_s": t.duration_s,
+        "events": t.events.iter().map(|e| json!({"event": e.what, "t_s": e.t_s, "details": e.details})).collect::<Vec<_>>(),
+        "camera_hz": t.camera_hz,
+        "robot_objects_hz": t.robot_objects_hz,
+        "posture_hz": t.posture_hz,
+        "goals_hz": t.goals_hz,
+        "frame_to_goal_ms_p50": t.latency_ms[0],
+        "frame_to_goal_ms_p99": t.latency_ms[1],
+        "frame_to_goal_frames": t.latency_frames,
+    })
+}
+
+/// The predictions to report: without the intervention (solved here from the first measurement)
+/// and with it (the first valid prediction), if the run had a valid goal; the last prediction, if
+/// any was within tolerance.
+fn predictions(scn: &Scenario, t: &Timeline) -> Result<Vec<Row>> {
+    let mut rows = Vec::new();
+    if let Some(first) = t.first_valid_prediction.clone() {
+        let mut before = first[0].clone();
+        // Without the robot: the same measurement, every object where the camera first saw it.
+        before.objects.clone_from(&t.first_objects);
+        let none = scn.solve_method(&before, Method::NoIntervention, &MethodConfig::default())?;
+        rows.push((
+            "without the intervention (solved here from the first measurement)",
+            none.solver,
+            "prediction_without",
+        ));
+        rows.push((
+            "with the planned intervention (the first valid prediction)",
+            holding(scn, first, true)?,
+            "prediction_planned",
+        ));
+    }
+    if let Some(last) = t.last_prediction.clone() {
+        rows.push((
+            "after the run (the last prediction)",
+            holding(scn, last, !t.done)?,
+            "prediction_last",
+        ));
+    }
+    Ok(rows)
 }

@@ -6,10 +6,11 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use assist_model::Pose;
+use assist_record::json::pose_msg_of_json;
 use assist_record::{read_messages, Recorded};
 use assist_scenario::Scenario;
 use assist_tcc::state::KeyframeState;
-use nalgebra::{Quaternion, Translation3, UnitQuaternion, Vector3};
+use nalgebra::Vector3;
 use serde_json::Value;
 
 /// One event of the run.
@@ -54,27 +55,30 @@ pub struct Timeline {
     pub done: bool,
 }
 
+/// The numbers of a recorded array (`human_q`, `robot_q`); what is not a number is left out, and
+/// what is not an array is empty.
 fn f64s(v: &Value) -> Vec<f64> {
     v.as_array()
         .map(|a| a.iter().filter_map(Value::as_f64).collect())
         .unwrap_or_default()
 }
 
-fn pose_of(v: &Value) -> Pose {
-    let (p, q) = (f64s(&v["position_m"]), f64s(&v["quaternion_xyzw"]));
-    if p.len() != 3 || q.len() != 4 {
-        return Pose::identity();
-    }
-    Pose::from_parts(
-        Translation3::new(p[0], p[1], p[2]),
-        UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[0], q[1], q[2])).to_rotation_matrix(),
-    )
+/// A recorded pose (table frame) as a pose; the identity when it is malformed (missing or
+/// non-number values, a quaternion that is not a rotation).
+fn pose_or_identity(v: &Value) -> Pose {
+    pose_msg_of_json(v)
+        .ok()
+        .and_then(|m| assist_wire::pose_of(&m).ok())
+        .unwrap_or_else(Pose::identity)
 }
 
+/// The position of a recorded pose (table frame), m; the origin when the pose is malformed.
 fn position(v: &Value) -> Vector3<f64> {
-    pose_of(v).translation.vector
+    pose_or_identity(v).translation.vector
 }
 
+/// The keyframe states of a recorded Prediction (configurations in the models' order, object
+/// poses in the table frame), or `None` when it has no keyframes.
 fn states_of(p: &Value) -> Option<Vec<KeyframeState>> {
     p["keyframes"].as_array().map(|kfs| {
         kfs.iter()
@@ -83,13 +87,15 @@ fn states_of(p: &Value) -> Option<Vec<KeyframeState>> {
                 robot_q: f64s(&k["robot_q"]),
                 objects: k["objects"]
                     .as_array()
-                    .map(|o| o.iter().map(pose_of).collect())
+                    .map(|o| o.iter().map(pose_or_identity).collect())
                     .unwrap_or_default(),
             })
             .collect()
     })
 }
 
+/// Messages per second between the first and the last of `msgs` (log times), Hz; 0 for fewer than
+/// two.
 fn rate(msgs: &[&Recorded]) -> f64 {
     match (msgs.first(), msgs.last()) {
         (Some(a), Some(b)) if msgs.len() > 1 && b.log_time_ns > a.log_time_ns => {
@@ -99,174 +105,284 @@ fn rate(msgs: &[&Recorded]) -> f64 {
     }
 }
 
-impl Timeline {
-    /// Reads the recording `path` of a run of scenario `scn`.
-    pub fn read(path: &Path, scn: &Scenario) -> Result<Self> {
+/// The recorded messages the timeline reads, per topic, in recorded order.
+struct Topics<'a> {
+    /// ObjectPoses from the camera (they carry tags).
+    camera: Vec<&'a Recorded>,
+    /// ObjectPoses from the simulated robot (without tags).
+    robot_objects: Vec<&'a Recorded>,
+    /// HumanPosture.
+    posture: Vec<&'a Recorded>,
+    /// InterventionGoals.
+    goals: Vec<&'a Recorded>,
+    /// Prediction.
+    predictions: Vec<&'a Recorded>,
+    /// RobotCommand.
+    commands: Vec<&'a Recorded>,
+    /// RobotState.
+    states: Vec<&'a Recorded>,
+}
+
+impl<'a> Topics<'a> {
+    /// Sorts `all` by topic, and ObjectPoses by sender: the camera's messages carry tags, the
+    /// simulated robot's do not.
+    fn of(all: &'a [Recorded]) -> Self {
         use assist_msgs::services::{
             HUMAN_POSTURE, INTERVENTION_GOALS, OBJECT_POSES, PREDICTION, ROBOT_COMMAND, ROBOT_STATE,
         };
-        let all = read_messages(path)?;
-        let t0 = all.first().context("the recording is empty")?.log_time_ns;
-        let s = |r: &Recorded| (r.log_time_ns.saturating_sub(t0)) as f64 * 1e-9;
         let on = |topic: &str| all.iter().filter(|r| r.topic == topic).collect::<Vec<_>>();
         let objects = on(OBJECT_POSES);
-        // The camera's messages carry tags; the simulated robot's do not.
         let seen_by_camera = |r: &Recorded| {
             r.message["objects"]
                 .as_array()
                 .is_some_and(|o| o.iter().any(|x| x["tags_seen"].as_u64() > Some(0)))
         };
-        let camera: Vec<&Recorded> = objects.iter().copied().filter(|r| seen_by_camera(r)).collect();
-        let robot_objects: Vec<&Recorded> = objects.iter().copied().filter(|r| !seen_by_camera(r)).collect();
-        let posture = on(HUMAN_POSTURE);
-        let goals = on(INTERVENTION_GOALS);
-        let predictions = on(PREDICTION);
-        let commands = on(ROBOT_COMMAND);
-        let states = on(ROBOT_STATE);
+        Topics {
+            camera: objects.iter().copied().filter(|r| seen_by_camera(r)).collect(),
+            robot_objects: objects.iter().copied().filter(|r| !seen_by_camera(r)).collect(),
+            posture: on(HUMAN_POSTURE),
+            goals: on(INTERVENTION_GOALS),
+            predictions: on(PREDICTION),
+            commands: on(ROBOT_COMMAND),
+            states: on(ROBOT_STATE),
+        }
+    }
+}
+
+/// The events found so far, each stamped in s after the first recorded message (log time `t0_ns`,
+/// ns).
+struct Events {
+    /// Log time of the first recorded message, ns.
+    t0_ns: u64,
+    /// The events in the order they were found.
+    list: Vec<TimelineEvent>,
+}
+
+impl Events {
+    /// Seconds from the first recorded message to `r`'s log time.
+    fn s(&self, r: &Recorded) -> f64 {
+        (r.log_time_ns.saturating_sub(self.t0_ns)) as f64 * 1e-9
+    }
+
+    /// Adds event `what` at `at`'s log time.
+    fn add(&mut self, what: &'static str, at: &Recorded, details: String) {
+        let t_s = self.s(at);
+        self.list.push(TimelineEvent { what, t_s, details });
+    }
+}
+
+impl Timeline {
+    /// Reads the recording `path` of a run of scenario `scn`.
+    pub fn read(path: &Path, scn: &Scenario) -> Result<Self> {
+        let all = read_messages(path)?;
+        let t0_ns = all.first().context("the recording is empty")?.log_time_ns;
+        let topics = Topics::of(&all);
+        let mut ev = Events {
+            t0_ns,
+            list: Vec::new(),
+        };
         let mut t = Timeline {
             messages: all.len(),
-            duration_s: s(all.last().expect("non-empty")),
-            camera_hz: rate(&camera),
-            robot_objects_hz: rate(&robot_objects),
-            posture_hz: rate(&posture),
-            goals_hz: rate(&goals),
-            first_objects: scn.world.object_poses(),
+            duration_s: ev.s(all.last().expect("non-empty")),
+            camera_hz: rate(&topics.camera),
+            robot_objects_hz: rate(&topics.robot_objects),
+            posture_hz: rate(&topics.posture),
+            goals_hz: rate(&topics.goals),
+            first_objects: first_objects(&topics, scn),
             ..Timeline::default()
         };
-        let mut event = |what, at: &Recorded, details: String| {
-            t.events.push(TimelineEvent {
-                what,
-                t_s: s(at),
-                details,
-            })
-        };
-        if let Some(c) = camera.first() {
-            event(
+        if let Some(c) = topics.camera.first() {
+            ev.add(
                 "first ObjectPoses from the camera",
                 c,
                 format!("{} objects", c.message["objects"].as_array().map_or(0, Vec::len)),
             );
         }
-        if let Some(p) = posture.first() {
-            event("first HumanPosture", p, String::new());
+        if let Some(p) = topics.posture.first() {
+            ev.add("first HumanPosture", p, String::new());
         }
-        let valid = goals
-            .iter()
-            .find(|g| g.message["goals"][0]["valid"].as_bool() == Some(true));
-        if let Some(g) = valid {
-            let goal = &g.message["goals"][0];
-            let p = position(&goal["target"]);
-            event(
-                "first valid intervention goal",
-                g,
-                format!(
-                    "goal {}: {} to ({:.3}, {:.3}) before {}, expected gain {:.3}",
-                    goal["id"],
-                    goal["object"].as_str().unwrap_or("?"),
-                    p.x,
-                    p.y,
-                    goal["before_keyframe"].as_str().unwrap_or("?"),
-                    goal["expected_gain"].as_f64().unwrap_or(f64::NAN)
-                ),
-            );
-            t.first_valid_prediction = predictions
-                .iter()
-                .find(|p| {
-                    p.log_time_ns >= g.log_time_ns
-                        && p.message["max_error_ratio"].as_f64().is_some_and(|r| r <= 1.0)
-                })
-                .and_then(|p| states_of(&p.message));
-        }
-        let command = commands.first();
-        if let Some(c) = command {
-            let p = position(&c.message["target"]);
-            let points = c.message["points"].as_array().map_or(0, Vec::len);
-            let duration = c.message["points"]
-                .as_array()
-                .and_then(|a| a.last())
-                .and_then(|x| x["time_s"].as_f64());
-            event(
-                "robot command",
-                c,
-                format!(
-                    "goal {}, kind {}, {points} points over {:.1} s, to ({:.3}, {:.3})",
-                    c.message["goal_id"],
-                    c.message["kind"],
-                    duration.unwrap_or(0.0),
-                    p.x,
-                    p.y
-                ),
-            );
-        }
-        let goal_id = command.and_then(|c| c.message["goal_id"].as_u64());
-        let done = goal_id.and_then(|id| {
-            states.iter().find(|r| {
-                r.message["done_goals"]
-                    .as_array()
-                    .is_some_and(|d| d.iter().any(|x| x.as_u64() == Some(id)))
-            })
-        });
-        if let (Some(d), Some(c)) = (done, command) {
-            t.done = true;
-            event(
-                "goal done (RobotState)",
-                d,
-                format!("goal {}", c.message["goal_id"]),
-            );
-            let target = position(&c.message["target"]);
-            let name = c.message["object"].as_str().unwrap_or("");
-            let seen = camera
-                .iter()
-                .filter(|r| r.log_time_ns >= d.log_time_ns)
-                .find_map(|r| {
-                    r.message["objects"]
-                        .as_array()?
-                        .iter()
-                        .find(|o| o["name"].as_str() == Some(name))
-                        .and_then(|o| {
-                            let p = position(&o["pose"]);
-                            ((p - target).norm() < 0.01).then_some((r, p))
-                        })
-                });
-            if let Some((r, p)) = seen {
-                event(
-                    "the camera sees the object at its target",
-                    r,
-                    format!(
-                        "{name} at ({:.3}, {:.3}), {:.1} mm from the target",
-                        p.x,
-                        p.y,
-                        (p - target).norm() * 1e3
-                    ),
-                );
-            }
-        }
-        if let Some(first) = camera.first() {
-            for o in first.message["objects"].as_array().into_iter().flatten() {
-                if let Some(i) = o["name"].as_str().and_then(|n| scn.world.object_index(n)) {
-                    t.first_objects[i] = pose_of(&o["pose"]);
-                }
-            }
-        }
-        t.last_prediction = predictions
+        t.first_valid_prediction = first_valid_goal(&topics, &mut ev);
+        let command = robot_command(&topics, &mut ev);
+        t.done = goal_done(&topics, command, &mut ev);
+        t.last_prediction = topics
+            .predictions
             .iter()
             .rev()
             .find(|p| p.message["max_error_ratio"].as_f64().is_some_and(|r| r <= 1.0))
             .and_then(|p| states_of(&p.message));
-        // Frame → goal latency.
-        let goal_stamps: Vec<(u64, u64)> = goals.iter().map(|g| (g.publish_time_ns, g.log_time_ns)).collect();
-        let lat: Vec<f64> = camera
-            .iter()
-            .filter_map(|c| {
-                goal_stamps
-                    .iter()
-                    .find(|(stamp, _)| *stamp >= c.publish_time_ns)
-                    .map(|(_, logged)| logged.saturating_sub(c.publish_time_ns) as f64 * 1e-6)
-            })
-            .collect();
+        let lat = frame_to_goal_ms(&topics);
         t.latency_ms = [0.5, 0.99].map(|q| assist_stats::quantile_of(&lat, q));
         t.latency_frames = lat.len();
+        t.events = ev.list;
         t.events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
         Ok(t)
+    }
+}
+
+/// Every object's pose (table frame, scenario order) in the camera's first message; the
+/// scenario's where the camera did not report it.
+fn first_objects(topics: &Topics, scn: &Scenario) -> Vec<Pose> {
+    let mut poses = scn.world.object_poses();
+    if let Some(first) = topics.camera.first() {
+        for o in first.message["objects"].as_array().into_iter().flatten() {
+            if let Some(i) = o["name"].as_str().and_then(|n| scn.world.object_index(n)) {
+                poses[i] = pose_or_identity(&o["pose"]);
+            }
+        }
+    }
+    poses
+}
+
+/// Adds the event of the first valid intervention goal; returns the first prediction within
+/// tolerance logged at or after it.
+fn first_valid_goal(topics: &Topics, ev: &mut Events) -> Option<Vec<KeyframeState>> {
+    let g = topics
+        .goals
+        .iter()
+        .find(|g| g.message["goals"][0]["valid"].as_bool() == Some(true))?;
+    let goal = &g.message["goals"][0];
+    let p = position(&goal["target"]);
+    ev.add(
+        "first valid intervention goal",
+        g,
+        format!(
+            "goal {}: {} to ({:.3}, {:.3}) before {}, expected gain {:.3}",
+            goal["id"],
+            goal["object"].as_str().unwrap_or("?"),
+            p.x,
+            p.y,
+            goal["before_keyframe"].as_str().unwrap_or("?"),
+            goal["expected_gain"].as_f64().unwrap_or(f64::NAN)
+        ),
+    );
+    topics
+        .predictions
+        .iter()
+        .find(|p| {
+            p.log_time_ns >= g.log_time_ns && p.message["max_error_ratio"].as_f64().is_some_and(|r| r <= 1.0)
+        })
+        .and_then(|p| states_of(&p.message))
+}
+
+/// Adds the event of the first RobotCommand (its motion and target, table frame, m) and returns
+/// it.
+fn robot_command<'a>(topics: &Topics<'a>, ev: &mut Events) -> Option<&'a Recorded> {
+    let c = *topics.commands.first()?;
+    let p = position(&c.message["target"]);
+    let points = c.message["points"].as_array().map_or(0, Vec::len);
+    let duration = c.message["points"]
+        .as_array()
+        .and_then(|a| a.last())
+        .and_then(|x| x["time_s"].as_f64());
+    ev.add(
+        "robot command",
+        c,
+        format!(
+            "goal {}, kind {}, {points} points over {:.1} s, to ({:.3}, {:.3})",
+            c.message["goal_id"],
+            c.message["kind"],
+            duration.unwrap_or(0.0),
+            p.x,
+            p.y
+        ),
+    );
+    Some(c)
+}
+
+/// Whether the robot reported `command`'s goal done; adds that event and, if the camera later saw
+/// the object within 1 cm of the command's target, that one too.
+fn goal_done(topics: &Topics, command: Option<&Recorded>, ev: &mut Events) -> bool {
+    let Some(c) = command else {
+        return false;
+    };
+    let Some(id) = c.message["goal_id"].as_u64() else {
+        return false;
+    };
+    let Some(d) = topics.states.iter().find(|r| {
+        r.message["done_goals"]
+            .as_array()
+            .is_some_and(|d| d.iter().any(|x| x.as_u64() == Some(id)))
+    }) else {
+        return false;
+    };
+    ev.add(
+        "goal done (RobotState)",
+        d,
+        format!("goal {}", c.message["goal_id"]),
+    );
+    let target = position(&c.message["target"]);
+    let name = c.message["object"].as_str().unwrap_or("");
+    let seen = topics
+        .camera
+        .iter()
+        .filter(|r| r.log_time_ns >= d.log_time_ns)
+        .find_map(|r| {
+            r.message["objects"]
+                .as_array()?
+                .iter()
+                .find(|o| o["name"].as_str() == Some(name))
+                .and_then(|o| {
+                    let p = position(&o["pose"]);
+                    ((p - target).norm() < 0.01).then_some((r, p))
+                })
+        });
+    if let Some((r, p)) = seen {
+        ev.add(
+            "the camera sees the object at its target",
+            r,
+            format!(
+                "{name} at ({:.3}, {:.3}), {:.1} mm from the target",
+                p.x,
+                p.y,
+                (p - target).norm() * 1e3
+            ),
+        );
+    }
+    true
+}
+
+/// Per camera frame, ms from its stamp to the log time of the first InterventionGoals stamped at
+/// or after it (frames no goal used are left out).
+fn frame_to_goal_ms(topics: &Topics) -> Vec<f64> {
+    let goal_stamps: Vec<(u64, u64)> = topics
+        .goals
+        .iter()
+        .map(|g| (g.publish_time_ns, g.log_time_ns))
+        .collect();
+    topics
+        .camera
+        .iter()
+        .filter_map(|c| {
+            goal_stamps
+                .iter()
+                .find(|(stamp, _)| *stamp >= c.publish_time_ns)
+                .map(|(_, logged)| logged.saturating_sub(c.publish_time_ns) as f64 * 1e-6)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    /// A recorded pose decodes to its position (m) and rotation; a short, non-number, missing or
+    /// non-unit one to the identity.
+    #[test]
+    fn recorded_poses_decode_and_malformed_ones_are_the_identity() {
+        let p = pose_or_identity(&json!({
+            "position_m": [0.1, -0.2, 0.3],
+            "quaternion_xyzw": [0.0, 0.0, std::f64::consts::FRAC_1_SQRT_2, std::f64::consts::FRAC_1_SQRT_2],
+        }));
+        assert_eq!(p.translation.vector, Vector3::new(0.1, -0.2, 0.3));
+        assert!((p.rotation.euler_angles().2 - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        for bad in [
+            json!({ "position_m": [0.1, 0.2], "quaternion_xyzw": [0.0, 0.0, 0.0, 1.0] }),
+            json!({ "position_m": [0.1, null, 0.3], "quaternion_xyzw": [0.0, 0.0, 0.0, 1.0] }),
+            json!({ "position_m": [0.1, 0.2, 0.3], "quaternion_xyzw": [0.0, 0.0, 0.0, 2.0] }),
+            json!({ "quaternion_xyzw": [0.0, 0.0, 0.0, 1.0] }),
+        ] {
+            assert_eq!(pose_or_identity(&bad), Pose::identity(), "{bad}");
+        }
     }
 }

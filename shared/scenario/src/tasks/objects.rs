@@ -23,7 +23,6 @@ pub(super) fn grasp(
     object: &str,
     grip: Grip,
 ) -> Result<(), ScenarioError> {
-    let (ex, ey, ez) = (Vector3::x(), Vector3::y(), Vector3::z());
     let o = sites.object(object, ctx)?;
     let p = hand.prefix();
     let (hand_site, obj_site) = match grip {
@@ -38,7 +37,34 @@ pub(super) fn grasp(
             sites.object_frame(o, "handle", ctx)?,
         ),
     };
-    let label = format!("grasp_{p}_{object}");
+    let g = GraspSites {
+        label: format!("grasp_{p}_{object}"),
+        hand: hand_site,
+        object: obj_site,
+        o,
+    };
+    grasp_on_axis(out, &g)?;
+    let has_handle = sites.object_frame(o, "handle", ctx).is_ok();
+    grasp_palm(out, &g, grip, has_handle)
+}
+
+/// The hand's grasp frame and the object's one it takes, with the rows' label prefix.
+struct GraspSites {
+    /// Prefix of the rows' labels, `grasp_{hand}_{object}`.
+    label: String,
+    /// The hand's grasp frame.
+    hand: Site,
+    /// The object's grasp or handle frame.
+    object: Site,
+    /// The object's index.
+    o: usize,
+}
+
+/// The grip on the object's axis (z of its frame): ±2 cm along it, exactly on it across (m), and
+/// the hand's z along it: perpendicular to the object's x and y, pointing the same way (cosines).
+fn grasp_on_axis(out: &mut Out, g: &GraspSites) -> Result<(), ScenarioError> {
+    let (ex, ey, ez) = (Vector3::x(), Vector3::y(), Vector3::z());
+    let (label, hand_site, obj_site, o) = (&g.label, g.hand, g.object, g.o);
     // Along the object's axis the grip may sit ±2 cm; across it, exactly on the axis.
     out.push(
         &format!("{label}_position"),
@@ -73,8 +99,15 @@ pub(super) fn grasp(
         COSINE_TOLERANCE,
         true,
         vec![o],
-    )?;
-    let has_handle = sites.object_frame(o, "handle", ctx).is_ok();
+    )
+}
+
+/// Where the palm faces (cosine of the hand's x with the object's): a power grip on an object
+/// with a handle keeps the handle away from the palm, a pinch comes to the handle from outside;
+/// no row for a power grip on an object without a handle.
+fn grasp_palm(out: &mut Out, g: &GraspSites, grip: Grip, has_handle: bool) -> Result<(), ScenarioError> {
+    let ex = Vector3::x();
+    let (label, hand_site, obj_site, o) = (&g.label, g.hand, g.object, g.o);
     match grip {
         // The handle away from the palm, so that the other hand can take it.
         Grip::Power if has_handle => out.push(

@@ -234,12 +234,7 @@ impl SolverData {
         apply_step(&mut self.trial, &model.problem.layout, &self.dx);
         self.clamp_robot_in(model, true);
         self.evaluations += 1;
-        self.kin
-            .update(&model.problem.world, &self.trial)
-            .map_err(|e| SolverError::Diverged(e.to_string()))?;
-        model
-            .problem
-            .evaluate(&self.kin, &self.trial, &mut self.values, None, &mut self.eval);
+        self.evaluate_rows(model, true)?;
         if model.config.second_order_correction && a > 0.0 && self.feasible0 {
             // Second-order correction through the same factor: pull the rows that were active at the
             // linearisation point back onto their bounds, `Δx_c = H⁻¹ Jᵀ W_r e(trial)`.
@@ -250,12 +245,7 @@ impl SolverData {
             apply_step(&mut self.trial, &model.problem.layout, &self.correction);
             self.evaluations += 1;
             self.clamp_robot_in(model, true);
-            self.kin
-                .update(&model.problem.world, &self.trial)
-                .map_err(|e| SolverError::Diverged(e.to_string()))?;
-            model
-                .problem
-                .evaluate(&self.kin, &self.trial, &mut self.values, None, &mut self.eval);
+            self.evaluate_rows(model, true)?;
         }
         let c = model
             .cost
@@ -270,16 +260,25 @@ impl SolverData {
         Ok((phi, max_error_ratio(&model.problem, &self.values), c))
     }
 
+    /// Kinematics and row values (no Jacobian) at the trial or at the current solution.
+    fn evaluate_rows(&mut self, model: &SolverModel, trial: bool) -> Result<(), SolverError> {
+        let states = if trial { &self.trial } else { &self.states };
+        self.kin
+            .update(&model.problem.world, states)
+            .map_err(|e| SolverError::Diverged(e.to_string()))?;
+        model
+            .problem
+            .evaluate(&self.kin, states, &mut self.values, None, &mut self.eval);
+        Ok(())
+    }
+
+    /// Merit, largest error ratio and cost of the current solution; leaves kinematics and row
+    /// values describing it.
     pub(super) fn measure_current(
         &mut self,
         model: &SolverModel,
     ) -> Result<(f64, f64, CostValue), SolverError> {
-        self.kin
-            .update(&model.problem.world, &self.states)
-            .map_err(|e| SolverError::Diverged(e.to_string()))?;
-        model
-            .problem
-            .evaluate(&self.kin, &self.states, &mut self.values, None, &mut self.eval);
+        self.evaluate_rows(model, false)?;
         let c = model
             .cost
             .evaluate(&model.problem, &self.kin, &self.states, &mut self.cost_data, None);

@@ -1,6 +1,10 @@
-//! A small scene for the solver tests: the nominal cane subject, the robot across the table, a
-//! bottle and a glass.
+//! What the tests share: a small scene (the nominal cane subject, the robot across the table, a
+//! bottle and a glass), its sites, and a problem on it built with tcc's own API ([`fixture`], its
+//! rows in [`blocks`]).
 #![allow(dead_code)]
+
+pub mod blocks;
+pub mod fixture;
 
 use std::path::PathBuf;
 
@@ -10,10 +14,15 @@ use assist_tcc::site::Site;
 use assist_world::{Body, Table, World, WorldObject};
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 
+/// The repository's root folder.
 pub fn repo_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
+/// The scene, in the table frame (origin at the table top's centre, z up, m): the floor 0.74 m
+/// below, the robot's base on it at x = 0.9 turned by π about z (facing −x, across the table), the
+/// robot's home all zeros, both objects and the person's nominal pelvis at the origin (identity
+/// poses).
 pub fn scene() -> World {
     let root = repo_root();
     let subject = load_subject(root.join("calibration/subjects/nominal_cane.toml")).unwrap();
@@ -54,6 +63,7 @@ pub fn scene() -> World {
     }
 }
 
+/// The site of `body`'s frame named `frame` (no offset; the frame's origin and axes).
 pub fn site(scene: &World, body: Body, frame: &str) -> Site {
     Site::frame(body, scene.model(body).frame_id(frame).unwrap())
 }

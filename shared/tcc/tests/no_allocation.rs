@@ -1,13 +1,14 @@
-//! One solver iteration does not touch the heap (issue 3 item 6): a counting global allocator
-//! proves it on the linear and the tree scenario.
+//! One solver iteration does not touch the heap (issue 3 item 6), nor does a new measurement: a
+//! counting global allocator proves it on the fixture problem (`common::fixture`) under every
+//! release policy.
 
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use assist_scenario::BuildOptions;
-use assist_tcc::solver::{Release, SolverConfig, TccSolver};
+use assist_tcc::solver::{Release, SolverConfig};
+use common::fixture::Fixture;
 
 struct Counting;
 
@@ -30,18 +31,12 @@ static GLOBAL: Counting = Counting;
 fn iterations_do_not_allocate() {
     // Every release policy: the immediate ones recompute the step within an iteration.
     let policies = [Release::NextIteration, Release::AtOnce, Release::Afresh];
-    for (name, release) in ["linear_pour", "tree_mug"]
-        .into_iter()
-        .flat_map(|n| policies.map(|p| (n, p)))
-    {
-        let scn = common::load(name);
-        let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0]).unwrap();
-        let built = scn.build(&sensed, BuildOptions::default()).unwrap();
-        let config = SolverConfig {
+    for (sample, release) in (0..2).flat_map(|s| policies.map(|p| (s, p))) {
+        let fixture = Fixture::sample(sample);
+        let mut solver = fixture.solver(SolverConfig {
             release,
             ..SolverConfig::default()
-        };
-        let mut solver = TccSolver::new(built.problem, built.cost, built.states, config).unwrap();
+        });
         solver.iterate().unwrap();
         let mut accepted = 0;
         let before = ALLOCATIONS.load(Ordering::SeqCst);
@@ -54,25 +49,25 @@ fn iterations_do_not_allocate() {
         let after = ALLOCATIONS.load(Ordering::SeqCst);
         assert!(
             accepted > 0,
-            "{name} {release:?}: no step was taken, the test would prove nothing"
+            "sample {sample} {release:?}: no step was taken, the test would prove nothing"
         );
         assert!(
             release == Release::NextIteration || recomputed > 0,
-            "{name} {release:?}: no step was recomputed, that path went untested"
+            "sample {sample} {release:?}: no step was recomputed, that path went untested"
         );
         assert_eq!(
             after - before,
             0,
-            "{name} {release:?}: 40 iterations allocated {} times",
+            "sample {sample} {release:?}: 40 iterations allocated {} times",
             after - before
         );
         // The measurement update path too.
         let before = ALLOCATIONS.load(Ordering::SeqCst);
-        solver.set_measurement(&sensed).unwrap();
+        solver.set_measurement(&fixture.sensed).unwrap();
         assert_eq!(
             ALLOCATIONS.load(Ordering::SeqCst) - before,
             0,
-            "{name} {release:?}: set_measurement allocated"
+            "sample {sample} {release:?}: set_measurement allocated"
         );
     }
 }

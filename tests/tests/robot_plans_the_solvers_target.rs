@@ -1,5 +1,6 @@
-//! The robot's planner on the solver's own target: the linear pour's glass from its place near the
-//! robot to the coupled solution's target at the person's side of the table, with the person in the
+//! The robot's planner on a target the solver found: the linear pour's glass from its place near
+//! the robot to (−0.520, −0.277), a coupled solution's target at the person's side of the table (an
+//! earlier solver's, kept fixed so that the planner is tested on its own), with the person in the
 //! scenario's sensed posture (the solver's, so this is a cross-crate test). The grasp needs a side
 //! approach, the place a frontal one, which only a free heading allows.
 

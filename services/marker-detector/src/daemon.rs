@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use assist_ipc::{
-    now_ns, receive_checked, DaemonCore, InputMeter, Problems, TopicPublisher, TopicSubscriber,
+    fired_from, now_ns, receive_checked, DaemonCore, InputMeter, Problems, TopicPublisher, TopicSubscriber,
 };
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{DaemonStatus, Header, MarkerDetectorStatus, Name, ObjectPoses, Payload, MAX_OBJECTS};
@@ -113,9 +113,13 @@ pub fn run(
         .map(|w| waitset.attach_notification(&w.listener))
         .transpose()?;
     let mut fired = Vec::new();
+    if let Some(sub) = &world {
+        // What the topic's history holds arrives without a notification: read it once.
+        d.on_world(sub);
+    }
     while core.wait(&waitset, Some(d.next_due()), &mut fired)? {
         if let (Some(g), Some(sub)) = (&g_world, &world) {
-            if fired.iter().any(|id| id.has_event_from(g)) {
+            if fired_from(&fired, g) {
                 d.on_world(sub);
             }
         }
@@ -123,7 +127,8 @@ pub fn run(
         if d.pipeline.is_some() && d.source.next_due() <= Instant::now() && !d.on_frame(&out) {
             break;
         }
-        core.answer_status(&mut d, |d| &mut d.problems, State::status);
+        let served = core.answer_status(&d, |d| &d.problems, State::status);
+        d.problems.count("status", served);
     }
     d.problems
         .log(format_args!("stopping after {} frames", d.frames_in.received));
@@ -255,6 +260,11 @@ impl State {
     fn status(&self, s: &mut DaemonStatus) {
         s.n_inputs = 1;
         s.inputs[0] = self.frames_in.status();
+        if let Source::Simulated(_) = self.source {
+            // The simulated robot's object poses the simulated camera follows.
+            s.n_inputs = 2;
+            s.inputs[1] = self.world_in.status();
+        }
         s.degraded = u32::from(
             self.pipeline.is_none() || self.frames_in.age().is_none_or(|a| a > Duration::from_secs(1)),
         );

@@ -13,7 +13,8 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use assist_ipc::{
-    receive_checked, DaemonCore, EventListener, InputMeter, Ipc, Problems, TopicPublisher, TopicSubscriber,
+    fired_from, receive_checked, DaemonCore, EventListener, InputMeter, Ipc, Problems, TopicPublisher,
+    TopicSubscriber,
 };
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
@@ -125,27 +126,25 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
     );
     let _status = attach(&core.status.listener)?;
     let g_tick = waitset.attach_interval(opts.tick)?;
+    // What the topics' history holds arrives without a notification: read it once.
+    d.on_inputs(&ports, [true; 3]);
     let mut fired = Vec::new();
     while core.wait(&waitset, None, &mut fired)? {
-        for id in &fired {
-            if id.has_event_from(&g_estop) {
-                d.on_estop(&ports);
-            }
-            if id.has_event_from(&g_objects) {
-                d.on_objects(&ports);
-            }
-            if id.has_event_from(&g_prediction) {
-                d.on_prediction(&ports);
-            }
-            if id.has_event_from(&g_goals) {
-                d.on_goals(&ports);
-            }
-            if id.has_event_from(&g_tick) {
-                d.on_tick(&ports);
-            }
+        // The e-stop first (a halt that arrived wins over a start in the same wake-up), then the
+        // inputs, then the control tick.
+        if fired_from(&fired, &g_estop) {
+            d.on_estop(&ports);
+        }
+        d.on_inputs(
+            &ports,
+            [&g_objects, &g_prediction, &g_goals].map(|g| fired_from(&fired, g)),
+        );
+        if fired_from(&fired, &g_tick) {
+            d.on_tick(&ports);
         }
         d.flush_log();
-        core.answer_status(&mut d, |d| &mut d.problems, State::status);
+        let served = core.answer_status(&d, |d| &d.problems, State::status);
+        d.problems.count("status", served);
     }
     d.problems.log("stopping");
     Ok(())
@@ -203,12 +202,31 @@ impl State {
     fn on_estop(&mut self, ports: &Ports) {
         let ids = match ports.estop.drain() {
             Ok(ids) => ids,
-            Err(e) => return self.problems.error("estop", e.to_string()),
+            Err(e) => {
+                // The e-stop cannot be read: halt (a release must be read to take effect).
+                self.problems
+                    .error("estop", format!("reading the e-stop failed ({e}): halting"));
+                self.adapter.halt(&mut self.log);
+                return;
+            }
         };
         if ids.contains(&services::ESTOP_HALT) {
             self.adapter.halt(&mut self.log);
         } else if ids.contains(&services::ESTOP_RELEASE) {
             self.adapter.release(&mut self.log);
+        }
+    }
+
+    /// The inputs whose notification fired (ObjectPoses, Prediction, InterventionGoals).
+    fn on_inputs(&mut self, ports: &Ports, [objects, prediction, goals]: [bool; 3]) {
+        if objects {
+            self.on_objects(ports);
+        }
+        if prediction {
+            self.on_prediction(ports);
+        }
+        if goals {
+            self.on_goals(ports);
         }
     }
 

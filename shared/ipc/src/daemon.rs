@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 
 use assist_msgs::{fixed_text, DaemonStatus, Rejection};
 use iceoryx2::prelude::*;
-use iceoryx2::waitset::{WaitSetAttachmentId, WaitSetRunResult};
+use iceoryx2::waitset::{WaitSetAttachmentId, WaitSetGuard, WaitSetRunResult};
 
 use crate::{Domain, InputMeter, Ipc, IpcError, Result, StatusServer, TopicSubscriber};
 
@@ -68,7 +68,7 @@ impl Problems {
         }
     }
 
-    /// A problem of `kind`: logged the first time (until [`Self::clear`]), kept as the last error.
+    /// A problem of `kind`: logged the first time, kept as the last error.
     pub fn note(&mut self, kind: &str, message: impl Into<String>) {
         let message = message.into();
         if self.logged.insert(kind.to_owned()) {
@@ -94,9 +94,11 @@ impl Problems {
         self.last_error = message;
     }
 
-    /// Problems of `kind` are logged again from now on (the condition went away).
-    pub fn clear(&mut self, kind: &str) {
-        self.logged.remove(kind);
+    /// Counts the failure of `result` as an error of `kind`.
+    pub fn count<T>(&mut self, kind: &str, result: Result<T>) {
+        if let Err(e) = result {
+            self.error(kind, e.to_string());
+        }
     }
 
     /// A state change of the daemon: always logged, one line.
@@ -146,14 +148,17 @@ where
     accepted
 }
 
+/// Whether the attachment of `guard` is among the `fired` ones of a [`DaemonCore::wait`].
+pub fn fired_from(fired: &[WaitSetAttachmentId<Ipc>], guard: &WaitSetGuard<Ipc>) -> bool {
+    fired.iter().any(|id| id.has_event_from(guard))
+}
+
 /// What every daemon has: its name, its node in the domain of `ASSIST_IOX2_PREFIX` /
 /// `ASSIST_IOX2_ROOT`, its status server and when it started. Immutable once made, so that the
 /// WaitSet's guards can borrow its status listener while the loop runs.
 pub struct DaemonCore {
     /// The daemon's name (its node name, its status service, the prefix of its log lines).
     pub name: &'static str,
-    /// The iceoryx2 domain.
-    pub domain: Domain,
     /// The daemon's node.
     pub node: Node<Ipc>,
     /// Its status server (attach `status.listener` to the WaitSet).
@@ -175,7 +180,6 @@ impl DaemonCore {
         );
         Ok(Self {
             name,
-            domain,
             node,
             status,
             started: Instant::now(),
@@ -203,56 +207,29 @@ impl DaemonCore {
             fired.push(id);
             CallbackProgression::Continue
         };
-        let r = if timeout.is_zero() {
-            // Due already: take what is ready without sleeping.
-            waitset.wait_and_process_once_with_timeout(collect, Duration::from_nanos(1))
-        } else {
-            waitset.wait_and_process_once_with_timeout(collect, timeout)
-        };
+        // Due already (a zero timeout): take what is ready without sleeping.
+        let r = waitset.wait_and_process_once_with_timeout(collect, timeout);
         match r.map_err(|e| IpcError::new("waiting in the WaitSet", e))? {
             WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt => Ok(false),
             WaitSetRunResult::StopRequest | WaitSetRunResult::AllEventsHandled => Ok(true),
         }
     }
 
-    /// Answers the pending status queries of daemon state `d`: its `problems` and its own fields
-    /// (`fill`) as [`Self::serve_status`] puts them; a failure to answer is counted in its
-    /// problems.
+    /// Answers the pending status queries of daemon state `d`: pid and uptime, its `problems`'
+    /// count and last error, then `fill` adds the daemon's own fields; returns how many were
+    /// answered (count a failure with [`Problems::count`]).
     pub fn answer_status<S>(
         &self,
-        d: &mut S,
-        problems: fn(&mut S) -> &mut Problems,
+        d: &S,
+        problems: fn(&S) -> &Problems,
         fill: fn(&S, &mut DaemonStatus),
-    ) {
-        let (errors, last) = {
-            let p = problems(d);
-            (p.errors, p.last_error.clone())
-        };
-        let served = self.status.serve(|rid| {
-            let mut st = crate::status_reply(self.name, rid, self.started);
-            st.errors = errors;
-            st.last_error = fixed_text(&last);
-            fill(d, &mut st);
-            st
-        });
-        if let Err(e) = served {
-            problems(d).error("status", e.to_string());
-        }
-    }
-
-    /// Answers the pending status queries: pid, uptime, the problems' count and last error filled
-    /// in, then `fill` adds the daemon's own fields; returns how many were answered.
-    pub fn serve_status(
-        &self,
-        problems: &Problems,
-        mut fill: impl FnMut(&mut DaemonStatus),
     ) -> Result<usize> {
-        let (errors, last) = (problems.errors, fixed_text(&problems.last_error));
         self.status.serve(|rid| {
             let mut st = crate::status_reply(self.name, rid, self.started);
-            st.errors = errors;
-            st.last_error = last;
-            fill(&mut st);
+            let p = problems(d);
+            st.errors = p.errors;
+            st.last_error = fixed_text(&p.last_error);
+            fill(d, &mut st);
             st
         })
     }

@@ -16,9 +16,10 @@ pub mod daemon;
 pub mod meter;
 mod status;
 
-pub use daemon::{receive_checked, DaemonCore, ExternalFd, Problems};
+pub use daemon::{fired_from, receive_checked, DaemonCore, ExternalFd, Problems};
 pub use meter::InputMeter;
-pub use status::{query_status, status_reply, StatusServer};
+pub(crate) use status::status_reply;
+pub use status::{query_status, StatusServer};
 
 use std::fmt::Debug;
 use std::time::{SystemTime, UNIX_EPOCH};

@@ -45,10 +45,8 @@ pub struct StatusServer {
 impl StatusServer {
     /// The server of `daemon`'s status service; announces itself to waiting clients.
     pub fn new(node: &Node<Ipc>, daemon: &str) -> Result<Self> {
-        let server = status_factory(node, daemon)?
-            .server_builder()
-            .create()
-            .map_err(|e| IpcError::new("creating the status server", e))?;
+        // The listener before the server: a client that finds the server has its query's wake-up
+        // heard.
         let listener = event(node, &status_service(daemon))?
             .listener_builder()
             .create()
@@ -57,6 +55,10 @@ impl StatusServer {
             .notifier_builder()
             .create()
             .map_err(|e| IpcError::new("creating the status reply notifier", e))?;
+        let server = status_factory(node, daemon)?
+            .server_builder()
+            .create()
+            .map_err(|e| IpcError::new("creating the status server", e))?;
         let _ = replied.notify();
         Ok(Self {
             server,
@@ -141,7 +143,7 @@ pub fn query_status(node: &Node<Ipc>, daemon: &str, timeout: Duration) -> Result
 
 /// A status reply of `daemon` (this process) to request `request_id`, up since `started`:
 /// header stamped now, pid and uptime filled, everything else zero for the daemon to fill.
-pub fn status_reply(daemon: &str, request_id: u64, started: Instant) -> DaemonStatus {
+pub(crate) fn status_reply(daemon: &str, request_id: u64, started: Instant) -> DaemonStatus {
     let mut st = DaemonStatus::zeroed();
     st.header = Header::new(0, now_ns());
     st.request_id = request_id;

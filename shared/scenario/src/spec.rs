@@ -131,7 +131,7 @@ pub enum Grip {
     Pinch,
 }
 
-/// A task macro; each expands to row blocks (see `tasks.rs` for what each means exactly).
+/// A task macro; each expands to row blocks (see `tasks/` for what each means exactly).
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(tag = "task", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TaskSpec {

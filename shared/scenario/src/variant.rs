@@ -41,7 +41,7 @@ impl VariantSpec {
     /// Whether a scenario file's text is a variant (has a top-level `extends` key).
     pub fn is_variant(text: &str) -> bool {
         text.parse::<toml::Table>()
-            .is_ok_and(|t| t.contains_key("extends"))
+            .is_ok_and(|t| assist_world::spec::is_variant(&t))
     }
 
     /// The base scenario with this variant's changes; `source_name` names the variant in errors.

@@ -1,6 +1,8 @@
-//! The wire layer: every conversion between the model's types and the IPC payloads of
-//! [`assist_msgs`], and every check a receiver makes before it trusts a payload. A daemon converts
-//! what it publishes here and checks what it receives here, once per message.
+//! The wire layer: the conversions between the model's types and their message fields (poses), and
+//! every check a receiver makes before it trusts a payload, with what the check gives back in model
+//! types. A daemon checks what it receives here, once per message; it assembles what it publishes
+//! from its own state (the services' `messages.rs`, `publish.rs`, `poses_msg`), with these
+//! conversions for every pose.
 //!
 //! | from | to | function | checks |
 //! |---|---|---|---|

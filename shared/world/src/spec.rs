@@ -100,30 +100,40 @@ pub struct ObjectSpec {
 
 impl WorldSpec {
     /// The cell of the scenario file `path` (of its base, the file beside it named by `extends`,
-    /// for a variant file), with the name of the file it came from.
+    /// for a variant file: a variant changes tasks, never the cell), with the name of the file it
+    /// came from.
     pub fn load(path: &Path) -> Result<(Self, String), crate::WorldError> {
-        let read = |path: &Path| {
-            std::fs::read_to_string(path).map_err(|source| crate::WorldError::Io {
-                path: path.display().to_string(),
-                source,
-            })
-        };
         let source_name = path.display().to_string();
-        let text = read(path)?;
-        let table: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| crate::WorldError::Parse {
-                source_name: source_name.clone(),
-                message: e.to_string(),
-            })?;
-        let (text, source_name) = match table.get("extends").and_then(|v| v.as_str()) {
-            Some(base) => {
-                let base_path = path.with_file_name(format!("{base}.toml"));
-                (read(&base_path)?, base_path.display().to_string())
-            }
-            None => (text, source_name),
+        let (text, table) = read_table(path)?;
+        let parse = |source_name: &str, message: String| crate::WorldError::Parse {
+            source_name: source_name.to_owned(),
+            message,
         };
-        Ok((Self::from_toml(&text, &source_name)?, source_name))
+        let Some(base) = table.get("extends") else {
+            return Ok((Self::from_toml(&text, &source_name)?, source_name));
+        };
+        let base = base.as_str().ok_or_else(|| {
+            parse(
+                &source_name,
+                "`extends` must name the base scenario (a string)".into(),
+            )
+        })?;
+        if let Some(key) = WORLD_KEYS.iter().find(|k| table.contains_key(**k)) {
+            return Err(parse(
+                &source_name,
+                format!("a variant cannot change the cell: `{key}` belongs in its base `{base}`"),
+            ));
+        }
+        let base_path = path.with_file_name(format!("{base}.toml"));
+        let base_name = base_path.display().to_string();
+        let (base_text, base_table) = read_table(&base_path)?;
+        if is_variant(&base_table) {
+            return Err(parse(
+                &base_name,
+                "a variant cannot extend another variant".into(),
+            ));
+        }
+        Ok((Self::from_toml(&base_text, &base_name)?, base_name))
     }
 
     /// The cell keys of scenario text `text` (`source_name` names it in errors); other top-level
@@ -134,4 +144,24 @@ impl WorldSpec {
             message: e.to_string(),
         })
     }
+}
+
+/// Whether a scenario file's top-level table is a variant of another (has an `extends` key).
+pub fn is_variant(table: &toml::Table) -> bool {
+    table.contains_key("extends")
+}
+
+/// The text of the scenario file `path` and its top-level table.
+fn read_table(path: &Path) -> Result<(String, toml::Table), crate::WorldError> {
+    let text = std::fs::read_to_string(path).map_err(|source| crate::WorldError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    let table = text
+        .parse()
+        .map_err(|e: toml::de::Error| crate::WorldError::Parse {
+            source_name: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+    Ok((text, table))
 }

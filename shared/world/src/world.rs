@@ -171,3 +171,87 @@ impl World {
         self.objects.iter().map(|o| o.t_table_object).collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn calibration() -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../calibration")
+    }
+
+    /// A scratch scenarios folder with `files` (name, text) beside copies of the linear pour.
+    fn scratch(tag: &str, files: &[(&str, &str)]) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("assist-world-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let base = std::fs::read_to_string(calibration().join("scenarios/linear_pour.toml")).unwrap();
+        std::fs::write(dir.join("linear_pour.toml"), base).unwrap();
+        for (name, text) in files {
+            std::fs::write(dir.join(name), text).unwrap();
+        }
+        dir
+    }
+
+    #[test]
+    fn a_variant_has_its_base_cell_and_cannot_change_it() {
+        let cal = calibration();
+        let live = World::load_named(&cal, "linear_pour_live").unwrap();
+        let base = World::load_named(&cal, "linear_pour").unwrap();
+        assert_eq!(live.object_names(), base.object_names());
+        assert_eq!(live.object_poses(), base.object_poses());
+        assert!(
+            live.source_name.ends_with("linear_pour.toml"),
+            "{}",
+            live.source_name
+        );
+        let dir = scratch(
+            "variant",
+            &[
+                (
+                    "moved.toml",
+                    "extends = \"linear_pour\"\nname = \"moved\"\nrobot_base = { xyz_m = [0.0, 0.0, 0.0] }\n",
+                ),
+                ("v1.toml", "extends = \"linear_pour\"\nname = \"v1\"\n"),
+                ("v2.toml", "extends = \"v1\"\nname = \"v2\"\n"),
+            ],
+        );
+        let err = |name: &str| World::load(&dir.join(name), &cal).unwrap_err().to_string();
+        let moved = err("moved.toml");
+        assert!(
+            moved.contains("moved.toml") && moved.contains("`robot_base`"),
+            "{moved}"
+        );
+        let chained = err("v2.toml");
+        assert!(
+            chained.contains("v1.toml") && chained.contains("another variant"),
+            "{chained}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_missing_model_and_a_bad_cell_key_are_named() {
+        let cal = calibration();
+        let base = std::fs::read_to_string(cal.join("scenarios/linear_pour.toml")).unwrap();
+        let dir = scratch(
+            "errors",
+            &[
+                (
+                    "missing.toml",
+                    &base.replace("objects/glass.urdf", "objects/glass_missing.urdf"),
+                ),
+                ("typo.toml", &base.replace("half_x_m", "half_x")),
+            ],
+        );
+        let missing = World::load(&dir.join("missing.toml"), &cal)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            missing.contains("missing.toml") && missing.contains("glass_missing.urdf"),
+            "{missing}"
+        );
+        let typo = World::load(&dir.join("typo.toml"), &cal).unwrap_err().to_string();
+        assert!(typo.contains("typo.toml") && typo.contains("half_x"), "{typo}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

@@ -159,7 +159,8 @@ pub fn run(
             d.next_publish += d.period;
             d.publish(&posture_pub);
         }
-        core.answer_status(&mut d, |d| &mut d.problems, State::status);
+        let served = core.answer_status(&d, |d| &d.problems, State::status);
+        d.problems.count("status", served);
     }
     d.problems
         .log(format_args!("stopping after {} frames", d.frames_in.received));

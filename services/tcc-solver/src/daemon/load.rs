@@ -80,7 +80,7 @@ pub(super) fn wait_for_scenario(
             if !core.wait(&waitset, Some(until), &mut fired)? {
                 return Ok(None);
             }
-            core.serve_status(problems, |st| st.degraded = 1)?;
+            core.answer_status(problems, |p| p, |_, st| st.degraded = 1)?;
         }
     }
 }

@@ -25,7 +25,7 @@ use std::path::Path;
 use std::time::Duration;
 
 use anyhow::Result;
-use assist_ipc::{receive_checked, DaemonCore, Ipc, Problems, TopicPublisher, TopicSubscriber};
+use assist_ipc::{fired_from, receive_checked, DaemonCore, Ipc, Problems, TopicPublisher, TopicSubscriber};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotState};
 use assist_scenario::Scenario;
@@ -125,6 +125,9 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
     let _robot = waitset.attach_notification(&ports.robot.listener)?;
     let _status = waitset.attach_notification(&core.status.listener)?;
     let g_tick = waitset.attach_interval(opts.budget)?;
+    // What the topics' history holds arrives without a notification: read it once.
+    d.on_objects(&ports.objects);
+    d.on_posture(&ports.posture);
     let mut fired = Vec::new();
     while core.wait(&waitset, None, &mut fired)? {
         for id in &fired {
@@ -144,10 +147,11 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
         // The robot's executed goals and rejected targets (read at every wake-up; RobotState comes
         // at its own rate; the newest message's rejections are the adapter's current ones).
         d.on_robot(&ports.robot);
-        if fired.iter().any(|id| id.has_event_from(&g_tick)) {
+        if fired_from(&fired, &g_tick) {
             d.on_tick(&ports);
         }
-        core.answer_status(&mut d, |d| &mut d.problems, Daemon::status);
+        let served = core.answer_status(&d, |d| &d.problems, Daemon::status);
+        d.problems.count("status", served);
     }
     d.problems
         .log(format_args!("stopping after {} iterations", d.iterations));

@@ -31,6 +31,14 @@ impl SolverData {
     /// One iteration: linearise and step ([`Self::linearise`]), search along the step
     /// ([`Self::search`]), take or reject the trial ([`Self::conclude`]). Does not allocate.
     pub fn iterate(&mut self, model: &SolverModel) -> Result<IterationReport, SolverError> {
+        let (n, m) = (model.problem.layout.n(), model.problem.n_rows());
+        if self.dx.len() != n || self.values.y.len() != m {
+            return Err(SolverError::WrongModel(format!(
+                "sized for {} unknowns and {} rows, the model has {n} and {m}",
+                self.dx.len(),
+                self.values.y.len()
+            )));
+        }
         let lin = self.linearise(model)?;
         let (accepted, trials) = self.search(model, &lin)?;
         self.conclude(model, &lin, accepted, trials)

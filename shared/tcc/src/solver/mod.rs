@@ -45,6 +45,9 @@ pub enum SolverError {
     /// The measurement does not fit the problem.
     #[error("invalid measurement: {0}")]
     InvalidMeasurement(String),
+    /// The data was sized for another model than the one it is iterated with.
+    #[error("the solver data does not fit the model: {0}")]
+    WrongModel(String),
     /// The sparse factorisation failed.
     #[error(transparent)]
     Linalg(#[from] LinalgError),
@@ -84,8 +87,8 @@ pub struct IterationReport {
 }
 
 /// The immutable part of a solve (Pinocchio's `Model`): the problem, the secondary cost and the
-/// tunables. Several solves of one problem (another start, the no-intervention reference of the
-/// same cell) share one through an [`Arc`].
+/// tunables. Several solves of one problem share one through an [`Arc`] (the solver daemon's
+/// restarts from another initial guess).
 pub struct SolverModel {
     /// The problem.
     pub problem: Problem,

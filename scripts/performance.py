@@ -425,14 +425,14 @@ def section_ipc(bench):
         ratios = [x["unix_socket_over_iceoryx2_p50"] for x in d]
         big = max(d, key=lambda x: x["payload_bytes"])
         out.append("**Where we stand.** The paper reports no IPC figures. Against a Unix socket in the same run the p50 ratio socket / iceoryx2 is %s–%s "
-                   "(largest payload, %s of %d B: %s); the worst iceoryx2 p99 (%s µs%s) is %.1f %% of the solver daemon's default 50 ms tick (`--budget-ms`, README.md).\n" % (
+                   "(largest payload, %s of %d B: %s); the worst iceoryx2 p99 (%s µs%s) against issue 20's target of 60 µs: %s.\n" % (
                        r(min(ratios)), r(max(ratios)), big["message"], big["payload_bytes"], r(big["unix_socket_over_iceoryx2_p50"]), n(worst),
-                       ", median over %d runs" % runs if runs > 1 else "", worst / 500.0))
+                       ", median over %d runs" % runs if runs > 1 else "", "met" if worst <= 60 else "not met"))
         if runs > 1:
             GAPS.append(("IPC", "the spread is over %d runs of one bench invocation" % runs))
     else:
-        out.append("**Where we stand.** The paper reports no IPC figures and no peer transport was timed in this run; the worst p99 (%s µs%s) is %.1f %% of the solver daemon's default 50 ms tick (`--budget-ms`, README.md).\n" % (
-            n(worst), ", median over %d runs" % runs if runs > 1 else "", worst / 500.0))
+        out.append("**Where we stand.** The paper reports no IPC figures and no peer transport was timed in this run; the worst p99 (%s µs%s) against issue 20's target of 60 µs: %s.\n" % (
+            n(worst), ", median over %d runs" % runs if runs > 1 else "", "met" if worst <= 60 else "not met"))
         GAPS.append(("IPC", "no peer transport measured in the same run" + ("; the spread is over %d runs of one bench invocation" % runs if runs > 1 else "; one run, no spread across runs")))
     sock = (min(x["unix_socket"]["p50_us"] for x in d), max(x["unix_socket"]["p50_us"] for x in d),
             min(x["unix_socket_over_iceoryx2_p50"] for x in d), max(x["unix_socket_over_iceoryx2_p50"] for x in d)) if peer else None

@@ -21,7 +21,7 @@ fn assistctl_reports_the_running_solver() {
         Command::new(workspace_binary("tcc-solver"))
             .arg("--calibration")
             .arg(&calibration)
-            .args(["run", "--scenario", "linear_pour", "--budget-ms", "20"])
+            .args(["run", "--scenario", "linear_pour"])
             .env(PREFIX_ENV, &dom.prefix)
             .env(ROOT_ENV, dom.root_str())
             .spawn()

@@ -31,7 +31,7 @@ fn each_rejected_target_sends_the_solver_to_its_next_start() {
         Command::new(workspace_binary("tcc-solver"))
             .arg("--calibration")
             .arg(&calibration)
-            .args(["run", "--scenario", "tree_mug", "--budget-ms", "20"])
+            .args(["run", "--scenario", "tree_mug"])
             .env(PREFIX_ENV, &dom.prefix)
             .env(ROOT_ENV, dom.root_str())
             .spawn()
@@ -127,7 +127,7 @@ fn reject_new_targets(
         });
         // A target stays valid only until the solver has read its rejection: goals drained
         // in the round after the rejection was sent may predate it (rounds are ≥ 50 ms, the
-        // solver's tick 20 ms), later ones may not.
+        // solver reads a RobotState at its next iteration), later ones may not.
         if let Some(i) = known {
             assert!(
                 round <= rejected_in[i] + 2,
@@ -155,7 +155,7 @@ fn reject_new_targets(
 /// Publishes a RobotState on `robot` that lists `rejected` as the rejected goals.
 fn send_rejections(robot: &TopicPublisher<RobotState>, rejected: &[RejectedGoal]) {
     let mut st = RobotState::zeroed();
-    st.header = Header::new(robot.next_seq(), 0);
+    st.header = Header::new(robot.next_seq(), assist_ipc::now_ns());
     st.rejected_goals[..rejected.len()].copy_from_slice(rejected);
     st.n_rejected_goals = rejected.len() as u32;
     robot.send(&st).unwrap();

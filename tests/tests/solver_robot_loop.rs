@@ -47,10 +47,7 @@ fn run_loop(scenario: &str, executable: bool) {
                 .unwrap(),
         )
     };
-    let mut solver = spawn(
-        "tcc-solver",
-        &["run", "--scenario", scenario, "--budget-ms", "20"],
-    );
+    let mut solver = spawn("tcc-solver", &["run", "--scenario", scenario]);
     let mut robot = spawn("robot-adapter", &["--scenario", scenario, "run"]);
     let moved = scn.interventions[0].0;
     {

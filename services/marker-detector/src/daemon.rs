@@ -70,6 +70,8 @@ struct State {
     latency_ms: Window,
     detect_ms: Window,
     frames_in: InputMeter,
+    /// Frames taken from the source so far (the source sequence number of the newest).
+    frames_taken: u64,
     /// The simulated robot's ObjectPoses (simulated camera only).
     world_in: InputMeter,
     problems: Problems,
@@ -103,6 +105,7 @@ pub fn run(
         latency_ms: Window::new(500),
         detect_ms: Window::new(500),
         frames_in: InputMeter::new("camera frames"),
+        frames_taken: 0,
         world_in: InputMeter::new(services::OBJECT_POSES),
         problems: Problems::new(daemons::MARKER_DETECTOR),
     };
@@ -201,13 +204,16 @@ impl State {
                 self.frames_in.reject();
                 self.problems.note("frame", e);
             }
-            Next::Frame(img) => self.process(&img, out),
+            Next::Frame(img, stamp_ns) => {
+                self.frames_taken += 1;
+                self.process(&img, stamp_ns, out)
+            }
         }
         true
     }
 
-    fn process(&mut self, img: &GrayImage, out: &TopicPublisher<ObjectPoses>) {
-        let acquired_ns = now_ns();
+    /// Processes frame number `frames_taken` of the source, acquired at `acquired_ns`.
+    fn process(&mut self, img: &GrayImage, acquired_ns: u64, out: &TopicPublisher<ObjectPoses>) {
         let Some(p) = self.pipeline.as_mut() else {
             return;
         };
@@ -218,7 +224,7 @@ impl State {
                 return self.problems.note("process", e.to_string());
             }
         };
-        self.frames_in.accept();
+        self.frames_in.accept_stamped(acquired_ns);
         self.counts.unknown_tags += r.unknown_ids.len() as u64;
         if let Some(id) = r.unknown_ids.first() {
             self.problems
@@ -230,7 +236,8 @@ impl State {
         if r.objects.is_empty() {
             return;
         }
-        match out.send(&poses_msg(&r, out.next_seq(), acquired_ns)) {
+        let header = Header::from_source(out.next_seq(), acquired_ns, self.frames_taken);
+        match out.send(&poses_msg(&r, header)) {
             Ok(_) => self
                 .latency_ms
                 .push((now_ns().saturating_sub(acquired_ns)) as f64 / 1e6),
@@ -239,10 +246,10 @@ impl State {
     }
 }
 
-/// The ObjectPoses of one processed frame acquired at `acquired_ns`.
-fn poses_msg(r: &FrameResult, seq: u64, acquired_ns: u64) -> ObjectPoses {
+/// The ObjectPoses of one processed frame (`header`: its acquisition stamp and frame number).
+fn poses_msg(r: &FrameResult, header: Header) -> ObjectPoses {
     let mut m = ObjectPoses::zeroed();
-    m.header = Header::new(seq, acquired_ns);
+    m.header = header;
     m.source_pid = std::process::id();
     for (slot, o) in m.objects.iter_mut().zip(r.objects.iter().take(MAX_OBJECTS)) {
         slot.name = Name::new(&o.object);

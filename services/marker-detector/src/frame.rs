@@ -4,8 +4,9 @@ use assist_perception::camera::GrayImage;
 
 /// What a frame source (`crate::source::Source::next_frame`) gave.
 pub enum Next {
-    /// A frame.
-    Frame(GrayImage),
+    /// A frame and when it was acquired (ns since the Unix epoch: a replayed sequence's timestamp
+    /// from the replay's start, else the time it was read or rendered out).
+    Frame(GrayImage, u64),
     /// Nothing due yet (wait and ask again).
     NotYet,
     /// The source is over (end of a file without repeat).

@@ -155,7 +155,7 @@ impl SimCamera {
         match &self.frame {
             Some(img) if now >= self.next_due => {
                 self.next_due = (self.next_due + self.period).max(now - self.period);
-                Next::Frame(img.clone())
+                Next::Frame(img.clone(), assist_ipc::now_ns())
             }
             Some(_) => Next::NotYet,
             None => {

@@ -16,53 +16,62 @@ use crate::sim_camera::SimCamera;
 /// A frame source.
 pub enum Source {
     /// A PNG sequence.
-    Images {
-        /// The sequence.
-        sequence: ImageSequence,
-        /// Next frame.
-        cursor: usize,
-        /// Do not wait for the timestamps.
-        fast: bool,
-        /// Start again at the end.
-        repeat: bool,
-        /// When the replay (re)started.
-        started: Instant,
-    },
+    Images(Box<Replay>),
     /// A video file or a camera device.
-    Capture {
-        /// File or device path.
-        path: PathBuf,
-        /// A V4L2 device (reopened when it disappears) rather than a file.
-        device: bool,
-        /// The open capture, if any.
-        capture: Option<VideoCapture>,
-        /// Last open attempt.
-        last_open: Option<Instant>,
-    },
+    Capture(Capture),
     /// The simulated camera ([`SimCamera`]).
     Simulated(Box<SimCamera>),
+}
+
+/// A PNG sequence replayed at its timestamps (or as fast as it is processed).
+pub struct Replay {
+    sequence: ImageSequence,
+    /// Next frame.
+    cursor: usize,
+    /// Do not wait for the timestamps.
+    fast: bool,
+    /// Start again at the end.
+    repeat: bool,
+    /// When the replay (re)started.
+    started: Instant,
+    /// The same instant on the realtime clock, ns since the Unix epoch (the frames' stamps count
+    /// from it).
+    started_ns: u64,
+}
+
+/// A video file or a V4L2 camera device.
+pub struct Capture {
+    /// File or device path.
+    path: PathBuf,
+    /// A V4L2 device (reopened when it disappears) rather than a file.
+    device: bool,
+    /// The open capture, if any.
+    capture: Option<VideoCapture>,
+    /// Last open attempt.
+    last_open: Option<Instant>,
 }
 
 impl Source {
     /// A PNG sequence source.
     pub fn images(dir: PathBuf, fast: bool, repeat: bool) -> anyhow::Result<Self> {
-        Ok(Source::Images {
+        Ok(Source::Images(Box::new(Replay {
             sequence: ImageSequence::open(&dir)?,
             cursor: 0,
             fast,
             repeat,
             started: Instant::now(),
-        })
+            started_ns: assist_ipc::now_ns(),
+        })))
     }
 
     /// A video file (`device` false) or a V4L2 device.
     pub fn capture(path: PathBuf, device: bool) -> Self {
-        Source::Capture {
+        Source::Capture(Capture {
             path,
             device,
             capture: None,
             last_open: None,
-        }
+        })
     }
 
     /// When the next frame is due: a PNG sequence's next timestamp (now when replaying fast or at
@@ -70,25 +79,10 @@ impl Source {
     /// reads as fast as it is processed), a second after the last failed open of a device, the
     /// simulated camera's next frame or render.
     pub fn next_due(&self) -> Instant {
-        let now = Instant::now();
         match self {
             Source::Simulated(camera) => camera.next_due(),
-            Source::Images {
-                sequence,
-                cursor,
-                fast,
-                started,
-                ..
-            } => match sequence.frames.get(*cursor) {
-                Some(f) if !*fast => *started + Duration::from_nanos(f.1),
-                _ => now,
-            },
-            Source::Capture {
-                capture: None,
-                last_open: Some(t),
-                ..
-            } => *t + Duration::from_secs(1),
-            Source::Capture { .. } => now,
+            Source::Images(replay) => replay.next_due(),
+            Source::Capture(capture) => capture.next_due(),
         }
     }
 
@@ -96,77 +90,114 @@ impl Source {
     pub fn next_frame(&mut self) -> Next {
         match self {
             Source::Simulated(camera) => camera.next_frame(),
-            Source::Images {
-                sequence,
-                cursor,
-                fast,
-                repeat,
-                started,
-            } => {
-                if *cursor >= sequence.frames.len() {
-                    if !*repeat {
-                        return Next::End;
-                    }
-                    *cursor = 0;
-                    *started = Instant::now();
-                }
-                let due = Duration::from_nanos(sequence.frames[*cursor].1);
-                if !*fast && started.elapsed() < due {
-                    return Next::NotYet;
-                }
-                let k = *cursor;
-                *cursor += 1;
-                match sequence.frame(k) {
-                    Ok(f) => Next::Frame(f),
-                    Err(e) => Next::Failed(e.to_string()),
-                }
-            }
-            Source::Capture {
-                path,
-                device,
-                capture,
-                last_open,
-            } => {
-                if capture.is_none() {
-                    if last_open.is_some_and(|t| t.elapsed() < Duration::from_secs(1)) {
-                        return Next::NotYet;
-                    }
-                    *last_open = Some(Instant::now());
-                    let api = if *device { CAP_V4L2 } else { CAP_ANY };
-                    match VideoCapture::from_file(path.as_path(), api) {
-                        Ok(c) if c.is_opened().unwrap_or(false) => *capture = Some(c),
-                        _ => return Next::Failed(format!("{}: cannot open", path.display())),
-                    }
-                }
-                let Some(c) = capture.as_mut() else {
-                    return Next::NotYet;
-                };
-                let mut bgr = opencv::core::Mat::default();
-                match c.read(&mut bgr) {
-                    Ok(true) if !bgr.empty() => {
-                        let mut gray = opencv::core::Mat::default();
-                        let converted = if bgr.channels() == 1 {
-                            Ok(bgr)
-                        } else {
-                            opencv::imgproc::cvt_color_def(&bgr, &mut gray, opencv::imgproc::COLOR_BGR2GRAY)
-                                .map(|_| gray)
-                        };
-                        match converted
-                            .map_err(|e| e.to_string())
-                            .and_then(|m| GrayImage::from_mat(&m).map_err(|e| e.to_string()))
-                        {
-                            Ok(f) => Next::Frame(f),
-                            Err(e) => Next::Failed(e),
-                        }
-                    }
-                    _ if *device => {
-                        // The camera disappeared: drop it and reopen later.
-                        *capture = None;
-                        Next::Failed(format!("{}: no frame (device gone?)", path.display()))
-                    }
-                    _ => Next::End,
-                }
-            }
+            Source::Images(replay) => replay.next_frame(),
+            Source::Capture(capture) => capture.next_frame(),
         }
     }
+}
+
+impl Replay {
+    fn next_due(&self) -> Instant {
+        match self.sequence.frames.get(self.cursor) {
+            Some(f) if !self.fast => self.started + Duration::from_nanos(f.1),
+            _ => Instant::now(),
+        }
+    }
+
+    /// The next frame, stamped with the replay's start on the realtime clock plus the frame's
+    /// timestamp (now when replaying fast).
+    fn next_frame(&mut self) -> Next {
+        if self.cursor >= self.sequence.frames.len() {
+            if !self.repeat {
+                return Next::End;
+            }
+            self.cursor = 0;
+            self.started = Instant::now();
+            self.started_ns = assist_ipc::now_ns();
+        }
+        let offset_ns = self.sequence.frames[self.cursor].1;
+        if !self.fast && self.started.elapsed() < Duration::from_nanos(offset_ns) {
+            return Next::NotYet;
+        }
+        let stamp_ns = if self.fast {
+            assist_ipc::now_ns()
+        } else {
+            self.started_ns + offset_ns
+        };
+        let k = self.cursor;
+        self.cursor += 1;
+        match self.sequence.frame(k) {
+            Ok(f) => Next::Frame(f, stamp_ns),
+            Err(e) => Next::Failed(e.to_string()),
+        }
+    }
+}
+
+impl Capture {
+    fn next_due(&self) -> Instant {
+        match (&self.capture, self.last_open) {
+            (None, Some(t)) => t + Duration::from_secs(1),
+            _ => Instant::now(),
+        }
+    }
+
+    /// Opens the capture if it is closed (at most once a second); false while it is not open.
+    fn ensure_open(&mut self) -> Result<bool, String> {
+        if self.capture.is_some() {
+            return Ok(true);
+        }
+        if self
+            .last_open
+            .is_some_and(|t| t.elapsed() < Duration::from_secs(1))
+        {
+            return Ok(false);
+        }
+        self.last_open = Some(Instant::now());
+        let api = if self.device { CAP_V4L2 } else { CAP_ANY };
+        match VideoCapture::from_file(self.path.as_path(), api) {
+            Ok(c) if c.is_opened().unwrap_or(false) => {
+                self.capture = Some(c);
+                Ok(true)
+            }
+            _ => Err(format!("{}: cannot open", self.path.display())),
+        }
+    }
+
+    /// The next frame read, in gray, stamped when it was read.
+    fn next_frame(&mut self) -> Next {
+        match self.ensure_open() {
+            Ok(true) => {}
+            Ok(false) => return Next::NotYet,
+            Err(e) => return Next::Failed(e),
+        }
+        let Some(c) = self.capture.as_mut() else {
+            return Next::NotYet;
+        };
+        let mut bgr = opencv::core::Mat::default();
+        match c.read(&mut bgr) {
+            Ok(true) if !bgr.empty() => match to_gray(bgr) {
+                Ok(f) => Next::Frame(f, assist_ipc::now_ns()),
+                Err(e) => Next::Failed(e),
+            },
+            _ if self.device => {
+                // The camera disappeared: drop it and reopen later.
+                self.capture = None;
+                Next::Failed(format!("{}: no frame (device gone?)", self.path.display()))
+            }
+            _ => Next::End,
+        }
+    }
+}
+
+/// A captured frame (BGR or gray) as a gray image.
+fn to_gray(frame: opencv::core::Mat) -> Result<GrayImage, String> {
+    let gray = if frame.channels() == 1 {
+        frame
+    } else {
+        let mut gray = opencv::core::Mat::default();
+        opencv::imgproc::cvt_color_def(&frame, &mut gray, opencv::imgproc::COLOR_BGR2GRAY)
+            .map_err(|e| e.to_string())?;
+        gray
+    };
+    GrayImage::from_mat(&gray).map_err(|e| e.to_string())
 }

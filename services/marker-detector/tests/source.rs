@@ -45,7 +45,7 @@ fn an_ffv1_video_replays_pixel_exact() {
     let mut source = Source::capture(path.clone(), false);
     for (k, f) in frames.iter().enumerate() {
         match source.next_frame() {
-            Next::Frame(g) => assert_eq!(&g, f, "frame {k} differs"),
+            Next::Frame(g, _) => assert_eq!(&g, f, "frame {k} differs"),
             _ => panic!("frame {k} was not read"),
         }
     }

@@ -13,8 +13,8 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use assist_ipc::{
-    fired_from, receive_checked, DaemonCore, EventListener, InputMeter, Ipc, Problems, TopicPublisher,
-    TopicSubscriber,
+    fired_from, now_ns, receive_checked, DaemonCore, EventListener, InputMeter, Ipc, Problems,
+    TopicPublisher, TopicSubscriber,
 };
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
@@ -22,7 +22,7 @@ use assist_msgs::{
 };
 use assist_robot::driver::SimDriver;
 use assist_robot::{Planner, PlannerConfig};
-use assist_wire::{check_goals, check_object_poses, check_prediction};
+use assist_wire::{check_goals, check_object_poses, check_prediction, check_stamp};
 use assist_world::World;
 use iceoryx2::prelude::*;
 
@@ -41,6 +41,9 @@ pub struct AdapterOptions {
     pub publish_object_poses: bool,
     /// The executed-goal journal ([`crate::journal`]); none: a restart forgets what was done.
     pub journal: Option<PathBuf>,
+    /// Goals, predictions and object poses acquired longer ago than this (by their stamps) are
+    /// refused: stale input means no motion.
+    pub max_input_age: Duration,
 }
 
 impl Default for AdapterOptions {
@@ -50,6 +53,7 @@ impl Default for AdapterOptions {
             state_rate_hz: 30.0,
             publish_object_poses: true,
             journal: None,
+            max_input_age: Duration::from_secs(1),
         }
     }
 }
@@ -97,6 +101,10 @@ struct State {
     started: Instant,
     next_state: Instant,
     state_period: Duration,
+    /// Inputs acquired longer ago are refused, ns.
+    max_age_ns: u64,
+    /// Control cycles so far (RobotState's source sequence number).
+    cycles: u64,
     log: Vec<String>,
 }
 
@@ -191,6 +199,8 @@ impl State {
             started: Instant::now(),
             next_state: Instant::now(),
             state_period: Duration::from_secs_f64(1.0 / opts.state_rate_hz.max(0.1)),
+            max_age_ns: opts.max_input_age.as_nanos() as u64,
+            cycles: 0,
             log: Vec::new(),
         })
     }
@@ -231,7 +241,7 @@ impl State {
     }
 
     fn on_objects(&mut self, ports: &Ports) {
-        let own_pid = std::process::id();
+        let (own_pid, max_age) = (std::process::id(), self.max_age_ns);
         let (names, adapter) = (&self.names, &mut self.adapter);
         receive_checked(
             &ports.objects,
@@ -243,6 +253,7 @@ impl State {
                 if m.source_pid == own_pid {
                     return Ok(None);
                 }
+                check_stamp("ObjectPoses", &m.header, now_ns(), max_age)?;
                 check_object_poses(m, names).map(Some)
             },
             |poses| poses.iter().for_each(|(o, p)| adapter.observe_object(*o, p)),
@@ -250,18 +261,23 @@ impl State {
     }
 
     fn on_prediction(&mut self, ports: &Ports) {
+        let max_age = self.max_age_ns;
         let (nq, adapter) = (self.adapter.human_nq(), &mut self.adapter);
         receive_checked(
             &ports.prediction,
             services::PREDICTION,
             &mut self.prediction_in,
             &mut self.problems,
-            |m| check_prediction(m, nq).map(|()| Some(*m)),
+            |m| {
+                check_stamp("Prediction", &m.header, now_ns(), max_age)?;
+                check_prediction(m, nq).map(|()| Some(*m))
+            },
             |p| adapter.on_prediction(&p),
         );
     }
 
     fn on_goals(&mut self, ports: &Ports) {
+        let max_age = self.max_age_ns;
         let now_s = self.now_s();
         let (names, adapter, log) = (&self.names, &mut self.adapter, &mut self.log);
         receive_checked(
@@ -269,7 +285,10 @@ impl State {
             services::INTERVENTION_GOALS,
             &mut self.goals_in,
             &mut self.problems,
-            |m| check_goals(m, names).map(Some),
+            |m| {
+                check_stamp("InterventionGoals", &m.header, now_ns(), max_age)?;
+                check_goals(m, names).map(Some)
+            },
             |goals| adapter.on_goals(goals, now_s, log),
         );
     }
@@ -277,6 +296,7 @@ impl State {
     /// The control tick: the driver advanced, the executed goals journaled, a started command
     /// published; RobotState and the moved objects at their rate.
     fn on_tick(&mut self, ports: &Ports) {
+        self.cycles += 1;
         let ev = self.adapter.step(self.now_s());
         self.log.extend(ev.log);
         if self.adapter.executed().len() != self.done.len() {
@@ -312,7 +332,7 @@ impl State {
     }
 
     fn publish_state(&mut self, ports: &Ports) {
-        let st = state_msg(&self.adapter, &self.done, ports.state.next_seq());
+        let st = state_msg(&self.adapter, &self.done, ports.state.next_seq(), self.cycles);
         let mut sent = ports.state.send(&st).map(|_| ());
         if let Some(out) = &ports.moved {
             let moved = self.adapter.moved_objects();

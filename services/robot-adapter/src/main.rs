@@ -42,6 +42,9 @@ enum Command {
         /// so a restarted adapter never executes a goal twice.
         #[arg(long)]
         journal: Option<PathBuf>,
+        /// Goals, predictions and object poses acquired longer ago than this are refused, s.
+        #[arg(long, default_value_t = 1.0)]
+        max_input_age_s: f64,
     },
     /// Plans random reachable goals (repeats × goals) of one object and writes `robot.json` and
     /// `robot.md`.
@@ -71,6 +74,7 @@ fn main() -> Result<()> {
             state_rate_hz,
             no_object_poses,
             journal,
+            max_input_age_s,
         } => robot_adapter::run(
             &cli.calibration,
             &scenario,
@@ -80,6 +84,7 @@ fn main() -> Result<()> {
                 state_rate_hz,
                 publish_object_poses: !no_object_poses,
                 journal,
+                max_input_age: Duration::from_secs_f64(max_input_age_s.max(0.0)),
             },
         ),
         Command::Bench {

@@ -43,11 +43,11 @@ pub fn command_msg(cmd: &ArmCommand, object: &str, target: &Pose, seq: u64) -> R
     m
 }
 
-/// The robot's state: joints, mode, the newest executed goals of `done` (oldest first) and the
-/// targets the adapter rejected in the world as it is now.
-pub fn state_msg<D: Driver>(adapter: &Adapter<D>, done: &[u64], seq: u64) -> RobotState {
+/// The robot's state at control cycle `cycle` (stamped now): joints, mode, the newest executed
+/// goals of `done` (oldest first) and the targets the adapter rejected in the world as it is now.
+pub fn state_msg<D: Driver>(adapter: &Adapter<D>, done: &[u64], seq: u64, cycle: u64) -> RobotState {
     let mut st = RobotState::zeroed();
-    st.header = Header::new(seq, now_ns());
+    st.header = Header::from_source(seq, now_ns(), cycle);
     let q = adapter.driver_positions();
     st.nq = q.len() as u32;
     st.q[..q.len()].copy_from_slice(q);

@@ -44,12 +44,20 @@ enum Command {
         /// Scenario name or path.
         #[arg(long, default_value = "linear_pour")]
         scenario: String,
-        /// Tick of the anytime loop, ms (iterations run for 80 % of it).
-        #[arg(long, default_value_t = 50)]
-        budget_ms: u64,
-        /// Inputs older than this mark the status degraded and the goals not valid, s.
+        /// Share of a core the iterations may take while a solve needs them (0.05–1).
+        #[arg(long, default_value_t = 0.8)]
+        cpu_share: f64,
+        /// Prediction and goals are published when they change, at most this often, Hz.
+        #[arg(long, default_value_t = 100.0)]
+        max_rate_hz: f64,
+        /// Inputs acquired longer ago than this (by their stamps) are refused, mark the status
+        /// degraded and the goals not valid, s.
         #[arg(long, default_value_t = 1.0)]
         max_input_age_s: f64,
+        /// Accepted for older command lines and ignored: the solver no longer runs in ticks (it
+        /// iterates as measurements arrive, see --cpu-share and --max-rate-hz).
+        #[arg(long, hide = true)]
+        budget_ms: Option<u64>,
     },
     /// The paper's evaluation: the four-method study on the linear and the tree scenario, the
     /// personalised predictions and the divergent tree; tables, plots and pictures into `--out`.
@@ -164,15 +172,19 @@ fn main() -> Result<()> {
         )?,
         Command::Run {
             scenario,
-            budget_ms,
+            cpu_share,
+            max_rate_hz,
             max_input_age_s,
-        } => tcc_solver::run(
+            budget_ms,
+        } => run_daemon(
             &cli.calibration,
-            &assist_world::scenario_file(&cli.calibration, &scenario),
+            &scenario,
             tcc_solver::DaemonOptions {
-                budget: std::time::Duration::from_millis(budget_ms.max(1)),
                 max_input_age: std::time::Duration::from_secs_f64(max_input_age_s.max(0.0)),
+                cpu_share,
+                max_rate_hz,
             },
+            budget_ms.is_some(),
         )?,
         Command::Study { samples, seed, out } => study(&cli.calibration, samples, seed, &out)?,
         Command::Bench {
@@ -221,6 +233,24 @@ fn main() -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `run`: the daemon on scenario `scenario`; `budget_ms_given` warns that the old batch budget is
+/// no longer used.
+fn run_daemon(
+    calibration: &Path,
+    scenario: &str,
+    opts: tcc_solver::DaemonOptions,
+    budget_ms_given: bool,
+) -> Result<()> {
+    if budget_ms_given {
+        eprintln!("tcc-solver: --budget-ms is ignored: the solver iterates as measurements arrive");
+    }
+    tcc_solver::run(
+        calibration,
+        &assist_world::scenario_file(calibration, scenario),
+        opts,
+    )
 }
 
 /// `solve`: solves `scenario` for base-pose sample `sample` (seed 7), with or without the robot's

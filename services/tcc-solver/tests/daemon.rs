@@ -27,15 +27,7 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
         Command::new(env!("CARGO_BIN_EXE_tcc-solver"))
             .arg("--calibration")
             .arg(&calibration)
-            .args([
-                "run",
-                "--scenario",
-                "linear_pour",
-                "--budget-ms",
-                "20",
-                "--max-input-age-s",
-                "1.0",
-            ])
+            .args(["run", "--scenario", "linear_pour", "--max-input-age-s", "1.0"])
             .env(PREFIX_ENV, &prefix)
             .env(ROOT_ENV, &root_s)
             .spawn()
@@ -147,7 +139,7 @@ fn garbage_is_counted(
     human.send(&wrong).unwrap();
     let robot = TopicPublisher::<RobotState>::new(node, services::ROBOT_STATE).unwrap();
     let mut garbage = RobotState::zeroed();
-    garbage.header = Header::new(1, 0);
+    garbage.header = Header::new(1, assist_ipc::now_ns());
     garbage.n_rejected_goals = 1000;
     robot.send(&garbage).unwrap();
     std::thread::sleep(Duration::from_millis(200));

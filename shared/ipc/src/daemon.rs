@@ -15,7 +15,7 @@ use std::collections::HashSet;
 use std::fmt::Display;
 use std::time::{Duration, Instant};
 
-use assist_msgs::{fixed_text, DaemonStatus, Rejection};
+use assist_msgs::{fixed_text, DaemonStatus, Payload, Rejection};
 use iceoryx2::prelude::*;
 use iceoryx2::waitset::{WaitSetAttachmentId, WaitSetGuard, WaitSetRunResult};
 
@@ -108,7 +108,7 @@ impl Problems {
 }
 
 /// Drains `sub` (published on `topic`): each sample is checked by `check`; an accepted one is
-/// counted in `meter` and handed to `on`, a rejected one counted, its first of each kind logged
+/// counted in `meter` (with its stamp) and handed to `on`, a rejected one counted, its first of each kind logged
 /// and kept as the last error; `Ok(None)` from `check` (a daemon's own message echoed back on a
 /// topic it also publishes) is neither counted nor used. Returns how many were accepted.
 pub fn receive_checked<T, U>(
@@ -120,14 +120,14 @@ pub fn receive_checked<T, U>(
     mut on: impl FnMut(U),
 ) -> usize
 where
-    T: std::fmt::Debug + ZeroCopySend + Copy + 'static,
+    T: Payload,
 {
     let mut accepted = 0;
     let mut rejections = Vec::new();
     let drained = sub.drain(|m| match check(m) {
         Ok(None) => {}
         Ok(Some(v)) => {
-            meter.accept();
+            meter.accept_stamped(m.header().stamp_ns);
             accepted += 1;
             on(v);
         }

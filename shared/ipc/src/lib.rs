@@ -25,6 +25,7 @@ use std::fmt::Debug;
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use assist_msgs::services::TOPIC_QOS;
+use assist_msgs::Payload;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
@@ -178,17 +179,35 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> TopicPublisher<T> {
         self.seq.set(self.seq.get() + 1);
         self.seq.get()
     }
+}
 
-    /// Sends a copy of `value` and wakes the subscribers; returns how many received it.
-    pub fn send(&self, value: &T) -> Result<usize> {
-        let n = self
+impl<T: Payload> TopicPublisher<T> {
+    /// Publishes in place: loans a sample in shared memory, zeroes it (a valid value of every
+    /// [`Payload`]), lets `fill` write it, sends it and wakes the subscribers; returns how many
+    /// received it. Nothing is built on the stack.
+    pub fn publish(&self, fill: impl FnOnce(&mut T)) -> Result<usize> {
+        let mut sample = self
             .publisher
-            .send_copy(*value)
-            .map_err(|e| IpcError::new("sending a sample", e))?;
+            .loan_uninit()
+            .map_err(|e| IpcError::new("loaning a sample", e))?;
+        // SAFETY: the chunk holds one `T`; all-zero bytes are a valid `T` (the `Payload` contract:
+        // numbers and arrays of them only), so after the zeroing the payload is initialised.
+        let mut sample = unsafe {
+            sample.payload_mut().as_mut_ptr().write_bytes(0, 1);
+            sample.assume_init()
+        };
+        fill(sample.payload_mut());
+        let n = sample.send().map_err(|e| IpcError::new("sending a sample", e))?;
         self.notifier
             .notify()
             .map_err(|e| IpcError::new("notifying", e))?;
         Ok(n)
+    }
+
+    /// Sends `value` (copied once, into a loaned sample) and wakes the subscribers; returns how many
+    /// received it. For the large payloads, [`Self::publish`] writes in place.
+    pub fn send(&self, value: &T) -> Result<usize> {
+        self.publish(|p| *p = *value)
     }
 }
 

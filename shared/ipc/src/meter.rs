@@ -1,5 +1,6 @@
 //! What every daemon's status reports about its inputs: message counts, rate and age per input
-//! ([`InputMeter`]). Percentiles of recent timings come from `assist_stats::Window`.
+//! ([`InputMeter`]; the age is the newest stamp's when the input is stamped, else the time since
+//! its arrival). Percentiles of recent timings come from `assist_stats::Window`.
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -16,6 +17,8 @@ pub struct InputMeter {
     /// Messages rejected.
     pub rejected: u64,
     recent: VecDeque<Instant>,
+    /// The newest acquisition stamp accepted, ns since the Unix epoch.
+    newest_stamp_ns: Option<u64>,
 }
 
 /// Acceptances the rate is computed over.
@@ -29,6 +32,27 @@ impl InputMeter {
             received: 0,
             rejected: 0,
             recent: VecDeque::with_capacity(RATE_WINDOW + 1),
+            newest_stamp_ns: None,
+        }
+    }
+
+    /// Counts an accepted message acquired at `stamp_ns` (ns since the Unix epoch), now.
+    pub fn accept_stamped(&mut self, stamp_ns: u64) {
+        self.accept();
+        self.newest_stamp_ns = Some(self.newest_stamp_ns.map_or(stamp_ns, |s| s.max(stamp_ns)));
+    }
+
+    /// The newest acquisition stamp accepted, ns since the Unix epoch.
+    pub fn newest_stamp_ns(&self) -> Option<u64> {
+        self.newest_stamp_ns
+    }
+
+    /// Age of the newest accepted data: of its stamp when the input is stamped
+    /// ([`Self::accept_stamped`]; 0 for a stamp ahead of this clock), else since its arrival.
+    pub fn data_age(&self) -> Option<Duration> {
+        match self.newest_stamp_ns {
+            Some(stamp) => Some(Duration::from_nanos(crate::now_ns().saturating_sub(stamp))),
+            None => self.age(),
         }
     }
 
@@ -68,7 +92,7 @@ impl InputMeter {
             received: self.received,
             rejected: self.rejected,
             rate_hz: self.rate_hz(),
-            last_age_s: self.age().map_or(-1.0, |a| a.as_secs_f64()),
+            last_age_s: self.data_age().map_or(-1.0, |a| a.as_secs_f64()),
         }
     }
 }

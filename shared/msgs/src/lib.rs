@@ -1,16 +1,24 @@
 //! The IPC contracts of the daemons: every payload exchanged over iceoryx2, and (in [`services`]) every
 //! service name and QoS. Payloads are `#[repr(C)]`, [`ZeroCopySend`], of fixed capacity (a count plus
 //! a fixed array), and start with a [`Header`] carrying [`SCHEMA_VERSION`]; a receiver rejects any
-//! other version. Positions are metres, angles radians, times nanoseconds since the Unix epoch;
-//! poses are in the table frame (origin at the centre of the table top, z up) unless a type says
-//! otherwise.
+//! other version. Positions are metres, angles radians; poses are in the table frame (origin at the
+//! centre of the table top, z up) unless a type says otherwise.
+//!
+//! **Time.** Every stamp is the acquisition time of the data the payload comes from (a camera
+//! frame, a Kinect frame, a robot state), in nanoseconds since the Unix epoch on the host's
+//! `CLOCK_REALTIME` ([`std::time::SystemTime`]), and a derived payload carries the stamps of the
+//! measurements it used. The realtime clock because it is the one clock that every process and,
+//! disciplined by PTP or chrony, every machine of a lab shares (issue 25 puts the Kinect on its own
+//! PC); `CLOCK_MONOTONIC` counts from each machine's boot. Its cost: a stepped clock (run chrony or
+//! ptp4l slewing only) moves every stamp's age, which the receivers' stale and future checks then
+//! catch rather than trust. Consumers judge freshness by the age of the stamp, not by arrival.
 
 pub mod services;
 
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of every payload layout in this crate; bump it on any change.
-pub const SCHEMA_VERSION: u32 = 4;
+pub const SCHEMA_VERSION: u32 = 5;
 /// Objects per [`ObjectPoses`] and per keyframe of a [`Prediction`].
 pub const MAX_OBJECTS: usize = 8;
 /// Joints of a human configuration (the default model has 47).
@@ -72,20 +80,46 @@ pub struct Header {
     pub reserved: u32,
     /// Sequence number per publisher.
     pub seq: u64,
-    /// Time of the measurement the payload derives from, ns since the Unix epoch.
+    /// Acquisition time of the data the payload derives from, ns since the Unix epoch
+    /// (`CLOCK_REALTIME`; see the crate documentation).
     pub stamp_ns: u64,
+    /// Sequence number of that data at its source: the camera frame, the Kinect frame, the robot's
+    /// control cycle (0 where a payload has no single source).
+    pub source_seq: u64,
 }
 
 impl Header {
-    /// A header of this schema version.
+    /// A header of this schema version for data of source sequence number 0.
     pub fn new(seq: u64, stamp_ns: u64) -> Self {
+        Self::from_source(seq, stamp_ns, 0)
+    }
+
+    /// A header of this schema version for data acquired at `stamp_ns` as number `source_seq` of
+    /// its source.
+    pub fn from_source(seq: u64, stamp_ns: u64, source_seq: u64) -> Self {
         Self {
             schema_version: SCHEMA_VERSION,
             reserved: 0,
             seq,
             stamp_ns,
+            source_seq,
         }
     }
+}
+
+/// The measurements a derived payload (a prediction, goals) was computed from: the stamps and
+/// source sequence numbers of the newest object poses and posture it used.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
+#[repr(C)]
+pub struct InputStamps {
+    /// Acquisition time of the newest ObjectPoses used, ns since the Unix epoch (0: none).
+    pub objects_stamp_ns: u64,
+    /// Its camera frame's sequence number.
+    pub objects_source_seq: u64,
+    /// Acquisition time of the newest HumanPosture used (its Kinect frame), ns (0: none).
+    pub posture_stamp_ns: u64,
+    /// Its Kinect frame's sequence number.
+    pub posture_source_seq: u64,
 }
 
 /// A rigid pose: position (m) and unit quaternion `[x, y, z, w]`.
@@ -198,6 +232,8 @@ pub struct KeyframeMsg {
 pub struct Prediction {
     /// Header (stamp: the newest input used).
     pub header: Header,
+    /// The measurements it was computed from.
+    pub inputs: InputStamps,
     /// Solver iteration that produced it.
     pub iteration: u64,
     /// Valid keyframes.
@@ -247,6 +283,8 @@ pub struct InterventionGoal {
 pub struct InterventionGoals {
     /// Header (stamp: the newest input used).
     pub header: Header,
+    /// The measurements the goals were computed from.
+    pub inputs: InputStamps,
     /// Valid entries of `goals`.
     pub count: u32,
     /// Reserved, 0.
@@ -411,7 +449,8 @@ pub struct InputStatus {
     pub rejected: u64,
     /// Rate over the last seconds, Hz.
     pub rate_hz: f64,
-    /// Age of the newest accepted message, s (negative: none yet).
+    /// Age of the newest accepted data, s: of its acquisition stamp for a stamped topic, else since
+    /// its arrival (negative: none yet).
     pub last_age_s: f64,
 }
 

@@ -5,13 +5,22 @@
 
 use anyhow::{anyhow, bail, Context, Result};
 use assist_msgs::{
-    Header, HumanPosture, InterventionGoals, Name, ObjectPoses, Payload, PoseMsg, Prediction, RobotCommand,
-    RobotState, KINECT_JOINTS, MAX_HUMAN_JOINTS, MAX_OBJECTS,
+    Header, HumanPosture, InputStamps, InterventionGoals, Name, ObjectPoses, Payload, PoseMsg, Prediction,
+    RobotCommand, RobotState, KINECT_JOINTS, MAX_HUMAN_JOINTS, MAX_OBJECTS,
 };
 use serde_json::{json, Value};
 
 fn header(h: &Header) -> Value {
-    json!({ "schema_version": h.schema_version, "seq": h.seq, "stamp_ns": h.stamp_ns })
+    json!({ "schema_version": h.schema_version, "seq": h.seq, "stamp_ns": h.stamp_ns, "source_seq": h.source_seq })
+}
+
+fn inputs(i: &InputStamps) -> Value {
+    json!({
+        "objects_stamp_ns": i.objects_stamp_ns,
+        "objects_source_seq": i.objects_source_seq,
+        "posture_stamp_ns": i.posture_stamp_ns,
+        "posture_source_seq": i.posture_source_seq,
+    })
 }
 
 fn pose(p: &PoseMsg) -> Value {
@@ -52,6 +61,7 @@ pub fn intervention_goals(m: &InterventionGoals) -> Value {
     let n = (m.count as usize).min(m.goals.len());
     json!({
         "header": header(&m.header),
+        "inputs": inputs(&m.inputs),
         "goals": m.goals[..n].iter().map(|g| json!({
             "id": g.id,
             "object": name(&g.object),
@@ -71,6 +81,7 @@ pub fn prediction(m: &Prediction) -> Value {
     let (nq, rq, no) = (m.nq as usize, m.robot_nq as usize, m.n_objects as usize);
     json!({
         "header": header(&m.header),
+        "inputs": inputs(&m.inputs),
         "iteration": m.iteration,
         "max_error_ratio": m.max_error_ratio,
         "c2": m.c2,
@@ -140,6 +151,8 @@ fn header_of(v: &Value) -> Result<Header> {
         reserved: 0,
         seq: u64_of(h, "seq")?,
         stamp_ns: u64_of(h, "stamp_ns")?,
+        // Recordings of schema 4 have no source sequence number.
+        source_seq: h.get("source_seq").and_then(Value::as_u64).unwrap_or(0),
     })
 }
 

@@ -11,7 +11,9 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Result};
 use assist_ipc::{now_ns, Domain, TopicPublisher, TopicSubscriber};
 use assist_msgs::services;
-use assist_msgs::{HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotCommand, RobotState};
+use assist_msgs::{
+    HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotCommand, RobotState, SCHEMA_VERSION,
+};
 
 use crate::file::{read_inputs, McapRecorder, RecordedInput};
 use crate::json;
@@ -150,12 +152,14 @@ pub fn replay(opts: &ReplayOptions) -> Result<u64> {
             match input {
                 RecordedInput::Objects(m) => {
                     let mut m = *m;
+                    m.header.schema_version = SCHEMA_VERSION;
                     m.header.seq = objects.next_seq();
                     m.header.stamp_ns = now_ns();
                     objects.send(&m)?;
                 }
                 RecordedInput::Posture(m) => {
                     let mut m = *m;
+                    m.header.schema_version = SCHEMA_VERSION;
                     m.header.seq = posture.next_seq();
                     m.header.stamp_ns = now_ns();
                     posture.send(&m)?;

@@ -6,11 +6,13 @@
 //! - [`retarget`]: Kinect joints → model frames, segment scaling, per-frame weighted IK;
 //! - [`orientation`]: the Kinect joint orientations as fit terms; [`calibration`]: their offsets,
 //!   calibrated per recording or on a live stream's first bodies;
-//! - [`camera`]: the depth camera's pose in the table frame (`calibration/kinect.toml`);
+//! - [`camera`]: the depth camera's pose in the table frame (`calibration/kinect.toml`); [`clock`]:
+//!   the device's timestamps on the host's clock;
 //! - [`synthetic`]: a Kinect recording generated from the human model (demo and CI).
 
 pub mod calibration;
 pub mod camera;
+pub mod clock;
 pub mod joints;
 pub mod orientation;
 pub mod recording;

@@ -221,6 +221,44 @@ pub fn check_posture(msg: &HumanPosture, nq: usize) -> std::result::Result<Vec<f
     Ok(q)
 }
 
+/// A stamp this far ahead of the receiver's clock is refused (clocks of one lab agree far better),
+/// ns.
+pub const MAX_FUTURE_NS: u64 = 50_000_000;
+
+/// Checks the acquisition stamp of `what` (a payload's header) against the receiver's clock
+/// `now_ns`: refused if more than [`MAX_FUTURE_NS`] in the future (kind `future`) or older than
+/// `max_age_ns` (kind `stale`).
+pub fn check_stamp(
+    what: &str,
+    header: &assist_msgs::Header,
+    now_ns: u64,
+    max_age_ns: u64,
+) -> Result<(), Rejection> {
+    let (stamp, seq) = (header.stamp_ns, header.seq);
+    if stamp > now_ns.saturating_add(MAX_FUTURE_NS) {
+        return Err(reject(
+            "future",
+            format!(
+                "{what} seq {seq}: stamped {:.1} ms in the future (more than {} ms: clocks out of step?)",
+                (stamp - now_ns) as f64 * 1e-6,
+                MAX_FUTURE_NS / 1_000_000
+            ),
+        ));
+    }
+    let age = now_ns.saturating_sub(stamp);
+    if age > max_age_ns {
+        return Err(reject(
+            "stale",
+            format!(
+                "{what} seq {seq}: acquired {:.3} s ago (at most {:.3} s)",
+                age as f64 * 1e-9,
+                max_age_ns as f64 * 1e-9
+            ),
+        ));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -322,6 +360,25 @@ mod tests {
         let mut bad = m;
         bad.header.schema_version = 7;
         assert_eq!(kind(bad), "schema");
+    }
+
+    #[test]
+    fn stamps_in_the_future_or_too_old_are_refused() {
+        let now = 10_000_000_000;
+        let at = |stamp_ns| Header::new(4, stamp_ns);
+        assert!(check_stamp("HumanPosture", &at(now), now, 1_000_000_000).is_ok());
+        assert!(check_stamp("HumanPosture", &at(now + 40_000_000), now, 1_000_000_000).is_ok());
+        let future = check_stamp("HumanPosture", &at(now + 60_000_000), now, 1_000_000_000).unwrap_err();
+        assert_eq!(future.kind, "future");
+        assert!(
+            future.message.contains("HumanPosture seq 4") && future.message.contains("60.0 ms"),
+            "{}",
+            future.message
+        );
+        assert!(check_stamp("ObjectPoses", &at(now - 900_000_000), now, 1_000_000_000).is_ok());
+        let stale = check_stamp("ObjectPoses", &at(now - 1_200_000_000), now, 1_000_000_000).unwrap_err();
+        assert_eq!(stale.kind, "stale");
+        assert!(stale.message.contains("1.200 s ago"), "{}", stale.message);
     }
 
     #[test]

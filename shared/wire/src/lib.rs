@@ -13,6 +13,7 @@
 //! | [`InterventionGoals`] | [`CheckedGoal`] per goal | [`check_goals`] | schema, count, names, poses, arm |
 //! | [`Prediction`] | (checked in place) | [`check_prediction`] | schema, counts, finite, parents first |
 //! | [`RobotState`] | [`RobotFeedback`]: done goal ids, rejected targets | [`check_robot_state`] | schema, counts, poses |
+//! | any payload's header | (checked in place) | [`check_stamp`] | acquisition stamp at most [`MAX_FUTURE_NS`] ahead and not older than the receiver's limit |
 //!
 //! [`same_target`] says whether two targets of a goal are one ([`SAME_TARGET_M`],
 //! [`SAME_TARGET_RAD`]): the robot adapter and the solver compare rejected targets with it.
@@ -33,7 +34,7 @@ mod check;
 mod pose;
 
 pub use check::{
-    check_goals, check_object_poses, check_posture, check_prediction, check_robot_state, CheckedGoal,
-    Rejection, RobotFeedback,
+    check_goals, check_object_poses, check_posture, check_prediction, check_robot_state, check_stamp,
+    CheckedGoal, Rejection, RobotFeedback, MAX_FUTURE_NS,
 };
 pub use pose::{pose_msg, pose_of, same_target};

@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{bail, Result};
 use assist_ergonomics::reba::RebaConfig;
 use assist_ergonomics::reba_angles::{reba_score, PostureContext};
-use assist_ipc::{now_ns, Problems};
+use assist_ipc::Problems;
 use assist_model::human::profile::SubjectProfile;
 use assist_model::{update_frame_placements, Data};
 use assist_msgs::{KINECT_JOINTS, MAX_HUMAN_JOINTS};
@@ -24,8 +24,11 @@ pub(super) struct Fitted {
     pub q: Vec<f64>,
     /// Residual per Kinect joint, m (0 where not fitted).
     pub residual_m: [f32; KINECT_JOINTS],
-    /// When the frame was fitted, ns since the Unix epoch.
+    /// When its Kinect frame was acquired (the device's time on the host's clock), ns since the
+    /// Unix epoch; a repeated publication of the fit keeps it.
     pub stamp_ns: u64,
+    /// The Kinect frame's sequence number.
+    pub source_seq: u64,
 }
 
 /// Retargets frames onto the subject.
@@ -91,8 +94,9 @@ impl Fitter {
     }
 
     /// Fits the tracked body of `frame` (if it is still there; else the body nearest the table),
-    /// warm-started from the last fit; true if a fit was made.
-    pub fn fit(&mut self, frame: &Frame, problems: &mut Problems) -> bool {
+    /// acquired at `stamp_ns` as the source's frame `source_seq`, warm-started from the last fit;
+    /// true if a fit was made.
+    pub fn fit(&mut self, frame: &Frame, stamp_ns: u64, source_seq: u64, problems: &mut Problems) -> bool {
         let Some(body) = Recording::select(frame, self.track, Some(&self.table_in_camera)) else {
             return false;
         };
@@ -106,30 +110,30 @@ impl Fitter {
             Err(e) => problems.error("orientation calibration", format!("orientation calibration: {e}")),
         }
         let (mut q, previous) = match self.fitted.take() {
-            Some(f) => (f.q, Some((f.stamp_ns, f.residual_m))),
+            Some(f) => (f.q, Some((f.stamp_ns, f.source_seq, f.residual_m))),
             None => (self.retargeter.initial_guess(body), None),
         };
         let fit = self.retargeter.fit(body, &mut q, &mut self.data);
-        let (ok, stamp_ns, residual_m) = match fit {
+        let (ok, (stamp_ns, source_seq, residual_m)) = match fit {
             Ok(fit) => {
                 let mut residual_m = [0f32; KINECT_JOINTS];
                 for (r, v) in residual_m.iter_mut().zip(fit.residual_m) {
                     *r = if v.is_finite() { v as f32 } else { 0.0 };
                 }
                 self.score_reba();
-                (true, now_ns(), residual_m)
+                (true, (stamp_ns, source_seq, residual_m))
             }
             Err(e) => {
                 problems.error("fit", e.to_string());
                 // Not a new measurement: the previous stamp and residual stay.
-                let (stamp_ns, residual_m) = previous.unwrap_or((0, [0.0; KINECT_JOINTS]));
-                (false, stamp_ns, residual_m)
+                (false, previous.unwrap_or((0, 0, [0.0; KINECT_JOINTS])))
             }
         };
         self.fitted = Some(Fitted {
             q,
             residual_m,
             stamp_ns,
+            source_seq,
         });
         ok
     }

@@ -17,9 +17,10 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
-use assist_ipc::{DaemonCore, ExternalFd, InputMeter, Problems, TopicPublisher};
+use assist_ipc::{now_ns, DaemonCore, ExternalFd, InputMeter, Problems, TopicPublisher};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{DaemonStatus, Header, HumanPosture, Payload};
+use assist_skeleton::clock::DeviceClock;
 use assist_skeleton::recording::{Frame, Recording};
 
 use fit::Fitter;
@@ -55,6 +56,9 @@ struct Replay {
     recording: Recording,
     cursor: usize,
     started: Instant,
+    /// The same instant on the realtime clock, ns since the Unix epoch: a frame was acquired at
+    /// it plus its device time since the first frame.
+    started_ns: u64,
     fast: bool,
     repeat: bool,
 }
@@ -71,20 +75,29 @@ impl Replay {
         }
     }
 
-    /// The next frame if it is due; `Err(())` at the end of a recording that does not repeat.
-    fn next(&mut self) -> std::result::Result<Option<Frame>, ()> {
+    /// The next frame if it is due, with its acquisition time (ns since the Unix epoch; now when
+    /// replaying fast); `Err(())` at the end of a recording that does not repeat.
+    fn next(&mut self) -> std::result::Result<Option<(Frame, u64)>, ()> {
         if self.cursor >= self.recording.frames.len() {
             if !self.repeat || self.recording.frames.is_empty() {
                 return Err(());
             }
             self.cursor = 0;
             self.started = Instant::now();
+            self.started_ns = now_ns();
         }
         if self.due() > Instant::now() {
             return Ok(None);
         }
+        let frames = &self.recording.frames;
+        let f = frames[self.cursor].clone();
         self.cursor += 1;
-        Ok(Some(self.recording.frames[self.cursor - 1].clone()))
+        let stamp_ns = if self.fast {
+            now_ns()
+        } else {
+            self.started_ns + f.timestamp_us.saturating_sub(frames[0].timestamp_us) * 1000
+        };
+        Ok(Some((f, stamp_ns)))
     }
 }
 
@@ -93,6 +106,10 @@ struct State {
     fitter: Fitter,
     replay: Option<Replay>,
     frames_in: InputMeter,
+    /// Frames taken from the source so far (the source sequence number of the newest).
+    frames_taken: u64,
+    /// The live stream's device clock on the host's.
+    device_clock: DeviceClock,
     problems: Problems,
     next_publish: Instant,
     period: Duration,
@@ -114,6 +131,7 @@ pub fn run(
             recording: Recording::load(path)?,
             cursor: 0,
             started: Instant::now(),
+            started_ns: now_ns(),
             fast: *fast,
             repeat: *repeat,
         }),
@@ -135,6 +153,8 @@ pub fn run(
         fitter,
         replay,
         frames_in: InputMeter::new("kinect frames"),
+        frames_taken: 0,
+        device_clock: DeviceClock::new(),
         problems,
         next_publish: Instant::now(),
         period: Duration::from_secs_f64(1.0 / rate_hz.max(0.1)),
@@ -186,7 +206,8 @@ impl State {
             match Recording::parse(&format!("{{\"frames\": [{text}]}}"), "udp frame") {
                 Ok(mut r) if !r.frames.is_empty() => {
                     let frame = r.frames.pop().expect("not empty");
-                    self.fit(&frame);
+                    let stamp_ns = self.device_clock.acquired_ns(frame.timestamp_us, now_ns());
+                    self.fit(&frame, stamp_ns);
                 }
                 Ok(r) => {
                     self.frames_in.reject();
@@ -212,7 +233,7 @@ impl State {
             return true;
         };
         match replay.next() {
-            Ok(Some(frame)) => self.fit(&frame),
+            Ok(Some((frame, stamp_ns))) => self.fit(&frame, stamp_ns),
             Ok(None) => {}
             Err(()) => {
                 self.problems.log(format_args!(
@@ -225,9 +246,14 @@ impl State {
         true
     }
 
-    fn fit(&mut self, frame: &Frame) {
-        if self.fitter.fit(frame, &mut self.problems) {
-            self.frames_in.accept();
+    /// Fits `frame`, acquired at `stamp_ns` (ns since the Unix epoch).
+    fn fit(&mut self, frame: &Frame, stamp_ns: u64) {
+        self.frames_taken += 1;
+        if self
+            .fitter
+            .fit(frame, stamp_ns, self.frames_taken, &mut self.problems)
+        {
+            self.frames_in.accept_stamped(stamp_ns);
         }
     }
 
@@ -237,7 +263,7 @@ impl State {
         };
         let nq = f.q.len();
         let mut m = HumanPosture::zeroed();
-        m.header = Header::new(out.next_seq(), f.stamp_ns);
+        m.header = Header::from_source(out.next_seq(), f.stamp_ns, f.source_seq);
         m.nq = nq as u32;
         m.q[..nq].copy_from_slice(&f.q);
         m.residual_m = f.residual_m;

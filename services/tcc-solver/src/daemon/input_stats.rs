@@ -34,11 +34,6 @@ impl InputStats {
         }
     }
 
-    /// Age of the newest accepted message.
-    pub fn age(&self) -> Option<Duration> {
-        self.meter.age()
-    }
-
     /// The topic's part of the daemon status.
     pub fn status(&self) -> InputStatus {
         self.meter.status()

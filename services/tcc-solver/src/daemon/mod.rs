@@ -1,20 +1,25 @@
-//! `tcc-solver run`: the solver daemon. Subscribes ObjectPoses and HumanPosture and maps them onto
-//! keyframe 0 (each measured posture projected onto the sensed keyframe's tasks, objects resting
-//! on the table put on it); runs the anytime loop (each tick of `budget` runs iterations for most
-//! of the tick, coupled and, for the expected gain, without intervention); publishes Prediction
-//! and InterventionGoals; answers status queries. RobotState's executed goals mark interventions
-//! done: from then on the published prediction is the no-intervention one (the objects where the
-//! robot put them). A converged target that RobotState lists as rejected is not valid, and the
-//! coupled solve starts again from the next initial guess (`starts`). Inputs older than
-//! `max_input_age` (a WaitSet deadline per input topic) mark the status degraded and the goals not
-//! valid. Bad input is logged once per kind, counted and dropped; the loop keeps serving. A
-//! scenario that fails to load is reported in the status (degraded, with the error) and tried
-//! again every 2 s (`load`). SIGINT/SIGTERM end the loop cleanly.
+//! `tcc-solver run`: the solver daemon, event-driven. Subscribes ObjectPoses and HumanPosture
+//! (each refused when its acquisition stamp is older than `max_input_age` or in the future) and
+//! maps them onto keyframe 0 (each measured posture projected onto the sensed keyframe's tasks,
+//! objects resting on the table put on it); a measurement enters both solves (coupled and, for the
+//! expected gain, without intervention) before their next iteration. The solves iterate while they
+//! need to, within a share of a core (`cpu_share`); Prediction and InterventionGoals, carrying the
+//! stamps of the measurements they used, are published whenever they changed, at most at
+//! `max_rate_hz`. Goals are valid only while those measurements are fresh by their stamps and the
+//! solve meets its tolerances. RobotState's executed goals mark interventions done: from then on the
+//! published prediction is the no-intervention one (the objects where the robot put them). A
+//! converged target that RobotState lists as rejected is not valid, and the coupled solve starts
+//! again from the next initial guess (`starts`). An input silent for `max_input_age` (a WaitSet
+//! deadline per input topic) is logged. Bad input is logged once per kind, counted and dropped; the
+//! loop keeps serving. A scenario that fails to load is reported in the status (degraded, with the
+//! error) and tried again every 2 s (`load`). SIGINT/SIGTERM end the loop cleanly.
 //!
-//! One WaitSet: the three subscribers (the two inputs with their deadlines), the status service and
-//! the tick; `solve` holds the solving, `publish` what is published.
+//! One WaitSet: the three subscribers (the two inputs with their deadlines), the status service,
+//! and the next iteration or publication as its timeout; `inputs` holds what is received, `solve`
+//! the solving, `publish` what is published.
 
 mod input_stats;
+mod inputs;
 mod load;
 mod publish;
 mod solve;
@@ -22,18 +27,16 @@ mod starts;
 
 use std::collections::HashSet;
 use std::path::Path;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use assist_ipc::{fired_from, receive_checked, DaemonCore, Ipc, Problems, TopicPublisher, TopicSubscriber};
+use assist_ipc::{fired_from, DaemonCore, Ipc, Problems, TopicPublisher, TopicSubscriber};
 use assist_msgs::services::{self, daemons};
-use assist_msgs::{HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotState};
+use assist_msgs::{HumanPosture, InputStamps, InterventionGoals, ObjectPoses, Prediction, RobotState};
 use assist_scenario::Scenario;
 use assist_stats::Window;
 use assist_tcc::solver::TccSolver;
 use assist_tcc::state::KeyframeState;
-use assist_wire::{check_object_poses, check_posture, check_robot_state};
-use assist_world::rest_on_table;
 use iceoryx2::prelude::*;
 
 use input_stats::InputStats;
@@ -46,10 +49,24 @@ const PROJECTION_ITERATIONS: usize = 40;
 /// Options of the daemon.
 #[derive(Debug, Clone, Copy)]
 pub struct DaemonOptions {
-    /// Tick of the anytime loop (iterations run for 80 % of it).
-    pub budget: Duration,
-    /// Inputs older than this mark the status degraded and the goals not valid.
+    /// Inputs acquired longer ago than this (by their stamps) are refused, and mark the status
+    /// degraded and the goals not valid.
     pub max_input_age: Duration,
+    /// Share of a core the iterations may take while a solve needs them (0.05..=1): after each
+    /// iteration the loop idles for as long as the rest of the share.
+    pub cpu_share: f64,
+    /// Prediction and goals are published when they changed, at most this often, Hz.
+    pub max_rate_hz: f64,
+}
+
+impl Default for DaemonOptions {
+    fn default() -> Self {
+        Self {
+            max_input_age: Duration::from_secs(1),
+            cpu_share: 0.8,
+            max_rate_hz: 100.0,
+        }
+    }
 }
 
 /// The daemon's state between wake-ups.
@@ -68,7 +85,15 @@ struct Daemon {
     iteration_ms: Window,
     iterations: u64,
     problems: Problems,
-    newest_stamp_ns: u64,
+    /// The stamps of the newest measurements (carried by what is published).
+    inputs: InputStamps,
+    /// The prediction or the goals changed since they were last published.
+    dirty: bool,
+    /// Not before then: the next iteration (the CPU share), the next publication (the rate).
+    next_iteration: Instant,
+    next_publish: Instant,
+    /// Iterations done, for sharing them between the two solves.
+    turns: u64,
     /// Coupled and reference solves have converged at least once.
     settled: [bool; 2],
     /// The last measured posture could not be projected onto the sensed keyframe's tasks.
@@ -81,7 +106,7 @@ struct Daemon {
     starts: Starts,
     /// Every start's target was rejected (logged once).
     starts_exhausted: bool,
-    /// A measurement arrived since the last tick.
+    /// A measurement arrived since the last iteration.
     measurement_pending: bool,
     opts: DaemonOptions,
 }
@@ -122,20 +147,20 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
     // which logs it (once per silence) and reports the status degraded.
     let g_objects = waitset.attach_deadline(&ports.objects.listener, opts.max_input_age)?;
     let g_posture = waitset.attach_deadline(&ports.posture.listener, opts.max_input_age)?;
-    let _robot = waitset.attach_notification(&ports.robot.listener)?;
+    let g_robot = waitset.attach_notification(&ports.robot.listener)?;
     let _status = waitset.attach_notification(&core.status.listener)?;
-    let g_tick = waitset.attach_interval(opts.budget)?;
     // What the topics' history holds arrives without a notification: read it once.
     d.on_objects(&ports.objects);
     d.on_posture(&ports.posture);
+    d.on_robot(&ports.robot);
     let mut fired = Vec::new();
-    while core.wait(&waitset, None, &mut fired)? {
+    while core.wait(&waitset, d.next_due(), &mut fired)? {
         for id in &fired {
             if id.has_missed_deadline(&g_objects) {
-                d.objects_in.missed_deadline(&d.problems, opts.max_input_age);
+                d.on_silence(true, opts.max_input_age);
             }
             if id.has_missed_deadline(&g_posture) {
-                d.posture_in.missed_deadline(&d.problems, opts.max_input_age);
+                d.on_silence(false, opts.max_input_age);
             }
             if id.has_event_from(&g_objects) {
                 d.on_objects(&ports.objects);
@@ -144,12 +169,10 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
                 d.on_posture(&ports.posture);
             }
         }
-        // The robot's executed goals and rejected targets (read at every wake-up; RobotState comes
-        // at its own rate; the newest message's rejections are the adapter's current ones).
-        d.on_robot(&ports.robot);
-        if fired_from(&fired, &g_tick) {
-            d.on_tick(&ports);
+        if fired_from(&fired, &g_robot) {
+            d.on_robot(&ports.robot);
         }
+        d.advance(&ports);
         let served = core.answer_status(&d, |d| &d.problems, Daemon::status);
         d.problems.count("status", served);
     }
@@ -180,7 +203,11 @@ impl Daemon {
             iteration_ms: Window::new(2000),
             iterations: 0,
             problems,
-            newest_stamp_ns: 0,
+            inputs: InputStamps::default(),
+            dirty: true,
+            next_iteration: Instant::now(),
+            next_publish: Instant::now(),
+            turns: 0,
             settled: [false; 2],
             projection_failing: false,
             stall_logged: false,
@@ -192,93 +219,48 @@ impl Daemon {
         }
     }
 
-    fn on_objects(&mut self, sub: &TopicSubscriber<ObjectPoses>) {
-        let (names, measured, newest) = (&self.names, &mut self.measured, &mut self.newest_stamp_ns);
-        let n = receive_checked(
-            sub,
-            services::OBJECT_POSES,
-            &mut self.objects_in.meter,
-            &mut self.problems,
-            |m| check_object_poses(m, names).map(|poses| Some((poses, m.header.stamp_ns))),
-            |(poses, stamp_ns)| {
-                for (o, p) in poses {
-                    measured.objects[o] = rest_on_table(&p);
-                }
-                *newest = (*newest).max(stamp_ns);
-            },
-        );
-        if n > 0 {
-            self.objects_in.silent = false;
-            self.measurement_pending = true;
-        }
-    }
-
-    fn on_posture(&mut self, sub: &TopicSubscriber<HumanPosture>) {
-        let nq = self.scn.world.subject.model.nq();
-        let mut postures = Vec::new();
-        let n = receive_checked(
-            sub,
-            services::HUMAN_POSTURE,
-            &mut self.posture_in.meter,
-            &mut self.problems,
-            |m| check_posture(m, nq).map(|q| Some((q, m.header.stamp_ns))),
-            |p| postures.push(p),
-        );
-        for (q, stamp_ns) in postures {
-            self.measured.human_q = self.project(q);
-            self.newest_stamp_ns = self.newest_stamp_ns.max(stamp_ns);
-        }
-        if n > 0 {
-            self.posture_in.silent = false;
-            self.measurement_pending = true;
-        }
-    }
-
-    fn on_robot(&mut self, sub: &TopicSubscriber<RobotState>) {
-        let mut newly_done = Vec::new();
-        let (starts, exhausted) = (&mut self.starts, &mut self.starts_exhausted);
-        let rejected_before = self.robot_in.rejected;
-        receive_checked(
-            sub,
-            services::ROBOT_STATE,
-            &mut self.robot_in,
-            &mut self.problems,
-            |m| check_robot_state(m).map(Some),
-            |(done, rejected)| {
-                newly_done.extend(done);
-                starts.set_rejected(rejected);
-                if *exhausted && !starts.exhausted() {
-                    *exhausted = false;
-                }
-            },
-        );
-        // A bad RobotState is an error of the robot adapter, not only a rejected input.
-        self.problems.errors += self.robot_in.rejected - rejected_before;
-        for id in newly_done {
-            if self.goal_ids().any(|g| g == id) && self.done.insert(id) {
-                self.problems.log(format_args!(
-                    "goal {id} executed by the robot; predicting without it from now on"
-                ));
-                self.measurement_pending = true;
-            }
-        }
-    }
-
-    /// One tick of the anytime loop: the measurements applied (once per tick: the camera and the
-    /// simulated robot together send ~50 messages a second, and each application re-evaluates both
-    /// problems), iterations, another start if the robot rejected the target, and the prediction
-    /// and goals published.
-    fn on_tick(&mut self, ports: &Ports) {
+    /// What the loop does after each wake-up: the measurements that arrived enter (both solves,
+    /// at once: the next iteration starts from them), one iteration when the CPU share allows and a
+    /// solve needs one, another start if the robot rejected the target, and the prediction and the
+    /// goals published when they changed and the rate allows.
+    fn advance(&mut self, ports: &Ports) {
         if self.measurement_pending {
             self.measurement_pending = false;
             self.apply_measurement();
+            self.dirty = true;
         }
-        self.run_iterations();
-        self.restart_if_rejected();
-        let p = self.prediction(ports.prediction.next_seq());
-        let g = self.goals(ports.goals.next_seq());
-        if let Err(e) = ports.prediction.send(&p).and_then(|_| ports.goals.send(&g)) {
-            self.problems.error("publish", e.to_string());
+        self.observe_solves();
+        if self.working() && Instant::now() >= self.next_iteration {
+            let t = Instant::now();
+            self.dirty |= self.iterate_next();
+            let spent = t.elapsed();
+            // Idle for as long again as the share leaves to others (none at a share of 1).
+            let share = self.opts.cpu_share.clamp(0.05, 1.0);
+            self.next_iteration = Instant::now() + spent.mul_f64((1.0 - share) / share);
         }
+        self.dirty |= self.restart_if_rejected();
+        // Nothing is published before both inputs have been measured: stamps of 0 would say
+        // nothing about the data's age.
+        let measured = self.inputs.objects_stamp_ns > 0 && self.inputs.posture_stamp_ns > 0;
+        if self.dirty && measured && Instant::now() >= self.next_publish {
+            self.dirty = false;
+            self.next_publish =
+                Instant::now() + Duration::from_secs_f64(1.0 / self.opts.max_rate_hz.max(0.1));
+            self.publish(ports);
+        }
+    }
+
+    /// When the loop has something to do without an event: the next iteration while a solve needs
+    /// one, the next publication while one is pending; else nothing (it waits for events).
+    fn next_due(&self) -> Option<Instant> {
+        let iterate = self.working().then_some(self.next_iteration);
+        let measured = self.inputs.objects_stamp_ns > 0 && self.inputs.posture_stamp_ns > 0;
+        let publish = (self.dirty && measured).then_some(self.next_publish);
+        iterate.into_iter().chain(publish).min()
+    }
+
+    /// Inputs acquired longer ago are refused, ns.
+    fn max_age_ns(&self) -> u64 {
+        self.opts.max_input_age.as_nanos() as u64
     }
 }

@@ -8,14 +8,32 @@ use assist_msgs::{
 };
 use assist_wire::pose_msg;
 
-use super::Daemon;
+use super::{Daemon, Ports};
 
 impl Daemon {
-    /// The prediction (sequence number `seq`) of the published solve.
-    pub(super) fn prediction(&self, seq: u64) -> Prediction {
+    /// Publishes the prediction and the goals, each written in place.
+    pub(super) fn publish(&mut self, ports: &Ports) {
+        let sent = ports
+            .prediction
+            .publish(|p| self.fill_prediction(p, ports.prediction.next_seq()))
+            .and_then(|_| {
+                ports
+                    .goals
+                    .publish(|g| self.fill_goals(g, ports.goals.next_seq()))
+            });
+        self.problems.count("publish", sent);
+    }
+
+    /// The newest measurements' stamp (the header's).
+    fn newest_stamp_ns(&self) -> u64 {
+        self.inputs.objects_stamp_ns.max(self.inputs.posture_stamp_ns)
+    }
+
+    /// The prediction (sequence number `seq`) of the published solve, written into `p` (zeroed).
+    pub(super) fn fill_prediction(&self, p: &mut Prediction, seq: u64) {
         let s = self.solver(self.published());
-        let mut p = Prediction::zeroed();
-        p.header = Header::new(seq, self.newest_stamp_ns);
+        p.header = Header::new(seq, self.newest_stamp_ns());
+        p.inputs = self.inputs;
         p.iteration = self.iterations;
         let kfs = s.problem().graph.keyframes();
         let st0 = &s.states()[0];
@@ -42,16 +60,16 @@ impl Daemon {
             }
             m.c2 = s.ergonomic_terms()[k].weighted(weights);
         }
-        p
     }
 
-    /// The intervention goals (sequence number `seq`) of the coupled solve.
-    pub(super) fn goals(&self, seq: u64) -> InterventionGoals {
+    /// The intervention goals (sequence number `seq`) of the coupled solve, written into `g`
+    /// (zeroed).
+    pub(super) fn fill_goals(&self, g: &mut InterventionGoals, seq: u64) {
         let s = &self.coupled;
         let valid = self.goals_valid();
         let gain = self.none.report().cost.ergonomic - s.report().cost.ergonomic;
-        let mut g = InterventionGoals::zeroed();
-        g.header = Header::new(seq, self.newest_stamp_ns);
+        g.header = Header::new(seq, self.newest_stamp_ns());
+        g.inputs = self.inputs;
         let ids: Vec<u64> = self.goal_ids().collect();
         for (i, (&(o, k, arm), id)) in self.scn.interventions.iter().zip(ids).take(MAX_GOALS).enumerate() {
             let done = self.done.contains(&id);
@@ -72,7 +90,6 @@ impl Daemon {
             };
             g.count += 1;
         }
-        g
     }
 }
 
@@ -91,7 +108,8 @@ impl Daemon {
         st.degraded = u32::from(
             !(self.fresh() && self.settled[published] && report.max_error_ratio <= 1.0) || rejected_for_good,
         );
-        let goals = self.goals(0);
+        let mut goals = InterventionGoals::zeroed();
+        self.fill_goals(&mut goals, 0);
         st.goals_valid = goals.goals[..goals.count as usize]
             .iter()
             .filter(|g| g.valid == 1)

@@ -1,6 +1,6 @@
 //! The daemon's solving: each measured posture projected onto the sensed keyframe's tasks, a new
-//! measurement applied to both solves, iterations within a tick's budget, and another start when
-//! the robot rejects a converged target.
+//! measurement applied to both solves, one iteration at a time of the solve that needs it, and
+//! another start when the robot rejects a converged target.
 
 use std::time::Instant;
 
@@ -35,19 +35,20 @@ impl Daemon {
 
     /// Once the coupled solve has converged to a target the robot rejected, or a restarted solve
     /// stalls before converging (its start leads nowhere feasible): the next start (or, with none
-    /// left, the goals stay not valid and the status says so).
-    pub(super) fn restart_if_rejected(&mut self) {
+    /// left, the goals stay not valid and the status says so). True if the coupled solve changed.
+    pub(super) fn restart_if_rejected(&mut self) -> bool {
         let why = match self.rejected_goal() {
             Some(id) if self.settled[0] => format!("goal {id}: the robot rejected its target"),
             _ if self.starts.restarted() && !self.settled[0] && self.coupled.report().stalled => {
                 format!("start {}: infeasible (stalled)", self.starts.current)
             }
-            _ => return,
+            _ => return false,
         };
         match self.starts.next(&self.coupled, &self.measured) {
             Ok(Some(solver)) => {
                 self.coupled = solver;
                 self.settled[0] = false;
+                self.next_iteration = Instant::now();
                 self.problems.report(format!(
                     "{why}; solving again from start {} (of 0–{}: the intervened objects turned by {:.0}°)",
                     self.starts.current,
@@ -71,6 +72,7 @@ impl Daemon {
                     .report(format!("{why}; restarting the solve failed: {e}"));
             }
         }
+        true
     }
 
     /// Every intervention has been executed by the robot: the published prediction is then the
@@ -108,10 +110,10 @@ impl Daemon {
         }
     }
 
-    /// Both inputs arrived within the allowed age.
+    /// Both inputs' newest data were acquired within the allowed age (by their stamps).
     pub(super) fn fresh(&self) -> bool {
         let max = self.opts.max_input_age;
-        let fresh = |s: &super::input_stats::InputStats| s.age().is_some_and(|a| a <= max);
+        let fresh = |s: &super::input_stats::InputStats| s.meter.data_age().is_some_and(|a| a <= max);
         fresh(&self.objects_in) && fresh(&self.posture_in)
     }
 
@@ -158,58 +160,74 @@ impl Daemon {
         }
     }
 
-    /// Runs iterations for 80 % of the budget (60 % coupled, 20 % reference).
-    pub(super) fn run_iterations(&mut self) {
-        let start = Instant::now();
-        let (coupled_until, none_until) = (self.opts.budget.mul_f64(0.6), self.opts.budget.mul_f64(0.8));
+    /// Marks the solves that have converged as settled and logs a stall of the published one
+    /// (once per stall: the row that keeps the prediction infeasible).
+    pub(super) fn observe_solves(&mut self) {
         let published = self.published();
-        for (which, until) in [(0, coupled_until), (1, none_until)] {
-            if which == 0 && published == 1 {
+        for which in 0..2 {
+            let r = self.solver(which).report();
+            if r.converged {
+                self.settled[which] = true;
+            }
+            if which != published {
                 continue;
             }
-            while self.iterate_once(which, published, || start.elapsed() >= until) {}
+            if r.stalled && !self.stall_logged {
+                self.stall_logged = true;
+                let worst = self
+                    .solver(which)
+                    .worst_row()
+                    .map(|(n, r)| format!("{n} at {r:.1}× its tolerance"))
+                    .unwrap_or_default();
+                self.problems.report(format!(
+                    "the prediction is infeasible (stalled): worst row {worst}"
+                ));
+            } else if !r.stalled {
+                self.stall_logged = false;
+            }
         }
     }
 
-    /// One iteration of solve `which` unless it converged, stalled or its time is `up`; false when
-    /// the solve should not go on in this tick.
-    fn iterate_once(&mut self, which: usize, published: usize, up: impl Fn() -> bool) -> bool {
+    /// Solve `which` needs iterations: it has neither converged nor stalled (the coupled one only
+    /// while its prediction is the published one).
+    fn needs(&self, which: usize) -> bool {
         let r = self.solver(which).report();
-        if r.converged {
-            self.settled[which] = true;
-        }
-        if which == published && r.stalled && !self.stall_logged {
-            // Once per stall: name the row that keeps the prediction infeasible.
-            self.stall_logged = true;
-            let worst = self
-                .solver(which)
-                .worst_row()
-                .map(|(n, r)| format!("{n} at {r:.1}× its tolerance"))
-                .unwrap_or_default();
-            self.problems.report(format!(
-                "the prediction is infeasible (stalled): worst row {worst}"
-            ));
-            return false;
-        }
-        if which == published && !r.stalled {
-            self.stall_logged = false;
-        }
-        if r.converged || r.stalled || up() {
-            return false;
-        }
+        !(r.converged || r.stalled) && (which == 1 || self.published() == 0)
+    }
+
+    /// Some solve needs iterations.
+    pub(super) fn working(&self) -> bool {
+        self.needs(0) || self.needs(1)
+    }
+
+    /// One iteration of a solve that needs one (of every four turns three go to the coupled solve
+    /// when both do, as the ticks shared them before); true if the solution or its convergence
+    /// changed.
+    pub(super) fn iterate_next(&mut self) -> bool {
+        let which = match (self.needs(0), self.needs(1)) {
+            (true, true) => usize::from(self.turns % 4 == 3),
+            (true, false) => 0,
+            (false, true) => 1,
+            (false, false) => return false,
+        };
+        self.turns += 1;
+        let was = self.solver(which).report();
         let t = Instant::now();
-        if let Err(e) = self.solver_mut(which).iterate() {
-            self.problems.errors += 1;
-            self.problems
-                .report(format!("solve failed: {e}; restarting from the measurement"));
-            let m = self.measured.clone();
-            let _ = self.solver_mut(which).set_measurement(&m);
-            return false;
-        }
-        if which == published {
+        let r = match self.solver_mut(which).iterate() {
+            Ok(r) => r,
+            Err(e) => {
+                self.problems.errors += 1;
+                self.problems
+                    .report(format!("solve failed: {e}; restarting from the measurement"));
+                let m = self.measured.clone();
+                let _ = self.solver_mut(which).set_measurement(&m);
+                return true;
+            }
+        };
+        if which == self.published() {
             self.iterations += 1;
             self.iteration_ms.push(t.elapsed().as_secs_f64() * 1e3);
         }
-        true
+        r.accepted || r.converged != was.converged || r.stalled != was.stalled
     }
 }

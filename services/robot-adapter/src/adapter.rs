@@ -435,8 +435,8 @@ impl<D: Driver> Adapter<D> {
     fn started_line(&self, next: &Queued, plan: &Plan) -> String {
         let heading = |p: &Pose| heading_rad(&p.rotation).to_degrees();
         format!(
-            "goal {}: {} {} with the {} arm, {:.1} s, planned in {:.1} ms; to ({:.3}, {:.3}) m, heading \
-             {:.0}° (asked {:.0}°)",
+            "goal {}: {} {} with the {} arm, {:.1} s, planned in {:.1} ms ({} candidates); to ({:.3}, \
+             {:.3}) m, heading {:.0}° (asked {:.0}°)",
             next.id,
             match plan.kind {
                 MotionKind::Push => "pushing",
@@ -446,6 +446,7 @@ impl<D: Driver> Adapter<D> {
             plan.arm.name(),
             plan.trajectory.duration_s(),
             self.plan_ms.last().unwrap_or(0.0),
+            plan.candidates,
             plan.t_table_object_final.translation.x,
             plan.t_table_object_final.translation.y,
             heading(&plan.t_table_object_final),

@@ -61,6 +61,10 @@ enum Command {
         /// Repeats (different seeds).
         #[arg(long, default_value_t = 5)]
         repeats: usize,
+        /// A recording (MCAP) whose valid goals are planned too, in the world it showed (repeat
+        /// for several).
+        #[arg(long)]
+        recording: Vec<PathBuf>,
     },
 }
 
@@ -92,14 +96,18 @@ fn main() -> Result<()> {
             out,
             goals,
             repeats,
+            recording,
         } => robot_adapter::bench::run(
             &cli.calibration,
             &scenario,
             &config,
-            &object,
             &out,
-            goals,
-            repeats,
+            &robot_adapter::bench::BenchOptions {
+                object: &object,
+                goals,
+                repeats,
+                recordings: &recording,
+            },
         ),
     }
 }

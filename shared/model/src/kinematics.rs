@@ -4,7 +4,7 @@ use nalgebra::{Point3, Rotation3, Translation3};
 
 use crate::data::Data;
 use crate::error::Result;
-use crate::model::{FrameId, JointKind, Model};
+use crate::model::{FrameId, JointId, JointKind, Model};
 use crate::spatial::{rotation_about, Pose};
 
 /// Places every joint frame for configuration `q` (rad / m), with the root at the world origin.
@@ -22,10 +22,29 @@ pub fn forward_kinematics_with_base(
 ) -> Result<()> {
     model.check_configuration(q)?;
     data.t_world_root = *t_world_root;
-    for (id, joint) in model.joints.iter().enumerate() {
+    place_joints(model, data, q, 0..model.nq());
+    Ok(())
+}
+
+/// As [`forward_kinematics_with_base`] for the subtree of joint `first` only (joints
+/// `first..subtree_end`: an arm and its fingers): for a `q` that differs from the one of the last
+/// full forward kinematics in that subtree alone. The other joints' placements, the root's and
+/// every placement above `first` must be current (`t_world_root` is the root's placement then);
+/// the subtree's placements come out exactly as a full pass computes them. Checks q's length and
+/// finiteness; never allocates.
+pub fn forward_kinematics_subtree(model: &Model, data: &mut Data, q: &[f64], first: JointId) -> Result<()> {
+    model.check_configuration(q)?;
+    place_joints(model, data, q, first..model.joints[first].subtree_end);
+    Ok(())
+}
+
+/// Places `joints` (parents before children) from their parents' placements.
+fn place_joints(model: &Model, data: &mut Data, q: &[f64], joints: std::ops::Range<JointId>) {
+    for id in joints {
+        let joint = &model.joints[id];
         let t_world_parent = match joint.parent {
             Some(p) => data.t_world_joint[p],
-            None => *t_world_root,
+            None => data.t_world_root,
         };
         let motion = match joint.kind {
             JointKind::Revolute => {
@@ -39,7 +58,6 @@ pub fn forward_kinematics_with_base(
         data.axis_world[id] = t.rotation * joint.axis;
         data.t_world_joint[id] = t;
     }
-    Ok(())
 }
 
 /// World pose of every frame from the joint placements (call after forward kinematics).

@@ -206,7 +206,7 @@ pub struct HumanPosture {
 }
 
 /// One predicted keyframe.
-#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
 #[repr(C)]
 pub struct KeyframeMsg {
     /// Keyframe name.

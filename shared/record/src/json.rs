@@ -1,12 +1,14 @@
 //! JSON of the payloads, as recorded: units in the keys (`_m`, `_ns`, `_s`), poses as position
-//! (m, table frame) and quaternion (x, y, z, w); arrays cut to their used length. ObjectPoses and
-//! HumanPosture are read back exactly (f64 values round-trip through JSON); the others are
+//! (m, table frame) and quaternion (x, y, z, w); arrays cut to their used length. ObjectPoses,
+//! HumanPosture, Prediction and InterventionGoals are read back exactly (f64 values round-trip
+//! through JSON: replay, the planning bench on recorded goals); RobotState and RobotCommand are
 //! recorded for viewers and reports only.
 
 use anyhow::{anyhow, bail, Context, Result};
 use assist_msgs::{
-    Header, HumanPosture, InputStamps, InterventionGoals, Name, ObjectPoses, Payload, PoseMsg, Prediction,
-    RobotCommand, RobotState, KINECT_JOINTS, MAX_HUMAN_JOINTS, MAX_OBJECTS,
+    Header, HumanPosture, InputStamps, InterventionGoal, InterventionGoals, Name, ObjectPoses, Payload,
+    PoseMsg, Prediction, RobotCommand, RobotState, KINECT_JOINTS, MAX_GOALS, MAX_HUMAN_JOINTS, MAX_KEYFRAMES,
+    MAX_OBJECTS,
 };
 use serde_json::{json, Value};
 
@@ -214,6 +216,111 @@ pub fn human_posture_from(v: &Value) -> Result<HumanPosture> {
     Ok(m)
 }
 
+fn f64_of(v: &Value, key: &str) -> Result<f64> {
+    v.get(key)
+        .and_then(Value::as_f64)
+        .with_context(|| format!("no number \"{key}\""))
+}
+
+fn name_of(v: &Value, key: &str) -> Result<Name> {
+    v.get(key)
+        .and_then(Value::as_str)
+        .map(Name::new)
+        .with_context(|| format!("no string \"{key}\""))
+}
+
+fn array_of<'a>(v: &'a Value, key: &str, max: usize) -> Result<&'a [Value]> {
+    let a = v
+        .get(key)
+        .and_then(Value::as_array)
+        .with_context(|| format!("no array \"{key}\""))?;
+    if a.len() > max {
+        bail!("\"{key}\" holds {} entries, at most {max}", a.len());
+    }
+    Ok(a)
+}
+
+/// Copies the numbers of array `key` of `v` into the front of `into`; their count.
+fn fill_f64s(v: &Value, key: &str, into: &mut [f64]) -> Result<usize> {
+    let x = f64s(v, key)?;
+    if x.len() > into.len() {
+        bail!("\"{key}\" holds {} numbers, at most {}", x.len(), into.len());
+    }
+    into[..x.len()].copy_from_slice(&x);
+    Ok(x.len())
+}
+
+fn inputs_of(v: &Value) -> Result<InputStamps> {
+    // Recordings of schema 4 carry no input stamps.
+    let Some(i) = v.get("inputs") else {
+        return Ok(InputStamps::default());
+    };
+    Ok(InputStamps {
+        objects_stamp_ns: u64_of(i, "objects_stamp_ns")?,
+        objects_source_seq: u64_of(i, "objects_source_seq")?,
+        posture_stamp_ns: u64_of(i, "posture_stamp_ns")?,
+        posture_source_seq: u64_of(i, "posture_source_seq")?,
+    })
+}
+
+/// Prediction from [`prediction`]'s JSON.
+pub fn prediction_from(v: &Value) -> Result<Box<Prediction>> {
+    let mut m = Box::new(Prediction::zeroed());
+    m.header = header_of(v)?;
+    m.inputs = inputs_of(v)?;
+    m.iteration = u64_of(v, "iteration")?;
+    m.max_error_ratio = f64_of(v, "max_error_ratio")?;
+    m.c2 = f64_of(v, "c2")?;
+    let kfs = array_of(v, "keyframes", MAX_KEYFRAMES)?;
+    for (k, (slot, j)) in m.keyframes.iter_mut().zip(kfs).enumerate() {
+        let what = || format!("keyframe {k}");
+        slot.name = name_of(j, "name").with_context(what)?;
+        slot.parent = u64_of(j, "parent").with_context(what)? as u32;
+        slot.branch = u64_of(j, "branch").with_context(what)? as u32;
+        let nq = fill_f64s(j, "human_q", &mut slot.human_q).with_context(what)?;
+        let rq = fill_f64s(j, "robot_q", &mut slot.robot_q).with_context(what)?;
+        let objects = array_of(j, "objects", MAX_OBJECTS).with_context(what)?;
+        for (d, o) in slot.objects.iter_mut().zip(objects) {
+            *d = pose_msg_of_json(o).with_context(what)?;
+        }
+        slot.c2 = f64_of(j, "c2").with_context(what)?;
+        if k == 0 {
+            (m.nq, m.robot_nq, m.n_objects) = (nq as u32, rq as u32, objects.len() as u32);
+        }
+    }
+    m.n_keyframes = kfs.len() as u32;
+    Ok(m)
+}
+
+/// InterventionGoals from [`intervention_goals`]'s JSON.
+pub fn intervention_goals_from(v: &Value) -> Result<InterventionGoals> {
+    let mut m = InterventionGoals::zeroed();
+    m.header = header_of(v)?;
+    m.inputs = inputs_of(v)?;
+    let goals = array_of(v, "goals", MAX_GOALS)?;
+    let flag = |g: &Value, key: &str| {
+        g.get(key)
+            .and_then(Value::as_bool)
+            .map(u32::from)
+            .with_context(|| format!("no boolean \"{key}\""))
+    };
+    for (i, (slot, g)) in m.goals.iter_mut().zip(goals).enumerate() {
+        let what = || format!("goal {i}");
+        *slot = InterventionGoal {
+            id: u64_of(g, "id").with_context(what)?,
+            object: name_of(g, "object").with_context(what)?,
+            target: pose_msg_of_json(g.get("target").context("no \"target\"").with_context(what)?)?,
+            before_keyframe: name_of(g, "before_keyframe").with_context(what)?,
+            arm: u64_of(g, "arm").with_context(what)? as u32,
+            valid: flag(g, "valid").with_context(what)?,
+            done: flag(g, "done").with_context(what)?,
+            expected_gain: f64_of(g, "expected_gain").with_context(what)?,
+        };
+    }
+    m.count = goals.len() as u32;
+    Ok(m)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -243,6 +350,47 @@ mod tests {
         assert_eq!(back.header, h.header);
         assert_eq!(back.q[..5], h.q[..5]);
         assert_eq!(back.residual_m, h.residual_m);
+
+        let mut p = Prediction::zeroed();
+        p.header = Header::new(11, 5);
+        p.inputs.posture_stamp_ns = 4;
+        (p.iteration, p.max_error_ratio, p.c2) = (9, 0.25, 6.5);
+        (p.n_keyframes, p.nq, p.robot_nq, p.n_objects) = (2, 3, 2, 1);
+        p.keyframes[1].name = Name::new("pour");
+        p.keyframes[1].parent = 0;
+        p.keyframes[0].parent = u32::MAX;
+        p.keyframes[1].human_q[..3].copy_from_slice(&[0.1, 1.0 / 3.0, -2.5]);
+        p.keyframes[1].robot_q[1] = 0.7;
+        p.keyframes[1].objects[0].position_m = [0.2, -0.1, 1e-9];
+        p.keyframes[0].c2 = 1.25;
+        let back = prediction_from(&prediction(&p)).unwrap();
+        assert_eq!((back.header, back.inputs), (p.header, p.inputs));
+        assert_eq!(
+            (back.n_keyframes, back.nq, back.robot_nq, back.n_objects),
+            (2, 3, 2, 1)
+        );
+        assert_eq!(back.keyframes[..2], p.keyframes[..2]);
+
+        let mut g = InterventionGoals::zeroed();
+        g.header = Header::new(12, 6);
+        g.count = 1;
+        g.goals[0] = InterventionGoal {
+            id: 65537,
+            object: Name::new("glass"),
+            target: o.objects[0].pose,
+            before_keyframe: Name::new("pour"),
+            arm: 1,
+            valid: 1,
+            done: 0,
+            expected_gain: 0.125,
+        };
+        let back = intervention_goals_from(&intervention_goals(&g)).unwrap();
+        assert_eq!((back.header, back.count), (g.header, 1));
+        assert_eq!(back.goals[0], g.goals[0]);
+        let mut bad = intervention_goals(&g);
+        bad["goals"][0]["valid"] = json!(1);
+        let e = format!("{:#}", intervention_goals_from(&bad).unwrap_err());
+        assert!(e.contains("goal 0") && e.contains("valid"), "{e}");
 
         let mut bad = object_poses(&o);
         bad["objects"][0]["pose"]["position_m"] = json!([1.0, "x", 2.0]);

@@ -198,7 +198,7 @@ pub fn check_configuration(
     for (part, c) in ARM_PARTS.iter().zip(&mine) {
         if table.capsule_distance_lower_bound(c) < config.clearance_table_m {
             hit(
-                format!("{part} – table"),
+                || format!("{part} – table"),
                 table.capsule_distance(c),
                 config.clearance_table_m,
             )?;
@@ -209,7 +209,7 @@ pub fn check_configuration(
         for (part, c) in ARM_PARTS.iter().zip(&mine).take(ARM_CAPSULES - HAND_PARTS) {
             if c.distance_lower_bound(&sphere) < config.clearance_objects_m {
                 hit(
-                    format!("{part} – {name}"),
+                    || format!("{part} – {name}"),
                     o.capsule_distance(c),
                     config.clearance_objects_m,
                 )?;
@@ -228,10 +228,14 @@ pub fn check_configuration(
     Ok(())
 }
 
-/// A [`Collision`] of `what` at surface distance `d` if that is below the clearance `need`, m.
-fn hit(what: String, d: f64, need: f64) -> Result<(), Collision> {
+/// A [`Collision`] of `what` at surface distance `d` if that is below the clearance `need`, m (the
+/// name is only made for a collision).
+fn hit(what: impl FnOnce() -> String, d: f64, need: f64) -> Result<(), Collision> {
     if d < need {
-        Err(Collision { what, distance_m: d })
+        Err(Collision {
+            what: what(),
+            distance_m: d,
+        })
     } else {
         Ok(())
     }
@@ -251,7 +255,7 @@ fn check_mover(
     for (name, o) in &obstacles.objects {
         if c.distance_lower_bound(&cylinder_sphere(o)) < config.clearance_objects_m {
             hit(
-                format!("{part} – {name}"),
+                || format!("{part} – {name}"),
                 o.capsule_distance(c),
                 config.clearance_objects_m,
             )?;
@@ -274,13 +278,13 @@ fn check_mover(
         .map(|h| (h, "predicted person", config.clearance_predicted_person_m));
     for ((h, who, need), s) in now.chain(later).zip(&obstacles.spheres) {
         if c.distance_lower_bound(s) < need {
-            hit(format!("{part} – {who}"), c.distance(h), need)?;
+            hit(|| format!("{part} – {who}"), c.distance(h), need)?;
         }
     }
     for (op, oc) in ARM_PARTS.iter().zip(other) {
         if c.distance_lower_bound(&oc.bounding_sphere()) < config.clearance_arms_m {
             hit(
-                format!("{part} – other arm's {op}"),
+                || format!("{part} – other arm's {op}"),
                 c.distance(oc),
                 config.clearance_arms_m,
             )?;

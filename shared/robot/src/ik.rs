@@ -2,7 +2,9 @@
 //! joints clamped to their limits, and the redundancy used to stay near a preferred posture
 //! (null-space gradient). Fixed-size matrices only: no allocation per iteration.
 
-use assist_model::{forward_kinematics_with_base, frame_jacobian, frame_placement, Data, Pose};
+use assist_model::{
+    forward_kinematics_subtree, forward_kinematics_with_base, frame_jacobian, frame_placement, Data, Pose,
+};
 use nalgebra::{Matrix6, Matrix6xX, SMatrix, SVector, Vector3, Vector6};
 
 use crate::arm::{Arm, ArmJoints, Robot};
@@ -89,7 +91,13 @@ pub fn solve_ik(
         angle_error_rad: f64::INFINITY,
     };
     for it in 0..=options.max_iterations {
-        if forward_kinematics_with_base(&robot.model, &mut ws.data, &robot.t_table_robot, q).is_err() {
+        // Only the arm's joints change after the first pass: its subtree is placed again.
+        let placed = if it == 0 {
+            forward_kinematics_with_base(&robot.model, &mut ws.data, &robot.t_table_robot, q)
+        } else {
+            forward_kinematics_subtree(&robot.model, &mut ws.data, q, a.joints[0])
+        };
+        if placed.is_err() {
             return result;
         }
         let t = frame_placement(&robot.model, &ws.data, a.tcp);

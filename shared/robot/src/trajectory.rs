@@ -149,23 +149,33 @@ impl Trajectory {
     /// Uniform samples (time, positions, velocities) from 0 to the end inclusive, at most `max`
     /// of them and at least `min_dt_s` apart.
     pub fn samples(&self, max: usize, min_dt_s: f64) -> Vec<(f64, Axes, Axes)> {
-        let total = self.duration_s();
-        let n = if total <= 0.0 {
-            1
-        } else {
-            ((total / min_dt_s).ceil() as usize + 1).clamp(2, max.max(2))
-        };
+        let n = self.sample_count(max, min_dt_s);
         (0..n)
             .map(|i| {
-                let t = if n == 1 {
-                    0.0
-                } else {
-                    total * i as f64 / (n - 1) as f64
-                };
+                let t = self.sample_time(i, n);
                 let (p, v) = self.sample(t);
                 (t, p, v)
             })
             .collect()
+    }
+
+    /// How many samples [`Self::samples`] takes with `max` and `min_dt_s`.
+    pub fn sample_count(&self, max: usize, min_dt_s: f64) -> usize {
+        let total = self.duration_s();
+        if total <= 0.0 {
+            1
+        } else {
+            ((total / min_dt_s).ceil() as usize + 1).clamp(2, max.max(2))
+        }
+    }
+
+    /// The time of sample `i` of `n` uniform samples from 0 to the end inclusive, s.
+    pub fn sample_time(&self, i: usize, n: usize) -> f64 {
+        if n == 1 {
+            0.0
+        } else {
+            self.duration_s() * i as f64 / (n - 1) as f64
+        }
     }
 }
 

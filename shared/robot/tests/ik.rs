@@ -5,7 +5,7 @@ mod common;
 
 use assist_model::{forward_kinematics_with_base, frame_placement, Data};
 use assist_robot::ik::{solve_ik, IkData, IkOptions};
-use assist_robot::Arm;
+use assist_robot::{Arm, Planner};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -59,4 +59,65 @@ fn random_reachable_poses_are_solved_within_limits() {
         solved * 100 >= n * 90,
         "only {solved}/{n} random reachable poses solved"
     );
+}
+
+/// The planner's IK precheck rests on two facts of the arm's geometry, checked here over random
+/// configurations across the full joint ranges: joint 6's origin (the wrist centre) is
+/// `WRIST_TO_TCP_M` behind the TCP along its approach axis, and it never gets farther from joint
+/// 2's origin (the shoulder, fixed in the table frame) than `Planner::wrist_reach_m`; the bound is
+/// tight (an outstretched arm comes within 1 mm of it).
+#[test]
+fn the_wrist_centre_stays_within_its_reach_of_the_shoulder() {
+    let (_, planner, _) = common::linear_pour();
+    let robot = &planner.robot;
+    let mut data = Data::new(&robot.model);
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for arm in Arm::BOTH {
+        let a = robot.arm(arm);
+        let reach = planner.wrist_reach_m(arm);
+        assert!(
+            (reach - 0.82).abs() < 1e-9,
+            "{} arm: wrist reach {reach} m",
+            arm.name()
+        );
+        let mut farthest = 0.0f64;
+        for i in 0..2000 {
+            let mut q = robot.home_q.clone();
+            for (k, &j) in a.joints.iter().enumerate() {
+                q[j] = rng.random_range(a.limits.lower[k]..a.limits.upper[k]);
+            }
+            if i == 0 {
+                // Outstretched: every joint at 0 but joint 1.
+                for &j in &a.joints[1..] {
+                    q[j] = 0.0;
+                }
+            }
+            forward_kinematics_with_base(&robot.model, &mut data, &robot.t_table_robot, &q).unwrap();
+            let tcp = frame_placement(&robot.model, &data, a.tcp);
+            let wrist = data.t_world_joint[a.joints[5]].translation.vector;
+            let shoulder = data.t_world_joint[a.joints[1]].translation.vector;
+            let from_tcp = Planner::wrist_centre(&tcp).coords;
+            assert!(
+                (from_tcp - wrist).norm() < 1e-9,
+                "{} arm: wrist centre from the TCP {from_tcp:?}, joint 6 at {wrist:?}",
+                arm.name()
+            );
+            assert!(
+                (shoulder - planner.shoulder(arm).coords).norm() < 1e-9,
+                "the shoulder moved"
+            );
+            let d = (wrist - shoulder).norm();
+            assert!(
+                d <= reach + 1e-9,
+                "{} arm: wrist {d} m from the shoulder, reach {reach} m",
+                arm.name()
+            );
+            farthest = farthest.max(d);
+        }
+        assert!(
+            farthest > reach - 1e-3,
+            "{} arm: farthest wrist {farthest} m",
+            arm.name()
+        );
+    }
 }

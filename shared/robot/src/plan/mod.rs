@@ -28,7 +28,7 @@ use candidate::{Candidate, Failures};
 pub const REACH_M: f64 = 1.076;
 
 /// Distance from the wrist centre (joint 6) to the TCP along the approach axis, m (0.126 + 0.13).
-const WRIST_TO_TCP_M: f64 = 0.256;
+pub const WRIST_TO_TCP_M: f64 = 0.256;
 
 /// What the robot must do.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -127,6 +127,9 @@ pub struct Planner {
     /// IK options.
     pub ik: IkOptions,
     shoulders: [Point3<f64>; 2],
+    /// Per arm, the farthest its wrist centre (joint 6) can be from its shoulder (joint 2), m: the
+    /// sum of the joint offsets between them (triangle inequality; 0.82 m for the iiwa 14).
+    wrist_reach_m: [f64; 2],
     bases: [Pose; 2],
 }
 
@@ -136,6 +139,13 @@ pub struct PlannerData {
     ik: IkData,
     check: Data,
     q: Vec<f64>,
+    /// Where in its motion (fraction of the duration) the last candidate of this plan collided:
+    /// the next candidate's check starts there (candidates of one goal tend to collide at the
+    /// same phase, with the same obstacle). It orders the checks only; every sample is checked.
+    collision_hint: Option<f64>,
+    /// The arm whose subtree alone `check` updates: `check` holds the rest of the robot as this
+    /// plan's scene has it (`None`: not yet, the next placement is a full pass).
+    check_arm: Option<Arm>,
 }
 
 impl PlannerData {
@@ -145,6 +155,8 @@ impl PlannerData {
             ik: IkData::new(&planner.robot),
             check: Data::new(&planner.robot.model),
             q: planner.robot.home_q.clone(),
+            collision_hint: None,
+            check_arm: None,
         }
     }
 }
@@ -176,6 +188,12 @@ impl Planner {
         let shoulders =
             Arm::BOTH.map(|a| Point3::from(data.t_world_joint[robot.arm(a).joints[1]].translation.vector));
         let bases = Arm::BOTH.map(|a| frame_placement(&robot.model, &data, robot.arm(a).base));
+        let wrist_reach_m = Arm::BOTH.map(|a| {
+            robot.arm(a).joints[2..6]
+                .iter()
+                .map(|&j| robot.model.joints[j].t_parent_joint.translation.vector.norm())
+                .sum()
+        });
         Self {
             robot,
             config,
@@ -183,6 +201,7 @@ impl Planner {
             table,
             ik: IkOptions::default(),
             shoulders,
+            wrist_reach_m,
             bases,
         }
     }
@@ -190,6 +209,17 @@ impl Planner {
     /// Position of the shoulder (joint 2) of `arm`, table frame, m.
     pub fn shoulder(&self, arm: Arm) -> Point3<f64> {
         self.shoulders[arm.index()]
+    }
+
+    /// The farthest the wrist centre (joint 6) of `arm` can be from its shoulder, m.
+    pub fn wrist_reach_m(&self, arm: Arm) -> f64 {
+        self.wrist_reach_m[arm.index()]
+    }
+
+    /// The wrist centre (joint 6) of a TCP at `t_table_tcp`, table frame, m: [`WRIST_TO_TCP_M`]
+    /// behind the TCP along its approach axis.
+    pub fn wrist_centre(t_table_tcp: &Pose) -> Point3<f64> {
+        Point3::from(t_table_tcp.translation.vector - t_table_tcp.rotation * Vector3::z() * WRIST_TO_TCP_M)
     }
 
     /// Orientation error of `pose` against `target` for `shape`, rad: the full angle, or for a
@@ -249,6 +279,10 @@ impl Planner {
             .get(goal.object)
             .ok_or(Rejection::UnknownObject(goal.object))?;
         self.check_target(shape, &goal.target)?;
+        // The order of the checks depends on this plan's candidates only; the robot's other joints
+        // are this scene's.
+        ws.collision_hint = None;
+        ws.check_arm = None;
         let t = tilt(&current, &Pose::identity());
         if t > self.config.goal_angle_tolerance_rad() {
             return Err(Rejection::NotUpright(format!(

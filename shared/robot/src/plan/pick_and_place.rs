@@ -65,6 +65,9 @@ impl Planner {
             "the pre-grasp",
         )?;
         let mut last = String::new();
+        let targets = self.place_targets(c, &t_tcp_object);
+        // The place and the retreat do not depend on the carry height: solved once per target.
+        let mut ends: Vec<PlaceEnds> = vec![PlaceEnds::default(); targets.len()];
         // Carry low first; over the other objects (transit height) if that collides.
         for &height in &cfg.carry_heights_m {
             let up = Vector3::z() * height;
@@ -81,8 +84,8 @@ impl Planner {
                 pick,
                 lift,
             };
-            for target in self.place_targets(c, &t_tcp_object) {
-                match self.place(ws, c, &grasped, &target, up) {
+            for (target, ends) in targets.iter().zip(&mut ends) {
+                match self.place(ws, c, &grasped, target, up, ends) {
                     Ok(plan) => return Ok(plan),
                     Err(e) => last = e,
                 }
@@ -92,7 +95,8 @@ impl Planner {
     }
 
     /// The whole motion with the object placed at `target` (`up`: the carry height above the
-    /// place), checked.
+    /// place), checked; `ends` holds the IK of the place and the retreat once solved (the same for
+    /// every carry height).
     fn place(
         &self,
         ws: &mut PlannerData,
@@ -100,13 +104,20 @@ impl Planner {
         g: &Grasped,
         target: &Pose,
         up: Vector3<f64>,
+        ends: &mut PlaceEnds,
     ) -> Result<Plan, String> {
         let cfg = &self.config;
         let t_place = target * g.t_tcp_object.inverse();
-        let place = self.reach(ws, c, &t_place, Some(&g.pick), "the place")?;
+        let place = ends
+            .place
+            .get_or_insert_with(|| self.reach(ws, c, &t_place, Some(&g.pick), "the place"))
+            .clone()?;
         let above = self.reach(ws, c, &shifted(&t_place, up), Some(&place), "above the place")?;
         let back = -(t_place.rotation * Vector3::z()) * cfg.pre_grasp_m;
-        let retreat = self.reach(ws, c, &shifted(&t_place, back), Some(&place), "the retreat")?;
+        let retreat = ends
+            .retreat
+            .get_or_insert_with(|| self.reach(ws, c, &shifted(&t_place, back), Some(&place), "the retreat"))
+            .clone()?;
         let lim = &self.robot.arm(c.arm).limits;
         let open = lim.upper[7];
         let closed = (c.shape.radius_m - 0.003).clamp(lim.lower[7], open);
@@ -155,4 +166,12 @@ struct Grasped {
     pre: Axes,
     pick: Axes,
     lift: Axes,
+}
+
+/// The IK of a place target's place and retreat, once solved (seeded from the grasp and the place:
+/// the same at every carry height).
+#[derive(Clone, Default)]
+struct PlaceEnds {
+    place: Option<Result<Axes, String>>,
+    retreat: Option<Result<Axes, String>>,
 }

@@ -1,5 +1,8 @@
 //! `robot-adapter bench`: plan time per goal on random reachable goals of the scenario's first
-//! intervened object, and the IK time per solve in the same run (its unit of work).
+//! intervened object, and the IK time per solve in the same run (its unit of work); beside them
+//! the goals the system really sends ([`recorded`]).
+
+pub mod recorded;
 
 use std::path::Path;
 use std::time::Instant;
@@ -44,6 +47,12 @@ struct Report {
     /// The checks of each planned motion itself (its duration over the check step), median.
     collision_checks_per_motion_median: f64,
     target_ms: f64,
+    /// The real goals (`--recording`): every distinct valid goal of each recording, planned.
+    recorded_goals: Vec<recorded::RecordedGoal>,
+    /// Plan time of the recorded goals, median / p95 / max, ms (NaN without recordings).
+    recorded_plan_ms_median: f64,
+    recorded_plan_ms_p95: f64,
+    recorded_plan_ms_max: f64,
 }
 
 /// The planning part of the run: times per goal (ms) and what the planned goals leave for the IK
@@ -73,16 +82,30 @@ struct Planned {
     configurations: Vec<(Arm, Axes)>,
 }
 
+/// What `robot-adapter bench` plans.
+pub struct BenchOptions<'a> {
+    /// The object of the random goals.
+    pub object: &'a str,
+    /// Random goals per repeat.
+    pub goals: usize,
+    /// Repeats (different seeds).
+    pub repeats: usize,
+    /// Recordings whose goals are planned beside the random ones.
+    pub recordings: &'a [std::path::PathBuf],
+}
+
+/// Distinct goals planned per recording, at most.
+const MAX_RECORDED_GOALS: usize = 50;
+
 /// Runs the bench and writes the reports.
 pub fn run(
     calibration: &Path,
     scenario: &Path,
     config: &Path,
-    object_name: &str,
     out: &Path,
-    n: usize,
-    repeats: usize,
+    opts: &BenchOptions,
 ) -> Result<()> {
+    let (object_name, n, repeats) = (opts.object, opts.goals, opts.repeats);
     let world = World::load(scenario, calibration)?;
     let planner = Planner::from_world(&world, PlannerConfig::from_file(config)?)?;
     let object = world
@@ -104,6 +127,11 @@ pub fn run(
     let ik_us = time_ik(&planner, object, &ik_targets);
     let check_us = time_collision_checks(&world, &planner, object, &person, &configurations);
     let checks_per_motion: Vec<f64> = motion_s.iter().map(|s| s / planner.config.check_step_s).collect();
+    let mut recorded_goals = Vec::new();
+    for r in opts.recordings {
+        recorded_goals.extend(recorded::plan_recorded(&world, &planner, r, MAX_RECORDED_GOALS)?);
+    }
+    let recorded_ms: Vec<f64> = recorded_goals.iter().map(|g| g.plan_ms).collect();
     let report = Report {
         scenario: scenario
             .file_stem()
@@ -127,6 +155,10 @@ pub fn run(
         collision_check_us_median: quantile_of(&check_us, 0.5),
         collision_checks_per_motion_median: quantile_of(&checks_per_motion, 0.5),
         target_ms: 20.0,
+        recorded_plan_ms_median: quantile_of(&recorded_ms, 0.5),
+        recorded_plan_ms_p95: quantile_of(&recorded_ms, 0.95),
+        recorded_plan_ms_max: quantile_of(&recorded_ms, 1.0),
+        recorded_goals,
     };
     std::fs::create_dir_all(out)?;
     std::fs::write(

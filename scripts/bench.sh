@@ -41,11 +41,20 @@ target/release/assistctl down > /dev/null 2>&1 || true
 trap 'target/release/assistctl down; rm -rf "$tmp"' EXIT
 for run in 1 2 3; do
   target/release/assistctl up
+  # CPU per daemon while the set runs (from /proc, 20 s of the 25 s recorded).
+  (sleep 3; python3 scripts/cpu_bench.py busy --assistctl target/release/assistctl --seconds 20 \
+      --out "$tmp/busy$run.json") &
+  busy=$!
   target/release/assistctl record --out "$tmp/live$run.mcap" --seconds 25
+  wait "$busy"
   target/release/assistctl down
   dir=docs/bench/live
   [ "$run" = 1 ] || dir="$tmp/live$run"
   target/release/tcc-solver --calibration calibration live-report --mcap "$tmp/live$run.mcap" --out "$dir" > /dev/null
   cp "$dir/report.json" "docs/bench/live/runs/run$run.json"
 done
+echo "bench: CPU of each daemon idle (alone, nothing to do) and busy (the live runs)"
+python3 scripts/cpu_bench.py idle --bin target/release --calibration calibration --seconds 10 --out "$tmp/idle.json"
+python3 scripts/cpu_bench.py table --idle "$tmp/idle.json" --busy "$tmp"/busy?.json \
+    --out-json docs/bench/live/cpu.json --out-md docs/bench/live/cpu.md
 python3 scripts/performance.py

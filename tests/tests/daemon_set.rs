@@ -176,6 +176,7 @@ fn first_goal_executed(probe: &mut Probe, started: &[u32]) -> Vector3<f64> {
         solver.iteration_ms_p99
     );
     assert!(camera_hz >= 20.0, "camera ObjectPoses at {camera_hz:.1} Hz");
+    // The newest fit of the 30 Hz recording goes out at the 5 Hz rate limit.
     assert!(
         (posture_hz - 5.0).abs() < 0.5,
         "HumanPosture at {posture_hz:.2} Hz"

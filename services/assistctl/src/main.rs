@@ -102,6 +102,8 @@ struct DaemonReport {
     pid: Option<i64>,
     answered: bool,
     uptime_s: Option<f64>,
+    /// CPU time the daemon used since its start, s.
+    cpu_s: Option<f64>,
     degraded: Option<bool>,
     inputs: Vec<InputReport>,
     iterations: Option<u64>,
@@ -128,6 +130,7 @@ struct MarkerReport {
     latency_ms_p99: f64,
     detect_ms_p50: f64,
     objects_seen: u32,
+    full_frames: u64,
 }
 
 #[derive(Serialize)]
@@ -150,6 +153,7 @@ fn robot_report(r: &assist_msgs::RobotAdapterStatus) -> RobotReport {
             robot_mode::IDLE => "idle",
             robot_mode::EXECUTING => "executing",
             robot_mode::HALTED => "HALTED (e-stop)",
+            robot_mode::PLANNING => "planning",
             _ => "fault",
         },
         active_goal: r.active_goal,
@@ -186,6 +190,7 @@ fn report(daemon: &str, nodes: &[assist_ipc::NodeInfo], status: Option<DaemonSta
         pid: alive.map(|n| n.pid),
         answered: s.is_some(),
         uptime_s: s.map(|s| s.uptime_s),
+        cpu_s: s.map(|s| s.cpu_s),
         degraded: s.map(|s| s.degraded != 0),
         inputs: s
             .map(|s| {
@@ -239,6 +244,7 @@ fn report(daemon: &str, nodes: &[assist_ipc::NodeInfo], status: Option<DaemonSta
                 latency_ms_p99: m.latency_ms_p99,
                 detect_ms_p50: m.detect_ms_p50,
                 objects_seen: m.objects_seen,
+                full_frames: m.full_frames,
             }
         }),
     }
@@ -271,8 +277,10 @@ fn print_daemon(r: &DaemonReport) {
         return;
     }
     println!(
-        "    uptime {:.1} s, {}, errors {}",
+        "    uptime {:.1} s, CPU {:.2} s ({:.1} % of a core), {}, errors {}",
         r.uptime_s.unwrap_or(0.0),
+        r.cpu_s.unwrap_or(0.0),
+        100.0 * r.cpu_s.unwrap_or(0.0) / r.uptime_s.unwrap_or(0.0).max(1e-9),
         if r.degraded == Some(true) {
             "DEGRADED"
         } else {
@@ -298,8 +306,8 @@ fn print_daemon(r: &DaemonReport) {
     }
     if let Some(m) = &r.marker {
         println!(
-            "    markers: {} frames ({} failed), {} objects in the newest, unknown tags {}, detection p50 {:.1} ms, frame→message p50 {:.1} ms p99 {:.1} ms",
-            m.frames, m.frames_failed, m.objects_seen, m.unknown_tags, m.detect_ms_p50, m.latency_ms_p50, m.latency_ms_p99
+            "    markers: {} frames ({} failed, {} searched whole), {} objects in the newest, unknown tags {}, detection p50 {:.1} ms, frame→message p50 {:.1} ms p99 {:.1} ms",
+            m.frames, m.frames_failed, m.full_frames, m.objects_seen, m.unknown_tags, m.detect_ms_p50, m.latency_ms_p50, m.latency_ms_p99
         );
     }
     if let Some(e) = &r.last_error {

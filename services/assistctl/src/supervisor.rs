@@ -10,6 +10,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context, Result};
+use assist_ipc::{wait_for_exits, ExitFd};
 use serde::Deserialize;
 
 /// One daemon of the set.
@@ -188,12 +189,30 @@ impl Slot {
     }
 }
 
+/// Blocks until a running daemon of `slots` exits (its pidfd fires) or the next start is due;
+/// `false` once SIGTERM/SIGINT asked the supervisor to stop. The pidfds are opened anew per wait
+/// (the daemons come and go); the supervisor wakes only at those events.
+fn wait_for_exit_or_start(slots: &[Slot]) -> Result<bool> {
+    let exits = slots
+        .iter()
+        .filter_map(|s| s.child.as_ref())
+        .map(|c| ExitFd::of(c.id()))
+        .collect::<assist_ipc::Result<Vec<_>>>()?;
+    let next_start = slots
+        .iter()
+        .filter(|s| s.child.is_none())
+        .map(|s| s.start_at)
+        .min();
+    let timeout = next_start.map_or(Duration::MAX, |t| t.saturating_duration_since(Instant::now()));
+    Ok(wait_for_exits(&exits, timeout)?)
+}
+
 /// Runs the set until SIGTERM/SIGINT: binaries from `bin_dir`, iceoryx2 domain from the
 /// environment (inherited by the daemons).
 pub fn supervise(config: &DaemonSetConfig, bin_dir: &Path) -> Result<()> {
     start_session(config)?;
     let domain = assist_ipc::Domain::from_env()?;
-    // The node only serves to receive SIGTERM/SIGINT through iceoryx2's signal handling.
+    // The node only marks the supervisor in the domain; SIGTERM/SIGINT end its WaitSet.
     let node = domain.node(&format!("assist-supervisor-{}", std::process::id()))?;
     let delay = Duration::from_secs_f64(config.restart_delay_s);
     let mut slots: Vec<Slot> = config
@@ -211,7 +230,7 @@ pub fn supervise(config: &DaemonSetConfig, bin_dir: &Path) -> Result<()> {
         slots.len(),
         config.log_dir.display()
     ));
-    while node.wait(Duration::from_millis(100)).is_ok() {
+    while wait_for_exit_or_start(&slots)? {
         for s in &mut slots {
             s.tend(&domain, bin_dir, &config.log_dir, delay);
         }

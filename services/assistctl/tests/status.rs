@@ -4,7 +4,7 @@ use std::process::Command;
 use std::time::Duration;
 
 use assist_ipc::{Domain, StatusServer, PREFIX_ENV, ROOT_ENV};
-use assist_msgs::{DaemonStatus, Name, Payload};
+use assist_msgs::Name;
 
 #[test]
 fn status_reports_a_live_daemon_and_the_absent_ones() {
@@ -20,15 +20,13 @@ fn status_reports_a_live_daemon_and_the_absent_ones() {
         ready_tx.send(()).unwrap();
         while stop_rx.try_recv().is_err() {
             server
-                .serve(|rid| {
-                    let mut s = DaemonStatus::zeroed();
+                .serve(|rid, s| {
                     s.request_id = rid;
                     s.daemon = Name::new("tcc-solver");
                     s.iterations = 7;
                     s.n_inputs = 1;
                     s.inputs[0].topic = Name::new("assist/object_poses");
                     s.inputs[0].rejected = 2;
-                    s
                 })
                 .unwrap();
             std::thread::sleep(Duration::from_millis(2));

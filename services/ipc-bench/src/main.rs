@@ -147,12 +147,33 @@ struct Summary {
     unix_socket: Quantiles,
     /// Unix socket p50 over iceoryx2 p50 (medians over the runs).
     unix_socket_over_iceoryx2_p50: f64,
+    /// Issue 20's targets: p99 ≤ [`P99_TARGET_US`]; iceoryx2's p50 at most the socket's for the
+    /// large payloads, at most 1.5× the socket's for the small ones.
+    p99_target_met: bool,
+    socket_target_met: bool,
+}
+
+/// Issue 20's one-way p99 target, µs.
+const P99_TARGET_US: f64 = 60.0;
+/// The payloads for which iceoryx2 must be at least as fast as the socket (the rest: within 1.5×).
+const LARGE: [&str; 3] = ["Prediction", "RobotCommand", "RobotState"];
+
+/// The largest iceoryx2 p50 over the socket's p50 that meets the target for payload `kind`.
+fn socket_ratio_bound(kind: &str) -> f64 {
+    if LARGE.contains(&kind) {
+        1.0
+    } else {
+        1.5
+    }
 }
 
 impl Summary {
     fn of(runs: &[Latency], uds_runs: &[Latency]) -> Self {
         let (iceoryx2, unix_socket) = (Quantiles::of(runs), Quantiles::of(uds_runs));
+        let kind = runs[0].message.as_str();
         Self {
+            p99_target_met: iceoryx2.p99_us <= P99_TARGET_US,
+            socket_target_met: iceoryx2.p50_us <= socket_ratio_bound(kind) * unix_socket.p50_us,
             message: runs[0].message.clone(),
             payload_bytes: runs[0].payload_bytes,
             runs: runs.len(),
@@ -220,12 +241,12 @@ fn publish<T: Payload>(kind: &str, count: usize, rate_hz: f64) -> Result<Latency
     let node = domain.node(&format!("ipc-bench-pub-{}", std::process::id()))?;
     let publisher = TopicPublisher::<T>::new(&node, &topic(kind))?;
     let period = Duration::from_secs_f64(1.0 / rate_hz);
-    let mut m = T::zeroed();
     std::thread::sleep(Duration::from_millis(50));
     for _ in 0..count {
         let seq = publisher.next_seq();
-        *m.header_mut() = Header::new(seq, now_ns());
-        publisher.send(&m)?;
+        // Stamped before the loan: the latency includes loaning and writing the sample in place.
+        let sent_ns = now_ns();
+        publisher.publish(|m| *m.header_mut() = Header::new(seq, sent_ns))?;
         std::thread::sleep(period);
     }
     child.finish()
@@ -309,15 +330,19 @@ fn measure(count: usize, rate_hz: f64, runs: usize) -> Result<Vec<Summary>> {
 /// `rate_hz`, Hz.
 fn markdown(results: &[Summary], count: usize, rate_hz: f64, runs: usize) -> String {
     let mut md = format!(
-        "# IPC latency\n\nWritten by `ipc-bench run` (`scripts/bench.sh`): one-way latency from `send` + `notify` in one \
-         process to the sample in the hands of a subscriber blocked in a WaitSet in another, iceoryx2 0.10, \
+        "# IPC latency\n\nWritten by `ipc-bench run` (`scripts/bench.sh`): one-way latency from a stamp taken before the \
+         loan, the sample written in place (`TopicPublisher::publish`) and the event notified, in one process, to the \
+         sample in the hands of a subscriber blocked in a WaitSet in another (`TopicSubscriber::drain`: queued samples \
+         first, then the notification consumed), iceoryx2 0.10, \
          {count} messages per type at {rate_hz} Hz (the subscriber wakes from idle every time), this 2-core VM; \
          {runs} runs over all types, interleaved: each quantile is the median (min–max) over the runs. The peer, \
          in the same runs: the same payload bytes written to a Unix stream socket, the subscriber blocked in \
-         `read` (a copy into and out of the kernel).\n\n\
+         `read` (a copy into and out of the kernel). Targets (issue 20): p99 ≤ {P99_TARGET_US} µs; iceoryx2's p50 at \
+         most the socket's for Prediction, RobotCommand and RobotState, at most 1.5× it for the others.\n\n\
          | message | payload bytes | iceoryx2 p50 µs | iceoryx2 p99 µs | iceoryx2 max µs | received | Unix socket p50 µs \
-         | Unix socket p99 µs | socket p50 / iceoryx2 p50 |\n|---|---|---|---|---|---|---|---|---|\n"
+         | Unix socket p99 µs | socket p50 / iceoryx2 p50 | p99 target | socket target |\n|---|---|---|---|---|---|---|---|---|---|---|\n"
     );
+    let met = |m: bool| if m { "met" } else { "not met" };
     let q = |x: &Quantiles| {
         format!(
             "{:.1} ({:.1}–{:.1}) | {:.1} ({:.1}–{:.1})",
@@ -326,7 +351,7 @@ fn markdown(results: &[Summary], count: usize, rate_hz: f64, runs: usize) -> Str
     };
     for r in results {
         md += &format!(
-            "| {} | {} | {} | {:.1} | {}/{} | {} | {:.2}× |\n",
+            "| {} | {} | {} | {:.1} | {}/{} | {} | {:.2}× | {} | {} |\n",
             r.message,
             r.payload_bytes,
             q(&r.iceoryx2),
@@ -334,7 +359,9 @@ fn markdown(results: &[Summary], count: usize, rate_hz: f64, runs: usize) -> Str
             r.iceoryx2.received,
             count * runs,
             q(&r.unix_socket),
-            r.unix_socket_over_iceoryx2_p50
+            r.unix_socket_over_iceoryx2_p50,
+            met(r.p99_target_met),
+            met(r.socket_target_met)
         );
     }
     md

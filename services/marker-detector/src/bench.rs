@@ -1,5 +1,6 @@
 //! `marker-detector bench`: detection time per rendered 1280×720 frame of the pour scene with 1 and
-//! 2 threads (median over repeated runs, with spread), the pipeline time, and the daemon's
+//! 2 threads (median over repeated runs, with spread), tracking detection beside it, the pipeline
+//! time, and the daemon's
 //! frame-to-message latency (the daemon run as a process on a rendered recording).
 
 use std::path::Path;
@@ -8,11 +9,12 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use assist_msgs::DaemonStatus;
-use assist_perception::apriltag::{Detector, DetectorOptions};
+use assist_perception::apriltag::{Detection, Detector, DetectorOptions};
 use assist_perception::camera::{GrayImage, Intrinsics};
 use assist_perception::pipeline::Pipeline;
 use assist_perception::recording::{read_pose_toml, ImageSequence};
 use assist_perception::tags::TagMap;
+use assist_perception::tracking::{Tracker, TrackingOptions};
 use assist_stats::quantile_of;
 use serde::Serialize;
 
@@ -26,6 +28,9 @@ struct Report {
     detect_ms_2_threads: Stats,
     two_thread_speedup: f64,
     pipeline_ms_1_thread: Stats,
+    /// Tracking detection (`assist_perception::tracking`, default options, 1 thread) on the same
+    /// frames, 3 passes each from a fresh tracker.
+    tracking: TrackingReport,
     daemon_latency_ms_p50: f64,
     daemon_latency_ms_p99: f64,
     daemon_frames: u64,
@@ -43,6 +48,19 @@ struct Peer {
     detect_ms_2_threads: Stats,
     ours_over_pupil_1_thread: f64,
     ours_over_pupil_2_threads: f64,
+}
+
+/// Tracking against full-frame detection on the same frames.
+#[derive(Serialize)]
+struct TrackingReport {
+    detect_ms: Stats,
+    /// Median full-frame detection (1 thread) over median tracking detection.
+    speedup_over_full_frame: f64,
+    /// Frames searched whole, of all frames of the 3 passes.
+    full_frame_searches: usize,
+    frames: usize,
+    /// Frames where tracking found exactly the tags of the full-frame search.
+    same_tags_frames: usize,
 }
 
 #[derive(Serialize, serde::Deserialize)]
@@ -106,6 +124,7 @@ pub fn run(calibration: &Path, out: &Path, images: Option<&Path>, pupil_json: Op
     let (one, tags) = time_detection(&frames, 1);
     let (two, _) = time_detection(&frames, 2);
     let pipe = time_pipeline(calibration, &frames)?;
+    let tracking = time_tracking(&frames);
     let st = daemon_status(&exe, &cal, &dir)?;
     if images.is_none() {
         let _ = std::fs::remove_dir_all(&rendered);
@@ -126,6 +145,13 @@ pub fn run(calibration: &Path, out: &Path, images: Option<&Path>, pupil_json: Op
         detect_ms_1_thread: stats(one),
         detect_ms_2_threads: stats(two),
         pipeline_ms_1_thread: stats(pipe),
+        tracking: TrackingReport {
+            speedup_over_full_frame: one_median / stats(tracking.0.clone()).median,
+            detect_ms: stats(tracking.0),
+            full_frame_searches: tracking.1,
+            frames: 3 * frames.len(),
+            same_tags_frames: tracking.2,
+        },
         daemon_latency_ms_p50: st.marker.latency_ms_p50,
         daemon_latency_ms_p99: st.marker.latency_ms_p99,
         daemon_frames: st.marker.frames,
@@ -180,6 +206,32 @@ fn time_detection(frames: &[GrayImage], threads: i32) -> (Vec<f64>, f64) {
         }
     }
     (ms, tags as f64 / (3 * frames.len()) as f64)
+}
+
+/// Tracking detection time of each frame over 3 passes (a fresh tracker each, 1 thread), ms; the
+/// full-frame searches it made; the frames where it found the ids a full-frame search finds.
+fn time_tracking(frames: &[GrayImage]) -> (Vec<f64>, usize, usize) {
+    let options = DetectorOptions::default();
+    let (mut d, mut full) = (Detector::new(&options), Detector::new(&options));
+    let truth: Vec<Vec<i32>> = frames.iter().map(|f| sorted_ids(&full.detect_image(f))).collect();
+    let (mut ms, mut full_searches, mut same) = (Vec::new(), 0, 0);
+    for _ in 0..3 {
+        let mut tracker = Tracker::new(TrackingOptions::default());
+        for (f, ids) in frames.iter().zip(&truth) {
+            let t0 = Instant::now();
+            let got = tracker.detect(&mut d, f);
+            ms.push(t0.elapsed().as_secs_f64() * 1e3);
+            full_searches += usize::from(got.full_frame);
+            same += usize::from(sorted_ids(&got.detections) == *ids);
+        }
+    }
+    (ms, full_searches, same)
+}
+
+fn sorted_ids(d: &[Detection]) -> Vec<i32> {
+    let mut ids: Vec<i32> = d.iter().map(|d| d.id).collect();
+    ids.sort_unstable();
+    ids
 }
 
 /// Time of the whole pipeline (detection, PnP, filter; the calibration's camera, tags and
@@ -255,6 +307,19 @@ fn markdown(report: &Report) -> String {
         s(&report.pipeline_ms_1_thread),
         report.daemon_latency_ms_p50,
         report.daemon_latency_ms_p99
+    );
+    let t = &report.tracking;
+    md += &format!(
+        "\nTracking (`assist_perception::tracking`: regions around the last tags, a full-frame search every {} frames \
+         or when a tag is lost; 1 thread, the daemon's default): {} ms per frame, {:.1}× faster than full-frame \
+         detection; {} full-frame searches in {} frames; the same tags as the full-frame search in {} of {} frames.\n",
+        TrackingOptions::default().full_frame_every,
+        s(&t.detect_ms),
+        t.speedup_over_full_frame,
+        t.full_frame_searches,
+        t.frames,
+        t.same_tags_frames,
+        t.frames
     );
     if let Some(p) = &report.pupil {
         md += &format!(

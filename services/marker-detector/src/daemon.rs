@@ -17,12 +17,13 @@ use assist_ipc::{
     fired_from, now_ns, receive_checked, DaemonCore, InputMeter, Problems, TopicPublisher, TopicSubscriber,
 };
 use assist_msgs::services::{self, daemons};
-use assist_msgs::{DaemonStatus, Header, MarkerDetectorStatus, Name, ObjectPoses, Payload, MAX_OBJECTS};
+use assist_msgs::{DaemonStatus, Header, MarkerDetectorStatus, Name, ObjectPoses, MAX_OBJECTS};
 use assist_perception::apriltag::DetectorOptions;
 use assist_perception::camera::{GrayImage, Intrinsics};
 use assist_perception::pipeline::{FrameResult, Pipeline};
 use assist_perception::recording::read_pose_toml;
 use assist_perception::tags::TagMap;
+use assist_perception::tracking::TrackingOptions;
 use assist_stats::Window;
 use assist_wire::{check_object_poses, pose_msg};
 
@@ -63,6 +64,7 @@ struct State {
     calibration: PathBuf,
     files: CalibrationFiles,
     options: DetectorOptions,
+    tracking: Option<TrackingOptions>,
     pipeline: Option<Pipeline>,
     last_load: Option<Instant>,
     source: Source,
@@ -77,12 +79,14 @@ struct State {
     problems: Problems,
 }
 
-/// Runs the daemon until SIGINT/SIGTERM or the end of a non-repeating source.
+/// Runs the daemon until SIGINT/SIGTERM or the end of a non-repeating source; with `tracking`,
+/// frames between full-frame searches are searched around the last tags.
 pub fn run(
     calibration: &Path,
     files: &CalibrationFiles,
     source: Source,
     options: DetectorOptions,
+    tracking: Option<TrackingOptions>,
 ) -> Result<()> {
     let core = DaemonCore::new(daemons::MARKER_DETECTOR)?;
     let out = TopicPublisher::<ObjectPoses>::new(&core.node, services::OBJECT_POSES)?;
@@ -98,6 +102,7 @@ pub fn run(
         calibration: calibration.to_owned(),
         files: files.clone(),
         options,
+        tracking,
         pipeline: None,
         last_load: None,
         source,
@@ -154,7 +159,8 @@ impl State {
         }
         self.last_load = Some(Instant::now());
         match load_pipeline(&self.calibration, &self.files, &self.options) {
-            Ok(p) => {
+            Ok(mut p) => {
+                p.set_tracking(self.tracking);
                 self.problems.log(format_args!(
                     "camera {}×{}, calibration loaded",
                     p.camera().width,
@@ -233,11 +239,12 @@ impl State {
         self.counts.camera_from_table_tags = u32::from(r.camera_from_table_tags);
         self.counts.objects_seen = r.objects.len() as u32;
         self.detect_ms.push(r.detect_ms);
+        self.counts.full_frames += u64::from(r.full_frame);
         if r.objects.is_empty() {
             return;
         }
         let header = Header::from_source(out.next_seq(), acquired_ns, self.frames_taken);
-        match out.send(&poses_msg(&r, header)) {
+        match out.publish(|m| poses_msg(m, &r, header)) {
             Ok(_) => self
                 .latency_ms
                 .push((now_ns().saturating_sub(acquired_ns)) as f64 / 1e6),
@@ -246,9 +253,9 @@ impl State {
     }
 }
 
-/// The ObjectPoses of one processed frame (`header`: its acquisition stamp and frame number).
-fn poses_msg(r: &FrameResult, header: Header) -> ObjectPoses {
-    let mut m = ObjectPoses::zeroed();
+/// The ObjectPoses of one processed frame (`header`: its acquisition stamp and frame number),
+/// written into `m` (zeroed: a loaned sample).
+fn poses_msg(m: &mut ObjectPoses, r: &FrameResult, header: Header) {
     m.header = header;
     m.source_pid = std::process::id();
     for (slot, o) in m.objects.iter_mut().zip(r.objects.iter().take(MAX_OBJECTS)) {
@@ -258,7 +265,6 @@ fn poses_msg(r: &FrameResult, header: Header) -> ObjectPoses {
         slot.reprojection_px = o.reprojection_px as f32;
         m.count += 1;
     }
-    m
 }
 
 impl State {

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use assist_perception::apriltag::DetectorOptions;
+use assist_perception::tracking::TrackingOptions;
 use clap::{Parser, Subcommand};
 use marker_detector::sim_camera::SimCamera;
 use marker_detector::source::Source;
@@ -24,6 +25,18 @@ struct Cli {
     /// Detector threads.
     #[arg(long, default_value_t = 1)]
     threads: i32,
+    /// Gaussian blur before quad detection, px (0: none).
+    #[arg(long, default_value_t = 0.0)]
+    sigma: f32,
+    /// Do not snap the decimated quads' edges to strong gradients.
+    #[arg(long)]
+    no_refine_edges: bool,
+    /// Sharpening of the decoded tag image.
+    #[arg(long, default_value_t = 0.25)]
+    decode_sharpening: f64,
+    /// Largest number of corrected bits accepted (0–3).
+    #[arg(long, default_value_t = 2)]
+    max_hamming: i32,
     #[command(subcommand)]
     command: Command,
 }
@@ -65,6 +78,11 @@ enum Command {
         /// table's tags in every frame.
         #[arg(long, default_value = "camera_extrinsics.toml")]
         extrinsics: String,
+        /// Tracking: a full-frame search at least every this many frames (and whenever a tag is
+        /// lost), the frames between searched only around the last tags; 1 searches every frame
+        /// whole.
+        #[arg(long, default_value_t = TrackingOptions::default().full_frame_every)]
+        full_frame_every: u32,
     },
     /// Detects the tags of one image: one line (or JSON object) per tag.
     Detect {
@@ -142,7 +160,10 @@ fn main() -> Result<()> {
     let options = DetectorOptions {
         decimate: cli.decimate,
         threads: cli.threads,
-        ..DetectorOptions::default()
+        sigma: cli.sigma,
+        refine_edges: !cli.no_refine_edges,
+        decode_sharpening: cli.decode_sharpening,
+        max_hamming: cli.max_hamming.clamp(0, 3),
     };
     match cli.command {
         Command::Run {
@@ -156,7 +177,12 @@ fn main() -> Result<()> {
             intrinsics,
             tags,
             extrinsics,
+            full_frame_every,
         } => {
+            let tracking = TrackingOptions {
+                full_frame_every,
+                ..TrackingOptions::default()
+            };
             let source = match (images, video, device, simulate) {
                 (Some(d), None, None, None) => Source::images(d, fast, repeat)?,
                 (None, Some(v), None, None) => Source::capture(v, false),
@@ -173,7 +199,7 @@ fn main() -> Result<()> {
                 tags,
                 extrinsics: (extrinsics != "none").then(|| PathBuf::from(extrinsics)),
             };
-            marker_detector::run(&cli.calibration, &files, source, options)
+            marker_detector::run(&cli.calibration, &files, source, options, Some(tracking))
         }
         Command::Detect {
             image,

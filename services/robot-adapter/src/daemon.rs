@@ -6,15 +6,17 @@
 //! Until perception reports an object, the cell's initial pose is assumed (as the solver does).
 //! Malformed messages are logged once per kind, counted, and dropped. SIGINT/SIGTERM stop it.
 //!
-//! One WaitSet: the three subscribers, the e-stop, the status service and the control tick.
+//! One WaitSet: the three subscribers, the e-stop, the status service, the control tick (a
+//! timerfd) and the planner thread's outcomes. Plans run on that thread ([`PlannerThread`]): no
+//! plan delays the e-stop, the control cycle or the status.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use assist_ipc::{
-    fired_from, now_ns, receive_checked, DaemonCore, EventListener, InputMeter, Ipc, Problems,
-    TopicPublisher, TopicSubscriber,
+    fired_from, now_ns, receive_checked, DaemonCore, EventListener, ExternalFd, InputMeter, Ipc,
+    PeriodicTimer, Problems, TopicPublisher, TopicSubscriber,
 };
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
@@ -29,6 +31,7 @@ use iceoryx2::prelude::*;
 use crate::adapter::Adapter;
 use crate::journal::Journal;
 use crate::messages::{command_msg, moved_objects_msg, state_msg};
+use crate::planner_thread::PlannerThread;
 
 /// Options of the daemon.
 #[derive(Debug, Clone)]
@@ -125,6 +128,12 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
         .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
     d.problems.log(format_args!("scenario {name} (its cell)"));
     let ports = Ports::new(&core.node, opts.publish_object_poses)?;
+    let planner_thread = PlannerThread::spawn(d.adapter.planner().clone())?;
+    let tick = PeriodicTimer::new(opts.tick)?;
+    let (tick_fd, planned_fd) = (
+        ExternalFd::of(&tick)?,
+        ExternalFd::of(planner_thread.wake_source())?,
+    );
     let waitset = core.waitset()?;
     let attach = |l| waitset.attach_notification(l);
     let (g_goals, g_objects) = (attach(&ports.goals.listener)?, attach(&ports.objects.listener)?);
@@ -133,7 +142,8 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
         attach(&ports.estop.listener)?,
     );
     let _status = attach(&core.status.listener)?;
-    let g_tick = waitset.attach_interval(opts.tick)?;
+    let g_tick = waitset.attach_notification(&tick_fd)?;
+    let g_planned = waitset.attach_notification(&planned_fd)?;
     // What the topics' history holds arrives without a notification: read it once.
     d.on_inputs(&ports, [true; 3]);
     let mut fired = Vec::new();
@@ -147,8 +157,11 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
             &ports,
             [&g_objects, &g_prediction, &g_goals].map(|g| fired_from(&fired, g)),
         );
-        if fired_from(&fired, &g_tick) {
-            d.on_tick(&ports);
+        if fired_from(&fired, &g_planned) {
+            d.on_planned(&ports, &planner_thread);
+        }
+        if fired_from(&fired, &g_tick) && tick.take() > 0 {
+            d.on_tick(&ports, &planner_thread);
         }
         d.flush_log();
         let served = core.answer_status(&d, |d| &d.problems, State::status);
@@ -293,24 +306,41 @@ impl State {
         );
     }
 
-    /// The control tick: the driver advanced, the executed goals journaled, a started command
-    /// published; RobotState and the moved objects at their rate.
-    fn on_tick(&mut self, ports: &Ports) {
+    /// The control tick: the driver advanced, the next goal's plan handed to the planner thread,
+    /// the executed goals journaled; RobotState and the moved objects at their rate.
+    fn on_tick(&mut self, ports: &Ports, planner: &PlannerThread) {
         self.cycles += 1;
-        let ev = self.adapter.step(self.now_s());
+        let (ev, job) = self.adapter.step_deferred(self.now_s());
         self.log.extend(ev.log);
+        if let Some(job) = job {
+            if let Err(e) = planner.submit(job) {
+                // The goal stays "being planned": no motion until a restart.
+                self.problems.error("planner", format!("{e:#}: no motion"));
+            }
+        }
         if self.adapter.executed().len() != self.done.len() {
             self.journal_executed();
-        }
-        if let Some((cmd, object, target)) = ev.started {
-            let m = command_msg(&cmd, &object, &target, ports.commands.next_seq());
-            if let Err(e) = ports.commands.send(&m) {
-                self.problems.error("publish", e.to_string());
-            }
         }
         if Instant::now() >= self.next_state {
             self.next_state += self.state_period;
             self.publish_state(ports);
+        }
+    }
+
+    /// Plans that came back: a started command is published.
+    fn on_planned(&mut self, ports: &Ports, planner: &PlannerThread) {
+        for outcome in planner.take_outcomes() {
+            let ev = self.adapter.on_planned(outcome, self.now_s());
+            self.log.extend(ev.log);
+            if self.adapter.executed().len() != self.done.len() {
+                self.journal_executed();
+            }
+            if let Some((cmd, object, target)) = ev.started {
+                let sent = ports
+                    .commands
+                    .publish(|m| command_msg(m, &cmd, &object, &target, ports.commands.next_seq()));
+                self.problems.count("publish", sent);
+            }
         }
     }
 
@@ -332,18 +362,18 @@ impl State {
     }
 
     fn publish_state(&mut self, ports: &Ports) {
-        let st = state_msg(&self.adapter, &self.done, ports.state.next_seq(), self.cycles);
-        let mut sent = ports.state.send(&st).map(|_| ());
+        let (adapter, done, cycles) = (&self.adapter, &self.done, self.cycles);
+        let mut sent = ports
+            .state
+            .publish(|st| state_msg(st, adapter, done, ports.state.next_seq(), cycles));
         if let Some(out) = &ports.moved {
             let moved = self.adapter.moved_objects();
             if !moved.is_empty() {
-                let m = moved_objects_msg(&self.names, &moved, out.next_seq());
-                sent = sent.and(out.send(&m).map(|_| ()));
+                let names = &self.names;
+                sent = sent.and(out.publish(|m| moved_objects_msg(m, names, &moved, out.next_seq())));
             }
         }
-        if let Err(e) = sent {
-            self.problems.error("publish", e.to_string());
-        }
+        self.problems.count("publish", sent);
     }
 
     fn flush_log(&mut self) {

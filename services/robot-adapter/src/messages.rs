@@ -4,7 +4,7 @@
 use assist_ipc::now_ns;
 use assist_model::Pose;
 use assist_msgs::{
-    Header, Name, ObjectPoses, Payload, RejectedGoal, RobotCommand, RobotState, TrajectoryPoint, MAX_GOALS,
+    Header, Name, ObjectPoses, RejectedGoal, RobotCommand, RobotState, TrajectoryPoint, MAX_GOALS,
     MAX_OBJECTS,
 };
 use assist_robot::driver::Driver;
@@ -13,9 +13,9 @@ use assist_wire::pose_msg;
 
 use crate::adapter::{motion_code, Adapter};
 
-/// The command message of a driver command that moves `object` to `target`.
-pub fn command_msg(cmd: &ArmCommand, object: &str, target: &Pose, seq: u64) -> RobotCommand {
-    let mut m = RobotCommand::zeroed();
+/// The command message (sequence number `seq`) of a driver command that moves `object` to
+/// `target`, written into `m` (zeroed: a loaned sample).
+pub fn command_msg(m: &mut RobotCommand, cmd: &ArmCommand, object: &str, target: &Pose, seq: u64) {
     m.header = Header::new(seq, now_ns());
     m.goal_id = cmd.goal_id;
     m.object = Name::new(object);
@@ -40,13 +40,12 @@ pub fn command_msg(cmd: &ArmCommand, object: &str, target: &Pose, seq: u64) -> R
             gripper_mps: v[7],
         };
     }
-    m
 }
 
 /// The robot's state at control cycle `cycle` (stamped now): joints, mode, the newest executed
-/// goals of `done` (oldest first) and the targets the adapter rejected in the world as it is now.
-pub fn state_msg<D: Driver>(adapter: &Adapter<D>, done: &[u64], seq: u64, cycle: u64) -> RobotState {
-    let mut st = RobotState::zeroed();
+/// goals of `done` (oldest first) and the targets the adapter rejected in the world as it is now;
+/// written into `st` (zeroed).
+pub fn state_msg<D: Driver>(st: &mut RobotState, adapter: &Adapter<D>, done: &[u64], seq: u64, cycle: u64) {
     st.header = Header::from_source(seq, now_ns(), cycle);
     let q = adapter.driver_positions();
     st.nq = q.len() as u32;
@@ -67,13 +66,12 @@ pub fn state_msg<D: Driver>(adapter: &Adapter<D>, done: &[u64], seq: u64, cycle:
         };
     }
     st.n_rejected_goals = rejected.len() as u32;
-    st
 }
 
 /// The poses of the objects the simulated robot moved (`moved`: object index and
-/// `t_table_object`), marked with this process's pid so that the adapter skips its own.
-pub fn moved_objects_msg(names: &[String], moved: &[(usize, Pose)], seq: u64) -> ObjectPoses {
-    let mut m = ObjectPoses::zeroed();
+/// `t_table_object`), marked with this process's pid so that the adapter skips its own; written
+/// into `m` (zeroed).
+pub fn moved_objects_msg(m: &mut ObjectPoses, names: &[String], moved: &[(usize, Pose)], seq: u64) {
     m.header = Header::new(seq, now_ns());
     m.source_pid = std::process::id();
     for (slot, (o, p)) in m.objects.iter_mut().zip(moved.iter().take(MAX_OBJECTS)) {
@@ -81,5 +79,4 @@ pub fn moved_objects_msg(names: &[String], moved: &[(usize, Pose)], seq: u64) ->
         slot.pose = pose_msg(p);
         m.count += 1;
     }
-    m
 }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use assist_model::Pose;
 use assist_msgs::{robot_mode, Prediction};
 use assist_robot::driver::SimDriver;
-use assist_robot::{Planner, PlannerConfig};
+use assist_robot::{Planner, PlannerConfig, PlannerData};
 use assist_wire::{check_goals, check_prediction, same_target};
 use assist_world::World;
 use nalgebra::{Rotation3, Translation3, Vector3};
@@ -181,4 +181,68 @@ fn the_estop_halts_at_once_and_the_goal_resumes_after_release() {
     let s = f.adapter.status();
     assert_eq!((s.mode, s.completed), (robot_mode::IDLE, 1), "{:?}", f.log);
     assert!((f.glass_pose().unwrap().translation.vector - target.translation.vector).norm() < 0.005);
+}
+
+/// Plans handed out as jobs (the daemon's planner thread): an outcome that comes back after the
+/// e-stop starts nothing and the goal is planned again after the release; one that comes back
+/// after a newer goal for the object is dropped for it; the goal being planned, re-sent unchanged,
+/// is neither queued again nor executed twice.
+#[test]
+fn a_plan_under_way_counts_only_for_the_world_it_was_made_for() {
+    let mut f = fixture();
+    let planner = f.adapter.planner().clone();
+    let mut ws = PlannerData::new(&planner);
+    let target = pose(-0.25, 0.05, 0.0);
+    f.goals(5, &target, true);
+    let (_, job) = f.adapter.step_deferred(0.01);
+    let job = job.expect("a job for goal 5");
+    assert_eq!(job.goal_id, 5);
+    assert_eq!(f.adapter.status().mode, robot_mode::PLANNING);
+    assert!(f.adapter.step_deferred(0.02).1.is_none(), "one plan at a time");
+    // Re-sent while planned: not queued again.
+    f.goals(5, &target, true);
+    assert_eq!(f.adapter.status().queued, 0);
+    // The e-stop while the plan is under way: the outcome that comes back while halted, or after
+    // the release once the goal is planned again, starts nothing.
+    let mut log = Vec::new();
+    f.adapter.halt(&mut log);
+    let before_estop = job.plan(&planner, &mut ws);
+    let ev = f.adapter.on_planned(before_estop.clone(), 0.03);
+    assert!(
+        ev.started.is_none(),
+        "a plan that came back after the e-stop started: {:?}",
+        ev.log
+    );
+    assert_eq!(f.adapter.status().mode, robot_mode::HALTED);
+    assert!(f.adapter.step_deferred(0.04).1.is_none(), "no plan while halted");
+    f.adapter.release(&mut log);
+    let (_, job) = f.adapter.step_deferred(0.05);
+    let job = job.expect("goal 5 planned again after the release");
+    assert_eq!(job.goal_id, 5);
+    let ev = f.adapter.on_planned(before_estop, 0.05);
+    assert!(
+        ev.started.is_none(),
+        "the plan made before the e-stop started: {:?}",
+        ev.log
+    );
+    // A newer goal for the glass comes while goal 5 is planned: goal 5's plan is dropped.
+    let second = pose(-0.3, 0.1, 0.0);
+    f.goals(6, &second, true);
+    let ev = f.adapter.on_planned(job.plan(&planner, &mut ws), 0.06);
+    assert!(ev.started.is_none(), "{:?}", ev.log);
+    assert_eq!(f.adapter.status().preempted, 1);
+    let (_, job) = f.adapter.step_deferred(0.07);
+    let job = job.expect("a job for goal 6");
+    assert_eq!(job.goal_id, 6);
+    let ev = f.adapter.on_planned(job.plan(&planner, &mut ws), 0.08);
+    assert!(ev.started.is_some(), "{:?} {}", ev.log, f.adapter.last_error);
+    f.now_s = 0.08;
+    f.run(25.0, Some((6, second)));
+    let s = f.adapter.status();
+    assert_eq!((s.completed, s.mode), (1, robot_mode::IDLE), "{:?}", f.log);
+    assert!((f.glass_pose().unwrap().translation.vector - second.translation.vector).norm() < 0.005);
+    // An outcome nobody waits for any more changes nothing.
+    let stale = job.plan(&planner, &mut ws);
+    assert!(f.adapter.on_planned(stale, f.now_s).started.is_none());
+    assert_eq!(f.adapter.status().completed, 1);
 }

@@ -57,8 +57,8 @@ enum Command {
         args: Vec<String>,
     },
     /// The daemon: retargets every frame of `--input` (replayed at its timestamps, or as fast as
-    /// possible with `--fast`) or of live JSON frames on `--udp`, publishes HumanPosture at
-    /// `--rate-hz`; until SIGINT/SIGTERM (or the end of the file without `--loop`).
+    /// possible with `--fast`) or of live JSON frames on `--udp`, publishes each new fit as
+    /// HumanPosture, at most `--rate-hz` times a second; until SIGINT/SIGTERM (or the end of the file without `--loop`).
     Run {
         /// Recording to replay.
         #[arg(long)]
@@ -72,7 +72,9 @@ enum Command {
         /// Start the recording again at its end.
         #[arg(long = "loop")]
         repeat: bool,
-        /// HumanPosture rate, Hz.
+        /// Highest HumanPosture rate (a new fit waits until 1/rate after the last), Hz. The
+        /// default is the paper's tracking rate: each posture makes the solver iterate again, and
+        /// at 30 Hz on a 2-core machine the solver's share slows the camera's detection.
         #[arg(long, default_value_t = 5.0)]
         rate_hz: f64,
         /// Subject profile, relative to the calibration folder; default the scenario's, or

@@ -224,13 +224,12 @@ impl DaemonCore {
         problems: fn(&S) -> &Problems,
         fill: fn(&S, &mut DaemonStatus),
     ) -> Result<usize> {
-        self.status.serve(|rid| {
-            let mut st = crate::status_reply(self.name, rid, self.started);
+        self.status.serve(|rid, st| {
+            crate::status_reply(st, self.name, rid, self.started);
             let p = problems(d);
             st.errors = p.errors;
             st.last_error = fixed_text(&p.last_error);
-            fill(d, &mut st);
-            st
+            fill(d, st);
         })
     }
 }

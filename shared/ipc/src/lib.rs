@@ -9,17 +9,24 @@
 //!   so receivers block in a WaitSet and never busy-poll. QoS from [`assist_msgs::services`].
 //! - [`StatusServer`] / [`query_status`]: the request-response status every daemon answers;
 //!   [`InputMeter`] counts what it reports per input (counts, rates, ages).
+//! - [`PeriodicTimer`]: a timerfd for control cycles (a WaitSet's own intervals are ~1 ms
+//!   accurate), attached like any external descriptor; [`ExitFd`] a child's exit (a pidfd), so a
+//!   supervisor wakes when a daemon dies.
 //! - SIGINT/SIGTERM: the WaitSet returns `TerminationRequest`/`Interrupt` (iceoryx2's default signal
 //!   handling); the daemons leave their loop and drop their ports, which removes their resources.
 
 pub mod daemon;
+pub mod exit_fd;
 pub mod meter;
 mod status;
+pub mod timer;
 
 pub use daemon::{fired_from, receive_checked, DaemonCore, ExternalFd, Problems};
+pub use exit_fd::{wait_for_exits, ExitFd};
 pub use meter::InputMeter;
 pub(crate) use status::status_reply;
 pub use status::{query_status, StatusServer};
+pub use timer::PeriodicTimer;
 
 use std::fmt::Debug;
 use std::time::{SystemTime, UNIX_EPOCH};
@@ -233,9 +240,18 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> TopicSubscriber<T> {
         Ok(Self { subscriber, listener })
     }
 
-    /// Consumes pending notifications and hands every queued sample to `f`; returns how many.
+    /// Hands every queued sample to `f` (in place, in shared memory) and consumes the pending
+    /// notifications; returns how many. The samples already queued come first, before the
+    /// notification's syscall; those that arrive while the notifications are consumed are taken
+    /// after it, so no sample waits for a wake-up that was consumed.
     pub fn drain(&self, mut f: impl FnMut(&T)) -> Result<usize> {
+        let mut n = self.receive_all(&mut f)?;
         let _ = self.listener.try_wait(|_| {});
+        n += self.receive_all(&mut f)?;
+        Ok(n)
+    }
+
+    fn receive_all(&self, f: &mut impl FnMut(&T)) -> Result<usize> {
         let mut n = 0;
         while let Some(sample) = self
             .subscriber

@@ -7,7 +7,7 @@
 use std::time::{Duration, Instant};
 
 use assist_msgs::services::{status_reply_event, status_service};
-use assist_msgs::{DaemonStatus, Header, Name, Payload, StatusQuery};
+use assist_msgs::{DaemonStatus, Header, Name, StatusQuery};
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::server::Server;
@@ -67,9 +67,9 @@ impl StatusServer {
         })
     }
 
-    /// Consumes the wake-ups and answers every pending query with `status(request_id)`; returns
-    /// how many.
-    pub fn serve(&self, mut status: impl FnMut(u64) -> DaemonStatus) -> Result<usize> {
+    /// Consumes the wake-ups and answers every pending query, each reply written in place by
+    /// `fill(request_id, reply)` (the reply zeroed); returns how many.
+    pub fn serve(&self, mut fill: impl FnMut(u64, &mut DaemonStatus)) -> Result<usize> {
         let _ = self.listener.try_wait(|_| {});
         let mut n = 0;
         while let Some(request) = self
@@ -77,9 +77,18 @@ impl StatusServer {
             .receive()
             .map_err(|e| IpcError::new("receiving a status query", e))?
         {
-            let answer = status(request.payload().request_id);
-            request
-                .send_copy(answer)
+            let mut reply = request
+                .loan_uninit()
+                .map_err(|e| IpcError::new("loaning a status reply", e))?;
+            // SAFETY: the chunk holds one DaemonStatus; all-zero bytes are a valid one (the
+            // `Payload` contract), so after the zeroing it is initialised.
+            let mut reply = unsafe {
+                reply.payload_mut().as_mut_ptr().write_bytes(0, 1);
+                reply.assume_init()
+            };
+            fill(request.payload().request_id, reply.payload_mut());
+            reply
+                .send()
                 .map_err(|e| IpcError::new("answering a status query", e))?;
             n += 1;
         }
@@ -143,12 +152,27 @@ pub fn query_status(node: &Node<Ipc>, daemon: &str, timeout: Duration) -> Result
 
 /// A status reply of `daemon` (this process) to request `request_id`, up since `started`:
 /// header stamped now, pid and uptime filled, everything else zero for the daemon to fill.
-pub(crate) fn status_reply(daemon: &str, request_id: u64, started: Instant) -> DaemonStatus {
-    let mut st = DaemonStatus::zeroed();
+pub(crate) fn status_reply(st: &mut DaemonStatus, daemon: &str, request_id: u64, started: Instant) {
     st.header = Header::new(0, now_ns());
     st.request_id = request_id;
     st.daemon = Name::new(daemon);
     st.pid = std::process::id();
     st.uptime_s = started.elapsed().as_secs_f64();
-    st
+    st.cpu_s = process_cpu_s();
+}
+
+/// CPU time this process used so far (user + system, all threads), s; 0 if the clock cannot be
+/// read.
+fn process_cpu_s() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: writes one timespec that lives for the call.
+    let r = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
+    if r == 0 {
+        t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+    } else {
+        0.0
+    }
 }

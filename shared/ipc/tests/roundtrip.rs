@@ -4,7 +4,7 @@
 use std::time::{Duration, Instant};
 
 use assist_ipc::{query_status, Domain, Ipc, StatusServer, TopicPublisher, TopicSubscriber};
-use assist_msgs::{DaemonStatus, Header, ObjectPoses, Payload};
+use assist_msgs::{Header, ObjectPoses, Payload};
 use iceoryx2::prelude::*;
 
 fn domain(tag: &str) -> (Domain, String, std::path::PathBuf) {
@@ -82,11 +82,9 @@ fn a_status_query_is_answered_by_another_thread() {
         ready_tx.send(()).unwrap();
         while stop_rx.try_recv().is_err() {
             server
-                .serve(|rid| {
-                    let mut s = DaemonStatus::zeroed();
+                .serve(|rid, s| {
                     s.request_id = rid;
                     s.iterations = 42;
-                    s
                 })
                 .unwrap();
             std::thread::sleep(Duration::from_millis(2));

@@ -18,7 +18,11 @@ pub mod services;
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of every payload layout in this crate; bump it on any change.
-pub const SCHEMA_VERSION: u32 = 5;
+pub const SCHEMA_VERSION: u32 = 6;
+
+mod text;
+pub use text::{fixed_text, text_of};
+
 /// Objects per [`ObjectPoses`] and per keyframe of a [`Prediction`].
 pub const MAX_OBJECTS: usize = 8;
 /// Joints of a human configuration (the default model has 47).
@@ -357,6 +361,8 @@ pub mod robot_mode {
     pub const HALTED: u32 = 2;
     /// Controller fault.
     pub const FAULT: u32 = 3;
+    /// Planning the next goal (no motion).
+    pub const PLANNING: u32 = 4;
 }
 
 /// What the robot is doing.
@@ -474,6 +480,8 @@ pub struct MarkerDetectorStatus {
     pub objects_seen: u32,
     /// 1 if the camera's pose came from the table's tags in the newest frame (else extrinsics).
     pub camera_from_table_tags: u32,
+    /// Frames searched whole (with tracking, the rest were searched around the last tags).
+    pub full_frames: u64,
 }
 
 /// A daemon's answer to a [`StatusQuery`].
@@ -493,6 +501,8 @@ pub struct DaemonStatus {
     pub degraded: u32,
     /// Seconds since start.
     pub uptime_s: f64,
+    /// CPU time the process used since start (user + system, all threads), s.
+    pub cpu_s: f64,
     /// Valid entries of `inputs`.
     pub n_inputs: u32,
     /// Valid goals currently published.
@@ -537,23 +547,6 @@ pub struct Rejection {
     pub kind: &'static str,
     /// What exactly, naming the payload (type and sequence number).
     pub message: String,
-}
-
-/// Copies a message into a fixed byte field (truncated, NUL-padded).
-pub fn fixed_text<const N: usize>(s: &str) -> [u8; N] {
-    let mut out = [0u8; N];
-    let mut end = s.len().min(N);
-    while !s.is_char_boundary(end) {
-        end -= 1;
-    }
-    out[..end].copy_from_slice(&s.as_bytes()[..end]);
-    out
-}
-
-/// The text of a fixed byte field.
-pub fn text_of(bytes: &[u8]) -> String {
-    let end = bytes.iter().position(|&b| b == 0).unwrap_or(bytes.len());
-    String::from_utf8_lossy(&bytes[..end]).into_owned()
 }
 
 /// What every payload type has: an all-zero value (every field is a number or a byte array, so zero

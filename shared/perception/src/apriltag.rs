@@ -156,19 +156,39 @@ impl Detector {
         stride: usize,
         pose: Option<&PoseParams>,
     ) -> Vec<(Detection, Option<TagPose>)> {
-        assert!(
-            stride >= width && gray.len() >= stride * height.saturating_sub(1) + width,
-            "image buffer too small"
-        );
+        let needed = stride
+            .checked_mul(height.saturating_sub(1))
+            .and_then(|n| n.checked_add(width))
+            .filter(|&n| {
+                stride >= width
+                    && gray.len() >= n
+                    && i32::try_from(stride).is_ok()
+                    && i32::try_from(height).is_ok()
+            });
+        let Some(needed) = needed else {
+            panic!(
+                "image buffer of {} bytes too small for {width}×{height} px at stride {stride}",
+                gray.len()
+            );
+        };
+        // libapriltag blurs its quad image in place when it does not decimate (decimate ≤ 1) and
+        // sigma ≠ 0: that image is then the input, so the input is a copy of its own.
+        // SAFETY: td is valid for the detector's lifetime.
+        let (decimate, sigma) = unsafe { ((*self.td).quad_decimate, (*self.td).quad_sigma) };
+        let mut owned = (decimate <= 1.0 && sigma != 0.0).then(|| gray[..needed].to_vec());
+        let buf = match owned.as_mut() {
+            Some(v) => v.as_mut_ptr(),
+            // Otherwise libapriltag only reads the input image.
+            None => gray.as_ptr() as *mut u8,
+        };
         let mut img = ffi::image_u8_t {
             width: width as i32,
             height: height as i32,
             stride: stride as i32,
-            // libapriltag only reads the input image.
-            buf: gray.as_ptr() as *mut u8,
+            buf,
         };
         let mut out = Vec::new();
-        // SAFETY: img borrows `gray` for the call; the detections are destroyed below.
+        // SAFETY: img borrows `gray` (or `owned`) for the call; the detections are destroyed below.
         unsafe {
             let zs = ffi::apriltag_detector_detect(self.td, &mut img);
             if zs.is_null() {
@@ -185,37 +205,46 @@ impl Detector {
                     center: d.c,
                     corners: d.p,
                 };
-                let tag_pose = pose.map(|p| {
-                    let mut info = ffi::apriltag_detection_info_t {
-                        det,
-                        tagsize: p.tag_size_m,
-                        fx: p.fx,
-                        fy: p.fy,
-                        cx: p.cx,
-                        cy: p.cy,
-                    };
-                    let mut raw = ffi::apriltag_pose_t {
-                        R: std::ptr::null_mut(),
-                        t: std::ptr::null_mut(),
-                    };
-                    let error = ffi::estimate_tag_pose(&mut info, &mut raw);
-                    let r = (*raw.R).data.as_slice(9);
-                    let t = (*raw.t).data.as_slice(3);
-                    let pose = TagPose {
-                        r_camera_tag: Matrix3::from_row_slice(r),
-                        t_camera_tag_m: Vector3::new(t[0], t[1], t[2]),
-                        error,
-                    };
-                    // matd_destroy is not exported; in 3.3.0 it is free().
-                    libc_free(raw.R.cast());
-                    libc_free(raw.t.cast());
-                    pose
-                });
+                let tag_pose = pose.map(|p| tag_pose(det, p));
                 out.push((detection, tag_pose));
             }
             ffi::apriltag_detections_destroy(zs);
         }
         out
+    }
+}
+
+/// The pose of detection `det` (camera frame) from libapriltag's `estimate_tag_pose`.
+///
+/// # Safety
+/// `det` must be a live detection of `apriltag_detector_detect`.
+unsafe fn tag_pose(det: *mut ffi::apriltag_detection_t, p: &PoseParams) -> TagPose {
+    let mut info = ffi::apriltag_detection_info_t {
+        det,
+        tagsize: p.tag_size_m,
+        fx: p.fx,
+        fy: p.fy,
+        cx: p.cx,
+        cy: p.cy,
+    };
+    let mut raw = ffi::apriltag_pose_t {
+        R: std::ptr::null_mut(),
+        t: std::ptr::null_mut(),
+    };
+    // SAFETY: `info` points at a live detection; `raw` receives two matrices we free below.
+    unsafe {
+        let error = ffi::estimate_tag_pose(&mut info, &mut raw);
+        let r = (*raw.R).data.as_slice(9);
+        let t = (*raw.t).data.as_slice(3);
+        let pose = TagPose {
+            r_camera_tag: Matrix3::from_row_slice(r),
+            t_camera_tag_m: Vector3::new(t[0], t[1], t[2]),
+            error,
+        };
+        // matd_destroy is not exported; in 3.3.0 it is free().
+        libc_free(raw.R.cast());
+        libc_free(raw.t.cast());
+        pose
     }
 }
 
@@ -255,5 +284,35 @@ impl Drop for Detector {
             ffi::apriltag_detector_destroy(self.td);
             ffi::tag36h11_destroy(self.tf);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Without decimation and with a blur, libapriltag blurs its quad image in place: the
+    /// caller's image stays as it was (the detector works on a copy).
+    #[test]
+    fn a_blur_without_decimation_leaves_the_input_untouched() {
+        let (w, h) = (64usize, 48usize);
+        let image: Vec<u8> = (0..w * h).map(|i| ((i * 37) % 251) as u8).collect();
+        let before = image.clone();
+        let mut d = Detector::new(&DetectorOptions {
+            decimate: 1.0,
+            sigma: 0.8,
+            ..DetectorOptions::default()
+        });
+        let found = d.detect(&image, w, h, w, None);
+        assert!(found.is_empty());
+        assert_eq!(image, before, "the detector wrote into its input");
+    }
+
+    /// A stride × height that does not fit the buffer (or overflows) is refused.
+    #[test]
+    #[should_panic(expected = "too small")]
+    fn an_impossible_stride_is_refused() {
+        let mut d = Detector::new(&DetectorOptions::default());
+        d.detect(&[0u8; 16], 4, usize::MAX / 2, 8, None);
     }
 }

@@ -11,6 +11,7 @@ use crate::camera::{GrayImage, Intrinsics};
 use crate::error::{PerceptionError, Result};
 use crate::objects::{estimate_objects, PoseFilter};
 use crate::tags::{TagMap, TABLE};
+use crate::tracking::{Tracker, TrackingOptions};
 
 /// One object's filtered pose.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,6 +39,8 @@ pub struct FrameResult {
     pub camera_from_table_tags: bool,
     /// Detection time, ms.
     pub detect_ms: f64,
+    /// The whole frame was searched (always without tracking).
+    pub full_frame: bool,
 }
 
 /// The per-camera pipeline.
@@ -48,6 +51,7 @@ pub struct Pipeline {
     t_table_camera: Option<Pose>,
     filters: BTreeMap<String, PoseFilter>,
     alpha: f64,
+    tracker: Option<Tracker>,
 }
 
 impl Pipeline {
@@ -66,7 +70,14 @@ impl Pipeline {
             t_table_camera,
             filters: BTreeMap::new(),
             alpha,
+            tracker: None,
         }
+    }
+
+    /// Detects by regions around the last tags between full-frame searches (`Some`), or searches
+    /// every frame whole (`None`, the default).
+    pub fn set_tracking(&mut self, options: Option<TrackingOptions>) {
+        self.tracker = options.filter(|o| o.full_frame_every > 1).map(Tracker::new);
     }
 
     /// The camera intrinsics.
@@ -83,7 +94,13 @@ impl Pipeline {
             )));
         }
         let t0 = std::time::Instant::now();
-        let dets: Vec<_> = self.detector.detect_image(frame);
+        let (dets, full_frame) = match self.tracker.as_mut() {
+            Some(t) => {
+                let tracked = t.detect(&mut self.detector, frame);
+                (tracked.detections, tracked.full_frame)
+            }
+            None => (self.detector.detect_image(frame), true),
+        };
         let detect_ms = t0.elapsed().as_secs_f64() * 1e3;
         let est = estimate_objects(&dets, &self.map, &self.camera)?;
         let from_tags = est.table().map(|t| t.t_camera_object.inverse());
@@ -91,6 +108,7 @@ impl Pipeline {
             detections: dets.len(),
             unknown_ids: est.unknown_ids.clone(),
             detect_ms,
+            full_frame,
             ..FrameResult::default()
         };
         // The calibrated extrinsics when there are any (a frame may show only one table tag, and

@@ -9,11 +9,13 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Result};
-use assist_ipc::{now_ns, Domain, TopicPublisher, TopicSubscriber};
+use assist_ipc::{now_ns, Domain, Ipc, TopicPublisher, TopicSubscriber};
 use assist_msgs::services;
 use assist_msgs::{
     HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotCommand, RobotState, SCHEMA_VERSION,
 };
+use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
 
 use crate::file::{read_inputs, McapRecorder, RecordedInput};
 use crate::json;
@@ -36,24 +38,31 @@ pub struct ReplayOptions {
     pub repeat: bool,
 }
 
-/// Records until the duration is over or a signal comes; returns the messages written per topic.
-pub fn record(opts: &RecordOptions) -> Result<BTreeMap<String, u64>> {
-    let domain = Domain::from_env()?;
-    let node = domain.node(&format!("assist-recorder-{}", std::process::id()))?;
-    let objects = TopicSubscriber::<ObjectPoses>::new(&node, services::OBJECT_POSES)?;
-    let posture = TopicSubscriber::<HumanPosture>::new(&node, services::HUMAN_POSTURE)?;
-    let prediction = TopicSubscriber::<Prediction>::new(&node, services::PREDICTION)?;
-    let goals = TopicSubscriber::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS)?;
-    let command = TopicSubscriber::<RobotCommand>::new(&node, services::ROBOT_COMMAND)?;
-    let state = TopicSubscriber::<RobotState>::new(&node, services::ROBOT_STATE)?;
-    let mut out = McapRecorder::create(&opts.out)?;
-    let started = Instant::now();
-    let mut failed: Option<anyhow::Error> = None;
-    // Every 5 ms: within the subscribers' buffers at the topics' rates (≤ 60 Hz each).
-    while node.wait(Duration::from_millis(5)).is_ok() {
-        if opts.duration.is_some_and(|d| started.elapsed() >= d) {
-            break;
-        }
+/// The subscribers of [`record`], one per topic of `assist_msgs::services`.
+struct Topics {
+    objects: TopicSubscriber<ObjectPoses>,
+    posture: TopicSubscriber<HumanPosture>,
+    prediction: TopicSubscriber<Prediction>,
+    goals: TopicSubscriber<InterventionGoals>,
+    command: TopicSubscriber<RobotCommand>,
+    state: TopicSubscriber<RobotState>,
+}
+
+impl Topics {
+    fn new(node: &Node<Ipc>) -> Result<Self> {
+        Ok(Self {
+            objects: TopicSubscriber::new(node, services::OBJECT_POSES)?,
+            posture: TopicSubscriber::new(node, services::HUMAN_POSTURE)?,
+            prediction: TopicSubscriber::new(node, services::PREDICTION)?,
+            goals: TopicSubscriber::new(node, services::INTERVENTION_GOALS)?,
+            command: TopicSubscriber::new(node, services::ROBOT_COMMAND)?,
+            state: TopicSubscriber::new(node, services::ROBOT_STATE)?,
+        })
+    }
+
+    /// Writes every queued message of every topic to `out`, logged now, published at its stamp.
+    fn drain_into(&self, out: &mut McapRecorder) -> Result<()> {
+        let mut failed: Option<anyhow::Error> = None;
         let mut write = |topic: &str, type_name: &str, stamp_ns: u64, v: serde_json::Value| {
             if failed.is_none() {
                 if let Err(e) = out.write(topic, type_name, now_ns(), stamp_ns, &v) {
@@ -61,59 +70,91 @@ pub fn record(opts: &RecordOptions) -> Result<BTreeMap<String, u64>> {
                 }
             }
         };
-        objects.drain(|m| {
+        use services::*;
+        self.objects.drain(|m| {
             write(
-                services::OBJECT_POSES,
+                OBJECT_POSES,
                 "assist::ObjectPoses",
                 m.header.stamp_ns,
                 json::object_poses(m),
             )
         })?;
-        posture.drain(|m| {
+        self.posture.drain(|m| {
             write(
-                services::HUMAN_POSTURE,
+                HUMAN_POSTURE,
                 "assist::HumanPosture",
                 m.header.stamp_ns,
                 json::human_posture(m),
             )
         })?;
-        prediction.drain(|m| {
+        self.prediction.drain(|m| {
             write(
-                services::PREDICTION,
+                PREDICTION,
                 "assist::Prediction",
                 m.header.stamp_ns,
                 json::prediction(m),
             )
         })?;
-        goals.drain(|m| {
+        self.goals.drain(|m| {
+            let v = json::intervention_goals(m);
             write(
-                services::INTERVENTION_GOALS,
+                INTERVENTION_GOALS,
                 "assist::InterventionGoals",
                 m.header.stamp_ns,
-                json::intervention_goals(m),
+                v,
             )
         })?;
-        command.drain(|m| {
+        self.command.drain(|m| {
             write(
-                services::ROBOT_COMMAND,
+                ROBOT_COMMAND,
                 "assist::RobotCommand",
                 m.header.stamp_ns,
                 json::robot_command(m),
             )
         })?;
-        state.drain(|m| {
+        self.state.drain(|m| {
             write(
-                services::ROBOT_STATE,
+                ROBOT_STATE,
                 "assist::RobotState",
                 m.header.stamp_ns,
                 json::robot_state(m),
             )
         })?;
-        if let Some(e) = failed {
-            return Err(e);
+        failed.map_or(Ok(()), Err)
+    }
+}
+
+/// Records until the duration is over or a signal comes; returns the messages written per topic.
+/// Event-driven: one WaitSet over the topics' listeners, each message logged when it arrives.
+pub fn record(opts: &RecordOptions) -> Result<BTreeMap<String, u64>> {
+    let domain = Domain::from_env()?;
+    let node = domain.node(&format!("assist-recorder-{}", std::process::id()))?;
+    let topics = Topics::new(&node)?;
+    let mut out = McapRecorder::create(&opts.out)?;
+    let waitset = WaitSetBuilder::new().create::<Ipc>()?;
+    let _guards = [
+        waitset.attach_notification(&topics.objects.listener)?,
+        waitset.attach_notification(&topics.posture.listener)?,
+        waitset.attach_notification(&topics.prediction.listener)?,
+        waitset.attach_notification(&topics.goals.listener)?,
+        waitset.attach_notification(&topics.command.listener)?,
+        waitset.attach_notification(&topics.state.listener)?,
+    ];
+    let end = opts.duration.map(|d| Instant::now() + d);
+    loop {
+        let timeout = end.map_or(Duration::MAX, |t| t.saturating_duration_since(Instant::now()));
+        let run = waitset.wait_and_process_once_with_timeout(|_| CallbackProgression::Continue, timeout)?;
+        topics.drain_into(&mut out)?;
+        let over = end.is_some_and(|t| Instant::now() >= t);
+        if over
+            || matches!(
+                run,
+                WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt
+            )
+        {
+            return out.finish();
         }
     }
-    out.finish()
 }
 
 /// Replays the file's sensor messages until its end (or forever with `repeat`), a signal, or an

@@ -1,5 +1,5 @@
-//! Bar charts like the paper's Figs. 5–6: one panel per metric, one bar per method (mean) with a
-//! ± std whisker; written as SVG and PNG.
+//! Charts: bar charts like the paper's Figs. 5–6 (one panel per metric, one bar per method
+//! (mean) with a ± std whisker) and scatter plots with reference lines; written as SVG and PNG.
 
 use std::path::Path;
 
@@ -125,5 +125,90 @@ pub fn bar_chart(
         rows,
     )
     .map_err(err(&png))?;
+    Ok(())
+}
+
+/// A scatter plot of `points` (x, y) with its axis labels and, if given, dashed horizontal lines
+/// at `targets` (y value, label); written as `<stem>.svg` and `<stem>.png`.
+pub struct Scatter<'a> {
+    /// Title above the plot.
+    pub title: &'a str,
+    /// Label of the x axis, with its unit.
+    pub x_label: &'a str,
+    /// Label of the y axis, with its unit.
+    pub y_label: &'a str,
+    /// The points.
+    pub points: &'a [(f64, f64)],
+    /// Horizontal reference lines: y value and label.
+    pub targets: &'a [(f64, &'a str)],
+}
+
+fn draw_scatter<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &Scatter) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let xmax = s.points.iter().map(|p| p.0).fold(1e-9, f64::max);
+    let ymax = s
+        .points
+        .iter()
+        .map(|p| p.1)
+        .chain(s.targets.iter().map(|t| t.0))
+        .fold(1e-9, f64::max)
+        * 1.1;
+    let mut chart = ChartBuilder::on(root)
+        .caption(s.title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..xmax, 0.0..ymax)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(s.x_label)
+        .y_desc(s.y_label)
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(
+            s.points
+                .iter()
+                .map(|&p| Circle::new(p, 2, METHOD_COLOURS[2].filled())),
+        )
+        .map_err(|e| e.to_string())?;
+    for (i, &(y, label)) in s.targets.iter().enumerate() {
+        let colour = METHOD_COLOURS[1 + (i % 3)];
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(0.0, y), (xmax, y)],
+                6,
+                4,
+                colour.stroke_width(2),
+            ))
+            .map_err(|e| e.to_string())?
+            .label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+    }
+    if !s.targets.is_empty() {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Writes `<stem>.svg` and `<stem>.png` of scatter plot `s` into `dir`.
+pub fn scatter_chart(dir: &Path, stem: &str, s: &Scatter) -> Result<(), StudyError> {
+    let size = (1000, 420);
+    let err = |p: &Path| {
+        let path = p.display().to_string();
+        move |message| StudyError::Draw { path, message }
+    };
+    let svg = dir.join(format!("{stem}.svg"));
+    draw_scatter(&SVGBackend::new(&svg, size).into_drawing_area(), s).map_err(err(&svg))?;
+    let png = dir.join(format!("{stem}.png"));
+    draw_scatter(&BitMapBackend::new(&png, size).into_drawing_area(), s).map_err(err(&png))?;
     Ok(())
 }

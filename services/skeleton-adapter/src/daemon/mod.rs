@@ -2,12 +2,12 @@
 //! or as fast as possible) or live from a body-tracking bridge: one offline_processor frame object
 //! (`{"timestamp_usec": …, "bodies": [{"body_id": …, "joint_positions": [[x,y,z] ×32 mm], …}]}`) per
 //! UDP datagram on loopback, since the Kinect SDK is not available here. Every frame is retargeted
-//! (warm start, `fit`); HumanPosture (the newest fit, with its residual per joint) is published at
-//! `rate_hz`; the status reports the input rate, rejected frames and the REBA score of the newest
+//! (warm start, `fit`); each new fit is published as HumanPosture (with its residual per joint and
+//! its frame's stamp) as soon as it is made, at most `rate_hz` times a second; the status reports the input rate, rejected frames and the REBA score of the newest
 //! posture. Malformed frames are logged once per kind and counted. SIGINT/SIGTERM stop it.
 //!
-//! One WaitSet: the status service, the UDP socket, and the next replayed frame or publication as
-//! the wake-up deadline.
+//! One WaitSet: the status service, the UDP socket, and the next replayed frame (or a fit held
+//! back by the rate limit) as the wake-up deadline.
 
 mod fit;
 
@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context, Result};
 use assist_ipc::{now_ns, DaemonCore, ExternalFd, InputMeter, Problems, TopicPublisher};
 use assist_msgs::services::{self, daemons};
-use assist_msgs::{DaemonStatus, Header, HumanPosture, Payload};
+use assist_msgs::{DaemonStatus, Header, HumanPosture};
 use assist_skeleton::clock::DeviceClock;
 use assist_skeleton::recording::{Frame, Recording};
 
@@ -111,8 +111,12 @@ struct State {
     /// The live stream's device clock on the host's.
     device_clock: DeviceClock,
     problems: Problems,
+    /// Earliest time of the next publication (the rate limit).
     next_publish: Instant,
+    /// Shortest time between publications.
     period: Duration,
+    /// Source sequence number of the fit published last (0: none yet).
+    published_seq: u64,
     buf: Vec<u8>,
 }
 
@@ -158,6 +162,7 @@ pub fn run(
         problems,
         next_publish: Instant::now(),
         period: Duration::from_secs_f64(1.0 / rate_hz.max(0.1)),
+        published_seq: 0,
         buf: vec![0u8; 65536],
     };
     let waitset = core.waitset()?;
@@ -168,15 +173,15 @@ pub fn run(
         .map(|fd| waitset.attach_notification(fd))
         .transpose()?;
     let mut fired = Vec::new();
-    while core.wait(&waitset, Some(d.next_due()), &mut fired)? {
+    while core.wait(&waitset, d.next_due(), &mut fired)? {
         if let Some(s) = &socket {
             d.on_datagrams(s);
         }
         if d.replay.is_some() && !d.on_replay() {
             break;
         }
-        if Instant::now() >= d.next_publish {
-            d.next_publish += d.period;
+        if d.unpublished_fit() && Instant::now() >= d.next_publish {
+            d.next_publish = Instant::now() + d.period;
             d.publish(&posture_pub);
         }
         let served = core.answer_status(&d, |d| &d.problems, State::status);
@@ -188,10 +193,23 @@ pub fn run(
 }
 
 impl State {
-    /// The next publication, or the next replayed frame if that comes first.
-    fn next_due(&self) -> Instant {
-        let publish = self.next_publish;
-        self.replay.as_ref().map_or(publish, |r| r.due().min(publish))
+    /// Whether the newest fit has not been published yet.
+    fn unpublished_fit(&self) -> bool {
+        self.fitter
+            .fitted
+            .as_ref()
+            .is_some_and(|f| f.source_seq != self.published_seq)
+    }
+
+    /// The next replayed frame, or the publication of a fit the rate limit held back if that
+    /// comes first (`None`: nothing is due; the socket or the status wakes the daemon).
+    fn next_due(&self) -> Option<Instant> {
+        let publish = self.unpublished_fit().then_some(self.next_publish);
+        let frame = self.replay.as_ref().map(Replay::due);
+        match (publish, frame) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
     }
 
     /// Fits every datagram waiting on the socket (one frame object each).
@@ -262,14 +280,14 @@ impl State {
             return;
         };
         let nq = f.q.len();
-        let mut m = HumanPosture::zeroed();
-        m.header = Header::from_source(out.next_seq(), f.stamp_ns, f.source_seq);
-        m.nq = nq as u32;
-        m.q[..nq].copy_from_slice(&f.q);
-        m.residual_m = f.residual_m;
-        if let Err(e) = out.send(&m) {
-            self.problems.error("publish", e.to_string());
-        }
+        let sent = out.publish(|m| {
+            m.header = Header::from_source(out.next_seq(), f.stamp_ns, f.source_seq);
+            m.nq = nq as u32;
+            m.q[..nq].copy_from_slice(&f.q);
+            m.residual_m = f.residual_m;
+        });
+        self.published_seq = f.source_seq;
+        self.problems.count("publish", sent);
     }
 }
 

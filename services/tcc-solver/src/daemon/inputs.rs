@@ -15,6 +15,7 @@ impl Daemon {
     pub(super) fn on_objects(&mut self, sub: &TopicSubscriber<ObjectPoses>) {
         let max_age = self.max_age_ns();
         let (names, measured, stamps) = (&self.names, &mut self.measured, &mut self.inputs);
+        let mut changed = false;
         let n = receive_checked(
             sub,
             services::OBJECT_POSES,
@@ -26,7 +27,11 @@ impl Daemon {
             },
             |(poses, header)| {
                 for (o, p) in poses {
-                    measured.objects[o] = rest_on_table(&p);
+                    let resting = rest_on_table(&p);
+                    // The same pose again (an object the robot reports at rest) is no new
+                    // measurement: the solve goes on undisturbed.
+                    changed |= measured.objects[o] != resting;
+                    measured.objects[o] = resting;
                 }
                 if header.stamp_ns >= stamps.objects_stamp_ns {
                     stamps.objects_stamp_ns = header.stamp_ns;
@@ -36,8 +41,8 @@ impl Daemon {
         );
         if n > 0 {
             self.objects_in.silent = false;
-            self.measurement_pending = true;
         }
+        self.measurement_pending |= changed;
     }
 
     pub(super) fn on_posture(&mut self, sub: &TopicSubscriber<HumanPosture>) {

@@ -11,6 +11,7 @@ use anyhow::{Context, Result};
 use assist_scenario::{BuildOptions, Method, MethodConfig, Scenario};
 use assist_study::metrics::solution_metrics;
 use assist_study::picture::keyframes_picture;
+use assist_study::plot::{scatter_chart, Scatter};
 use assist_tcc::solver::{SolverConfig, TccSolver};
 use assist_tcc::state::KeyframeState;
 use serde_json::json;
@@ -52,6 +53,7 @@ pub fn write_report(mcap: &Path, scn: &Scenario, out: &Path) -> Result<String> {
     assist_study::plot::register_font()?;
     let t = Timeline::read(mcap, scn)?;
     let mut md = timeline_markdown(mcap, scn, &t);
+    latency_chart(out, &t)?;
     let mut summary = summary_json(scn, &t);
     md += "\n## Predicted ergonomics (mean over the evaluated keyframes)\n\n| prediction | REBA − 1 | static effort (N·m)² | spine loading (N·m)² |\n|---|---|---|---|\n";
     let rows = predictions(scn, &t)?;
@@ -100,10 +102,28 @@ fn timeline_markdown(mcap: &Path, scn: &Scenario, t: &Timeline) -> String {
         md += &format!("| {} | {:.2} | {} |\n", e.what, e.t_s, e.details);
     }
     md += &format!(
-        "\n## Rates and latency\n\n| | |\n|---|---|\n| ObjectPoses from the camera | {:.1} Hz |\n| ObjectPoses from the simulated robot | {:.1} Hz |\n| HumanPosture | {:.2} Hz |\n| InterventionGoals | {:.1} Hz |\n| camera frame → first goal using it, p50 / p99 | {:.1} / {:.1} ms ({} frames) |\n",
-        t.camera_hz, t.robot_objects_hz, t.posture_hz, t.goals_hz, t.latency_ms[0], t.latency_ms[1], t.latency_frames
+        "\n## Rates and latency\n\n| | |\n|---|---|\n| ObjectPoses from the camera | {:.1} Hz |\n| ObjectPoses from the simulated robot | {:.1} Hz |\n| HumanPosture | {:.2} Hz |\n| InterventionGoals | {:.1} Hz |\n| camera frame → first goal using it, p50 / p99 | {:.1} / {:.1} ms ({} frames) |\n| first valid goal → first robot command | {} |\n\n![camera frame → goal latency per frame](latency.png)\n",
+        t.camera_hz, t.robot_objects_hz, t.posture_hz, t.goals_hz, t.latency_ms[0], t.latency_ms[1], t.latency_frames,
+        t.first_goal_to_command_s.map_or("(no command)".into(), |s| format!("{s:.3} s"))
     );
     md
+}
+
+/// `latency.png` / `.svg`: each camera frame's latency to the first goal that used it over the
+/// run, with the targets of issue 20 (p50 ≤ 20 ms, p99 ≤ 40 ms).
+fn latency_chart(out: &Path, t: &Timeline) -> Result<()> {
+    let title = format!(
+        "camera frame → first goal using it (p50 {:.1} ms, p99 {:.1} ms, {} frames)",
+        t.latency_ms[0], t.latency_ms[1], t.latency_frames
+    );
+    let chart = Scatter {
+        title: &title,
+        x_label: "frame acquired, s after the first recorded message",
+        y_label: "latency, ms",
+        points: &t.latency_series,
+        targets: &[(20.0, "p50 target 20 ms"), (40.0, "p99 target 40 ms")],
+    };
+    Ok(scatter_chart(out, "latency", &chart)?)
 }
 
 /// `report.json` without its predictions: the events (s), rates (Hz) and latency (ms).
@@ -120,6 +140,8 @@ fn summary_json(scn: &Scenario, t: &Timeline) -> serde_json::Value {
         "frame_to_goal_ms_p50": t.latency_ms[0],
         "frame_to_goal_ms_p99": t.latency_ms[1],
         "frame_to_goal_frames": t.latency_frames,
+        "first_goal_to_command_s": t.first_goal_to_command_s,
+        "latency_plot": "latency.png",
     })
 }
 

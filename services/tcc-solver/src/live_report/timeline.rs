@@ -1,6 +1,7 @@
 //! What happened in a recorded live run: the events in order, the input rates, and the latency
 //! from each camera frame's stamp (ObjectPoses `header.stamp_ns`: when the frame was acquired) to
-//! the first InterventionGoals whose stamp (the newest input it used) is at or after it.
+//! the first InterventionGoals that used it: logged after the frame and computed from object poses
+//! (`inputs.objects_stamp_ns`) at least as new.
 
 use std::path::Path;
 
@@ -45,6 +46,10 @@ pub struct Timeline {
     pub latency_ms: [f64; 2],
     /// Frames the latency is over.
     pub latency_frames: usize,
+    /// Per camera frame a goal used: s after the first recorded message, and its latency, ms.
+    pub latency_series: Vec<(f64, f64)>,
+    /// From the first valid goal to the first RobotCommand (log times), s.
+    pub first_goal_to_command_s: Option<f64>,
     /// The object poses of the camera's first message (scenario order; the scenario's where unseen).
     pub first_objects: Vec<Pose>,
     /// The prediction published with the first valid goal.
@@ -201,8 +206,12 @@ impl Timeline {
         if let Some(p) = topics.posture.first() {
             ev.add("first HumanPosture", p, String::new());
         }
-        t.first_valid_prediction = first_valid_goal(&topics, &mut ev);
+        let (first_goal, prediction) = first_valid_goal(&topics, &mut ev).unzip();
+        t.first_valid_prediction = prediction.flatten();
         let command = robot_command(&topics, &mut ev);
+        if let (Some(g), Some(c)) = (first_goal, command) {
+            t.first_goal_to_command_s = Some(c.log_time_ns.saturating_sub(g.log_time_ns) as f64 * 1e-9);
+        }
         t.done = goal_done(&topics, command, &mut ev);
         t.last_prediction = topics
             .predictions
@@ -210,7 +219,11 @@ impl Timeline {
             .rev()
             .find(|p| p.message["max_error_ratio"].as_f64().is_some_and(|r| r <= 1.0))
             .and_then(|p| states_of(&p.message));
-        let lat = frame_to_goal_ms(&topics);
+        t.latency_series = frame_to_goal_ms(&topics)
+            .into_iter()
+            .map(|(frame, ms)| (ev.s(frame), ms))
+            .collect();
+        let lat: Vec<f64> = t.latency_series.iter().map(|p| p.1).collect();
         t.latency_ms = [0.5, 0.99].map(|q| assist_stats::quantile_of(&lat, q));
         t.latency_frames = lat.len();
         t.events = ev.list;
@@ -233,10 +246,13 @@ fn first_objects(topics: &Topics, scn: &Scenario) -> Vec<Pose> {
     poses
 }
 
-/// Adds the event of the first valid intervention goal; returns the first prediction within
+/// Adds the event of the first valid intervention goal; returns it and the first prediction within
 /// tolerance logged at or after it.
-fn first_valid_goal(topics: &Topics, ev: &mut Events) -> Option<Vec<KeyframeState>> {
-    let g = topics
+fn first_valid_goal<'a>(
+    topics: &Topics<'a>,
+    ev: &mut Events,
+) -> Option<(&'a Recorded, Option<Vec<KeyframeState>>)> {
+    let g = *topics
         .goals
         .iter()
         .find(|g| g.message["goals"][0]["valid"].as_bool() == Some(true))?;
@@ -255,13 +271,14 @@ fn first_valid_goal(topics: &Topics, ev: &mut Events) -> Option<Vec<KeyframeStat
             goal["expected_gain"].as_f64().unwrap_or(f64::NAN)
         ),
     );
-    topics
+    let prediction = topics
         .predictions
         .iter()
         .find(|p| {
             p.log_time_ns >= g.log_time_ns && p.message["max_error_ratio"].as_f64().is_some_and(|r| r <= 1.0)
         })
-        .and_then(|p| states_of(&p.message))
+        .and_then(|p| states_of(&p.message));
+    Some((g, prediction))
 }
 
 /// Adds the event of the first RobotCommand (its motion and target, table frame, m) and returns
@@ -341,22 +358,34 @@ fn goal_done(topics: &Topics, command: Option<&Recorded>, ev: &mut Events) -> bo
     true
 }
 
-/// Per camera frame, ms from its stamp to the log time of the first InterventionGoals stamped at
-/// or after it (frames no goal used are left out).
-fn frame_to_goal_ms(topics: &Topics) -> Vec<f64> {
-    let goal_stamps: Vec<(u64, u64)> = topics
+/// Per camera frame a goal used, the frame and the ms from its stamp to the log time of the first
+/// InterventionGoals logged after the frame and computed from object poses stamped at or after it
+/// (`inputs.objects_stamp_ns`; frames no goal used are left out). Goals and frames are each in
+/// log order.
+fn frame_to_goal_ms<'a>(topics: &Topics<'a>) -> Vec<(&'a Recorded, f64)> {
+    let goals: Vec<(u64, u64)> = topics
         .goals
         .iter()
-        .map(|g| (g.publish_time_ns, g.log_time_ns))
+        .map(|g| {
+            (
+                g.message["inputs"]["objects_stamp_ns"].as_u64().unwrap_or(0),
+                g.log_time_ns,
+            )
+        })
         .collect();
+    let mut first = 0;
     topics
         .camera
         .iter()
         .filter_map(|c| {
-            goal_stamps
+            let (stamp, logged) = (c.publish_time_ns, c.log_time_ns);
+            while first < goals.len() && goals[first].1 < logged {
+                first += 1;
+            }
+            goals[first..]
                 .iter()
-                .find(|(stamp, _)| *stamp >= c.publish_time_ns)
-                .map(|(_, logged)| logged.saturating_sub(c.publish_time_ns) as f64 * 1e-6)
+                .find(|(used, _)| *used >= stamp)
+                .map(|(_, goal_logged)| (*c, goal_logged.saturating_sub(stamp) as f64 * 1e-6))
         })
         .collect()
 }
@@ -384,5 +413,42 @@ mod tests {
         ] {
             assert_eq!(pose_or_identity(&bad), Pose::identity(), "{bad}");
         }
+    }
+
+    fn recorded(topic: &str, log_ms: u64, stamp_ms: u64, message: Value) -> Recorded {
+        Recorded {
+            topic: topic.to_owned(),
+            log_time_ns: log_ms * 1_000_000,
+            publish_time_ns: stamp_ms * 1_000_000,
+            message,
+        }
+    }
+
+    /// A frame's latency runs from its stamp to the first goal logged after the frame that used
+    /// object poses at least as new; a goal on older poses, or logged before the frame arrived
+    /// (even on a newer pose of another source), does not count; a frame no goal used is left out.
+    #[test]
+    fn a_frame_counts_until_the_first_goal_that_used_it() {
+        use assist_msgs::services::{INTERVENTION_GOALS, OBJECT_POSES};
+        let frame = |log, stamp| {
+            let m = json!({"objects": [{"name": "glass", "tags_seen": 2}]});
+            recorded(OBJECT_POSES, log, stamp, m)
+        };
+        let goal = |log, objects_ms: u64| {
+            let m = json!({"inputs": {"objects_stamp_ns": objects_ms * 1_000_000}});
+            recorded(INTERVENTION_GOALS, log, objects_ms, m)
+        };
+        let all = vec![
+            goal(95, 101), // before frame 1 arrived: another source's newer pose
+            frame(100, 70),
+            goal(105, 60), // on older poses
+            goal(112, 70), // frame 1 used: 112 - 70 = 42 ms
+            frame(140, 110),
+            goal(150, 110),  // frame 2: 40 ms
+            frame(170, 150), // no goal after it
+        ];
+        let topics = Topics::of(&all);
+        let lat: Vec<f64> = frame_to_goal_ms(&topics).into_iter().map(|(_, ms)| ms).collect();
+        assert_eq!(lat, vec![42.0, 40.0]);
     }
 }

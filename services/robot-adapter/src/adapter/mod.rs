@@ -8,22 +8,21 @@
 //! RobotState, for the solver to look for another intervention. A newer goal
 //! for an object replaces the queued one (preemption) until it starts; a started motion is never
 //! interrupted except by the e-stop. Queued goals the solver stops sending expire after
-//! [`GOAL_EXPIRY_S`].
+//! [`GOAL_EXPIRY_S`]. A goal is planned as a [`PlanJob`] (`planning`): in [`Adapter::step`] itself,
+//! or on a planner thread ([`Adapter::step_deferred`], [`Adapter::on_planned`]) so that no plan
+//! delays the control cycle or the e-stop.
+
+mod planning;
 
 use std::collections::{HashSet, VecDeque};
 
-use assist_model::{heading_rad, Data, Model, Pose};
-use assist_msgs::{
-    motion, robot_mode, Prediction, RobotAdapterStatus, MAX_REJECTED_GOALS, MAX_TRAJECTORY_POINTS,
-    SAME_TARGET_M,
-};
-use assist_robot::collision::human_capsules;
+use assist_model::{Data, Model, Pose};
+use assist_msgs::{motion, robot_mode, Prediction, RobotAdapterStatus, MAX_REJECTED_GOALS, SAME_TARGET_M};
 use assist_robot::driver::{Driver, DriverMode};
-use assist_robot::geometry::Capsule;
-use assist_robot::trajectory::check_limits;
-use assist_robot::{Arm, ArmCommand, Goal, MotionKind, Plan, Planner, PlannerData, PlanningScene, Rejection};
+use assist_robot::{Arm, ArmCommand, MotionKind, Planner, PlannerData};
 use assist_stats::Window;
 use assist_wire::{same_target, CheckedGoal};
+pub use planning::{PlanJob, PlanOutcome};
 
 /// Rejections remembered (the oldest are forgotten first).
 const REMEMBERED_REJECTIONS: usize = 64;
@@ -72,6 +71,10 @@ pub struct Adapter<D: Driver> {
     objects: Vec<Option<Pose>>,
     prediction: Option<Box<Prediction>>,
     queue: VecDeque<Queued>,
+    /// The goal being planned (its job's outcome is taken only while it is).
+    planning: Option<planning::Planning>,
+    /// Jobs handed out so far.
+    jobs: u64,
     active: Option<(u64, usize)>,
     executed: HashSet<u64>,
     /// Rejected targets, oldest first.
@@ -108,6 +111,8 @@ impl<D: Driver> Adapter<D> {
             objects: vec![None; n],
             prediction: None,
             queue: VecDeque::new(),
+            planning: None,
+            jobs: 0,
             active: None,
             executed: HashSet::new(),
             rejected: VecDeque::new(),
@@ -169,6 +174,13 @@ impl<D: Driver> Adapter<D> {
         for g in goals.into_iter().filter(|g| g.valid && seen.insert(g.object)) {
             if self.executed.contains(&g.id) || self.active.is_some_and(|(id, _)| id == g.id) {
                 continue;
+            }
+            // The goal being planned, re-sent unchanged: nothing to do (a changed target queues
+            // the goal again, and the plan under way is dropped when it comes back).
+            if let Some(p) = &self.planning {
+                if p.next.id == g.id && same_target(&p.next.target, &g.target, self.heading_free(g.object)) {
+                    continue;
+                }
             }
             if self.is_rejected(g.id, &g.target) {
                 continue;
@@ -258,6 +270,15 @@ impl<D: Driver> Adapter<D> {
     pub fn halt(&mut self, log: &mut Vec<String>) {
         self.driver.halt();
         self.halted = true;
+        // A plan under way is dropped when it comes back; its goal is planned again after the
+        // release, from where the robot stands then.
+        if let Some(p) = self.planning.take() {
+            log.push(format!(
+                "e-stop: the plan of goal {} under way is dropped",
+                p.next.id
+            ));
+            self.queue.push_front(p.next);
+        }
         if let Some((id, _)) = self.active.take() {
             self.counters.aborted += 1;
             log.push(format!("e-stop: goal {id} aborted"));
@@ -273,50 +294,23 @@ impl<D: Driver> Adapter<D> {
         log.push("e-stop released".into());
     }
 
-    /// The person's capsules now (keyframe 0) and at the predicted keyframes before `before`
-    /// (the ancestors of the intervention keyframe other than keyframe 0).
-    fn person(&mut self, before: &str) -> (Vec<Capsule>, Vec<Capsule>) {
-        let (mut now, mut later) = (Vec::new(), Vec::new());
-        let Some(p) = &self.prediction else {
-            return (now, later);
-        };
-        let kfs = &p.keyframes[..p.n_keyframes as usize];
-        let nq = self.human.nq();
-        let parent = |i: usize| (kfs[i].parent != u32::MAX).then_some(kfs[i].parent as usize);
-        let mut chain = Vec::new();
-        let mut k = kfs
-            .iter()
-            .position(|k| k.name.as_str() == Some(before))
-            .and_then(parent);
-        while let Some(i) = k {
-            chain.push(i);
-            k = parent(i);
+    /// Advances the driver to `now_s`, drops expired goals, and plans and starts the next goal if
+    /// the robot is free (the plan computed here, in the caller's thread: tests and benches).
+    pub fn step(&mut self, now_s: f64) -> StepEvents {
+        let (mut ev, job) = self.step_deferred(now_s);
+        if let Some(job) = job {
+            let outcome = job.plan(&self.planner, &mut self.ws);
+            let planned = self.on_planned(outcome, now_s);
+            ev.log.extend(planned.log);
+            ev.started = planned.started;
         }
-        let cfg = &self.planner.config;
-        if let Some(k0) = kfs.first() {
-            human_capsules(
-                &self.human,
-                &mut self.human_data,
-                &k0.human_q[..nq],
-                |j| cfg.human_radius(j),
-                &mut now,
-            );
-        }
-        for i in chain.into_iter().filter(|&i| i != 0) {
-            human_capsules(
-                &self.human,
-                &mut self.human_data,
-                &kfs[i].human_q[..nq],
-                |j| cfg.human_radius(j),
-                &mut later,
-            );
-        }
-        (now, later)
+        ev
     }
 
-    /// Advances the driver to `now_s`, drops expired goals, and starts the next goal if the robot
-    /// is free.
-    pub fn step(&mut self, now_s: f64) -> StepEvents {
+    /// As [`Self::step`], but the next goal's plan is handed out as a job (for a planner thread,
+    /// so that no plan delays the control cycle or the e-stop); its outcome goes to
+    /// [`Self::on_planned`]. One goal is planned at a time.
+    pub fn step_deferred(&mut self, now_s: f64) -> (StepEvents, Option<PlanJob>) {
         let mut ev = StepEvents::default();
         let st = self.driver.update(now_s);
         if let Some(id) = st.finished {
@@ -331,127 +325,12 @@ impl<D: Driver> Adapter<D> {
             ev.log
                 .push(format!("{} queued goal(s) expired", before - self.queue.len()));
         }
-        if self.halted || self.active.is_some() || st.mode != DriverMode::Idle {
-            return ev;
+        let busy = self.halted || self.active.is_some() || self.planning.is_some();
+        if busy || st.mode != DriverMode::Idle {
+            return (ev, None);
         }
-        if let Some(next) = self.queue.front().cloned() {
-            self.start_next(next, now_s, &mut ev);
-        }
-        ev
-    }
-
-    /// Plans the goal at the queue's front and hands its command to the driver, once the object's
-    /// pose and a prediction of the person are known.
-    fn start_next(&mut self, next: Queued, now_s: f64, ev: &mut StepEvents) {
-        let Some(current) = self.object_pose(next.object) else {
-            self.last_error = format!(
-                "goal {}: waiting for a pose of {}",
-                next.id, self.names[next.object]
-            );
-            return;
-        };
-        if self.prediction.is_none() {
-            self.last_error = format!("goal {}: waiting for a prediction of the person", next.id);
-            return;
-        }
-        self.queue.pop_front();
-        let Some(plan) = self.plan(&next, current, ev) else {
-            return;
-        };
-        let cmd = plan.command(next.id, MAX_TRAJECTORY_POINTS, COMMAND_DT_S);
-        // Every command is checked against the limits before it reaches the driver.
-        if let Err(v) = check_limits(&cmd.points, &self.planner.robot.arm(plan.arm).limits, 1e-6) {
-            self.counters.rejected += 1;
-            self.remember_rejection(next.id, next.object, next.target);
-            self.last_error = format!("goal {}: command refused: {v}", next.id);
-            ev.log.push(self.last_error.clone());
-            return;
-        }
-        match self.driver.start(cmd.clone(), now_s) {
-            Ok(()) => {
-                self.active = Some((next.id, next.object));
-                ev.log.push(self.started_line(&next, &plan));
-                ev.started = Some((cmd, self.names[next.object].clone(), plan.t_table_object_final));
-            }
-            Err(e) => {
-                // Not the goal's fault: keep it for the next step.
-                self.last_error = format!("goal {}: the driver refused the command: {e}", next.id);
-                self.queue.push_front(next);
-            }
-        }
-    }
-
-    /// Plans `next` with its object at `current`; a goal already met is marked executed, a goal
-    /// the planner rejects is remembered with its reason (`None` for both).
-    fn plan(&mut self, next: &Queued, current: Pose, ev: &mut StepEvents) -> Option<Plan> {
-        let (person, predicted_person) = self.person(&next.before_keyframe);
-        let mut objects: Vec<Pose> = (0..self.names.len())
-            .map(|o| self.object_pose(o).unwrap_or_else(Pose::identity))
-            .collect();
-        objects[next.object] = current;
-        let robot_q = self.driver.joint_positions().to_vec();
-        let scene = PlanningScene {
-            robot_q: &robot_q,
-            objects: &objects,
-            person: &person,
-            predicted_person: &predicted_person,
-            busy: [false, false],
-        };
-        let goal = Goal {
-            object: next.object,
-            target: next.target,
-            preferred_arm: Some(next.arm),
-        };
-        let t0 = std::time::Instant::now();
-        let planned = self.planner.plan(&mut self.ws, &scene, &goal);
-        self.plan_ms.push(t0.elapsed().as_secs_f64() * 1e3);
-        match planned {
-            Ok(p) => Some(p),
-            Err(Rejection::AlreadyThere) => {
-                self.counters.satisfied += 1;
-                self.executed.insert(next.id);
-                ev.log.push(format!(
-                    "goal {}: {} already at the target",
-                    next.id, self.names[next.object]
-                ));
-                None
-            }
-            Err(r) => {
-                self.counters.rejected += 1;
-                self.remember_rejection(next.id, next.object, next.target);
-                let (c, t) = (current.translation.vector, next.target.translation.vector);
-                let msg = format!(
-                    "goal {} ({} from ({:.3}, {:.3}) to ({:.3}, {:.3}, {:.3}) m): rejected: {r}",
-                    next.id, self.names[next.object], c.x, c.y, t.x, t.y, t.z
-                );
-                ev.log.push(msg.clone());
-                self.last_error = msg;
-                None
-            }
-        }
-    }
-
-    /// The log line of a started motion.
-    fn started_line(&self, next: &Queued, plan: &Plan) -> String {
-        let heading = |p: &Pose| heading_rad(&p.rotation).to_degrees();
-        format!(
-            "goal {}: {} {} with the {} arm, {:.1} s, planned in {:.1} ms ({} candidates); to ({:.3}, \
-             {:.3}) m, heading {:.0}° (asked {:.0}°)",
-            next.id,
-            match plan.kind {
-                MotionKind::Push => "pushing",
-                MotionKind::PickAndPlace => "picking and placing",
-            },
-            self.names[next.object],
-            plan.arm.name(),
-            plan.trajectory.duration_s(),
-            self.plan_ms.last().unwrap_or(0.0),
-            plan.candidates,
-            plan.t_table_object_final.translation.x,
-            plan.t_table_object_final.translation.y,
-            heading(&plan.t_table_object_final),
-            heading(&next.target)
-        )
+        let job = self.queue.front().cloned().and_then(|next| self.prepare(next));
+        (ev, job)
     }
 
     /// Counters and state for the status.
@@ -461,6 +340,8 @@ impl<D: Driver> Adapter<D> {
             robot_mode::HALTED
         } else if self.active.is_some() {
             robot_mode::EXECUTING
+        } else if self.planning.is_some() {
+            robot_mode::PLANNING
         } else {
             robot_mode::IDLE
         };

@@ -9,8 +9,6 @@ Usage: python3 scripts/performance.py [--bench-dir docs/bench] [--out docs/PERFO
 """
 import argparse
 import datetime
-import glob
-import json
 import math
 import os
 import re
@@ -42,6 +40,7 @@ from perf_common import (  # noqa: E402 (scripts/ is on sys.path when run as a s
     per_trial,
     vs_paper,
 )
+from perf_live import section_live  # noqa: E402
 
 
 def section_solver(bench, paper):
@@ -371,6 +370,13 @@ def section_perception(bench, pupil):
                      [(p("detect_ms_1_thread"), p("detect_ms_2_threads"), r(d["two_thread_speedup"]), p("pipeline_ms_1_thread"),
                        "%s / %s (%d frames)" % (n(d["daemon_latency_ms_p50"]), n(d["daemon_latency_ms_p99"]), d["daemon_frames"]))]))
     out.append(src + "\n")
+    t = d.get("tracking")
+    if t:
+        out.append("Tracking (regions around the last tags, a full-frame search at intervals or when a tag is lost; the daemon's default): %s ms per frame "
+                   "(median, p10–p90 %s–%s), %s faster than full-frame detection in the same run; %d full-frame searches in %d frames; the same tags as "
+                   "the full-frame search in %d of %d frames; against issue 20's target of 8 ms: %s.\n" % (
+                       n(t["detect_ms"]["median"]), n(t["detect_ms"]["p10"]), n(t["detect_ms"]["p90"]), r(t["speedup_over_full_frame"]),
+                       t["full_frame_searches"], t["frames"], t["same_tags_frames"], t["frames"], "met" if t["detect_ms"]["median"] <= 8.0 else "not met"))
     md = os.path.join(bench, "perception.md")
     lib = re.search(r"libapriltag alone was measured at ([\d.]+)–([\d.]+) ms", open(md, encoding="utf-8").read()) if os.path.isfile(md) else None
     if lib:
@@ -482,49 +488,6 @@ def section_robot(bench):
                                                                                          "within" if d["plan_ms_p95"] <= d["target_ms"] else "beyond it too")))
     out.append("**Where we stand.** The paper omits continuous trajectories and reports no planning time; no peer planner was timed.\n")
     return out, d
-
-
-def section_live(bench):
-    path = os.path.join(bench, "live", "report.json")
-    d, src = load(os.path.join(bench, "live"), "report.json")
-    paths = sorted(glob.glob(os.path.join(bench, "live", "runs", "run*.json")), key=lambda p: int(re.sub(r"\D", "", os.path.basename(p)) or 0))
-    runs = []
-    for p in paths:
-        with open(p, encoding="utf-8") as f:
-            runs.append(json.load(f))
-    out = ["## End to end: camera frame → the intervention goal that first uses it\n"]
-    if d is None and not runs:
-        GAPS.append(("End to end", src))
-        out.append(table(["p50 ms", "p99 ms"], [("not measured (%s absent)" % rel(path), "–")]))
-        return out + ["\n"], None
-    if runs:
-        keys = ("duration_s", "frame_to_goal_ms_p50", "frame_to_goal_ms_p99", "camera_hz", "posture_hz", "goals_hz")
-        agg = {k: [x.get(k) for x in runs] for k in keys}
-        out.append(table(["scenario", "runs", "duration s", "frame → goal p50 ms", "frame → goal p99 ms", "camera Hz", "HumanPosture Hz", "goals Hz", "events per run"],
-                         [(runs[0].get("scenario", "?"), len(runs)) + tuple(spread(agg, k) for k in keys) + (" / ".join(str(len(x.get("events", []))) for x in runs),)]))
-        out.append("Source: `%s`%s (%d run%s, written %s). p50/p99 over the camera frames of each recorded run of the daemon set (`assistctl record`, "
-                   "`tcc-solver live-report`); median (min–max) over the runs%s.\n" % (
-                       rel(paths[0]), " … `%s`" % os.path.basename(paths[-1]) if len(paths) > 1 else "", len(runs), "s" if len(runs) > 1 else "",
-                       written(*paths),
-                       "; `%s` is the first run's full report" % rel(path) if d is not None else ""))
-        p50 = statistics.median(x for x in agg["frame_to_goal_ms_p50"] if ok(x)) if any(ok(x) for x in agg["frame_to_goal_ms_p50"]) else None
-        head = "p50 %s / p99 %s ms (%d run%s)" % (spread(agg, "frame_to_goal_ms_p50"), spread(agg, "frame_to_goal_ms_p99"), len(runs), "s" if len(runs) > 1 else "")
-        if len(runs) < 2:
-            GAPS.append(("End to end", "one live run: p50/p99 over its frames, no spread across runs"))
-        elif len({json.dumps(x, sort_keys=True) for x in runs}) == 1:
-            GAPS.append(("End to end", "the %d run files in %s are identical: no independent spread across runs" % (len(runs), rel(os.path.dirname(paths[0])))))
-    else:
-        out.append(table(["scenario", "duration s", "frame → goal p50 ms", "frame → goal p99 ms", "camera Hz", "HumanPosture Hz", "goals Hz", "events"],
-                         [(d.get("scenario", "?"), n(d.get("duration_s")), n(d["frame_to_goal_ms_p50"]), n(d["frame_to_goal_ms_p99"]), n(d["camera_hz"]),
-                           n(d["posture_hz"]), n(d["goals_hz"]), len(d.get("events", [])))]))
-        out.append(src + " p50/p99 over the camera frames of one recorded run of the daemon set (`assistctl record`, `tcc-solver live-report`).\n")
-        p50, head = d["frame_to_goal_ms_p50"], "p50 %s / p99 %s ms (one run)" % (n(d["frame_to_goal_ms_p50"]), n(d["frame_to_goal_ms_p99"]))
-        GAPS.append(("End to end", "one live run: p50/p99 over its frames, no spread across runs"))
-    det, _ = load(bench, "perception.json")
-    part = (" The perception bench's frame → ObjectPoses alone is p50 %s ms (docs/bench/perception.json, another run), so roughly %s ms of the p50 (a difference of medians from different runs) "
-            "is the solver's tick, solve and IPC." % (n(det["daemon_latency_ms_p50"]), n(p50 - det["daemon_latency_ms_p50"]))) if det and ok(p50) else ""
-    out.append("**Where we stand.** The paper reports no end-to-end latency (only 5 Hz posture tracking and 1–2 s to converge).%s\n" % part)
-    return out, head
 
 
 def headline(paper, lp, cas, pin_ratio, perc, ipc, live):

@@ -18,7 +18,6 @@ target/release/tcc-solver --calibration calibration bench --out docs/bench
 # The same chains counted under cachegrind (instructions and simulated L2 misses per keyframe).
 python3 scripts/solver_work.py target/release/tcc-solver docs/bench
 target/release/ipc-bench run --out docs/bench --runs 3
-target/release/robot-adapter --calibration calibration bench --out docs/bench
 # Marker detection on a rendered recording (the motion of marker-detector's bench::BENCH_MOTION),
 # timed by us and by pupil-apriltags on the same frames.
 frames="$tmp/marker-frames"
@@ -53,6 +52,9 @@ for run in 1 2 3; do
   target/release/tcc-solver --calibration calibration live-report --mcap "$tmp/live$run.mcap" --out "$dir" > /dev/null
   cp "$dir/report.json" "docs/bench/live/runs/run$run.json"
 done
+# Robot planning: random goals, and the goals of the three live runs in the worlds they showed.
+target/release/robot-adapter --calibration calibration bench --out docs/bench \
+    --recording "$tmp/live1.mcap" --recording "$tmp/live2.mcap" --recording "$tmp/live3.mcap"
 echo "bench: CPU of each daemon idle (alone, nothing to do) and busy (the live runs)"
 python3 scripts/cpu_bench.py idle --bin target/release --calibration calibration --seconds 10 --out "$tmp/idle.json"
 python3 scripts/cpu_bench.py table --idle "$tmp/idle.json" --busy "$tmp"/busy?.json \

@@ -28,9 +28,11 @@ struct Report {
     detect_ms_2_threads: Stats,
     two_thread_speedup: f64,
     pipeline_ms_1_thread: Stats,
-    /// Tracking detection (`assist_perception::tracking`, default options, 1 thread) on the same
-    /// frames, 3 passes each from a fresh tracker.
+    /// Tracking detection (`assist_perception::tracking`, 1 thread) on the same frames, 3 passes
+    /// each from a fresh tracker: full searches in the frame, and on their own thread (the
+    /// daemon's default; its time per frame leaves out the search thread's).
     tracking: TrackingReport,
+    tracking_background: TrackingReport,
     daemon_latency_ms_p50: f64,
     daemon_latency_ms_p99: f64,
     daemon_frames: u64,
@@ -124,7 +126,8 @@ pub fn run(calibration: &Path, out: &Path, images: Option<&Path>, pupil_json: Op
     let (one, tags) = time_detection(&frames, 1);
     let (two, _) = time_detection(&frames, 2);
     let pipe = time_pipeline(calibration, &frames)?;
-    let tracking = time_tracking(&frames);
+    let tracking = time_tracking(&frames, false);
+    let background = time_tracking(&frames, true);
     let st = daemon_status(&exe, &cal, &dir)?;
     if images.is_none() {
         let _ = std::fs::remove_dir_all(&rendered);
@@ -145,13 +148,8 @@ pub fn run(calibration: &Path, out: &Path, images: Option<&Path>, pupil_json: Op
         detect_ms_1_thread: stats(one),
         detect_ms_2_threads: stats(two),
         pipeline_ms_1_thread: stats(pipe),
-        tracking: TrackingReport {
-            speedup_over_full_frame: one_median / stats(tracking.0.clone()).median,
-            detect_ms: stats(tracking.0),
-            full_frame_searches: tracking.1,
-            frames: 3 * frames.len(),
-            same_tags_frames: tracking.2,
-        },
+        tracking: tracking_report(tracking, one_median, frames.len()),
+        tracking_background: tracking_report(background, one_median, frames.len()),
         daemon_latency_ms_p50: st.marker.latency_ms_p50,
         daemon_latency_ms_p99: st.marker.latency_ms_p99,
         daemon_frames: st.marker.frames,
@@ -208,15 +206,33 @@ fn time_detection(frames: &[GrayImage], threads: i32) -> (Vec<f64>, f64) {
     (ms, tags as f64 / (3 * frames.len()) as f64)
 }
 
-/// Tracking detection time of each frame over 3 passes (a fresh tracker each, 1 thread), ms; the
-/// full-frame searches it made; the frames where it found the ids a full-frame search finds.
-fn time_tracking(frames: &[GrayImage]) -> (Vec<f64>, usize, usize) {
+/// The report of [`time_tracking`]'s `(ms, full searches, same-tag frames)` over 3 passes of
+/// `n` frames; `full_ms` is the full-frame median.
+fn tracking_report((ms, full, same): (Vec<f64>, usize, usize), full_ms: f64, n: usize) -> TrackingReport {
+    let detect_ms = stats(ms);
+    TrackingReport {
+        speedup_over_full_frame: full_ms / detect_ms.median,
+        detect_ms,
+        full_frame_searches: full,
+        frames: 3 * n,
+        same_tags_frames: same,
+    }
+}
+
+/// Tracking detection time of each frame over 3 passes (a fresh tracker each, 1 thread; full
+/// searches in the `background` or in the frame), ms; the full-frame searches it made (finished);
+/// the frames where it found the ids a full-frame search finds.
+fn time_tracking(frames: &[GrayImage], background: bool) -> (Vec<f64>, usize, usize) {
     let options = DetectorOptions::default();
+    let tracking = TrackingOptions {
+        background,
+        ..TrackingOptions::default()
+    };
     let (mut d, mut full) = (Detector::new(&options), Detector::new(&options));
     let truth: Vec<Vec<i32>> = frames.iter().map(|f| sorted_ids(&full.detect_image(f))).collect();
     let (mut ms, mut full_searches, mut same) = (Vec::new(), 0, 0);
     for _ in 0..3 {
-        let mut tracker = Tracker::new(TrackingOptions::default());
+        let mut tracker = Tracker::new(tracking, &options);
         for (f, ids) in frames.iter().zip(&truth) {
             let t0 = Instant::now();
             let got = tracker.detect(&mut d, f);
@@ -308,19 +324,26 @@ fn markdown(report: &Report) -> String {
         report.daemon_latency_ms_p50,
         report.daemon_latency_ms_p99
     );
-    let t = &report.tracking;
-    md += &format!(
-        "\nTracking (`assist_perception::tracking`: regions around the last tags, a full-frame search every {} frames \
-         or when a tag is lost; 1 thread, the daemon's default): {} ms per frame, {:.1}× faster than full-frame \
-         detection; {} full-frame searches in {} frames; the same tags as the full-frame search in {} of {} frames.\n",
-        TrackingOptions::default().full_frame_every,
-        s(&t.detect_ms),
-        t.speedup_over_full_frame,
-        t.full_frame_searches,
-        t.frames,
-        t.same_tags_frames,
-        t.frames
-    );
+    for (t, how) in [
+        (&report.tracking, "full searches in the frame"),
+        (
+            &report.tracking_background,
+            "full searches on their own thread, the daemon's default",
+        ),
+    ] {
+        md += &format!(
+            "\nTracking (`assist_perception::tracking`: regions around the last tags, a full-frame search every {} frames \
+             or when a tag is lost; 1 thread; {how}): {} ms per frame, {:.1}× faster than full-frame detection; {} \
+             full-frame searches in {} frames; the same tags as the full-frame search in {} of {} frames.\n",
+            TrackingOptions::default().full_frame_every,
+            s(&t.detect_ms),
+            t.speedup_over_full_frame,
+            t.full_frame_searches,
+            t.frames,
+            t.same_tags_frames,
+            t.frames
+        );
+    }
     if let Some(p) = &report.pupil {
         md += &format!(
             "\npupil-apriltags {} on the same frames with the same settings, same run (`scripts/pupil/bench_pupil.py`): \

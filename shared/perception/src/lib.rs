@@ -13,6 +13,7 @@ pub mod calibrate;
 pub mod camera;
 pub mod error;
 mod ffi;
+pub mod full_search;
 
 pub use error::{PerceptionError, Result};
 pub mod objects;

@@ -51,6 +51,7 @@ pub struct Pipeline {
     t_table_camera: Option<Pose>,
     filters: BTreeMap<String, PoseFilter>,
     alpha: f64,
+    options: DetectorOptions,
     tracker: Option<Tracker>,
 }
 
@@ -70,6 +71,7 @@ impl Pipeline {
             t_table_camera,
             filters: BTreeMap::new(),
             alpha,
+            options: *options,
             tracker: None,
         }
     }
@@ -77,7 +79,10 @@ impl Pipeline {
     /// Detects by regions around the last tags between full-frame searches (`Some`), or searches
     /// every frame whole (`None`, the default).
     pub fn set_tracking(&mut self, options: Option<TrackingOptions>) {
-        self.tracker = options.filter(|o| o.full_frame_every > 1).map(Tracker::new);
+        let detector = self.options;
+        self.tracker = options
+            .filter(|o| o.full_frame_every > 1)
+            .map(|o| Tracker::new(o, &detector));
     }
 
     /// The camera intrinsics.

@@ -1,12 +1,20 @@
 //! Tracking detection: between full-frame searches, libapriltag runs only on regions around the
 //! tags found last (each tag's corner box grown by a margin, overlapping boxes merged), which is a
 //! fraction of a 1280×720 frame. A full-frame search runs every `full_frame_every` frames, on the
-//! first frame, and at once whenever a tracked tag is not found again in its region (it moved
-//! further than the margin, or left the view), so every frame reports the tags a full-frame search
-//! would find, except a tag that newly enters the view, which waits for the next full search.
+//! first frame, and whenever a tracked tag is not found again in its region (it moved further than
+//! the margin, or left the view).
+//!
+//! - In the frame (`background: false`): the full search runs at once, so every frame reports the
+//!   tags a full-frame search would find, except a tag that newly enters the view, which waits for
+//!   the next full search; a frame with a full search takes its time.
+//! - In the background (`background: true`, the daemon's default): the full search runs on its own
+//!   thread on a copy of the frame ([`crate::full_search`]); the tags it finds that are not tracked
+//!   join the regions of the next frame. No frame waits for a full search; a lost tag (or a new one)
+//!   is missing for the frames the search takes.
 
-use crate::apriltag::{Detection, Detector};
+use crate::apriltag::{Detection, Detector, DetectorOptions};
 use crate::camera::GrayImage;
+use crate::full_search::BackgroundSearch;
 
 /// Region origins are multiples of this, px: libapriltag's threshold tiles are 4 px of the
 /// decimated image, 8 px of the frame at decimate 2, so 16 covers decimations up to 4.
@@ -21,6 +29,8 @@ pub struct TrackingOptions {
     pub margin_rel: f64,
     /// Margin at least this, px.
     pub margin_min_px: f64,
+    /// Full searches on their own thread instead of in the frame.
+    pub background: bool,
 }
 
 impl Default for TrackingOptions {
@@ -29,6 +39,7 @@ impl Default for TrackingOptions {
             full_frame_every: 15,
             margin_rel: 1.0,
             margin_min_px: 24.0,
+            background: true,
         }
     }
 }
@@ -62,32 +73,43 @@ impl Region {
 pub struct Tracked {
     /// The tags found (image coordinates of the whole frame, px).
     pub detections: Vec<Detection>,
-    /// Whether a full-frame search ran.
+    /// Whether a full-frame search ran in this frame (in the background: finished with it).
     pub full_frame: bool,
     /// Pixels searched in regions (0 when only the full frame was searched).
     pub region_px: usize,
 }
 
-/// The tracker's state: the tags found last and the frames since the last full-frame search.
-#[derive(Debug, Clone, Default)]
+/// The tracker's state: the tags found last, the frames since the last full-frame search, and the
+/// background search, if any.
 pub struct Tracker {
     options: TrackingOptions,
     last: Vec<Detection>,
     since_full: u32,
+    background: Option<BackgroundSearch>,
 }
 
 impl Tracker {
-    /// A tracker that has seen nothing yet (its first frame is searched whole).
-    pub fn new(options: TrackingOptions) -> Self {
+    /// A tracker that has seen nothing yet (its first frame is searched whole); with
+    /// `options.background`, its full searches run on a thread with a detector of `detector`.
+    pub fn new(options: TrackingOptions, detector: &DetectorOptions) -> Self {
         Self {
             options,
             last: Vec::new(),
             since_full: 0,
+            background: options.background.then(|| BackgroundSearch::spawn(detector)),
         }
+    }
+
+    /// Whether a background search is under way.
+    pub fn searching(&self) -> bool {
+        self.background.as_ref().is_some_and(BackgroundSearch::in_flight)
     }
 
     /// The tags of `image`, by regions around the last ones or by a full-frame search.
     pub fn detect(&mut self, detector: &mut Detector, image: &GrayImage) -> Tracked {
+        if self.background.is_some() {
+            return self.detect_with_background(detector, image);
+        }
         let due = self.last.is_empty() || self.since_full + 1 >= self.options.full_frame_every;
         let mut out = Tracked::default();
         if !due {
@@ -110,6 +132,37 @@ impl Tracker {
         out.full_frame = true;
         self.since_full = 0;
         self.last.clone_from(&out.detections);
+        out
+    }
+
+    /// [`Self::detect`] with the full searches on their own thread: the regions of the last tags
+    /// and of those the finished search found; a new search when one is due or a tag was lost.
+    fn detect_with_background(&mut self, detector: &mut Detector, image: &GrayImage) -> Tracked {
+        let mut out = Tracked::default();
+        let search = self.background.as_mut().expect("a background search");
+        if let Some(found) = search.poll() {
+            out.full_frame = true;
+            for d in found {
+                if !self.last.iter().any(|t| t.id == d.id) {
+                    self.last.push(d);
+                }
+            }
+        }
+        for r in &self.regions(image.width, image.height) {
+            out.region_px += (r.x1 - r.x0) * (r.y1 - r.y0);
+            detect_in(detector, image, r, &mut out.detections);
+        }
+        let lost = self
+            .last
+            .iter()
+            .any(|t| !out.detections.iter().any(|d| d.id == t.id));
+        self.since_full += 1;
+        self.last.clone_from(&out.detections);
+        let due = lost || self.last.is_empty() || self.since_full >= self.options.full_frame_every;
+        let search = self.background.as_mut().expect("a background search");
+        if due && search.submit(image) {
+            self.since_full = 0;
+        }
         out
     }
 

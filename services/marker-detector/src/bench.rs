@@ -29,8 +29,8 @@ struct Report {
     two_thread_speedup: f64,
     pipeline_ms_1_thread: Stats,
     /// Tracking detection (`assist_perception::tracking`, 1 thread) on the same frames, 3 passes
-    /// each from a fresh tracker: full searches in the frame, and on their own thread (the
-    /// daemon's default; its time per frame leaves out the search thread's).
+    /// each from a fresh tracker: full searches in the frame (the daemon's default), and on their
+    /// own thread with the frames paced at 30 Hz (its time per frame leaves out the thread's).
     tracking: TrackingReport,
     tracking_background: TrackingReport,
     daemon_latency_ms_p50: f64,
@@ -71,6 +71,9 @@ struct Stats {
     p10: f64,
     p90: f64,
 }
+
+/// A 30 Hz camera's frame period, for pacing the frames of the background tracking bench.
+const FRAME_PERIOD: Duration = Duration::from_nanos(33_333_333);
 
 /// The motion of the glass in the rendered bench recording (`record --move`).
 pub const BENCH_MOTION: &str = "glass:-0.05,0.05,25@0.5+1";
@@ -220,7 +223,7 @@ fn tracking_report((ms, full, same): (Vec<f64>, usize, usize), full_ms: f64, n: 
 }
 
 /// Tracking detection time of each frame over 3 passes (a fresh tracker each, 1 thread; full
-/// searches in the `background` or in the frame), ms; the full-frame searches it made (finished);
+/// searches in the `background`, the frames then paced at 30 Hz, or in the frame), ms; the full-frame searches it made (finished);
 /// the frames where it found the ids a full-frame search finds.
 fn time_tracking(frames: &[GrayImage], background: bool) -> (Vec<f64>, usize, usize) {
     let options = DetectorOptions::default();
@@ -237,6 +240,10 @@ fn time_tracking(frames: &[GrayImage], background: bool) -> (Vec<f64>, usize, us
             let t0 = Instant::now();
             let got = tracker.detect(&mut d, f);
             ms.push(t0.elapsed().as_secs_f64() * 1e3);
+            // The search thread runs while the frames come at a camera's pace.
+            if background {
+                std::thread::sleep(FRAME_PERIOD.saturating_sub(t0.elapsed()));
+            }
             full_searches += usize::from(got.full_frame);
             same += usize::from(sorted_ids(&got.detections) == *ids);
         }
@@ -325,10 +332,13 @@ fn markdown(report: &Report) -> String {
         report.daemon_latency_ms_p99
     );
     for (t, how) in [
-        (&report.tracking, "full searches in the frame"),
+        (
+            &report.tracking,
+            "full searches in the frame, the daemon's default",
+        ),
         (
             &report.tracking_background,
-            "full searches on their own thread, the daemon's default",
+            "full searches on their own thread, the frames paced at 30 Hz",
         ),
     ] {
         md += &format!(

@@ -83,11 +83,10 @@ enum Command {
         /// whole.
         #[arg(long, default_value_t = TrackingOptions::default().full_frame_every)]
         full_frame_every: u32,
-        /// Run the full-frame searches in the frame (it waits for them, and has the tags of a
-        /// full search) instead of on their own thread (a lost or new tag is then missing for the
-        /// frames the search takes).
+        /// Run the full-frame searches on their own thread (no frame waits for one; a lost or new
+        /// tag is missing for the frames the search takes) instead of in the frame.
         #[arg(long)]
-        full_search_in_frame: bool,
+        full_search_background: bool,
     },
     /// Detects the tags of one image: one line (or JSON object) per tag.
     Detect {
@@ -183,11 +182,11 @@ fn main() -> Result<()> {
             tags,
             extrinsics,
             full_frame_every,
-            full_search_in_frame,
+            full_search_background,
         } => {
             let tracking = TrackingOptions {
                 full_frame_every,
-                background: !full_search_in_frame,
+                background: full_search_background,
                 ..TrackingOptions::default()
             };
             let source = match (images, video, device, simulate) {

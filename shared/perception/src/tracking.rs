@@ -4,13 +4,15 @@
 //! first frame, and whenever a tracked tag is not found again in its region (it moved further than
 //! the margin, or left the view).
 //!
-//! - In the frame (`background: false`): the full search runs at once, so every frame reports the
+//! - In the frame (`background: false`, the default): the full search runs at once, so every frame reports the
 //!   tags a full-frame search would find, except a tag that newly enters the view, which waits for
 //!   the next full search; a frame with a full search takes its time.
-//! - In the background (`background: true`, the daemon's default): the full search runs on its own
+//! - In the background (`background: true`): the full search runs on its own
 //!   thread on a copy of the frame ([`crate::full_search`]); the tags it finds that are not tracked
 //!   join the regions of the next frame. No frame waits for a full search; a lost tag (or a new one)
-//!   is missing for the frames the search takes.
+//!   is missing for the frames the search takes. On a 2-core machine the search thread competes
+//!   with the other daemons and made the live loop slower (docs/bench/live/background/), so it is
+//!   not the default.
 
 use crate::apriltag::{Detection, Detector, DetectorOptions};
 use crate::camera::GrayImage;
@@ -39,7 +41,7 @@ impl Default for TrackingOptions {
             full_frame_every: 15,
             margin_rel: 1.0,
             margin_min_px: 24.0,
-            background: true,
+            background: false,
         }
     }
 }

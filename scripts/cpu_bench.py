@@ -49,7 +49,8 @@ def idle(args):
     }
     out = {}
     for name, argv in commands.items():
-        env = dict(os.environ, ASSIST_IOX2_PREFIX=f"cpubench{os.getpid()}_{name.replace('-', '')}_")
+        prefix = f"cpubench{os.getpid()}_{name.replace('-', '')}_"
+        env = dict(os.environ, ASSIST_IOX2_PREFIX=prefix)
         p = subprocess.Popen([os.path.join(args.bin, name)] + argv, env=env,
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         try:
@@ -64,6 +65,10 @@ def idle(args):
             except subprocess.TimeoutExpired:
                 p.kill()
                 p.wait()
+            # What iceoryx2 keeps per domain (its management segment) goes with the domain.
+            for f in os.listdir("/dev/shm"):
+                if f.startswith(prefix):
+                    os.remove(os.path.join("/dev/shm", f))
         print(f"cpu_bench: {name} idle {out[name]:.2f} % of a core", file=sys.stderr)
     json.dump({"seconds": args.seconds, "idle_pct": out}, open(args.out, "w"), indent=2)
 

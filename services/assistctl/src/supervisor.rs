@@ -119,12 +119,9 @@ fn spawn(bin_dir: &Path, spec: &DaemonSpec, log_dir: &Path) -> Result<Child> {
 
 fn stop(child: &mut Child, grace: Duration) {
     signal(child.id(), "TERM");
-    let t0 = Instant::now();
-    while t0.elapsed() < grace {
-        if child.try_wait().ok().flatten().is_some() {
-            return;
-        }
-        std::thread::sleep(Duration::from_millis(20));
+    if ExitFd::of(child.id()).is_ok_and(|e| e.wait(grace)) {
+        let _ = child.wait();
+        return;
     }
     let _ = child.kill();
     let _ = child.wait();
@@ -304,6 +301,8 @@ pub fn up(domain: &assist_ipc::Domain, config: &Path, supervisor: &Path, wait_s:
                 cfg.log_dir.display()
             );
         }
+        // Kept: a node appearing in the domain raises no event to wait on; `up` is a one-off
+        // command, not a daemon.
         std::thread::sleep(Duration::from_millis(200));
     }
 }
@@ -316,10 +315,10 @@ pub fn down(domain: &assist_ipc::Domain, config: &Path) -> Result<Option<(u32, u
         return Ok(None);
     };
     signal(pid, "TERM");
-    let start = Instant::now();
     let wait = Duration::from_secs_f64(cfg.stop_grace_s * cfg.daemon.len() as f64 + 5.0);
-    while Path::new(&format!("/proc/{pid}")).exists() && start.elapsed() < wait {
-        std::thread::sleep(Duration::from_millis(50));
+    // The supervisor is not our child: its pidfd still becomes readable when it exits.
+    if let Ok(exit) = ExitFd::of(pid) {
+        exit.wait(wait);
     }
     Ok(Some((pid, domain.cleanup_dead_nodes()?)))
 }

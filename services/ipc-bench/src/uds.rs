@@ -50,6 +50,7 @@ pub fn publish<T: Payload>(kind: &str, count: usize, rate_hz: f64) -> Result<Lat
     };
     let period = Duration::from_secs_f64(1.0 / rate_hz);
     let mut buf = vec![0u8; std::mem::size_of::<T>().max(STAMP_BYTES)];
+    // Kept: paced as the iceoryx2 publisher (`publish` in main.rs).
     std::thread::sleep(Duration::from_millis(50));
     for _ in 0..count {
         buf[..STAMP_BYTES].copy_from_slice(&now_ns().to_ne_bytes());

@@ -286,6 +286,7 @@ fn daemon_status(exe: &Path, cal: &str, dir: &Path) -> Result<DaemonStatus> {
         .spawn()?;
     let domain = assist_ipc::Domain::new(&prefix, None)?;
     let node = domain.node("marker-bench")?;
+    // Kept: the bench lets the daemon process 5 s of frames before it asks for its figures.
     std::thread::sleep(Duration::from_secs(5));
     let st = assist_ipc::query_status(
         &node,

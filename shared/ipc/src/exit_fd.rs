@@ -37,6 +37,22 @@ impl ExitFd {
     }
 }
 
+impl ExitFd {
+    /// Blocks until the process has exited or `timeout` passed; whether it exited. A plain
+    /// `poll(2)` on the pidfd, outside iceoryx2's signal handling (for a caller that is already
+    /// stopping, after its SIGTERM).
+    pub fn wait(&self, timeout: Duration) -> bool {
+        let mut pfd = libc::pollfd {
+            fd: self.fd.as_raw_fd(),
+            events: libc::POLLIN,
+            revents: 0,
+        };
+        let ms = libc::c_int::try_from(timeout.as_millis()).unwrap_or(libc::c_int::MAX);
+        // SAFETY: one pollfd that lives for the call.
+        unsafe { libc::poll(&mut pfd, 1, ms) > 0 }
+    }
+}
+
 impl AsRawFd for ExitFd {
     fn as_raw_fd(&self) -> RawFd {
         self.fd.as_raw_fd()
@@ -99,5 +115,11 @@ mod tests {
         let t0 = Instant::now();
         assert!(wait_for_exits(&[], Duration::from_millis(100)).unwrap());
         assert!(t0.elapsed() >= Duration::from_millis(100));
+        // `ExitFd::wait`: at the timeout while the process runs, at once when it has exited.
+        let mut child = std::process::Command::new("sleep").arg("0.3").spawn().unwrap();
+        let exit = ExitFd::of(child.id()).unwrap();
+        assert!(!exit.wait(Duration::from_millis(50)), "exited before its time");
+        assert!(exit.wait(Duration::from_secs(10)), "not seen exiting");
+        assert!(child.try_wait().unwrap().is_some());
     }
 }

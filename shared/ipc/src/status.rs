@@ -128,8 +128,12 @@ pub fn query_status(node: &Node<Ipc>, daemon: &str, timeout: Duration) -> Result
         .create()
         .map_err(|e| IpcError::new("creating a status client", e))?;
     let request_id = u64::from(std::process::id()) << 32 | (now_ns() & 0xffff_ffff);
-    let pending = client
-        .send_copy(StatusQuery { request_id })
+    let query = client
+        .loan_uninit()
+        .map_err(|e| IpcError::new("loaning a status query", e))?
+        .write_payload(StatusQuery { request_id });
+    let pending = query
+        .send()
         .map_err(|e| IpcError::new("sending a status query", e))?;
     let wake = event(node, &status_service(daemon))?
         .notifier_builder()

@@ -115,15 +115,7 @@ impl Tracker {
         let due = self.last.is_empty() || self.since_full + 1 >= self.options.full_frame_every;
         let mut out = Tracked::default();
         if !due {
-            let regions = self.regions(image.width, image.height);
-            for r in &regions {
-                out.region_px += (r.x1 - r.x0) * (r.y1 - r.y0);
-                detect_in(detector, image, r, &mut out.detections);
-            }
-            let lost = self
-                .last
-                .iter()
-                .any(|t| !out.detections.iter().any(|d| d.id == t.id));
+            let lost = self.search_regions(detector, image, &mut out);
             if !lost {
                 self.since_full += 1;
                 self.last.clone_from(&out.detections);
@@ -150,14 +142,7 @@ impl Tracker {
                 }
             }
         }
-        for r in &self.regions(image.width, image.height) {
-            out.region_px += (r.x1 - r.x0) * (r.y1 - r.y0);
-            detect_in(detector, image, r, &mut out.detections);
-        }
-        let lost = self
-            .last
-            .iter()
-            .any(|t| !out.detections.iter().any(|d| d.id == t.id));
+        let lost = self.search_regions(detector, image, &mut out);
         self.since_full += 1;
         self.last.clone_from(&out.detections);
         let due = lost || self.last.is_empty() || self.since_full >= self.options.full_frame_every;
@@ -166,6 +151,18 @@ impl Tracker {
             self.since_full = 0;
         }
         out
+    }
+
+    /// Searches the regions of the last tags of `image` into `out`; whether a last tag was not
+    /// found again (lost).
+    fn search_regions(&self, detector: &mut Detector, image: &GrayImage, out: &mut Tracked) -> bool {
+        for r in &self.regions(image.width, image.height) {
+            out.region_px += (r.x1 - r.x0) * (r.y1 - r.y0);
+            detect_in(detector, image, r, &mut out.detections);
+        }
+        self.last
+            .iter()
+            .any(|t| !out.detections.iter().any(|d| d.id == t.id))
     }
 
     /// The search regions of the last tags in a `width` × `height` frame: corner boxes grown by

@@ -83,17 +83,23 @@ fn check(k: usize, got: &[Detection], truth: &[Detection], entered: bool) {
     }
 }
 
+/// A tracker with a full search every `every` frames (in the `background` or in the frame), and
+/// the detector it searches regions with.
+fn tracker(every: u32, background: bool, options: &DetectorOptions) -> (Tracker, Detector) {
+    let tracking = TrackingOptions {
+        full_frame_every: every,
+        background,
+        ..TrackingOptions::default()
+    };
+    (Tracker::new(tracking, options), Detector::new(options))
+}
+
 /// Full searches in the frame: every frame reports the tags of a full search, with the same
 /// corners, searching a fraction of the frame.
 #[test]
 fn tracking_finds_the_tags_of_a_full_frame_search() {
     let (frames, options, frame_px) = sequence();
-    let tracking = TrackingOptions {
-        full_frame_every: 10,
-        background: false,
-        ..TrackingOptions::default()
-    };
-    let (mut tracker, mut detector) = (Tracker::new(tracking, &options), Detector::new(&options));
+    let (mut tracker, mut detector) = tracker(10, false, &options);
     let (mut full_searches, mut region_px) = (0, 0);
     // A tag entered the view since the last full search: tracking may not know it yet.
     let mut entered = false;
@@ -130,12 +136,7 @@ fn tracking_finds_the_tags_of_a_full_frame_search() {
 #[test]
 fn background_tracking_catches_up_with_a_full_frame_search() {
     let (frames, options, frame_px) = sequence();
-    let tracking = TrackingOptions {
-        full_frame_every: 1000,
-        background: true,
-        ..TrackingOptions::default()
-    };
-    let (mut tracker, mut detector) = (Tracker::new(tracking, &options), Detector::new(&options));
+    let (mut tracker, mut detector) = tracker(1000, true, &options);
     let mut entered = false;
     for (k, (img, truth)) in frames.iter().enumerate() {
         entered |= k == 32;

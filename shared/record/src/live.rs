@@ -182,11 +182,10 @@ pub fn replay(opts: &ReplayOptions) -> Result<u64> {
         let start = Instant::now();
         for (t, input) in &inputs {
             let due = Duration::from_nanos(t - t0);
+            // Paced to the recording: one sleep until the message is due (a frame period at most),
+            // ended early by SIGINT/SIGTERM through the node.
             while start.elapsed() < due {
-                if node
-                    .wait(due.saturating_sub(start.elapsed()).min(Duration::from_millis(5)))
-                    .is_err()
-                {
+                if node.wait(due.saturating_sub(start.elapsed())).is_err() {
                     return Ok(sent);
                 }
             }

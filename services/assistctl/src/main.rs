@@ -1,6 +1,6 @@
 //! `assistctl`: `status` (every daemon alive or dead, pid, uptime, inputs, solver timing, goals,
 //! robot mode and goal counters, marker detection counts and latency, errors; `--json` for scripts), `estop [--release]` (halt all robot
-//! motion), `up` / `down` (the daemon set of `calibration/daemons.toml`, supervised: logs per
+//! motion, latched until released: [`assistctl::estop`]), `up` / `down` (the daemon set of `calibration/daemons.toml`, supervised: logs per
 //! daemon, crashed daemons restarted), `supervise` (the supervisor in the foreground), `record` /
 //! `replay` (MCAP, `assist-record`) and `cleanup` (remove what dead nodes left behind). Talks in the
 //! iceoryx2 domain of ASSIST_IOX2_PREFIX / ASSIST_IOX2_ROOT.
@@ -9,8 +9,9 @@ use std::time::Duration;
 
 use anyhow::Result;
 use assist_ipc::{query_status, Domain};
-use assist_msgs::services::{self, daemons};
+use assist_msgs::services::daemons;
 use assist_msgs::{robot_mode, text_of, DaemonStatus};
+use assistctl::estop;
 use assistctl::supervisor::{self, DaemonSetConfig};
 use clap::{Parser, Subcommand};
 use serde::Serialize;
@@ -57,11 +58,18 @@ enum Command {
         #[arg(long, default_value = "calibration/daemons.toml")]
         config: PathBuf,
     },
-    /// E-stop: halts all robot motion at once (`--release` allows motion again).
+    /// E-stop: halts all robot motion at once and latches (persistent, across restarts) until
+    /// `--release`. Exits 0 only when a robot adapter acknowledged it (2 otherwise).
     Estop {
-        /// Release the halt instead.
+        /// Release the latched halt instead (logged with who released it).
         #[arg(long)]
         release: bool,
+        /// Why (goes to the latch's history).
+        #[arg(long, default_value = "")]
+        reason: String,
+        /// How long to wait for a robot adapter's acknowledgement, ms.
+        #[arg(long, default_value_t = 1000)]
+        timeout_ms: u64,
     },
     /// Records every topic to an MCAP file (JSON messages; Foxglove and other MCAP viewers open
     /// it) until `--seconds` are over or SIGINT/SIGTERM.
@@ -145,6 +153,14 @@ struct RobotReport {
     aborted: u64,
     plan_ms_p50: f64,
     plan_ms_max: f64,
+    estop_latched: bool,
+    person_unknown: bool,
+    watchdog_trips: u64,
+    separation_stops: u64,
+    /// Separation of the moving arm from the person now and the smallest so far, m.
+    separation_m: Option<f64>,
+    separation_min_m: Option<f64>,
+    speed_scale: f64,
 }
 
 fn robot_report(r: &assist_msgs::RobotAdapterStatus) -> RobotReport {
@@ -165,6 +181,13 @@ fn robot_report(r: &assist_msgs::RobotAdapterStatus) -> RobotReport {
         aborted: r.aborted,
         plan_ms_p50: r.plan_ms_p50,
         plan_ms_max: r.plan_ms_max,
+        estop_latched: r.estop_latched != 0,
+        person_unknown: r.person_unknown != 0,
+        watchdog_trips: r.watchdog_trips,
+        separation_stops: r.separation_stops,
+        separation_m: (r.separation_m >= 0.0).then_some(r.separation_m),
+        separation_min_m: (r.separation_min_m >= 0.0).then_some(r.separation_min_m),
+        speed_scale: r.speed_scale,
     }
 }
 
@@ -367,6 +390,17 @@ fn print_robot(b: &RobotReport) {
         b.plan_ms_p50,
         b.plan_ms_max
     );
+    let m = |v: Option<f64>| v.map_or_else(|| "-".to_owned(), |v| format!("{v:.3} m"));
+    println!(
+        "    safety: e-stop {}, person {}, watchdog trips {}, separation stops {}, separation {} (min {}), speed {:.0} %",
+        if b.estop_latched { "LATCHED" } else { "released" },
+        if b.person_unknown { "UNKNOWN (no motion starts)" } else { "sensed" },
+        b.watchdog_trips,
+        b.separation_stops,
+        m(b.separation_m),
+        m(b.separation_min_m),
+        100.0 * b.speed_scale
+    );
 }
 
 /// The folder of this executable (the daemons are built beside it).
@@ -417,18 +451,15 @@ fn main() -> Result<()> {
             let cfg = DaemonSetConfig::load(&config)?;
             supervisor::supervise(&cfg, &bin_dir()?)?;
         }
-        Command::Estop { release } => {
-            let node = domain.node(&format!("assistctl-{}", std::process::id()))?;
-            let id = if release {
-                services::ESTOP_RELEASE
-            } else {
-                services::ESTOP_HALT
-            };
-            let woken = assist_ipc::notify_event(&node, services::ESTOP, id)?;
-            println!(
-                "e-stop {} sent to {woken} listener(s)",
-                if release { "release" } else { "halt" }
-            );
+        Command::Estop {
+            release,
+            reason,
+            timeout_ms,
+        } => {
+            let acked = estop::run(&domain, release, &reason, Duration::from_millis(timeout_ms))?;
+            if !acked {
+                std::process::exit(2);
+            }
         }
         Command::Record { out, seconds } => {
             let counts = assist_record::record(&assist_record::RecordOptions {

@@ -1,8 +1,12 @@
-//! `robot-adapter run`: the daemon. Subscribes InterventionGoals, ObjectPoses and Prediction;
+//! `robot-adapter run`: the daemon. Subscribes InterventionGoals, ObjectPoses, Prediction and
+//! HumanPosture (the person, for separation monitoring and the watchdog);
 //! plans and executes goals through the simulated robot ([`assist_robot::driver::SimDriver`]);
 //! publishes each RobotCommand as it starts, RobotState at `state_rate_hz`, and (simulation) the
 //! poses of the objects it moved on ObjectPoses, so that the solver sees the result; halts on the
 //! e-stop event service (`assist/estop`: id 1 halt, 2 release; halt wins if both are pending).
+//! The e-stop is latched ([`EstopLatch`]): a halt writes the latch, a latch found at start halts,
+//! and a release takes effect only once `assistctl estop --release` has removed the latch.
+//! Starts and ends of motions go to the journal before they take effect ([`crate::journal`]).
 //! Until perception reports an object, the cell's initial pose is assumed (as the solver does).
 //! Malformed messages are logged once per kind, counted, and dropped. SIGINT/SIGTERM stop it.
 //!
@@ -15,16 +19,17 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use assist_ipc::{
-    fired_from, now_ns, receive_checked, DaemonCore, EventListener, ExternalFd, InputMeter, Ipc,
-    PeriodicTimer, Problems, TopicPublisher, TopicSubscriber,
+    fired_from, now_ns, receive_checked, DaemonCore, Domain, EstopLatch, EventListener, ExternalFd,
+    InputMeter, Ipc, PeriodicTimer, Problems, TopicPublisher, TopicSubscriber,
 };
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
-    robot_mode, InterventionGoals, ObjectPoses, Prediction, RobotCommand, RobotState, MAX_ROBOT_JOINTS,
+    robot_mode, HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotCommand, RobotState,
+    MAX_ROBOT_JOINTS,
 };
 use assist_robot::driver::SimDriver;
 use assist_robot::{Planner, PlannerConfig};
-use assist_wire::{check_goals, check_object_poses, check_prediction, check_stamp};
+use assist_wire::{check_goals, check_object_poses, check_posture, check_prediction, check_stamp};
 use assist_world::World;
 use iceoryx2::prelude::*;
 
@@ -47,6 +52,9 @@ pub struct AdapterOptions {
     /// Goals, predictions and object poses acquired longer ago than this (by their stamps) are
     /// refused: stale input means no motion.
     pub max_input_age: Duration,
+    /// The watchdog's deadline: a motion is aborted when a control cycle comes this late or the
+    /// person's posture gets this old; no motion starts with an older posture.
+    pub deadline: Duration,
 }
 
 impl Default for AdapterOptions {
@@ -57,6 +65,7 @@ impl Default for AdapterOptions {
             publish_object_poses: true,
             journal: None,
             max_input_age: Duration::from_secs(1),
+            deadline: Duration::from_secs_f64(crate::adapter::DEFAULT_DEADLINE_S),
         }
     }
 }
@@ -66,6 +75,7 @@ struct Ports {
     goals: TopicSubscriber<InterventionGoals>,
     objects: TopicSubscriber<ObjectPoses>,
     prediction: TopicSubscriber<Prediction>,
+    posture: TopicSubscriber<HumanPosture>,
     estop: EventListener,
     commands: TopicPublisher<RobotCommand>,
     state: TopicPublisher<RobotState>,
@@ -78,6 +88,7 @@ impl Ports {
             goals: TopicSubscriber::new(node, services::INTERVENTION_GOALS)?,
             objects: TopicSubscriber::new(node, services::OBJECT_POSES)?,
             prediction: TopicSubscriber::new(node, services::PREDICTION)?,
+            posture: TopicSubscriber::new(node, services::HUMAN_POSTURE)?,
             estop: EventListener::new(node, services::ESTOP)?,
             commands: TopicPublisher::new(node, services::ROBOT_COMMAND)?,
             state: TopicPublisher::new(node, services::ROBOT_STATE)?,
@@ -94,12 +105,15 @@ impl Ports {
 struct State {
     adapter: Adapter<SimDriver>,
     names: Vec<String>,
-    journal: Option<Journal>,
+    /// The persistent e-stop, and whether it is set.
+    latch: EstopLatch,
+    latched: bool,
     /// Executed goals in the order they were seen (the journal's first, in id order).
     done: Vec<u64>,
     goals_in: InputMeter,
     objects_in: InputMeter,
     prediction_in: InputMeter,
+    posture_in: InputMeter,
     problems: Problems,
     started: Instant,
     next_state: Instant,
@@ -141,11 +155,12 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
         attach(&ports.prediction.listener)?,
         attach(&ports.estop.listener)?,
     );
+    let g_posture = attach(&ports.posture.listener)?;
     let _status = attach(&core.status.listener)?;
     let g_tick = waitset.attach_notification(&tick_fd)?;
     let g_planned = waitset.attach_notification(&planned_fd)?;
     // What the topics' history holds arrives without a notification: read it once.
-    d.on_inputs(&ports, [true; 3]);
+    d.on_inputs(&ports, [true; 4]);
     let mut fired = Vec::new();
     while core.wait(&waitset, None, &mut fired)? {
         // The e-stop first (a halt that arrived wins over a start in the same wake-up), then the
@@ -155,7 +170,7 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
         }
         d.on_inputs(
             &ports,
-            [&g_objects, &g_prediction, &g_goals].map(|g| fired_from(&fired, g)),
+            [&g_posture, &g_objects, &g_prediction, &g_goals].map(|g| fired_from(&fired, g)),
         );
         if fired_from(&fired, &g_planned) {
             d.on_planned(&ports, &planner_thread);
@@ -179,42 +194,52 @@ impl State {
         for (o, p) in world.object_poses().iter().enumerate() {
             adapter.observe_object(o, p);
         }
+        adapter.set_deadline(opts.deadline.as_secs_f64());
         let problems = Problems::new(daemons::ROBOT_ADAPTER);
-        let journal = match &opts.journal {
-            Some(path) => {
-                let (j, unreadable) = Journal::open(path)?;
-                for p in unreadable {
-                    problems.log(format_args!("journal: {p}"));
-                }
-                if !j.ids().is_empty() {
-                    problems.log(format_args!(
-                        "{} goal(s) already executed (journal {})",
-                        j.ids().len(),
-                        path.display()
-                    ));
-                }
-                adapter.mark_executed(j.ids().iter().copied());
-                Some(j)
+        let mut log = Vec::new();
+        if let Some(path) = &opts.journal {
+            let opened = Journal::open(path)?;
+            for p in &opened.problems {
+                problems.log(format_args!("journal: {p}"));
             }
-            None => None,
-        };
+            if !opened.ended.is_empty() {
+                problems.log(format_args!(
+                    "{} goal(s) already ended (journal {})",
+                    opened.ended.len(),
+                    path.display()
+                ));
+            }
+            adapter.use_journal(opened, &mut log);
+        }
+        let latch = EstopLatch::of(&Domain::from_env()?);
+        let latched = latch.is_set();
+        if latched {
+            adapter.halt(&mut log);
+            log.push(format!(
+                "the e-stop is latched ({}: {}): halted until `assistctl estop --release`",
+                latch.path().display(),
+                latch.reason().unwrap_or_default()
+            ));
+        }
         let mut done: Vec<u64> = adapter.executed().iter().copied().collect();
         done.sort_unstable();
         Ok(Self {
             adapter,
             names,
-            journal,
+            latch,
+            latched,
             done,
             goals_in: InputMeter::new(services::INTERVENTION_GOALS),
             objects_in: InputMeter::new(services::OBJECT_POSES),
             prediction_in: InputMeter::new(services::PREDICTION),
+            posture_in: InputMeter::new(services::HUMAN_POSTURE),
             problems,
             started: Instant::now(),
             next_state: Instant::now(),
             state_period: Duration::from_secs_f64(1.0 / opts.state_rate_hz.max(0.1)),
             max_age_ns: opts.max_input_age.as_nanos() as u64,
             cycles: 0,
-            log: Vec::new(),
+            log,
         })
     }
 
@@ -234,14 +259,51 @@ impl State {
             }
         };
         if ids.contains(&services::ESTOP_HALT) {
-            self.adapter.halt(&mut self.log);
+            self.halt("the e-stop event");
         } else if ids.contains(&services::ESTOP_RELEASE) {
-            self.adapter.release(&mut self.log);
+            self.release();
         }
     }
 
-    /// The inputs whose notification fired (ObjectPoses, Prediction, InterventionGoals).
-    fn on_inputs(&mut self, ports: &Ports, [objects, prediction, goals]: [bool; 3]) {
+    /// Halts and latches the e-stop (`why` goes to the latch's history).
+    fn halt(&mut self, why: &str) {
+        self.adapter.halt(&mut self.log);
+        self.latched = true;
+        if let Err(e) = self
+            .latch
+            .set(&format!("robot-adapter pid {} ({why})", std::process::id()))
+        {
+            // Halted all the same; a restart would not know.
+            self.problems
+                .error("latch", format!("the e-stop latch cannot be written: {e}"));
+        }
+    }
+
+    /// A release event: effective only when the latch was released on purpose (`assistctl estop
+    /// --release` removes it first).
+    fn release(&mut self) {
+        if self.latch.is_set() {
+            self.problems.error(
+                "release",
+                format!(
+                    "e-stop release refused: the latch {} is set (release it with `assistctl estop --release`)",
+                    self.latch.path().display()
+                ),
+            );
+            return;
+        }
+        self.latched = false;
+        self.adapter.release(&mut self.log);
+        let by = self.latch.last_event().unwrap_or_else(|| "?".into());
+        self.log.push(format!("e-stop released ({by})"));
+    }
+
+    /// The inputs whose notification fired (HumanPosture, ObjectPoses, Prediction,
+    /// InterventionGoals).
+    fn on_inputs(&mut self, ports: &Ports, [posture, objects, prediction, goals]: [bool; 4]) {
+        if posture {
+            self.on_posture(ports);
+        }
         if objects {
             self.on_objects(ports);
         }
@@ -270,6 +332,24 @@ impl State {
                 check_object_poses(m, names).map(Some)
             },
             |poses| poses.iter().for_each(|(o, p)| adapter.observe_object(*o, p)),
+        );
+    }
+
+    fn on_posture(&mut self, ports: &Ports) {
+        let (max_age, now_s) = (self.max_age_ns, self.now_s());
+        let (nq, adapter) = (self.adapter.human_nq(), &mut self.adapter);
+        receive_checked(
+            &ports.posture,
+            services::HUMAN_POSTURE,
+            &mut self.posture_in,
+            &mut self.problems,
+            |m| {
+                let now = now_ns();
+                check_stamp("HumanPosture", &m.header, now, max_age)?;
+                let age_s = now.saturating_sub(m.header.stamp_ns) as f64 * 1e-9;
+                check_posture(m, nq).map(|q| Some((q, now_s - age_s)))
+            },
+            |(q, acquired_s)| adapter.on_posture(&q, acquired_s),
         );
     }
 
@@ -319,7 +399,7 @@ impl State {
             }
         }
         if self.adapter.executed().len() != self.done.len() {
-            self.journal_executed();
+            self.note_executed();
         }
         if Instant::now() >= self.next_state {
             self.next_state += self.state_period;
@@ -333,7 +413,7 @@ impl State {
             let ev = self.adapter.on_planned(outcome, self.now_s());
             self.log.extend(ev.log);
             if self.adapter.executed().len() != self.done.len() {
-                self.journal_executed();
+                self.note_executed();
             }
             if let Some((cmd, object, target)) = ev.started {
                 let sent = ports
@@ -344,7 +424,8 @@ impl State {
         }
     }
 
-    fn journal_executed(&mut self) {
+    /// The goals executed, found met or aborted since the last call, for RobotState.
+    fn note_executed(&mut self) {
         let mut new: Vec<u64> = self
             .adapter
             .executed()
@@ -354,11 +435,6 @@ impl State {
             .collect();
         new.sort_unstable();
         self.done.extend(new);
-        if let Some(j) = self.journal.as_mut() {
-            if let Err(e) = j.record(self.adapter.executed()) {
-                self.problems.error("journal", format!("journal: {e:#}"));
-            }
-        }
     }
 
     fn publish_state(&mut self, ports: &Ports) {
@@ -390,11 +466,13 @@ impl State {
     /// The daemon's part of its status (the skeleton fills pid, uptime, errors and the last
     /// error).
     fn status(&self, st: &mut assist_msgs::DaemonStatus) {
-        st.n_inputs = 3;
+        st.n_inputs = 4;
         st.inputs[0] = self.goals_in.status();
         st.inputs[1] = self.objects_in.status();
         st.inputs[2] = self.prediction_in.status();
-        st.robot = self.adapter.status();
+        st.inputs[3] = self.posture_in.status();
+        st.robot = self.adapter.status_at(self.now_s());
+        st.robot.estop_latched = u32::from(self.latched);
         st.degraded = u32::from(st.robot.mode == robot_mode::HALTED);
     }
 }

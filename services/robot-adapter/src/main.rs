@@ -38,13 +38,18 @@ enum Command {
         /// Do not publish the simulated objects' poses on ObjectPoses.
         #[arg(long)]
         no_object_poses: bool,
-        /// The executed-goal journal (ids, one per line): read at start, appended on completion,
-        /// so a restarted adapter never executes a goal twice.
+        /// The motion journal: each motion's start is recorded before its first command point and
+        /// its end after the last; read at start, so that a restarted adapter never executes a
+        /// goal twice (a motion started and never ended is reported aborted).
         #[arg(long)]
         journal: Option<PathBuf>,
         /// Goals, predictions and object poses acquired longer ago than this are refused, s.
         #[arg(long, default_value_t = 1.0)]
         max_input_age_s: f64,
+        /// The watchdog's deadline, ms: a motion is aborted when a control cycle comes this late
+        /// or the person's posture gets this old, and no motion starts with an older posture.
+        #[arg(long, default_value_t = 200)]
+        deadline_ms: u64,
     },
     /// Plans random reachable goals (repeats × goals) of one object and writes `robot.json` and
     /// `robot.md`.
@@ -79,6 +84,7 @@ fn main() -> Result<()> {
             no_object_poses,
             journal,
             max_input_age_s,
+            deadline_ms,
         } => robot_adapter::run(
             &cli.calibration,
             &scenario,
@@ -89,6 +95,7 @@ fn main() -> Result<()> {
                 publish_object_poses: !no_object_poses,
                 journal,
                 max_input_age: Duration::from_secs_f64(max_input_age_s.max(0.0)),
+                deadline: Duration::from_millis(deadline_ms.max(1)),
             },
         ),
         Command::Bench {

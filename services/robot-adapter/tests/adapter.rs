@@ -1,86 +1,14 @@
 //! The adapter's goal logic with the simulated robot: one execution per goal, preemption before
 //! start, rejections with reasons, already-satisfied goals, invalid goals ignored, the e-stop.
 
-use std::path::PathBuf;
+mod common;
 
 use assist_model::Pose;
-use assist_msgs::{robot_mode, Prediction};
-use assist_robot::driver::SimDriver;
-use assist_robot::{Planner, PlannerConfig, PlannerData};
-use assist_wire::{check_goals, check_prediction, same_target};
-use assist_world::World;
-use nalgebra::{Rotation3, Translation3, Vector3};
-use robot_adapter::adapter::Adapter;
-
-struct Fixture {
-    adapter: Adapter<SimDriver>,
-    prediction: Box<Prediction>,
-    glass: usize,
-    now_s: f64,
-    log: Vec<String>,
-}
-
-fn fixture() -> Fixture {
-    let cal = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../calibration");
-    let world = World::load_named(&cal, "linear_pour").unwrap();
-    let cfg = PlannerConfig::from_file(cal.join("robot/adapter.toml")).unwrap();
-    let planner = Planner::from_world(&world, cfg).unwrap();
-    let sim = SimDriver::new(planner.robot.clone(), world.objects.len());
-    let mut adapter = Adapter::new(planner, sim, world.object_names(), world.subject.model.clone());
-    for (o, p) in world.object_poses().iter().enumerate() {
-        adapter.observe_object(o, p);
-    }
-    // The person standing at the cell's nominal base.
-    let standing = world.placed_posture(&world.t_table_pelvis, false).unwrap();
-    let prediction =
-        assist_test_support::posture_prediction(&assist_test_support::linear_pour_keyframes(), &standing);
-    let glass = world.object_index("glass").unwrap();
-    Fixture {
-        adapter,
-        prediction,
-        glass,
-        now_s: 0.0,
-        log: Vec::new(),
-    }
-}
-
-fn pose(x: f64, y: f64, yaw_deg: f64) -> Pose {
-    Pose::from_parts(
-        Translation3::new(x, y, 0.0),
-        Rotation3::from_axis_angle(&Vector3::z_axis(), yaw_deg.to_radians()),
-    )
-}
-
-impl Fixture {
-    fn goals(&mut self, id: u64, target: &Pose, valid: bool) {
-        let g = assist_test_support::glass_goal_msg(id, target, valid, id);
-        check_prediction(&self.prediction, self.adapter.human_nq()).unwrap();
-        self.adapter.on_prediction(&self.prediction);
-        let goals = check_goals(&g, self.adapter.names()).unwrap();
-        self.adapter.on_goals(goals, self.now_s, &mut self.log);
-    }
-
-    /// Steps 10 ms at a time for `seconds`, re-sending goal `resend` (the solver keeps publishing).
-    fn run(&mut self, seconds: f64, resend: Option<(u64, Pose)>) {
-        let end = self.now_s + seconds;
-        while self.now_s < end {
-            self.now_s += 0.01;
-            if let Some((id, t)) = resend {
-                self.goals(id, &t, true);
-            }
-            let ev = self.adapter.step(self.now_s);
-            self.log.extend(ev.log);
-        }
-    }
-
-    fn glass_pose(&self) -> Option<Pose> {
-        self.adapter
-            .moved_objects()
-            .into_iter()
-            .find(|(o, _)| *o == self.glass)
-            .map(|m| m.1)
-    }
-}
+use assist_msgs::robot_mode;
+use assist_robot::PlannerData;
+use assist_wire::same_target;
+use common::{fixture, pose};
+use nalgebra::{Rotation3, Translation3};
 
 #[test]
 fn a_goal_is_executed_once_and_reaches_its_target() {
@@ -158,8 +86,10 @@ fn bad_goals_are_rejected_once_with_a_reason_and_satisfied_goals_not_moved() {
     assert!(f.glass_pose().is_none(), "the robot did not touch the glass");
 }
 
+/// The e-stop mid-motion: the arm stops at once, the goal is aborted for good (a motion stopped
+/// before its end is never resumed or repeated; after the release only a new goal moves the arm).
 #[test]
-fn the_estop_halts_at_once_and_the_goal_resumes_after_release() {
+fn the_estop_halts_at_once_and_only_a_new_goal_moves_after_the_release() {
     let mut f = fixture();
     let target = pose(-0.25, 0.05, 0.0);
     f.goals(5, &target, true);
@@ -176,10 +106,23 @@ fn the_estop_halts_at_once_and_the_goal_resumes_after_release() {
         &frozen[..],
         "no motion while halted"
     );
+    assert!(f.adapter.executed().contains(&5), "the aborted goal is done with");
     f.adapter.release(&mut log);
-    f.run(25.0, Some((5, target)));
+    f.run(3.0, Some((5, target)));
+    assert_eq!(
+        f.adapter.driver_positions(),
+        &frozen[..],
+        "the aborted goal moved again after the release: {:?}",
+        f.log
+    );
+    f.run(25.0, Some((6, target)));
     let s = f.adapter.status();
-    assert_eq!((s.mode, s.completed), (robot_mode::IDLE, 1), "{:?}", f.log);
+    assert_eq!(
+        (s.mode, s.completed, s.aborted),
+        (robot_mode::IDLE, 1, 1),
+        "{:?}",
+        f.log
+    );
     assert!((f.glass_pose().unwrap().translation.vector - target.translation.vector).norm() < 0.005);
 }
 
@@ -194,6 +137,8 @@ fn a_plan_under_way_counts_only_for_the_world_it_was_made_for() {
     let mut ws = PlannerData::new(&planner);
     let target = pose(-0.25, 0.05, 0.0);
     f.goals(5, &target, true);
+    // The person sensed at 0 s: fresh for the 0.2 s deadline throughout.
+    f.sense();
     let (_, job) = f.adapter.step_deferred(0.01);
     let job = job.expect("a job for goal 5");
     assert_eq!(job.goal_id, 5);

@@ -1,18 +1,21 @@
 //! The robot adapter as a separate process: goals published from the test are planned and
-//! executed by the simulated robot (RobotCommand, RobotState, the moved glass on ObjectPoses), the
-//! e-stop halts it, malformed goals are counted, SIGTERM stops it cleanly and no shared memory is
-//! left. Runs in its own iceoryx2 domain.
+//! executed by the simulated robot (RobotCommand, RobotState, the moved glass on ObjectPoses); the
+//! e-stop halts a motion for good and stays latched across a `kill -9` and restart until it is
+//! released on purpose; malformed goals are counted; SIGTERM stops it cleanly and no shared memory
+//! is left. Runs in its own iceoryx2 domain and state folder.
 
 use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
 use assist_ipc::{
-    notify_event, query_status, Domain, Ipc, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV,
+    notify_event, now_ns, query_status, Domain, EstopLatch, Ipc, TopicPublisher, TopicSubscriber, PREFIX_ENV,
+    ROOT_ENV, STATE_DIR_ENV,
 };
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
-    motion, robot_mode, InterventionGoals, Name, ObjectPoses, Prediction, RobotCommand, RobotState,
+    motion, robot_mode, DaemonStatus, Header, HumanPosture, InterventionGoals, Name, ObjectPoses, Prediction,
+    RobotCommand, RobotState,
 };
 use assist_test_support::{terminate, Guarded, TestDomain};
 use assist_world::World;
@@ -20,21 +23,31 @@ use iceoryx2::prelude::Node;
 use nalgebra::{Rotation3, Translation3, Vector3};
 
 #[test]
-fn the_adapter_executes_goals_halts_on_the_estop_and_stops_cleanly() {
+fn the_adapter_executes_goals_latches_the_estop_and_stops_cleanly() {
     let calibration = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../calibration");
     let dom = TestDomain::new("robot");
     let (prefix, root_s) = (dom.prefix.clone(), dom.root_str());
     let world = World::load_named(&calibration, "linear_pour").unwrap();
-    let mut daemon = Guarded(
-        Command::new(env!("CARGO_BIN_EXE_robot-adapter"))
-            .arg("--calibration")
-            .arg(&calibration)
-            .args(["run"])
-            .env(PREFIX_ENV, &prefix)
-            .env(ROOT_ENV, &root_s)
-            .spawn()
-            .expect("start robot-adapter run"),
-    );
+    let journal = dom.root.join("robot.journal");
+    let spawn = || {
+        Guarded(
+            Command::new(env!("CARGO_BIN_EXE_robot-adapter"))
+                .arg("--calibration")
+                .arg(&calibration)
+                .arg("run")
+                .arg("--journal")
+                .arg(&journal)
+                // The test's loop also queries the status (up to 200 ms); the watchdog's own
+                // deadline is tested in tests/safety.rs.
+                .args(["--deadline-ms", "500"])
+                .env(PREFIX_ENV, &prefix)
+                .env(ROOT_ENV, &root_s)
+                .env(STATE_DIR_ENV, dom.state_dir())
+                .spawn()
+                .expect("start robot-adapter run"),
+        )
+    };
+    let mut daemon = spawn();
     let target = assist_model::Pose::from_parts(
         Translation3::new(-0.25, 0.05, 0.0),
         Rotation3::from_axis_angle(&Vector3::z_axis(), 0.4),
@@ -44,35 +57,39 @@ fn the_adapter_executes_goals_halts_on_the_estop_and_stops_cleanly() {
         let node = domain.node("robot-test").unwrap();
         let topics = Topics::new(&node);
         let standing = world.placed_posture(&world.t_table_pelvis, false).unwrap();
-        let pred = *assist_test_support::posture_prediction(
-            &assist_test_support::linear_pour_keyframes(),
-            &standing,
-        );
+        let person = Person {
+            prediction: *assist_test_support::posture_prediction(
+                &assist_test_support::linear_pour_keyframes(),
+                &standing,
+            ),
+            q: standing[..world.subject.model.nq()].to_vec(),
+        };
+        wait_for_status(&node);
 
-        // Wait for the daemon, then send a malformed goal message.
-        let start = Instant::now();
-        while query_status(&node, daemons::ROBOT_ADAPTER, Duration::from_millis(200))
-            .unwrap()
-            .is_none()
-        {
-            assert!(
-                start.elapsed() < Duration::from_secs(20),
-                "the adapter never answered"
-            );
-        }
+        // Goal 42 starts; the e-stop halts it for good, and the latch outlives a kill -9.
+        send_until(&node, &topics, &person, (42, &target), |st| {
+            st.robot.mode == robot_mode::EXECUTING
+        });
+        let moving = Instant::now();
+        send_until(&node, &topics, &person, (42, &target), |_| {
+            moving.elapsed() > Duration::from_secs(1)
+        });
+        estop_halts_the_motion(&node, &dom, &topics.states);
+        daemon = restarted_halted(&node, daemon, &spawn);
+        release(&node, &dom);
         let mut bad = assist_test_support::glass_goal_msg(1, &target, true, topics.goals_out.next_seq());
         bad.goals[0].object = Name::new("teapot");
         topics.goals_out.send(&bad).unwrap();
-
+        // Goal 42 was aborted: re-sent, it stays so; goal 43 moves the glass.
+        let st = send_until(&node, &topics, &person, (42, &target), |_| true);
+        assert_eq!(st.robot.mode, robot_mode::IDLE);
         let Heard {
             command,
             state_seen,
             glass_seen,
-            halted_once,
-        } = execute_until_completed(&node, &topics, &pred, &target);
-        assert!(halted_once, "the e-stop was exercised");
+        } = execute_until_completed(&node, &topics, &person, &target);
         let c = command.expect("a RobotCommand was published");
-        assert_eq!((c.goal_id, c.object.as_str()), (42, Some("glass")));
+        assert_eq!((c.goal_id, c.object.as_str()), (43, Some("glass")));
         assert!(c.kind == motion::PICK_AND_PLACE || c.kind == motion::PUSH);
         assert!(c.n_points > 10 && c.contact_end_s > c.contact_start_s);
         let s = state_seen.expect("RobotState was published");
@@ -84,6 +101,11 @@ fn the_adapter_executes_goals_halts_on_the_estop_and_stops_cleanly() {
     }
     let status = terminate(&mut daemon.0, Duration::from_secs(10));
     assert!(status.success(), "robot-adapter exited with {status}");
+    let text = std::fs::read_to_string(&journal).unwrap();
+    assert!(
+        text.contains("end 42 aborted e-stop") && text.contains("end 43 completed"),
+        "{text}"
+    );
     assert!(
         dom.leftovers().is_empty(),
         "shared memory left: {:?}",
@@ -91,10 +113,127 @@ fn the_adapter_executes_goals_halts_on_the_estop_and_stops_cleanly() {
     );
 }
 
+/// The person as the test shows them to the adapter: a prediction and the sensed posture.
+struct Person {
+    prediction: Prediction,
+    q: Vec<f64>,
+}
+
+/// Waits (at most 20 s) until the adapter answers its status.
+fn wait_for_status(node: &Node<Ipc>) {
+    let start = Instant::now();
+    while query_status(node, daemons::ROBOT_ADAPTER, Duration::from_millis(200))
+        .unwrap()
+        .is_none()
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "the adapter never answered"
+        );
+    }
+}
+
+/// Sends the person and goal `id` (the glass to `target`) at 20 Hz, as the solver and the skeleton
+/// adapter do, until the status satisfies `done` (at most 30 s); returns that status.
+fn send_until(
+    node: &Node<Ipc>,
+    topics: &Topics,
+    person: &Person,
+    (id, target): (u64, &assist_model::Pose),
+    mut done: impl FnMut(&DaemonStatus) -> bool,
+) -> DaemonStatus {
+    let start = Instant::now();
+    loop {
+        // Stamped now, as the solver stamps each prediction it publishes.
+        let seq = topics.prediction_out.next_seq();
+        topics
+            .prediction_out
+            .publish(|p| {
+                *p = person.prediction;
+                p.header = Header::new(seq, now_ns());
+            })
+            .unwrap();
+        let seq = topics.posture_out.next_seq();
+        topics
+            .posture_out
+            .send(&assist_test_support::posture_msg(&person.q, seq))
+            .unwrap();
+        let g = assist_test_support::glass_goal_msg(id, target, true, topics.goals_out.next_seq());
+        topics.goals_out.send(&g).unwrap();
+        let st = query_status(node, daemons::ROBOT_ADAPTER, Duration::from_millis(200))
+            .unwrap()
+            .expect("status");
+        if done(&st) {
+            return st;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "goal {id}: {}",
+            assist_msgs::text_of(&st.last_error)
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// `kill -9` of the halted adapter and a new one started: it comes up halted (the latch), and a
+/// release event alone does not release it.
+fn restarted_halted(node: &Node<Ipc>, mut daemon: Guarded, spawn: &dyn Fn() -> Guarded) -> Guarded {
+    daemon.0.kill().unwrap();
+    daemon.0.wait().unwrap();
+    let daemon = spawn();
+    wait_for_status(node);
+    notify_event(node, services::ESTOP, services::ESTOP_RELEASE).unwrap();
+    std::thread::sleep(Duration::from_millis(200));
+    let st = query_status(node, daemons::ROBOT_ADAPTER, Duration::from_millis(500))
+        .unwrap()
+        .unwrap();
+    assert_eq!(
+        (st.robot.mode, st.robot.estop_latched),
+        (robot_mode::HALTED, 1),
+        "the restarted adapter forgot the e-stop, or took a release event without the latch released"
+    );
+    assert!(assist_msgs::text_of(&st.last_error).contains("release refused"));
+    daemon
+}
+
+/// `assistctl` in the test's domain and state folder.
+fn assistctl(dom: &TestDomain, args: &[&str]) -> std::process::Output {
+    Command::new(assist_test_support::workspace_binary("assistctl"))
+        .args(args)
+        .env(PREFIX_ENV, &dom.prefix)
+        .env(ROOT_ENV, dom.root_str())
+        .env(STATE_DIR_ENV, dom.state_dir())
+        .output()
+        .expect("run assistctl")
+}
+
+/// Releases the latch on purpose with `assistctl estop --release` (acknowledged: exit 0), and
+/// checks the adapter and the latch's history.
+fn release(node: &Node<Ipc>, dom: &TestDomain) {
+    let out = assistctl(dom, &["estop", "--release", "--reason", "test over"]);
+    assert!(out.status.success(), "{out:?}");
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("acknowledged by robot-adapter"),
+        "{out:?}"
+    );
+    let latch = EstopLatch::in_dir(&dom.state_dir(), &dom.prefix);
+    assert!(!latch.is_set());
+    assert!(
+        latch.last_event().unwrap().contains("release by assistctl"),
+        "{:?}",
+        latch.last_event()
+    );
+    let st = query_status(node, daemons::ROBOT_ADAPTER, Duration::from_millis(500))
+        .unwrap()
+        .unwrap();
+    assert_eq!((st.robot.mode, st.robot.estop_latched), (robot_mode::IDLE, 0));
+}
+
 /// The test's publishers of goals and predictions and its subscribers to the adapter's outputs.
 struct Topics {
     goals_out: TopicPublisher<InterventionGoals>,
     prediction_out: TopicPublisher<Prediction>,
+    posture_out: TopicPublisher<HumanPosture>,
     commands: TopicSubscriber<RobotCommand>,
     states: TopicSubscriber<RobotState>,
     objects: TopicSubscriber<ObjectPoses>,
@@ -106,6 +245,7 @@ impl Topics {
         Self {
             goals_out: TopicPublisher::<InterventionGoals>::new(node, services::INTERVENTION_GOALS).unwrap(),
             prediction_out: TopicPublisher::<Prediction>::new(node, services::PREDICTION).unwrap(),
+            posture_out: TopicPublisher::new(node, services::HUMAN_POSTURE).unwrap(),
             commands: TopicSubscriber::<RobotCommand>::new(node, services::ROBOT_COMMAND).unwrap(),
             states: TopicSubscriber::<RobotState>::new(node, services::ROBOT_STATE).unwrap(),
             objects: TopicSubscriber::<ObjectPoses>::new(node, services::OBJECT_POSES).unwrap(),
@@ -114,92 +254,59 @@ impl Topics {
 }
 
 /// What the test heard while the goal was executed: the last RobotCommand, RobotState and pose of
-/// the glass on ObjectPoses, and whether the e-stop was exercised.
+/// the glass on ObjectPoses.
 struct Heard {
     command: Option<RobotCommand>,
     state_seen: Option<RobotState>,
     glass_seen: Option<assist_msgs::PoseMsg>,
-    halted_once: bool,
 }
 
-/// Sends `pred` and the goal 42 (the glass to `target`, table frame) at 10 Hz, as the solver
-/// does, until the adapter has completed a goal (within 60 s); once, a second into an executing
-/// motion, the e-stop halts it ([`estop_halts_the_motion`]) and is released. On completion the
-/// malformed goal message has been counted and a plan timed.
+/// Sends the person and goal 43 (the glass to `target`, table frame) until the adapter has
+/// completed it (within 30 s). By then the malformed goal message has been counted and a plan timed.
 fn execute_until_completed(
     node: &Node<Ipc>,
     topics: &Topics,
-    pred: &Prediction,
+    person: &Person,
     target: &assist_model::Pose,
 ) -> Heard {
-    let Topics {
-        goals_out,
-        prediction_out,
-        commands,
-        states,
-        objects,
-    } = topics;
-    // Goals and predictions at 10 Hz, as the solver sends them, until the command arrives.
-    let mut command = None;
-    let mut state_seen = None;
-    let mut glass_seen = None;
-    let mut halted_once = false;
-    let start = Instant::now();
-    loop {
-        prediction_out.send(pred).unwrap();
-        let g = assist_test_support::glass_goal_msg(42, target, true, goals_out.next_seq());
-        goals_out.send(&g).unwrap();
-        commands.drain(|c| command = Some(*c)).unwrap();
-        states.drain(|s| state_seen = Some(*s)).unwrap();
-        objects
+    let mut heard = Heard {
+        command: None,
+        state_seen: None,
+        glass_seen: None,
+    };
+    let st = send_until(node, topics, person, (43, target), |st| {
+        topics.commands.drain(|c| heard.command = Some(*c)).unwrap();
+        topics.states.drain(|s| heard.state_seen = Some(*s)).unwrap();
+        topics
+            .objects
             .drain(|o| {
                 for x in &o.objects[..o.count as usize] {
                     if x.name.as_str() == Some("glass") {
-                        glass_seen = Some(x.pose);
+                        heard.glass_seen = Some(x.pose);
                     }
                 }
             })
             .unwrap();
-        let st = query_status(node, daemons::ROBOT_ADAPTER, Duration::from_millis(200))
-            .unwrap()
-            .expect("status");
-        if !halted_once && st.robot.mode == robot_mode::EXECUTING && start.elapsed() > Duration::from_secs(1)
-        {
-            estop_halts_the_motion(node, states);
-            halted_once = true;
-        }
-        if st.robot.completed >= 1 {
-            assert_eq!(st.inputs[0].rejected, 1, "the malformed goal message is counted");
-            assert!(st.robot.plan_ms_max > 0.0);
-            break;
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "no completed goal: {}",
-            assist_msgs::text_of(&st.last_error)
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    Heard {
-        command,
-        state_seen,
-        glass_seen,
-        halted_once,
-    }
+        st.robot.completed >= 1
+    });
+    assert_eq!(st.inputs[0].rejected, 1, "the malformed goal message is counted");
+    assert!(st.robot.plan_ms_max > 0.0);
+    heard
 }
 
-/// E-stop in the middle of the motion: the adapter reports itself halted, aborted and degraded,
-/// the robot's joints (on `states`) do not move over 300 ms; then the e-stop is released.
-fn estop_halts_the_motion(node: &Node<Ipc>, states: &TopicSubscriber<RobotState>) {
-    // E-stop in the middle of the motion: everything stops, the status says so.
-    notify_event(node, services::ESTOP, services::ESTOP_HALT).unwrap();
-    std::thread::sleep(Duration::from_millis(100));
+/// E-stop in the middle of the motion: the adapter reports itself halted, aborted, latched and
+/// degraded; the robot's joints (on `states`) do not move over 300 ms.
+fn estop_halts_the_motion(node: &Node<Ipc>, dom: &TestDomain, states: &TopicSubscriber<RobotState>) {
+    // E-stop in the middle of the motion: everything stops, `assistctl estop` is acknowledged,
+    // the status says so.
+    let out = assistctl(dom, &["estop"]);
+    assert!(out.status.success(), "{out:?}");
     let h = query_status(node, daemons::ROBOT_ADAPTER, Duration::from_millis(200))
         .unwrap()
         .unwrap();
     assert_eq!(
-        (h.robot.mode, h.robot.aborted, h.degraded),
-        (robot_mode::HALTED, 1, 1)
+        (h.robot.mode, h.robot.aborted, h.degraded, h.robot.estop_latched),
+        (robot_mode::HALTED, 1, 1, 1)
     );
     let q0 = {
         let mut q = None;
@@ -212,15 +319,14 @@ fn estop_halts_the_motion(node: &Node<Ipc>, states: &TopicSubscriber<RobotState>
     let mut q1 = None;
     states.drain(|s| q1 = Some(s.q)).unwrap();
     assert_eq!(q1.unwrap(), q0, "the robot moved while halted");
-    notify_event(node, services::ESTOP, services::ESTOP_RELEASE).unwrap();
 }
 
-/// The solver keeps sending the goal 42 (to `target`): it is not executed again, the adapter
+/// The solver keeps sending the goal 43 (to `target`): it is not executed again, the adapter
 /// stays idle with one goal completed and none queued.
 fn not_executed_again(node: &Node<Ipc>, topics: &Topics, target: &assist_model::Pose) {
     // The solver keeps sending the goal: it is not executed again.
     for _ in 0..10 {
-        let g = assist_test_support::glass_goal_msg(42, target, true, topics.goals_out.next_seq());
+        let g = assist_test_support::glass_goal_msg(43, target, true, topics.goals_out.next_seq());
         topics.goals_out.send(&g).unwrap();
         std::thread::sleep(Duration::from_millis(50));
     }

@@ -1,5 +1,5 @@
 //! `skeleton-adapter`: the Kinect skeleton adapter. `run` is the daemon (replays a recording or
-//! listens for live frames on UDP, retargets every frame, publishes HumanPosture at 5 Hz);
+//! listens for live frames on UDP, retargets every frame, publishes HumanPosture at 10 Hz);
 //! `retarget` fits a recording offline; `synthesize` writes a synthetic recording of a scenario's
 //! predicted motion (it needs the TCC solver, so it runs `tcc-solver synthesize`, the binary beside
 //! this one).
@@ -73,9 +73,10 @@ enum Command {
         #[arg(long = "loop")]
         repeat: bool,
         /// Highest HumanPosture rate (a new fit waits until 1/rate after the last), Hz. The
-        /// default is the paper's tracking rate: each posture makes the solver iterate again, and
-        /// at 30 Hz on a 2-core machine the solver's share slows the camera's detection.
-        #[arg(long, default_value_t = 5.0)]
+        /// default is twice the paper's tracking rate (5 Hz): the robot adapter's watchdog wants a
+        /// posture younger than 200 ms during a motion; each posture makes the solver iterate
+        /// again, and at 30 Hz on a 2-core machine the solver's share slows the camera's detection.
+        #[arg(long, default_value_t = 10.0)]
         rate_hz: f64,
         /// Subject profile, relative to the calibration folder; default the scenario's, or
         /// subjects/nominal_cane.toml.

@@ -6,6 +6,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use crate::error::{Result, RobotError};
+use crate::separation::SeparationConfig;
 
 /// The gripper as capsules, from the URDF's collision boxes (`calibration/robot/bimanual_iiwa14.urdf`).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -86,6 +87,9 @@ pub struct PlannerConfig {
     pub table_edge_margin_m: f64,
     /// Objects symmetric about their vertical axis: their heading is free at the place.
     pub symmetric_objects: Vec<String>,
+    /// Speed and separation monitoring while an arm moves (defaults when the table is absent).
+    #[serde(default)]
+    pub separation: SeparationConfig,
 }
 
 impl PlannerConfig {
@@ -154,7 +158,7 @@ impl PlannerConfig {
         if self.approach_pitch_deg.is_empty() {
             return bad("approach_pitch_deg is empty".into());
         }
-        Ok(())
+        self.separation.check().or_else(bad)
     }
 
     /// The capsule radius of a person's segment on the body of joint `joint_name`, m.

@@ -72,6 +72,15 @@ pub trait Driver {
     fn halt(&mut self);
     /// Leaves the halted state; motion resumes only with a new command.
     fn release(&mut self);
+    /// Stops the motion (controlled stop) and drops the command, staying ready for a new one
+    /// (a motion the adapter gave up: watchdog, separation).
+    fn abort(&mut self) {
+        self.halt();
+        self.release();
+    }
+    /// Scales the speed along the running command's path, 0 (hold still) to 1 (as planned); the
+    /// path does not change (a real arm: the controller's speed override). Held until changed.
+    fn set_speed_scale(&mut self, scale: f64);
     /// Tells the driver where an object is (perception). Real drivers ignore it.
     fn observe_object(&mut self, _object: usize, _t_table_object: &Pose) {}
     /// Objects the driver itself has moved, with their poses (simulation only; real drivers: none).
@@ -98,7 +107,10 @@ pub struct SimDriver {
     data: Data,
     q: Vec<f64>,
     mode: DriverMode,
-    active: Option<(ArmCommand, f64)>,
+    /// The command, its time along the path (s) and the wall time of the last update (s).
+    active: Option<(ArmCommand, f64, f64)>,
+    /// Speed along the path, 0..=1.
+    speed_scale: f64,
     hold: Option<Hold>,
     objects: Vec<Option<Pose>>,
     moved: Vec<bool>,
@@ -114,6 +126,7 @@ impl SimDriver {
             q,
             mode: DriverMode::Idle,
             active: None,
+            speed_scale: 1.0,
             hold: None,
             objects: vec![None; n_objects],
             moved: vec![false; n_objects],
@@ -176,20 +189,20 @@ impl Driver for SimDriver {
                 first.1[k], now[k]
             ));
         }
-        self.active = Some((command, now_s));
+        self.active = Some((command, 0.0, now_s));
         self.mode = DriverMode::Executing;
         Ok(())
     }
 
     fn update(&mut self, now_s: f64) -> DriverStatus {
-        let Some((cmd, start_s)) = self.active.take() else {
+        let Some((cmd, path_s, last_s)) = self.active.take() else {
             return DriverStatus {
                 mode: self.mode,
                 goal_id: 0,
                 finished: None,
             };
         };
-        let t = now_s - start_s;
+        let t = path_s + self.speed_scale * (now_s - last_s).max(0.0);
         let axes = interpolate(&cmd.points, t);
         let mut q = std::mem::take(&mut self.q);
         self.robot.set_axes(cmd.arm, &axes, &mut q);
@@ -228,7 +241,7 @@ impl Driver for SimDriver {
             self.mode = DriverMode::Idle;
             self.hold = None;
         } else {
-            self.active = Some((cmd, start_s));
+            self.active = Some((cmd, t, now_s));
         }
         DriverStatus {
             mode: self.mode,
@@ -247,6 +260,14 @@ impl Driver for SimDriver {
         if self.mode == DriverMode::Halted {
             self.mode = DriverMode::Idle;
         }
+    }
+
+    fn set_speed_scale(&mut self, scale: f64) {
+        self.speed_scale = if scale.is_finite() {
+            scale.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
     }
 
     fn observe_object(&mut self, object: usize, t_table_object: &Pose) {

@@ -8,6 +8,7 @@
 //! - [`geometry`], [`collision`], [`shapes`]: capsules, the table box, object cylinders, the person.
 //! - [`motion`]: the kinds of motion, contacts and the validated arm command planner and drivers share.
 //! - [`plan`]: goal checks, arm choice, push or pick-and-place, grasp candidates.
+//! - [`separation`]: speed and separation monitoring against the sensed person (ISO/TS 15066).
 //! - [`driver`]: the [`driver::Driver`] trait a real arm implements, and [`driver::SimDriver`].
 //!
 //! Frames: everything is in the table frame (z up, origin at the top's centre) unless a name says
@@ -23,6 +24,7 @@ pub mod ik;
 pub mod motion;
 pub mod plan;
 pub mod sampling;
+pub mod separation;
 pub mod setup;
 pub mod shapes;
 pub mod trajectory;

@@ -170,11 +170,12 @@ pub fn check_goals(
 pub fn check_prediction(msg: &Prediction, nq: usize) -> std::result::Result<(), Rejection> {
     check_schema("Prediction", &msg.header)?;
     let seq = msg.header.seq;
-    if msg.n_keyframes as usize > MAX_KEYFRAMES || msg.nq as usize != nq {
+    // No keyframe would leave the person out of the robot's collision model.
+    if msg.n_keyframes == 0 || msg.n_keyframes as usize > MAX_KEYFRAMES || msg.nq as usize != nq {
         return Err(reject(
             "count",
             format!(
-                "Prediction seq {seq}: {} keyframes (at most {MAX_KEYFRAMES}), {} human joints (the model has {nq})",
+                "Prediction seq {seq}: {} keyframes (1 to {MAX_KEYFRAMES}), {} human joints (the model has {nq})",
                 msg.n_keyframes, msg.nq
             ),
         ));
@@ -189,11 +190,11 @@ pub fn check_prediction(msg: &Prediction, nq: usize) -> std::result::Result<(), 
     if kfs
         .iter()
         .enumerate()
-        .any(|(i, k)| k.parent != u32::MAX && k.parent as usize >= i)
+        .any(|(i, k)| (k.parent == u32::MAX) != (i == 0) || (i > 0 && k.parent as usize >= i))
     {
         return Err(reject(
             "graph",
-            format!("Prediction seq {seq}: a keyframe's parent does not precede it"),
+            format!("Prediction seq {seq}: keyframe 0 must be the only root and each parent must precede its keyframe"),
         ));
     }
     Ok(())
@@ -263,7 +264,7 @@ pub fn check_stamp(
 mod tests {
     use super::*;
     use crate::{pose_msg, same_target};
-    use assist_msgs::{Header, Name, Payload, SAME_TARGET_M, SAME_TARGET_RAD};
+    use assist_msgs::{Header, Name, Payload, SAME_TARGET_M, SAME_TARGET_RAD, SCHEMA_VERSION};
     use nalgebra::{Rotation3, Translation3, Vector3};
 
     fn names() -> Vec<String> {
@@ -295,7 +296,7 @@ mod tests {
         assert_eq!(ok[0].0, 1);
         let kind = |m: ObjectPoses| check_object_poses(&m, &names).unwrap_err().kind;
         let mut m = good();
-        m.header.schema_version = 7;
+        m.header.schema_version = SCHEMA_VERSION + 1;
         assert_eq!(kind(m), "schema");
         let mut m = good();
         m.count = 99;
@@ -358,7 +359,7 @@ mod tests {
         bad.rejected_goals[0].target.position_m[0] = f64::NAN;
         assert_eq!(kind(bad), "pose");
         let mut bad = m;
-        bad.header.schema_version = 7;
+        bad.header.schema_version = SCHEMA_VERSION + 1;
         assert_eq!(kind(bad), "schema");
     }
 
@@ -433,7 +434,18 @@ mod tests {
         m.keyframes[1].parent = 1;
         assert_eq!(check_prediction(&m, 47).unwrap_err().kind, "graph");
         let mut m = p;
+        m.keyframes[1].parent = u32::MAX;
+        assert_eq!(
+            check_prediction(&m, 47).unwrap_err().kind,
+            "graph",
+            "a second root"
+        );
+        let mut m = p;
         m.keyframes[1].human_q[5] = f64::NAN;
         assert_eq!(check_prediction(&m, 47).unwrap_err().kind, "nan");
+        // No keyframe: the person would vanish from the robot's collision model.
+        let mut m = p;
+        m.n_keyframes = 0;
+        assert_eq!(check_prediction(&m, 47).unwrap_err().kind, "count");
     }
 }

@@ -43,6 +43,12 @@ impl TestDomain {
         }
     }
 
+    /// The folder of the domain's persistent state (`ASSIST_STATE_DIR`: the e-stop latch), inside
+    /// the root (removed with it).
+    pub fn state_dir(&self) -> PathBuf {
+        self.root.join("state")
+    }
+
     /// The root as a string.
     pub fn root_str(&self) -> String {
         self.root.display().to_string()

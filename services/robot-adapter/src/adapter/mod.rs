@@ -7,11 +7,15 @@
 //! object moved since by [`SAME_TARGET_M`] or more); such rejected targets are listed in
 //! RobotState, for the solver to look for another intervention. A newer goal
 //! for an object replaces the queued one (preemption) until it starts; a started motion is never
-//! interrupted except by the e-stop. Queued goals the solver stops sending expire after
+//! interrupted except by the e-stop, the watchdog and separation monitoring ([`monitor`]), and a
+//! motion stopped before its end is aborted for good: every goal whose motion started is never
+//! executed again (the [`Journal`] keeps this across restarts). No motion starts while the person
+//! is unknown. Queued goals the solver stops sending expire after
 //! [`GOAL_EXPIRY_S`]. A goal is planned as a [`PlanJob`] (`planning`): in [`Adapter::step`] itself,
 //! or on a planner thread ([`Adapter::step_deferred`], [`Adapter::on_planned`]) so that no plan
 //! delays the control cycle or the e-stop.
 
+mod monitor;
 mod planning;
 
 use std::collections::{HashSet, VecDeque};
@@ -22,7 +26,10 @@ use assist_robot::driver::{Driver, DriverMode};
 use assist_robot::{Arm, ArmCommand, MotionKind, Planner, PlannerData};
 use assist_stats::Window;
 use assist_wire::{same_target, CheckedGoal};
+pub use monitor::DEFAULT_DEADLINE_S;
 pub use planning::{PlanJob, PlanOutcome};
+
+use crate::journal::{Ending, Journal, Opened};
 
 /// Rejections remembered (the oldest are forgotten first).
 const REMEMBERED_REJECTIONS: usize = 64;
@@ -75,7 +82,12 @@ pub struct Adapter<D: Driver> {
     planning: Option<planning::Planning>,
     /// Jobs handed out so far.
     jobs: u64,
-    active: Option<(u64, usize)>,
+    /// The running motion: goal id, object, arm.
+    active: Option<(u64, usize, Arm)>,
+    /// The person, the watchdog and separation monitoring.
+    monitor: monitor::Monitor,
+    /// Where starts and ends of motions are recorded before they take effect.
+    journal: Option<Journal>,
     executed: HashSet<u64>,
     /// Rejected targets, oldest first.
     rejected: VecDeque<Rejected>,
@@ -92,16 +104,43 @@ impl<D: Driver> Adapter<D> {
         &self.executed
     }
 
-    /// Marks goals as executed (read back from the journal after a restart).
-    pub fn mark_executed(&mut self, ids: impl IntoIterator<Item = u64>) {
-        self.executed.extend(ids);
+    /// Records starts and ends of motions in `opened` from now on; its ended goals are never
+    /// executed again, and the object of a motion interrupted by a restart is forgotten until
+    /// perception reports it again.
+    pub fn use_journal(&mut self, opened: Opened, log: &mut Vec<String>) {
+        self.executed.extend(opened.ended.iter().copied());
+        for i in &opened.interrupted {
+            self.counters.aborted += 1;
+            let object = self.names.iter().position(|n| *n == i.object);
+            if let Some(o) = object {
+                self.objects[o] = None;
+            }
+            self.last_error = format!(
+                "goal {} ({}) was started before a restart and never ended: aborted, not run again; waiting for a new pose of {}",
+                i.id, i.object, i.object
+            );
+            log.push(self.last_error.clone());
+        }
+        self.journal = Some(opened.journal);
+    }
+
+    /// Records how goal `id` ended; a journal that cannot be written is reported.
+    fn journal_end(&mut self, id: u64, ending: &Ending) {
+        if let Some(j) = self.journal.as_mut() {
+            if let Err(e) = j.end(id, ending) {
+                self.last_error = format!("journal: {e:#}");
+            }
+        }
     }
 
     /// An adapter for the scenario's `names`d objects and its human `model`.
     pub fn new(planner: Planner, driver: D, names: Vec<String>, human: Model) -> Self {
         let ws = PlannerData::new(&planner);
         let n = names.len();
+        let monitor = monitor::Monitor::new(Data::new(&planner.robot.model), Data::new(&human));
         Self {
+            monitor,
+            journal: None,
             ws,
             planner,
             driver,
@@ -172,7 +211,7 @@ impl<D: Driver> Adapter<D> {
         // more than once; when their targets differ, the robot cannot serve both).
         let mut seen = HashSet::new();
         for g in goals.into_iter().filter(|g| g.valid && seen.insert(g.object)) {
-            if self.executed.contains(&g.id) || self.active.is_some_and(|(id, _)| id == g.id) {
+            if self.executed.contains(&g.id) || self.active.is_some_and(|(id, ..)| id == g.id) {
                 continue;
             }
             // The goal being planned, re-sent unchanged: nothing to do (a changed target queues
@@ -279,12 +318,30 @@ impl<D: Driver> Adapter<D> {
             ));
             self.queue.push_front(p.next);
         }
-        if let Some((id, _)) = self.active.take() {
-            self.counters.aborted += 1;
-            log.push(format!("e-stop: goal {id} aborted"));
+        if let Some((id, ..)) = self.active.take() {
+            self.ended_early(id, "e-stop".into(), log);
         } else {
             log.push("e-stop: halted".into());
         }
+    }
+
+    /// A motion given up before its end (watchdog, separation): the arm stops, the goal is aborted
+    /// for good.
+    fn abort(&mut self, why: String, log: &mut Vec<String>) {
+        self.driver.abort();
+        if let Some((id, ..)) = self.active.take() {
+            self.ended_early(id, why, log);
+        }
+    }
+
+    /// Books goal `id`'s motion as aborted for `why`: never executed again.
+    fn ended_early(&mut self, id: u64, why: String, log: &mut Vec<String>) {
+        self.counters.aborted += 1;
+        self.executed.insert(id);
+        self.journal_end(id, &Ending::Aborted(why.clone()));
+        self.motion_ended();
+        self.last_error = format!("goal {id} aborted: {why}");
+        log.push(self.last_error.clone());
     }
 
     /// Releases the e-stop; queued goals are planned again from where the robot stands.
@@ -312,12 +369,23 @@ impl<D: Driver> Adapter<D> {
     /// [`Self::on_planned`]. One goal is planned at a time.
     pub fn step_deferred(&mut self, now_s: f64) -> (StepEvents, Option<PlanJob>) {
         let mut ev = StepEvents::default();
+        if let Some(why) = self.watchdog(now_s) {
+            self.monitor.trips += 1;
+            self.abort(why, &mut ev.log);
+        }
         let st = self.driver.update(now_s);
         if let Some(id) = st.finished {
             self.counters.completed += 1;
             self.executed.insert(id);
             self.active = None;
+            self.journal_end(id, &Ending::Completed);
+            self.motion_ended();
             ev.log.push(format!("goal {id} done"));
+        }
+        if let Some((_, _, arm)) = self.active {
+            if let Some(why) = self.monitor_separation(arm, now_s) {
+                self.abort(why, &mut ev.log);
+            }
         }
         let before = self.queue.len();
         self.queue.retain(|q| now_s - q.refreshed_s <= GOAL_EXPIRY_S);
@@ -329,7 +397,11 @@ impl<D: Driver> Adapter<D> {
         if busy || st.mode != DriverMode::Idle {
             return (ev, None);
         }
-        let job = self.queue.front().cloned().and_then(|next| self.prepare(next));
+        let job = self
+            .queue
+            .front()
+            .cloned()
+            .and_then(|next| self.prepare(next, now_s));
         (ev, job)
     }
 
@@ -348,6 +420,18 @@ impl<D: Driver> Adapter<D> {
         s.queued = self.queue.len() as u32;
         s.active_goal = self.active.map_or(0, |a| a.0);
         [s.plan_ms_p50, s.plan_ms_max] = self.plan_ms.percentiles([0.5, 1.0]);
+        let m = &self.monitor;
+        (s.watchdog_trips, s.separation_stops) = (m.trips, m.stops);
+        s.separation_m = m.separation_m.unwrap_or(-1.0);
+        s.separation_min_m = m.separation_min_m.unwrap_or(-1.0);
+        s.speed_scale = m.speed_scale;
+        s
+    }
+
+    /// The counters and state as [`Self::status`], with `person_unknown` judged at `now_s`.
+    pub fn status_at(&self, now_s: f64) -> RobotAdapterStatus {
+        let mut s = self.status();
+        s.person_unknown = u32::from(self.person_unknown(now_s).is_some());
         s
     }
 

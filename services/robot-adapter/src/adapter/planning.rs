@@ -78,9 +78,10 @@ pub(super) struct Planning {
 }
 
 impl<D: Driver> Adapter<D> {
-    /// The job of `next` (the queue's front), once its object's pose and a prediction of the person
-    /// are known: the goal leaves the queue and is being planned.
-    pub(super) fn prepare(&mut self, next: Queued) -> Option<PlanJob> {
+    /// The job of `next` (the queue's front) at `now_s`, once its object's pose and the person
+    /// (a fresh posture and a prediction) are known: the goal leaves the queue and is being
+    /// planned.
+    pub(super) fn prepare(&mut self, next: Queued, now_s: f64) -> Option<PlanJob> {
         let Some(current) = self.object_pose(next.object) else {
             self.last_error = format!(
                 "goal {}: waiting for a pose of {}",
@@ -88,8 +89,8 @@ impl<D: Driver> Adapter<D> {
             );
             return None;
         };
-        if self.prediction.is_none() {
-            self.last_error = format!("goal {}: waiting for a prediction of the person", next.id);
+        if let Some(why) = self.person_unknown(now_s) {
+            self.last_error = format!("goal {}: the person is unknown ({why}): no motion", next.id);
             return None;
         }
         self.queue.pop_front();
@@ -171,8 +172,14 @@ impl<D: Driver> Adapter<D> {
         ev
     }
 
-    /// Checks `plan`'s command against the limits and hands it to the driver.
+    /// Checks `plan`'s command against the limits and the person, journals its start and hands it
+    /// to the driver.
     fn start(&mut self, next: Queued, plan: &Plan, now_s: f64, ev: &mut StepEvents) {
+        if let Some(why) = self.person_unknown(now_s) {
+            self.last_error = format!("goal {}: the person is unknown ({why}): no motion", next.id);
+            self.queue.push_front(next);
+            return;
+        }
         let cmd = plan.command(next.id, MAX_TRAJECTORY_POINTS, COMMAND_DT_S);
         // Every command is checked against the limits before it reaches the driver.
         if let Err(v) = check_limits(&cmd.points, &self.planner.robot.arm(plan.arm).limits, 1e-6) {
@@ -182,15 +189,30 @@ impl<D: Driver> Adapter<D> {
             ev.log.push(self.last_error.clone());
             return;
         }
+        if let Err(e) = self.journal_start(&next, plan, cmd.points.len()) {
+            // Never a motion that a restart could repeat.
+            self.ended_early(
+                next.id,
+                format!("its start could not be journaled: {e:#}"),
+                &mut ev.log,
+            );
+            return;
+        }
         match self.driver.start(cmd.clone(), now_s) {
             Ok(()) => {
-                self.active = Some((next.id, next.object));
+                self.active = Some((next.id, next.object, plan.arm));
                 ev.log.push(self.started_line(&next, plan));
                 ev.started = Some((cmd, self.names[next.object].clone(), plan.t_table_object_final));
             }
             Err(e) => {
-                // Not the goal's fault: keep it for the next step.
+                // Not the goal's fault: keep it for the next step (nothing moved).
                 self.last_error = format!("goal {}: the driver refused the command: {e}", next.id);
+                if let Some(j) = self.journal.as_mut() {
+                    if let Err(e) = j.not_started(next.id, &self.last_error) {
+                        self.ended_early(next.id, format!("journal: {e:#}"), &mut ev.log);
+                        return;
+                    }
+                }
                 self.queue.push_front(next);
             }
         }
@@ -202,6 +224,7 @@ impl<D: Driver> Adapter<D> {
         if why == Rejection::AlreadyThere {
             self.counters.satisfied += 1;
             self.executed.insert(next.id);
+            self.journal_end(next.id, &crate::journal::Ending::Satisfied);
             ev.log.push(format!(
                 "goal {}: {} already at the target",
                 next.id, self.names[next.object]
@@ -255,6 +278,20 @@ impl<D: Driver> Adapter<D> {
             capsules(&kfs[i].human_q[..nq], &mut later);
         }
         (now, later)
+    }
+
+    /// Records the start of `next`'s motion (its plan's `points` command points) in the journal.
+    fn journal_start(&mut self, next: &Queued, plan: &Plan, points: usize) -> anyhow::Result<()> {
+        match self.journal.as_mut() {
+            Some(j) => j.start(
+                next.id,
+                &self.names[next.object],
+                &next.target,
+                plan.arm.name(),
+                points,
+            ),
+            None => Ok(()),
+        }
     }
 
     /// The log line of a started motion.

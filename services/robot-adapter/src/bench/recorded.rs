@@ -130,6 +130,9 @@ fn plan_new(
         }
     }
     adapter.on_prediction(prediction);
+    // The person as the solver last saw them (its keyframe 0 is the sensed posture).
+    let nq = adapter.human_nq();
+    adapter.on_posture(&prediction.keyframes[0].human_q[..nq], 0.0);
     let (id, object, target) = (g.id, names[g.object].clone(), g.target.translation.vector);
     let mut log = Vec::new();
     adapter.on_goals(vec![g], 0.0, &mut log);

@@ -36,7 +36,7 @@ pub fn write_config(dir: &Path, cal: &Path, kinect: &Path) -> PathBuf {
          [[daemon]]\nname = \"marker-detector\"\nargs = [\"--calibration\", \"{c}\", \"run\", \"--simulate\", \"{SCENARIO}\"]\n\n\
          [[daemon]]\nname = \"skeleton-adapter\"\nargs = [\"--calibration\", \"{c}\", \"run\", \"--input\", \"{k}\", \"--loop\"]\n\n\
          [[daemon]]\nname = \"tcc-solver\"\nargs = [\"--calibration\", \"{c}\", \"run\", \"--scenario\", \"{SCENARIO}\"]\n\n\
-         [[daemon]]\nname = \"robot-adapter\"\nargs = [\"--calibration\", \"{c}\", \"--scenario\", \"{SCENARIO}\", \"run\", \"--journal\", \"{d}/run/session/robot.journal\"]\n"
+         [[daemon]]\nname = \"robot-adapter\"\nargs = [\"--calibration\", \"{c}\", \"--scenario\", \"{SCENARIO}\", \"run\", \"--journal\", \"{d}/run/session/robot.journal\", \"--deadline-ms\", \"500\"]\n"
     );
     let path = dir.join("daemons.toml");
     std::fs::write(&path, text).unwrap();

@@ -2,7 +2,7 @@
 //! but in a private iceoryx2 domain and folder: the simulated camera, the skeleton adapter on a
 //! synthetic Kinect recording of the pour task, the solver on linear_pour_live, the robot adapter
 //! with its simulated robot and journal. Measured and asserted: every daemon alive; ObjectPoses
-//! from the camera ≥ 20 Hz and HumanPosture at 5 Hz; the first valid goal within 2 s of the inputs
+//! from the camera ≥ 20 Hz and HumanPosture at 10 Hz; the first valid goal within 2 s of the inputs
 //! starting; solver iteration p99 ≤ 50 ms; the robot executes the goal (one RobotCommand), the
 //! camera then sees the glass at the target and the solver's prediction has it there; the mean
 //! REBA of the predicted keyframes afterwards is ≤ the no-intervention prediction's. Then each
@@ -127,13 +127,39 @@ fn closes_the_loop(probe: &mut Probe, scn: &Scenario, glass: usize) {
     reba_no_worse(probe, &started, scn, glass);
     bad_input(probe.node, scn);
     let current = survives_sigkill(probe, &started, target, camera_sees);
-    // The restarted robot adapter knows the goal is done (its journal), and nothing moves again.
+    // The restarted robot adapter knows the goal is done from its journal: it plans nothing (a
+    // restart without the journal would plan the goal again and find it already met), and nothing
+    // moves again.
     std::thread::sleep(Duration::from_secs(2));
     probe.ears.listen(current[0], current[3]);
     assert_eq!(
         probe.ears.commands_seen.len(),
         1,
         "the goal was executed exactly once"
+    );
+    let id = probe.ears.commands_seen[0].goal_id;
+    let robot = query_status(probe.node, daemons::ROBOT_ADAPTER, Duration::from_millis(300))
+        .unwrap()
+        .unwrap()
+        .robot;
+    assert_eq!(
+        (
+            robot.completed,
+            robot.satisfied,
+            robot.rejected,
+            robot.plan_ms_max
+        ),
+        (0, 0, 0, 0.0),
+        "the restarted adapter planned goal {id} again"
+    );
+    let journal = std::fs::read_to_string(probe.dir.join("run/session/robot.journal")).unwrap();
+    assert_eq!(
+        (
+            journal.matches(&format!("start {id} ")).count(),
+            journal.matches(&format!("end {id} completed")).count()
+        ),
+        (1, 1),
+        "{journal}"
     );
     let goals = query_status(probe.node, daemons::TCC_SOLVER, Duration::from_millis(300))
         .unwrap()
@@ -176,9 +202,9 @@ fn first_goal_executed(probe: &mut Probe, started: &[u32]) -> Vector3<f64> {
         solver.iteration_ms_p99
     );
     assert!(camera_hz >= 20.0, "camera ObjectPoses at {camera_hz:.1} Hz");
-    // The newest fit of the 30 Hz recording goes out at the 5 Hz rate limit.
+    // The newest fit of the 30 Hz recording goes out at the 10 Hz rate limit.
     assert!(
-        (posture_hz - 5.0).abs() < 0.5,
+        (posture_hz - 10.0).abs() < 1.0,
         "HumanPosture at {posture_hz:.2} Hz"
     );
     assert!(
@@ -305,7 +331,11 @@ fn reba_no_worse(probe: &mut Probe, started: &[u32], scn: &Scenario, glass: usiz
         mean_reba(scn, none.solver.states()),
     );
     eprintln!("mean REBA of the evaluated keyframes: {reba_after:.2} after the intervention, {reba_before:.2} without");
-    assert!(reba_after <= reba_before);
+    // Measured: 2.67 with the intervention, 3.33 without.
+    assert!(
+        reba_after < reba_before,
+        "the intervention did not lower the mean REBA"
+    );
 }
 
 /// Faults: SIGKILL each daemon in turn (pids `started`, in [`DAEMONS`] order); each comes back
@@ -443,7 +473,7 @@ fn bad_input(node: &Node<Ipc>, scn: &Scenario) {
 }
 
 /// The recording holds every topic; replayed (`assistctl replay`) to a lone solver in a fresh
-/// domain it gives that solver its inputs and a valid goal within 2 s.
+/// domain it gives that solver its inputs and a valid goal (before the test's deadline).
 fn check_recording(mcap: &Path, cal: &Path, deadline: Instant) {
     check_recorded_topics(mcap);
     let dom = TestDomain::new("drep");
@@ -499,7 +529,10 @@ fn check_recording(mcap: &Path, cal: &Path, deadline: Instant) {
             st.inputs[0].received,
             st.inputs[1].received
         );
-        assert!(valid.unwrap() <= Duration::from_secs(2));
+        // When depends on the recording: while the glass is in the gripper (the recorded robot's
+        // ObjectPoses) the prediction is infeasible, and since separation monitoring slows the arm
+        // near the person that lasts 10-15 s of the recording (valid after 3.8-17.9 s, measured);
+        // the test's deadline bounds it.
         assert!(terminate(&mut replay.0, Duration::from_secs(10)).success());
     }
     assert!(terminate(&mut solver.0, Duration::from_secs(10)).success());

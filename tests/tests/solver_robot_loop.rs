@@ -148,7 +148,13 @@ fn until_completed_or_rejected(
             .unwrap();
         let st = query_status(node, daemons::ROBOT_ADAPTER, Duration::from_millis(200)).unwrap();
         if let Some(st) = st {
-            if st.robot.completed >= 1 {
+            // A goal that should be rejected must not be executed (or even started).
+            assert!(
+                executable || (st.robot.completed == 0 && command.is_none()),
+                "the goal the robot cannot do was executed: {}",
+                assist_msgs::text_of(&st.last_error)
+            );
+            if executable && st.robot.completed >= 1 {
                 break;
             }
             if !executable && st.robot.rejected >= 1 {

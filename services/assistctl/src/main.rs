@@ -58,6 +58,19 @@ enum Command {
         #[arg(long, default_value = "calibration/daemons.toml")]
         config: PathBuf,
     },
+    /// Writes the systemd units of the daemon set (scripts/systemd), or with `--check` exits 1
+    /// when they differ from it.
+    Units {
+        /// The daemon set.
+        #[arg(long, default_value = "calibration/daemons.toml")]
+        config: PathBuf,
+        /// Where the units go.
+        #[arg(long, default_value = "scripts/systemd")]
+        out: PathBuf,
+        /// Compare only.
+        #[arg(long)]
+        check: bool,
+    },
     /// E-stop: halts all robot motion at once and latches (persistent, across restarts) until
     /// `--release`. Exits 0 only when a robot adapter acknowledged it (2 otherwise).
     Estop {
@@ -161,6 +174,8 @@ struct RobotReport {
     separation_m: Option<f64>,
     separation_min_m: Option<f64>,
     speed_scale: f64,
+    /// The moving arm's speed at full scale (its fastest point), measured, m/s.
+    arm_full_speed_mps: Option<f64>,
 }
 
 fn robot_report(r: &assist_msgs::RobotAdapterStatus) -> RobotReport {
@@ -185,9 +200,10 @@ fn robot_report(r: &assist_msgs::RobotAdapterStatus) -> RobotReport {
         person_unknown: r.person_unknown != 0,
         watchdog_trips: r.watchdog_trips,
         separation_stops: r.separation_stops,
-        separation_m: (r.separation_m >= 0.0).then_some(r.separation_m),
-        separation_min_m: (r.separation_min_m >= 0.0).then_some(r.separation_min_m),
+        separation_m: r.separation_m.is_finite().then_some(r.separation_m),
+        separation_min_m: r.separation_min_m.is_finite().then_some(r.separation_min_m),
         speed_scale: r.speed_scale,
+        arm_full_speed_mps: r.arm_full_speed_mps.is_finite().then_some(r.arm_full_speed_mps),
     }
 }
 
@@ -392,14 +408,15 @@ fn print_robot(b: &RobotReport) {
     );
     let m = |v: Option<f64>| v.map_or_else(|| "-".to_owned(), |v| format!("{v:.3} m"));
     println!(
-        "    safety: e-stop {}, person {}, watchdog trips {}, separation stops {}, separation {} (min {}), speed {:.0} %",
+        "    safety: e-stop {}, person {}, watchdog trips {}, separation stops {}, separation {} (min {}), speed {:.0} % of {}",
         if b.estop_latched { "LATCHED" } else { "released" },
         if b.person_unknown { "UNKNOWN (no motion starts)" } else { "sensed" },
         b.watchdog_trips,
         b.separation_stops,
         m(b.separation_m),
         m(b.separation_min_m),
-        100.0 * b.speed_scale
+        100.0 * b.speed_scale,
+        b.arm_full_speed_mps.map_or_else(|| "-".to_owned(), |v| format!("{v:.2} m/s"))
     );
 }
 
@@ -472,6 +489,24 @@ fn main() -> Result<()> {
         Command::Replay { mcap, repeat } => {
             let sent = assist_record::replay(&assist_record::ReplayOptions { input: mcap, repeat })?;
             println!("replayed {sent} messages");
+        }
+        Command::Units { config, out, check } => {
+            let cfg = DaemonSetConfig::load(&config)?;
+            let differing = assistctl::units::write_or_check(&cfg, &out, check)?;
+            if check && !differing.is_empty() {
+                eprintln!(
+                    "{} differ from {}: {differing:?}",
+                    out.display(),
+                    config.display()
+                );
+                std::process::exit(1);
+            }
+            println!(
+                "units of {} {} {}",
+                config.display(),
+                if check { "match" } else { "written to" },
+                out.display()
+            );
         }
         Command::Cleanup => {
             let n = domain.cleanup_dead_nodes()?;

@@ -130,6 +130,16 @@ fn the_arm_slows_near_the_person_holds_still_when_they_step_in_and_resumes() {
         slowest = slowest.min(f.adapter.status().speed_scale);
     }
     let s = f.adapter.status();
+    println!(
+        "separation min {:.3} m, slowest scale {slowest:.2}, arm at full scale {:.2} m/s",
+        s.separation_min_m, s.arm_full_speed_mps
+    );
+    // The measured speed stays within the bound the configuration assumes before measuring.
+    let bound = f.adapter.planner().config.separation.robot_speed_mps;
+    assert!(
+        s.arm_full_speed_mps > 0.0 && s.arm_full_speed_mps <= bound,
+        "{s:?}"
+    );
     assert!(s.separation_min_m > 0.0 && s.separation_min_m < 0.5, "{s:?}");
     assert!(
         slowest < 1.0,

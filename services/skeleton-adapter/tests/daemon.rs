@@ -33,7 +33,7 @@ fn synthetic(path: &PathBuf) {
 }
 
 #[test]
-fn a_replayed_recording_becomes_human_posture_at_5_hz() {
+fn a_replayed_recording_becomes_human_posture_at_10_hz() {
     let dom = TestDomain::new("skel_replay");
     let (prefix, root) = (dom.prefix.clone(), dom.root.clone());
     let file = std::env::temp_dir().join(format!("assist-synth-{}.json", std::process::id()));
@@ -63,7 +63,13 @@ fn a_replayed_recording_becomes_human_posture_at_5_hz() {
         for (_, m) in &got {
             assert_eq!(m.nq, 47);
             assert!(m.q[..47].iter().all(|v| v.is_finite()));
-            assert!(m.residual_m.iter().all(|r| r.is_finite() && *r < 0.2));
+            // The offline fit (`skeleton-adapter retarget`) of this synthesized recording: at most
+            // 38 mm on any joint of any frame.
+            assert!(
+                m.residual_m.iter().all(|r| r.is_finite() && *r < 0.06),
+                "{:?}",
+                m.residual_m
+            );
         }
         let mut dts: Vec<f64> = got[2..]
             .windows(2)
@@ -72,12 +78,19 @@ fn a_replayed_recording_becomes_human_posture_at_5_hz() {
         dts.sort_by(f64::total_cmp);
         let median = dts[dts.len() / 2];
         eprintln!("HumanPosture every {:.0} ms (median)", median * 1e3);
-        assert!((0.15..0.25).contains(&median), "not 5 Hz: {median} s");
+        assert!((0.075..0.125).contains(&median), "not 10 Hz: {median} s");
         let s = query_status(&node, daemons::SKELETON_ADAPTER, Duration::from_secs(2))
             .unwrap()
             .expect("status");
         assert!(s.inputs[0].received > 10);
-        assert!((1.0..=15.0).contains(&s.reba), "REBA {}", s.reba);
+        // The status's REBA is that of a posture it published (scored here on the subject's
+        // model, with the cane's arm supported, as the adapter scores its fits).
+        let scores = reba_of(got.iter().map(|(_, m)| m.q[..47].to_vec()));
+        assert!(
+            scores.contains(&(s.reba as u8)),
+            "REBA {} not among {scores:?}",
+            s.reba
+        );
         eprintln!(
             "status: {} frames at {:.1} Hz, REBA {}",
             s.inputs[0].received, s.inputs[0].rate_hz, s.reba
@@ -139,4 +152,25 @@ fn live_udp_frames_are_fitted_and_garbage_is_counted() {
     }
     stop(daemon);
     let _ = std::fs::remove_file(&file);
+}
+
+/// REBA scores of postures `qs` on the linear pour's subject (nominal, with a cane).
+fn reba_of(qs: impl Iterator<Item = Vec<f64>>) -> Vec<u8> {
+    use assist_ergonomics::reba::RebaConfig;
+    use assist_ergonomics::reba_angles::{reba_score, PostureContext};
+    let world = assist_world::World::load_named(&calibration(), "linear_pour").unwrap();
+    let model = &world.subject.model;
+    let mut data = assist_model::Data::new(model);
+    let ctx = PostureContext {
+        left_arm_supported: world.subject.profile.cane.is_some(),
+        ..PostureContext::default()
+    };
+    qs.map(|q| {
+        assist_model::forward_kinematics(model, &mut data, &q).unwrap();
+        assist_model::update_frame_placements(model, &mut data);
+        reba_score(model, &data, &ctx, &RebaConfig::default())
+            .unwrap()
+            .reba
+    })
+    .collect()
 }

@@ -39,13 +39,15 @@ pub struct RobotAdapterStatus {
     pub watchdog_trips: u64,
     /// Protective stops for separation (the arm held still because the person was too close).
     pub separation_stops: u64,
-    /// Separation between the moving arm and the person at the last control cycle, m (-1: no
-    /// motion).
+    /// Separation between the moving arm and the person at the last control cycle, m (negative:
+    /// the capsules overlap; NaN: no motion).
     pub separation_m: f64,
-    /// Smallest separation during motions since the start, m (-1: none yet).
+    /// Smallest separation during motions since the start, m (NaN: none yet).
     pub separation_min_m: f64,
     /// Speed scale of the running motion, 0..=1 (1 when none runs).
     pub speed_scale: f64,
+    /// The moving arm's fastest point's speed at full scale, measured, m/s (NaN: not measured).
+    pub arm_full_speed_mps: f64,
 }
 
 /// A status request.

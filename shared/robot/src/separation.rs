@@ -11,8 +11,8 @@
 //! (`v_h` the person's speed, `T_r` the reaction time of the adapter, `T_s` the arm's stopping
 //! time at constant deceleration, `C` the intrusion distance and the sensing uncertainty). For a
 //! separation `d` the arm may move at `v_r ≤ (d − v_h (age + T_r + T_s) − C) / (T_r + T_s / 2)`;
-//! the speed scale is that bound over `robot_speed_mps` (an upper bound of any point of the arm's
-//! speed at full scale), clamped to 0..=1.
+//! the speed scale is that bound over the arm's speed at full scale (its fastest point's, measured
+//! by the caller; `robot_speed_mps` bounds it until measured), clamped to 0..=1.
 //!
 //! Placing a glass in front of a person brings the arm within 0.25 m of them (the adapter's tests
 //! measure it), where separation alone (0.29 m at `v_h` = 1.6 m/s, a fresh posture) stops it for
@@ -33,7 +33,7 @@ use crate::geometry::Capsule;
 pub struct SeparationConfig {
     /// The person's approach speed, m/s (ISO 13855's 1.6 m/s for the body, where the task allows).
     pub human_speed_mps: f64,
-    /// Upper bound of the speed of any point of the moving arm at full scale, m/s.
+    /// Bound of the speed of any point of the moving arm at full scale until it is measured, m/s.
     pub robot_speed_mps: f64,
     /// The adapter's reaction time: control period plus the driver's latency, s.
     pub reaction_s: f64,
@@ -100,15 +100,19 @@ impl SeparationConfig {
             + self.intrusion_m
     }
 
-    /// The speed scale allowed at separation `separation_m` with a posture `age_s` old: 0 (stop)
-    /// within `stop_m`, else at least the contact speed's, up to 1 (full speed).
-    pub fn speed_scale(&self, separation_m: f64, age_s: f64) -> f64 {
+    /// The speed scale allowed at separation `separation_m` with a posture `age_s` old, for an arm
+    /// whose fastest point moves at `full_speed_mps` at full scale: 0 (stop) within `stop_m`, else
+    /// at least the contact speed's, up to 1 (full speed).
+    pub fn speed_scale(&self, separation_m: f64, age_s: f64, full_speed_mps: f64) -> f64 {
         if separation_m.is_nan() || separation_m <= self.stop_m {
             return 0.0;
         }
         let margin = separation_m - self.protective_distance_m(0.0, age_s);
         let v_max = (margin / (self.reaction_s + 0.5 * self.stop_time_s)).max(self.contact_speed_mps);
-        (v_max / self.robot_speed_mps).clamp(0.0, 1.0)
+        if !(full_speed_mps > 0.0) {
+            return 1.0;
+        }
+        (v_max / full_speed_mps).clamp(0.0, 1.0)
     }
 }
 
@@ -133,16 +137,21 @@ mod tests {
         // 1.6 × (0.1 + 0.05 + 0.1) + 0.05 = 0.45 m.
         assert!((stop - 0.45).abs() < 1e-12);
         // Inside it, the contact speed; within stop_m, nothing.
-        assert_eq!(c.speed_scale(stop - 0.01, 0.1), 0.25);
-        assert_eq!(c.speed_scale(c.stop_m + 1e-3, 0.1), 0.25);
-        assert_eq!(c.speed_scale(c.stop_m, 0.1), 0.0);
-        assert_eq!(c.speed_scale(f64::INFINITY, 0.1), 1.0);
-        assert_eq!(c.speed_scale(f64::NAN, 0.1), 0.0);
+        assert_eq!(c.speed_scale(stop - 0.01, 0.1, 1.0), 0.25);
+        assert_eq!(c.speed_scale(c.stop_m + 1e-3, 0.1, 1.0), 0.25);
+        assert_eq!(c.speed_scale(c.stop_m, 0.1, 1.0), 0.0);
+        assert_eq!(c.speed_scale(f64::INFINITY, 0.1, 1.0), 1.0);
+        assert_eq!(c.speed_scale(f64::NAN, 0.1, 1.0), 0.0);
         // At the protective distance of half the full speed, half the full speed is allowed.
         let half = c.protective_distance_m(0.5 * c.robot_speed_mps, 0.1);
-        assert!((c.speed_scale(half, 0.1) - 0.5).abs() < 1e-12);
+        assert!((c.speed_scale(half, 0.1, 1.0) - 0.5).abs() < 1e-12);
+        // An arm half as fast may go at full scale; a held-still one too.
+        assert_eq!(c.speed_scale(half, 0.1, 0.5), 1.0);
+        assert_eq!(c.speed_scale(half, 0.1, 0.0), 1.0);
+        // Near the person, the contact speed: a slow arm keeps more of its speed.
+        assert_eq!(c.speed_scale(0.1, 0.1, 0.5), 0.5);
         // An older posture needs more room.
-        assert!(c.speed_scale(half, 0.2) < 0.5);
+        assert!(c.speed_scale(half, 0.2, 1.0) < 0.5);
         let bad = SeparationConfig {
             robot_speed_mps: 0.0,
             ..c

@@ -422,8 +422,9 @@ impl<D: Driver> Adapter<D> {
         [s.plan_ms_p50, s.plan_ms_max] = self.plan_ms.percentiles([0.5, 1.0]);
         let m = &self.monitor;
         (s.watchdog_trips, s.separation_stops) = (m.trips, m.stops);
-        s.separation_m = m.separation_m.unwrap_or(-1.0);
-        s.separation_min_m = m.separation_min_m.unwrap_or(-1.0);
+        s.separation_m = m.separation_m.unwrap_or(f64::NAN);
+        s.separation_min_m = m.separation_min_m.unwrap_or(f64::NAN);
+        s.arm_full_speed_mps = m.full_speed_mps.unwrap_or(f64::NAN);
         s.speed_scale = m.speed_scale;
         s
     }

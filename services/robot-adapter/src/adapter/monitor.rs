@@ -1,22 +1,29 @@
 //! Watching the person and the control loop: the latest sensed posture (no motion starts while the
 //! person is unknown), the watchdog (a motion is aborted when a control cycle comes late or the
 //! posture is older than the deadline), and speed and separation monitoring of the moving arm
-//! against the sensed person at every control cycle ([`assist_robot::separation`]).
+//! against the sensed person at every control cycle ([`assist_robot::separation`]), with the arm's
+//! speed measured: the fastest capsule end point's speed between cycles, over the speed scale it
+//! moved at, is its speed at full scale (the configured `robot_speed_mps` bounds it until a motion
+//! has been measured).
 //!
 //! Times are the adapter's clock (`now_s`, s since the daemon started); the posture's acquisition
 //! time is converted to it by the caller.
 
 use assist_model::{forward_kinematics_with_base, Data};
-use assist_robot::collision::{arm_capsules, human_capsules};
+use assist_robot::collision::{arm_capsules, human_capsules, ARM_CAPSULES};
 use assist_robot::driver::Driver;
 use assist_robot::geometry::Capsule;
 use assist_robot::separation::separation_m;
 use assist_robot::Arm;
+use nalgebra::Point3;
 
 use super::Adapter;
 
 /// The watchdog's default deadline, s.
 pub const DEFAULT_DEADLINE_S: f64 = 0.2;
+/// An arm held still for separation resumes once the separation exceeds `stop_m` by this, m
+/// (about the synthetic recordings' 8 mm posture noise, with margin).
+pub const RESUME_HYSTERESIS_M: f64 = 0.01;
 
 /// The person as last sensed.
 #[derive(Debug, Clone)]
@@ -42,6 +49,10 @@ pub(super) struct Monitor {
     /// Smallest separation during motions, m.
     pub(super) separation_min_m: Option<f64>,
     pub(super) speed_scale: f64,
+    /// The arm's speed at full scale now (measured), m/s.
+    pub(super) full_speed_mps: Option<f64>,
+    /// The capsules' end points at the previous cycle of the motion, and when.
+    previous: Option<([Point3<f64>; 2 * ARM_CAPSULES], f64)>,
     pub(super) trips: u64,
     pub(super) stops: u64,
     robot_data: Data,
@@ -58,6 +69,8 @@ impl Monitor {
             separation_m: None,
             separation_min_m: None,
             speed_scale: 1.0,
+            full_speed_mps: None,
+            previous: None,
             trips: 0,
             stops: 0,
             robot_data,
@@ -153,9 +166,15 @@ impl<D: Driver> Adapter<D> {
         let d = separation_m(&capsules, &person.capsules);
         let age = now_s - person.acquired_s;
         let sep = &self.planner.config.separation;
-        let scale = sep.speed_scale(d, age);
-        self.driver.set_speed_scale(scale);
         let m = &mut self.monitor;
+        let full_speed = m.measure_speed(&capsules, now_s).unwrap_or(sep.robot_speed_mps);
+        let mut scale = sep.speed_scale(d, age, full_speed);
+        // Held still, the arm resumes only beyond a hysteresis band (a noisy posture near the stop
+        // distance would start and stop it at every cycle).
+        if m.stopped_since_s.is_some() && d <= sep.stop_m + RESUME_HYSTERESIS_M {
+            scale = 0.0;
+        }
+        self.driver.set_speed_scale(scale);
         m.speed_scale = scale;
         m.separation_m = Some(d);
         m.separation_min_m = Some(m.separation_min_m.map_or(d, |x| x.min(d)));
@@ -183,5 +202,37 @@ impl<D: Driver> Adapter<D> {
         m.speed_scale = 1.0;
         m.separation_m = None;
         m.stopped_since_s = None;
+        m.previous = None;
+        m.full_speed_mps = None;
+    }
+}
+
+impl Monitor {
+    /// The arm's speed at full scale from its capsules' end points now (at `now_s`) and at the
+    /// previous cycle, m/s: increases are taken at once, decreases decay by 20 % a cycle (a
+    /// plan slows and speeds up again). `None` until measured.
+    fn measure_speed(&mut self, capsules: &[Capsule; ARM_CAPSULES], now_s: f64) -> Option<f64> {
+        let points: [Point3<f64>; 2 * ARM_CAPSULES] = std::array::from_fn(|k| {
+            if k % 2 == 0 {
+                capsules[k / 2].a
+            } else {
+                capsules[k / 2].b
+            }
+        });
+        if let Some((before, then)) = self.previous {
+            let dt = now_s - then;
+            // Held still (or nearly): the motion tells nothing about its full speed.
+            if dt > 0.0 && self.speed_scale > 0.05 {
+                let moved = points
+                    .iter()
+                    .zip(&before)
+                    .map(|(p, q)| (p - q).norm())
+                    .fold(0.0, f64::max);
+                let v = moved / dt / self.speed_scale;
+                self.full_speed_mps = Some(self.full_speed_mps.map_or(v, |old| v.max(0.8 * old)));
+            }
+        }
+        self.previous = Some((points, now_s));
+        self.full_speed_mps
     }
 }

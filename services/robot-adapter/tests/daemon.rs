@@ -98,6 +98,7 @@ fn the_adapter_executes_goals_latches_the_estop_and_stops_cleanly() {
         let d = Vector3::from(g.position_m) - target.translation.vector;
         assert!(d.norm() < 0.005, "glass {:.1} mm from the target", d.norm() * 1e3);
         not_executed_again(&node, &topics, &target);
+        daemon = killed_mid_motion(&node, &topics, &person, daemon, &spawn);
     }
     let status = terminate(&mut daemon.0, Duration::from_secs(10));
     assert!(status.success(), "robot-adapter exited with {status}");
@@ -106,6 +107,7 @@ fn the_adapter_executes_goals_latches_the_estop_and_stops_cleanly() {
         text.contains("end 42 aborted e-stop") && text.contains("end 43 completed"),
         "{text}"
     );
+    assert!(text.contains("end 44 aborted the adapter stopped mid-motion"), "{text}");
     assert!(
         dom.leftovers().is_empty(),
         "shared memory left: {:?}",
@@ -289,7 +291,9 @@ fn execute_until_completed(
             .unwrap();
         st.robot.completed >= 1
     });
-    assert_eq!(st.inputs[0].rejected, 1, "the malformed goal message is counted");
+    // The malformed message, and the topic's history older than the age limit that the restarted
+    // adapter received at its start.
+    assert!(st.inputs[0].rejected >= 1, "the malformed goal message is counted");
     assert!(st.robot.plan_ms_max > 0.0);
     heard
 }
@@ -337,4 +341,33 @@ fn not_executed_again(node: &Node<Ipc>, topics: &Topics, target: &assist_model::
         (st.robot.completed, st.robot.queued, st.robot.mode),
         (1, 0, robot_mode::IDLE)
     );
+}
+
+/// Goal 44 (the glass back near where it came from) starts; a second into its motion the adapter
+/// is killed with SIGKILL and started again: it reports goal 44 aborted (its journal), does not
+/// run it again while it is re-sent, and answers; returns the new process.
+fn killed_mid_motion(
+    node: &Node<Ipc>,
+    topics: &Topics,
+    person: &Person,
+    mut daemon: Guarded,
+    spawn: &dyn Fn() -> Guarded,
+) -> Guarded {
+    let back = assist_model::Pose::from_parts(Translation3::new(-0.22, 0.18, 0.0), Rotation3::identity());
+    send_until(node, topics, person, (44, &back), |st| st.robot.active_goal == 44);
+    let moving = Instant::now();
+    send_until(node, topics, person, (44, &back), |_| moving.elapsed() > Duration::from_secs(1));
+    daemon.0.kill().unwrap();
+    daemon.0.wait().unwrap();
+    let daemon = spawn();
+    wait_for_status(node);
+    let again = Instant::now();
+    let st = send_until(node, topics, person, (44, &back), |_| again.elapsed() > Duration::from_secs(2));
+    assert_eq!(
+        (st.robot.mode, st.robot.aborted, st.robot.completed, st.robot.active_goal),
+        (robot_mode::IDLE, 1, 0, 0),
+        "after a kill -9 mid-motion: {}",
+        assist_msgs::text_of(&st.last_error)
+    );
+    daemon
 }

@@ -109,7 +109,7 @@ impl SeparationConfig {
         }
         let margin = separation_m - self.protective_distance_m(0.0, age_s);
         let v_max = (margin / (self.reaction_s + 0.5 * self.stop_time_s)).max(self.contact_speed_mps);
-        if !(full_speed_mps > 0.0) {
+        if full_speed_mps.is_nan() || full_speed_mps <= 0.0 {
             return 1.0;
         }
         (v_max / full_speed_mps).clamp(0.0, 1.0)

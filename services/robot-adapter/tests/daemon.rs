@@ -107,7 +107,10 @@ fn the_adapter_executes_goals_latches_the_estop_and_stops_cleanly() {
         text.contains("end 42 aborted e-stop") && text.contains("end 43 completed"),
         "{text}"
     );
-    assert!(text.contains("end 44 aborted the adapter stopped mid-motion"), "{text}");
+    assert!(
+        text.contains("end 44 aborted the adapter stopped mid-motion"),
+        "{text}"
+    );
     assert!(
         dom.leftovers().is_empty(),
         "shared memory left: {:?}",
@@ -293,7 +296,10 @@ fn execute_until_completed(
     });
     // The malformed message, and the topic's history older than the age limit that the restarted
     // adapter received at its start.
-    assert!(st.inputs[0].rejected >= 1, "the malformed goal message is counted");
+    assert!(
+        st.inputs[0].rejected >= 1,
+        "the malformed goal message is counted"
+    );
     assert!(st.robot.plan_ms_max > 0.0);
     heard
 }
@@ -356,15 +362,24 @@ fn killed_mid_motion(
     let back = assist_model::Pose::from_parts(Translation3::new(-0.22, 0.18, 0.0), Rotation3::identity());
     send_until(node, topics, person, (44, &back), |st| st.robot.active_goal == 44);
     let moving = Instant::now();
-    send_until(node, topics, person, (44, &back), |_| moving.elapsed() > Duration::from_secs(1));
+    send_until(node, topics, person, (44, &back), |_| {
+        moving.elapsed() > Duration::from_secs(1)
+    });
     daemon.0.kill().unwrap();
     daemon.0.wait().unwrap();
     let daemon = spawn();
     wait_for_status(node);
     let again = Instant::now();
-    let st = send_until(node, topics, person, (44, &back), |_| again.elapsed() > Duration::from_secs(2));
+    let st = send_until(node, topics, person, (44, &back), |_| {
+        again.elapsed() > Duration::from_secs(2)
+    });
     assert_eq!(
-        (st.robot.mode, st.robot.aborted, st.robot.completed, st.robot.active_goal),
+        (
+            st.robot.mode,
+            st.robot.aborted,
+            st.robot.completed,
+            st.robot.active_goal
+        ),
         (robot_mode::IDLE, 1, 0, 0),
         "after a kill -9 mid-motion: {}",
         assist_msgs::text_of(&st.last_error)

@@ -63,9 +63,16 @@ enum Command {
         /// Recording to replay.
         #[arg(long)]
         input: Option<PathBuf>,
-        /// Live input: one offline_processor frame object per UDP datagram on this address.
+        /// Live input: one offline_processor frame object per UDP datagram on this address
+        /// (`host:port`, or a port on 127.0.0.1; a non-loopback address needs `--allow-peer`).
         #[arg(long)]
         udp: Option<String>,
+        /// A peer allowed to send frames besides loopback (the body-tracking PC; repeat for more).
+        #[arg(long)]
+        allow_peer: Vec<std::net::IpAddr>,
+        /// Most UDP frames taken a second (the Kinect streams 30); more are refused and counted.
+        #[arg(long, default_value_t = 60.0)]
+        max_frame_rate_hz: f64,
         /// Replay without waiting for the timestamps.
         #[arg(long)]
         fast: bool,
@@ -115,6 +122,8 @@ fn main() -> Result<()> {
         Command::Run {
             input,
             udp,
+            allow_peer,
+            max_frame_rate_hz,
             fast,
             repeat,
             rate_hz,
@@ -123,7 +132,7 @@ fn main() -> Result<()> {
             orientation_weight,
         } => skeleton_adapter::run(
             &cli.calibration,
-            &skeleton_adapter::Source::from_args(input, udp, fast, repeat)?,
+            &skeleton_adapter::Source::from_args(input, udp, (allow_peer, max_frame_rate_hz), fast, repeat)?,
             rate_hz,
             &skeleton_adapter::subject_file(&cli.calibration, subject, scenario.as_deref())?,
             orientation_weight,

@@ -101,7 +101,7 @@ fn a_replayed_recording_becomes_human_posture_at_10_hz() {
 }
 
 #[test]
-fn live_udp_frames_are_fitted_and_garbage_is_counted() {
+fn live_udp_frames_are_fitted_and_garbage_several_frames_and_oversize_datagrams_are_counted() {
     let dom = TestDomain::new("skel_udp");
     let (prefix, root) = (dom.prefix.clone(), dom.root.clone());
     let file = std::env::temp_dir().join(format!("assist-synth-udp-{}.json", std::process::id()));
@@ -131,6 +131,11 @@ fn live_udp_frames_are_fitted_and_garbage_is_counted() {
             &addr,
         )
         .unwrap();
+        // Two frames in one datagram, and one datagram over the size limit: refused.
+        sock.send_to(format!("{},{}", frames[0], frames[1]).as_bytes(), &addr)
+            .unwrap();
+        let padded = format!("{}{}", " ".repeat(30 * 1024), frames[0]);
+        sock.send_to(padded.as_bytes(), &addr).unwrap();
         for f in frames.iter().take(20) {
             sock.send_to(f.to_string().as_bytes(), &addr).unwrap();
             std::thread::sleep(Duration::from_millis(33));
@@ -140,7 +145,7 @@ fn live_udp_frames_are_fitted_and_garbage_is_counted() {
             .unwrap()
             .expect("status");
         assert_eq!(
-            s.inputs[0].rejected, 2,
+            s.inputs[0].rejected, 4,
             "garbage not counted: {}",
             s.inputs[0].rejected
         );

@@ -94,7 +94,22 @@ pub fn calibrate_targets(
     }))
 }
 
-/// The calibration window of a live stream: the first [`CALIBRATION_BODIES`] bodies with
+/// Bone lengths within this factor of the subject's (either way) make a body plausible.
+pub const PLAUSIBLE_BONE_RATIO: f64 = 1.25;
+
+/// A body the calibration may learn from: every scale segment's length within
+/// [`PLAUSIBLE_BONE_RATIO`] of the subject model's, and no joint of low confidence (a stray or
+/// mis-tracked stream would poison the orientation offsets for the whole session).
+pub fn plausible(model: &assist_model::Model, body: &Body) -> bool {
+    let confident = crate::retarget::used_joints(body).iter().all(|&u| u > 0.0);
+    let lengths_ok = crate::retarget::segment_ratios(model, &[body]).is_ok_and(|r| {
+        r.iter()
+            .all(|x| x.is_finite() && (1.0 / PLAUSIBLE_BONE_RATIO..=PLAUSIBLE_BONE_RATIO).contains(x))
+    });
+    confident && lengths_ok
+}
+
+/// The calibration window of a live stream: the first [`CALIBRATION_BODIES`] plausible bodies with
 /// orientations are kept, and once there are that many the retargeter gets its orientation terms
 /// (until then it fits positions only).
 #[derive(Debug, Clone)]
@@ -122,7 +137,8 @@ impl LiveCalibration {
         let ok = body
             .orientations
             .as_ref()
-            .is_some_and(|o| used.iter().all(|&k| usable(&o[k])));
+            .is_some_and(|o| used.iter().all(|&k| usable(&o[k])))
+            && plausible(retargeter.model(), body);
         if self.done || !ok {
             return Ok(false);
         }

@@ -182,7 +182,7 @@ impl Retargeter {
         &self,
         q: &[f64],
         q_prev: &[f64],
-        targets: &[Vector3<f64>; JOINT_COUNT],
+        (targets, used): (&[Vector3<f64>; JOINT_COUNT], &[f64; JOINT_COUNT]),
         rotations: Option<(&OrientationTerms, &[UnitQuaternion<f64>])>,
         data: &mut assist_model::Data,
     ) -> Result<f64, SkeletonError> {
@@ -190,7 +190,7 @@ impl Retargeter {
         let mut c = 0.0;
         for ((&f, &k), &w) in self.frames.iter().zip(&self.kinect).zip(&self.weights) {
             let r = targets[k] - frame_placement(&self.model, data, f).translation.vector;
-            c += w * w * r.norm_squared();
+            c += used[k] * w * w * r.norm_squared();
         }
         if let Some((terms, rot)) = rotations {
             let w = terms.weight_m_per_rad;
@@ -244,6 +244,7 @@ impl Retargeter {
         let n = self.model.nq();
         let goal = FitGoal {
             targets: self.in_table(body),
+            used: used_joints(body),
             rotations,
             // Per position target, the orientation term on the same model frame.
             term_of_target: self
@@ -262,7 +263,7 @@ impl Retargeter {
             lambda: self.config.damping,
         };
         let mut iterations = 0;
-        let mut c0 = self.cost(q, &goal.q_prev, &goal.targets, rotations, data)?;
+        let mut c0 = self.cost(q, &goal.q_prev, (&goal.targets, &goal.used), rotations, data)?;
         for it in 0..self.config.max_iterations {
             iterations = it + 1;
             forward_kinematics(&self.model, data, q).map_err(|e| SkeletonError::Model(e.to_string()))?;
@@ -314,8 +315,9 @@ impl Retargeter {
             let r = goal.targets[k] - p;
             frame_jacobian(&self.model, data, f, jac);
             let jp = jac.fixed_rows::<3>(0);
-            h.gemm_tr(w * w, &jp, &jp, 1.0);
-            g.gemv_tr(w * w, &jp, &r, 1.0);
+            let ww = goal.used[k] * w * w;
+            h.gemm_tr(ww, &jp, &jp, 1.0);
+            g.gemv_tr(ww, &jp, &r, 1.0);
             if let Some(i) = goal.term_of_target[t] {
                 add_rotation(i, jac, h, g);
             }
@@ -380,7 +382,13 @@ impl Retargeter {
                     ws.trial[j] = ws.trial[j].clamp(joint.limits.lower, joint.limits.upper);
                 }
             }
-            let c1 = self.cost(&ws.trial, &goal.q_prev, &goal.targets, goal.rotations, data)?;
+            let c1 = self.cost(
+                &ws.trial,
+                &goal.q_prev,
+                (&goal.targets, &goal.used),
+                goal.rotations,
+                data,
+            )?;
             if c1 < c0 {
                 ws.lambda = (ws.lambda / 3.0).max(1e-9);
                 return Ok(Some(c1));
@@ -421,6 +429,8 @@ impl Retargeter {
 struct FitGoal<'a> {
     /// The Kinect joints in the table frame, m.
     targets: [Vector3<f64>; JOINT_COUNT],
+    /// 1 for the joints the fit uses, 0 for those dropped ([`used_joints`]).
+    used: [f64; JOINT_COUNT],
     /// The orientation terms and their target rotations (table frame), if used.
     rotations: Option<(&'a OrientationTerms, &'a [UnitQuaternion<f64>])>,
     /// Per position target, the orientation term on the same model frame.
@@ -443,6 +453,19 @@ struct FitWorkspace {
     g: DVector<f64>,
     /// Levenberg–Marquardt damping (relative to `h`'s diagonal).
     lambda: f64,
+}
+
+/// Confidence levels below this are dropped from the fit (Azure Kinect body tracking: 0 none, 1
+/// low — a predicted, occluded joint —, 2 medium, 3 high).
+pub const MIN_CONFIDENCE: u8 = 2;
+
+/// 1 for each joint the fit uses, 0 for one whose confidence is below [`MIN_CONFIDENCE`] (a body
+/// without confidences uses every joint).
+pub fn used_joints(body: &Body) -> [f64; JOINT_COUNT] {
+    std::array::from_fn(|k| match &body.confidences {
+        Some(c) if c[k] < MIN_CONFIDENCE => 0.0,
+        _ => 1.0,
+    })
 }
 
 /// Per segment of [`SCALE_SEGMENTS`], the median over frames of the Kinect segment length divided

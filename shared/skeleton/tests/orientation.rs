@@ -363,3 +363,59 @@ fn a_live_stream_gets_its_orientation_terms_after_the_calibration_window() {
         "orientation residual median {m}°, worst {worst}°"
     );
 }
+
+/// A stray stream cannot poison the live calibration: bodies 1.5× the subject's size, or with a
+/// joint of low confidence, are not taken into the window; and a low-confidence joint does not
+/// pull the fit (its wild position changes nothing).
+#[test]
+fn implausible_or_unconfident_bodies_are_not_learnt_from_and_low_confidence_joints_are_dropped() {
+    use assist_skeleton::calibration::{plausible, LiveCalibration};
+    let (model, cam, q0) = data_support::nominal_subject_standing();
+    let script = [(0.0, q0.clone()), (1.0, q0.clone())];
+    let text = synthesize(&model, &cam.t_table_camera(), &script, 30.0, 1.0, 5).unwrap();
+    let rec = Recording::parse(&text, "synthetic").unwrap();
+    let body = rec.frames[0].bodies[0].clone();
+    assert!(plausible(&model, &body), "the subject's own body");
+    let mut giant = body.clone();
+    let pelvis = giant.positions_m[0];
+    for p in giant.positions_m.iter_mut() {
+        *p = pelvis + (*p - pelvis) * 1.5;
+    }
+    assert!(!plausible(&model, &giant), "a body 1.5× the subject's");
+    let mut unsure = body.clone();
+    let mut conf = [3u8; 32];
+    conf[7] = 1;
+    unsure.confidences = Some(conf);
+    assert!(!plausible(&model, &unsure), "a body with a low-confidence joint");
+    let mut r = Retargeter::new(model.clone(), cam.t_table_camera()).unwrap();
+    let mut live = LiveCalibration::new(DEFAULT_WEIGHT_M_PER_RAD);
+    for _ in 0..200 {
+        assert!(!live.push(&mut r, &giant).unwrap() && !live.push(&mut r, &unsure).unwrap());
+    }
+    assert!(r.orientations().is_none(), "calibrated on implausible bodies");
+    // The low-confidence joint (index 7) thrown 1 m away: the fit does not follow it.
+    let mut data = Data::new(r.model());
+    let (mut q_ref, mut q_wild) = (r.initial_guess(&body), r.initial_guess(&body));
+    r.fit(&unsure, &mut q_ref, &mut data).unwrap();
+    unsure.positions_m[7].x += 1.0;
+    r.fit(&unsure, &mut q_wild, &mut data).unwrap();
+    let moved = q_ref
+        .iter()
+        .zip(&q_wild)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(moved < 1e-9, "a dropped joint moved the fit by {moved}");
+    let mut trusted = unsure.clone();
+    trusted.confidences = None;
+    let mut q_pulled = r.initial_guess(&body);
+    r.fit(&trusted, &mut q_pulled, &mut data).unwrap();
+    let pulled = q_ref
+        .iter()
+        .zip(&q_pulled)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        pulled > 1e-3,
+        "the same joint, trusted, should pull the fit ({pulled})"
+    );
+}

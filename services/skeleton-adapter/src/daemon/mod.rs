@@ -10,13 +10,13 @@
 //! back by the rate limit) as the wake-up deadline.
 
 mod fit;
+mod udp;
 
 use std::io::ErrorKind;
-use std::net::UdpSocket;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use assist_ipc::{now_ns, DaemonCore, ExternalFd, InputMeter, Problems, TopicPublisher};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{DaemonStatus, Header, HumanPosture};
@@ -36,16 +36,23 @@ pub enum Source {
         /// Start again at the end.
         repeat: bool,
     },
-    /// Live frames on UDP.
-    Udp(String),
+    /// Live frames on UDP: the address (`host:port` or a port on loopback) and who may send.
+    Udp(String, udp::UdpPolicy),
 }
 
 impl Source {
-    /// From the command line: exactly one of `input` and `udp`.
-    pub fn from_args(input: Option<PathBuf>, udp: Option<String>, fast: bool, repeat: bool) -> Result<Self> {
+    /// From the command line: exactly one of `input` and `udp` (with the peers allowed besides
+    /// loopback and the most frames a second).
+    pub fn from_args(
+        input: Option<PathBuf>,
+        udp: Option<String>,
+        (allowed, max_rate_hz): (Vec<std::net::IpAddr>, f64),
+        fast: bool,
+        repeat: bool,
+    ) -> Result<Self> {
         match (input, udp) {
             (Some(path), None) => Ok(Source::File { path, fast, repeat }),
-            (None, Some(addr)) => Ok(Source::Udp(addr)),
+            (None, Some(addr)) => Ok(Source::Udp(addr, udp::UdpPolicy { allowed, max_rate_hz })),
             _ => bail!("give exactly one of --input FILE and --udp ADDRESS"),
         }
     }
@@ -139,18 +146,14 @@ pub fn run(
             fast: *fast,
             repeat: *repeat,
         }),
-        Source::Udp(_) => None,
+        Source::Udp(..) => None,
     };
     let recording = replay.as_ref().map(|r| &r.recording);
     let fitter = Fitter::new(calibration, subject, recording, orientation_weight, &problems)?;
     let core = DaemonCore::new(daemons::SKELETON_ADAPTER)?;
     let posture_pub = TopicPublisher::<HumanPosture>::new(&core.node, services::HUMAN_POSTURE)?;
-    let socket = match source {
-        Source::Udp(addr) => {
-            let s = UdpSocket::bind(addr).with_context(|| format!("binding {addr}"))?;
-            s.set_nonblocking(true)?;
-            Some(s)
-        }
+    let mut socket = match source {
+        Source::Udp(addr, policy) => Some(udp::UdpInput::bind(addr, policy.clone())?),
         Source::File { .. } => None,
     };
     let mut d = State {
@@ -167,14 +170,14 @@ pub fn run(
     };
     let waitset = core.waitset()?;
     let _status = waitset.attach_notification(&core.status.listener)?;
-    let udp_fd = socket.as_ref().map(ExternalFd::of).transpose()?;
+    let udp_fd = socket.as_ref().map(|s| ExternalFd::of(&s.socket)).transpose()?;
     let _udp = udp_fd
         .as_ref()
         .map(|fd| waitset.attach_notification(fd))
         .transpose()?;
     let mut fired = Vec::new();
     while core.wait(&waitset, d.next_due(), &mut fired)? {
-        if let Some(s) = &socket {
+        if let Some(s) = socket.as_mut() {
             d.on_datagrams(s);
         }
         if d.replay.is_some() && !d.on_replay() {
@@ -212,16 +215,31 @@ impl State {
         }
     }
 
-    /// Fits every datagram waiting on the socket (one frame object each).
-    fn on_datagrams(&mut self, socket: &UdpSocket) {
+    /// Fits every datagram waiting on the socket that its gate admits (one frame object each).
+    fn on_datagrams(&mut self, input: &mut udp::UdpInput) {
         loop {
-            let n = match socket.recv(&mut self.buf) {
-                Ok(n) => n,
+            let (n, peer) = match input.socket.recv_from(&mut self.buf) {
+                Ok(r) => r,
                 Err(e) if e.kind() == ErrorKind::WouldBlock => return,
                 Err(e) => return self.problems.error("udp", format!("receiving on UDP: {e}")),
             };
+            if let Err((kind, why)) = input.admit(&peer, n, self.buf.len()) {
+                self.frames_in.reject();
+                self.problems.note(kind, format!("rejected {why}"));
+                continue;
+            }
             let text = String::from_utf8_lossy(&self.buf[..n]);
             match Recording::parse(&format!("{{\"frames\": [{text}]}}"), "udp frame") {
+                Ok(r) if r.frames_read > 1 => {
+                    self.frames_in.reject();
+                    self.problems.note(
+                        "frames",
+                        format!(
+                            "rejected a UDP datagram from {peer} with {} frames (one per datagram)",
+                            r.frames_read
+                        ),
+                    );
+                }
                 Ok(mut r) if !r.frames.is_empty() => {
                     let frame = r.frames.pop().expect("not empty");
                     let stamp_ns = self.device_clock.acquired_ns(frame.timestamp_us, now_ns());

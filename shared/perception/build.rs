@@ -4,10 +4,15 @@
 //! `zarray_t` directly); `matd_*` is not exported (free pose matrices with libc `free`).
 
 fn main() {
+    // The wrapper assumes 3.x's conventions: `zarray_t`'s layout read directly, pose matrices
+    // (`matd_t`) and detections freed as 3.1–3.4 free them, `quad_im` blurred in place for
+    // decimate ≤ 1 (the wrapper copies the image then). Another major version fails the build here.
     let lib = pkg_config::Config::new()
-        .atleast_version("3.1")
+        .range_version("3.1".."4")
         .probe("apriltag")
-        .expect("libapriltag not found by pkg-config: apt-get install libapriltag-dev (scripts/setup.sh)");
+        .expect(
+            "libapriltag 3.x not found by pkg-config: apt-get install libapriltag-dev (scripts/setup.sh)",
+        );
     let mut builder = bindgen::Builder::default()
         .header("wrapper.h")
         .allowlist_function("apriltag_detector_.*|apriltag_detections_destroy|tag36h11_.*|estimate_tag_pose")

@@ -142,6 +142,10 @@ fn text_inputs_never_panic() {
             let _ = assistctl::supervisor::DaemonSetConfig::load(p);
         }),
     );
+}
+
+#[test]
+fn data_files_never_panic() {
     no_panics(
         "tags TOML",
         &read("calibration/tags.toml"),
@@ -227,6 +231,9 @@ fn scrambled<T: Payload>(valid: &T, rng: &mut ChaCha8Rng, whole: bool) -> Box<T>
     m
 }
 
+/// A decoder of one message type's JSON (its result is dropped).
+type Decoder = dyn Fn(&serde_json::Value);
+
 #[test]
 fn validators_and_mcap_decoding_never_panic() {
     let cal = repo().join("calibration");
@@ -264,7 +271,7 @@ fn validators_and_mcap_decoding_never_panic() {
     assert_eq!(panics, 0, "validators panicked on {panics} of 20000 messages");
     eprintln!("IPC validators: 20000 × 5 messages, 0 panics");
     use assist_record::json;
-    let cases: [(&str, String, &dyn Fn(&serde_json::Value)); 4] = [
+    let cases: [(&str, String, &Decoder); 4] = [
         (
             "ObjectPoses JSON",
             json::object_poses(&objects).to_string(),

@@ -426,29 +426,52 @@ fn bin_dir() -> Result<PathBuf> {
     Ok(exe.parent().map(PathBuf::from).unwrap_or_default())
 }
 
+/// `assistctl status`: every daemon of the set, alive or not, and what it reports (`json`: one
+/// JSON object); each answer awaited at most `timeout_ms`.
+fn status(domain: &Domain, json: bool, timeout_ms: u64) -> Result<()> {
+    let nodes = domain.list_nodes()?;
+    let node = domain.node(&format!("assistctl-{}", std::process::id()))?;
+    let mut reports = Vec::new();
+    for daemon in daemons::ALL {
+        let alive = nodes.iter().any(|n| n.name == daemon && n.alive);
+        let status = if alive {
+            query_status(&node, daemon, Duration::from_millis(timeout_ms))?
+        } else {
+            None
+        };
+        reports.push(report(daemon, &nodes, status));
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(&reports)?);
+    } else {
+        print_table(&reports);
+    }
+    Ok(())
+}
+
+/// `assistctl units`: writes (or with `check` compares) the systemd units of the daemon set
+/// `config` in `out`; exits 1 when they differ.
+fn units(config: &std::path::Path, out: &std::path::Path, check: bool) -> Result<()> {
+    let cfg = DaemonSetConfig::load(config)?;
+    let differing = assistctl::units::write_or_check(&cfg, out, check)?;
+    if check && !differing.is_empty() {
+        eprintln!(
+            "{} differ from {}: {differing:?}",
+            out.display(),
+            config.display()
+        );
+        std::process::exit(1);
+    }
+    let done = if check { "match" } else { "written to" };
+    println!("units of {} {done} {}", config.display(), out.display());
+    Ok(())
+}
+
 fn main() -> Result<()> {
     let cli = Cli::parse();
     let domain = Domain::from_env()?;
     match cli.command {
-        Command::Status { json, timeout_ms } => {
-            let nodes = domain.list_nodes()?;
-            let node = domain.node(&format!("assistctl-{}", std::process::id()))?;
-            let mut reports = Vec::new();
-            for daemon in daemons::ALL {
-                let alive = nodes.iter().any(|n| n.name == daemon && n.alive);
-                let status = if alive {
-                    query_status(&node, daemon, Duration::from_millis(timeout_ms))?
-                } else {
-                    None
-                };
-                reports.push(report(daemon, &nodes, status));
-            }
-            if json {
-                println!("{}", serde_json::to_string_pretty(&reports)?);
-            } else {
-                print_table(&reports);
-            }
-        }
+        Command::Status { json, timeout_ms } => status(&domain, json, timeout_ms)?,
         Command::Up { config, wait_s } => {
             let up = supervisor::up(&domain, &config, &std::env::current_exe()?, wait_s)?;
             println!(
@@ -490,24 +513,7 @@ fn main() -> Result<()> {
             let sent = assist_record::replay(&assist_record::ReplayOptions { input: mcap, repeat })?;
             println!("replayed {sent} messages");
         }
-        Command::Units { config, out, check } => {
-            let cfg = DaemonSetConfig::load(&config)?;
-            let differing = assistctl::units::write_or_check(&cfg, &out, check)?;
-            if check && !differing.is_empty() {
-                eprintln!(
-                    "{} differ from {}: {differing:?}",
-                    out.display(),
-                    config.display()
-                );
-                std::process::exit(1);
-            }
-            println!(
-                "units of {} {} {}",
-                config.display(),
-                if check { "match" } else { "written to" },
-                out.display()
-            );
-        }
+        Command::Units { config, out, check } => units(&config, &out, check)?,
         Command::Cleanup => {
             let n = domain.cleanup_dead_nodes()?;
             println!("cleaned up {n} dead node(s)");

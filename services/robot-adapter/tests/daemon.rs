@@ -4,7 +4,7 @@
 //! released on purpose; malformed goals are counted; SIGTERM stops it cleanly and no shared memory
 //! is left. Runs in its own iceoryx2 domain and state folder.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
@@ -29,24 +29,7 @@ fn the_adapter_executes_goals_latches_the_estop_and_stops_cleanly() {
     let (prefix, root_s) = (dom.prefix.clone(), dom.root_str());
     let world = World::load_named(&calibration, "linear_pour").unwrap();
     let journal = dom.root.join("robot.journal");
-    let spawn = || {
-        Guarded(
-            Command::new(env!("CARGO_BIN_EXE_robot-adapter"))
-                .arg("--calibration")
-                .arg(&calibration)
-                .arg("run")
-                .arg("--journal")
-                .arg(&journal)
-                // The test's loop also queries the status (up to 200 ms); the watchdog's own
-                // deadline is tested in tests/safety.rs.
-                .args(["--deadline-ms", "500"])
-                .env(PREFIX_ENV, &prefix)
-                .env(ROOT_ENV, &root_s)
-                .env(STATE_DIR_ENV, dom.state_dir())
-                .spawn()
-                .expect("start robot-adapter run"),
-        )
-    };
+    let spawn = || spawn_adapter(&calibration, &journal, &dom);
     let mut daemon = spawn();
     let target = assist_model::Pose::from_parts(
         Translation3::new(-0.25, 0.05, 0.0),
@@ -116,6 +99,26 @@ fn the_adapter_executes_goals_latches_the_estop_and_stops_cleanly() {
         "shared memory left: {:?}",
         dom.leftovers()
     );
+}
+
+/// The adapter in the test's domain and state folder, with the journal `journal`.
+fn spawn_adapter(calibration: &Path, journal: &Path, dom: &TestDomain) -> Guarded {
+    Guarded(
+        Command::new(env!("CARGO_BIN_EXE_robot-adapter"))
+            .arg("--calibration")
+            .arg(calibration)
+            .arg("run")
+            .arg("--journal")
+            .arg(journal)
+            // The test's loop also queries the status (up to 200 ms); the watchdog's own deadline
+            // is tested in tests/safety.rs.
+            .args(["--deadline-ms", "500"])
+            .env(PREFIX_ENV, &dom.prefix)
+            .env(ROOT_ENV, dom.root_str())
+            .env(STATE_DIR_ENV, dom.state_dir())
+            .spawn()
+            .expect("start robot-adapter run"),
+    )
 }
 
 /// The person as the test shows them to the adapter: a prediction and the sensed posture.

@@ -13,7 +13,7 @@ fn data() -> Option<PathBuf> {
     if d.is_dir() {
         Some(d)
     } else {
-        eprintln!("SKIPPED: {} is absent (the chessboard images)", d.display());
+        absent(&d.display().to_string(), "the chessboard images");
         None
     }
 }
@@ -71,4 +71,14 @@ fn missing_and_corrupt_calibration_files_are_named_errors() {
     let e = Intrinsics::load(&corrupt).unwrap_err().to_string();
     std::fs::remove_file(&corrupt).unwrap();
     assert!(e.contains("assist-corrupt") && e.contains("camera_matrix"), "{e}");
+}
+
+/// Missing reference data: a visible SKIPPED line on a developer machine, a failure in CI
+/// (`CI=true`), where `../shared/data` must be present.
+fn absent(path: &str, what: &str) {
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "{path} is absent ({what}) and CI=true: the reference data must be present in CI"
+    );
+    eprintln!("SKIPPED: {path} is absent ({what})");
 }

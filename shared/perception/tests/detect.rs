@@ -14,10 +14,7 @@ fn data() -> Option<PathBuf> {
     if d.is_dir() {
         Some(d)
     } else {
-        eprintln!(
-            "SKIPPED: {} is absent (the pupil-apriltags reference data)",
-            d.display()
-        );
+        absent(&d.display().to_string(), "the pupil-apriltags reference data");
         None
     }
 }
@@ -125,4 +122,14 @@ fn detections_match_pupil_apriltags_within_a_hundredth_of_a_pixel() {
     }
     eprintln!("{tags} tags in {files} image × setting cases agree with pupil-apriltags, worst corner {worst:.2e} px");
     assert!(files >= 80 && tags >= 100);
+}
+
+/// Missing reference data: a visible SKIPPED line on a developer machine, a failure in CI
+/// (`CI=true`), where `../shared/data` must be present.
+fn absent(path: &str, what: &str) {
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "{path} is absent ({what}) and CI=true: the reference data must be present in CI"
+    );
+    eprintln!("SKIPPED: {path} is absent ({what})");
 }

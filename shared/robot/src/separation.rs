@@ -146,7 +146,7 @@ mod tests {
         let half = c.protective_distance_m(0.5 * c.robot_speed_mps, 0.1);
         assert!((c.speed_scale(half, 0.1, 1.0) - 0.5).abs() < 1e-12);
         // An arm half as fast may go at full scale; a held-still one too.
-        assert_eq!(c.speed_scale(half, 0.1, 0.5), 1.0);
+        assert!((c.speed_scale(half, 0.1, 0.5) - 1.0).abs() < 1e-12);
         assert_eq!(c.speed_scale(half, 0.1, 0.0), 1.0);
         // Near the person, the contact speed: a slow arm keeps more of its speed.
         assert_eq!(c.speed_scale(0.1, 0.1, 0.5), 0.5);

@@ -10,9 +10,9 @@ pub fn real_excerpt() -> Option<PathBuf> {
     if path.exists() {
         Some(path)
     } else {
-        eprintln!(
-            "SKIPPED: {} is absent (reference data beside the repository)",
-            path.display()
+        absent(
+            &path.display().to_string(),
+            "reference data beside the repository",
         );
         None
     }
@@ -35,4 +35,14 @@ pub fn nominal_subject_standing() -> (
     q[model.joint_id("base_px").unwrap()] = -0.9;
     q[model.joint_id("base_pz").unwrap()] = 0.2;
     (model, cam, q)
+}
+
+/// Missing reference data: a visible SKIPPED line on a developer machine, a failure in CI
+/// (`CI=true`), where `../shared/data` must be present.
+fn absent(path: &str, what: &str) {
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "{path} is absent ({what}) and CI=true: the reference data must be present in CI"
+    );
+    eprintln!("SKIPPED: {path} is absent ({what})");
 }

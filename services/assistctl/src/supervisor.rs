@@ -5,6 +5,7 @@
 //! SIGKILL after a grace period). Its pid is in `<run_dir>/supervisor.pid`.
 
 use std::fs::OpenOptions;
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -108,12 +109,27 @@ fn spawn(bin_dir: &Path, spec: &DaemonSpec, log_dir: &Path) -> Result<Child> {
         .open(&log_path)
         .with_context(|| format!("opening {}", log_path.display()))?;
     let err = file.try_clone()?;
-    Command::new(bin_dir.join(&spec.name))
-        .args(&spec.args)
-        .stdin(Stdio::null())
-        .stdout(file)
-        .stderr(err)
-        .spawn()
+    let mut cmd = Command::new(bin_dir.join(&spec.name));
+    cmd.args(&spec.args).stdin(Stdio::null()).stdout(file).stderr(err);
+    // A daemon outlives no supervisor: when the supervisor dies (even by SIGKILL) the kernel sends
+    // its daemons SIGTERM, so that none runs unsupervised (and a robot adapter stops mid-motion,
+    // its journal then reporting the motion aborted at the next start).
+    let supervisor = std::process::id();
+    // SAFETY: between fork and exec the closure calls only prctl and getppid (async-signal-safe)
+    // and allocates nothing.
+    unsafe {
+        cmd.pre_exec(move || {
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            // The supervisor died before the prctl: do not start.
+            if libc::getppid() as u32 != supervisor {
+                return Err(std::io::Error::from_raw_os_error(libc::ESRCH));
+            }
+            Ok(())
+        });
+    }
+    cmd.spawn()
         .with_context(|| format!("starting {}", bin_dir.join(&spec.name).display()))
 }
 

@@ -1,7 +1,7 @@
 //! `assistctl up` / `down` on a daemon set of two daemons (solver and robot adapter) in a private
 //! iceoryx2 domain: both come up, a daemon killed with SIGKILL is restarted (a new pid, alive, its
 //! stale node cleaned), its log file records both starts, and `down` stops everything without
-//! leaving shared memory.
+//! leaving shared memory; a supervisor killed with SIGKILL takes its daemons down with it.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -11,13 +11,12 @@ use assist_ipc::{query_status, Domain, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::services::daemons;
 use assist_test_support::TestDomain;
 
-#[test]
-fn up_restarts_a_killed_daemon_and_down_stops_the_set() {
+/// A set of two daemons (solver and robot adapter) in folder `dir`; returns its configuration.
+fn write_set(dir: &std::path::Path) -> PathBuf {
     let cal = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../calibration");
-    let cal = cal.canonicalize().unwrap();
-    let dir = std::env::temp_dir().join(format!("assist-updown-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let c = cal.display();
+    let c = cal.canonicalize().unwrap();
+    let c = c.display();
+    std::fs::create_dir_all(dir).unwrap();
     let config = dir.join("daemons.toml");
     std::fs::write(
         &config,
@@ -29,6 +28,66 @@ fn up_restarts_a_killed_daemon_and_down_stops_the_set() {
         ),
     )
     .unwrap();
+    config
+}
+
+/// `kill -9` of the supervisor: its daemons get SIGTERM from the kernel and stop (none runs
+/// unsupervised); after `assistctl cleanup` (the supervisor's own dead node) nothing is left.
+#[test]
+fn a_killed_supervisor_takes_its_daemons_down() {
+    let dir = std::env::temp_dir().join(format!("assist-updown-k-{}", std::process::id()));
+    let config = write_set(&dir);
+    let dom = TestDomain::new("upkill");
+    let ctl = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_assistctl"))
+            .args(args)
+            .env(PREFIX_ENV, &dom.prefix)
+            .env(ROOT_ENV, dom.root_str())
+            .output()
+            .unwrap()
+    };
+    let out = ctl(&["up", "--config", config.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "up: {text} {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let pid: u32 = text
+        .split("supervisor started as pid ")
+        .nth(1)
+        .and_then(|t| t.split(|c: char| !c.is_ascii_digit()).next())
+        .and_then(|p| p.parse().ok())
+        .unwrap_or_else(|| panic!("no supervisor pid in {text:?}"));
+    assert!(Command::new("kill")
+        .args(["-KILL", &pid.to_string()])
+        .status()
+        .unwrap()
+        .success());
+    let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
+    let start = Instant::now();
+    while domain.list_nodes().unwrap().iter().any(|n| n.alive) {
+        assert!(
+            start.elapsed() < Duration::from_secs(15),
+            "daemons still alive 15 s after their supervisor died: {:?}",
+            domain.list_nodes().unwrap()
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    assert!(ctl(&["cleanup"]).status.success());
+    drop(domain);
+    assert!(
+        dom.leftovers().is_empty(),
+        "shared memory left: {:?}",
+        dom.leftovers()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn up_restarts_a_killed_daemon_and_down_stops_the_set() {
+    let dir = std::env::temp_dir().join(format!("assist-updown-{}", std::process::id()));
+    let config = write_set(&dir);
     let dom = TestDomain::new("updown");
     let ctl = |args: &[&str]| {
         Command::new(env!("CARGO_BIN_EXE_assistctl"))

@@ -6,10 +6,19 @@ use assist_model::Pose;
 pub use assist_msgs::Rejection;
 use assist_msgs::{
     HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotState, MAX_GOALS, MAX_KEYFRAMES,
-    MAX_OBJECTS, MAX_REJECTED_GOALS, SCHEMA_VERSION,
+    MAX_OBJECTS, MAX_REJECTED_GOALS, MAX_ROBOT_JOINTS, SCHEMA_VERSION,
 };
 
 use crate::pose::pose_of;
+
+/// A joint value (m for a floating base's position, rad for an angle) beyond this is out of range:
+/// no base stands 10 m from the table, no joint turns 10 rad.
+pub const MAX_JOINT_VALUE: f64 = 10.0;
+
+/// Every value finite and within ±[`MAX_JOINT_VALUE`].
+fn in_range(q: &[f64]) -> bool {
+    q.iter().all(|v| v.is_finite() && v.abs() <= MAX_JOINT_VALUE)
+}
 
 fn reject(kind: &'static str, message: String) -> Rejection {
     Rejection { kind, message }
@@ -64,6 +73,12 @@ pub fn check_object_poses(
     let mut out = Vec::new();
     for o in &msg.objects[..msg.count as usize] {
         let index = object_index("ObjectPoses", msg.header.seq, &o.name, names)?;
+        if out.iter().any(|(i, _)| *i == index) {
+            return Err(reject(
+                "duplicate",
+                format!("ObjectPoses seq {}: {} twice", msg.header.seq, names[index]),
+            ));
+        }
         let pose = pose_of(&o.pose).map_err(|e| {
             reject(
                 "pose",
@@ -100,6 +115,15 @@ pub type RobotFeedback = (Vec<u64>, Vec<(u64, Pose, bool)>);
 pub fn check_robot_state(msg: &RobotState) -> std::result::Result<RobotFeedback, Rejection> {
     check_schema("RobotState", &msg.header)?;
     let seq = msg.header.seq;
+    if msg.nq as usize > MAX_ROBOT_JOINTS || !in_range(&msg.q[..(msg.nq as usize).min(MAX_ROBOT_JOINTS)]) {
+        return Err(reject(
+            "joints",
+            format!(
+                "RobotState seq {seq}: {} joints (at most {MAX_ROBOT_JOINTS}) or a value NaN, infinite or beyond ±{MAX_JOINT_VALUE}",
+                msg.nq
+            ),
+        ));
+    }
     if msg.n_done_goals as usize > MAX_GOALS || msg.n_rejected_goals as usize > MAX_REJECTED_GOALS {
         return Err(reject(
             "count",
@@ -187,6 +211,12 @@ pub fn check_prediction(msg: &Prediction, nq: usize) -> std::result::Result<(), 
             format!("Prediction seq {seq}: NaN or infinite joint value"),
         ));
     }
+    if kfs.iter().any(|k| !in_range(&k.human_q[..nq])) {
+        return Err(reject(
+            "range",
+            format!("Prediction seq {seq}: a joint value beyond ±{MAX_JOINT_VALUE} (m or rad)"),
+        ));
+    }
     if kfs
         .iter()
         .enumerate()
@@ -217,6 +247,15 @@ pub fn check_posture(msg: &HumanPosture, nq: usize) -> std::result::Result<Vec<f
         return Err(reject(
             "nan",
             format!("HumanPosture seq {}: NaN or infinite joint value", msg.header.seq),
+        ));
+    }
+    if !in_range(&q) {
+        return Err(reject(
+            "range",
+            format!(
+                "HumanPosture seq {}: a joint value beyond ±{MAX_JOINT_VALUE} (m or rad)",
+                msg.header.seq
+            ),
         ));
     }
     Ok(q)
@@ -310,6 +349,15 @@ mod tests {
         let mut m = good();
         m.objects[0].pose.position_m[2] = f64::NAN;
         assert_eq!(kind(m), "pose");
+        // Out of range (a unit mistake: mm for m), and the same object twice.
+        let mut m = good();
+        m.objects[0].pose.position_m[0] = -200.0;
+        let e = check_object_poses(&m, &names).unwrap_err();
+        assert!(e.kind == "pose" && e.message.contains("more than 10 m"), "{e:?}");
+        let mut m = good();
+        m.count = 2;
+        m.objects[1] = m.objects[0];
+        assert_eq!(kind(m), "duplicate");
     }
 
     #[test]
@@ -328,6 +376,12 @@ mod tests {
         };
         let (done, rejected) = check_robot_state(&m).unwrap();
         assert_eq!(done, vec![7]);
+        let mut bad_q = m;
+        bad_q.nq = 16;
+        bad_q.q[4] = f64::NAN;
+        assert_eq!(check_robot_state(&bad_q).unwrap_err().kind, "joints");
+        bad_q.nq = MAX_ROBOT_JOINTS as u32 + 1;
+        assert_eq!(check_robot_state(&bad_q).unwrap_err().kind, "joints");
         assert_eq!(rejected.len(), 1);
         assert_eq!((rejected[0].0, rejected[0].2), (9, true));
         // Equal poses are the same target (also through the message's quaternion), half the
@@ -389,6 +443,8 @@ mod tests {
         m.nq = 47;
         assert_eq!(check_posture(&m, 47).unwrap().len(), 47);
         assert_eq!(check_posture(&m, 41).unwrap_err().kind, "joint count");
+        m.q[5] = 1e4;
+        assert_eq!(check_posture(&m, 47).unwrap_err().kind, "range");
         m.q[3] = f64::INFINITY;
         assert_eq!(check_posture(&m, 47).unwrap_err().kind, "nan");
         m.header.schema_version = 0;

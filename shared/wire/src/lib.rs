@@ -7,12 +7,12 @@
 //! | from | to | function | checks |
 //! |---|---|---|---|
 //! | [`Pose`] (`t_a_b`, rotation matrix + m) | [`PoseMsg`] (m, quaternion xyzw) | [`pose_msg`] | — |
-//! | [`PoseMsg`] | [`Pose`] | [`pose_of`] | finite, unit quaternion within 1e-3 |
-//! | [`ObjectPoses`] | `(object index, t_table_object)` per object | [`check_object_poses`] | schema, count, known UTF-8 names, poses |
-//! | [`HumanPosture`] | human configuration `q` (m, rad) | [`check_posture`] | schema, joint count, finite |
+//! | [`PoseMsg`] | [`Pose`] | [`pose_of`] | finite, within [`MAX_POSITION_M`] of the table, unit quaternion within 1e-3 |
+//! | [`ObjectPoses`] | `(object index, t_table_object)` per object | [`check_object_poses`] | schema, count, known UTF-8 names, each once, poses |
+//! | [`HumanPosture`] | human configuration `q` (m, rad) | [`check_posture`] | schema, joint count, finite, within ±[`MAX_JOINT_VALUE`] |
 //! | [`InterventionGoals`] | [`CheckedGoal`] per goal | [`check_goals`] | schema, count, names, poses, arm |
-//! | [`Prediction`] | (checked in place) | [`check_prediction`] | schema, counts, finite, parents first |
-//! | [`RobotState`] | [`RobotFeedback`]: done goal ids, rejected targets | [`check_robot_state`] | schema, counts, poses |
+//! | [`Prediction`] | (checked in place) | [`check_prediction`] | schema, 1 to 16 keyframes, joint count, finite, within ±[`MAX_JOINT_VALUE`], one root, parents first |
+//! | [`RobotState`] | [`RobotFeedback`]: done goal ids, rejected targets | [`check_robot_state`] | schema, counts, joints finite and in range, poses |
 //! | any payload's header | (checked in place) | [`check_stamp`] | acquisition stamp at most [`MAX_FUTURE_NS`] ahead and not older than the receiver's limit |
 //!
 //! [`same_target`] says whether two targets of a goal are one ([`SAME_TARGET_M`],
@@ -35,6 +35,6 @@ mod pose;
 
 pub use check::{
     check_goals, check_object_poses, check_posture, check_prediction, check_robot_state, check_stamp,
-    CheckedGoal, Rejection, RobotFeedback, MAX_FUTURE_NS,
+    CheckedGoal, Rejection, RobotFeedback, MAX_FUTURE_NS, MAX_JOINT_VALUE,
 };
-pub use pose::{pose_msg, pose_of, same_target};
+pub use pose::{pose_msg, pose_of, same_target, MAX_POSITION_M};

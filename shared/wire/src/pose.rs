@@ -4,12 +4,22 @@ use assist_model::{rotation_angle_between, Pose};
 use assist_msgs::{PoseMsg, SAME_TARGET_M, SAME_TARGET_RAD};
 use nalgebra::{Quaternion, Translation3, UnitQuaternion};
 
+/// Farther than this from the table (any coordinate of the table frame) is out of range, m: the
+/// cell is a room, and such a value is a unit or frame mistake.
+pub const MAX_POSITION_M: f64 = 10.0;
+
 /// A message pose as a pose: finite, unit quaternion (within 1e-3).
 pub fn pose_of(p: &PoseMsg) -> Result<Pose, String> {
     let [x, y, z, w] = p.quaternion_xyzw;
     let all = p.position_m.iter().chain(&p.quaternion_xyzw);
     if all.clone().any(|v| !v.is_finite()) {
         return Err("NaN or infinite pose".into());
+    }
+    if p.position_m.iter().any(|v| v.abs() > MAX_POSITION_M) {
+        return Err(format!(
+            "position ({:.3}, {:.3}, {:.3}) m is more than {MAX_POSITION_M} m from the table",
+            p.position_m[0], p.position_m[1], p.position_m[2]
+        ));
     }
     let q = Quaternion::new(w, x, y, z);
     if (q.norm() - 1.0).abs() > 1e-3 {

@@ -216,10 +216,10 @@ fn data_files_never_panic() {
 /// value), or `valid` with a few bytes changed.
 fn scrambled<T: Payload>(valid: &T, rng: &mut ChaCha8Rng, whole: bool) -> Box<T> {
     let mut m = Box::new(*valid);
+    let (start, len) = ((&mut *m as *mut T).cast::<u8>(), std::mem::size_of::<T>());
     // SAFETY: T is a #[repr(C)] struct of integers, floats and arrays of them (Payload's
-    // contract): every bit pattern is a valid value.
-    let bytes =
-        unsafe { std::slice::from_raw_parts_mut((&mut *m as *mut T).cast::<u8>(), std::mem::size_of::<T>()) };
+    // contract): every bit pattern is a valid value; `start..start + len` is the boxed value.
+    let bytes = unsafe { std::slice::from_raw_parts_mut(start, len) };
     if whole {
         rng.fill(bytes);
     } else {

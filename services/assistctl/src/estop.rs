@@ -91,7 +91,9 @@ fn acknowledged(
         if start.elapsed() >= timeout {
             return Ok(None);
         }
-        // The adapter answered but has not yet taken the event: ask again shortly.
+        // Kept: the adapter answered but has not yet taken the event (it does within one control
+        // cycle); its status raises no event to wait on, so ask again after 10 ms. A one-off
+        // command, not a daemon.
         std::thread::sleep(Duration::from_millis(10));
     }
 }

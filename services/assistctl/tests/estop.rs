@@ -2,17 +2,12 @@
 //! the command exits 2 and says so; the release removes the latch (also exit 2: nobody
 //! acknowledged); the history names both. Runs in its own domain and state folder.
 
-use std::process::Command;
-
-use assist_ipc::{EstopLatch, PREFIX_ENV, ROOT_ENV, STATE_DIR_ENV};
+use assist_ipc::EstopLatch;
 use assist_test_support::TestDomain;
 
 fn assistctl(dom: &TestDomain, args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_assistctl"))
+    dom.command(env!("CARGO_BIN_EXE_assistctl"))
         .args(args)
-        .env(PREFIX_ENV, &dom.prefix)
-        .env(ROOT_ENV, dom.root_str())
-        .env(STATE_DIR_ENV, dom.state_dir())
         .output()
         .expect("run assistctl")
 }

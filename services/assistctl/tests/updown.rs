@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use assist_ipc::{query_status, Domain, PREFIX_ENV, ROOT_ENV};
+use assist_ipc::{query_status, Domain};
 use assist_msgs::services::daemons;
 use assist_test_support::TestDomain;
 
@@ -31,6 +31,14 @@ fn write_set(dir: &std::path::Path) -> PathBuf {
     config
 }
 
+/// `assistctl args` in the test's domain.
+fn assistctl(dom: &TestDomain, args: &[&str]) -> std::process::Output {
+    dom.command(env!("CARGO_BIN_EXE_assistctl"))
+        .args(args)
+        .output()
+        .expect("run assistctl")
+}
+
 /// `kill -9` of the supervisor: its daemons get SIGTERM from the kernel and stop (none runs
 /// unsupervised); after `assistctl cleanup` (the supervisor's own dead node) nothing is left.
 #[test]
@@ -38,14 +46,7 @@ fn a_killed_supervisor_takes_its_daemons_down() {
     let dir = std::env::temp_dir().join(format!("assist-updown-k-{}", std::process::id()));
     let config = write_set(&dir);
     let dom = TestDomain::new("upkill");
-    let ctl = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_assistctl"))
-            .args(args)
-            .env(PREFIX_ENV, &dom.prefix)
-            .env(ROOT_ENV, dom.root_str())
-            .output()
-            .unwrap()
-    };
+    let ctl = |args: &[&str]| assistctl(&dom, args);
     let out = ctl(&["up", "--config", config.to_str().unwrap()]);
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(
@@ -89,16 +90,7 @@ fn up_restarts_a_killed_daemon_and_down_stops_the_set() {
     let dir = std::env::temp_dir().join(format!("assist-updown-{}", std::process::id()));
     let config = write_set(&dir);
     let dom = TestDomain::new("updown");
-    let ctl = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_assistctl"))
-            .args(args)
-            .arg("--config")
-            .arg(&config)
-            .env(PREFIX_ENV, &dom.prefix)
-            .env(ROOT_ENV, dom.root_str())
-            .output()
-            .unwrap()
-    };
+    let ctl = |args: &[&str]| assistctl(&dom, &[args, &["--config", config.to_str().unwrap()]].concat());
     let out = ctl(&["up"]);
     assert!(
         out.status.success(),

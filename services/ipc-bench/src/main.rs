@@ -249,6 +249,7 @@ fn publish<T: Payload>(kind: &str, count: usize, rate_hz: f64) -> Result<Latency
         // Stamped before the loan: the latency includes loaning and writing the sample in place.
         let sent_ns = now_ns();
         publisher.publish(|m| *m.header_mut() = Header::new(seq, sent_ns))?;
+        // Kept: the publisher's pacing (see above).
         std::thread::sleep(period);
     }
     child.finish()

@@ -55,6 +55,7 @@ pub fn publish<T: Payload>(kind: &str, count: usize, rate_hz: f64) -> Result<Lat
     for _ in 0..count {
         buf[..STAMP_BYTES].copy_from_slice(&now_ns().to_ne_bytes());
         stream.write_all(&buf)?;
+        // Kept: the pacing, as above.
         std::thread::sleep(period);
     }
     drop(stream);

@@ -240,7 +240,8 @@ fn time_tracking(frames: &[GrayImage], background: bool) -> (Vec<f64>, usize, us
             let t0 = Instant::now();
             let got = tracker.detect(&mut d, f);
             ms.push(t0.elapsed().as_secs_f64() * 1e3);
-            // The search thread runs while the frames come at a camera's pace.
+            // Kept: the bench paces the frames as a camera would, so that the search thread runs
+            // between them.
             if background {
                 std::thread::sleep(FRAME_PERIOD.saturating_sub(t0.elapsed()));
             }

@@ -5,12 +5,10 @@
 //! is left. Runs in its own iceoryx2 domain and state folder.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::time::{Duration, Instant};
 
 use assist_ipc::{
-    notify_event, now_ns, query_status, Domain, EstopLatch, Ipc, TopicPublisher, TopicSubscriber, PREFIX_ENV,
-    ROOT_ENV, STATE_DIR_ENV,
+    notify_event, now_ns, query_status, Domain, EstopLatch, Ipc, TopicPublisher, TopicSubscriber,
 };
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{
@@ -104,7 +102,7 @@ fn the_adapter_executes_goals_latches_the_estop_and_stops_cleanly() {
 /// The adapter in the test's domain and state folder, with the journal `journal`.
 fn spawn_adapter(calibration: &Path, journal: &Path, dom: &TestDomain) -> Guarded {
     Guarded(
-        Command::new(env!("CARGO_BIN_EXE_robot-adapter"))
+        dom.command(env!("CARGO_BIN_EXE_robot-adapter"))
             .arg("--calibration")
             .arg(calibration)
             .arg("run")
@@ -113,9 +111,6 @@ fn spawn_adapter(calibration: &Path, journal: &Path, dom: &TestDomain) -> Guarde
             // The test's loop also queries the status (up to 200 ms); the watchdog's own deadline
             // is tested in tests/safety.rs.
             .args(["--deadline-ms", "500"])
-            .env(PREFIX_ENV, &dom.prefix)
-            .env(ROOT_ENV, dom.root_str())
-            .env(STATE_DIR_ENV, dom.state_dir())
             .spawn()
             .expect("start robot-adapter run"),
     )
@@ -206,11 +201,8 @@ fn restarted_halted(node: &Node<Ipc>, mut daemon: Guarded, spawn: &dyn Fn() -> G
 
 /// `assistctl` in the test's domain and state folder.
 fn assistctl(dom: &TestDomain, args: &[&str]) -> std::process::Output {
-    Command::new(assist_test_support::workspace_binary("assistctl"))
+    dom.command(assist_test_support::workspace_binary("assistctl"))
         .args(args)
-        .env(PREFIX_ENV, &dom.prefix)
-        .env(ROOT_ENV, dom.root_str())
-        .env(STATE_DIR_ENV, dom.state_dir())
         .output()
         .expect("run assistctl")
 }

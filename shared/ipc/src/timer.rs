@@ -27,9 +27,9 @@ impl PeriodicTimer {
     /// A timer of `period` (at least 1 µs).
     pub fn new(period: Duration) -> Result<Self> {
         let period = period.max(Duration::from_micros(1));
+        let flags = libc::TFD_NONBLOCK | libc::TFD_CLOEXEC;
         // SAFETY: timerfd_create has no memory arguments; the result is checked.
-        let raw =
-            unsafe { libc::timerfd_create(libc::CLOCK_MONOTONIC, libc::TFD_NONBLOCK | libc::TFD_CLOEXEC) };
+        let raw = unsafe { libc::timerfd_create(libc::CLOCK_MONOTONIC, flags) };
         if raw < 0 {
             return Err(IpcError::new(
                 "creating a timerfd",

@@ -399,23 +399,20 @@ fn implausible_or_unconfident_bodies_are_not_learnt_from_and_low_confidence_join
     r.fit(&unsure, &mut q_ref, &mut data).unwrap();
     unsure.positions_m[7].x += 1.0;
     r.fit(&unsure, &mut q_wild, &mut data).unwrap();
-    let moved = q_ref
-        .iter()
-        .zip(&q_wild)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
+    let moved = max_abs_diff(&q_ref, &q_wild);
     assert!(moved < 1e-9, "a dropped joint moved the fit by {moved}");
     let mut trusted = unsure.clone();
     trusted.confidences = None;
     let mut q_pulled = r.initial_guess(&body);
     r.fit(&trusted, &mut q_pulled, &mut data).unwrap();
-    let pulled = q_ref
-        .iter()
-        .zip(&q_pulled)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
+    let pulled = max_abs_diff(&q_ref, &q_pulled);
     assert!(
         pulled > 1e-3,
         "the same joint, trusted, should pull the fit ({pulled})"
     );
+}
+
+/// The largest |a_i − b_i|.
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
 }

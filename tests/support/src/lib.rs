@@ -54,6 +54,16 @@ impl TestDomain {
         self.root.display().to_string()
     }
 
+    /// A command running `program` in this domain: its prefix, root and state folder in the
+    /// environment.
+    pub fn command(&self, program: impl AsRef<std::ffi::OsStr>) -> std::process::Command {
+        let mut c = std::process::Command::new(program);
+        c.env(assist_ipc::PREFIX_ENV, &self.prefix)
+            .env(assist_ipc::ROOT_ENV, self.root_str())
+            .env(assist_ipc::STATE_DIR_ENV, self.state_dir());
+        c
+    }
+
     /// Files of this domain in /dev/shm.
     pub fn shm_files(&self) -> Vec<String> {
         std::fs::read_dir("/dev/shm")

@@ -133,6 +133,7 @@ mod tests {
         }
         input.admit(&allowed, 100, 65536).unwrap();
         assert_eq!(input.admit(&local, 100, 65536).unwrap_err().0, "rate");
+        // Kept: the bucket refills with time (one token per 200 ms at five a second).
         std::thread::sleep(std::time::Duration::from_millis(250));
         input.admit(&local, 100, 65536).unwrap();
     }

@@ -32,31 +32,5 @@ else
   echo "bench: SKIPPED the retargeting bench: $kinect is absent"
 fi
 scripts/casadi.sh docs/bench
-echo "bench: three 25 s live runs of the daemon set (docs/bench/live/: the first in full, all three in runs/)"
-mkdir -p out/recordings docs/bench/live/runs
-target/release/skeleton-adapter --calibration calibration synthesize --scenario linear_pour_live \
-    --out out/recordings/kinect.json
-target/release/assistctl down > /dev/null 2>&1 || true
-trap 'target/release/assistctl down; rm -rf "$tmp"' EXIT
-for run in 1 2 3; do
-  target/release/assistctl up
-  # CPU per daemon while the set runs (from /proc, 20 s of the 25 s recorded).
-  (sleep 3; python3 scripts/cpu_bench.py busy --assistctl target/release/assistctl --seconds 20 \
-      --out "$tmp/busy$run.json") &
-  busy=$!
-  target/release/assistctl record --out "$tmp/live$run.mcap" --seconds 25
-  wait "$busy"
-  target/release/assistctl down
-  dir=docs/bench/live
-  [ "$run" = 1 ] || dir="$tmp/live$run"
-  target/release/tcc-solver --calibration calibration live-report --mcap "$tmp/live$run.mcap" --out "$dir" > /dev/null
-  cp "$dir/report.json" "docs/bench/live/runs/run$run.json"
-done
-# Robot planning: random goals, and the goals of the three live runs in the worlds they showed.
-target/release/robot-adapter --calibration calibration bench --out docs/bench \
-    --recording "$tmp/live1.mcap" --recording "$tmp/live2.mcap" --recording "$tmp/live3.mcap"
-echo "bench: CPU of each daemon idle (alone, nothing to do) and busy (the live runs)"
-python3 scripts/cpu_bench.py idle --bin target/release --calibration calibration --seconds 10 --out "$tmp/idle.json"
-python3 scripts/cpu_bench.py table --idle "$tmp/idle.json" --busy "$tmp"/busy?.json \
-    --out-json docs/bench/live/cpu.json --out-md docs/bench/live/cpu.md
+scripts/bench_live.sh
 python3 scripts/performance.py

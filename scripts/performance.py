@@ -370,13 +370,23 @@ def section_perception(bench, pupil):
                      [(p("detect_ms_1_thread"), p("detect_ms_2_threads"), r(d["two_thread_speedup"]), p("pipeline_ms_1_thread"),
                        "%s / %s (%d frames)" % (n(d["daemon_latency_ms_p50"]), n(d["daemon_latency_ms_p99"]), d["daemon_frames"]))]))
     out.append(src + "\n")
-    t = d.get("tracking")
-    if t:
-        out.append("Tracking (regions around the last tags, a full-frame search at intervals or when a tag is lost; the daemon's default): %s ms per frame "
-                   "(median, p10–p90 %s–%s), %s faster than full-frame detection in the same run; %d full-frame searches in %d frames; the same tags as "
-                   "the full-frame search in %d of %d frames; against issue 20's target of 8 ms: %s.\n" % (
-                       n(t["detect_ms"]["median"]), n(t["detect_ms"]["p10"]), n(t["detect_ms"]["p90"]), r(t["speedup_over_full_frame"]),
-                       t["full_frame_searches"], t["frames"], t["same_tags_frames"], t["frames"], "met" if t["detect_ms"]["median"] <= 8.0 else "not met"))
+    modes = [("tracking_sweep", "one tile of a grid per frame, a lost tag's tile first (the daemon's default)"),
+             ("tracking", "a full-frame search every 15 frames or when a tag is lost, in the frame"),
+             ("tracking_background", "the same full-frame searches on their own thread, frames paced at 30 Hz")]
+    rows = []
+    for key, how in modes:
+        t = d.get(key)
+        if t:
+            worst = t.get("detect_ms_max_after_first")
+            rows.append((how, "%s (%s–%s)" % (n(t["detect_ms"]["median"]), n(t["detect_ms"]["p10"]), n(t["detect_ms"]["p90"])),
+                         n(worst) if worst is not None else "–", r(t["speedup_over_full_frame"]), "%d / %d" % (t["full_frame_searches"], t["frames"]),
+                         "%d / %d" % (t["same_tags_frames"], t["frames"]), "met" if t["detect_ms"]["median"] <= 8.0 else "not met"))
+    if rows:
+        out.append("Tracking detection (regions around the last tags, the first frame searched whole; new and lost tags found as the mode says), "
+                   "1 thread, on the same frames in the same run: ms per frame median (p10–p90); the slowest frame after the first; full-frame "
+                   "detection's median over tracking's; issue 20's target is 8 ms per frame.\n")
+        out.append(table(["mode", "ms per frame", "slowest after the first ms", "speed-up over full frame", "full-frame searches / frames",
+                          "same tags as a full search / frames", "≤ 8 ms median"], rows))
     md = os.path.join(bench, "perception.md")
     lib = re.search(r"libapriltag alone was measured at ([\d.]+)–([\d.]+) ms", open(md, encoding="utf-8").read()) if os.path.isfile(md) else None
     if lib:

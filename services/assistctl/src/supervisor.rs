@@ -23,6 +23,11 @@ pub struct DaemonSpec {
     /// Command-line arguments.
     #[serde(default)]
     pub args: Vec<String>,
+    /// SCHED_FIFO priority (1–99) of the daemon's systemd unit on the robot PC (`assistctl
+    /// units`); none: the default scheduler. `assistctl up` (development runs) leaves every
+    /// daemon on the default scheduler.
+    #[serde(default)]
+    pub rt_priority: Option<u8>,
 }
 
 /// The daemon set.
@@ -50,6 +55,17 @@ impl DaemonSetConfig {
         let c: Self = toml::from_str(&text).with_context(|| format!("{}", path.display()))?;
         if c.daemon.is_empty() {
             bail!("{}: no [[daemon]]", path.display());
+        }
+        if let Some(d) = c
+            .daemon
+            .iter()
+            .find(|d| d.rt_priority.is_some_and(|p| !(1..=99).contains(&p)))
+        {
+            bail!(
+                "{}: daemon {}: rt_priority must be 1–99 (SCHED_FIFO)",
+                path.display(),
+                d.name
+            );
         }
         if !(c.restart_delay_s >= 0.0 && c.stop_grace_s > 0.0) {
             bail!(

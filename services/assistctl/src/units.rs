@@ -37,6 +37,11 @@ pub fn unit_files(cfg: &DaemonSetConfig, install: &str) -> Vec<(String, String)>
         let exec: Vec<String> = std::iter::once(format!("{bin}/{}", d.name))
             .chain(d.args.iter().map(|a| quoted(a)))
             .collect();
+        // SCHED_FIFO set by systemd before it drops to the user; children (none today) start on
+        // the default scheduler.
+        let sched = d.rt_priority.map_or_else(String::new, |p| {
+            format!("CPUSchedulingPolicy=fifo\nCPUSchedulingPriority={p}\nCPUSchedulingResetOnFork=yes\nLimitRTPRIO={p}\n")
+        });
         let after = previous
             .as_ref()
             .map_or_else(String::new, |p| format!(" assist-{p}.service"));
@@ -52,7 +57,7 @@ pub fn unit_files(cfg: &DaemonSetConfig, install: &str) -> Vec<(String, String)>
                  [Service]\nType=simple\nUser=assist\nWorkingDirectory={install}\n\
                  Environment=ASSIST_IOX2_ROOT=/run/iceoryx2/\nEnvironment=ASSIST_IOX2_PREFIX=assist_\n\
                  Environment=ASSIST_STATE_DIR=/var/lib/assist\nStateDirectory=assist\nRemoveIPC=no\n\
-                 ExecStartPre={bin}/assistctl cleanup\nExecStart={exec}\nKillSignal=SIGTERM\n\
+                 {sched}ExecStartPre={bin}/assistctl cleanup\nExecStart={exec}\nKillSignal=SIGTERM\n\
                  TimeoutStopSec={stop:.0}\nRestart=on-failure\nRestartSec={restart}\n\n\
                  [Install]\nWantedBy=assist.target\n",
                 name = d.name,
@@ -141,5 +146,39 @@ mod tests {
             robot.contains("run --journal out/run/session/robot-adapter.journal"),
             "{robot}"
         );
+        assert!(
+            robot.contains("CPUSchedulingPolicy=fifo\nCPUSchedulingPriority=70\n"),
+            "{robot}"
+        );
+    }
+
+    /// A daemon without `rt_priority` keeps the default scheduler; one outside 1–99 is refused
+    /// with the file and the daemon named.
+    #[test]
+    fn realtime_priorities_are_optional_and_checked() {
+        let dir = std::env::temp_dir().join(format!("assist-units-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("daemons.toml");
+        let set = |prio: &str| {
+            format!(
+                "log_dir = \"l\"\nrun_dir = \"r\"\nrestart_delay_s = 1.0\nstop_grace_s = 5.0\n\
+                 [[daemon]]\nname = \"a\"\n{prio}\n[[daemon]]\nname = \"b\"\n"
+            )
+        };
+        std::fs::write(&file, set("rt_priority = 20")).unwrap();
+        let cfg = DaemonSetConfig::load(&file).unwrap();
+        let units = unit_files(&cfg, INSTALL_DIR);
+        assert!(
+            units[0].1.contains("CPUSchedulingPriority=20\n"),
+            "{}",
+            units[0].1
+        );
+        assert!(!units[1].1.contains("CPUScheduling"), "{}", units[1].1);
+        for bad in ["rt_priority = 0", "rt_priority = 100"] {
+            std::fs::write(&file, set(bad)).unwrap();
+            let e = DaemonSetConfig::load(&file).unwrap_err().to_string();
+            assert!(e.contains("daemon a: rt_priority must be 1–99"), "{bad}: {e}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

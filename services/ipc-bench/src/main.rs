@@ -211,6 +211,7 @@ fn subscribe<T: Payload>(kind: &str, count: usize) -> Result<()> {
     println!("ready");
     std::io::stdout().flush()?;
     let mut lat = Vec::with_capacity(count);
+    let mut last_message = std::time::Instant::now();
     while lat.len() < count {
         let before = lat.len();
         let r = waitset.wait_and_process_once_with_timeout(
@@ -223,8 +224,14 @@ fn subscribe<T: Payload>(kind: &str, count: usize) -> Result<()> {
             },
             Duration::from_secs(5),
         );
-        // An error, a signal, or 5 s without a message end the measurement.
-        if !matches!(r, Ok(WaitSetRunResult::AllEventsHandled)) || lat.len() == before {
+        // An error, a signal, or 5 s without a message end the measurement (a wake-up whose
+        // sample an earlier drain took already brings none: it goes on).
+        if !matches!(r, Ok(WaitSetRunResult::AllEventsHandled)) {
+            break;
+        }
+        if lat.len() > before {
+            last_message = std::time::Instant::now();
+        } else if last_message.elapsed() >= Duration::from_secs(5) {
             break;
         }
     }

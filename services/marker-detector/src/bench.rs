@@ -14,7 +14,7 @@ use assist_perception::camera::{GrayImage, Intrinsics};
 use assist_perception::pipeline::Pipeline;
 use assist_perception::recording::{read_pose_toml, ImageSequence};
 use assist_perception::tags::TagMap;
-use assist_perception::tracking::{Tracker, TrackingOptions};
+use assist_perception::tracking::{FullSearch, SweepGrid, Tracker, TrackingOptions};
 use assist_stats::quantile_of;
 use serde::Serialize;
 
@@ -29,10 +29,12 @@ struct Report {
     two_thread_speedup: f64,
     pipeline_ms_1_thread: Stats,
     /// Tracking detection (`assist_perception::tracking`, 1 thread) on the same frames, 3 passes
-    /// each from a fresh tracker: full searches in the frame (the daemon's default), and on their
-    /// own thread with the frames paced at 30 Hz (its time per frame leaves out the thread's).
+    /// each from a fresh tracker: full searches in the frame, on their own thread with the frames
+    /// paced at 30 Hz (its time per frame leaves out the thread's), and the sweep of tiles (the
+    /// daemon's default).
     tracking: TrackingReport,
     tracking_background: TrackingReport,
+    tracking_sweep: TrackingReport,
     daemon_latency_ms_p50: f64,
     daemon_latency_ms_p99: f64,
     daemon_frames: u64,
@@ -56,6 +58,8 @@ struct Peer {
 #[derive(Serialize)]
 struct TrackingReport {
     detect_ms: Stats,
+    /// The slowest frame after each pass's first (which is searched whole in every mode), ms.
+    detect_ms_max_after_first: f64,
     /// Median full-frame detection (1 thread) over median tracking detection.
     speedup_over_full_frame: f64,
     /// Frames searched whole, of all frames of the 3 passes.
@@ -129,8 +133,9 @@ pub fn run(calibration: &Path, out: &Path, images: Option<&Path>, pupil_json: Op
     let (one, tags) = time_detection(&frames, 1);
     let (two, _) = time_detection(&frames, 2);
     let pipe = time_pipeline(calibration, &frames)?;
-    let tracking = time_tracking(&frames, false);
-    let background = time_tracking(&frames, true);
+    let tracking = time_tracking(&frames, FullSearch::InFrame);
+    let background = time_tracking(&frames, FullSearch::Background);
+    let sweep = time_tracking(&frames, FullSearch::Sweep(SweepGrid::default()));
     let st = daemon_status(&exe, &cal, &dir)?;
     if images.is_none() {
         let _ = std::fs::remove_dir_all(&rendered);
@@ -153,6 +158,7 @@ pub fn run(calibration: &Path, out: &Path, images: Option<&Path>, pupil_json: Op
         pipeline_ms_1_thread: stats(pipe),
         tracking: tracking_report(tracking, one_median, frames.len()),
         tracking_background: tracking_report(background, one_median, frames.len()),
+        tracking_sweep: tracking_report(sweep, one_median, frames.len()),
         daemon_latency_ms_p50: st.marker.latency_ms_p50,
         daemon_latency_ms_p99: st.marker.latency_ms_p99,
         daemon_frames: st.marker.frames,
@@ -212,8 +218,15 @@ fn time_detection(frames: &[GrayImage], threads: i32) -> (Vec<f64>, f64) {
 /// The report of [`time_tracking`]'s `(ms, full searches, same-tag frames)` over 3 passes of
 /// `n` frames; `full_ms` is the full-frame median.
 fn tracking_report((ms, full, same): (Vec<f64>, usize, usize), full_ms: f64, n: usize) -> TrackingReport {
+    let after_first = ms
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| k % n != 0)
+        .map(|(_, &t)| t)
+        .fold(0.0, f64::max);
     let detect_ms = stats(ms);
     TrackingReport {
+        detect_ms_max_after_first: after_first,
         speedup_over_full_frame: full_ms / detect_ms.median,
         detect_ms,
         full_frame_searches: full,
@@ -222,13 +235,15 @@ fn tracking_report((ms, full, same): (Vec<f64>, usize, usize), full_ms: f64, n: 
     }
 }
 
-/// Tracking detection time of each frame over 3 passes (a fresh tracker each, 1 thread; full
-/// searches in the `background`, the frames then paced at 30 Hz, or in the frame), ms; the full-frame searches it made (finished);
-/// the frames where it found the ids a full-frame search finds.
-fn time_tracking(frames: &[GrayImage], background: bool) -> (Vec<f64>, usize, usize) {
+/// Tracking detection time of each frame over 3 passes (a fresh tracker each, 1 thread; new and
+/// lost tags found by `search`, the frames paced at 30 Hz for the background search), ms; the
+/// full-frame searches it made (finished); the frames where it found the ids a full-frame search
+/// finds.
+fn time_tracking(frames: &[GrayImage], search: FullSearch) -> (Vec<f64>, usize, usize) {
     let options = DetectorOptions::default();
+    let background = search == FullSearch::Background;
     let tracking = TrackingOptions {
-        background,
+        search,
         ..TrackingOptions::default()
     };
     let (mut d, mut full) = (Detector::new(&options), Detector::new(&options));
@@ -333,22 +348,29 @@ fn markdown(report: &Report) -> String {
         report.daemon_latency_ms_p50,
         report.daemon_latency_ms_p99
     );
+    let every = TrackingOptions::default().full_frame_every;
+    let grid = SweepGrid::default();
+    let periodic = format!("a full-frame search every {every} frames or when a tag is lost");
     for (t, how) in [
-        (
-            &report.tracking,
-            "full searches in the frame, the daemon's default",
-        ),
+        (&report.tracking, format!("{periodic}, in the frame")),
         (
             &report.tracking_background,
-            "full searches on their own thread, the frames paced at 30 Hz",
+            format!("{periodic}, on its own thread, the frames paced at 30 Hz"),
+        ),
+        (
+            &report.tracking_sweep,
+            format!(
+                "one tile of a {}x{} grid ({} px overlap) per frame, a lost tag's tile first; the daemon's default",
+                grid.cols, grid.rows, grid.overlap_px
+            ),
         ),
     ] {
         md += &format!(
-            "\nTracking (`assist_perception::tracking`: regions around the last tags, a full-frame search every {} frames \
-             or when a tag is lost; 1 thread; {how}): {} ms per frame, {:.1}× faster than full-frame detection; {} \
-             full-frame searches in {} frames; the same tags as the full-frame search in {} of {} frames.\n",
-            TrackingOptions::default().full_frame_every,
+            "\nTracking (`assist_perception::tracking`: regions around the last tags, the first frame searched whole, \
+             {how}; 1 thread): {} ms per frame (slowest after the first frame {:.1} ms), {:.1}× faster than full-frame \
+             detection; {} full-frame searches in {} frames; the same tags as the full-frame search in {} of {} frames.\n",
             s(&t.detect_ms),
+            t.detect_ms_max_after_first,
             t.speedup_over_full_frame,
             t.full_frame_searches,
             t.frames,

@@ -6,15 +6,17 @@
 //! simulated camera it also subscribes ObjectPoses and moves what other processes (the simulated
 //! robot) report in its rendered world. SIGINT/SIGTERM stop it.
 //!
-//! One WaitSet: the status service, (simulated camera) the ObjectPoses of the simulated robot, and
-//! the source's next frame as the wake-up deadline.
+//! One WaitSet: the status service, (simulated camera) the ObjectPoses of the simulated robot, (a
+//! camera device) its capture thread's wake-up descriptor, and the source's next frame as the
+//! wake-up deadline (replays, video files, the simulated camera).
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use assist_ipc::{
-    fired_from, now_ns, receive_checked, DaemonCore, InputMeter, Problems, TopicPublisher, TopicSubscriber,
+    fired_from, now_ns, receive_checked, DaemonCore, ExternalFd, InputMeter, Problems, TopicPublisher,
+    TopicSubscriber,
 };
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{DaemonStatus, Header, MarkerDetectorStatus, Name, ObjectPoses, MAX_OBJECTS};
@@ -120,6 +122,12 @@ pub fn run(
         .as_ref()
         .map(|w| waitset.attach_notification(&w.listener))
         .transpose()?;
+    // A camera device's frames arrive on their thread's descriptor.
+    let camera_fd = d.source.wake_fd().map(ExternalFd::of).transpose()?;
+    let g_camera = camera_fd
+        .as_ref()
+        .map(|fd| waitset.attach_notification(fd))
+        .transpose()?;
     let mut fired = Vec::new();
     if let Some(sub) = &world {
         // What the topic's history holds arrives without a notification: read it once.
@@ -132,7 +140,9 @@ pub fn run(
             }
         }
         d.load_if_due();
-        if d.pipeline.is_some() && d.source.next_due() <= Instant::now() && !d.on_frame(&out) {
+        let camera_woke = g_camera.as_ref().is_some_and(|g| fired_from(&fired, g));
+        let due = camera_woke || d.source.next_due() <= Instant::now();
+        if d.pipeline.is_some() && due && !d.on_frame(&out) {
             break;
         }
         let served = core.answer_status(&d, |d| &d.problems, State::status);
@@ -191,7 +201,7 @@ impl State {
                 }
                 check_object_poses(m, &names).map(Some)
             },
-            |poses| poses.iter().for_each(|(o, p)| camera.observe(*o, p)),
+            |_, poses| poses.iter().for_each(|(o, p)| camera.observe(*o, p)),
         );
     }
 

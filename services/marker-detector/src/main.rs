@@ -7,11 +7,44 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use assist_perception::apriltag::DetectorOptions;
-use assist_perception::tracking::TrackingOptions;
-use clap::{Parser, Subcommand};
+use assist_perception::tracking::{FullSearch, SweepGrid, TrackingOptions};
+use clap::{Parser, Subcommand, ValueEnum};
 use marker_detector::sim_camera::SimCamera;
 use marker_detector::source::Source;
 use marker_detector::{bench, commands, CalibrationFiles};
+
+/// `--full-search`: [`FullSearch`] without its parameters.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum SearchMode {
+    InFrame,
+    Background,
+    Sweep,
+}
+
+impl SearchMode {
+    /// The mode, with a grid of `cols` × `rows` tiles overlapping by `overlap_px` for the sweep.
+    fn with(self, cols: usize, rows: usize, overlap_px: usize) -> FullSearch {
+        match self {
+            SearchMode::InFrame => FullSearch::InFrame,
+            SearchMode::Background => FullSearch::Background,
+            SearchMode::Sweep => FullSearch::Sweep(SweepGrid {
+                cols,
+                rows,
+                overlap_px,
+            }),
+        }
+    }
+}
+
+/// `--sweep-grid COLSxROWS`, each at least 1.
+fn parse_grid(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("--sweep-grid {s:?}: expected COLSxROWS with each at least 1, e.g. 4x3");
+    let (c, r) = s.split_once('x').ok_or_else(bad)?;
+    match (c.trim().parse(), r.trim().parse()) {
+        (Ok(c @ 1..), Ok(r @ 1..)) => Ok((c, r)),
+        _ => Err(bad()),
+    }
+}
 
 #[derive(Parser)]
 #[command(about = "Object poses from AprilTag markers")]
@@ -78,15 +111,22 @@ enum Command {
         /// table's tags in every frame.
         #[arg(long, default_value = "camera_extrinsics.toml")]
         extrinsics: String,
-        /// Tracking: a full-frame search at least every this many frames (and whenever a tag is
-        /// lost), the frames between searched only around the last tags; 1 searches every frame
-        /// whole.
+        /// Tracking: with `--full-search in-frame` or `background`, a full-frame search at least
+        /// every this many frames (and whenever a tag is lost), the frames between searched only
+        /// around the last tags; 1 searches every frame whole (in every mode).
         #[arg(long, default_value_t = TrackingOptions::default().full_frame_every)]
         full_frame_every: u32,
-        /// Run the full-frame searches on their own thread (no frame waits for one; a lost or new
-        /// tag is missing for the frames the search takes) instead of in the frame.
-        #[arg(long)]
-        full_search_background: bool,
+        /// How tracking finds new and lost tags: one tile of a grid per frame (`sweep`), full-frame
+        /// searches in the frame (`in-frame`), or on their own thread (`background`: no frame
+        /// waits for one; a lost or new tag is missing for the frames the search takes).
+        #[arg(long, value_enum, default_value_t = SearchMode::Sweep)]
+        full_search: SearchMode,
+        /// The sweep's grid, columns x rows.
+        #[arg(long, default_value = "4x3", value_parser = parse_grid)]
+        sweep_grid: (usize, usize),
+        /// Overlap of the sweep's tiles, px: the largest tag (corner box side) a tile contains whole.
+        #[arg(long, default_value_t = SweepGrid::default().overlap_px)]
+        sweep_overlap_px: usize,
     },
     /// Detects the tags of one image: one line (or JSON object) per tag.
     Detect {
@@ -182,17 +222,19 @@ fn main() -> Result<()> {
             tags,
             extrinsics,
             full_frame_every,
-            full_search_background,
+            full_search,
+            sweep_grid: (cols, rows),
+            sweep_overlap_px,
         } => {
             let tracking = TrackingOptions {
                 full_frame_every,
-                background: full_search_background,
+                search: full_search.with(cols, rows, sweep_overlap_px),
                 ..TrackingOptions::default()
             };
             let source = match (images, video, device, simulate) {
                 (Some(d), None, None, None) => Source::images(d, fast, repeat)?,
-                (None, Some(v), None, None) => Source::capture(v, false),
-                (None, None, Some(d), None) => Source::capture(d, true),
+                (None, Some(v), None, None) => Source::video(v),
+                (None, None, Some(d), None) => Source::device(d)?,
                 (None, None, None, Some(s)) => {
                     Source::Simulated(Box::new(SimCamera::new(&cli.calibration, &s, fps)?))
                 }

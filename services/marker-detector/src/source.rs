@@ -1,6 +1,6 @@
 //! Where frames come from: a PNG sequence (replayed at its timestamps, or as fast as possible), a
-//! video file, a V4L2 camera device (reopened every second while it is gone), or the simulated
-//! camera of runs with the simulated robot.
+//! video file, a V4L2 camera device (read on its own thread, [`crate::capture_thread`]; reopened
+//! every second while it is gone), or the simulated camera of runs with the simulated robot.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -8,8 +8,9 @@ use std::time::{Duration, Instant};
 use assist_perception::camera::GrayImage;
 use assist_perception::recording::ImageSequence;
 use opencv::prelude::*;
-use opencv::videoio::{VideoCapture, CAP_ANY, CAP_V4L2};
+use opencv::videoio::{VideoCapture, CAP_ANY};
 
+use crate::capture_thread::CaptureThread;
 use crate::frame::Next;
 use crate::sim_camera::SimCamera;
 
@@ -17,8 +18,11 @@ use crate::sim_camera::SimCamera;
 pub enum Source {
     /// A PNG sequence.
     Images(Box<Replay>),
-    /// A video file or a camera device.
+    /// A video file, read when a frame is due.
     Capture(Capture),
+    /// A camera device, read on its own thread; its frames wake the daemon through
+    /// [`Source::wake_fd`].
+    Device(Box<CaptureThread>),
     /// The simulated camera ([`SimCamera`]).
     Simulated(Box<SimCamera>),
 }
@@ -39,12 +43,10 @@ pub struct Replay {
     started_ns: u64,
 }
 
-/// A video file or a V4L2 camera device.
+/// A video file.
 pub struct Capture {
-    /// File or device path.
+    /// File path.
     path: PathBuf,
-    /// A V4L2 device (reopened when it disappears) rather than a file.
-    device: bool,
     /// The open capture, if any.
     capture: Option<VideoCapture>,
     /// Last open attempt.
@@ -64,25 +66,39 @@ impl Source {
         })))
     }
 
-    /// A video file (`device` false) or a V4L2 device.
-    pub fn capture(path: PathBuf, device: bool) -> Self {
+    /// A video file.
+    pub fn video(path: PathBuf) -> Self {
         Source::Capture(Capture {
             path,
-            device,
             capture: None,
             last_open: None,
         })
     }
 
+    /// A V4L2 camera device, read on its own thread.
+    pub fn device(path: PathBuf) -> std::io::Result<Self> {
+        Ok(Source::Device(Box::new(CaptureThread::spawn(path, true)?)))
+    }
+
+    /// The descriptor that wakes the daemon when the source has a frame, for sources that are
+    /// not read when a frame is due (a camera device).
+    pub fn wake_fd(&self) -> Option<&std::os::unix::net::UnixStream> {
+        match self {
+            Source::Device(thread) => Some(thread.wake_fd()),
+            _ => None,
+        }
+    }
+
     /// When the next frame is due: a PNG sequence's next timestamp (now when replaying fast or at
-    /// its end), now for an open capture (a device's read blocks until its next frame; a file
-    /// reads as fast as it is processed), a second after the last failed open of a device, the
-    /// simulated camera's next frame or render.
+    /// its end), now for an open video file (read as fast as it is processed), a second after
+    /// its failed open, the simulated camera's next frame or render; a device's frames are not
+    /// due by time (its [`Self::wake_fd`] says when): in an hour.
     pub fn next_due(&self) -> Instant {
         match self {
             Source::Simulated(camera) => camera.next_due(),
             Source::Images(replay) => replay.next_due(),
             Source::Capture(capture) => capture.next_due(),
+            Source::Device(_) => Instant::now() + Duration::from_secs(3600),
         }
     }
 
@@ -92,6 +108,7 @@ impl Source {
             Source::Simulated(camera) => camera.next_frame(),
             Source::Images(replay) => replay.next_frame(),
             Source::Capture(capture) => capture.next_frame(),
+            Source::Device(thread) => thread.take(),
         }
     }
 }
@@ -141,7 +158,7 @@ impl Capture {
         }
     }
 
-    /// Opens the capture if it is closed (at most once a second); false while it is not open.
+    /// Opens the file if it is closed (at most once a second); false while it is not open.
     fn ensure_open(&mut self) -> Result<bool, String> {
         if self.capture.is_some() {
             return Ok(true);
@@ -153,8 +170,7 @@ impl Capture {
             return Ok(false);
         }
         self.last_open = Some(Instant::now());
-        let api = if self.device { CAP_V4L2 } else { CAP_ANY };
-        match VideoCapture::from_file(self.path.as_path(), api) {
+        match VideoCapture::from_file(self.path.as_path(), CAP_ANY) {
             Ok(c) if c.is_opened().unwrap_or(false) => {
                 self.capture = Some(c);
                 Ok(true)
@@ -179,18 +195,13 @@ impl Capture {
                 Ok(f) => Next::Frame(f, assist_ipc::now_ns()),
                 Err(e) => Next::Failed(e),
             },
-            _ if self.device => {
-                // The camera disappeared: drop it and reopen later.
-                self.capture = None;
-                Next::Failed(format!("{}: no frame (device gone?)", self.path.display()))
-            }
             _ => Next::End,
         }
     }
 }
 
 /// A captured frame (BGR or gray) as a gray image.
-fn to_gray(frame: opencv::core::Mat) -> Result<GrayImage, String> {
+pub(crate) fn to_gray(frame: opencv::core::Mat) -> Result<GrayImage, String> {
     let gray = if frame.channels() == 1 {
         frame
     } else {

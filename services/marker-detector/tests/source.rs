@@ -1,21 +1,23 @@
-//! Frame sources: a lossless FFV1 video written by OpenCV replays pixel-exact; a camera device that
-//! is not there is reported as a failed frame and retried no more than once a second.
+//! Frame sources: a lossless FFV1 video written by OpenCV replays pixel-exact, also through the
+//! capture thread of camera devices (every frame it hands over pixel-exact and in order, the rest
+//! counted as dropped, then the end); a camera device that is not there is reported as a failed
+//! frame, through the thread's wake-up descriptor, and retried no more than once a second.
 
-use std::path::PathBuf;
+use std::os::fd::AsRawFd;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use assist_perception::camera::GrayImage;
+use marker_detector::capture_thread::CaptureThread;
 use marker_detector::frame::Next;
 use marker_detector::source::Source;
 use opencv::prelude::*;
 use opencv::videoio::{VideoWriter, CAP_ANY};
 
-#[test]
-fn an_ffv1_video_replays_pixel_exact() {
-    let dir = std::env::temp_dir().join(format!("assist-source-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("clip.mkv");
+/// Writes `n` distinct 320×240 gray frames into an FFV1 video at `path`; returns them.
+fn write_clip(path: &Path, n: u32) -> Vec<GrayImage> {
     let (w, h) = (320, 240);
-    let frames: Vec<GrayImage> = (0..5u32)
+    let frames: Vec<GrayImage> = (0..n)
         .map(|k| GrayImage {
             width: w,
             height: h,
@@ -42,7 +44,28 @@ fn an_ffv1_video_replays_pixel_exact() {
         writer.write(&f.to_mat().unwrap()).unwrap();
     }
     writer.release().unwrap();
-    let mut source = Source::capture(path.clone(), false);
+    frames
+}
+
+/// Whether `fd` becomes readable within `timeout` (poll(2), as the daemon's WaitSet waits).
+fn readable(fd: &impl AsRawFd, timeout: Duration) -> bool {
+    let mut p = libc::pollfd {
+        fd: fd.as_raw_fd(),
+        events: libc::POLLIN,
+        revents: 0,
+    };
+    // SAFETY: one valid pollfd for the duration of the call.
+    let n = unsafe { libc::poll(&mut p, 1, timeout.as_millis() as i32) };
+    n == 1 && p.revents & libc::POLLIN != 0
+}
+
+#[test]
+fn an_ffv1_video_replays_pixel_exact() {
+    let dir = std::env::temp_dir().join(format!("assist-source-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("clip.mkv");
+    let frames = write_clip(&path, 5);
+    let mut source = Source::video(path.clone());
     for (k, f) in frames.iter().enumerate() {
         match source.next_frame() {
             Next::Frame(g, _) => assert_eq!(&g, f, "frame {k} differs"),
@@ -53,15 +76,75 @@ fn an_ffv1_video_replays_pixel_exact() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The capture thread reads a file as fast as it can: the consumer, woken by its descriptor, gets
+/// frames pixel-exact and in order; those it did not take in time are counted as dropped; then the
+/// end.
+#[test]
+fn the_capture_thread_hands_over_frames_in_order_and_counts_the_dropped() {
+    let dir = std::env::temp_dir().join(format!("assist-capture-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("clip.mkv");
+    let frames = write_clip(&path, 30);
+    let mut thread = CaptureThread::spawn(path, false).unwrap();
+    let (mut taken, mut last_index) = (0u64, None::<usize>);
+    loop {
+        assert!(
+            readable(thread.wake_fd(), Duration::from_secs(5)),
+            "no wake-up within 5 s"
+        );
+        match thread.take() {
+            Next::Frame(f, stamp_ns) => {
+                let k = frames
+                    .iter()
+                    .position(|g| *g == f)
+                    .expect("a frame of the clip, pixel-exact");
+                assert!(last_index.is_none_or(|l| k > l), "frame {k} after {last_index:?}");
+                assert!(stamp_ns > 0);
+                last_index = Some(k);
+                taken += 1;
+            }
+            Next::End => break,
+            Next::NotYet => {}
+            Next::Failed(e) => panic!("{e}"),
+        }
+    }
+    assert_eq!(
+        last_index,
+        Some(frames.len() - 1),
+        "the last frame is handed over before the end"
+    );
+    assert_eq!(
+        taken + thread.dropped(),
+        frames.len() as u64,
+        "taken {taken}, dropped {}",
+        thread.dropped()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn a_missing_camera_device_is_reported_and_retried_later() {
-    let mut source = Source::capture(PathBuf::from("/dev/assist-no-such-camera"), true);
+    let mut source = Source::device(PathBuf::from("/dev/assist-no-such-camera")).unwrap();
+    let fd = source.wake_fd().unwrap().try_clone().unwrap();
+    assert!(
+        readable(&fd, Duration::from_secs(5)),
+        "no report of the missing device"
+    );
+    let t0 = Instant::now();
     match source.next_frame() {
         Next::Failed(why) => assert!(why.contains("assist-no-such-camera"), "{why}"),
         _ => panic!("expected a failure"),
     }
+    assert!(matches!(source.next_frame(), Next::NotYet), "nothing more yet");
     assert!(
-        matches!(source.next_frame(), Next::NotYet),
-        "no reopen within a second"
+        !readable(&fd, Duration::from_millis(500)),
+        "reopened within half a second"
     );
+    assert!(readable(&fd, Duration::from_secs(3)), "not reopened within 3 s");
+    assert!(
+        t0.elapsed() >= Duration::from_millis(900),
+        "reopened after {:?}",
+        t0.elapsed()
+    );
+    assert!(matches!(source.next_frame(), Next::Failed(_)));
 }

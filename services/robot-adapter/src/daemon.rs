@@ -331,7 +331,7 @@ impl State {
                 check_stamp("ObjectPoses", &m.header, now_ns(), max_age)?;
                 check_object_poses(m, names).map(Some)
             },
-            |poses| poses.iter().for_each(|(o, p)| adapter.observe_object(*o, p)),
+            |_, poses| poses.iter().for_each(|(o, p)| adapter.observe_object(*o, p)),
         );
     }
 
@@ -349,7 +349,7 @@ impl State {
                 let age_s = now.saturating_sub(m.header.stamp_ns) as f64 * 1e-9;
                 check_posture(m, nq).map(|q| Some((q, now_s - age_s)))
             },
-            |(q, acquired_s)| adapter.on_posture(&q, acquired_s),
+            |_, (q, acquired_s)| adapter.on_posture(&q, acquired_s),
         );
     }
 
@@ -363,9 +363,10 @@ impl State {
             &mut self.problems,
             |m| {
                 check_stamp("Prediction", &m.header, now_ns(), max_age)?;
-                check_prediction(m, nq).map(|()| Some(*m))
+                check_prediction(m, nq).map(Some)
             },
-            |p| adapter.on_prediction(&p),
+            // Checked in place, copied once: into the adapter's own prediction.
+            |m, ()| adapter.on_prediction(m),
         );
     }
 
@@ -382,7 +383,7 @@ impl State {
                 check_stamp("InterventionGoals", &m.header, now_ns(), max_age)?;
                 check_goals(m, names).map(Some)
             },
-            |goals| adapter.on_goals(goals, now_s, log),
+            |_, goals| adapter.on_goals(goals, now_s, log),
         );
     }
 

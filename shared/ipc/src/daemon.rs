@@ -108,7 +108,8 @@ impl Problems {
 }
 
 /// Drains `sub` (published on `topic`): each sample is checked by `check`; an accepted one is
-/// counted in `meter` (with its stamp) and handed to `on`, a rejected one counted, its first of each kind logged
+/// counted in `meter` (with its stamp) and handed to `on` with what `check` made of it (the
+/// sample still in place: a daemon that keeps a payload copies it once), a rejected one counted, its first of each kind logged
 /// and kept as the last error; `Ok(None)` from `check` (a daemon's own message echoed back on a
 /// topic it also publishes) is neither counted nor used. Returns how many were accepted.
 pub fn receive_checked<T, U>(
@@ -117,7 +118,7 @@ pub fn receive_checked<T, U>(
     meter: &mut InputMeter,
     problems: &mut Problems,
     mut check: impl FnMut(&T) -> std::result::Result<Option<U>, Rejection>,
-    mut on: impl FnMut(U),
+    mut on: impl FnMut(&T, U),
 ) -> usize
 where
     T: Payload,
@@ -129,7 +130,7 @@ where
         Ok(Some(v)) => {
             meter.accept_stamped(m.header().stamp_ns);
             accepted += 1;
-            on(v);
+            on(m, v);
         }
         Err(r) => {
             meter.reject();

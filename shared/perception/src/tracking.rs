@@ -1,38 +1,56 @@
-//! Tracking detection: between full-frame searches, libapriltag runs only on regions around the
-//! tags found last (each tag's corner box grown by a margin, overlapping boxes merged), which is a
-//! fraction of a 1280×720 frame. A full-frame search runs every `full_frame_every` frames, on the
-//! first frame, and whenever a tracked tag is not found again in its region (it moved further than
-//! the margin, or left the view).
+//! Tracking detection: libapriltag runs on regions around the tags found last (each tag's corner
+//! box grown by a margin, overlapping boxes merged), which is a fraction of a 1280×720 frame; the
+//! first frame is searched whole. New tags, and tags lost from their regions (moved further than
+//! the margin, hidden, out of view), are found by one of three [`FullSearch`] modes:
 //!
-//! - In the frame (`background: false`, the default): the full search runs at once, so every frame reports the
-//!   tags a full-frame search would find, except a tag that newly enters the view, which waits for
-//!   the next full search; a frame with a full search takes its time.
-//! - In the background (`background: true`): the full search runs on its own
-//!   thread on a copy of the frame ([`crate::full_search`]); the tags it finds that are not tracked
-//!   join the regions of the next frame. No frame waits for a full search; a lost tag (or a new one)
-//!   is missing for the frames the search takes. On a 2-core machine the search thread competes
-//!   with the other daemons and made the live loop slower (docs/bench/live/background/), so it is
-//!   not the default.
+//! - [`FullSearch::InFrame`]: a full-frame search every `full_frame_every` frames and whenever a
+//!   tracked tag is lost, at once, so every frame reports the tags a full-frame search would find,
+//!   except a tag that newly enters the view, which waits for the next full search; a frame with a
+//!   full search takes its time (~50 ms on this VM: the live loop's p99).
+//! - [`FullSearch::Background`]: the full search runs on its own thread on a copy of the frame
+//!   ([`crate::full_search`]); the tags it finds that are not tracked join the regions of the next
+//!   frame. No frame waits for a full search; a lost tag (or a new one) is missing for the frames
+//!   the search takes. On a 2-core machine the search thread competes with the other daemons and
+//!   made the live loop slower (docs/bench/live/background/).
+//! - [`FullSearch::Sweep`] (the default): besides the regions, every frame searches one tile of a
+//!   [`SweepGrid`] in turn ([`crate::sweep`]), the tile of a lost tag's last place first; the tags
+//!   a tile finds that are not tracked join. No frame after the first searches more than its
+//!   regions and one tile; a new or lost tag is found again within one round of the grid (12
+//!   frames by default, 0.4 s at 30 Hz).
 
 use crate::apriltag::{Detection, Detector, DetectorOptions};
 use crate::camera::GrayImage;
 use crate::full_search::BackgroundSearch;
+use crate::sweep::Sweep;
+pub use crate::sweep::SweepGrid;
 
 /// Region origins are multiples of this, px: libapriltag's threshold tiles are 4 px of the
 /// decimated image, 8 px of the frame at decimate 2, so 16 covers decimations up to 4.
-const ALIGN_PX: usize = 16;
+pub(crate) const ALIGN_PX: usize = 16;
+
+/// How tracking finds tags outside the regions of the tracked ones (see the module's doc).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FullSearch {
+    /// A full-frame search in the frame, periodically and when a tag is lost.
+    InFrame,
+    /// A full-frame search on its own thread, periodically and when a tag is lost.
+    Background,
+    /// One tile of the grid per frame.
+    Sweep(SweepGrid),
+}
 
 /// When and where tracking searches.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackingOptions {
-    /// A full-frame search at least every this many frames (1: every frame, no tracking).
+    /// A full-frame search at least every this many frames, in the modes that make them (1: every
+    /// frame, no tracking, in every mode).
     pub full_frame_every: u32,
     /// Margin around a tag's corner box, as a fraction of the box's larger side.
     pub margin_rel: f64,
     /// Margin at least this, px.
     pub margin_min_px: f64,
-    /// Full searches on their own thread instead of in the frame.
-    pub background: bool,
+    /// How tags outside the tracked regions are found.
+    pub search: FullSearch,
 }
 
 impl Default for TrackingOptions {
@@ -41,23 +59,27 @@ impl Default for TrackingOptions {
             full_frame_every: 15,
             margin_rel: 1.0,
             margin_min_px: 24.0,
-            background: false,
+            search: FullSearch::Sweep(SweepGrid::default()),
         }
     }
 }
 
 /// An axis-aligned pixel box `[x0, x1) × [y0, y1)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Region {
-    x0: usize,
-    y0: usize,
-    x1: usize,
-    y1: usize,
+pub(crate) struct Region {
+    pub(crate) x0: usize,
+    pub(crate) y0: usize,
+    pub(crate) x1: usize,
+    pub(crate) y1: usize,
 }
 
 impl Region {
     fn overlaps(&self, o: &Region) -> bool {
         self.x0 < o.x1 && o.x0 < self.x1 && self.y0 < o.y1 && o.y0 < self.y1
+    }
+
+    fn area(&self) -> usize {
+        (self.x1 - self.x0) * (self.y1 - self.y0)
     }
 
     fn union(&self, o: &Region) -> Region {
@@ -77,28 +99,35 @@ pub struct Tracked {
     pub detections: Vec<Detection>,
     /// Whether a full-frame search ran in this frame (in the background: finished with it).
     pub full_frame: bool,
-    /// Pixels searched in regions (0 when only the full frame was searched).
+    /// Pixels searched in regions and the sweep's tile (0 when only the full frame was searched).
     pub region_px: usize,
+    /// The sweep's tile searched in this frame.
+    pub sweep_tile: Option<usize>,
 }
 
 /// The tracker's state: the tags found last, the frames since the last full-frame search, and the
-/// background search, if any.
+/// background search or the sweep, if any.
 pub struct Tracker {
     options: TrackingOptions,
     last: Vec<Detection>,
     since_full: u32,
+    /// Whether any frame has been searched (the first is searched whole).
+    started: bool,
     background: Option<BackgroundSearch>,
+    sweep: Sweep,
 }
 
 impl Tracker {
     /// A tracker that has seen nothing yet (its first frame is searched whole); with
-    /// `options.background`, its full searches run on a thread with a detector of `detector`.
+    /// [`FullSearch::Background`], its full searches run on a thread with a detector of `detector`.
     pub fn new(options: TrackingOptions, detector: &DetectorOptions) -> Self {
         Self {
             options,
             last: Vec::new(),
             since_full: 0,
-            background: options.background.then(|| BackgroundSearch::spawn(detector)),
+            started: false,
+            background: (options.search == FullSearch::Background).then(|| BackgroundSearch::spawn(detector)),
+            sweep: Sweep::default(),
         }
     }
 
@@ -109,8 +138,12 @@ impl Tracker {
 
     /// The tags of `image`, by regions around the last ones or by a full-frame search.
     pub fn detect(&mut self, detector: &mut Detector, image: &GrayImage) -> Tracked {
-        if self.background.is_some() {
-            return self.detect_with_background(detector, image);
+        let first = !self.started;
+        self.started = true;
+        match self.options.search {
+            FullSearch::Background => return self.detect_with_background(detector, image),
+            FullSearch::Sweep(grid) if !first => return self.detect_with_sweep(detector, image, &grid),
+            _ => {}
         }
         let due = self.last.is_empty() || self.since_full + 1 >= self.options.full_frame_every;
         let mut out = Tracked::default();
@@ -153,11 +186,47 @@ impl Tracker {
         out
     }
 
+    /// [`Self::detect`] with the sweep: the regions of the last tags and one tile of `grid` (the
+    /// tile of a tag lost in the last frame first); tags the tile finds that are not tracked join.
+    fn detect_with_sweep(&mut self, detector: &mut Detector, image: &GrayImage, grid: &SweepGrid) -> Tracked {
+        let mut out = Tracked::default();
+        self.search_regions(detector, image, &mut out);
+        for lost in self
+            .last
+            .iter()
+            .filter(|t| !out.detections.iter().any(|d| d.id == t.id))
+        {
+            let [x, y] = lost.center;
+            self.sweep.ask(grid.tile_at(x, y, image.width, image.height));
+        }
+        let index = self.sweep.take(grid);
+        let tile = grid.tile(index, image.width, image.height);
+        out.region_px += tile.area();
+        out.sweep_tile = Some(index);
+        let tracked = out.detections.len();
+        detect_in(detector, image, &tile, &mut out.detections);
+        // A tag found by both its region and the tile keeps the region's detection.
+        let mut k = tracked;
+        while k < out.detections.len() {
+            if out.detections[..tracked]
+                .iter()
+                .any(|d| d.id == out.detections[k].id)
+            {
+                out.detections.swap_remove(k);
+            } else {
+                k += 1;
+            }
+        }
+        self.since_full += 1;
+        self.last.clone_from(&out.detections);
+        out
+    }
+
     /// Searches the regions of the last tags of `image` into `out`; whether a last tag was not
     /// found again (lost).
     fn search_regions(&self, detector: &mut Detector, image: &GrayImage, out: &mut Tracked) -> bool {
         for r in &self.regions(image.width, image.height) {
-            out.region_px += (r.x1 - r.x0) * (r.y1 - r.y0);
+            out.region_px += r.area();
             detect_in(detector, image, r, &mut out.detections);
         }
         self.last

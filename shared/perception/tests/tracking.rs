@@ -11,7 +11,7 @@ use assist_perception::apriltag::{Detection, Detector, DetectorOptions};
 use assist_perception::camera::{GrayImage, Intrinsics};
 use assist_perception::render::{look_at, Degradation, RenderScene, Renderer};
 use assist_perception::tags::TagMap;
-use assist_perception::tracking::{Tracker, TrackingOptions};
+use assist_perception::tracking::{FullSearch, SweepGrid, Tracker, TrackingOptions};
 use nalgebra::{Point3, Rotation3, Translation3, Vector3};
 
 fn pose(x: f64, y: f64, yaw_deg: f64) -> Pose {
@@ -27,8 +27,6 @@ fn ids(d: &[Detection]) -> Vec<i32> {
     v
 }
 
-/// The sequence: 40 rendered frames (the glass slides 1 cm per frame, jumps 15 cm at frame 20, is
-/// out of view for frames 28-31), each with the tags of a full-frame search of it.
 fn sequence() -> (Vec<(GrayImage, Vec<Detection>)>, DetectorOptions, usize) {
     let cal = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../calibration");
     let camera = Intrinsics::load(cal.join("camera.yml")).unwrap();
@@ -83,12 +81,12 @@ fn check(k: usize, got: &[Detection], truth: &[Detection], entered: bool) {
     }
 }
 
-/// A tracker with a full search every `every` frames (in the `background` or in the frame), and
-/// the detector it searches regions with.
-fn tracker(every: u32, background: bool, options: &DetectorOptions) -> (Tracker, Detector) {
+/// A tracker with a full search every `every` frames (in the mode `search`), and the detector it
+/// searches regions with.
+fn tracker(every: u32, search: FullSearch, options: &DetectorOptions) -> (Tracker, Detector) {
     let tracking = TrackingOptions {
         full_frame_every: every,
-        background,
+        search,
         ..TrackingOptions::default()
     };
     (Tracker::new(tracking, options), Detector::new(options))
@@ -99,7 +97,7 @@ fn tracker(every: u32, background: bool, options: &DetectorOptions) -> (Tracker,
 #[test]
 fn tracking_finds_the_tags_of_a_full_frame_search() {
     let (frames, options, frame_px) = sequence();
-    let (mut tracker, mut detector) = tracker(10, false, &options);
+    let (mut tracker, mut detector) = tracker(10, FullSearch::InFrame, &options);
     let (mut full_searches, mut region_px) = (0, 0);
     // A tag entered the view since the last full search: tracking may not know it yet.
     let mut entered = false;
@@ -136,7 +134,7 @@ fn tracking_finds_the_tags_of_a_full_frame_search() {
 #[test]
 fn background_tracking_catches_up_with_a_full_frame_search() {
     let (frames, options, frame_px) = sequence();
-    let (mut tracker, mut detector) = tracker(1000, true, &options);
+    let (mut tracker, mut detector) = tracker(1000, FullSearch::Background, &options);
     let mut entered = false;
     for (k, (img, truth)) in frames.iter().enumerate() {
         entered |= k == 32;
@@ -156,4 +154,50 @@ fn background_tracking_catches_up_with_a_full_frame_search() {
         );
         check(k, &got.detections, truth, entered);
     }
+}
+
+/// The sweep: no frame after the first searches more than its regions and one tile (never the
+/// whole frame); every tag found is one of the full search's with its corners; a tag missing
+/// is found again within one round of the grid. The glass leaves the view after its jump at frame
+/// 20; frame 10 (the glass back on the table) is then offered for one more round, so that the
+/// sweep must find it.
+#[test]
+fn sweep_tracking_bounds_every_frame_and_finds_lost_tags_within_a_round() {
+    let (frames, options, frame_px) = sequence();
+    let grid = SweepGrid::default();
+    let (mut tracker, mut detector) = tracker(10, FullSearch::Sweep(grid), &options);
+    let mut missing_since: Option<usize> = None;
+    let (mut found_again, mut largest_px) = (0, 0);
+    let offered = frames
+        .iter()
+        .chain(std::iter::repeat_n(&frames[10], grid.tiles()));
+    for (k, (img, truth)) in offered.enumerate() {
+        let got = tracker.detect(&mut detector, img);
+        assert_eq!(got.full_frame, k == 0, "frame {k}: a full-frame search");
+        assert_eq!(got.sweep_tile.is_some(), k > 0, "frame {k}: its tile");
+        if k > 0 {
+            largest_px = largest_px.max(got.region_px);
+        }
+        check(k, &got.detections, truth, true);
+        if ids(&got.detections) == ids(truth) {
+            if let Some(since) = missing_since.take() {
+                eprintln!("frame {k}: the tags missing since frame {since} found again");
+                found_again += 1;
+            }
+        } else {
+            let since = *missing_since.get_or_insert(k);
+            assert!(
+                k - since < grid.tiles(),
+                "frame {k}: a tag missing since frame {since}, more than a round of {} tiles",
+                grid.tiles()
+            );
+        }
+    }
+    eprintln!(
+        "largest search after the first frame: {:.1} % of a frame",
+        100.0 * largest_px as f64 / frame_px as f64
+    );
+    assert!(largest_px < frame_px / 2, "a frame searched {largest_px} px");
+    assert!(missing_since.is_none(), "the glass put back was never found");
+    assert!(found_again >= 1, "no missing tag was found again by the sweep");
 }

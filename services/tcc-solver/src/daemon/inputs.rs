@@ -25,7 +25,7 @@ impl Daemon {
                 check_stamp("ObjectPoses", &m.header, now_ns(), max_age)?;
                 check_object_poses(m, names).map(|poses| Some((poses, m.header)))
             },
-            |(poses, header)| {
+            |_, (poses, header)| {
                 for (o, p) in poses {
                     let resting = rest_on_table(&p);
                     // The same pose again (an object the robot reports at rest) is no new
@@ -62,7 +62,7 @@ impl Daemon {
                 }
                 check_posture(m, nq).map(|q| Some((q, m.header)))
             },
-            |p| postures.push(p),
+            |_, p| postures.push(p),
         );
         for (q, header) in postures {
             self.measured.human_q = self.project(q);
@@ -91,7 +91,7 @@ impl Daemon {
                 check_stamp("RobotState", &m.header, now_ns(), max_age)?;
                 check_robot_state(m).map(Some)
             },
-            |(done, rejected)| {
+            |_, (done, rejected)| {
                 newly_done.extend(done);
                 starts.set_rejected(rejected);
                 if *exhausted && !starts.exhausted() {

@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-PACKAGES=(build-essential pkg-config clang libclang-dev libopencv-dev libapriltag-dev python3-venv python3-pip fonts-dejavu-core valgrind libeigen3-dev)
+PACKAGES=(build-essential pkg-config clang libclang-dev libopencv-dev libapriltag-dev python3-venv python3-pip fonts-dejavu-core valgrind libeigen3-dev systemd)
 missing=()
 for p in "${PACKAGES[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

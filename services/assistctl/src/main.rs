@@ -152,6 +152,7 @@ struct MarkerReport {
     detect_ms_p50: f64,
     objects_seen: u32,
     full_frames: u64,
+    frames_dropped: u64,
 }
 
 #[derive(Serialize)]
@@ -284,6 +285,7 @@ fn report(daemon: &str, nodes: &[assist_ipc::NodeInfo], status: Option<DaemonSta
                 detect_ms_p50: m.detect_ms_p50,
                 objects_seen: m.objects_seen,
                 full_frames: m.full_frames,
+                frames_dropped: m.frames_dropped,
             }
         }),
     }
@@ -345,8 +347,8 @@ fn print_daemon(r: &DaemonReport) {
     }
     if let Some(m) = &r.marker {
         println!(
-            "    markers: {} frames ({} failed, {} searched whole), {} objects in the newest, unknown tags {}, detection p50 {:.1} ms, frame→message p50 {:.1} ms p99 {:.1} ms",
-            m.frames, m.frames_failed, m.full_frames, m.objects_seen, m.unknown_tags, m.detect_ms_p50, m.latency_ms_p50, m.latency_ms_p99
+            "    markers: {} frames ({} failed, {} searched whole, {} dropped), {} objects in the newest, unknown tags {}, detection p50 {:.1} ms, frame→message p50 {:.1} ms p99 {:.1} ms",
+            m.frames, m.frames_failed, m.full_frames, m.frames_dropped, m.objects_seen, m.unknown_tags, m.detect_ms_p50, m.latency_ms_p50, m.latency_ms_p99
         );
     }
     if let Some(e) = &r.last_error {

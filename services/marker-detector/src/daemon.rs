@@ -294,6 +294,7 @@ impl State {
         let mut m = self.counts;
         m.frames = self.frames_in.received;
         m.frames_failed = self.frames_in.rejected;
+        m.frames_dropped = self.source.dropped();
         [m.latency_ms_p50, m.latency_ms_p99] = self.latency_ms.percentiles([0.5, 0.99]);
         [m.detect_ms_p50] = self.detect_ms.percentiles([0.5]);
         s.marker = m;

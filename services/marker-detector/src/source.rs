@@ -80,6 +80,15 @@ impl Source {
         Ok(Source::Device(Box::new(CaptureThread::spawn(path, true)?)))
     }
 
+    /// Frames a camera device gave that a newer one replaced before they were taken (0 for the
+    /// sources read when a frame is due).
+    pub fn dropped(&self) -> u64 {
+        match self {
+            Source::Device(thread) => thread.dropped(),
+            _ => 0,
+        }
+    }
+
     /// The descriptor that wakes the daemon when the source has a frame, for sources that are
     /// not read when a frame is due (a camera device).
     pub fn wake_fd(&self) -> Option<&std::os::unix::net::UnixStream> {

@@ -98,6 +98,9 @@ pub struct MarkerDetectorStatus {
     pub camera_from_table_tags: u32,
     /// Frames searched whole (with tracking, the rest were searched around the last tags).
     pub full_frames: u64,
+    /// Frames a camera device gave that a newer one replaced before the daemon took them (it
+    /// fell behind the camera's rate).
+    pub frames_dropped: u64,
 }
 
 /// A daemon's answer to a [`StatusQuery`].

@@ -13,6 +13,9 @@ use assist_robot::{Planner, PlannerData};
 
 use crate::adapter::{PlanJob, PlanOutcome};
 
+/// The planner thread's nice value (the daemon's loop keeps the process's).
+const PLANNER_NICE: i32 = 10;
+
 /// The planner thread and its two channels.
 pub struct PlannerThread {
     jobs: Option<Sender<PlanJob>>,
@@ -32,6 +35,10 @@ impl PlannerThread {
         let handle = std::thread::Builder::new()
             .name("planner".into())
             .spawn(move || {
+                // Planning is background work: the camera's and the solver's loops go first.
+                if let Err(e) = assist_ipc::priority::lower_this_thread(PLANNER_NICE) {
+                    eprintln!("robot-adapter: the planner thread keeps its priority: {e}");
+                }
                 let mut ws = PlannerData::new(&planner);
                 // Ends when the daemon drops its sender (or stops listening).
                 while let Ok(job) = job_rx.recv() {

@@ -20,6 +20,7 @@ pub mod daemon;
 pub mod exit_fd;
 pub mod latch;
 pub mod meter;
+pub mod priority;
 mod status;
 pub mod timer;
 

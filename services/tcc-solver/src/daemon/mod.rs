@@ -4,8 +4,8 @@
 //! objects resting on the table put on it); a measurement enters both solves (coupled and, for the
 //! expected gain, without intervention) before their next iteration. The solves iterate while they
 //! need to, within a share of a core (`cpu_share`); Prediction and InterventionGoals, carrying the
-//! stamps of the measurements they used, are published whenever they changed, at most at
-//! `max_rate_hz`. Goals are valid only while those measurements are fresh by their stamps and the
+//! stamps of the measurements they used, are published as soon as the published solve has iterated
+//! on a new measurement, and otherwise whenever they changed, at most at `max_rate_hz`. Goals are valid only while those measurements are fresh by their stamps and the
 //! solve meets its tolerances. RobotState's executed goals mark interventions done: from then on the
 //! published prediction is the no-intervention one (the objects where the robot put them). A
 //! converged target that RobotState lists as rejected is not valid, and the coupled solve starts
@@ -108,7 +108,22 @@ struct Daemon {
     starts_exhausted: bool,
     /// A measurement arrived since the last iteration.
     measurement_pending: bool,
+    /// Where the newest measurement stands on its way out (see [`Fresh`]).
+    fresh: Fresh,
     opts: DaemonOptions,
+}
+
+/// The newest measurement on its way into what is published: a publication that carries the
+/// result of the published solve's first iteration on it goes out at once, not at the rate limit
+/// (which only paces the publications of iterations between measurements).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fresh {
+    /// Everything measured has been published.
+    Published,
+    /// Applied to the solves; the published solve has not iterated on it yet.
+    Applied,
+    /// The published solve iterated on it (or needed no iteration): publish now.
+    Solved,
 }
 
 /// The daemon's ports.
@@ -215,6 +230,7 @@ impl Daemon {
             starts,
             starts_exhausted: false,
             measurement_pending: false,
+            fresh: Fresh::Published,
             opts,
         }
     }
@@ -228,11 +244,15 @@ impl Daemon {
             self.measurement_pending = false;
             self.apply_measurement();
             self.dirty = true;
+            self.fresh = Fresh::Applied;
         }
         self.observe_solves();
         if self.working() && Instant::now() >= self.next_iteration {
-            let t = Instant::now();
+            let (t, published_iterations) = (Instant::now(), self.iterations);
             self.dirty |= self.iterate_next();
+            if self.fresh == Fresh::Applied && self.iterations > published_iterations {
+                self.fresh = Fresh::Solved;
+            }
             let spent = t.elapsed();
             // Idle for as long again as the share leaves to others (none at a share of 1).
             let share = self.opts.cpu_share.clamp(0.05, 1.0);
@@ -241,9 +261,14 @@ impl Daemon {
         self.dirty |= self.restart_if_rejected();
         // Nothing is published before both inputs have been measured: stamps of 0 would say
         // nothing about the data's age.
+        if self.fresh == Fresh::Applied && !self.needs(self.published()) {
+            self.fresh = Fresh::Solved;
+        }
         let measured = self.inputs.objects_stamp_ns > 0 && self.inputs.posture_stamp_ns > 0;
-        if self.dirty && measured && Instant::now() >= self.next_publish {
+        let due = self.fresh == Fresh::Solved || Instant::now() >= self.next_publish;
+        if self.dirty && measured && due {
             self.dirty = false;
+            self.fresh = Fresh::Published;
             self.next_publish =
                 Instant::now() + Duration::from_secs_f64(1.0 / self.opts.max_rate_hz.max(0.1));
             self.publish(ports);
@@ -255,7 +280,12 @@ impl Daemon {
     fn next_due(&self) -> Option<Instant> {
         let iterate = self.working().then_some(self.next_iteration);
         let measured = self.inputs.objects_stamp_ns > 0 && self.inputs.posture_stamp_ns > 0;
-        let publish = (self.dirty && measured).then_some(self.next_publish);
+        let publish_at = if self.fresh == Fresh::Solved {
+            Instant::now()
+        } else {
+            self.next_publish
+        };
+        let publish = (self.dirty && measured).then_some(publish_at);
         iterate.into_iter().chain(publish).min()
     }
 

@@ -190,7 +190,7 @@ impl Daemon {
 
     /// Solve `which` needs iterations: it has neither converged nor stalled (the coupled one only
     /// while its prediction is the published one).
-    fn needs(&self, which: usize) -> bool {
+    pub(super) fn needs(&self, which: usize) -> bool {
         let r = self.solver(which).report();
         !(r.converged || r.stalled) && (which == 1 || self.published() == 0)
     }

@@ -110,8 +110,12 @@ fn timeline_markdown(mcap: &Path, scn: &Scenario, t: &Timeline) -> String {
 }
 
 /// `latency.png` / `.svg`: each camera frame's latency to the first goal that used it over the
-/// run, with the targets of issue 20 (p50 ≤ 20 ms, p99 ≤ 40 ms).
+/// run, with the targets of issue 20 (p50 ≤ 20 ms, p99 ≤ 40 ms); the points in `latency.csv`.
 fn latency_chart(out: &Path, t: &Timeline) -> Result<()> {
+    let csv: String = std::iter::once("frame_acquired_s,frame_to_goal_ms\n".to_owned())
+        .chain(t.latency_series.iter().map(|(s, ms)| format!("{s:.6},{ms:.3}\n")))
+        .collect();
+    std::fs::write(out.join("latency.csv"), csv)?;
     let title = format!(
         "camera frame → first goal using it (p50 {:.1} ms, p99 {:.1} ms, {} frames)",
         t.latency_ms[0], t.latency_ms[1], t.latency_frames

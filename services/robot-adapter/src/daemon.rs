@@ -11,7 +11,8 @@
 //! Malformed messages are logged once per kind, counted, and dropped. SIGINT/SIGTERM stop it.
 //!
 //! One WaitSet: the three subscribers, the e-stop, the status service, the control tick (a
-//! timerfd) and the planner thread's outcomes. Plans run on that thread ([`PlannerThread`]): no
+//! timerfd: `tick` while the robot moves, plans or has goals waiting, RobotState's period while it
+//! is idle or halted) and the planner thread's outcomes. Plans run on that thread ([`PlannerThread`]): no
 //! plan delays the e-stop, the control cycle or the status.
 
 use std::path::{Path, PathBuf};
@@ -143,7 +144,7 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
     d.problems.log(format_args!("scenario {name} (its cell)"));
     let ports = Ports::new(&core.node, opts.publish_object_poses)?;
     let planner_thread = PlannerThread::spawn(d.adapter.planner().clone())?;
-    let tick = PeriodicTimer::new(opts.tick)?;
+    let mut tick = PeriodicTimer::new(opts.tick)?;
     let (tick_fd, planned_fd) = (
         ExternalFd::of(&tick)?,
         ExternalFd::of(planner_thread.wake_source())?,
@@ -177,6 +178,12 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
         }
         if fired_from(&fired, &g_tick) && tick.take() > 0 {
             d.on_tick(&ports, &planner_thread);
+        }
+        let period = d.tick_period(opts.tick);
+        if tick.period() != period {
+            if let Err(e) = tick.set_period(period) {
+                d.problems.error("control tick", e.to_string());
+            }
         }
         d.flush_log();
         let served = core.answer_status(&d, |d| &d.problems, State::status);
@@ -405,6 +412,16 @@ impl State {
         if Instant::now() >= self.next_state {
             self.next_state += self.state_period;
             self.publish_state(ports);
+        }
+    }
+
+    /// The control tick's period: `control` while the robot moves, plans or has goals waiting;
+    /// otherwise RobotState's period (nothing to advance: the idle daemon wakes only to publish).
+    fn tick_period(&self, control: Duration) -> Duration {
+        if self.adapter.busy() {
+            control
+        } else {
+            self.state_period.max(control)
         }
     }
 

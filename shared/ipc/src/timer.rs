@@ -38,21 +38,34 @@ impl PeriodicTimer {
         }
         // SAFETY: `raw` is a descriptor we own from here on.
         let fd = unsafe { OwnedFd::from_raw_fd(raw) };
-        let spec = libc::itimerspec {
-            it_interval: timespec(period),
-            it_value: timespec(period),
-        };
-        // SAFETY: `spec` lives for the call; the old value is not asked for (null).
-        let r = unsafe { libc::timerfd_settime(fd.as_raw_fd(), 0, &spec, std::ptr::null_mut()) };
-        if r < 0 {
-            return Err(IpcError::new("arming a timerfd", std::io::Error::last_os_error()));
-        }
-        Ok(Self { fd, period })
+        let mut timer = Self { fd, period };
+        timer.set_period(period)?;
+        Ok(timer)
     }
 
     /// The period.
     pub fn period(&self) -> Duration {
         self.period
+    }
+
+    /// Re-arms the timer with `period` (at least 1 µs), the next expiry one period from now;
+    /// expirations not yet taken are dropped.
+    pub fn set_period(&mut self, period: Duration) -> Result<()> {
+        let period = period.max(Duration::from_micros(1));
+        let spec = libc::itimerspec {
+            it_interval: timespec(period),
+            it_value: timespec(period),
+        };
+        // SAFETY: `spec` lives for the call; the old value is not asked for (null).
+        let r = unsafe { libc::timerfd_settime(self.fd.as_raw_fd(), 0, &spec, std::ptr::null_mut()) };
+        if r < 0 {
+            return Err(IpcError::new(
+                "re-arming a timerfd",
+                std::io::Error::last_os_error(),
+            ));
+        }
+        self.period = period;
+        Ok(())
     }
 
     /// The periods that passed since the last call (0 if none: the read would block). Call it
@@ -100,5 +113,15 @@ mod tests {
             start.elapsed()
         );
         assert_eq!(t.take(), 0, "taken");
+    }
+
+    #[test]
+    fn a_new_period_takes_over() {
+        let mut t = PeriodicTimer::new(Duration::from_millis(2)).unwrap();
+        t.set_period(Duration::from_millis(25)).unwrap();
+        assert_eq!(t.period(), Duration::from_millis(25));
+        std::thread::sleep(Duration::from_millis(60));
+        let n = t.take();
+        assert!((1..=3).contains(&n), "{n} periods of 25 ms in 60 ms");
     }
 }

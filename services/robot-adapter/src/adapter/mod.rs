@@ -405,6 +405,12 @@ impl<D: Driver> Adapter<D> {
         (ev, job)
     }
 
+    /// Whether the robot moves, plans or has goals waiting (not while halted): the control
+    /// cycle has work.
+    pub fn busy(&self) -> bool {
+        !self.halted && (self.active.is_some() || self.planning.is_some() || !self.queue.is_empty())
+    }
+
     /// Counters and state for the status.
     pub fn status(&self) -> RobotAdapterStatus {
         let mut s = self.counters;

@@ -86,11 +86,7 @@ fn the_daemon_set_closes_the_loop_and_survives_sigkill_of_each_daemon() {
     set.ctl("down");
     drop(set);
     check_recording(&mcap, &cal, deadline);
-    assert!(
-        dom.leftovers().is_empty(),
-        "shared memory left: {:?}",
-        dom.leftovers()
-    );
+    dom.assert_no_leftovers();
     let _ = std::fs::remove_dir_all(&dir);
     eprintln!(
         "whole run {:.1} s",
@@ -536,11 +532,7 @@ fn check_recording(mcap: &Path, cal: &Path, deadline: Instant) {
         assert!(terminate(&mut replay.0, Duration::from_secs(10)).success());
     }
     assert!(terminate(&mut solver.0, Duration::from_secs(10)).success());
-    assert!(
-        dom.leftovers().is_empty(),
-        "shared memory left: {:?}",
-        dom.leftovers()
-    );
+    dom.assert_no_leftovers();
 }
 
 /// The recording at `mcap` holds more than 10 messages each of ObjectPoses, HumanPosture,

@@ -87,11 +87,7 @@ fn each_rejected_target_sends_the_solver_to_its_next_start() {
     }
     let exit = terminate(&mut solver.0, Duration::from_secs(10));
     assert!(exit.success(), "exit {exit}");
-    assert!(
-        dom.leftovers().is_empty(),
-        "shared memory left: {:?}",
-        dom.leftovers()
-    );
+    dom.assert_no_leftovers();
 }
 
 /// Every valid goal on `goals` since the last drain, in order.

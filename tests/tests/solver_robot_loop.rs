@@ -73,11 +73,7 @@ fn run_loop(scenario: &str, executable: bool) {
         let exit = terminate(&mut p.0, Duration::from_secs(10));
         assert!(exit.success(), "exit {exit}");
     }
-    assert!(
-        dom.leftovers().is_empty(),
-        "shared memory left: {:?}",
-        dom.leftovers()
-    );
+    dom.assert_no_leftovers();
 }
 
 /// The test's publishers of the solver's inputs and its subscribers to the goals and commands.

@@ -6,10 +6,7 @@ use assist_ipc::EstopLatch;
 use assist_test_support::TestDomain;
 
 fn assistctl(dom: &TestDomain, args: &[&str]) -> std::process::Output {
-    dom.command(env!("CARGO_BIN_EXE_assistctl"))
-        .args(args)
-        .output()
-        .expect("run assistctl")
+    dom.run(env!("CARGO_BIN_EXE_assistctl"), args)
 }
 
 #[test]
@@ -33,5 +30,5 @@ fn an_estop_nobody_acknowledges_exits_2_and_stays_latched() {
     assert_eq!(out.status.code(), Some(2), "{out:?}");
     assert!(!latch.is_set());
     assert!(latch.last_event().unwrap().contains("release by assistctl"));
-    assert!(dom.leftovers().is_empty(), "{:?}", dom.leftovers());
+    dom.assert_no_leftovers();
 }

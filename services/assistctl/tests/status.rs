@@ -29,7 +29,8 @@ fn status_reports_a_live_daemon_and_the_absent_ones() {
                     s.inputs[0].rejected = 2;
                 })
                 .unwrap();
-            std::thread::sleep(Duration::from_millis(2));
+            // Until a query's event (or 20 ms, to see the stop).
+            let _ = server.listener.timed_wait(|_| {}, Duration::from_millis(20));
         }
     });
     ready_rx.recv().unwrap();

@@ -33,10 +33,7 @@ fn write_set(dir: &std::path::Path) -> PathBuf {
 
 /// `assistctl args` in the test's domain.
 fn assistctl(dom: &TestDomain, args: &[&str]) -> std::process::Output {
-    dom.command(env!("CARGO_BIN_EXE_assistctl"))
-        .args(args)
-        .output()
-        .expect("run assistctl")
+    dom.run(env!("CARGO_BIN_EXE_assistctl"), args)
 }
 
 /// `kill -9` of the supervisor: its daemons get SIGTERM from the kernel and stop (none runs
@@ -73,15 +70,12 @@ fn a_killed_supervisor_takes_its_daemons_down() {
             "daemons still alive 15 s after their supervisor died: {:?}",
             domain.list_nodes().unwrap()
         );
+        // Kept: the test polls the domain's node list (nodes going away raise no event it can wait on).
         std::thread::sleep(Duration::from_millis(100));
     }
     assert!(ctl(&["cleanup"]).status.success());
     drop(domain);
-    assert!(
-        dom.leftovers().is_empty(),
-        "shared memory left: {:?}",
-        dom.leftovers()
-    );
+    dom.assert_no_leftovers();
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -112,11 +106,7 @@ fn up_restarts_a_killed_daemon_and_down_stops_the_set() {
         "every daemon stopped"
     );
     drop(domain);
-    assert!(
-        dom.leftovers().is_empty(),
-        "shared memory left: {:?}",
-        dom.leftovers()
-    );
+    dom.assert_no_leftovers();
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -156,6 +146,7 @@ fn a_killed_daemon_is_restarted(dom: &TestDomain) {
             start.elapsed() < Duration::from_secs(30),
             "the killed robot adapter was not restarted"
         );
+        // Kept: as above, until the restarted daemon's node appears.
         std::thread::sleep(Duration::from_millis(100));
     };
     assert_ne!(first, second);

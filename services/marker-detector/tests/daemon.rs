@@ -73,11 +73,7 @@ fn the_detector_publishes_object_poses_and_reports_bad_input() {
     check_the_running_detector(&dom, &repo_cal, &cal, glass_end);
     let exit = terminate(&mut daemon.0, Duration::from_secs(10));
     assert!(exit.success(), "exit {exit}");
-    assert!(
-        dom.leftovers().is_empty(),
-        "shared memory left: {:?}",
-        dom.leftovers()
-    );
+    dom.assert_no_leftovers();
     let _ = std::fs::remove_dir_all(&tmp);
 }
 
@@ -182,7 +178,7 @@ fn check_the_running_detector(dom: &TestDomain, repo_cal: &Path, cal: &Path, gla
     let start = Instant::now();
     while start.elapsed() < Duration::from_secs(8) {
         poses
-            .drain(|m| {
+            .wait_drain(Duration::from_millis(100), |m| {
                 for o in &m.objects[..m.count as usize] {
                     if o.name.as_str() == Some("glass") {
                         glass_seen.push(Vector3::from(o.pose.position_m));
@@ -190,7 +186,6 @@ fn check_the_running_detector(dom: &TestDomain, repo_cal: &Path, cal: &Path, gla
                 }
             })
             .unwrap();
-        std::thread::sleep(Duration::from_millis(20));
     }
     let best = glass_seen
         .iter()

@@ -92,11 +92,7 @@ fn the_adapter_executes_goals_latches_the_estop_and_stops_cleanly() {
         text.contains("end 44 aborted the adapter stopped mid-motion"),
         "{text}"
     );
-    assert!(
-        dom.leftovers().is_empty(),
-        "shared memory left: {:?}",
-        dom.leftovers()
-    );
+    dom.assert_no_leftovers();
 }
 
 /// The adapter in the test's domain and state folder, with the journal `journal`.
@@ -174,6 +170,7 @@ fn send_until(
             "goal {id}: {}",
             assist_msgs::text_of(&st.last_error)
         );
+        // Kept: the test polls the adapter's status (a status raises no event).
         std::thread::sleep(Duration::from_millis(50));
     }
 }
@@ -186,6 +183,7 @@ fn restarted_halted(node: &Node<Ipc>, mut daemon: Guarded, spawn: &dyn Fn() -> G
     let daemon = spawn();
     wait_for_status(node);
     notify_event(node, services::ESTOP, services::ESTOP_RELEASE).unwrap();
+    // Kept: the release has no acknowledgement to wait for: the test gives the adapter 200 ms to (not) act on it.
     std::thread::sleep(Duration::from_millis(200));
     let st = query_status(node, daemons::ROBOT_ADAPTER, Duration::from_millis(500))
         .unwrap()
@@ -201,10 +199,7 @@ fn restarted_halted(node: &Node<Ipc>, mut daemon: Guarded, spawn: &dyn Fn() -> G
 
 /// `assistctl` in the test's domain and state folder.
 fn assistctl(dom: &TestDomain, args: &[&str]) -> std::process::Output {
-    dom.command(assist_test_support::workspace_binary("assistctl"))
-        .args(args)
-        .output()
-        .expect("run assistctl")
+    dom.run(assist_test_support::workspace_binary("assistctl"), args)
 }
 
 /// Releases the latch on purpose with `assistctl estop --release` (acknowledged: exit 0), and
@@ -316,10 +311,12 @@ fn estop_halts_the_motion(node: &Node<Ipc>, dom: &TestDomain, states: &TopicSubs
     let q0 = {
         let mut q = None;
         states.drain(|s| q = Some(s.q)).unwrap();
+        // Kept: the test samples the arm's state 300 ms apart to see that it does not move.
         std::thread::sleep(Duration::from_millis(300));
         states.drain(|s| q = Some(s.q)).unwrap();
         q.unwrap()
     };
+    // Kept: as above, the arm must stay still for another 300 ms.
     std::thread::sleep(Duration::from_millis(300));
     let mut q1 = None;
     states.drain(|s| q1 = Some(s.q)).unwrap();
@@ -333,6 +330,7 @@ fn not_executed_again(node: &Node<Ipc>, topics: &Topics, target: &assist_model::
     for _ in 0..10 {
         let g = assist_test_support::glass_goal_msg(43, target, true, topics.goals_out.next_seq());
         topics.goals_out.send(&g).unwrap();
+        // Kept: the test is the solver, re-sending its goal at 20 Hz.
         std::thread::sleep(Duration::from_millis(50));
     }
     let st = query_status(node, daemons::ROBOT_ADAPTER, Duration::from_millis(200))

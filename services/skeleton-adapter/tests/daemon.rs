@@ -56,8 +56,8 @@ fn a_replayed_recording_becomes_human_posture_at_10_hz() {
         let start = Instant::now();
         let mut got: Vec<(Instant, HumanPosture)> = Vec::new();
         while got.len() < 8 && start.elapsed() < Duration::from_secs(20) {
-            sub.drain(|m| got.push((Instant::now(), *m))).unwrap();
-            std::thread::sleep(Duration::from_millis(10));
+            sub.wait_drain(Duration::from_millis(100), |m| got.push((Instant::now(), *m)))
+                .unwrap();
         }
         assert!(got.len() >= 8, "only {} postures in 20 s", got.len());
         for (_, m) in &got {
@@ -124,6 +124,7 @@ fn live_udp_frames_are_fitted_and_garbage_several_frames_and_oversize_datagrams_
         let d = Domain::new(&prefix, Some(&root.display().to_string())).unwrap();
         let node = d.node("skel-udp-test").unwrap();
         let sock = UdpSocket::bind("127.0.0.1:0").unwrap();
+        // Kept: the daemon needs a moment to bind its UDP port; there is no event for it.
         std::thread::sleep(Duration::from_millis(500));
         sock.send_to(b"{ not json", &addr).unwrap();
         sock.send_to(
@@ -138,8 +139,10 @@ fn live_udp_frames_are_fitted_and_garbage_several_frames_and_oversize_datagrams_
         sock.send_to(padded.as_bytes(), &addr).unwrap();
         for f in frames.iter().take(20) {
             sock.send_to(f.to_string().as_bytes(), &addr).unwrap();
+            // Kept: the test is the Kinect, sending at 30 Hz.
             std::thread::sleep(Duration::from_millis(33));
         }
+        // Kept: the last datagrams are fitted and counted before the test asks for the status.
         std::thread::sleep(Duration::from_millis(300));
         let s = query_status(&node, daemons::SKELETON_ADAPTER, Duration::from_secs(2))
             .unwrap()

@@ -57,14 +57,11 @@ fn a_broken_scenario_is_reported_and_loaded_once_fixed() {
                 start.elapsed() < Duration::from_secs(30),
                 "the fixed scenario was not loaded"
             );
+            // Kept: the test polls the solver's status (a status raises no event).
             std::thread::sleep(Duration::from_millis(100));
         }
     }
     assert!(terminate(&mut daemon.0, Duration::from_secs(10)).success());
-    assert!(
-        dom.leftovers().is_empty(),
-        "shared memory left: {:?}",
-        dom.leftovers()
-    );
+    dom.assert_no_leftovers();
     let _ = std::fs::remove_dir_all(&dir);
 }

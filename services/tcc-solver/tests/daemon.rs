@@ -89,6 +89,7 @@ fn a_valid_goal_on_the_table(
                 }
             })
             .unwrap();
+        // Kept: the test is the sensors, sending at 20 Hz (a goal wakes nobody here).
         std::thread::sleep(Duration::from_millis(50));
     }
     let g = valid.expect("no valid intervention goal within 30 s");
@@ -142,6 +143,7 @@ fn garbage_is_counted(
     garbage.header = Header::new(1, assist_ipc::now_ns());
     garbage.n_rejected_goals = 1000;
     robot.send(&garbage).unwrap();
+    // Kept: the garbage has no acknowledgement: the test gives the daemon 200 ms to count it.
     std::thread::sleep(Duration::from_millis(200));
     let status = query_status(node, daemons::TCC_SOLVER, Duration::from_secs(2))
         .unwrap()

@@ -33,7 +33,7 @@ pub use status::{query_status, StatusServer};
 pub use timer::PeriodicTimer;
 
 use std::fmt::Debug;
-use std::time::{SystemTime, UNIX_EPOCH};
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use assist_msgs::services::TOPIC_QOS;
 use assist_msgs::Payload;
@@ -252,6 +252,20 @@ impl<T: Debug + ZeroCopySend + Copy + 'static> TopicSubscriber<T> {
         let mut n = self.receive_all(&mut f)?;
         let _ = self.listener.try_wait(|_| {});
         n += self.receive_all(&mut f)?;
+        Ok(n)
+    }
+
+    /// Waits up to `timeout` for the publisher's notification (returns at once when one is
+    /// pending), then [`Self::drain`]s: for a thread with no WaitSet of its own (a test's
+    /// observer). Samples that arrived before the wait are drained too.
+    pub fn wait_drain(&self, timeout: Duration, mut f: impl FnMut(&T)) -> Result<usize> {
+        let mut n = self.receive_all(&mut f)?;
+        if n == 0 {
+            self.listener
+                .timed_wait(|_| {}, timeout)
+                .map_err(|e| IpcError::new("waiting for a sample", e))?;
+        }
+        n += self.drain(f)?;
         Ok(n)
     }
 

@@ -107,6 +107,7 @@ mod tests {
         assert_eq!((m.rate_hz(), m.status().last_age_s), (0.0, -1.0));
         for _ in 0..5 {
             m.accept();
+            // Kept: the meter measures real time between accepts.
             std::thread::sleep(Duration::from_millis(10));
         }
         m.reject();

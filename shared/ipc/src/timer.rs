@@ -104,6 +104,7 @@ mod tests {
         let t = PeriodicTimer::new(Duration::from_millis(5)).unwrap();
         assert_eq!(t.take(), 0, "nothing expired yet");
         let start = Instant::now();
+        // Kept: the timer under test counts real time.
         std::thread::sleep(Duration::from_millis(52));
         let n = t.take();
         let expected = (start.elapsed().as_micros() / 5000) as u64;
@@ -120,6 +121,7 @@ mod tests {
         let mut t = PeriodicTimer::new(Duration::from_millis(2)).unwrap();
         t.set_period(Duration::from_millis(25)).unwrap();
         assert_eq!(t.period(), Duration::from_millis(25));
+        // Kept: as above.
         std::thread::sleep(Duration::from_millis(60));
         let n = t.take();
         assert!((1..=3).contains(&n), "{n} periods of 25 ms in 60 ms");

@@ -87,7 +87,8 @@ fn a_status_query_is_answered_by_another_thread() {
                     s.iterations = 42;
                 })
                 .unwrap();
-            std::thread::sleep(Duration::from_millis(2));
+            // Until a query's event (or 20 ms, to see the stop).
+            let _ = server.listener.timed_wait(|_| {}, Duration::from_millis(20));
         }
     });
     ready_rx.recv().unwrap();

@@ -142,6 +142,7 @@ fn background_tracking_catches_up_with_a_full_frame_search() {
         let mut offers = 1;
         while tracker.searching() || got.full_frame {
             assert!(offers < 200, "frame {k}: the background search never settles");
+            // Kept: the background search's thread has no event for the test to wait on; it polls every 5 ms.
             std::thread::sleep(std::time::Duration::from_millis(5));
             got = tracker.detect(&mut detector, img);
             entered &= !got.full_frame;

@@ -64,6 +64,21 @@ impl TestDomain {
         c
     }
 
+    /// Runs `program` with `args` in this domain (see [`Self::command`]) and returns its output.
+    pub fn run(&self, program: impl AsRef<std::ffi::OsStr>, args: &[&str]) -> std::process::Output {
+        let program = program.as_ref();
+        self.command(program)
+            .args(args)
+            .output()
+            .unwrap_or_else(|e| panic!("running {program:?}: {e}"))
+    }
+
+    /// Panics, naming them, if processes of this domain left files behind ([`Self::leftovers`]).
+    pub fn assert_no_leftovers(&self) {
+        let left = self.leftovers();
+        assert!(left.is_empty(), "shared memory left: {left:?}");
+    }
+
     /// Files of this domain in /dev/shm.
     pub fn shm_files(&self) -> Vec<String> {
         std::fs::read_dir("/dev/shm")

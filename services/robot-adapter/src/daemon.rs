@@ -58,19 +58,6 @@ pub struct AdapterOptions {
     pub deadline: Duration,
 }
 
-impl Default for AdapterOptions {
-    fn default() -> Self {
-        Self {
-            tick: Duration::from_millis(10),
-            state_rate_hz: 30.0,
-            publish_object_poses: true,
-            journal: None,
-            max_input_age: Duration::from_secs(1),
-            deadline: Duration::from_secs_f64(crate::adapter::DEFAULT_DEADLINE_S),
-        }
-    }
-}
-
 /// The daemon's ports.
 struct Ports {
     goals: TopicSubscriber<InterventionGoals>,

@@ -48,7 +48,7 @@ enum Command {
         max_input_age_s: f64,
         /// The watchdog's deadline, ms: a motion is aborted when a control cycle comes this late
         /// or the person's posture gets this old, and no motion starts with an older posture.
-        #[arg(long, default_value_t = 200)]
+        #[arg(long, default_value_t = (robot_adapter::adapter::DEFAULT_DEADLINE_S * 1e3) as u64)]
         deadline_ms: u64,
     },
     /// Plans random reachable goals (repeats × goals) of one object and writes `robot.json` and

@@ -11,7 +11,6 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::{SystemTime, UNIX_EPOCH};
 
 use crate::{Domain, IpcError, Result};
 
@@ -101,12 +100,15 @@ impl EstopLatch {
 
     /// Releases the latch on purpose (`by` says who); true if it was set.
     pub fn release(&self, by: &str) -> Result<bool> {
-        let was = self.is_set();
-        match std::fs::remove_file(&self.latch) {
-            Ok(()) => self.sync_dir()?,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        // Whether it was set is what the removal found (no separate check to race with).
+        let was = match std::fs::remove_file(&self.latch) {
+            Ok(()) => {
+                self.sync_dir()?;
+                true
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => false,
             Err(e) => return Err(IpcError::new(format!("removing {}", self.latch.display()), e)),
-        }
+        };
         self.append_history(&format!("{} release by {by}", unix_s()))?;
         Ok(was)
     }
@@ -118,7 +120,8 @@ impl EstopLatch {
     }
 
     /// Removes the latch and its history (a test's cleanup).
-    pub fn remove_all(&self) {
+    #[cfg(test)]
+    fn remove_all(&self) {
         let _ = std::fs::remove_file(&self.latch);
         let _ = std::fs::remove_file(&self.history);
     }
@@ -152,8 +155,8 @@ impl EstopLatch {
 
 /// Seconds since the Unix epoch, with ms.
 fn unix_s() -> String {
-    let t = SystemTime::now().duration_since(UNIX_EPOCH).unwrap_or_default();
-    format!("{}.{:03}", t.as_secs(), t.subsec_millis())
+    let ns = crate::now_ns();
+    format!("{}.{:03}", ns / 1_000_000_000, ns / 1_000_000 % 1000)
 }
 
 #[cfg(test)]

@@ -26,7 +26,6 @@ fn timespec(d: Duration) -> libc::timespec {
 impl PeriodicTimer {
     /// A timer of `period` (at least 1 µs).
     pub fn new(period: Duration) -> Result<Self> {
-        let period = period.max(Duration::from_micros(1));
         let flags = libc::TFD_NONBLOCK | libc::TFD_CLOEXEC;
         // SAFETY: timerfd_create has no memory arguments; the result is checked.
         let raw = unsafe { libc::timerfd_create(libc::CLOCK_MONOTONIC, flags) };

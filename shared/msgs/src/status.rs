@@ -9,7 +9,7 @@ use crate::{Header, InterventionGoal, Name, MAX_GOALS, MAX_STATUS_INPUTS};
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
 #[repr(C)]
 pub struct RobotAdapterStatus {
-    /// One of [`robot_mode`].
+    /// One of [`crate::robot_mode`].
     pub mode: u32,
     /// Goals waiting (planned or not).
     pub queued: u32,

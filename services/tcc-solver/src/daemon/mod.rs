@@ -5,7 +5,8 @@
 //! expected gain, without intervention) before their next iteration. The solves iterate while they
 //! need to, within a share of a core (`cpu_share`); Prediction and InterventionGoals, carrying the
 //! stamps of the measurements they used, are published as soon as the published solve has iterated
-//! on a new measurement, and otherwise whenever they changed, at most at `max_rate_hz`. Goals are valid only while those measurements are fresh by their stamps and the
+//! on a new measurement, and otherwise whenever they changed, at most at `max_rate_hz`. Goals are
+//! valid only while those measurements are fresh by their stamps and the
 //! solve meets its tolerances. RobotState's executed goals mark interventions done: from then on the
 //! published prediction is the no-intervention one (the objects where the robot put them). A
 //! converged target that RobotState lists as rejected is not valid, and the coupled solve starts
@@ -108,8 +109,9 @@ struct Daemon {
     starts_exhausted: bool,
     /// A measurement arrived since the last iteration.
     measurement_pending: bool,
-    /// Where the newest measurement stands on its way out (see [`Fresh`]).
-    fresh: Fresh,
+    /// Where the newest measurement stands on its way out (see [`Fresh`]; not [`Daemon::fresh`],
+    /// which judges the inputs' age).
+    publishing: Fresh,
     opts: DaemonOptions,
 }
 
@@ -230,7 +232,7 @@ impl Daemon {
             starts,
             starts_exhausted: false,
             measurement_pending: false,
-            fresh: Fresh::Published,
+            publishing: Fresh::Published,
             opts,
         }
     }
@@ -244,14 +246,14 @@ impl Daemon {
             self.measurement_pending = false;
             self.apply_measurement();
             self.dirty = true;
-            self.fresh = Fresh::Applied;
+            self.publishing = Fresh::Applied;
         }
         self.observe_solves();
         if self.working() && Instant::now() >= self.next_iteration {
             let (t, published_iterations) = (Instant::now(), self.iterations);
             self.dirty |= self.iterate_next();
-            if self.fresh == Fresh::Applied && self.iterations > published_iterations {
-                self.fresh = Fresh::Solved;
+            if self.publishing == Fresh::Applied && self.iterations > published_iterations {
+                self.publishing = Fresh::Solved;
             }
             let spent = t.elapsed();
             // Idle for as long again as the share leaves to others (none at a share of 1).
@@ -261,14 +263,14 @@ impl Daemon {
         self.dirty |= self.restart_if_rejected();
         // Nothing is published before both inputs have been measured: stamps of 0 would say
         // nothing about the data's age.
-        if self.fresh == Fresh::Applied && !self.needs(self.published()) {
-            self.fresh = Fresh::Solved;
+        if self.publishing == Fresh::Applied && !self.needs(self.published()) {
+            self.publishing = Fresh::Solved;
         }
         let measured = self.inputs.objects_stamp_ns > 0 && self.inputs.posture_stamp_ns > 0;
-        let due = self.fresh == Fresh::Solved || Instant::now() >= self.next_publish;
+        let due = self.publishing == Fresh::Solved || Instant::now() >= self.next_publish;
         if self.dirty && measured && due {
             self.dirty = false;
-            self.fresh = Fresh::Published;
+            self.publishing = Fresh::Published;
             self.next_publish =
                 Instant::now() + Duration::from_secs_f64(1.0 / self.opts.max_rate_hz.max(0.1));
             self.publish(ports);
@@ -280,7 +282,7 @@ impl Daemon {
     fn next_due(&self) -> Option<Instant> {
         let iterate = self.working().then_some(self.next_iteration);
         let measured = self.inputs.objects_stamp_ns > 0 && self.inputs.posture_stamp_ns > 0;
-        let publish_at = if self.fresh == Fresh::Solved {
+        let publish_at = if self.publishing == Fresh::Solved {
             Instant::now()
         } else {
             self.next_publish

@@ -149,7 +149,7 @@ impl Tracker {
         let mut out = Tracked::default();
         if !due {
             let lost = self.search_regions(detector, image, &mut out);
-            if !lost {
+            if lost.is_empty() {
                 self.since_full += 1;
                 self.last.clone_from(&out.detections);
                 return out;
@@ -178,7 +178,8 @@ impl Tracker {
         let lost = self.search_regions(detector, image, &mut out);
         self.since_full += 1;
         self.last.clone_from(&out.detections);
-        let due = lost || self.last.is_empty() || self.since_full >= self.options.full_frame_every;
+        let due =
+            !lost.is_empty() || self.last.is_empty() || self.since_full >= self.options.full_frame_every;
         let search = self.background.as_mut().expect("a background search");
         if due && search.submit(image) {
             self.since_full = 0;
@@ -190,13 +191,7 @@ impl Tracker {
     /// tile of a tag lost in the last frame first); tags the tile finds that are not tracked join.
     fn detect_with_sweep(&mut self, detector: &mut Detector, image: &GrayImage, grid: &SweepGrid) -> Tracked {
         let mut out = Tracked::default();
-        self.search_regions(detector, image, &mut out);
-        for lost in self
-            .last
-            .iter()
-            .filter(|t| !out.detections.iter().any(|d| d.id == t.id))
-        {
-            let [x, y] = lost.center;
+        for [x, y] in self.search_regions(detector, image, &mut out) {
             self.sweep.ask(grid.tile_at(x, y, image.width, image.height));
         }
         let index = self.sweep.take(grid);
@@ -222,16 +217,18 @@ impl Tracker {
         out
     }
 
-    /// Searches the regions of the last tags of `image` into `out`; whether a last tag was not
-    /// found again (lost).
-    fn search_regions(&self, detector: &mut Detector, image: &GrayImage, out: &mut Tracked) -> bool {
+    /// Searches the regions of the last tags of `image` into `out`; the last centres (px) of the
+    /// tags not found again (lost).
+    fn search_regions(&self, detector: &mut Detector, image: &GrayImage, out: &mut Tracked) -> Vec<[f64; 2]> {
         for r in &self.regions(image.width, image.height) {
             out.region_px += r.area();
             detect_in(detector, image, r, &mut out.detections);
         }
         self.last
             .iter()
-            .any(|t| !out.detections.iter().any(|d| d.id == t.id))
+            .filter(|t| !out.detections.iter().any(|d| d.id == t.id))
+            .map(|t| t.center)
+            .collect()
     }
 
     /// The search regions of the last tags in a `width` × `height` frame: corner boxes grown by

@@ -40,6 +40,7 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
         let human = TopicPublisher::<HumanPosture>::new(&node, services::HUMAN_POSTURE).unwrap();
         let goals = TopicSubscriber::<InterventionGoals>::new(&node, services::INTERVENTION_GOALS).unwrap();
         a_valid_goal_on_the_table(&scn, &sensed.human_q, &objects, &human, &goals);
+        a_still_scene_keeps_the_goals_fresh(&scn, &objects, &goals);
 
         // Silence: after the allowed input age the status is degraded and no goal is valid.
         std::thread::sleep(Duration::from_millis(1300));
@@ -118,6 +119,42 @@ fn a_valid_goal_on_the_table(
         goal.expected_gain > 0.0,
         "the intervention does not lower c2: gain {}",
         goal.expected_gain
+    );
+}
+
+/// Once the solve has gone quiet (no goal for 150 ms), the same object poses measured again with a
+/// newer stamp (a still scene) are published at once: a goal carrying that stamp arrives while
+/// the posture sent before is still fresh, so it is valid. Were the unchanged poses no occasion to
+/// publish, only the posture's silence (1 s) would publish again, and then nothing is valid.
+fn a_still_scene_keeps_the_goals_fresh(
+    scn: &Scenario,
+    objects: &TopicPublisher<ObjectPoses>,
+    goals: &TopicSubscriber<InterventionGoals>,
+) {
+    let quiet = Instant::now();
+    while goals.wait_drain(Duration::from_millis(150), |_| {}).unwrap() > 0 {
+        assert!(
+            quiet.elapsed() < Duration::from_secs(5),
+            "the solve never goes quiet"
+        );
+    }
+    let still = object_poses_msg(&scn.world, objects.next_seq(), None);
+    objects.send(&still).unwrap();
+    let mut confirmed = None;
+    let start = Instant::now();
+    while confirmed.is_none() && start.elapsed() < Duration::from_millis(800) {
+        goals
+            .wait_drain(Duration::from_millis(100), |g| {
+                if g.inputs.objects_stamp_ns == still.header.stamp_ns {
+                    confirmed = Some(*g);
+                }
+            })
+            .unwrap();
+    }
+    let g = confirmed.expect("the still scene's newer stamp was not published");
+    assert_eq!(
+        g.goals[0].valid, 1,
+        "the goals confirmed by a still scene are not valid"
     );
 }
 

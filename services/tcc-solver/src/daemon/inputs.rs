@@ -9,13 +9,13 @@ use assist_msgs::{HumanPosture, ObjectPoses, RobotState};
 use assist_wire::{check_object_poses, check_posture, check_robot_state, check_stamp};
 use assist_world::rest_on_table;
 
-use super::Daemon;
+use super::{Daemon, Fresh};
 
 impl Daemon {
     pub(super) fn on_objects(&mut self, sub: &TopicSubscriber<ObjectPoses>) {
         let max_age = self.max_age_ns();
         let (names, measured, stamps) = (&self.names, &mut self.measured, &mut self.inputs);
-        let mut changed = false;
+        let (mut changed, stamp_before) = (false, stamps.objects_stamp_ns);
         let n = receive_checked(
             sub,
             services::OBJECT_POSES,
@@ -43,6 +43,13 @@ impl Daemon {
             self.objects_in.silent = false;
         }
         self.measurement_pending |= changed;
+        // The same poses measured again (a still scene) confirm what is published: it goes out
+        // again at once with the newer stamp (the goals stay fresh), the solves undisturbed.
+        let confirmed = !changed && self.inputs.objects_stamp_ns > stamp_before;
+        if confirmed && self.publishing == Fresh::Published {
+            self.dirty = true;
+            self.publishing = Fresh::Solved;
+        }
     }
 
     pub(super) fn on_posture(&mut self, sub: &TopicSubscriber<HumanPosture>) {
@@ -57,23 +64,23 @@ impl Daemon {
                 check_stamp("HumanPosture", &m.header, now_ns(), max_age)?;
                 // A repeated publication of the same fit (the same Kinect frame) is not a new
                 // measurement.
-                if m.header.stamp_ns == self.inputs.posture_stamp_ns && m.header.stamp_ns != 0 {
+                let newest = match &self.projection {
+                    Some(p) => p.stamp_ns().max(self.inputs.posture_stamp_ns),
+                    None => self.inputs.posture_stamp_ns,
+                };
+                if m.header.stamp_ns == newest && m.header.stamp_ns != 0 {
                     return Ok(None);
                 }
                 check_posture(m, nq).map(|q| Some((q, m.header)))
             },
             |_, p| postures.push(p),
         );
-        for (q, header) in postures {
-            self.measured.human_q = self.project(q);
-            if header.stamp_ns >= self.inputs.posture_stamp_ns {
-                self.inputs.posture_stamp_ns = header.stamp_ns;
-                self.inputs.posture_source_seq = header.source_seq;
-            }
+        // Only the newest enters (it replaces one still being projected).
+        if let Some((q, header)) = postures.into_iter().max_by_key(|(_, h)| h.stamp_ns) {
+            self.start_projection(q, header);
         }
         if n > 0 {
             self.posture_in.silent = false;
-            self.measurement_pending = true;
         }
     }
 

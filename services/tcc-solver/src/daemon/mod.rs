@@ -1,7 +1,8 @@
 //! `tcc-solver run`: the solver daemon, event-driven. Subscribes ObjectPoses and HumanPosture
 //! (each refused when its acquisition stamp is older than `max_input_age` or in the future) and
 //! maps them onto keyframe 0 (each measured posture projected onto the sensed keyframe's tasks,
-//! objects resting on the table put on it); a measurement enters both solves (coupled and, for the
+//! one iteration at a time between the solves' iterations, objects resting on the table put on
+//! it); a measurement enters both solves (coupled and, for the
 //! expected gain, without intervention) before their next iteration. The solves iterate while they
 //! need to, within a share of a core (`cpu_share`); Prediction and InterventionGoals, carrying the
 //! stamps of the measurements they used, are published as soon as the published solve has iterated
@@ -16,12 +17,13 @@
 //! error) and tried again every 2 s (`load`). SIGINT/SIGTERM end the loop cleanly.
 //!
 //! One WaitSet: the three subscribers (the two inputs with their deadlines), the status service,
-//! and the next iteration or publication as its timeout; `inputs` holds what is received, `solve`
-//! the solving, `publish` what is published.
+//! and the next iteration or publication as its timeout; `inputs` holds what is received,
+//! `project` the postures' projection, `solve` the solving, `publish` what is published.
 
 mod input_stats;
 mod inputs;
 mod load;
+mod project;
 mod publish;
 mod solve;
 mod starts;
@@ -42,6 +44,7 @@ use iceoryx2::prelude::*;
 
 use input_stats::InputStats;
 use load::{wait_for_scenario, Loaded};
+use project::Projection;
 use starts::Starts;
 
 /// Iterations allowed for projecting one measured posture onto the sensed keyframe's tasks.
@@ -97,6 +100,10 @@ struct Daemon {
     turns: u64,
     /// Coupled and reference solves have converged at least once.
     settled: [bool; 2],
+    /// The measured posture being projected onto the sensed keyframe's tasks ([`project`]).
+    projection: Option<Projection>,
+    /// The projection takes the next iteration (it and the solves take turns).
+    projection_turn: bool,
     /// The last measured posture could not be projected onto the sensed keyframe's tasks.
     projection_failing: bool,
     /// The published solve's stall has been logged (until it recovers).
@@ -226,6 +233,8 @@ impl Daemon {
             next_publish: Instant::now(),
             turns: 0,
             settled: [false; 2],
+            projection: None,
+            projection_turn: true,
             projection_failing: false,
             stall_logged: false,
             done: HashSet::new(),
@@ -238,10 +247,21 @@ impl Daemon {
     }
 
     /// What the loop does after each wake-up: the measurements that arrived enter (both solves,
-    /// at once: the next iteration starts from them), one iteration when the CPU share allows and a
-    /// solve needs one, another start if the robot rejected the target, and the prediction and the
-    /// goals published when they changed and the rate allows.
+    /// at once: the next iteration starts from them), one iteration when the CPU share allows (of
+    /// a posture's projection or of a solve, taking turns; a measurement that just entered is
+    /// iterated on first), another start if the robot rejected the target, and the prediction and
+    /// the goals published when they changed and the rate allows.
     fn advance(&mut self, ports: &Ports) {
+        let project = self.projection.is_some()
+            && !self.measurement_pending
+            && (self.projection_turn || !self.working())
+            && Instant::now() >= self.next_iteration;
+        if project {
+            let t = Instant::now();
+            self.project_step();
+            self.projection_turn = false;
+            self.share_cpu(t.elapsed());
+        }
         if self.measurement_pending {
             self.measurement_pending = false;
             self.apply_measurement();
@@ -255,10 +275,8 @@ impl Daemon {
             if self.publishing == Fresh::Applied && self.iterations > published_iterations {
                 self.publishing = Fresh::Solved;
             }
-            let spent = t.elapsed();
-            // Idle for as long again as the share leaves to others (none at a share of 1).
-            let share = self.opts.cpu_share.clamp(0.05, 1.0);
-            self.next_iteration = Instant::now() + spent.mul_f64((1.0 - share) / share);
+            self.projection_turn = true;
+            self.share_cpu(t.elapsed());
         }
         self.dirty |= self.restart_if_rejected();
         // Nothing is published before both inputs have been measured: stamps of 0 would say
@@ -280,7 +298,7 @@ impl Daemon {
     /// When the loop has something to do without an event: the next iteration while a solve needs
     /// one, the next publication while one is pending; else nothing (it waits for events).
     fn next_due(&self) -> Option<Instant> {
-        let iterate = self.working().then_some(self.next_iteration);
+        let iterate = (self.working() || self.projection.is_some()).then_some(self.next_iteration);
         let measured = self.inputs.objects_stamp_ns > 0 && self.inputs.posture_stamp_ns > 0;
         let publish_at = if self.publishing == Fresh::Solved {
             Instant::now()
@@ -289,6 +307,13 @@ impl Daemon {
         };
         let publish = (self.dirty && measured).then_some(publish_at);
         iterate.into_iter().chain(publish).min()
+    }
+
+    /// After an iteration that took `spent`: the next one not before the loop has idled for as
+    /// long again as the CPU share leaves to others (at once at a share of 1).
+    fn share_cpu(&mut self, spent: Duration) {
+        let share = self.opts.cpu_share.clamp(0.05, 1.0);
+        self.next_iteration = Instant::now() + spent.mul_f64((1.0 - share) / share);
     }
 
     /// Inputs acquired longer ago are refused, ns.

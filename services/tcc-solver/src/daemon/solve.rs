@@ -1,12 +1,11 @@
-//! The daemon's solving: each measured posture projected onto the sensed keyframe's tasks, a new
-//! measurement applied to both solves, one iteration at a time of the solve that needs it, and
+//! The daemon's solving: a new measurement applied to both solves, one iteration at a time of the solve that needs it, and
 //! another start when the robot rejects a converged target.
 
 use std::time::Instant;
 
 use assist_tcc::solver::TccSolver;
 
-use super::{Daemon, PROJECTION_ITERATIONS};
+use super::Daemon;
 
 impl Daemon {
     /// Goals may be executed: fresh inputs, a feasible prediction, and both solves (coupled and the
@@ -115,39 +114,6 @@ impl Daemon {
         let max = self.opts.max_input_age;
         let fresh = |s: &super::input_stats::InputStats| s.meter.data_age().is_some_and(|a| a <= max);
         fresh(&self.objects_in) && fresh(&self.posture_in)
-    }
-
-    /// The measured posture `q` projected onto the sensed keyframe's tasks (feet on the floor, cane
-    /// tip down, balance: a retargeted skeleton meets them only within its fit residual), warm-
-    /// started from the last projection. A posture the tasks cannot be met near is kept as
-    /// projected so far and reported.
-    pub(super) fn project(&mut self, q: Vec<f64>) -> Vec<f64> {
-        let mut m = self.measured.clone();
-        m.human_q = q;
-        let report = self
-            .projector
-            .set_measurement(&m)
-            .and_then(|_| self.projector.solve(PROJECTION_ITERATIONS));
-        match report {
-            Ok(r) if r.max_error_ratio <= 1.0 => self.projection_failing = false,
-            Ok(r) => {
-                if !self.projection_failing {
-                    self.problems.report(format!(
-                        "the measured posture is {:.1}× a tolerance away from the sensed keyframe's \
-                         tasks after {PROJECTION_ITERATIONS} iterations",
-                        r.max_error_ratio
-                    ));
-                }
-                self.projection_failing = true;
-            }
-            Err(e) => {
-                self.problems.errors += 1;
-                self.problems
-                    .report(format!("projecting the measured posture failed: {e}"));
-                return m.human_q;
-            }
-        }
-        self.projector.states()[1].human_q.clone()
     }
 
     /// The measurement into both solves.

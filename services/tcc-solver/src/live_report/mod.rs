@@ -102,18 +102,25 @@ fn timeline_markdown(mcap: &Path, scn: &Scenario, t: &Timeline) -> String {
         md += &format!("| {} | {:.2} | {} |\n", e.what, e.t_s, e.details);
     }
     md += &format!(
-        "\n## Rates and latency\n\n| | |\n|---|---|\n| ObjectPoses from the camera | {:.1} Hz |\n| ObjectPoses from the simulated robot | {:.1} Hz |\n| HumanPosture | {:.2} Hz |\n| InterventionGoals | {:.1} Hz |\n| camera frame → first goal using it, p50 / p99 | {:.1} / {:.1} ms ({} frames) |\n| first valid goal → first robot command | {} |\n\n![camera frame → goal latency per frame](latency.png)\n",
+        "\n## Rates and latency\n\n| | |\n|---|---|\n| ObjectPoses from the camera | {:.1} Hz |\n| ObjectPoses from the simulated robot | {:.1} Hz |\n| HumanPosture | {:.2} Hz |\n| InterventionGoals | {:.1} Hz |\n| camera frame → first goal using it, p50 / p99 | {:.1} / {:.1} ms ({} frames) |\n| of which camera frame → its ObjectPoses logged (detection), p50 / p99 | {:.1} / {:.1} ms |\n| first valid goal → first robot command | {} |\n\n![camera frame → goal latency per frame](latency.png)\n",
         t.camera_hz, t.robot_objects_hz, t.posture_hz, t.goals_hz, t.latency_ms[0], t.latency_ms[1], t.latency_frames,
+        assist_stats::quantile_of(&t.frame_to_objects_ms, 0.5), assist_stats::quantile_of(&t.frame_to_objects_ms, 0.99),
         t.first_goal_to_command_s.map_or("(no command)".into(), |s| format!("{s:.3} s"))
     );
     md
 }
 
 /// `latency.png` / `.svg`: each camera frame's latency to the first goal that used it over the
-/// run, with the targets of issue 20 (p50 ≤ 20 ms, p99 ≤ 40 ms); the points in `latency.csv`.
+/// run, with the targets of issue 20 (p50 ≤ 20 ms, p99 ≤ 40 ms); the points in `latency.csv`,
+/// with the part of each until the frame's ObjectPoses were logged (`frame_to_objects_ms`).
 fn latency_chart(out: &Path, t: &Timeline) -> Result<()> {
-    let csv: String = std::iter::once("frame_acquired_s,frame_to_goal_ms\n".to_owned())
-        .chain(t.latency_series.iter().map(|(s, ms)| format!("{s:.6},{ms:.3}\n")))
+    let csv: String = std::iter::once("frame_acquired_s,frame_to_goal_ms,frame_to_objects_ms\n".to_owned())
+        .chain(
+            t.latency_series
+                .iter()
+                .zip(&t.frame_to_objects_ms)
+                .map(|((s, ms), objects_ms)| format!("{s:.6},{ms:.3},{objects_ms:.3}\n")),
+        )
         .collect();
     std::fs::write(out.join("latency.csv"), csv)?;
     let title = format!(
@@ -130,7 +137,8 @@ fn latency_chart(out: &Path, t: &Timeline) -> Result<()> {
     Ok(scatter_chart(out, "latency", &chart)?)
 }
 
-/// `report.json` without its predictions: the events (s), rates (Hz) and latency (ms).
+/// `report.json` without its predictions: the events (s), rates (Hz) and latency (ms; of it, the
+/// detection part: frame → its ObjectPoses logged).
 fn summary_json(scn: &Scenario, t: &Timeline) -> serde_json::Value {
     json!({
         "scenario": scn.spec.name,
@@ -144,6 +152,8 @@ fn summary_json(scn: &Scenario, t: &Timeline) -> serde_json::Value {
         "frame_to_goal_ms_p50": t.latency_ms[0],
         "frame_to_goal_ms_p99": t.latency_ms[1],
         "frame_to_goal_frames": t.latency_frames,
+        "frame_to_objects_ms_p50": assist_stats::quantile_of(&t.frame_to_objects_ms, 0.5),
+        "frame_to_objects_ms_p99": assist_stats::quantile_of(&t.frame_to_objects_ms, 0.99),
         "first_goal_to_command_s": t.first_goal_to_command_s,
         "latency_plot": "latency.png",
     })

@@ -48,6 +48,9 @@ pub struct Timeline {
     pub latency_frames: usize,
     /// Per camera frame a goal used: s after the first recorded message, and its latency, ms.
     pub latency_series: Vec<(f64, f64)>,
+    /// Per point of `latency_series`: the part of its latency until the recorder logged the
+    /// frame's ObjectPoses (detection and IPC; the rest is the solve and IPC), ms.
+    pub frame_to_objects_ms: Vec<f64>,
     /// From the first valid goal to the first RobotCommand (log times), s.
     pub first_goal_to_command_s: Option<f64>,
     /// The object poses of the camera's first message (scenario order; the scenario's where unseen).
@@ -219,7 +222,12 @@ impl Timeline {
             .rev()
             .find(|p| p.message["max_error_ratio"].as_f64().is_some_and(|r| r <= 1.0))
             .and_then(|p| states_of(&p.message));
-        t.latency_series = frame_to_goal_ms(&topics)
+        let per_frame = frame_to_goal_ms(&topics);
+        t.frame_to_objects_ms = per_frame
+            .iter()
+            .map(|(frame, _)| frame.log_time_ns.saturating_sub(frame.publish_time_ns) as f64 * 1e-6)
+            .collect();
+        t.latency_series = per_frame
             .into_iter()
             .map(|(frame, ms)| (ev.s(frame), ms))
             .collect();

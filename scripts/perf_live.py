@@ -71,9 +71,11 @@ def section_live(bench):
         out.append(src + " p50/p99 over the camera frames of one recorded run of the daemon set (`assistctl record`, `tcc-solver live-report`).\n")
         p50, head = d["frame_to_goal_ms_p50"], "p50 %s / p99 %s ms (one run)" % (n(d["frame_to_goal_ms_p50"]), n(d["frame_to_goal_ms_p99"]))
         GAPS.append(("End to end", "one live run: p50/p99 over its frames, no spread across runs"))
-    det, _ = load(bench, "perception.json")
-    part = (" The perception bench's frame → ObjectPoses alone is p50 %s ms (docs/bench/perception.json, another run), so roughly %s ms of the p50 (a difference of medians from different runs) "
-            "is the solver's solve and IPC." % (n(det["daemon_latency_ms_p50"]), n(p50 - det["daemon_latency_ms_p50"]))) if det and ok(p50) else ""
+    split = [x for x in (runs or [d]) if ok(x.get("frame_to_objects_ms_p50")) and ok(x.get("frame_to_goal_ms_p50"))]
+    part = (" Of each run's latency, detection (camera frame → its ObjectPoses logged) is p50 %s ms, p99 %s ms; the rest (solve and IPC) p50 %s ms "
+            "(differences of the runs' p50s; per frame in `latency.csv`, `frame_to_objects_ms`)." % (
+                ", ".join(n(x["frame_to_objects_ms_p50"]) for x in split), ", ".join(n(x["frame_to_objects_ms_p99"]) for x in split),
+                ", ".join(n(x["frame_to_goal_ms_p50"] - x["frame_to_objects_ms_p50"]) for x in split))) if split else ""
     out.append(targets(runs or [d]))
     out += section_cpu(bench)
     out.append("**Where we stand.** The paper reports no end-to-end latency (only 5 Hz posture tracking and 1–2 s to converge).%s\n" % part)

@@ -422,37 +422,53 @@ def section_ipc(bench):
     if d is None:
         GAPS.append(("IPC", src))
         return out + [src + "\n"], None
+    for x in d:
+        x.setdefault("configuration", "default")
+    configs = list(dict.fromkeys(x["configuration"] for x in d))
     runs = min(x.get("runs", 1) for x in d)
     out.append("One-way latency, publisher to a WaitSet subscriber in another process; %s.\n" % (
         "per type the p50 and p99 of each of %d runs (interleaved over the types): median (min–max) over the runs; max and received over all runs" % runs
         if runs > 1 else "per type p50, p99 and max over the messages of one run"))
+    if len(configs) > 1:
+        out.append("Under two system configurations, each type under both in every run: `default` (the default scheduler; an idle core halts, and on this "
+                   "VM waking a halted vCPU costs tens of µs) and `realtime` (publisher and subscriber under SCHED_FIFO 50 and a PM QoS request of 0 µs "
+                   "held on /dev/cpu_dma_latency, so idle cores poll: what a robot PC runs its daemons under).\n")
     peer = all("unix_socket" in x for x in d)
-    head = ["message", "payload bytes", "iceoryx2 p50 µs", "iceoryx2 p99 µs", "iceoryx2 max µs", "received"]
-    rows = [(x["message"], x["payload_bytes"], spread(x, "p50_us", none=""), spread(x, "p99_us", none=""), n(x["max_us"]), x["received"]) for x in d]
+    head = ["configuration", "message", "payload bytes", "iceoryx2 p50 µs", "iceoryx2 p99 µs", "iceoryx2 max µs", "received"]
+    rows = [(x["configuration"], x["message"], x["payload_bytes"], spread(x, "p50_us", none=""), spread(x, "p99_us", none=""), n(x["max_us"]), x["received"]) for x in d]
     if peer:
         head += ["Unix socket p50 µs", "Unix socket p99 µs", "socket p50 / iceoryx2 p50 (same run)"]
         rows = [row + (spread(x["unix_socket"], "p50_us", none=""), spread(x["unix_socket"], "p99_us", none=""), r(x["unix_socket_over_iceoryx2_p50"]))
                 for row, x in zip(rows, d)]
         out.append("Peer, in the same runs: the same payload bytes over a Unix stream socket, the subscriber blocked in `read` (copied into and out of the kernel).\n")
     out.append(table(head, rows))
-    worst = max(x["p99_us"] for x in d)
     out.append(src + "\n")
-    if peer:
-        ratios = [x["unix_socket_over_iceoryx2_p50"] for x in d]
-        big = max(d, key=lambda x: x["payload_bytes"])
-        out.append("**Where we stand.** The paper reports no IPC figures. Against a Unix socket in the same run the p50 ratio socket / iceoryx2 is %s–%s "
-                   "(largest payload, %s of %d B: %s); the worst iceoryx2 p99 (%s µs%s) against issue 20's target of 60 µs: %s.\n" % (
-                       r(min(ratios)), r(max(ratios)), big["message"], big["payload_bytes"], r(big["unix_socket_over_iceoryx2_p50"]), n(worst),
-                       ", median over %d runs" % runs if runs > 1 else "", "met" if worst <= 60 else "not met"))
-        if runs > 1:
-            GAPS.append(("IPC", "the spread is over %d runs of one bench invocation" % runs))
-    else:
-        out.append("**Where we stand.** The paper reports no IPC figures and no peer transport was timed in this run; the worst p99 (%s µs%s) against issue 20's target of 60 µs: %s.\n" % (
-            n(worst), ", median over %d runs" % runs if runs > 1 else "", "met" if worst <= 60 else "not met"))
+    summary = None
+    for config in configs:
+        c = [x for x in d if x["configuration"] == config]
+        worst = max(x["p99_us"] for x in c)
+        over = ", ".join("%s %s" % (x["message"], n(x["p99_us"])) for x in c if x["p99_us"] > 60)
+        if peer:
+            ratios = [x["unix_socket_over_iceoryx2_p50"] for x in c]
+            big = max(c, key=lambda x: x["payload_bytes"])
+            socket_missed = ", ".join(x["message"] for x in c if not x.get("socket_target_met", True))
+            out.append("**Where we stand (%s).** The paper reports no IPC figures. Against a Unix socket in the same run the p50 ratio socket / iceoryx2 is %s–%s "
+                       "(largest payload, %s of %d B: %s; issue 20's socket target missed by: %s); the worst iceoryx2 p99 (%s µs%s) against issue 20's target of 60 µs: %s%s.\n" % (
+                           config, r(min(ratios)), r(max(ratios)), big["message"], big["payload_bytes"], r(big["unix_socket_over_iceoryx2_p50"]),
+                           socket_missed or "none", n(worst), ", median over %d runs" % runs if runs > 1 else "", "met" if worst <= 60 else "not met",
+                           " (over 60 µs: %s)" % over if over else ""))
+        else:
+            out.append("**Where we stand (%s).** The paper reports no IPC figures and no peer transport was timed in this run; the worst p99 (%s µs%s) against issue 20's target of 60 µs: %s.\n" % (
+                config, n(worst), ", median over %d runs" % runs if runs > 1 else "", "met" if worst <= 60 else "not met"))
+        sock = (min(x["unix_socket"]["p50_us"] for x in c), max(x["unix_socket"]["p50_us"] for x in c),
+                min(x["unix_socket_over_iceoryx2_p50"] for x in c), max(x["unix_socket_over_iceoryx2_p50"] for x in c)) if peer else None
+        summary = (min(x["p50_us"] for x in c), max(x["p50_us"] for x in c), min(x["p99_us"] for x in c), worst, runs, sock, config)
+    if peer and runs > 1:
+        GAPS.append(("IPC", "the spread is over %d runs of one bench invocation" % runs))
+    elif not peer:
         GAPS.append(("IPC", "no peer transport measured in the same run" + ("; the spread is over %d runs of one bench invocation" % runs if runs > 1 else "; one run, no spread across runs")))
-    sock = (min(x["unix_socket"]["p50_us"] for x in d), max(x["unix_socket"]["p50_us"] for x in d),
-            min(x["unix_socket_over_iceoryx2_p50"] for x in d), max(x["unix_socket_over_iceoryx2_p50"] for x in d)) if peer else None
-    return out, (min(x["p50_us"] for x in d), max(x["p50_us"] for x in d), min(x["p99_us"] for x in d), worst, runs, sock)
+    # The headline: the last configuration (realtime where measured).
+    return out, summary
 
 
 def section_skeleton(bench):
@@ -525,7 +541,7 @@ def headline(paper, lp, cas, pin_ratio, perc, ipc, live):
         else:
             rows.append(("tag detection 1280×720, 1 / 2 threads", ours, "pupil: not timed", "–", "–"))
     if ipc:
-        rows.append(("IPC one-way, all types" + (" (medians over %d runs; range over the types)" % ipc[4] if ipc[4] > 1 else ""),
+        rows.append(("IPC one-way, all types, %s configuration" % ipc[6] + (" (medians over %d runs; range over the types)" % ipc[4] if ipc[4] > 1 else ""),
                      "p50 %s–%s µs, p99 %s–%s µs" % tuple(n(x) for x in ipc[:4]),
                      "Unix socket p50 %s–%s µs" % (n(ipc[5][0]), n(ipc[5][1])) if ipc[5] else "no peer",
                      "socket p50 / ours %s–%s" % (r(ipc[5][2]), r(ipc[5][3])) if ipc[5] else "–", "yes" if ipc[5] else "–"))

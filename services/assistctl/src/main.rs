@@ -7,7 +7,7 @@
 
 use std::time::Duration;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use assist_ipc::{query_status, Domain};
 use assist_msgs::services::daemons;
 use assist_msgs::{robot_mode, text_of, DaemonStatus};
@@ -93,6 +93,13 @@ enum Command {
         /// Stop after this many seconds.
         #[arg(long)]
         seconds: Option<f64>,
+    },
+    /// Holds a CPU wake-up latency request (PM QoS, /dev/cpu_dma_latency; root) until SIGTERM or
+    /// SIGINT: the robot PC's `assist-cpu-latency.service`.
+    HoldCpuLatency {
+        /// The requested latency, µs (0: idle cores poll instead of halting).
+        #[arg(long, default_value_t = 0)]
+        us: i32,
     },
     /// Publishes a recording's ObjectPoses and HumanPosture at their recorded pace, as the camera
     /// and skeleton daemons would (run the solver and the robot adapter on a recording).
@@ -469,6 +476,34 @@ fn units(config: &std::path::Path, out: &std::path::Path, check: bool) -> Result
     Ok(())
 }
 
+/// `assistctl hold-cpu-latency`: holds the request of `us` µs until SIGTERM or SIGINT (waited
+/// for in `sigwait`: no wake-ups meanwhile).
+fn hold_cpu_latency(us: i32) -> Result<()> {
+    // SAFETY: a local signal set, filled by the libc calls made for it; blocking SIGTERM and
+    // SIGINT on this (the only) thread before the request, so that sigwait receives them.
+    let set = unsafe {
+        let mut set = std::mem::zeroed::<libc::sigset_t>();
+        libc::sigemptyset(&mut set);
+        libc::sigaddset(&mut set, libc::SIGTERM);
+        libc::sigaddset(&mut set, libc::SIGINT);
+        libc::pthread_sigmask(libc::SIG_BLOCK, &set, std::ptr::null_mut());
+        set
+    };
+    let held = assist_ipc::priority::CpuLatencyRequest::hold(us)
+        .context("requesting a CPU wake-up latency on /dev/cpu_dma_latency")?;
+    println!(
+        "holding a CPU wake-up latency of {} µs until SIGTERM",
+        held.latency_us
+    );
+    std::io::Write::flush(&mut std::io::stdout())?;
+    let mut signal = 0;
+    // SAFETY: `set` and `signal` outlive the call.
+    unsafe { libc::sigwait(&set, &mut signal) };
+    drop(held);
+    println!("released the CPU wake-up latency request (signal {signal})");
+    Ok(())
+}
+
 fn main() -> Result<()> {
     let cli = Cli::parse();
     let domain = Domain::from_env()?;
@@ -516,6 +551,7 @@ fn main() -> Result<()> {
             println!("replayed {sent} messages");
         }
         Command::Units { config, out, check } => units(&config, &out, check)?,
+        Command::HoldCpuLatency { us } => hold_cpu_latency(us)?,
         Command::Cleanup => {
             let n = domain.cleanup_dead_nodes()?;
             println!("cleaned up {n} dead node(s)");

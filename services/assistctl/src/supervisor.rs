@@ -44,6 +44,12 @@ pub struct DaemonSetConfig {
     pub restart_delay_s: f64,
     /// Grace period between SIGTERM and SIGKILL when stopping, s.
     pub stop_grace_s: f64,
+    /// On the robot PC, the CPU wake-up latency requested (PM QoS, `/dev/cpu_dma_latency`) while
+    /// the daemon set runs, µs (0: idle cores poll instead of halting, so a message wakes its
+    /// subscriber without the halted core's wake-up); none: no request. `assistctl units` makes a
+    /// unit that holds it (`assistctl hold-cpu-latency`); `assistctl up` ignores it.
+    #[serde(default)]
+    pub cpu_wakeup_latency_us: Option<i32>,
     /// The daemons, in start order.
     pub daemon: Vec<DaemonSpec>,
 }
@@ -66,6 +72,9 @@ impl DaemonSetConfig {
                 path.display(),
                 d.name
             );
+        }
+        if c.cpu_wakeup_latency_us.is_some_and(|us| us < 0) {
+            bail!("{}: cpu_wakeup_latency_us must be ≥ 0", path.display());
         }
         if !(c.restart_delay_s >= 0.0 && c.stop_grace_s > 0.0) {
             bail!(

@@ -35,7 +35,7 @@ fn systemd_parses_every_generated_unit() {
         .filter(|p| p.extension().is_some_and(|x| x == "service" || x == "target"))
         .collect();
     units.sort();
-    assert_eq!(units.len(), 5, "{units:?}");
+    assert_eq!(units.len(), 6, "{units:?}");
     let verify = Command::new("systemd-analyze")
         .args(["verify", "--man=no"])
         .args(&units)

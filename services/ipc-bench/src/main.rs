@@ -2,7 +2,9 @@
 //! a WaitSet on the topic's event (the daemons' mode), for every payload type. The parent publishes
 //! stamped messages at a fixed rate; a child process (this binary, `subscriber` mode) records
 //! `receive time − stamp` and prints the quantiles. Runs in a private iceoryx2 domain. The same
-//! payloads over a Unix stream socket ([`uds`]) are the peer, measured in the same run.
+//! payloads over a Unix stream socket ([`uds`]) are the peer, measured in the same run. Both under
+//! two system configurations ([`SystemConfig`]): the default scheduler with idle cores free to
+//! halt, and a robot PC's realtime one (SCHED_FIFO, a PM QoS wake-up latency request of 0).
 
 mod child;
 mod uds;
@@ -12,6 +14,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::{bail, Result};
+use assist_ipc::priority::{set_this_thread_fifo, CpuLatencyRequest};
 use assist_ipc::{now_ns, Domain, Ipc, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV};
 use assist_msgs::*;
 use assist_stats::{quantile_of, Spread};
@@ -136,9 +139,48 @@ impl Quantiles {
     }
 }
 
-/// One type over the runs: iceoryx2 (the fields at the top level) and the Unix-socket peer.
+/// The system configuration a measurement runs under (publisher and subscriber alike).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+struct SystemConfig {
+    /// `default` or `realtime`.
+    configuration: &'static str,
+    /// SCHED_FIFO priority of publisher and subscriber; none: the default scheduler.
+    sched_fifo_priority: Option<i32>,
+    /// PM QoS request held on `/dev/cpu_dma_latency` while measuring, µs; none: no request (idle
+    /// cores may halt, and waking one costs the wake-up).
+    cpu_dma_latency_us: Option<i32>,
+}
+
+const DEFAULT_SYSTEM: SystemConfig = SystemConfig {
+    configuration: "default",
+    sched_fifo_priority: None,
+    cpu_dma_latency_us: None,
+};
+
+/// What a robot PC runs its daemons under: the systemd units' SCHED_FIFO (the solver's 40 … the
+/// robot adapter's 70; 50 here) and a wake-up latency request of 0 (as `tuned`'s
+/// latency-performance profile and cyclictest hold).
+const REALTIME_SYSTEM: SystemConfig = SystemConfig {
+    configuration: "realtime",
+    sched_fifo_priority: Some(50),
+    cpu_dma_latency_us: Some(0),
+};
+
+impl SystemConfig {
+    /// Applies the configuration to this thread and the processes it starts until the returned
+    /// request is dropped (and [`DEFAULT_SYSTEM`] applied again).
+    fn apply(&self) -> std::io::Result<Option<CpuLatencyRequest>> {
+        set_this_thread_fifo(self.sched_fifo_priority)?;
+        self.cpu_dma_latency_us.map(CpuLatencyRequest::hold).transpose()
+    }
+}
+
+/// One type over the runs under one system configuration: iceoryx2 (the fields at the top level)
+/// and the Unix-socket peer.
 #[derive(Debug, Serialize)]
 struct Summary {
+    #[serde(flatten)]
+    system: SystemConfig,
     message: String,
     payload_bytes: usize,
     runs: usize,
@@ -168,10 +210,11 @@ fn socket_ratio_bound(kind: &str) -> f64 {
 }
 
 impl Summary {
-    fn of(runs: &[Latency], uds_runs: &[Latency]) -> Self {
+    fn of(system: SystemConfig, runs: &[Latency], uds_runs: &[Latency]) -> Self {
         let (iceoryx2, unix_socket) = (Quantiles::of(runs), Quantiles::of(uds_runs));
         let kind = runs[0].message.as_str();
         Self {
+            system,
             p99_target_met: iceoryx2.p99_us <= P99_TARGET_US,
             socket_target_met: iceoryx2.p50_us <= socket_ratio_bound(kind) * unix_socket.p50_us,
             message: runs[0].message.clone(),
@@ -311,28 +354,40 @@ fn run(out: &Path, count: usize, rate_hz: f64, runs: usize) -> Result<()> {
     Ok(())
 }
 
-/// Runs over all types, interleaved, `runs` times: per type `count` messages at `rate_hz` (Hz)
-/// over iceoryx2, then over the Unix socket; one line per type and run on stderr (µs); the
-/// summary per type over the runs.
+/// Runs over all types, interleaved, `runs` times: per type and system configuration `count`
+/// messages at `rate_hz` (Hz) over iceoryx2, then over the Unix socket; one line per type,
+/// configuration and run on stderr (µs); the summary per configuration and type over the runs.
+/// The realtime configuration is left out, said on stderr, where this process may not apply it.
 fn measure(count: usize, rate_hz: f64, runs: usize) -> Result<Vec<Summary>> {
-    let mut per_kind: Vec<Vec<Latency>> = KINDS.iter().map(|_| Vec::new()).collect();
-    let mut per_kind_uds: Vec<Vec<Latency>> = KINDS.iter().map(|_| Vec::new()).collect();
+    let mut systems = vec![DEFAULT_SYSTEM];
+    match REALTIME_SYSTEM.apply() {
+        Ok(_held) => systems.push(REALTIME_SYSTEM),
+        Err(e) => eprintln!("SKIPPED: the realtime configuration (SCHED_FIFO, /dev/cpu_dma_latency): {e}"),
+    }
+    DEFAULT_SYSTEM.apply()?;
+    let cells = systems.len() * KINDS.len();
+    let mut per_cell: Vec<(Vec<Latency>, Vec<Latency>)> =
+        (0..cells).map(|_| (Vec::new(), Vec::new())).collect();
     for run in 0..runs {
-        for ((kind, done), done_uds) in KINDS.iter().zip(&mut per_kind).zip(&mut per_kind_uds) {
-            let r = with_payload!(*kind, publish(kind, count, rate_hz))?;
-            let u = with_payload!(*kind, uds::publish(kind, count, rate_hz))?;
+        for (c, (done, done_uds)) in per_cell.iter_mut().enumerate() {
+            let (system, kind) = (systems[c / KINDS.len()], KINDS[c % KINDS.len()]);
+            let held = system.apply()?;
+            let r = with_payload!(kind, publish(kind, count, rate_hz))?;
+            let u = with_payload!(kind, uds::publish(kind, count, rate_hz))?;
+            drop(held);
+            DEFAULT_SYSTEM.apply()?;
             eprintln!(
-                "run {run}: {:18} {:6} B: p50 {:7.1} µs, p99 {:7.1} µs ({} received); Unix socket p50 {:7.1} µs, p99 {:7.1} µs",
-                r.message, r.payload_bytes, r.p50_us, r.p99_us, r.received, u.p50_us, u.p99_us
+                "run {run}, {:8}: {:18} {:6} B: p50 {:7.1} µs, p99 {:7.1} µs ({} received); Unix socket p50 {:7.1} µs, p99 {:7.1} µs",
+                system.configuration, r.message, r.payload_bytes, r.p50_us, r.p99_us, r.received, u.p50_us, u.p99_us
             );
             done.push(r);
             done_uds.push(u);
         }
     }
-    Ok(per_kind
+    Ok(per_cell
         .iter()
-        .zip(&per_kind_uds)
-        .map(|(r, u)| Summary::of(r, u))
+        .enumerate()
+        .map(|(c, (r, u))| Summary::of(systems[c / KINDS.len()], r, u))
         .collect())
 }
 
@@ -348,9 +403,13 @@ fn markdown(results: &[Summary], count: usize, rate_hz: f64, runs: usize) -> Str
          {runs} runs over all types, interleaved: each quantile is the median (min–max) over the runs. The peer, \
          in the same runs: the same payload bytes written to a Unix stream socket, the subscriber blocked in \
          `read` (a copy into and out of the kernel). Targets (issue 20): p99 ≤ {P99_TARGET_US} µs; iceoryx2's p50 at \
-         most the socket's for Prediction, RobotCommand and RobotState, at most 1.5× it for the others.\n\n\
-         | message | payload bytes | iceoryx2 p50 µs | iceoryx2 p99 µs | iceoryx2 max µs | received | Unix socket p50 µs \
-         | Unix socket p99 µs | socket p50 / iceoryx2 p50 | p99 target | socket target |\n|---|---|---|---|---|---|---|---|---|---|---|\n"
+         most the socket's for Prediction, RobotCommand and RobotState, at most 1.5× it for the others. \
+         Configurations: `default` (the default scheduler, no PM QoS request: an idle core halts and \
+         waking it costs the wake-up), `realtime` (publisher and subscriber under SCHED_FIFO 50, a \
+         request of 0 µs held on /dev/cpu_dma_latency: idle cores poll), each type measured under \
+         both in every run.\n\n\
+         | configuration | message | payload bytes | iceoryx2 p50 µs | iceoryx2 p99 µs | iceoryx2 max µs | received | Unix socket p50 µs \
+         | Unix socket p99 µs | socket p50 / iceoryx2 p50 | p99 target | socket target |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     );
     let met = |m: bool| if m { "met" } else { "not met" };
     let q = |x: &Quantiles| {
@@ -361,7 +420,8 @@ fn markdown(results: &[Summary], count: usize, rate_hz: f64, runs: usize) -> Str
     };
     for r in results {
         md += &format!(
-            "| {} | {} | {} | {:.1} | {}/{} | {} | {:.2}× | {} | {} |\n",
+            "| {} | {} | {} | {} | {:.1} | {}/{} | {} | {:.2}× | {} | {} |\n",
+            r.system.configuration,
             r.message,
             r.payload_bytes,
             q(&r.iceoryx2),

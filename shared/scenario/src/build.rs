@@ -28,6 +28,7 @@ use assist_tcc::state::KeyframeState;
 use assist_world::{planar_pose, scenario_file, World};
 
 use crate::error::ScenarioError;
+use crate::links;
 use crate::spec::{ScenarioSpec, TaskSpec};
 use crate::tasks::{self, Sites, Task};
 use crate::variant::VariantSpec;
@@ -180,7 +181,7 @@ impl Scenario {
                 .map(|n| kf_id(n, "evaluate"))
                 .collect::<Result<Vec<_>, _>>()?
         };
-        let mut links = Vec::new();
+        let mut explicit = Vec::new();
         for l in &spec.links {
             let ctx = format!("link of \"{}\"", l.object);
             let o = sites.object(&l.object, &ctx)?;
@@ -189,8 +190,10 @@ impl Scenario {
                 .iter()
                 .map(|n| kf_id(n, &ctx))
                 .collect::<Result<Vec<_>, _>>()?;
-            links.push((o, ks));
+            explicit.push((o, ks));
         }
+        let derived = links::derived_links(&graph, &interventions);
+        let links = links::resolve_links(&graph, derived, &explicit, |o| world.objects[o].name.clone())?;
         Ok(Self {
             source_name: source_name.to_owned(),
             spec,

@@ -4,11 +4,14 @@
 //! - [`build`]: loading the models, the object motion rules, the paper's Algorithm 1, the unknown
 //!   mask, the initial guess and the cost model; [`sensed`]: the sensed posture of keyframe 0 when
 //!   no skeleton is available (a small solve that stands the subject at a base pose);
-//!   [`synthetic`]: longer chains and wider trees for the scaling benchmarks.
+//!   [`links`]: the same-time-slice links across branches, derived from the interventions at a
+//!   branching (`[[link]]` overrides); [`synthetic`]: longer chains and wider trees for the
+//!   scaling benchmarks.
 
 pub mod build;
 pub mod compile;
 pub mod error;
+pub mod links;
 pub mod methods;
 pub mod reach;
 pub mod sensed;

@@ -48,6 +48,8 @@ pub struct ScenarioSpec {
     #[serde(rename = "intervention", default)]
     pub interventions: Vec<InterventionSpec>,
     /// Same-time-slice links across branches: the object's pose is one value in these keyframes.
+    /// Derived from interventions at a branching ([`crate::links`]); entries here replace the
+    /// derived links of their object (`keyframes = []`: not linked).
     #[serde(rename = "link", default)]
     pub links: Vec<LinkSpec>,
     /// Keyframes the study evaluates (the post-intervention ones); empty: every keyframe after the

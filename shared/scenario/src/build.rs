@@ -13,7 +13,9 @@
 //!
 //! The paper's Algorithm 1: a chained task that stands in both `p` and `k` is removed from `p` and a
 //! constancy `g(x_k) − g(x_p) = 0` is added (skipped when the object rule above already implies it).
-//! No chain is made across an intervention edge of an object the task relates.
+//! No chain is made across an intervention edge of an object the task relates. A bounded constancy
+//! (the scenario's `stand.shift_m`, `grasp.slip_m`) is `|g(x_k) − g(x_p)| ≤ bound` per row and keeps
+//! the task in `p` (it only limits the change). The same-time-slice links: [`crate::links`].
 
 use std::path::Path;
 
@@ -303,6 +305,7 @@ impl Scenario {
                 hand: h,
                 object,
                 grip,
+                ..
             } if *h == hand && *object == self.world.objects[o].name => Some(*grip),
             _ => None,
         });

@@ -81,10 +81,11 @@ impl Scenario {
                 else {
                     continue;
                 };
-                removed[p][i] = true;
+                // A bounded constancy only limits the change: the parent keeps its task.
+                removed[p][i] = t.constancy_bound == 0.0;
                 let implied = !t.human && t.objects.iter().all(|&o| !rules.moved(k, o));
                 if !implied {
-                    blocks.push(constancy(&t.block, k, p));
+                    blocks.push(bounded_constancy(&t.block, k, p, t.constancy_bound));
                 }
             }
         }
@@ -282,14 +283,26 @@ pub fn same_task(a: &RowBlock, b: &RowBlock) -> bool {
 
 /// The constancy `g(x_k) − g(x_p) = 0` of a task.
 pub fn constancy(task: &RowBlock, k: KeyframeId, p: KeyframeId) -> RowBlock {
+    bounded_constancy(task, k, p, 0.0)
+}
+
+/// Algorithm 1's constancy of `task` with the change `g(x_k) − g(x_p)` of each row within
+/// `±bound` (the rows' unit; 0: [`constancy`]).
+pub fn bounded_constancy(task: &RowBlock, k: KeyframeId, p: KeyframeId, bound: f64) -> RowBlock {
     let dims = task.kind.dims();
+    let name = if bound == 0.0 {
+        format!("{} (constant from its parent)", task.name)
+    } else {
+        format!("{} (within ±{bound} of its parent)", task.name)
+    };
     RowBlock {
-        name: format!("{} (constant from its parent)", task.name),
+        name,
         kind: task.kind.clone(),
         keyframe: k,
         other: Some(p),
-        lo: vec![0.0; dims],
-        hi: vec![0.0; dims],
+        // 0 exactly, not −0: the equality of every scenario without bounds stays bit for bit.
+        lo: vec![if bound == 0.0 { 0.0 } else { -bound }; dims],
+        hi: vec![bound; dims],
         weight: task.weight,
         tolerance: task.tolerance,
     }

@@ -74,7 +74,7 @@ impl Scenario {
         for spec in &self.spec.keyframes[0].tasks {
             let name = &self.spec.keyframes[0].name;
             let at_sensed = tasks::expand(&sites, 1, name, std::slice::from_ref(spec))?;
-            if keep_support && matches!(spec, TaskSpec::Stand | TaskSpec::Seat) {
+            if keep_support && matches!(spec, TaskSpec::Stand { .. } | TaskSpec::Seat) {
                 let at_start = tasks::expand(&sites, 0, name, std::slice::from_ref(spec))?;
                 for (t, ts) in at_sensed.iter().zip(&at_start) {
                     debug_assert!(same_task(&t.block, &ts.block));

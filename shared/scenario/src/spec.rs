@@ -137,8 +137,14 @@ pub enum Grip {
 #[derive(Debug, Clone, Deserialize, PartialEq)]
 #[serde(tag = "task", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TaskSpec {
-    /// Both soles flat on the floor, where they are (chained: fixed along the sequence).
-    Stand,
+    /// Both soles flat on the floor, where they are (chained: fixed along the sequence, or, with
+    /// `shift_m`, each sole's position on the floor changing by at most that much per edge).
+    Stand {
+        /// Largest shift of a sole on the floor between a keyframe and its parent (each of x, y),
+        /// m; 0: the feet stay where they are.
+        #[serde(default)]
+        shift_m: f64,
+    },
     /// Seated: the seat contact at the seat height where it is, the pelvis level and at its pitch
     /// (chained).
     Seat,
@@ -155,6 +161,10 @@ pub enum TaskSpec {
         /// Power (default) or pinch.
         #[serde(default = "power")]
         grip: Grip,
+        /// Largest in-hand slip of the object between a keyframe and its parent where the same
+        /// hand holds it in both (each axis of the grip position), m; 0: it does not slide.
+        #[serde(default)]
+        slip_m: f64,
     },
     /// Upright on the table, inside its extents (chained while nobody moves the object).
     OnTable {

@@ -12,8 +12,9 @@ use super::{
 };
 use crate::error::ScenarioError;
 
-/// Both soles flat on the floor where they are (their position and heading chained).
-pub(super) fn stand(out: &mut Out, sites: &Sites, ctx: &str) -> Result<(), ScenarioError> {
+/// Both soles flat on the floor where they are (their position and heading chained; the position
+/// may shift by up to `shift_m` per edge, m).
+pub(super) fn stand(out: &mut Out, sites: &Sites, ctx: &str, shift_m: f64) -> Result<(), ScenarioError> {
     let floor = sites.world.table.floor_z_m;
     let (ex, ey, ez) = (Vector3::x(), Vector3::y(), Vector3::z());
     for side in ["l", "r"] {
@@ -32,6 +33,7 @@ pub(super) fn stand(out: &mut Out, sites: &Sites, ctx: &str) -> Result<(), Scena
             position(sole, w, w, XY),
             LENGTH_TOLERANCE_M,
         )?;
+        out.bound_last(shift_m);
         out.equal(
             &format!("{side}_sole_flat_x"),
             cosine(sole, ez, w, ex),

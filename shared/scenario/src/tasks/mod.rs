@@ -37,6 +37,10 @@ pub struct Task {
     pub block: RowBlock,
     /// Whether Algorithm 1 may chain it.
     pub chained: bool,
+    /// How much Algorithm 1's constancy of it lets each row change between the keyframe and its
+    /// parent (the rows' unit; the scenario's `shift_m`, `slip_m`); 0: not at all (the paper's
+    /// equality, and the parent's copy of the task is dropped as implied).
+    pub constancy_bound: f64,
     /// Objects the task relates (a chain across an intervention edge of one of them is not made).
     pub objects: Vec<usize>,
     /// Whether a human site is involved.
@@ -92,10 +96,19 @@ impl Out<'_> {
                 tolerance,
             },
             chained,
+            constancy_bound: 0.0,
             objects,
             human,
         });
         Ok(())
+    }
+
+    /// The last pushed task's constancy may change by up to `bound` per edge (see
+    /// [`Task::constancy_bound`]).
+    pub(crate) fn bound_last(&mut self, bound: f64) {
+        if let Some(t) = self.tasks.last_mut() {
+            t.constancy_bound = bound;
+        }
     }
 }
 
@@ -158,6 +171,18 @@ fn joint_id(sites: &Sites, joint: &str, ctx: &str) -> Result<usize, ScenarioErro
 }
 
 /// Expands the tasks of keyframe `kf` (named `kf_name`) into blocks.
+/// A bounded constancy's bound `value` (named `what`), checked: finite and ≥ 0.
+fn bound(value: f64, what: &str, ctx: &str) -> Result<f64, ScenarioError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(ScenarioError::Invalid {
+            context: ctx.to_owned(),
+            problem: format!("{what} {value} is not a finite length ≥ 0"),
+        })
+    }
+}
+
 pub fn expand(
     sites: &Sites,
     kf: KeyframeId,
@@ -172,12 +197,20 @@ pub fn expand(
     for spec in specs {
         let ctx = format!("keyframe \"{kf_name}\", task {spec:?}");
         match spec {
-            TaskSpec::Stand => body::stand(&mut out, sites, &ctx)?,
+            TaskSpec::Stand { shift_m } => {
+                body::stand(&mut out, sites, &ctx, bound(*shift_m, "shift_m", &ctx)?)?
+            }
             TaskSpec::Seat => body::seat(&mut out, sites, &ctx)?,
             TaskSpec::Cane => body::cane(&mut out, sites, &ctx)?,
             TaskSpec::Balance => body::balance(&mut out, sites, &ctx)?,
-            TaskSpec::Grasp { hand, object, grip } => {
-                objects::grasp(&mut out, sites, &ctx, *hand, object, *grip)?
+            TaskSpec::Grasp {
+                hand,
+                object,
+                grip,
+                slip_m,
+            } => {
+                let slip_m = bound(*slip_m, "slip_m", &ctx)?;
+                objects::grasp(&mut out, sites, &ctx, *hand, object, *grip, slip_m)?
             }
             TaskSpec::OnTable { object } => objects::on_table(&mut out, sites, &ctx, object)?,
             TaskSpec::Pour { object, into } => objects::pour(&mut out, sites, &ctx, object, into)?,

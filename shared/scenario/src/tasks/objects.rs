@@ -22,6 +22,7 @@ pub(super) fn grasp(
     hand: Hand,
     object: &str,
     grip: Grip,
+    slip_m: f64,
 ) -> Result<(), ScenarioError> {
     let o = sites.object(object, ctx)?;
     let p = hand.prefix();
@@ -43,7 +44,7 @@ pub(super) fn grasp(
         object: obj_site,
         o,
     };
-    grasp_on_axis(out, &g)?;
+    grasp_on_axis(out, &g, slip_m)?;
     let has_handle = sites.object_frame(o, "handle", ctx).is_ok();
     grasp_palm(out, &g, grip, has_handle)
 }
@@ -62,7 +63,7 @@ struct GraspSites {
 
 /// The grip on the object's axis (z of its frame): ±2 cm along it, exactly on it across (m), and
 /// the hand's z along it: perpendicular to the object's x and y, pointing the same way (cosines).
-fn grasp_on_axis(out: &mut Out, g: &GraspSites) -> Result<(), ScenarioError> {
+fn grasp_on_axis(out: &mut Out, g: &GraspSites, slip_m: f64) -> Result<(), ScenarioError> {
     let (ex, ey, ez) = (Vector3::x(), Vector3::y(), Vector3::z());
     let (label, hand_site, obj_site, o) = (&g.label, g.hand, g.object, g.o);
     // Along the object's axis the grip may sit ±2 cm; across it, exactly on the axis.
@@ -75,6 +76,7 @@ fn grasp_on_axis(out: &mut Out, g: &GraspSites) -> Result<(), ScenarioError> {
         true,
         vec![o],
     )?;
+    out.bound_last(slip_m);
     out.equal(
         &format!("{label}_axis_x"),
         cosine(hand_site, ez, obj_site, ex),

@@ -23,6 +23,7 @@ pub fn robot_reach(
     );
     let mut out = Out {
         kf,
+        task: "robot_reach",
         name: kf_name,
         tasks: Vec::new(),
     };
@@ -39,7 +40,6 @@ pub fn robot_reach(
         vec![0.0; 3],
         vec![0.0; 3],
         LENGTH_TOLERANCE_M,
-        false,
         vec![object],
     )?;
     out.push(
@@ -48,7 +48,6 @@ pub fn robot_reach(
         vec![-s10],
         vec![s10],
         COSINE_TOLERANCE,
-        false,
         vec![],
     )?;
     out.push(
@@ -57,7 +56,6 @@ pub fn robot_reach(
         vec![-s10],
         vec![s10],
         COSINE_TOLERANCE,
-        false,
         vec![],
     )?;
     Ok(out.tasks)

@@ -228,6 +228,44 @@ pub enum TaskSpec {
     },
 }
 
+impl TaskSpec {
+    /// Every kind a scenario file may name (what [`Self::kind`] returns).
+    pub const KINDS: [&'static str; 13] = [
+        "stand",
+        "seat",
+        "cane",
+        "balance",
+        "grasp",
+        "on_table",
+        "pour",
+        "lift",
+        "apart",
+        "keep_out",
+        "clear",
+        "hold_joints",
+        "joint",
+    ];
+
+    /// The task's kind as the file names it (`task = "…"`).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::Stand { .. } => "stand",
+            Self::Seat => "seat",
+            Self::Cane => "cane",
+            Self::Balance => "balance",
+            Self::Grasp { .. } => "grasp",
+            Self::OnTable { .. } => "on_table",
+            Self::Pour { .. } => "pour",
+            Self::Lift { .. } => "lift",
+            Self::Apart { .. } => "apart",
+            Self::KeepOut { .. } => "keep_out",
+            Self::Clear { .. } => "clear",
+            Self::HoldJoints { .. } => "hold_joints",
+            Self::Joint { .. } => "joint",
+        }
+    }
+}
+
 fn power() -> Grip {
     Grip::Power
 }

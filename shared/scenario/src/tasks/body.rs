@@ -25,7 +25,6 @@ pub(super) fn stand(out: &mut Out, sites: &Sites, ctx: &str, shift_m: f64) -> Re
             position(sole, w, w, Z),
             floor,
             LENGTH_TOLERANCE_M,
-            true,
             vec![],
         )?;
         out.anchor(
@@ -39,7 +38,6 @@ pub(super) fn stand(out: &mut Out, sites: &Sites, ctx: &str, shift_m: f64) -> Re
             cosine(sole, ez, w, ex),
             0.0,
             COSINE_TOLERANCE,
-            true,
             vec![],
         )?;
         out.equal(
@@ -47,7 +45,6 @@ pub(super) fn stand(out: &mut Out, sites: &Sites, ctx: &str, shift_m: f64) -> Re
             cosine(sole, ez, w, ey),
             0.0,
             COSINE_TOLERANCE,
-            true,
             vec![],
         )?;
         out.anchor(
@@ -76,7 +73,6 @@ pub(super) fn seat(out: &mut Out, sites: &Sites, ctx: &str) -> Result<(), Scenar
         position(seat, w, w, Z),
         z,
         LENGTH_TOLERANCE_M,
-        true,
         vec![],
     )?;
     out.anchor("seat_xy", position(seat, w, w, XY), LENGTH_TOLERANCE_M)?;
@@ -86,7 +82,6 @@ pub(super) fn seat(out: &mut Out, sites: &Sites, ctx: &str) -> Result<(), Scenar
         cosine(pelvis, ey, w, ez),
         0.0,
         COSINE_TOLERANCE,
-        true,
         vec![],
     )?;
     // The pelvis sits on the seat: its pitch stays what it was (chained).
@@ -109,7 +104,6 @@ pub(super) fn cane(out: &mut Out, sites: &Sites, ctx: &str) -> Result<(), Scenar
         position(tip, w, w, Z),
         floor,
         LENGTH_TOLERANCE_M,
-        true,
         vec![],
     )?;
     out.anchor("cane_tip_xy", position(tip, w, w, XY), LENGTH_TOLERANCE_M)?;
@@ -122,7 +116,6 @@ pub(super) fn cane(out: &mut Out, sites: &Sites, ctx: &str) -> Result<(), Scenar
         vec![cos15],
         vec![1.0],
         COSINE_TOLERANCE,
-        false,
         vec![],
     )?;
     Ok(())
@@ -147,7 +140,6 @@ pub(super) fn balance(out: &mut Out, sites: &Sites, ctx: &str) -> Result<(), Sce
         vec![-hx, -hy],
         vec![hx, hy],
         LENGTH_TOLERANCE_M,
-        false,
         vec![],
     )?;
     Ok(())
@@ -170,7 +162,6 @@ pub(super) fn keep_out(
             vec![-INF],
             vec![edge],
             LENGTH_TOLERANCE_M,
-            false,
             vec![],
         )?;
     }
@@ -215,7 +206,6 @@ pub(super) fn joint(
         vec![lo_deg.to_radians()],
         vec![hi_deg.to_radians()],
         ROTATION_TOLERANCE_RAD,
-        false,
         vec![],
     )?;
     Ok(())

@@ -1,7 +1,7 @@
 //! Task macros → row blocks of one keyframe. Each block says whether the paper's Algorithm 1 may turn
-//! it into a constancy when the same task stands in the parent keyframe (`chained`): relations that
-//! persist physically (a grasp, feet or a cane tip on the floor, an object resting on the table) are
-//! chained; ones that merely hold at that instant (balance, pouring, clearances) are not.
+//! it into a constancy when the same task stands in the parent keyframe (`chained`), by one rule
+//! ([`chaining`]): every task is, except the relations that merely hold at an instant (balance,
+//! pouring, clearances, …), listed there with their reasons.
 //!
 //! A chained block may have an unbounded interval: it then constrains nothing by itself, but
 //! repeated along a chain it becomes "this quantity does not change" (the feet stay where they are).
@@ -17,6 +17,7 @@ pub use crate::sites::Sites;
 use crate::spec::TaskSpec;
 
 mod body;
+pub mod chaining;
 mod objects;
 
 /// Tolerance of length rows at convergence, m.
@@ -50,6 +51,8 @@ pub struct Task {
 /// Collects the blocks of one keyframe's tasks.
 pub(crate) struct Out<'a> {
     pub(crate) kf: KeyframeId,
+    /// The kind of the task being expanded (its `task = "…"`: [`chaining`] decides by it).
+    pub(crate) task: &'static str,
     pub(crate) name: &'a str,
     pub(crate) tasks: Vec<Task>,
 }
@@ -63,10 +66,10 @@ impl Out<'_> {
         lo: Vec<f64>,
         hi: Vec<f64>,
         tolerance: f64,
-        chained: bool,
         objects: Vec<usize>,
     ) -> Result<(), ScenarioError> {
         let name = format!("{}:{label}", self.name);
+        let chained = chaining::chained(self.task, label);
         for (l, h) in lo.iter().zip(&hi) {
             if l.is_nan() || h.is_nan() || l > h {
                 return Err(ScenarioError::InfeasibleInterval {
@@ -117,7 +120,7 @@ impl Out<'_> {
     /// (Algorithm 1) makes the quantity constant.
     fn anchor(&mut self, label: &str, kind: RowKind, tolerance: f64) -> Result<(), ScenarioError> {
         let d = kind.dims();
-        self.push(label, kind, vec![-INF; d], vec![INF; d], tolerance, true, vec![])
+        self.push(label, kind, vec![-INF; d], vec![INF; d], tolerance, vec![])
     }
 
     /// Rows equal to `value` (every dimension).
@@ -127,19 +130,10 @@ impl Out<'_> {
         kind: RowKind,
         value: f64,
         tolerance: f64,
-        chained: bool,
         objects: Vec<usize>,
     ) -> Result<(), ScenarioError> {
         let d = kind.dims();
-        self.push(
-            label,
-            kind,
-            vec![value; d],
-            vec![value; d],
-            tolerance,
-            chained,
-            objects,
-        )
+        self.push(label, kind, vec![value; d], vec![value; d], tolerance, objects)
     }
 }
 
@@ -191,10 +185,12 @@ pub fn expand(
 ) -> Result<Vec<Task>, ScenarioError> {
     let mut out = Out {
         kf,
+        task: "",
         name: kf_name,
         tasks: Vec::new(),
     };
     for spec in specs {
+        out.task = spec.kind();
         let ctx = format!("keyframe \"{kf_name}\", task {spec:?}");
         match spec {
             TaskSpec::Stand { shift_m } => {

@@ -73,7 +73,6 @@ fn grasp_on_axis(out: &mut Out, g: &GraspSites, slip_m: f64) -> Result<(), Scena
         vec![0.0, 0.0, -0.02],
         vec![0.0, 0.0, 0.02],
         LENGTH_TOLERANCE_M,
-        true,
         vec![o],
     )?;
     out.bound_last(slip_m);
@@ -82,7 +81,6 @@ fn grasp_on_axis(out: &mut Out, g: &GraspSites, slip_m: f64) -> Result<(), Scena
         cosine(hand_site, ez, obj_site, ex),
         0.0,
         COSINE_TOLERANCE,
-        true,
         vec![o],
     )?;
     out.equal(
@@ -90,7 +88,6 @@ fn grasp_on_axis(out: &mut Out, g: &GraspSites, slip_m: f64) -> Result<(), Scena
         cosine(hand_site, ez, obj_site, ey),
         0.0,
         COSINE_TOLERANCE,
-        true,
         vec![o],
     )?;
     out.push(
@@ -99,7 +96,6 @@ fn grasp_on_axis(out: &mut Out, g: &GraspSites, slip_m: f64) -> Result<(), Scena
         vec![0.5],
         vec![1.0],
         COSINE_TOLERANCE,
-        true,
         vec![o],
     )
 }
@@ -118,7 +114,6 @@ fn grasp_palm(out: &mut Out, g: &GraspSites, grip: Grip, has_handle: bool) -> Re
             vec![0.3],
             vec![1.0],
             COSINE_TOLERANCE,
-            true,
             vec![o],
         )?,
         // The hand comes to the handle from outside.
@@ -128,7 +123,6 @@ fn grasp_palm(out: &mut Out, g: &GraspSites, grip: Grip, has_handle: bool) -> Re
             vec![-1.0],
             vec![-0.3],
             COSINE_TOLERANCE,
-            true,
             vec![o],
         )?,
         Grip::Power => {}
@@ -149,7 +143,6 @@ pub(super) fn on_table(out: &mut Out, sites: &Sites, ctx: &str, object: &str) ->
         position(root, w, w, Z),
         0.0,
         LENGTH_TOLERANCE_M,
-        true,
         vec![o],
     )?;
     out.equal(
@@ -157,7 +150,6 @@ pub(super) fn on_table(out: &mut Out, sites: &Sites, ctx: &str, object: &str) ->
         cosine(root, ez, w, ex),
         0.0,
         COSINE_TOLERANCE,
-        true,
         vec![o],
     )?;
     out.equal(
@@ -165,7 +157,6 @@ pub(super) fn on_table(out: &mut Out, sites: &Sites, ctx: &str, object: &str) ->
         cosine(root, ez, w, ey),
         0.0,
         COSINE_TOLERANCE,
-        true,
         vec![o],
     )?;
     out.push(
@@ -174,7 +165,6 @@ pub(super) fn on_table(out: &mut Out, sites: &Sites, ctx: &str, object: &str) ->
         vec![-mx, -my],
         vec![mx, my],
         LENGTH_TOLERANCE_M,
-        true,
         vec![o],
     )?;
     Ok(())
@@ -200,7 +190,6 @@ pub(super) fn pour(
         vec![-0.015; 2],
         vec![0.015; 2],
         LENGTH_TOLERANCE_M,
-        false,
         vec![a, b],
     )?;
     out.push(
@@ -209,7 +198,6 @@ pub(super) fn pour(
         vec![0.03],
         vec![0.10],
         LENGTH_TOLERANCE_M,
-        false,
         vec![a, b],
     )?;
     out.push(
@@ -218,7 +206,6 @@ pub(super) fn pour(
         vec![-FRAC_1_SQRT_2],
         vec![0.0],
         COSINE_TOLERANCE,
-        false,
         vec![a],
     )?;
     Ok(())
@@ -240,7 +227,6 @@ pub(super) fn lift(
         vec![min_m],
         vec![INF],
         LENGTH_TOLERANCE_M,
-        false,
         vec![o],
     )?;
     Ok(())
@@ -266,7 +252,6 @@ pub(super) fn apart(
         vec![min_m],
         vec![INF],
         LENGTH_TOLERANCE_M,
-        false,
         vec![ia, ib],
     )?;
     Ok(())
@@ -295,7 +280,6 @@ pub(super) fn clear(
                 vec![min_m],
                 vec![INF],
                 LENGTH_TOLERANCE_M,
-                false,
                 vec![o],
             )?;
         }

@@ -63,9 +63,10 @@ pub struct BuildOptions {
     pub interventions: bool,
     /// Apply Algorithm 1 (false keeps every task in every keyframe and makes no chain constancy).
     pub algorithm1: bool,
-    /// The heuristics' first phase: after an intervention every keyframe has its own copy of the
-    /// intervened object (no constancy or link of it to other keyframes).
-    pub decoupled: bool,
+    /// The heuristics' first phase ([`crate::alone`]): the problem is one keyframe alone after the
+    /// sensed one, so an object held in it moves freely across the edge (it was carried there in
+    /// the keyframes left out).
+    pub alone: bool,
 }
 
 impl Default for BuildOptions {
@@ -73,7 +74,7 @@ impl Default for BuildOptions {
         Self {
             interventions: true,
             algorithm1: true,
-            decoupled: false,
+            alone: false,
         }
     }
 }
@@ -318,7 +319,7 @@ impl Scenario {
     }
 }
 
-fn build_graph(spec: &ScenarioSpec, source_name: &str) -> Result<KeyframeGraph, ScenarioError> {
+pub(crate) fn build_graph(spec: &ScenarioSpec, source_name: &str) -> Result<KeyframeGraph, ScenarioError> {
     let graph_err = |source| ScenarioError::Graph {
         source_name: source_name.to_owned(),
         source,

@@ -112,10 +112,10 @@ impl Scenario {
     }
 
     /// The same-time-slice links across branches: one pose of the object in the linked keyframes
-    /// (none under `decoupled`, nor where the pose is a constant in both).
+    /// (none where the pose is a constant in both).
     fn link_blocks(&self, rules: &EdgeRules, blocks: &mut Vec<RowBlock>) -> Result<(), ScenarioError> {
         let sites = self.sites();
-        for (o, ks) in self.links.iter().filter(|_| !rules.opts.decoupled) {
+        for (o, ks) in &self.links {
             let root = sites.object_frame(*o, "", "link")?;
             for w in ks.windows(2) {
                 if !(rules.fixed[w[0]][*o] && rules.fixed[w[1]][*o]) {
@@ -251,17 +251,18 @@ impl<'a> EdgeRules<'a> {
                 .any(|&(io, ik, _)| io == o && ik == k)
     }
 
-    /// Free across the edge for the robot: the intervention edge, and with `decoupled` every edge
-    /// after it (each keyframe its own copy of the object).
+    /// Free across the edge for the robot: the intervention edge.
     fn free(&self, k: KeyframeId, o: usize) -> bool {
-        self.iv_edge(k, o) || (self.opts.decoupled && self.selected[self.parent(k)][o])
+        self.iv_edge(k, o)
     }
 
     /// Carried (held in both keyframes) or moved by the robot; a pick or a release happens where
-    /// the object lies.
+    /// the object lies. In a keyframe solved alone ([`BuildOptions::alone`]) an object held in it
+    /// was carried there: it moves.
     fn moved(&self, k: KeyframeId, o: usize) -> bool {
         let p = self.parent(k);
-        (!self.held[p][o].is_empty() && !self.held[k][o].is_empty()) || self.free(k, o)
+        let held_k = !self.held[k][o].is_empty();
+        (held_k && (self.opts.alone || !self.held[p][o].is_empty())) || self.free(k, o)
     }
 }
 

@@ -1,6 +1,7 @@
 //! Scenarios as data (`calibration/scenarios/*.toml`) and their compilation into a TCC problem.
 //!
 //! - [`spec`]: the file format; [`tasks`]: task macros → row blocks;
+//! - [`alone`]: one keyframe alone after the sensed one (the heuristics' first phase);
 //! - [`build`]: loading the models, the object motion rules, the paper's Algorithm 1, the unknown
 //!   mask, the initial guess and the cost model; [`sensed`]: the sensed posture of keyframe 0 when
 //!   no skeleton is available (a small solve that stands the subject at a base pose);
@@ -8,6 +9,7 @@
 //!   branching (`[[link]]` overrides); [`synthetic`]: longer chains and wider trees for the
 //!   scaling benchmarks.
 
+pub mod alone;
 pub mod build;
 pub mod compile;
 pub mod error;

@@ -2,10 +2,14 @@
 //! and what the four methods of the study change"):
 //!
 //! - **No intervention**: the objects stay where they were measured; only the person adapts.
-//! - **First** / **Average** (heuristics): first every post-intervention keyframe is solved with its
-//!   own copy of the intervened object (no constancy or link of it between keyframes); then the
-//!   object's pose in all keyframes where it is one value (linked) is set to the first such
-//!   keyframe's pose (First) or to their mean (Average), fixed, and the whole problem re-solved.
+//! - **First** / **Average** (heuristics, as the paper defines them: "optimize the configuration
+//!   of each keyframe separately without considering transitions"): the keyframes where the
+//!   intervened object has its post-intervention pose (linked) are each solved alone from the
+//!   sensed state ([`crate::alone`]); First applies the first linked keyframe's pose of the object
+//!   to all of them, Average the mean over the linked keyframes whose tasks determine that pose
+//!   ([`Scenario::heuristic_keyframes`]); then the whole problem is solved with the object fixed
+//!   there. (Until 2026-12-23 the first phase solved the whole sequence with only the intervened
+//!   object decoupled; its numbers are in the docs/results committed before then.)
 //! - **Coupled** (the paper's TCC): the whole tree at once, the object's pose one unknown shared by
 //!   the linked keyframes.
 
@@ -127,28 +131,9 @@ impl Scenario {
                 self.solve_multistart(self.build(sensed, no)?, None, method, config)?
             }
             Method::First | Method::Average => {
-                let decoupled = BuildOptions {
-                    decoupled: true,
-                    ..opts
-                };
-                let (first, it1) =
-                    self.solve_multistart(self.build(sensed, decoupled)?, None, method, config)?;
-                let poses: Vec<(usize, Pose)> = self
-                    .intervened_objects()
-                    .into_iter()
-                    .map(|o| {
-                        let ks = self.linked_keyframes(o);
-                        let at = |k: KeyframeId| first.states()[k].objects[o];
-                        let pose = if method == Method::First {
-                            at(ks[0])
-                        } else {
-                            mean_pose(ks.iter().map(|&k| at(k)))
-                        };
-                        (o, pose)
-                    })
-                    .collect();
+                let (poses, it1) = self.heuristic_poses(sensed, method, config)?;
                 let built = self.build_with_poses(sensed, opts, &poses)?;
-                let (second, it2) = self.solve_multistart(built, Some(first.states()), method, config)?;
+                let (second, it2) = self.solve_multistart(built, None, method, config)?;
                 (second, it1 + it2)
             }
         };
@@ -170,6 +155,60 @@ impl Scenario {
             intervention_poses,
             solver,
         })
+    }
+
+    /// The heuristics' first phase: each keyframe that holds an intervened object's
+    /// post-intervention pose solved alone from the sensed state ([`Scenario::keyframe_alone`]);
+    /// First takes the first such keyframe's pose of the object, Average the mean over those whose
+    /// tasks determine it ([`Scenario::determines`]; all of them if none does). Returns the poses
+    /// per intervened object and the iterations.
+    fn heuristic_poses(
+        &self,
+        sensed: &KeyframeState,
+        method: Method,
+        config: &MethodConfig,
+    ) -> Result<(Vec<(usize, Pose)>, usize), ScenarioError> {
+        let mut iterations = 0;
+        let mut poses = Vec::new();
+        for o in self.intervened_objects() {
+            let linked = self.linked_keyframes(o);
+            let keyframes = match method {
+                Method::First => linked[..1].to_vec(),
+                _ => self.heuristic_keyframes(o),
+            };
+            let mut alone_poses = Vec::new();
+            for k in keyframes {
+                let alone = self.keyframe_alone(k, &[o])?;
+                let built = alone.build(
+                    sensed,
+                    BuildOptions {
+                        alone: true,
+                        ..BuildOptions::default()
+                    },
+                )?;
+                let (solver, it) = alone.solve_multistart(built, None, method, config)?;
+                iterations += it;
+                alone_poses.push(solver.states()[1].objects[o]);
+            }
+            poses.push((o, mean_pose(alone_poses.into_iter())));
+        }
+        Ok((poses, iterations))
+    }
+
+    /// The keyframes whose alone solves Average takes the mean of for intervened object `o`: its
+    /// linked keyframes whose tasks determine its pose (all linked ones if none does).
+    pub fn heuristic_keyframes(&self, o: usize) -> Vec<KeyframeId> {
+        let linked = self.linked_keyframes(o);
+        let determined: Vec<KeyframeId> = linked
+            .iter()
+            .copied()
+            .filter(|&k| self.determines(k, o))
+            .collect();
+        if determined.is_empty() {
+            linked
+        } else {
+            determined
+        }
     }
 
     /// Solves `built` from `config.starts` initial guesses that differ in the heading of the

@@ -31,5 +31,5 @@ pub fn solve(scn: &Scenario, sample: usize, opts: BuildOptions) -> (TccSolver, I
 pub const NO_INTERVENTION: BuildOptions = BuildOptions {
     interventions: false,
     algorithm1: true,
-    decoupled: false,
+    alone: false,
 };

@@ -1,9 +1,11 @@
 //! The paper's evaluation section, reproduced: [`metrics`] of predicted keyframes, the four-method
-//! comparative [`study`], the personalised predictions and the divergent tree; [`plot`] (bar charts
+//! comparative [`study`] with its [`paired`] statistics, the personalised predictions and the
+//! divergent tree; [`plot`] (bar charts
 //! like the paper's Figs. 5–6) and [`picture`] (front and side views of the predicted keyframes);
 //! [`report`] writes everything into one folder.
 
 pub mod metrics;
+pub mod paired;
 pub mod picture;
 pub mod plot;
 pub mod report;

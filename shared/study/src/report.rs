@@ -9,6 +9,7 @@ use assist_scenario::Scenario;
 use assist_tcc::solver::TccSolver;
 
 use crate::metrics::METRICS;
+use crate::paired::{paired_differences, Paired, BOOTSTRAP_RESAMPLES};
 use crate::study::{
     compare_methods, coupled_is_best, csv, divergent_vs_coupled, markdown_table, personalised, summarise,
     SampleResult, SummaryRow,
@@ -70,6 +71,8 @@ struct Comparative {
     c2_table: String,
     /// The text of `study_samples.csv`.
     sample_csv: String,
+    /// The compared scenarios that are trees (the paper's Fig. 6 panels apply).
+    trees: Vec<String>,
 }
 
 /// Runs everything with `samples` base poses per scenario from `seed`; `command` is recorded in
@@ -98,7 +101,14 @@ pub fn run_study(
     let rows = summarise(&compared.results);
     write(out, "study.csv", &csv(&rows), &mut files)?;
     write(out, "study_samples.csv", &compared.sample_csv, &mut files)?;
-    let best = comparative_section(&mut md, &rows, &compared.c2_table);
+    let best = comparative_section(&mut md, &rows, &compared);
+    let paired = paired_differences(
+        &compared.results,
+        |sc| compared.trees.iter().any(|t| t == sc),
+        seed,
+    );
+    write(out, "study_paired.csv", &paired_csv(&paired), &mut files)?;
+    paired_section(&mut md, &paired);
 
     // Personalised predictions (Fig. 7).
     personalised_section(calibration, out, &mut md, &mut files)?;
@@ -160,6 +170,7 @@ fn comparative_study(
         results: Vec::new(),
         c2_table: String::from("| scenario | method | c₂ (the optimised ergonomic cost) |\n|---|---|---|\n"),
         sample_csv: String::from("scenario,method,sample,feasible,iterations,c2"),
+        trees: Vec::new(),
     };
     for m in METRICS {
         let _ = write!(compared.sample_csv, ",{m}");
@@ -167,6 +178,9 @@ fn comparative_study(
     compared.sample_csv += "\n";
     for (name, fig, title) in COMPARED {
         let scn = load(calibration, name)?;
+        if (0..scn.graph.len()).any(|k| scn.graph.children(k).count() > 1) {
+            compared.trees.push(name.to_owned());
+        }
         let (results, first, seeded) = compare_methods(&scn, samples, seed)?;
         c2_rows(&mut compared.c2_table, name, &results, &seeded);
         sample_rows(&mut compared.sample_csv, &results);
@@ -235,12 +249,13 @@ fn sample_rows(csv: &mut String, results: &[SampleResult]) {
     }
 }
 
-/// Appends the comparative study's section to `md`: the summary table of `rows`, the `c2_table`,
-/// and Coupled against the best other method, which it returns (see [`StudyRun::coupled_best`]).
+/// Appends the comparative study's section to `md`: the summary table of `rows`, the c₂ table of
+/// `compared`, and Coupled against the best other method on the paper's panels, which it returns
+/// (see [`StudyRun::coupled_best`]).
 fn comparative_section(
     md: &mut String,
     rows: &[SummaryRow],
-    c2_table: &str,
+    compared: &Comparative,
 ) -> Vec<(String, String, f64, String, f64, bool)> {
     *md += "\n## Comparative study (mean ± std over the samples, averaged over the evaluated keyframes)\n\n";
     *md += &markdown_table(rows);
@@ -249,10 +264,12 @@ fn comparative_section(
     *md += "\nThe objective all methods optimise, c₂ (mean ± std over the samples). Coupled solves from the measured \
            state with 4 initial headings of the intervened object; the last row starts the coupled problem from the \
            Average method's final solution instead, which shows how far a local solver's basin matters.\n\n";
-    *md += c2_table;
+    *md += &compared.c2_table;
     *md += "\n";
-    let best = coupled_is_best(rows);
-    *md += "Coupled against the best other method (the paper: Coupled is best on all three):\n\n| scenario | metric | coupled | best other | holds |\n|---|---|---|---|---|\n";
+    let best = coupled_is_best(rows, |sc| compared.trees.iter().any(|t| t == sc));
+    *md += "Coupled against the best other method on the paper's panels (Fig. 5, linear: REBA − 1, static effort, \
+            spine loading; Fig. 6, tree: REBA − 1, spine loading, joint-limit violation; the paper: Coupled is best on \
+            all of them):\n\n| scenario | metric | coupled | best other | holds |\n|---|---|---|---|---|\n";
     for (sc, metric, c, other, v, ok) in &best {
         let _ = writeln!(
             md,
@@ -267,6 +284,60 @@ fn comparative_section(
         );
     }
     best
+}
+
+/// The cells of one comparison, numbers with `digits` decimals: scenario, metric, other method,
+/// n, mean difference, interval low and high, p, verdict.
+fn paired_cells(p: &Paired, digits: usize) -> [String; 9] {
+    let f = |x: f64| format!("{x:.digits$}");
+    [
+        p.scenario.clone(),
+        p.metric.to_owned(),
+        p.other.to_owned(),
+        p.n.to_string(),
+        f(p.mean_difference),
+        f(p.ci95[0]),
+        f(p.ci95[1]),
+        f(p.p_value),
+        p.verdict().to_owned(),
+    ]
+}
+
+/// `study_paired.csv`: one row per scenario, panel metric and other method.
+fn paired_csv(paired: &[Paired]) -> String {
+    let mut s = String::from("scenario,metric,other,n,mean_difference,ci95_lo,ci95_hi,p_value,verdict\n");
+    for p in paired {
+        s += &paired_cells(p, 6).join(",");
+        s += "\n";
+    }
+    s
+}
+
+/// Appends the paired comparisons to `md`, with a count of the verdicts.
+fn paired_section(md: &mut String, paired: &[Paired]) {
+    let _ = writeln!(
+        md,
+        "\nPaired differences on the paper's panels, Coupled − other over the same samples (lower is better for every \
+         metric): mean, 95 % bootstrap interval ({BOOTSTRAP_RESAMPLES} resamples), two-sided sign-flip permutation p; \
+         better / worse where the interval excludes 0 and p < 0.05 (`study_paired.csv`).\n\n| scenario | metric | vs | n | \
+         mean difference | 95 % interval | p | Coupled is |\n|---|---|---|---|---|---|---|---|"
+    );
+    for p in paired {
+        let [sc, metric, other, n, mean, lo, hi, pv, verdict] = paired_cells(p, 3);
+        let _ = writeln!(
+            md,
+            "| {sc} | {metric} | {other} | {n} | {mean} | [{lo}, {hi}] | {pv} | {verdict} |"
+        );
+    }
+    let count = |v: &str| paired.iter().filter(|p| p.verdict() == v).count();
+    let _ = writeln!(
+        md,
+        "\nOf {} comparisons Coupled is better in {}, worse in {}, no different in {}.",
+        paired.len(),
+        count("better"),
+        count("worse"),
+        count("no difference")
+    );
 }
 
 /// Solves the linear pour for each of [`PERSONALISED_SUBJECTS`], appends their table (metrics and

@@ -173,14 +173,29 @@ pub fn markdown_table(rows: &[SummaryRow]) -> String {
     s
 }
 
-/// Whether Coupled's mean is ≤ every other method's on REBA − 1, static effort and spine loading,
-/// per scenario: `(scenario, metric, coupled mean, best other (method, mean), holds)`.
-pub fn coupled_is_best(rows: &[SummaryRow]) -> Vec<(String, String, f64, String, f64, bool)> {
+/// The metrics of the paper's panels: Fig. 5 (a linear sequence) REBA − 1, static effort and spine
+/// loading; Fig. 6 (a tree) REBA − 1, spine loading and joint-limit violation. (Every metric is in
+/// `study.csv`; these are the ones the scoreboard compares.)
+pub fn paper_panels(tree: bool) -> [&'static str; 3] {
+    if tree {
+        ["reba_minus_1", "spine_loading_nm2", "joint_limit_violation_rad"]
+    } else {
+        ["reba_minus_1", "static_effort_nm2", "spine_loading_nm2"]
+    }
+}
+
+/// Whether Coupled's mean is ≤ every other method's on the paper's panels ([`paper_panels`]; a
+/// scenario is a tree where `is_tree` says so), per scenario: `(scenario, metric, coupled mean,
+/// best other (method, mean), holds)`.
+pub fn coupled_is_best(
+    rows: &[SummaryRow],
+    is_tree: impl Fn(&str) -> bool,
+) -> Vec<(String, String, f64, String, f64, bool)> {
     let mut out = Vec::new();
     let mut scenarios: Vec<&str> = rows.iter().map(|r| r.scenario.as_str()).collect();
     scenarios.dedup();
     for sc in scenarios {
-        for metric in &METRICS[..3] {
+        for metric in &paper_panels(is_tree(sc)) {
             let of = |m: &str| {
                 rows.iter()
                     .find(|r| r.scenario == sc && r.method == m && r.metric == *metric)

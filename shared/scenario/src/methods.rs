@@ -73,6 +73,12 @@ pub struct MethodOutcome {
     pub feasible: bool,
     /// The intervened objects' poses the method chose (table frame), per intervened object.
     pub intervention_poses: Vec<(usize, Pose)>,
+    /// The initial guess the kept solution came from: `0..headings` the intervened objects turned
+    /// (see [`MethodConfig::starts`]), then the extra starts in their order
+    /// ([`Scenario::solve_method_from`]).
+    pub start: usize,
+    /// Initial headings tried (1 where no intervened pose is an unknown).
+    pub headings: usize,
 }
 
 impl Scenario {
@@ -120,23 +126,41 @@ impl Scenario {
         method: Method,
         config: &MethodConfig,
     ) -> Result<MethodOutcome, ScenarioError> {
+        self.solve_method_from(sensed, method, config, &[])
+    }
+
+    /// Runs `method` from the sensed state; Coupled also from each of `extra` (full states of every
+    /// keyframe, e.g. the heuristics' solutions, which are feasible points of its problem), keeping
+    /// the feasible solution of least cost over all starts.
+    pub fn solve_method_from(
+        &self,
+        sensed: &KeyframeState,
+        method: Method,
+        config: &MethodConfig,
+        extra: &[&[KeyframeState]],
+    ) -> Result<MethodOutcome, ScenarioError> {
         let opts = BuildOptions::default();
-        let (solver, iterations) = match method {
-            Method::Coupled => self.solve_multistart(self.build(sensed, opts)?, None, method, config)?,
+        let (kept, iterations) = match method {
+            Method::Coupled => self.solve_multistart(self.build(sensed, opts)?, method, config, extra)?,
             Method::NoIntervention => {
                 let no = BuildOptions {
                     interventions: false,
                     ..opts
                 };
-                self.solve_multistart(self.build(sensed, no)?, None, method, config)?
+                self.solve_multistart(self.build(sensed, no)?, method, config, &[])?
             }
             Method::First | Method::Average => {
                 let (poses, it1) = self.heuristic_poses(sensed, method, config)?;
                 let built = self.build_with_poses(sensed, opts, &poses)?;
-                let (second, it2) = self.solve_multistart(built, None, method, config)?;
+                let (second, it2) = self.solve_multistart(built, method, config, &[])?;
                 (second, it1 + it2)
             }
         };
+        let Kept {
+            solver,
+            start,
+            headings,
+        } = kept;
         let r = solver.report();
         let intervention_poses = self
             .intervened_objects()
@@ -154,6 +178,8 @@ impl Scenario {
             feasible: r.max_error_ratio <= 1.0,
             intervention_poses,
             solver,
+            start,
+            headings,
         })
     }
 
@@ -186,9 +212,9 @@ impl Scenario {
                         ..BuildOptions::default()
                     },
                 )?;
-                let (solver, it) = alone.solve_multistart(built, None, method, config)?;
+                let (kept, it) = alone.solve_multistart(built, method, config, &[])?;
                 iterations += it;
-                alone_poses.push(solver.states()[1].objects[o]);
+                alone_poses.push(kept.solver.states()[1].objects[o]);
             }
             poses.push((o, mean_pose(alone_poses.into_iter())));
         }
@@ -213,49 +239,67 @@ impl Scenario {
 
     /// Solves `built` from `config.starts` initial guesses that differ in the heading of the
     /// intervened objects' unknown poses (turned about their own vertical axis by 360°/starts
-    /// steps; one start if there are no such unknowns); keeps the feasible solution of least cost.
-    /// `warm` seeds the human and robot joints. Returns the solver and the iterations of all starts.
+    /// steps; one start if there are no such unknowns), then from each of `extra` (full states);
+    /// keeps the feasible solution of least cost. Returns it and the iterations of all starts.
     fn solve_multistart(
         &self,
         built: Built,
-        warm: Option<&[KeyframeState]>,
         method: Method,
         config: &MethodConfig,
-    ) -> Result<(TccSolver, usize), ScenarioError> {
+        extra: &[&[KeyframeState]],
+    ) -> Result<(Kept, usize), ScenarioError> {
         let free = self.intervened_unknowns(&built.problem);
-        let starts = if free.is_empty() { 1 } else { config.starts.max(1) };
+        let headings = if free.is_empty() { 1 } else { config.starts.max(1) };
         let fail = |e: assist_tcc::solver::SolverError| ScenarioError::Solve {
             source_name: self.source_name.clone(),
             problem: format!("method {}: {e}", method.name()),
         };
-        let mut best: Option<TccSolver> = None;
+        let mut best: Option<(TccSolver, usize)> = None;
         let mut iterations = 0;
-        for s in 0..starts {
+        for s in 0..headings + extra.len() {
             let mut states = built.states.clone();
-            if let Some(w) = warm {
-                for (st, w) in states.iter_mut().zip(w) {
-                    st.human_q.copy_from_slice(&w.human_q);
-                    st.robot_q.copy_from_slice(&w.robot_q);
-                }
+            if s < headings {
+                turn_start(&mut states, &free, s, headings);
+            } else {
+                states
+                    .iter_mut()
+                    .zip(extra[s - headings])
+                    .for_each(|(st, f)| st.copy_from(f));
             }
-            turn_start(&mut states, &free, s, starts);
             let mut solver = TccSolver::new(built.problem.clone(), built.cost.clone(), states, config.solver)
                 .map_err(fail)?;
             let r = solver.solve(config.max_iterations).map_err(fail)?;
             iterations += r.iteration;
             let better = match &best {
                 None => true,
-                Some(b) => {
+                Some((b, _)) => {
                     let (bf, f) = (b.report().max_error_ratio <= 1.0, r.max_error_ratio <= 1.0);
                     (f && !bf) || (f == bf && r.cost.total < b.report().cost.total)
                 }
             };
             if better {
-                best = Some(solver);
+                best = Some((solver, s));
             }
         }
-        Ok((best.expect("at least one start"), iterations))
+        let (solver, start) = best.expect("at least one start");
+        Ok((
+            Kept {
+                solver,
+                start,
+                headings,
+            },
+            iterations,
+        ))
     }
+}
+
+/// The solution a multistart solve kept, and where it started.
+struct Kept {
+    solver: TccSolver,
+    /// Its start: `0..headings` turned headings, then the extra starts.
+    start: usize,
+    /// Headings tried.
+    headings: usize,
 }
 
 /// The initial guess of start `s` of `starts`: the poses `unknowns` ((keyframe, object), from

@@ -187,8 +187,10 @@ mod tests {
                 ..Metrics::default()
             },
             c2: 0.0,
+            cost: 0.0,
             feasible: true,
             iterations: 1,
+            start: String::new(),
         };
         let mut results = Vec::new();
         for i in 0..8 {

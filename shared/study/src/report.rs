@@ -15,6 +15,7 @@ use crate::study::{
     SampleResult, SummaryRow,
 };
 use crate::{picture, plot, StudyError};
+use assist_scenario::Method;
 
 /// The subjects of the personalised predictions (the paper's Fig. 7).
 pub const PERSONALISED_SUBJECTS: [&str; 4] = [
@@ -169,7 +170,7 @@ fn comparative_study(
     let mut compared = Comparative {
         results: Vec::new(),
         c2_table: String::from("| scenario | method | c₂ (the optimised ergonomic cost) |\n|---|---|---|\n"),
-        sample_csv: String::from("scenario,method,sample,feasible,iterations,c2"),
+        sample_csv: String::from("scenario,method,sample,feasible,iterations,c2,start"),
         trees: Vec::new(),
     };
     for m in METRICS {
@@ -181,8 +182,8 @@ fn comparative_study(
         if (0..scn.graph.len()).any(|k| scn.graph.children(k).count() > 1) {
             compared.trees.push(name.to_owned());
         }
-        let (results, first, seeded) = compare_methods(&scn, samples, seed)?;
-        c2_rows(&mut compared.c2_table, name, &results, &seeded);
+        let (results, first) = compare_methods(&scn, samples, seed)?;
+        c2_rows(&mut compared.c2_table, name, &results);
         sample_rows(&mut compared.sample_csv, &results);
         let infeasible = results.iter().filter(|r| !r.feasible).count();
         let _ = writeln!(
@@ -209,9 +210,10 @@ fn comparative_study(
     Ok(compared)
 }
 
-/// Appends to `table` the c₂ rows of scenario `name`: one per method, then the coupled solve seeded
-/// with the Average solution (`seeded`: per sample, its c₂).
-fn c2_rows(table: &mut String, name: &str, results: &[SampleResult], seeded: &[(usize, f64)]) {
+/// Appends to `table` the c₂ rows of scenario `name`, one per method, and a row on Coupled's
+/// search: where its kept solutions started and on how many samples a feasible heuristic still
+/// has a lower c₂.
+fn c2_rows(table: &mut String, name: &str, results: &[SampleResult]) {
     for method in assist_scenario::Method::ALL {
         let v: Vec<f64> = results
             .iter()
@@ -221,11 +223,38 @@ fn c2_rows(table: &mut String, name: &str, results: &[SampleResult], seeded: &[(
         let (m, sd) = mean_std(&v);
         let _ = writeln!(table, "| {name} | {} | {m:.3} ± {sd:.3} |", method.name());
     }
-    let v: Vec<f64> = seeded.iter().map(|s| s.1).collect();
-    let (m, sd) = mean_std(&v);
+    let coupled: Vec<&SampleResult> = results.iter().filter(|r| r.method == Method::Coupled).collect();
+    let mut starts: Vec<&str> = coupled.iter().map(|r| r.start.as_str()).collect();
+    starts.sort_unstable();
+    let mut won = Vec::new();
+    for s in &starts {
+        if won.last().is_none_or(|(w, _)| w != s) {
+            won.push((*s, 0));
+        }
+        won.last_mut().expect("just pushed").1 += 1;
+    }
+    // Samples where a feasible heuristic ends lower than Coupled in c₂, or in the whole cost.
+    let behind = |value: fn(&SampleResult) -> f64| {
+        coupled
+            .iter()
+            .filter(|c| {
+                results.iter().any(|r| {
+                    r.sample == c.sample
+                        && matches!(r.method, Method::First | Method::Average)
+                        && r.feasible
+                        && value(r) < value(c) - 1e-9
+                })
+            })
+            .count()
+    };
     let _ = writeln!(
         table,
-        "| {name} | coupled, started from the average solution (diagnostic) | {m:.3} ± {sd:.3} |"
+        "| {name} | coupled's kept starts (per sample, `study_samples.csv` `start`) | {}; a feasible heuristic \
+         lower in c₂ on {} of {n} samples, in the whole cost on {} |",
+        won.iter().map(|(s, n)| format!("{s}: {n}")).collect::<Vec<_>>().join(", "),
+        behind(|r| r.c2),
+        behind(|r| r.cost),
+        n = coupled.len()
     );
 }
 
@@ -234,13 +263,14 @@ fn sample_rows(csv: &mut String, results: &[SampleResult]) {
     for r in results {
         let _ = write!(
             csv,
-            "{},{},{},{},{},{:.6}",
+            "{},{},{},{},{},{:.6},{}",
             r.scenario,
             r.method.name(),
             r.sample,
             r.feasible,
             r.iterations,
-            r.c2
+            r.c2,
+            r.start
         );
         for v in r.metrics.values() {
             let _ = write!(csv, ",{v:.6}");
@@ -262,8 +292,10 @@ fn comparative_section(
     *md += "\nFigures: `fig5_linear_pour.{svg,png}`, `fig6_tree_mug.{svg,png}`; predicted keyframes of sample 0 per \
            method: `<scenario>_<method>.{svg,png}` (green: the intervened object, grey: where it was measured).\n\n";
     *md += "\nThe objective all methods optimise, c₂ (mean ± std over the samples). Coupled solves from the measured \
-           state with 4 initial headings of the intervened object; the last row starts the coupled problem from the \
-           Average method's final solution instead, which shows how far a local solver's basin matters.\n\n";
+           state with 4 initial headings of the intervened object and from the feasible solutions of First and Average \
+           (points of its problem: the local solver is not left in a worse basin than theirs); it keeps the feasible \
+           solution of least cost (w₁c₁ + w₂c₂), so a heuristic can still end with a lower c₂ alone; the last row of \
+           each scenario says where the kept solutions started.\n\n";
     *md += &compared.c2_table;
     *md += "\n";
     let best = coupled_is_best(rows, |sc| compared.trees.iter().any(|t| t == sc));

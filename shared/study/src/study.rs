@@ -28,10 +28,15 @@ pub struct SampleResult {
     pub metrics: Metrics,
     /// c₂ of the final solve.
     pub c2: f64,
+    /// Its whole cost w₁c₁ + w₂c₂ (what every method's solve minimises).
+    pub cost: f64,
     /// Every row within tolerance.
     pub feasible: bool,
     /// Iterations over all phases.
     pub iterations: usize,
+    /// Where Coupled's kept solution started (`heading k`, or the heuristic whose solution it
+    /// started from); empty for the other methods.
+    pub start: String,
 }
 
 /// One row of `study.csv`.
@@ -52,57 +57,49 @@ pub struct SummaryRow {
     pub n: usize,
 }
 
-/// c₂ of the coupled problem solved from the Average method's final solution (every dimension,
-/// the intervened objects free again): a diagnostic of local minima, not one of the four methods.
-fn seeded_coupled(
-    scn: &Scenario,
-    sensed: &KeyframeState,
-    average: &MethodOutcome,
-) -> Result<f64, StudyError> {
-    let built = scn.build(sensed, BuildOptions::default())?;
-    let mut states = built.states;
-    for (s, a) in states.iter_mut().zip(average.solver.states()) {
-        s.copy_from(a);
-    }
-    let mut solver = TccSolver::new(built.problem, built.cost, states, SolverConfig::default())
-        .map_err(|e| StudyError::Solve(e.to_string()))?;
-    let r = solver
-        .solve(MAX_ITERATIONS)
-        .map_err(|e| StudyError::Solve(e.to_string()))?;
-    Ok(r.cost.ergonomic)
-}
+/// Per-sample results and the outcomes of sample 0 (for the pictures).
+pub type Comparison = (Vec<SampleResult>, Vec<MethodOutcome>);
 
-/// Per-sample results, the outcomes of sample 0 (for the pictures), and per sample the c₂ of the
-/// coupled problem seeded with the Average solution.
-pub type Comparison = (Vec<SampleResult>, Vec<MethodOutcome>, Vec<(usize, f64)>);
-
-/// Runs every method on `samples` base poses (seeded) of `scn`.
+/// Runs every method on `samples` base poses (seeded) of `scn`: None, First and Average, then
+/// Coupled from its headings and from the heuristics' feasible solutions (points of its problem),
+/// so that its local search is not left behind a heuristic's basin.
 pub fn compare_methods(scn: &Scenario, samples: usize, seed: u64) -> Result<Comparison, StudyError> {
     let mut results = Vec::new();
     let mut first = Vec::new();
-    let mut seeded = Vec::new();
+    let config = MethodConfig::default();
     for (i, base) in scn.sampled_bases(samples, seed).iter().enumerate() {
         let sensed = scn.sensed_state(base)?;
+        let mut outcomes: Vec<MethodOutcome> = Vec::new();
         for method in Method::ALL {
-            let out = scn.solve_method(&sensed, method, &MethodConfig::default())?;
+            let heuristics: Vec<&MethodOutcome> = outcomes
+                .iter()
+                .filter(|o| matches!(o.method, Method::First | Method::Average) && o.feasible)
+                .collect();
+            let extra: Vec<&[KeyframeState]> = heuristics.iter().map(|o| o.solver.states()).collect();
+            let out = scn.solve_method_from(&sensed, method, &config, &extra)?;
+            let start = match out.start.checked_sub(out.headings) {
+                None if method == Method::Coupled => format!("heading {}", out.start),
+                None => String::new(),
+                Some(j) => heuristics[j].method.name().to_owned(),
+            };
             results.push(SampleResult {
                 scenario: scn.spec.name.clone(),
                 method,
                 sample: i,
                 metrics: solution_metrics(scn, &out.solver).map_err(StudyError::Metric)?,
                 c2: out.solver.report().cost.ergonomic,
+                cost: out.solver.report().cost.total,
                 feasible: out.feasible,
                 iterations: out.iterations,
+                start,
             });
-            if method == Method::Average {
-                seeded.push((i, seeded_coupled(scn, &sensed, &out)?));
-            }
-            if i == 0 {
-                first.push(out);
-            }
+            outcomes.push(out);
+        }
+        if i == 0 {
+            first = outcomes;
         }
     }
-    Ok((results, first, seeded))
+    Ok((results, first))
 }
 
 /// Mean and sample standard deviation per (scenario, method, metric).

@@ -1,5 +1,6 @@
 //! Charts: bar charts like the paper's Figs. 5–6 (one panel per metric, one bar per method
-//! (mean) with a ± std whisker) and scatter plots with reference lines; written as SVG and PNG.
+//! (mean) with a whisker over the 95 % interval of the mean, Student's t, and the sample count in
+//! the caption) and scatter plots with reference lines; written as SVG and PNG.
 
 use std::path::Path;
 
@@ -24,6 +25,31 @@ pub fn register_font() -> Result<(), StudyError> {
         path: FONT_PATH.into(),
         message: "not a usable TrueType font".into(),
     })
+}
+
+/// Student's t quantile 0.975 for `df` degrees of freedom (tabulated to 30, then the normal's
+/// 1.96 plus the first-order correction 2.4 / df, within 0.5 % beyond 30).
+pub fn t975(df: usize) -> f64 {
+    const T: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145,
+        2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048,
+        2.045, 2.042,
+    ];
+    match df {
+        0 => f64::INFINITY,
+        1..=30 => T[df - 1],
+        _ => 1.96 + 2.4 / df as f64,
+    }
+}
+
+/// The 95 % interval of the mean of a row (mean ± t · std / √n).
+fn interval(r: &SummaryRow) -> (f64, f64) {
+    let half = if r.n >= 2 {
+        t975(r.n - 1) * r.std / (r.n as f64).sqrt()
+    } else {
+        0.0
+    };
+    (r.mean - half, r.mean + half)
 }
 
 const METHOD_COLOURS: [RGBColor; 4] = [
@@ -52,9 +78,11 @@ fn draw_bars<DB: DrawingBackend>(
                     .find(|r| r.scenario == scenario && r.method == *m && r.metric == metric)
             })
             .collect();
-        let ymax = of.iter().map(|r| r.mean + r.std).fold(1e-9, f64::max) * 1.15;
+        let ymax = of.iter().map(|r| interval(r).1).fold(1e-9, f64::max) * 1.15;
+        let n = of.first().map_or(0, |r| r.n);
+        let caption = format!("{metric} (n = {n}, 95 % interval)");
         let mut chart = ChartBuilder::on(panel)
-            .caption(metric, ("sans-serif", 16))
+            .caption(caption, ("sans-serif", 14))
             .margin(8)
             .x_label_area_size(30)
             .y_label_area_size(55)
@@ -84,7 +112,8 @@ fn draw_bars<DB: DrawingBackend>(
                     colour.filled(),
                 )))
                 .map_err(|e| e.to_string())?;
-            let (lo, hi) = ((r.mean - r.std).max(0.0), r.mean + r.std);
+            let (lo, hi) = interval(r);
+            let lo = lo.max(0.0);
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     vec![(x, lo), (x, hi)],
@@ -211,4 +240,15 @@ pub fn scatter_chart(dir: &Path, stem: &str, s: &Scatter) -> Result<(), StudyErr
     let png = dir.join(format!("{stem}.png"));
     draw_scatter(&BitMapBackend::new(&png, size).into_drawing_area(), s).map_err(err(&png))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    /// The tabulated quantiles and the large-df approximation agree with the known values.
+    #[test]
+    fn t_quantiles() {
+        assert_eq!(super::t975(9), 2.262);
+        assert!((super::t975(49) - 2.0096).abs() < 0.005);
+        assert!((super::t975(1000) - 1.962).abs() < 0.002);
+    }
 }

@@ -74,6 +74,8 @@ struct Comparative {
     sample_csv: String,
     /// The compared scenarios that are trees (the paper's Fig. 6 panels apply).
     trees: Vec<String>,
+    /// Per compared scenario its subject's c₂ weights (posture, static effort, spine loading).
+    weights: Vec<(String, [f64; 3])>,
 }
 
 /// Runs everything with `samples` base poses per scenario from `seed`; `command` is recorded in
@@ -110,6 +112,7 @@ pub fn run_study(
     );
     write(out, "study_paired.csv", &paired_csv(&paired), &mut files)?;
     paired_section(&mut md, &paired);
+    differences_section(&mut md, &best, &paired, &compared);
 
     // Personalised predictions (Fig. 7).
     personalised_section(calibration, out, &mut md, &mut files)?;
@@ -172,6 +175,7 @@ fn comparative_study(
         c2_table: String::from("| scenario | method | c₂ (the optimised ergonomic cost) |\n|---|---|---|\n"),
         sample_csv: String::from("scenario,method,sample,feasible,iterations,c2,start"),
         trees: Vec::new(),
+        weights: Vec::new(),
     };
     for m in METRICS {
         let _ = write!(compared.sample_csv, ",{m}");
@@ -179,6 +183,10 @@ fn comparative_study(
     compared.sample_csv += "\n";
     for (name, fig, title) in COMPARED {
         let scn = load(calibration, name)?;
+        let w = scn.world.subject.profile.weights;
+        compared
+            .weights
+            .push((name.to_owned(), [w.posture, w.static_effort, w.spine_loading]));
         if (0..scn.graph.len()).any(|k| scn.graph.children(k).count() > 1) {
             compared.trees.push(name.to_owned());
         }
@@ -369,6 +377,55 @@ fn paired_section(md: &mut String, paired: &[Paired]) {
         count("better"),
         count("worse"),
         count("no difference")
+    );
+}
+
+/// Appends where the comparative results differ from the paper's (Coupled best on every panel of
+/// Figs. 5–6), with the numbers of `best` and `paired`, and the reasons that follow from the
+/// setup of `compared` (its weights); the discussion is in docs/results/NOTES.md.
+fn differences_section(
+    md: &mut String,
+    best: &[(String, String, f64, String, f64, bool)],
+    paired: &[Paired],
+    compared: &Comparative,
+) {
+    let missed: Vec<String> = best
+        .iter()
+        .filter(|b| !b.5)
+        .map(|(sc, metric, c, other, v, _)| format!("{sc} {metric} {c:.3} against {other}'s {v:.3}"))
+        .collect();
+    let _ = writeln!(
+        md,
+        "\n### Where this differs from the paper\n\n- The paper: Coupled best on every panel of Figs. 5–6. Here \
+         Coupled has the lowest mean on {} of {} panels; not on: {}.",
+        best.len() - missed.len(),
+        best.len(),
+        if missed.is_empty() { "none".to_owned() } else { missed.join("; ") }
+    );
+    let count = |v: &str| paired.iter().filter(|p| p.verdict() == v).count();
+    let _ = writeln!(
+        md,
+        "- Paired over the same samples: better in {}, worse in {}, no difference in {} of {} comparisons.",
+        count("better"),
+        count("worse"),
+        count("no difference"),
+        paired.len()
+    );
+    for (sc, w) in &compared.weights {
+        let _ = writeln!(
+            md,
+            "- Why, in part ({sc}): the methods minimise w₁c₁ + w₂c₂, and c₂ weights posture {}, static effort {} and \
+             spine loading {} (the subject profile's, fixed before the study); REBA − 1 is not in it and the \
+             joint-limit violation only through the posture term's penalty, so the panels can disagree with the \
+             objective.",
+            w[0], w[1], w[2]
+        );
+    }
+    let _ = writeln!(
+        md,
+        "- Every solve is local (Levenberg–Marquardt from several starts), so single samples move between basins. \
+         The paper's robot experiment (REBA 4–5 without, 2–3 with assistance) is not reproduced here. The \
+         discussion: `docs/results/NOTES.md`."
     );
 }
 

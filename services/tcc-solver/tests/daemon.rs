@@ -43,6 +43,7 @@ fn the_daemon_turns_inputs_into_goals_and_shuts_down_cleanly() {
         a_still_scene_keeps_the_goals_fresh(&scn, &objects, &goals);
 
         // Silence: after the allowed input age the status is degraded and no goal is valid.
+        // Kept: the test lets the inputs age past 1 s; time passing raises no event to wait on.
         std::thread::sleep(Duration::from_millis(1300));
         let stale = query_status(&node, daemons::TCC_SOLVER, Duration::from_secs(2))
             .unwrap()

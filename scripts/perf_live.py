@@ -4,7 +4,6 @@ import glob
 import json
 import os
 import re
-import statistics
 
 from perf_common import GAPS, rel, load, written, ok, n, spread, table
 
@@ -58,7 +57,6 @@ def section_live(bench):
                        rel(paths[0]), " … `%s`" % os.path.basename(paths[-1]) if len(paths) > 1 else "", len(runs), "s" if len(runs) > 1 else "",
                        written(*paths),
                        "; `%s` is the first run's full report" % rel(path) if d is not None else ""))
-        p50 = statistics.median(x for x in agg["frame_to_goal_ms_p50"] if ok(x)) if any(ok(x) for x in agg["frame_to_goal_ms_p50"]) else None
         head = "p50 %s / p99 %s ms (%d run%s)" % (spread(agg, "frame_to_goal_ms_p50"), spread(agg, "frame_to_goal_ms_p99"), len(runs), "s" if len(runs) > 1 else "")
         if len(runs) < 2:
             GAPS.append(("End to end", "one live run: p50/p99 over its frames, no spread across runs"))
@@ -69,7 +67,7 @@ def section_live(bench):
                          [(d.get("scenario", "?"), n(d.get("duration_s")), n(d["frame_to_goal_ms_p50"]), n(d["frame_to_goal_ms_p99"]), n(d["camera_hz"]),
                            n(d["posture_hz"]), n(d["goals_hz"]), len(d.get("events", [])))]))
         out.append(src + " p50/p99 over the camera frames of one recorded run of the daemon set (`assistctl record`, `tcc-solver live-report`).\n")
-        p50, head = d["frame_to_goal_ms_p50"], "p50 %s / p99 %s ms (one run)" % (n(d["frame_to_goal_ms_p50"]), n(d["frame_to_goal_ms_p99"]))
+        head = "p50 %s / p99 %s ms (one run)" % (n(d["frame_to_goal_ms_p50"]), n(d["frame_to_goal_ms_p99"]))
         GAPS.append(("End to end", "one live run: p50/p99 over its frames, no spread across runs"))
     split = [x for x in (runs or [d]) if ok(x.get("frame_to_objects_ms_p50")) and ok(x.get("frame_to_goal_ms_p50"))]
     part = (" Of each run's latency, detection (camera frame → its ObjectPoses logged) is p50 %s ms, p99 %s ms; the rest (solve and IPC) p50 %s ms "

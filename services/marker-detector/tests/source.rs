@@ -59,12 +59,19 @@ fn readable(fd: &impl AsRawFd, timeout: Duration) -> bool {
     n == 1 && p.revents & libc::POLLIN != 0
 }
 
-#[test]
-fn an_ffv1_video_replays_pixel_exact() {
-    let dir = std::env::temp_dir().join(format!("assist-source-{}", std::process::id()));
+/// A clip of `count` frames (`write_clip`) in a fresh folder `<tmp>/<prefix>-<pid>`: the folder
+/// (the test removes it), the file and its frames.
+fn temp_clip(prefix: &str, count: u32) -> (std::path::PathBuf, std::path::PathBuf, Vec<GrayImage>) {
+    let dir = std::env::temp_dir().join(format!("{prefix}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("clip.mkv");
-    let frames = write_clip(&path, 5);
+    let frames = write_clip(&path, count);
+    (dir, path, frames)
+}
+
+#[test]
+fn an_ffv1_video_replays_pixel_exact() {
+    let (dir, path, frames) = temp_clip("assist-source", 5);
     let mut source = Source::video(path.clone());
     for (k, f) in frames.iter().enumerate() {
         match source.next_frame() {
@@ -81,10 +88,7 @@ fn an_ffv1_video_replays_pixel_exact() {
 /// end.
 #[test]
 fn the_capture_thread_hands_over_frames_in_order_and_counts_the_dropped() {
-    let dir = std::env::temp_dir().join(format!("assist-capture-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("clip.mkv");
-    let frames = write_clip(&path, 30);
+    let (dir, path, frames) = temp_clip("assist-capture", 30);
     let mut thread = CaptureThread::spawn(path, false).unwrap();
     let (mut taken, mut last_index) = (0u64, None::<usize>);
     loop {

@@ -85,6 +85,8 @@ fn bounded_constancies_bound_the_change_and_keep_the_parents_task() {
         equal.report().cost.ergonomic
     );
     assert!(!equal.problem().blocks.iter().any(|b| b.name.contains("(within")));
+    // The bounds relax the equalities: the solve reaches a lower c2 with them.
+    assert!(solver.report().cost.ergonomic < equal.report().cost.ergonomic);
 }
 
 #[test]

@@ -136,12 +136,7 @@ fn sign_flip_p(d: &[f64], rng: &mut ChaCha8Rng) -> f64 {
     } else {
         let extreme = (0..PERMUTATIONS)
             .filter(|_| {
-                let signs: Vec<bool> = (0..d.len()).map(|_| rng.random_bool(0.5)).collect();
-                let m = d
-                    .iter()
-                    .zip(&signs)
-                    .map(|(x, s)| if *s { -x } else { *x })
-                    .sum::<f64>();
+                let m: f64 = d.iter().map(|x| if rng.random_bool(0.5) { -x } else { *x }).sum();
                 (m / d.len() as f64).abs() >= observed
             })
             .count();

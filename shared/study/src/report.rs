@@ -232,14 +232,9 @@ fn c2_rows(table: &mut String, name: &str, results: &[SampleResult]) {
         let _ = writeln!(table, "| {name} | {} | {m:.3} ± {sd:.3} |", method.name());
     }
     let coupled: Vec<&SampleResult> = results.iter().filter(|r| r.method == Method::Coupled).collect();
-    let mut starts: Vec<&str> = coupled.iter().map(|r| r.start.as_str()).collect();
-    starts.sort_unstable();
-    let mut won = Vec::new();
-    for s in &starts {
-        if won.last().is_none_or(|(w, _)| w != s) {
-            won.push((*s, 0));
-        }
-        won.last_mut().expect("just pushed").1 += 1;
+    let mut won = std::collections::BTreeMap::<&str, usize>::new();
+    for c in &coupled {
+        *won.entry(c.start.as_str()).or_default() += 1;
     }
     // Samples where a feasible heuristic ends lower than Coupled in c₂, or in the whole cost.
     let behind = |value: fn(&SampleResult) -> f64| {

@@ -50,7 +50,8 @@ def section_solver(bench, paper):
     if d is None:
         GAPS.append(("Solver", src))
         return out + [src + "\n"], None
-    case = {(c["scenario"], c["backend"]): c for c in d}
+    # Cases without a hierarchy field come from runs before the paper's hierarchy existed.
+    case = {(c["scenario"], c["backend"]): c for c in d if c.get("hierarchy", "projected") == "projected"}
     new = "iteration_ms_p10" in d[0] and "convergence_ms_min" in d[0]
     out.append("Per case: every iteration of every sample timed (median and %s over the pooled iterations); time to converge is the median%s "
                "over the converged samples (\"–\" when none converged). One thread.\n" % (
@@ -244,6 +245,18 @@ def section_solver(bench, paper):
         out.append(rsrc + " The same solves under each policy, interleaved, their order rotated (every sampled base pose with and without the interventions): "
                    "Afresh decides the released rows afresh and factorises again when it releases one, AtOnce keeps them and factorises "
                    "again when the set changes, NextIteration (the default) applies a change from the next iteration on.\n")
+    hier, hsrc = load(bench, "solver_hierarchy.json")
+    if hier:
+        out.append("### The hierarchies (`SolverConfig::hierarchy`)\n")
+        reference = {c["scenario"]: c["total_ms"] for c in hier if c["hierarchy"] == "projected"}
+        out.append(table(["scenario", "hierarchy", "converged", "iterations (median over the solves converged under both)", "mean c₂", "mean c₁",
+                          "time vs projected"],
+                         [(c["scenario"], c["hierarchy"], "%d/%d" % (c["converged"], c["solves"]),
+                           n(statistics.median(c["iterations_per_solve"])) if c["iterations_per_solve"] else "–",
+                           n(c.get("c2_mean")), n(c.get("c1_mean")), r(div(c["total_ms"], reference.get(c["scenario"]))))
+                          for c in hier]))
+        out.append(hsrc + " The same solves under each hierarchy, interleaved as for the policies: projected (the default) projects c₁ and the "
+                   "selected c₂ into the null space of the active rows; paper is eq. 8 (c₁ re-projected into the rows' targets, A after P).\n")
     # Scaling in branches, per unknown keyframe as for the chains (the trees share keyframe 0, the measurement).
     trees = sorted((c for c in d if re.fullmatch(r"linear_pour_tree\d+", c["scenario"])), key=lambda c: c["branches"])
     if trees and chains:

@@ -170,6 +170,19 @@ def run_sample(doc, repeats, rng):
         "max_error_ratio": o["final"]["max_error_ratio"],
         "max_error_ratio_recomputed": error_ratio(nlp.rows, y1),
     }
+    # Our solve under the paper's hierarchy (eq. 8; older exports lack it), its cost and rows
+    # evaluated again by CasADi at its solution.
+    if "ours_paper" in doc:
+        op = doc["ours_paper"]
+        x_paper = nlp.x_of_states(op["final_states"])
+        c_paper = [float(v) for v in cost(x_paper)]
+        res["ours_paper"] = {
+            "solve_ms": stats(op["solve_ms"]), "iterations": op["iterations"], "converged": op["converged"],
+            "c": op["final"]["c"], "c1": op["final"]["c1"], "c2": op["final"]["c2"],
+            "max_error_ratio": op["final"]["max_error_ratio"],
+            "max_error_ratio_recomputed": error_ratio(nlp.rows, np.array(all_y(x_paper)).ravel()),
+            "c_recomputed": c_paper[0], "c2_recomputed": c_paper[2],
+        }
 
     # -- IPOPT ---------------------------------------------------------------------------------
     t1 = time.perf_counter()
@@ -273,6 +286,18 @@ def write_md(doc, path):
     a("")
     a("c = w₁ c₁ + w₂ c₂ with w₁ = 0.1, w₂ = 1 (the scenario's weights); err/tol = the largest row error over "
       "its tolerance (≤ 1: every row within 1 mm / 0.25° / 0.5°).\n")
+    if all("ours_paper" in s for s in doc["samples"]):
+        a("Both of our hierarchies (`SolverConfig::hierarchy`, `shared/tcc/README.md`) on the same problems: projected "
+          "(the default, the columns above) and the paper's eq. 8; their c₂ and err/tol recomputed by CasADi at each "
+          "solution (CasADi's c₂ in brackets):\n")
+        a("| sample | projected: ms, iterations | projected c₂ | paper: ms, iterations | paper c₂ (CasADi) | paper c | paper err/tol (CasADi) | IPOPT c₂ | IPOPT status |")
+        a("|---|---|---|---|---|---|---|---|---|")
+        for s in doc["samples"]:
+            o, q, i = s["ours"], s["ours_paper"], s["ipopt"]
+            a(f"| {s['sample']} | {fmt(o['solve_ms']['median'], 1)}, {o['iterations']} | {fmt(o['c2'], 4)} | "
+              f"{fmt(q['solve_ms']['median'], 1)}, {q['iterations']} | {fmt(q['c2'], 4)} ({fmt(q['c2_recomputed'], 4)}) | "
+              f"{fmt(q['c'], 4)} | {q['max_error_ratio']:.1e} ({q['max_error_ratio_recomputed']:.1e}) | {fmt(i['c2'], 4)} | {i['status']} |")
+        a("")
     a("IPOPT started from our solution (does it find a lower c next to ours?). With CasADi's defaults IPOPT "
       "does not hold a start at a solution: it restarts the barrier at mu_init = 0.1, without multipliers, and "
       "pushes the robot's joints off their bounds, so it can also wander off from there:\n")
@@ -392,6 +417,12 @@ def main():
                 "every sample (deterministic within a run)." if not differing else
                 " IPOPT's status or iteration count differed between repeats of the same solve from the same start on "
                 f"samples {', '.join(map(str, differing))} (`outcome_per_repeat` in the JSON).")
+    if all("ours_paper" in r for r in results):
+        dp = [(r["ours_paper"]["c2"] - r["ours"]["c2"]) / r["ours"]["c2"] for r in results]
+        its = [(r["ours"]["iterations"], r["ours_paper"]["iterations"]) for r in results]
+        summary += (f" Our paper hierarchy (eq. 8) converged on {sum(r['ours_paper']['converged'] for r in results)} of "
+                    f"{len(results)} samples in {', '.join(str(b) for _, b in its)} iterations (projected: "
+                    f"{', '.join(str(a_) for a_, _ in its)}), its c₂ {pct(min(dp))} to {pct(max(dp))} from the projected one's.")
     lower = []
     for r in results:
         cands = [(r[k]["c2"], k) for k in ("ipopt", "ipopt_with_constant_rows")

@@ -23,7 +23,7 @@ use assist_tcc::layout::VariableLayout;
 use assist_tcc::problem::Problem;
 use assist_tcc::rows::RowKind;
 use assist_tcc::site::Site;
-use assist_tcc::solver::{IterationReport, SolverConfig, TccSolver};
+use assist_tcc::solver::{Hierarchy, IterationReport, SolverConfig, TccSolver};
 use assist_tcc::state::KeyframeState;
 use assist_world::{Body, World};
 use serde_json::{json, Value};
@@ -246,12 +246,13 @@ struct Solves {
     solver: TccSolver,
 }
 
-/// Solves the problem (`problem`, `cost`, initial `states`) afresh `repeats` times (at least once),
-/// each for at most [`MAX_ITERATIONS`], timing each.
+/// Solves the problem (`problem`, `cost`, initial `states`) afresh `repeats` times (at least once)
+/// under `config`, each for at most [`MAX_ITERATIONS`], timing each.
 fn solve_repeatedly(
     problem: &Problem,
     cost: &CostModel,
     states: &[KeyframeState],
+    config: SolverConfig,
     repeats: usize,
 ) -> Result<Solves> {
     let mut total_ms = Vec::new();
@@ -261,7 +262,7 @@ fn solve_repeatedly(
     for _ in 0..repeats.max(1) {
         let (p, c, s) = (problem.clone(), cost.clone(), states.to_vec());
         let t0 = Instant::now();
-        let mut solver = TccSolver::new(p, c, s, SolverConfig::default()).context("building the solver")?;
+        let mut solver = TccSolver::new(p, c, s, config).context("building the solver")?;
         let t1 = Instant::now();
         if initial.is_none() {
             initial = Some((solver.report(), solver.row_values().y.clone()));
@@ -295,7 +296,13 @@ pub fn run(calibration: &Path, opts: &ExportOptions, out: &Path) -> Result<()> {
     let sensed = scn.sensed_state(&base)?;
     let built = scn.build(&sensed, BuildOptions::default())?;
     let (problem, cost, states) = (&built.problem, &built.cost, &built.states);
-    let solves = solve_repeatedly(problem, cost, states, opts.repeats)?;
+    let solves = solve_repeatedly(problem, cost, states, SolverConfig::default(), opts.repeats)?;
+    // The same problem under the paper's hierarchy (eq. 8), for the comparison with IPOPT.
+    let paper = SolverConfig {
+        hierarchy: Hierarchy::Paper,
+        ..SolverConfig::default()
+    };
+    let solves_paper = solve_repeatedly(problem, cost, states, paper, opts.repeats)?;
     let world = &problem.world;
     let doc = json!({
         "scenario": scn.spec.name,
@@ -312,7 +319,8 @@ pub fn run(calibration: &Path, opts: &ExportOptions, out: &Path) -> Result<()> {
         "columns": columns(world, &problem.layout),
         "rows": rows(problem, &solves.initial.1, &solves.solver.row_values().y),
         "cost": cost_json(&scn, cost),
-        "ours": ours(&solves),
+        "ours": ours(&solves, SolverConfig::default()),
+        "ours_paper": ours(&solves_paper, paper),
     });
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -383,8 +391,8 @@ fn cost_json(scn: &Scenario, cost: &CostModel) -> Value {
 
 /// Our solve: the times (ms) of every repeat and their medians, the iterations, the costs and
 /// largest error ratio at the start and the end, the final ergonomic terms per keyframe and the
-/// final states.
-fn ours(solves: &Solves) -> Value {
+/// final states; `config` is the configuration it was solved with.
+fn ours(solves: &Solves, config: SolverConfig) -> Value {
     let (report, (r0, _)) = (&solves.report, &solves.initial);
     let terms: Vec<Value> = solves
         .solver
@@ -393,7 +401,12 @@ fn ours(solves: &Solves) -> Value {
         .map(|t| json!({ "posture": t.posture, "static_effort": t.static_effort, "spine_loading": t.spine_loading }))
         .collect();
     json!({
-        "config": "SolverConfig::default()",
+        "config": if config == SolverConfig::default() {
+            "SolverConfig::default()".to_owned()
+        } else {
+            format!("{config:?}")
+        },
+        "hierarchy": config.hierarchy.name(),
         "max_iterations": MAX_ITERATIONS,
         "repeats": solves.total_ms.len(),
         "solve_ms": solves.total_ms,

@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use assist_scenario::{BuildOptions, Scenario};
-use assist_tcc::solver::{SolverConfig, TccSolver};
+use assist_scenario::{BuildOptions, MethodConfig, Scenario};
+use assist_tcc::solver::{Hierarchy, SolverConfig, TccSolver};
 use clap::{Parser, Subcommand};
 use tcc_solver::{bench, export, live_report, synthesize, work};
 
@@ -36,6 +36,9 @@ enum Command {
         /// Iteration limit.
         #[arg(long, default_value_t = 600)]
         max_iterations: usize,
+        /// How c₁ and c₂ enter the step: "projected" (default) or "paper" (eq. 8).
+        #[arg(long, default_value = "projected", value_parser = Hierarchy::parse)]
+        hierarchy: Hierarchy,
     },
     /// The solver daemon: subscribes ObjectPoses and HumanPosture, publishes Prediction and
     /// InterventionGoals, answers status queries; until SIGINT/SIGTERM. The iceoryx2 domain comes
@@ -71,6 +74,9 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "docs/results")]
         out: PathBuf,
+        /// How c₁ and c₂ enter the step: "projected" (default) or "paper" (eq. 8).
+        #[arg(long, default_value = "projected", value_parser = Hierarchy::parse)]
+        hierarchy: Hierarchy,
     },
     /// Benchmark the paper's scenarios, scaling in keyframes and branches, sparse against dense;
     /// writes solver.json and solver.md into `--out`.
@@ -163,11 +169,13 @@ fn main() -> Result<()> {
             sample,
             no_intervention,
             max_iterations,
+            hierarchy,
         } => solve(
             &cli.calibration,
             &scenario,
             sample,
             no_intervention,
+            hierarchy,
             max_iterations,
         )?,
         Command::Run {
@@ -176,17 +184,20 @@ fn main() -> Result<()> {
             max_rate_hz,
             max_input_age_s,
             budget_ms,
-        } => run_daemon(
-            &cli.calibration,
-            &scenario,
-            tcc_solver::DaemonOptions {
+        } => {
+            let opts = tcc_solver::DaemonOptions {
                 max_input_age: std::time::Duration::from_secs_f64(max_input_age_s.max(0.0)),
                 cpu_share,
                 max_rate_hz,
-            },
-            budget_ms.is_some(),
-        )?,
-        Command::Study { samples, seed, out } => study(&cli.calibration, samples, seed, &out)?,
+            };
+            run_daemon(&cli.calibration, &scenario, opts, budget_ms.is_some())?
+        }
+        Command::Study {
+            samples,
+            seed,
+            out,
+            hierarchy,
+        } => study(&cli.calibration, samples, seed, hierarchy, &out)?,
         Command::Bench {
             out,
             samples,
@@ -202,15 +213,14 @@ fn main() -> Result<()> {
             sample,
             repeats,
             out,
-        } => export::run(
-            &cli.calibration,
-            &export::ExportOptions {
+        } => {
+            let opts = export::ExportOptions {
                 scenario,
                 sample,
                 repeats,
-            },
-            &out,
-        )?,
+            };
+            export::run(&cli.calibration, &opts, &out)?
+        }
         Command::Synthesize {
             scenario,
             out,
@@ -227,11 +237,15 @@ fn main() -> Result<()> {
             rate_hz,
             noise_mm,
         )?,
-        Command::LiveReport { mcap, scenario, out } => {
-            let scn = Scenario::load_named(&cli.calibration, &scenario)?;
-            print!("{}", live_report::write_report(&mcap, &scn, &out)?);
-        }
+        Command::LiveReport { mcap, scenario, out } => live(&cli.calibration, &mcap, &scenario, &out)?,
     }
+    Ok(())
+}
+
+/// `live-report`: the report of a recorded live run of `scenario` into `out`, printed.
+fn live(calibration: &Path, mcap: &Path, scenario: &str, out: &Path) -> Result<()> {
+    let scn = Scenario::load_named(calibration, scenario)?;
+    print!("{}", live_report::write_report(mcap, &scn, out)?);
     Ok(())
 }
 
@@ -261,8 +275,13 @@ fn solve(
     scenario: &str,
     sample: usize,
     no_intervention: bool,
+    hierarchy: Hierarchy,
     max_iterations: usize,
 ) -> Result<()> {
+    let config = SolverConfig {
+        hierarchy,
+        ..SolverConfig::default()
+    };
     let scn = Scenario::load_named(calibration, scenario)?;
     let base = scn.sampled_bases(sample + 1, 7)[sample];
     let sensed = scn.sensed_state(&base)?;
@@ -278,8 +297,8 @@ fn solve(
         built.problem.layout.n(),
         built.problem.n_rows()
     );
-    let mut solver = TccSolver::new(built.problem, built.cost, built.states, SolverConfig::default())
-        .context("building the solver")?;
+    let mut solver =
+        TccSolver::new(built.problem, built.cost, built.states, config).context("building the solver")?;
     for _ in 0..max_iterations {
         let r = solver.iterate()?;
         println!(
@@ -335,13 +354,24 @@ fn run_work(calibration: &Path, keyframes: usize, units: Option<usize>, solve: O
 
 /// `study`: runs the paper's evaluation with `samples` base poses per scenario from `seed` into
 /// `out`, then prints whether Coupled is best per scenario and metric, and what it wrote.
-fn study(calibration: &Path, samples: usize, seed: u64, out: &Path) -> Result<()> {
+fn study(calibration: &Path, samples: usize, seed: u64, hierarchy: Hierarchy, out: &Path) -> Result<()> {
     let command = format!(
-        "tcc-solver --calibration {} study --samples {samples} --seed {seed} --out {}",
+        "tcc-solver --calibration {} study --samples {samples} --seed {seed} --out {}{}",
         calibration.display(),
-        out.display()
+        out.display(),
+        match hierarchy {
+            Hierarchy::Projected => String::new(),
+            h => format!(" --hierarchy {}", h.name()),
+        }
     );
-    let run = assist_study::report::run_study(calibration, out, samples, seed, &command)?;
+    let config = MethodConfig {
+        solver: SolverConfig {
+            hierarchy,
+            ..SolverConfig::default()
+        },
+        ..MethodConfig::default()
+    };
+    let run = assist_study::report::run_study(calibration, out, samples, seed, &config, &command)?;
     for (sc, metric, c, other, v, ok) in &run.coupled_best {
         println!(
             "{sc} {metric}: coupled {c:.3}, best other {other} {v:.3}: {}",

@@ -6,8 +6,10 @@
 //! - [`reba_angles`]: the REBA inputs measured geometrically on the human model
 //!   (`assist_model::human`) after forward kinematics.
 //! - [`objectives`]: the secondary objectives of the TCC solver (posture, static effort, spine
-//!   loading) with analytic gradients.
+//!   loading) with analytic gradients; [`stance`]: the body weight on the legs of a standing
+//!   person, for the static effort of weak leg joints.
 
 pub mod objectives;
 pub mod reba;
 pub mod reba_angles;
+pub mod stance;

@@ -3,18 +3,25 @@
 //!
 //! - **posture**: `Σ (q_j − q_pref,j)²` over the internal joints, plus `10 · Σ v_j²` for the amount
 //!   `v_j` (rad) by which a joint leaves its range (rad²);
-//! - **static effort**: `Σ τ_j²` over the internal joints, `τ = −J_handᵀ F`, for a given load at the
-//!   right hand (N·m)²;
+//! - **static effort**: `Σ (τ_j / s_j)²` over the internal joints, `τ = −J_handᵀ F`, for a given
+//!   load at the right hand (N·m)², with `s_j` the joint's capacity relative to a healthy one (the
+//!   profile's `weak_joint.capacity_scale`, 1 elsewhere); at weak leg joints of a standing subject
+//!   τ also holds the feet's share of the body weight ([`crate::stance`]), so a weak left knee
+//!   moves the weight to the right leg;
 //! - **spine loading**: `Σ τ_j²` over the lumbar and thoracic joints for a given load at the head
 //!   (N·m)².
 //!
 //! As in the paper and in Rcs's static-effort task, the torques are those of the given load only
 //! (not the body's own weight): the hand load penalises stretching the arm, the head load bending.
-//! The weighted sum uses the subject profile's weights.
+//! The one exception is a weak leg joint, whose impairment is carrying the body. For a subject
+//! without weak joints the static effort is the paper's. The weighted sum uses the subject
+//! profile's weights.
 
 use assist_model::human::profile::{ObjectiveWeights, Subject};
 use assist_model::{add_wrench_torque_derivatives, add_wrench_torques, FrameId, JointId, Model, Wrench};
 use nalgebra::{DMatrix, Vector3};
+
+use crate::stance::{Stance, StanceData};
 
 /// Joints of the spine-loading term.
 pub const SPINE_JOINTS: [&str; 6] = [
@@ -57,6 +64,10 @@ pub struct ErgonomicObjective {
     hand_load: Wrench,
     head: FrameId,
     head_load: Wrench,
+    /// Torque capacity per joint relative to a healthy one (1, or the profile's weak-joint scale).
+    capacity: Vec<f64>,
+    /// The body weight on weak legs (a standing subject with a weak leg joint).
+    stance: Option<Stance>,
     /// Weights of the three terms (from the subject profile).
     pub weights: ObjectiveWeights,
 }
@@ -66,6 +77,7 @@ pub struct ErgonomicObjective {
 pub struct ObjectiveData {
     tau: Vec<f64>,
     dtau: DMatrix<f64>,
+    stance: Option<StanceData>,
 }
 
 impl ErgonomicObjective {
@@ -77,7 +89,13 @@ impl ErgonomicObjective {
             .map(|n| m.joint_id(n))
             .collect::<assist_model::Result<_>>()?;
         let down = |kg: f64| Wrench::force(Vector3::new(0.0, 0.0, -9.81 * kg));
+        let mut capacity = vec![1.0; m.nq()];
+        for weak in &subject.profile.weak_joint {
+            capacity[m.joint_id(&weak.joint)?] = weak.capacity_scale;
+        }
         Ok(Self {
+            stance: Stance::new(subject, &capacity)?,
+            capacity,
             preferred_q: subject.preferred_q.clone(),
             internal: (0..m.nq()).filter(|&j| !m.joints[j].is_floating_base).collect(),
             spine,
@@ -106,11 +124,18 @@ impl ErgonomicObjective {
         ObjectiveData {
             tau: vec![0.0; model.nq()],
             dtau: DMatrix::zeros(model.nq(), model.nq()),
+            stance: self.stance.as_ref().map(|s| s.data(model)),
         }
     }
 
+    /// The body weight on weak legs, if the subject stands with a weak leg joint.
+    pub fn stance(&self) -> Option<&Stance> {
+        self.stance.as_ref()
+    }
+
     /// The terms at q, and if `gradient` is given, adds `scale · ∇(weighted sum)` into it (len nq).
-    /// `data` must hold forward kinematics at q. Does not allocate.
+    /// `data` must hold forward kinematics and [`assist_model::center_of_mass`] at q. Does not
+    /// allocate.
     pub fn evaluate(
         &self,
         model: &Model,
@@ -136,16 +161,7 @@ impl ErgonomicObjective {
                 g[j] += *s * self.weights.posture * 2.0 * (d + LIMIT_VIOLATION_WEIGHT * v);
             }
         }
-        terms.static_effort = self.load_term(
-            model,
-            data,
-            self.hand,
-            &self.hand_load,
-            &self.internal,
-            od,
-            &mut grad,
-            self.weights.static_effort,
-        );
+        terms.static_effort = self.static_effort(model, data, od, &mut grad);
         terms.spine_loading = self.load_term(
             model,
             data,
@@ -157,6 +173,30 @@ impl ErgonomicObjective {
             self.weights.spine_loading,
         );
         terms
+    }
+
+    /// `Σ (τ_j / s_j)²` over the internal joints for the hand load and, at weak leg joints, the
+    /// feet's share of the body weight; its weighted gradient.
+    fn static_effort(
+        &self,
+        model: &Model,
+        data: &assist_model::Data,
+        od: &mut ObjectiveData,
+        grad: &mut Option<(&mut [f64], f64)>,
+    ) -> f64 {
+        let want = grad.is_some();
+        self.load_torques(model, data, self.hand, &self.hand_load, od, want);
+        if let (Some(stance), Some(sd)) = (&self.stance, od.stance.as_mut()) {
+            let dtau = want.then_some(&mut od.dtau);
+            stance.add_torques(model, data, sd, &mut od.tau, dtau);
+        }
+        torque_sum(
+            od,
+            &self.internal,
+            Some(&self.capacity),
+            grad,
+            self.weights.static_effort,
+        )
     }
 
     /// `Σ τ_j²` over `joints` for `τ = −Jᵀ F` of one load, and its weighted gradient.
@@ -172,21 +212,49 @@ impl ErgonomicObjective {
         grad: &mut Option<(&mut [f64], f64)>,
         weight: f64,
     ) -> f64 {
+        self.load_torques(model, data, frame, load, od, grad.is_some());
+        torque_sum(od, joints, None, grad, weight)
+    }
+
+    /// `τ = −Jᵀ F` of one load into `od.tau`, with `derivatives` its derivatives into `od.dtau`.
+    fn load_torques(
+        &self,
+        model: &Model,
+        data: &assist_model::Data,
+        frame: FrameId,
+        load: &Wrench,
+        od: &mut ObjectiveData,
+        derivatives: bool,
+    ) {
         od.tau.fill(0.0);
         add_wrench_torques(model, data, frame, load, &mut od.tau);
-        let value = joints.iter().map(|&j| od.tau[j] * od.tau[j]).sum();
-        if let Some((g, s)) = grad.as_mut() {
+        if derivatives {
             od.dtau.fill(0.0);
             add_wrench_torque_derivatives(model, data, frame, load, &mut od.dtau);
-            for &j in joints {
-                let c = *s * weight * 2.0 * od.tau[j];
-                if c != 0.0 {
-                    for (k, gk) in g.iter_mut().enumerate() {
-                        *gk += c * od.dtau[(j, k)];
-                    }
+        }
+    }
+}
+
+/// `Σ (τ_j / s_j)²` over `joints` of `od.tau` (s_j from `capacity`, 1 without), and `weight` times
+/// its gradient (from `od.dtau`) into `grad`.
+fn torque_sum(
+    od: &ObjectiveData,
+    joints: &[JointId],
+    capacity: Option<&[f64]>,
+    grad: &mut Option<(&mut [f64], f64)>,
+    weight: f64,
+) -> f64 {
+    let scale = |j: JointId| capacity.map_or(1.0, |c| 1.0 / (c[j] * c[j]));
+    let value = joints.iter().map(|&j| od.tau[j] * od.tau[j] * scale(j)).sum();
+    if let Some((g, s)) = grad.as_mut() {
+        for &j in joints {
+            let c = *s * weight * 2.0 * od.tau[j] * scale(j);
+            if c != 0.0 {
+                for (k, gk) in g.iter_mut().enumerate() {
+                    *gk += c * od.dtau[(j, k)];
                 }
             }
         }
-        value
     }
+    value
 }

@@ -3,7 +3,6 @@
 use assist_model::human::profile::Hand;
 use assist_tcc::site::Site;
 use assist_world::{Body, World};
-use nalgebra::Vector3;
 
 use crate::error::ScenarioError;
 
@@ -79,17 +78,6 @@ impl<'a> Sites<'a> {
         self.frame(Body::Robot, name, context)
     }
 
-    /// Shaft direction (grasp → tip) in the cane hand's power-grasp frame: a T-handle cane is
-    /// gripped across its handle (grasp z forward, thumb on top), and the shaft leaves the fist
-    /// downwards, which is grasp +y for the left hand and −y for the right (y = z × x, x the palm
-    /// normal).
-    pub fn cane_shaft(hand: Hand) -> Vector3<f64> {
-        match hand {
-            Hand::Left => Vector3::y(),
-            Hand::Right => -Vector3::y(),
-        }
-    }
-
     /// The cane tip: the cane hand's power grasp, `length` along the shaft direction.
     pub fn cane_tip(&self, context: &str) -> Result<(Site, f64), ScenarioError> {
         let (hand, length, force) = self.cane.ok_or_else(|| ScenarioError::Invalid {
@@ -105,7 +93,7 @@ impl<'a> Sites<'a> {
             Site::Frame {
                 body,
                 frame,
-                offset_m: Self::cane_shaft(hand) * length,
+                offset_m: hand.cane_shaft() * length,
             },
             force,
         ))

@@ -1,14 +1,15 @@
 //! One solver iteration does not touch the heap on the compiled scenarios (the robot's joints and
 //! the reach rows among the unknowns, a tree, the cane), nor does a new measurement: a counting
-//! global allocator proves it on the linear and the tree scenario under every release policy. The
-//! solver's own version on a hand-built problem is `shared/tcc/tests/no_allocation.rs`.
+//! global allocator proves it on the linear and the tree scenario under every release policy, and on
+//! the linear pour with a weak leg (the static effort's stance term). The solver's own version on a
+//! hand-built problem is `shared/tcc/tests/no_allocation.rs`.
 
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use assist_scenario::BuildOptions;
+use assist_scenario::{BuildOptions, Scenario};
 use assist_tcc::solver::{Release, SolverConfig, TccSolver};
 
 struct Counting;
@@ -34,11 +35,22 @@ static GLOBAL: Counting = Counting;
 fn iterations_on_compiled_scenarios_do_not_allocate() {
     // Every release policy: the immediate ones recompute the step within an iteration.
     let policies = [Release::NextIteration, Release::AtOnce, Release::Afresh];
-    for (name, release) in ["linear_pour", "tree_mug"]
-        .into_iter()
-        .flat_map(|n| policies.map(|p| (n, p)))
+    let weak = "subjects/weak_left_leg_cane.toml";
+    for ((name, subject), release) in [
+        ("linear_pour", None),
+        ("tree_mug", None),
+        ("linear_pour", Some(weak)),
+    ]
+    .into_iter()
+    .flat_map(|n| policies.map(|p| (n, p)))
     {
-        let scn = common::load(name);
+        let mut scn = common::load(name);
+        if let Some(subject) = subject {
+            let mut spec = scn.spec.clone();
+            spec.world.subject = subject.to_owned();
+            scn = Scenario::from_spec(spec, subject, &common::calibration()).unwrap();
+            assert!(scn.world.subject.profile.weak_joint.len() == 2);
+        }
         let sensed = scn.sensed_state(&scn.sampled_bases(1, 7)[0]).unwrap();
         let built = scn.build(&sensed, BuildOptions::default()).unwrap();
         let config = SolverConfig {

@@ -4,7 +4,7 @@
 
 use assist_ergonomics::reba::RebaConfig;
 use assist_ergonomics::reba_angles::{reba_score, PostureContext};
-use assist_model::{forward_kinematics, update_frame_placements, Data};
+use assist_model::{center_of_mass, forward_kinematics, update_frame_placements, Data};
 use assist_scenario::Scenario;
 use assist_tcc::solver::TccSolver;
 
@@ -48,6 +48,7 @@ pub fn keyframe_metrics(scn: &Scenario, solver: &TccSolver, k: usize) -> Result<
     let mut data = Data::new(model);
     forward_kinematics(model, &mut data, q).map_err(|e| e.to_string())?;
     update_frame_placements(model, &mut data);
+    center_of_mass(model, &mut data);
     let context = PostureContext {
         sitting: scn.seated(),
         // A cane user leans on the cane with that arm.

@@ -165,7 +165,7 @@ fn draw_cane<DB: DrawingBackend>(
     let model = &scn.world.subject.model;
     if let Ok(f) = model.frame_id(&format!("{}_power_grasp", c.hand.prefix())) {
         let g = frame_placement(model, human, f);
-        let tip = g * nalgebra::Point3::from(assist_scenario::sites::Sites::cane_shaft(c.hand) * c.length_m);
+        let tip = g * nalgebra::Point3::from(c.tip_in_grasp_m());
         chart
             .draw_series(std::iter::once(segment(
                 view,

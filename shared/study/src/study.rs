@@ -63,10 +63,14 @@ pub type Comparison = (Vec<SampleResult>, Vec<MethodOutcome>);
 /// Runs every method on `samples` base poses (seeded) of `scn`: None, First and Average, then
 /// Coupled from its headings and from the heuristics' feasible solutions (points of its problem),
 /// so that its local search is not left behind a heuristic's basin.
-pub fn compare_methods(scn: &Scenario, samples: usize, seed: u64) -> Result<Comparison, StudyError> {
+pub fn compare_methods(
+    scn: &Scenario,
+    samples: usize,
+    seed: u64,
+    config: &MethodConfig,
+) -> Result<Comparison, StudyError> {
     let mut results = Vec::new();
     let mut first = Vec::new();
-    let config = MethodConfig::default();
     for (i, base) in scn.sampled_bases(samples, seed).iter().enumerate() {
         let sensed = scn.sensed_state(base)?;
         let mut outcomes: Vec<MethodOutcome> = Vec::new();
@@ -76,7 +80,7 @@ pub fn compare_methods(scn: &Scenario, samples: usize, seed: u64) -> Result<Comp
                 .filter(|o| matches!(o.method, Method::First | Method::Average) && o.feasible)
                 .collect();
             let extra: Vec<&[KeyframeState]> = heuristics.iter().map(|o| o.solver.states()).collect();
-            let out = scn.solve_method_from(&sensed, method, &config, &extra)?;
+            let out = scn.solve_method_from(&sensed, method, config, &extra)?;
             let start = match out.start.checked_sub(out.headings) {
                 None if method == Method::Coupled => format!("heading {}", out.start),
                 None => String::new(),
@@ -235,6 +239,7 @@ pub fn personalised(
     base: &Scenario,
     subjects: &[&str],
     calibration: &Path,
+    config: &MethodConfig,
 ) -> Result<Vec<Personalised>, StudyError> {
     let mut out = Vec::new();
     for subject in subjects {
@@ -244,7 +249,7 @@ pub fn personalised(
         let scn = Scenario::from_spec(spec, &format!("{} with {subject}", base.source_name), calibration)?;
         let pose = scn.world.t_table_pelvis;
         let sensed = scn.sensed_state(&pose)?;
-        let outcome = scn.solve_method(&sensed, Method::Coupled, &MethodConfig::default())?;
+        let outcome = scn.solve_method(&sensed, Method::Coupled, config)?;
         let metrics = solution_metrics(&scn, &outcome.solver).map_err(StudyError::Metric)?;
         out.push(Personalised {
             subject: (*subject).to_owned(),
@@ -284,11 +289,15 @@ fn branch_c2(solver: &TccSolver, branch: u32) -> f64 {
 
 /// Runs the coupled tree and the divergent tree at the nominal base pose, then evaluates both
 /// branches with the mug at each candidate pose.
-pub fn divergent_vs_coupled(tree: &Scenario, divergent: &Scenario) -> Result<DivergentReport, StudyError> {
+pub fn divergent_vs_coupled(
+    tree: &Scenario,
+    divergent: &Scenario,
+    config: &MethodConfig,
+) -> Result<DivergentReport, StudyError> {
     let pose = tree.world.t_table_pelvis;
     let sensed = tree.sensed_state(&pose)?;
-    let coupled = tree.solve_method(&sensed, Method::Coupled, &MethodConfig::default())?;
-    let div = divergent.solve_method(&sensed, Method::Coupled, &MethodConfig::default())?;
+    let coupled = tree.solve_method(&sensed, Method::Coupled, config)?;
+    let div = divergent.solve_method(&sensed, Method::Coupled, config)?;
     let mug = tree.intervened_objects()[0];
     let at = |s: &TccSolver, k: usize| s.states()[k].objects[mug];
     let ivs: Vec<usize> = divergent.interventions.iter().map(|i| i.1).collect();

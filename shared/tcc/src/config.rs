@@ -34,6 +34,43 @@ pub struct SolverConfig {
     /// When the interval rows resting at a bound that the cost pulls inwards are released (the
     /// module `release`).
     pub release: Release,
+    /// How the two levels of the cost enter the step.
+    pub hierarchy: Hierarchy,
+}
+
+/// How c₁ and c₂ enter the step ([`SolverConfig::hierarchy`]; both written out in the crate's
+/// README).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hierarchy {
+    /// `Δx = Δx₁ − α P (∇(w₁ c₁) + S ∇(w₂ c₂))` with `Δx₁ = J# e`: both levels of the cost
+    /// projected into the null space of the active rows, c₂ selected before the projection.
+    Projected,
+    /// The paper's eq. 8, `Δx = J# (e + r) − α A P ∇(w₂ c₂)`: c₁ in the prediction term, its
+    /// gradient re-projected into the rows' space (`r = −J H⁻¹ ∇(w₁ c₁)` on the active rows,
+    /// clipped into their intervals: Rcs's task-interval reprojection), and the selection A
+    /// applied after the projector P.
+    Paper,
+}
+
+impl Hierarchy {
+    /// Both, in the order the benches report them.
+    pub const ALL: [Hierarchy; 2] = [Hierarchy::Projected, Hierarchy::Paper];
+
+    /// The name in configuration files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Hierarchy::Projected => "projected",
+            Hierarchy::Paper => "paper",
+        }
+    }
+
+    /// Parses [`Self::name`].
+    pub fn parse(name: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|h| h.name() == name)
+            .ok_or_else(|| format!("unknown hierarchy {name:?} (expected \"projected\" or \"paper\")"))
+    }
 }
 
 /// When rows resting at a bound are released ([`SolverConfig::release`]). Each iteration's first
@@ -66,6 +103,7 @@ impl Default for SolverConfig {
             dense: false,
             second_order_correction: true,
             release: Release::NextIteration,
+            hierarchy: Hierarchy::Projected,
         }
     }
 }

@@ -47,11 +47,16 @@ pub struct CostValue {
 /// Workspace of [`CostModel::evaluate`].
 ///
 /// The gradient is `∇(w₁ c₁) + S ∇(w₂ c₂)`: c₁ reaches every unknown, c₂ only the columns the
-/// layout selects (S, the paper's A).
+/// layout selects (S, the paper's A). Its two levels are kept apart too, for the paper's
+/// hierarchy (`crate::config::Hierarchy::Paper`): `primary_gradient` and `secondary_gradient`.
 #[derive(Debug, Clone)]
 pub struct CostData {
     od: ObjectiveData,
     human_gradient: Vec<f64>,
+    /// `∇(w₁ c₁)` per column (cost per rad or m), filled with the gradient.
+    pub primary_gradient: Vec<f64>,
+    /// `∇(w₂ c₂)` per column, every human column (no selection), filled with the gradient.
+    pub secondary_gradient: Vec<f64>,
     /// Gauss–Newton diagonal of the cost's Hessian per column (motion, barrier and posture terms;
     /// the load terms are left out), filled with the gradient. The solver uses it as the metric of
     /// the secondary step, which makes that step a projected diagonal Newton step.
@@ -67,6 +72,8 @@ impl CostModel {
         CostData {
             od: self.ergonomic.data(model),
             human_gradient: vec![0.0; model.nq()],
+            primary_gradient: vec![0.0; problem.layout.n()],
+            secondary_gradient: vec![0.0; problem.layout.n()],
             curvature: vec![0.0; problem.layout.n()],
             terms: vec![ErgonomicTerms::default(); problem.graph.len()],
         }
@@ -85,6 +92,8 @@ impl CostModel {
         if let Some(g) = gradient.as_deref_mut() {
             g.fill(0.0);
             cd.curvature.fill(0.0);
+            cd.primary_gradient.fill(0.0);
+            cd.secondary_gradient.fill(0.0);
         }
         let mut value = CostValue::default();
         for k in 1..problem.graph.len() {
@@ -132,12 +141,15 @@ impl CostModel {
                 let d = q[j] - qp[j];
                 value.motion += w * d * d;
                 if let Some(g) = gradient.as_deref_mut() {
+                    let slope = self.w_motion * 2.0 * w * d;
                     if let Some(c) = ck {
-                        g[c] += self.w_motion * 2.0 * w * d;
+                        g[c] += slope;
+                        cd.primary_gradient[c] += slope;
                         cd.curvature[c] += self.w_motion * 2.0 * w;
                     }
                     if let Some(c) = cp {
-                        g[c] -= self.w_motion * 2.0 * w * d;
+                        g[c] -= slope;
+                        cd.primary_gradient[c] -= slope;
                         cd.curvature[c] += self.w_motion * 2.0 * w;
                     }
                 }
@@ -174,8 +186,10 @@ impl CostModel {
                 let u = over / scale;
                 value.motion += self.w_barrier * u * u;
                 if let Some(g) = gradient.as_deref_mut() {
-                    g[c] += self.w_motion * self.w_barrier * 2.0 * u / scale
+                    let slope = self.w_motion * self.w_barrier * 2.0 * u / scale
                         * (states[k].human_q[j] - mid).signum();
+                    g[c] += slope;
+                    cd.primary_gradient[c] += slope;
                     cd.curvature[c] += self.w_motion * self.w_barrier * 2.0 / (scale * scale);
                 }
             }
@@ -216,7 +230,11 @@ impl CostModel {
         };
         let posture = 2.0 * p * self.w_ergonomic * self.ergonomic.weights.posture;
         for (j, gj) in cd.human_gradient.iter().enumerate() {
-            if let Some(c) = layout.col(k, Body::Human, j).filter(|&c| layout.selected[c]) {
+            let Some(c) = layout.col(k, Body::Human, j) else {
+                continue;
+            };
+            cd.secondary_gradient[c] += gj;
+            if layout.selected[c] {
                 g[c] += gj;
                 let joint = &human.joints[j];
                 if !joint.is_floating_base {

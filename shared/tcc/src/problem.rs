@@ -205,6 +205,19 @@ impl Problem {
         }
     }
 
+    /// Every row's interval `[lo, hi]` (row units), in row order.
+    pub fn row_bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        let (mut lo, mut hi) = (
+            Vec::with_capacity(self.n_rows()),
+            Vec::with_capacity(self.n_rows()),
+        );
+        for block in &self.blocks {
+            lo.extend_from_slice(&block.lo[..block.kind.dims()]);
+            hi.extend_from_slice(&block.hi[..block.kind.dims()]);
+        }
+        (lo, hi)
+    }
+
     /// Empty row values.
     pub fn row_values(&self) -> RowValues {
         let m = self.n_rows();

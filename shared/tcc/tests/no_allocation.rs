@@ -1,13 +1,13 @@
 //! One solver iteration does not touch the heap (issue 3 item 6), nor does a new measurement: a
 //! counting global allocator proves it on the fixture problem (`common::fixture`) under every
-//! release policy.
+//! release policy and both hierarchies.
 
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use assist_tcc::solver::{Release, SolverConfig};
+use assist_tcc::solver::{Hierarchy, Release, SolverConfig};
 use common::fixture::Fixture;
 
 struct Counting;
@@ -31,12 +31,15 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn iterations_do_not_allocate() {
-    // Every release policy: the immediate ones recompute the step within an iteration.
+    // Every release policy (the immediate ones recompute the step within an iteration), under
+    // both hierarchies.
     let policies = [Release::NextIteration, Release::AtOnce, Release::Afresh];
-    for (sample, release) in (0..2).flat_map(|s| policies.map(|p| (s, p))) {
+    let configs = Hierarchy::ALL.map(|h| policies.map(|p| (p, h))).concat();
+    for (sample, (release, hierarchy)) in (0..2).flat_map(|s| configs.iter().map(move |&c| (s, c))) {
         let fixture = Fixture::sample(sample);
         let mut solver = fixture.solver(SolverConfig {
             release,
+            hierarchy,
             ..SolverConfig::default()
         });
         solver.iterate().unwrap();
@@ -51,16 +54,16 @@ fn iterations_do_not_allocate() {
         let after = ALLOCATIONS.load(Ordering::SeqCst);
         assert!(
             accepted > 0,
-            "sample {sample} {release:?}: no step was taken, the test would prove nothing"
+            "sample {sample} {release:?} {hierarchy:?}: no step was taken, the test would prove nothing"
         );
         assert!(
             release == Release::NextIteration || recomputed > 0,
-            "sample {sample} {release:?}: no step was recomputed, that path went untested"
+            "sample {sample} {release:?} {hierarchy:?}: no step was recomputed, that path went untested"
         );
         assert_eq!(
             after - before,
             0,
-            "sample {sample} {release:?}: 40 iterations allocated {} times",
+            "sample {sample} {release:?} {hierarchy:?}: 40 iterations allocated {} times",
             after - before
         );
         // The measurement update path too.
@@ -69,7 +72,7 @@ fn iterations_do_not_allocate() {
         assert_eq!(
             ALLOCATIONS.load(Ordering::SeqCst) - before,
             0,
-            "sample {sample} {release:?}: set_measurement allocated"
+            "sample {sample} {release:?} {hierarchy:?}: set_measurement allocated"
         );
     }
 }

@@ -1,17 +1,19 @@
 //! The step of the solver on the fixture problem (`common::fixture`: a person picking a bottle,
 //! putting it down and picking a glass the robot moved): the secondary step lies in the null space
 //! of the active rows (at feasible, not yet optimal states), the analytic cost gradient matches
-//! finite differences, and the dense baseline of the normal equations computes the same step as the
-//! sparse Cholesky.
+//! finite differences (the whole and each level apart), the paper's step (eq. 8) keeps the
+//! equality rows' prediction while its c₁ term descends c₁, its A after P moves the rows that
+//! the projection had kept, and the dense baseline of the normal equations computes the same step
+//! as the sparse Cholesky.
 
 mod common;
 
 use assist_tcc::kinematics::KinematicsCache;
 use assist_tcc::linalg::{NormalSolver, SparseRows};
 use assist_tcc::problem::RowValues;
-use assist_tcc::solver::{SolverConfig, TccSolver};
+use assist_tcc::solver::{Hierarchy, SolverConfig, TccSolver};
 use assist_tcc::state::{apply_step, KeyframeState};
-use assist_tcc::step::{hierarchical_step, StepWorkspace};
+use assist_tcc::step::{hierarchical_step, paper_step, select, RowRoom, StepWorkspace};
 use assist_world::Body;
 use common::fixture::{Fixture, GLASS, MAX_ITERATIONS};
 
@@ -23,6 +25,8 @@ struct Linearised {
     values: RowValues,
     /// Selected cost gradient `S ∇c` per unknown (cost per rad or m).
     gradient: Vec<f64>,
+    /// `∇(w₁ c₁)` and `∇(w₂ c₂)` apart (cost per rad or m).
+    levels: [Vec<f64>; 2],
     /// Diagonal of the metric W as the solver forms it: the layout's metric times the default
     /// metric floor, plus the cost's curvature.
     metric: Vec<f64>,
@@ -70,6 +74,7 @@ fn linearise(solver: &TccSolver, lambda: f64) -> Linearised {
         jacobian,
         values,
         gradient,
+        levels: [cd.primary_gradient, cd.secondary_gradient],
         metric,
         step,
     }
@@ -148,6 +153,105 @@ fn secondary_step_lies_in_the_null_space_of_the_active_rows() {
     }
 }
 
+/// The paper's step (eq. 8) at a linearisation: the prediction term with and without c₁'s
+/// reprojection into the rows' targets, and the secondary direction before and after A.
+struct PaperStep {
+    /// `J# (e + r)` and `J# e` (rad, m).
+    with_c1: Vec<f64>,
+    without_c1: Vec<f64>,
+    /// `P ∇(w₂ c₂)` and `A P ∇(w₂ c₂)`.
+    projected: Vec<f64>,
+    selected: Vec<f64>,
+}
+
+fn paper(solver: &TccSolver, lin: &Linearised, lambda: f64) -> PaperStep {
+    let problem = solver.problem();
+    let (lo, hi) = problem.row_bounds();
+    let room = RowRoom {
+        y: &lin.values.y,
+        lo: &lo,
+        hi: &hi,
+    };
+    let mut normal = NormalSolver::new(&lin.jacobian).unwrap();
+    let mut step = StepWorkspace::new(problem.layout.n(), problem.n_rows());
+    let mut primary = |room: Option<&RowRoom>, step: &mut StepWorkspace| {
+        let (e, w, m) = (&lin.values.error, &lin.values.weight, &lin.metric);
+        let [g1, g2] = &lin.levels;
+        paper_step(&mut normal, &lin.jacobian, e, room, w, m, lambda, g1, g2, step).unwrap();
+        step.dx_primary.clone()
+    };
+    let without_c1 = primary(None, &mut step);
+    let with_c1 = primary(Some(&room), &mut step);
+    let projected = step.projected_gradient.clone();
+    let mut selected = projected.clone();
+    select(&mut selected, &problem.layout.selected);
+    PaperStep {
+        with_c1,
+        without_c1,
+        projected,
+        selected,
+    }
+}
+
+#[test]
+fn the_papers_step_keeps_the_equality_rows_and_its_selection_moves_the_rows() {
+    for sample in 0..3 {
+        let fixture = Fixture::sample(sample);
+        let mut solver = fixture.solver(SolverConfig {
+            hierarchy: Hierarchy::Paper,
+            ..SolverConfig::default()
+        });
+        iterate_to_feasibility(&mut solver);
+        let lin = linearise(&solver, 1e-12);
+        let step = paper(&solver, &lin, 1e-12);
+        // c₁'s part of the prediction term: what the reprojection adds.
+        let c1_part: Vec<f64> = step
+            .with_c1
+            .iter()
+            .zip(&step.without_c1)
+            .map(|(a, b)| a - b)
+            .collect();
+        let (lo, hi) = solver.problem().row_bounds();
+        let mut moved = vec![0.0; lin.jacobian.nrows()];
+        lin.jacobian.mul(&c1_part, &mut moved);
+        let equality_moved = (0..moved.len())
+            .filter(|&r| lin.values.weight[r] > 0.0 && lo[r] == hi[r])
+            .fold(0.0f64, |m, r| m.max(moved[r].abs()));
+        let descent: f64 = c1_part.iter().zip(&lin.levels[0]).map(|(d, g)| d * g).sum();
+        let (_, rows_by_projection) = active_rows_motion(&lin, &step.projected);
+        let (_, rows_by_selection) = active_rows_motion(&lin, &step.selected);
+        eprintln!(
+            "sample {sample}: c₁'s part |d| = {:.2e}, |J d|∞ on equality rows / |d| = {:.2e}, ∇(w₁c₁)·d = {descent:.2e}; \
+             |J P g|∞ / |P g| = {:.2e}, |J A P g|∞ / |A P g| = {:.2e}",
+            norm(&c1_part),
+            equality_moved / norm(&c1_part),
+            rows_by_projection / norm(&step.projected),
+            rows_by_selection / norm(&step.selected)
+        );
+        // The reprojection acts (some active interval row has room), descends c₁ and leaves every
+        // equality row's prediction alone.
+        assert!(
+            norm(&c1_part) > 1e-9,
+            "sample {sample}: c₁'s reprojection did nothing"
+        );
+        assert!(
+            descent < 0.0,
+            "sample {sample}: c₁'s part ascends c₁ ({descent:e})"
+        );
+        assert!(
+            equality_moved <= 1e-6 * norm(&c1_part),
+            "sample {sample}: {equality_moved:e}"
+        );
+        // P g alone lies in the null space; A after P does not (the bottle held in the hand is
+        // not selected): the rows it moves are what the solver's second-order correction restores.
+        assert!(rows_by_projection <= 1e-6 * norm(&step.projected));
+        assert!(
+            rows_by_selection > 1e-3 * norm(&step.selected),
+            "sample {sample}: A P g keeps the rows ({rows_by_selection:e})"
+        );
+    }
+}
+
 /// `states` with the human joint `joint` of keyframe `kf` put 2 % of its range above its lower
 /// limit (rad), inside the joint-limit barrier's band.
 fn into_the_barrier(fixture: &Fixture, states: &mut [KeyframeState], kf: usize, joint: &str) {
@@ -188,17 +292,29 @@ fn cost_gradient_matches_finite_differences() {
             dx[col] = s;
             apply_step(&mut st, &problem.layout, &dx);
             kin.update(&problem.world, &st).unwrap();
-            cost.evaluate(problem, &kin, &st, &mut cd, None).total
+            let v = cost.evaluate(problem, &kin, &st, &mut cd, None);
+            [v.total, cost.w_motion * v.motion, cost.w_ergonomic * v.ergonomic]
         };
-        let fd = (value(h) - value(-h)) / (2.0 * h);
-        let err = (fd - g[col]).abs() / (1.0 + fd.abs());
-        worst = worst.max(err);
-        assert!(
-            err < 1e-5,
-            "column {col} ({:?}): analytic {} vs FD {fd}",
-            problem.layout.columns[col],
-            g[col]
-        );
+        let (up, down) = (value(h), value(-h));
+        // The whole (selected) gradient, then each level apart: c₂'s over every human column.
+        let selected = problem.layout.selected[col];
+        let analytic = [g[col], cd.primary_gradient[col], cd.secondary_gradient[col]];
+        for (level, a) in analytic.into_iter().enumerate() {
+            let fd = (up[level] - down[level]) / (2.0 * h);
+            // The whole gradient leaves c₂ out on unselected columns (S).
+            let fd = if level == 0 && !selected {
+                (up[1] - down[1]) / (2.0 * h)
+            } else {
+                fd
+            };
+            let err = (fd - a).abs() / (1.0 + fd.abs());
+            worst = worst.max(err);
+            assert!(
+                err < 1e-5,
+                "column {col} ({:?}), level {level}: analytic {a} vs FD {fd}",
+                problem.layout.columns[col],
+            );
+        }
     }
     eprintln!("cost gradient: worst relative error {worst:.1e} over {n} columns");
 }

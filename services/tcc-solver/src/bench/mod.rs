@@ -1,8 +1,9 @@
 //! The solver benchmark (issue 3): per case, the per-iteration time (median, p90 over every
 //! iteration of every sample), the time and iterations to converge (median over samples), the
 //! problem size; the chains' scaling in keyframes, the parts of an iteration
-//! ([`parts`]) and the release policies compared ([`release`]). Writes `solver.json` (one object
-//! per case), `solver_parts.json`, `solver_release.json` and `solver.md`.
+//! ([`parts`]), the release policies and the hierarchies compared ([`variants`]). Writes
+//! `solver.json` (one object per case), `solver_parts.json`, `solver_release.json`,
+//! `solver_hierarchy.json` and `solver.md`.
 
 use std::path::Path;
 use std::time::Instant;
@@ -10,11 +11,11 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use assist_scenario::{synthetic, BuildOptions, Scenario};
 use assist_stats::{quantile_of, Spread};
-use assist_tcc::solver::{SolverConfig, TccSolver};
+use assist_tcc::solver::{Hierarchy, SolverConfig, TccSolver};
 use serde::Serialize;
 
 mod parts;
-mod release;
+mod variants;
 
 pub(crate) use parts::PartCase;
 
@@ -25,6 +26,8 @@ const MAX_ITERATIONS: usize = 800;
 struct Case {
     scenario: String,
     backend: &'static str,
+    /// `SolverConfig::hierarchy`: "projected" or "paper".
+    hierarchy: &'static str,
     keyframes: usize,
     branches: usize,
     variables: usize,
@@ -53,6 +56,7 @@ struct Case {
 struct Measurement<'a> {
     scn: &'a Scenario,
     dense: bool,
+    hierarchy: Hierarchy,
     bases: Vec<assist_model::Pose>,
     next: usize,
     iteration_ms: Vec<f64>,
@@ -66,10 +70,11 @@ struct Measurement<'a> {
 }
 
 impl<'a> Measurement<'a> {
-    fn new(scn: &'a Scenario, samples: usize, dense: bool) -> Self {
+    fn new(scn: &'a Scenario, samples: usize, dense: bool, hierarchy: Hierarchy) -> Self {
         Self {
             scn,
             dense,
+            hierarchy,
             bases: scn.sampled_bases(samples, 7),
             next: 0,
             iteration_ms: Vec::new(),
@@ -91,6 +96,7 @@ impl<'a> Measurement<'a> {
         let built = self.scn.build(&sensed, BuildOptions::default())?;
         let config = SolverConfig {
             dense: self.dense,
+            hierarchy: self.hierarchy,
             ..SolverConfig::default()
         };
         let p = &built.problem;
@@ -138,6 +144,7 @@ impl<'a> Measurement<'a> {
         Case {
             scenario: self.scn.spec.name.clone(),
             backend: if self.dense { "dense" } else { "sparse" },
+            hierarchy: self.hierarchy.name(),
             keyframes: self.size.0,
             branches: self.size.1,
             variables: self.size.2,
@@ -162,8 +169,8 @@ impl<'a> Measurement<'a> {
 }
 
 /// Every sample of one case in turn.
-fn measure(scn: &Scenario, samples: usize, dense: bool) -> Result<Case> {
-    let mut m = Measurement::new(scn, samples, dense);
+fn measure(scn: &Scenario, samples: usize, dense: bool, hierarchy: Hierarchy) -> Result<Case> {
+    let mut m = Measurement::new(scn, samples, dense, hierarchy);
     while !m.done() {
         m.sample()?;
     }
@@ -173,7 +180,10 @@ fn measure(scn: &Scenario, samples: usize, dense: bool) -> Result<Case> {
 /// The samples of several cases interleaved (sample 0 of each, then sample 1 of each, …), so that
 /// load on the machine hits every case alike.
 fn measure_interleaved(scns: &[Scenario], samples: usize) -> Result<Vec<Case>> {
-    let mut ms: Vec<Measurement> = scns.iter().map(|s| Measurement::new(s, samples, false)).collect();
+    let mut ms: Vec<Measurement> = scns
+        .iter()
+        .map(|s| Measurement::new(s, samples, false, Hierarchy::Projected))
+        .collect();
     for _ in 0..samples {
         for m in &mut ms {
             m.sample()?;
@@ -188,8 +198,8 @@ pub fn run(calibration: &Path, out: &Path, samples: usize, synthetic_samples: us
     let mut cases = Vec::new();
     let mut push = |c: Case| {
         eprintln!(
-            "{:24} {:6} kf {:3} br {} n {:5}: iteration {:.3} ms (p90 {:.3}), converge {:.1} ms in {} iterations ({}/{}), {:.2} trials/iteration",
-            c.scenario, c.backend, c.keyframes, c.branches, c.variables, c.iteration_ms_median, c.iteration_ms_p90,
+            "{:24} {:6} {:9} kf {:3} br {} n {:5}: iteration {:.3} ms (p90 {:.3}), converge {:.1} ms in {} iterations ({}/{}), {:.2} trials/iteration",
+            c.scenario, c.backend, c.hierarchy, c.keyframes, c.branches, c.variables, c.iteration_ms_median, c.iteration_ms_p90,
             c.convergence_ms_median, c.iterations_to_converge, c.converged, c.samples, c.trials_per_iteration
         );
         cases.push(c);
@@ -198,11 +208,13 @@ pub fn run(calibration: &Path, out: &Path, samples: usize, synthetic_samples: us
         .map(load)
         .into_iter()
         .collect::<Result<Vec<_>, _>>()?;
-    for scn in &paper {
-        push(measure(scn, samples, false)?);
+    for hierarchy in Hierarchy::ALL {
+        for scn in &paper {
+            push(measure(scn, samples, false, hierarchy)?);
+        }
     }
     let linear = load("linear_pour")?;
-    push(measure(&linear, samples, true)?);
+    push(measure(&linear, samples, true, Hierarchy::Projected)?);
     let chains = [5, 20, 50, 100]
         .iter()
         .map(|&k| {
@@ -220,13 +232,22 @@ pub fn run(calibration: &Path, out: &Path, samples: usize, synthetic_samples: us
     for b in [2, 4, 8] {
         let spec = synthetic::tree(&linear.spec, b);
         let scn = Scenario::from_spec(spec, &format!("tree of {b}"), calibration)?;
-        push(measure(&scn, synthetic_samples, false)?);
+        push(measure(&scn, synthetic_samples, false, Hierarchy::Projected)?);
     }
-    let policies = release::compare(&paper, samples)?;
+    // 100 keyframes × 8 branches: eight copies of the 100-keyframe chain's 99 predicted keyframes.
+    let long_tree = synthetic::tree(&chains[3].spec, 8);
+    let scn = Scenario::from_spec(long_tree, "tree of 8 chains of 100", calibration)?;
+    push(measure(&scn, synthetic_samples, false, Hierarchy::Projected)?);
+    let policies = variants::compare(&paper, samples, &variants::policies())?;
+    let hierarchies = variants::compare(&paper, samples, &variants::hierarchies())?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     std::fs::write(
         out.join("solver_release.json"),
         serde_json::to_string_pretty(&policies)? + "\n",
+    )?;
+    std::fs::write(
+        out.join("solver_hierarchy.json"),
+        serde_json::to_string_pretty(&hierarchies)? + "\n",
     )?;
     std::fs::write(
         out.join("solver.json"),
@@ -236,7 +257,10 @@ pub fn run(calibration: &Path, out: &Path, samples: usize, synthetic_samples: us
         out.join("solver_parts.json"),
         serde_json::to_string_pretty(&part_rows)? + "\n",
     )?;
-    let md = markdown(&cases) + &parts::markdown(&part_rows) + &release::markdown(&policies);
+    let md = markdown(&cases)
+        + &parts::markdown(&part_rows)
+        + &variants::policies_markdown(&policies)
+        + &variants::hierarchies_markdown(&hierarchies);
     std::fs::write(out.join("solver.md"), &md)?;
     println!("{md}");
     Ok(())
@@ -248,13 +272,14 @@ fn markdown(cases: &[Case]) -> String {
          sample timed (median, p90), time to converge (median and range over the converged samples), iterations \
          to converge (median), the problem size and the rows active at the solution. Base poses of the person sampled with seed 7. One \
          thread, this 2-core machine; the paper reports 50–70 ms per iteration and 1–2 s to converge on a \
-         3.8 GHz i5.\n\n| scenario | backend | keyframes | branches | variables | rows | active | iteration ms (p10 / median / p90) | converge ms (median, min–max) | iterations | converged | trials / it. | evaluations / it. | factorisations / it. |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+         3.8 GHz i5.\n\n| scenario | backend | hierarchy | keyframes | branches | variables | rows | active | iteration ms (p10 / median / p90) | converge ms (median, min–max) | iterations | converged | trials / it. | evaluations / it. | factorisations / it. |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for c in cases {
         s += &format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {:.3} / {:.3} / {:.3} | {:.1} ({:.1}–{:.1}) | {} | {}/{} | {:.2} | {:.2} | {:.2} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.3} / {:.3} / {:.3} | {:.1} ({:.1}–{:.1}) | {} | {}/{} | {:.2} | {:.2} | {:.2} |\n",
             c.scenario,
             c.backend,
+            c.hierarchy,
             c.keyframes,
             c.branches,
             c.variables,
@@ -274,14 +299,21 @@ fn markdown(cases: &[Case]) -> String {
             c.factorizations_per_iteration
         );
     }
-    let find = |name: &str, backend: &str| cases.iter().find(|c| c.scenario == name && c.backend == backend);
+    let find = |name: &str, backend: &str| {
+        cases.iter().find(|c| {
+            c.scenario == name && c.backend == backend && c.hierarchy == Hierarchy::Projected.name()
+        })
+    };
     if let (Some(sp), Some(de)) = (find("linear_pour", "sparse"), find("linear_pour", "dense")) {
         s += &format!(
             "\nDense against sparse on linear_pour (same math, same run): {:.1}× the iteration time.\n",
             de.iteration_ms_median / sp.iteration_ms_median
         );
     }
-    let chains: Vec<&Case> = cases.iter().filter(|c| c.scenario.contains("_chain")).collect();
+    let chains: Vec<&Case> = cases
+        .iter()
+        .filter(|c| c.scenario.contains("_chain") && !c.scenario.contains("_tree"))
+        .collect();
     s + &scaling_markdown(&chains)
 }
 

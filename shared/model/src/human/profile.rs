@@ -6,6 +6,7 @@
 
 use std::path::Path;
 
+use nalgebra::Vector3;
 use serde::Deserialize;
 
 use super::anthropometry::Sex;
@@ -30,6 +31,17 @@ impl Hand {
         match self {
             Hand::Left => "l",
             Hand::Right => "r",
+        }
+    }
+
+    /// Shaft direction of a cane held in this hand (grasp → tip) in its power-grasp frame: a
+    /// T-handle cane is gripped across its handle (grasp z forward, thumb on top), and the shaft
+    /// leaves the fist downwards, which is grasp +y for the left hand and −y for the right
+    /// (y = z × x, x the palm normal).
+    pub fn cane_shaft(self) -> Vector3<f64> {
+        match self {
+            Hand::Left => Vector3::y(),
+            Hand::Right => -Vector3::y(),
         }
     }
 }
@@ -77,6 +89,13 @@ pub struct Cane {
     pub length_m: f64,
     /// Upward force of the cane on the hand, N (the share of body weight on the cane).
     pub support_force_n: f64,
+}
+
+impl Cane {
+    /// The tip in the holding hand's power-grasp frame, m.
+    pub fn tip_in_grasp_m(&self) -> Vector3<f64> {
+        self.hand.cane_shaft() * self.length_m
+    }
 }
 
 /// Seated in a wheelchair: the pelvis's `seat_contact` frame is on the seat, the legs are fixed.

@@ -109,7 +109,7 @@ pub(super) fn cane(out: &mut Out, sites: &Sites, ctx: &str) -> Result<(), Scenar
     out.anchor("cane_tip_xy", position(tip, w, w, XY), LENGTH_TOLERANCE_M)?;
     let cos15 = 15f64.to_radians().cos();
     let hand = sites.cane.map(|c| c.0).expect("cane_tip checked the cane");
-    let up = -Sites::cane_shaft(hand);
+    let up = -hand.cane_shaft();
     out.push(
         "cane_upright",
         cosine(grip, up, w, ez),

@@ -33,6 +33,9 @@ pub struct SolverData {
     pub(super) correction: Vec<f64>,
     pub(super) rate: Vec<f64>,
     pub(super) released: ReleasedRows,
+    /// Every row's interval (the paper's hierarchy clips its targets into it).
+    pub(super) row_lo: Vec<f64>,
+    pub(super) row_hi: Vec<f64>,
     pub(super) dx: Vec<f64>,
     pub(super) lambda: f64,
     pub(super) alpha: f64,
@@ -51,6 +54,7 @@ impl SolverData {
         let n = problem.layout.n();
         let m = problem.n_rows();
         let jacobian = problem.jacobian();
+        let (row_lo, row_hi) = problem.row_bounds();
         let normal = if config.dense {
             Backend::Dense(DenseNormalSolver::new(n))
         } else {
@@ -72,6 +76,8 @@ impl SolverData {
             correction: vec![0.0; n],
             rate: vec![0.0; m],
             released: ReleasedRows::new(m),
+            row_lo,
+            row_hi,
             dx: vec![0.0; n],
             lambda: config.lambda_initial,
             alpha: 1.0,

@@ -4,11 +4,12 @@
 
 use super::IterationReport;
 use super::{Release, SolverData, SolverError, SolverModel, FEASIBLE_DRIFT};
+use crate::config::Hierarchy;
 use crate::cost::CostValue;
 use crate::linalg::NormalEquations;
 use crate::measure::{inf_norm, limit_inf_norm, max_error_ratio, merit};
 use crate::state::apply_step;
-use crate::step::hierarchical_step;
+use crate::step::{hierarchical_step, paper_step, select, RowRoom};
 
 /// An accepted trial: α of the secondary direction, merit φ, largest error ratio, cost.
 type Trial = (f64, f64, f64, CostValue);
@@ -85,14 +86,19 @@ impl SolverData {
             self.released.clear();
         }
         self.released.carry(&model.problem, &mut self.values);
-        self.compute_step()?;
+        self.feasible0 = max_error_ratio(&model.problem, &self.values) <= 1.0;
+        self.compute_step(model.config.hierarchy)?;
         self.evaluations = 1;
         let mut factorizations = 1;
         // Under `Release::NextIteration` a change of the set waits for the next iteration's step.
         let apply_now = model.config.release != Release::NextIteration;
         if self.update_released(model, apply_now) && apply_now {
-            self.compute_step()?;
+            self.compute_step(model.config.hierarchy)?;
             factorizations += 1;
+        }
+        if model.config.hierarchy == Hierarchy::Paper {
+            // A after P: the multipliers above came from the unselected direction.
+            select(&mut self.step.projected_gradient, &model.problem.layout.selected);
         }
         limit_inf_norm(&mut self.step.dx_primary, model.config.max_primary_step);
         self.weights0.copy_from_slice(&self.values.weight);
@@ -102,8 +108,7 @@ impl SolverData {
         } else {
             0.0
         };
-        let feasible0 = max_error_ratio(&model.problem, &self.values) <= 1.0;
-        self.feasible0 = feasible0;
+        let feasible0 = self.feasible0;
         Ok(Linearisation {
             phi0,
             c0,
@@ -297,18 +302,38 @@ impl SolverData {
         ))
     }
 
-    /// The hierarchical step at the current linearisation, weights and metric.
-    fn compute_step(&mut self) -> Result<(), SolverError> {
-        hierarchical_step(
-            &mut self.normal,
-            &self.jacobian,
-            &self.values.error,
-            &self.values.weight,
-            &self.metric,
-            self.lambda,
-            &self.gradient,
-            &mut self.step,
-        )?;
+    /// The step of `hierarchy` at the current linearisation, weights and metric.
+    fn compute_step(&mut self, hierarchy: Hierarchy) -> Result<(), SolverError> {
+        match hierarchy {
+            Hierarchy::Projected => hierarchical_step(
+                &mut self.normal,
+                &self.jacobian,
+                &self.values.error,
+                &self.values.weight,
+                &self.metric,
+                self.lambda,
+                &self.gradient,
+                &mut self.step,
+            )?,
+            Hierarchy::Paper => paper_step(
+                &mut self.normal,
+                &self.jacobian,
+                &self.values.error,
+                // c₁'s reprojection only from a feasible point: while rows are violated it would
+                // bend the restoring step away from lowering their error.
+                self.feasible0.then_some(&RowRoom {
+                    y: &self.values.y,
+                    lo: &self.row_lo,
+                    hi: &self.row_hi,
+                }),
+                &self.values.weight,
+                &self.metric,
+                self.lambda,
+                &self.cost_data.primary_gradient,
+                &self.cost_data.secondary_gradient,
+                &mut self.step,
+            )?,
+        }
         Ok(())
     }
 

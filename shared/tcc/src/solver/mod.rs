@@ -5,7 +5,9 @@
 //! Step: `Δx = Δx₁ − α P g` with `g = ∇(w₁ c₁) + S ∇(w₂ c₂)`. c₁ (motion between parent and child,
 //! joint-limit barrier) regularises every unknown, as part of the primary level; the ergonomic c₂
 //! reaches only the selected dimensions S (human joints and intervention dimensions). Both are
-//! projected into the null space of the active rows, so they never fight the predictions.
+//! projected into the null space of the active rows, so they never fight the predictions. That is
+//! [`Hierarchy::Projected`], the default; [`Hierarchy::Paper`] is the paper's eq. 8 instead
+//! (`crate::step::paper_step`: c₁ re-projected into the prediction term's row targets, A after P).
 //!
 //! Acceptance: with merit `φ = Σ w_r e²`, a trial is taken if it lowers φ while the primary rows are
 //! violated, or, once they are satisfied, if it lowers the cost and keeps every row within half its
@@ -26,7 +28,7 @@ use std::sync::Arc;
 
 use thiserror::Error;
 
-pub use crate::config::{Release, SolverConfig};
+pub use crate::config::{Hierarchy, Release, SolverConfig};
 use crate::cost::{CostModel, CostValue};
 use crate::dense::DenseNormalSolver;
 use crate::kinematics::KinematicsCache;

@@ -2,10 +2,13 @@
 //! comparative [`study`] with its [`paired`] statistics, the personalised predictions and the
 //! divergent tree; [`plot`] (bar charts
 //! like the paper's Figs. 5–6) and [`picture`] (front and side views of the predicted keyframes);
-//! [`report`] writes everything into one folder.
+//! [`report`] writes everything into one folder, with [`personal`] (the personalised predictions'
+//! section) and [`bounds`] (the active bounds and their multipliers).
 
+pub mod bounds;
 pub mod metrics;
 pub mod paired;
+pub mod personal;
 pub mod picture;
 pub mod plot;
 pub mod report;

@@ -8,13 +8,14 @@ use std::time::Instant;
 use assist_scenario::{MethodConfig, Scenario};
 use assist_tcc::solver::TccSolver;
 
+use crate::bounds::{bound_rows, BoundRow};
 use crate::metrics::METRICS;
 use crate::paired::{paired_differences, Paired, BOOTSTRAP_RESAMPLES};
 use crate::study::{
-    compare_methods, coupled_is_best, csv, divergent_vs_coupled, markdown_table, personalised, summarise,
-    SampleResult, SummaryRow,
+    compare_methods, coupled_is_best, csv, divergent_vs_coupled, markdown_table, summarise, SampleResult,
+    SummaryRow,
 };
-use crate::{picture, plot, StudyError};
+use crate::{personal, picture, plot, StudyError};
 use assist_scenario::Method;
 
 /// The subjects of the personalised predictions (the paper's Fig. 7).
@@ -36,7 +37,7 @@ pub struct StudyRun {
     pub coupled_best: Vec<(String, String, f64, String, f64, bool)>,
 }
 
-fn write(dir: &Path, name: &str, text: &str, files: &mut Vec<String>) -> Result<(), StudyError> {
+pub(crate) fn write(dir: &Path, name: &str, text: &str, files: &mut Vec<String>) -> Result<(), StudyError> {
     let path = dir.join(name);
     std::fs::write(&path, text).map_err(|source| StudyError::Io {
         path: path.display().to_string(),
@@ -46,7 +47,7 @@ fn write(dir: &Path, name: &str, text: &str, files: &mut Vec<String>) -> Result<
     Ok(())
 }
 
-fn load(calibration: &Path, name: &str) -> Result<Scenario, StudyError> {
+pub(crate) fn load(calibration: &Path, name: &str) -> Result<Scenario, StudyError> {
     Ok(Scenario::load_named(calibration, name)?)
 }
 
@@ -76,6 +77,8 @@ struct Comparative {
     trees: Vec<String>,
     /// Per compared scenario its subject's c₂ weights (posture, static effort, spine loading).
     weights: Vec<(String, [f64; 3])>,
+    /// The active interval rows of each method's solution of sample 0.
+    bounds: Vec<BoundRow>,
 }
 
 /// Runs everything with `samples` base poses per scenario from `seed`; `command` is recorded in
@@ -116,8 +119,17 @@ pub fn run_study(
     paired_section(&mut md, &paired);
     differences_section(&mut md, &best, &paired, &compared);
 
-    // Personalised predictions (Fig. 7).
-    personalised_section(calibration, out, config, &mut md, &mut files)?;
+    // Personalised predictions (Fig. 7), also with the person nearer the table.
+    let mut bounds = compared.bounds.clone();
+    bounds.extend(personal::personalised_section(
+        calibration,
+        out,
+        config,
+        &mut md,
+        &mut files,
+    )?);
+    write(out, "active_bounds.csv", &crate::bounds::csv(&bounds), &mut files)?;
+    bounds_section(&mut md, &bounds);
 
     // Divergent against coupled tree (Fig. 8).
     divergent_section(calibration, out, config, &mut md, &mut files)?;
@@ -137,7 +149,7 @@ pub fn run_study(
 
 /// Writes `<stem>.svg` and `<stem>.png` of `solver`'s keyframes into `out` and lists both in
 /// `files`.
-fn picture_files(
+pub(crate) fn picture_files(
     out: &Path,
     stem: &str,
     title: &str,
@@ -179,6 +191,7 @@ fn comparative_study(
         sample_csv: String::from("scenario,method,sample,feasible,iterations,c2,start"),
         trees: Vec::new(),
         weights: Vec::new(),
+        bounds: Vec::new(),
     };
     for m in METRICS {
         let _ = write!(compared.sample_csv, ",{m}");
@@ -193,7 +206,7 @@ fn comparative_study(
         if (0..scn.graph.len()).any(|k| scn.graph.children(k).count() > 1) {
             compared.trees.push(name.to_owned());
         }
-        let (results, first) = compare_methods(&scn, samples, seed, config)?;
+        let (results, mut first) = compare_methods(&scn, samples, seed, config)?;
         c2_rows(&mut compared.c2_table, name, &results);
         sample_rows(&mut compared.sample_csv, &results);
         let infeasible = results.iter().filter(|r| !r.feasible).count();
@@ -215,6 +228,12 @@ fn comparative_study(
             let stem = format!("{name}_{}", o.method.name());
             let title = format!("{name}: {} (sample 0)", o.method.name());
             picture_files(out, &stem, &title, &scn, &o.solver, files)?;
+        }
+        for o in &mut first {
+            let case = format!("{name}, sample 0");
+            compared
+                .bounds
+                .extend(bound_rows(&case, o.method.name(), &mut o.solver)?);
         }
         compared.results.extend(results);
     }
@@ -427,35 +446,6 @@ fn differences_section(
     );
 }
 
-/// Solves the linear pour for each of [`PERSONALISED_SUBJECTS`], appends their table (metrics and
-/// the glass position in the table frame, m) to `md`, and writes their pictures into `out`.
-fn personalised_section(
-    calibration: &Path,
-    out: &Path,
-    config: &MethodConfig,
-    md: &mut String,
-    files: &mut Vec<String>,
-) -> Result<(), StudyError> {
-    let linear = load(calibration, "linear_pour")?;
-    let cases = personalised(&linear, &PERSONALISED_SUBJECTS, calibration, config)?;
-    *md += "\n## Personalised predictions (linear pour, coupled, nominal base pose)\n\nThe glass is rotationally symmetric, so only its position is reported. A weak joint's static effort is its torque relative to its capacity, and at weak leg joints (weak_left_leg_cane: left knee and hip at 0.3) it includes the feet's share of the body weight (`shared/ergonomics/src/stance.rs`); for the other subjects it is the hand load's alone, as in the paper.\n\n| subject | REBA − 1 | static effort | spine loading | limit violation | glass x | glass y | feasible |\n|---|---|---|---|---|---|---|---|\n";
-    let glass = linear.intervened_objects()[0];
-    for c in &cases {
-        let k = c.scenario.linked_keyframes(glass)[0];
-        let g = c.outcome.solver.states()[k].objects[glass];
-        let [a, b, s, v] = c.metrics.values();
-        let _ = writeln!(
-            md,
-            "| {} | {a:.2} | {b:.3} | {s:.3} | {v:.3} | {:.3} | {:.3} | {} |",
-            c.subject, g.translation.x, g.translation.y, c.outcome.feasible
-        );
-        let stem = format!("personalised_{}", c.subject);
-        let title = format!("linear pour, {}", c.subject);
-        picture_files(out, &stem, &title, &c.scenario, &c.outcome.solver, files)?;
-    }
-    Ok(())
-}
-
 /// Solves the coupled and the divergent tree, appends their table (mug poses in the table frame,
 /// m and degrees of yaw; each branch's c₂) to `md`, and writes both pictures into `out`.
 fn divergent_section(
@@ -491,4 +481,11 @@ fn divergent_section(
         files,
     )?;
     Ok(())
+}
+
+/// The active bounds' section: the binding ones per solution (every active row in
+/// `active_bounds.csv`).
+fn bounds_section(md: &mut String, bounds: &[BoundRow]) {
+    *md += "\n## Active bounds at the solutions\n\nThe interval rows resting at a bound at each solution (sample 0 of each method; each subject of the personalised predictions, at the nominal pose and nearer the table) and their multipliers from the linearised problem (`TccSolver::active_bounds`): the rate at which the cost w₁c₁ + w₂c₂ would fall per row unit (m, or cosine) if the bound gave way; relaxing a binding bound by δ lowers the optimum by about multiplier × δ (`shared/scenario/tests/active_bounds.rs` checks this). Rows at a bound with a multiplier ≤ 1e-6 rest there without binding. Every active row: `active_bounds.csv`.\n\n";
+    *md += &crate::bounds::markdown(bounds);
 }

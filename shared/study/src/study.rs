@@ -228,18 +228,20 @@ pub struct Personalised {
     pub subject: String,
     /// Its scenario (the linear pour with that subject).
     pub scenario: Scenario,
-    /// The coupled outcome at the nominal base pose.
+    /// The coupled outcome.
     pub outcome: MethodOutcome,
     /// Mean metrics over the evaluated keyframes.
     pub metrics: Metrics,
 }
 
-/// The linear pour solved (coupled, at the nominal base pose) for each subject profile.
+/// The linear pour solved (coupled) for each subject profile, the person at the nominal base pose
+/// moved `toward_table_m` along the table frame's +x (towards the table; 0: the nominal pose).
 pub fn personalised(
     base: &Scenario,
     subjects: &[&str],
     calibration: &Path,
     config: &MethodConfig,
+    toward_table_m: f64,
 ) -> Result<Vec<Personalised>, StudyError> {
     let mut out = Vec::new();
     for subject in subjects {
@@ -247,7 +249,8 @@ pub fn personalised(
         spec.world.subject = format!("subjects/{subject}.toml");
         spec.name = format!("{}_{subject}", base.spec.name);
         let scn = Scenario::from_spec(spec, &format!("{} with {subject}", base.source_name), calibration)?;
-        let pose = scn.world.t_table_pelvis;
+        let mut pose = scn.world.t_table_pelvis;
+        pose.append_translation_mut(&nalgebra::Translation3::new(toward_table_m, 0.0, 0.0));
         let sensed = scn.sensed_state(&pose)?;
         let outcome = scn.solve_method(&sensed, Method::Coupled, config)?;
         let metrics = solution_metrics(&scn, &outcome.solver).map_err(StudyError::Metric)?;

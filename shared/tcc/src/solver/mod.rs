@@ -21,6 +21,7 @@
 //!
 //! Nothing in [`TccSolver::iterate`] allocates: every buffer is sized when the solver is built.
 
+mod bounds;
 mod data;
 mod iterate;
 
@@ -36,6 +37,7 @@ use crate::linalg::{LinalgError, NormalEquations, NormalSolver, SparseRows};
 pub use crate::measure::{max_error_ratio, worst_block};
 use crate::problem::{Problem, RowValues};
 use crate::state::KeyframeState;
+pub use bounds::ActiveBound;
 pub use data::SolverData;
 
 /// Why a solve cannot go on.
@@ -165,6 +167,12 @@ impl TccSolver {
     /// Ergonomic terms of each keyframe of the current solution.
     pub fn ergonomic_terms(&self) -> &[assist_ergonomics::objectives::ErgonomicTerms] {
         self.data.ergonomic_terms()
+    }
+
+    /// The interval rows at a bound at the current solution, with their multipliers
+    /// ([`SolverData::active_bounds`]).
+    pub fn active_bounds(&mut self) -> Result<Vec<ActiveBound>, SolverError> {
+        self.data.active_bounds(&self.model)
     }
 
     /// The last report.

@@ -27,6 +27,9 @@ for run in 1 2 3; do
   target/release/tcc-solver --calibration calibration live-report --mcap "$tmp/live$run.mcap" --out "$dir" > /dev/null
   cp "$dir/report.json" "docs/bench/live/runs/run$run.json"
 done
+# The paper's robot experiment from the three runs (docs/results/robot_experiment.*).
+python3 scripts/robot_experiment.py --runs docs/bench/live/runs/run1.json docs/bench/live/runs/run2.json \
+    docs/bench/live/runs/run3.json --out docs/results
 # Robot planning: random goals, and the goals of the three live runs in the worlds they showed.
 target/release/robot-adapter --calibration calibration bench --out docs/bench \
     --recording "$tmp/live1.mcap" --recording "$tmp/live2.mcap" --recording "$tmp/live3.mcap"

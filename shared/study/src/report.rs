@@ -441,8 +441,9 @@ fn differences_section(
     let _ = writeln!(
         md,
         "- Every solve is local (Levenberg–Marquardt from several starts), so single samples move between basins. \
-         The paper's robot experiment (REBA 4–5 without, 2–3 with assistance) is not reproduced here. The \
-         discussion: `docs/results/NOTES.md`."
+         The paper's robot experiment (REBA 4–5 without, 2–3 with assistance) is not part of this study: \
+         `robot_experiment.md` beside it has it from three live runs of the daemon set, with the predicted \
+         rather than an observed person (`scripts/robot_experiment.py`). The discussion: `docs/results/NOTES.md`."
     );
 }
 

@@ -371,7 +371,9 @@ fn study(calibration: &Path, samples: usize, seed: u64, hierarchy: Hierarchy, ou
         },
         ..MethodConfig::default()
     };
-    let run = assist_study::report::run_study(calibration, out, samples, seed, &config, &command)?;
+    let mut progress = |line: &str| eprintln!("study: {line}");
+    let run =
+        assist_study::report::run_study(calibration, out, samples, seed, &config, &command, &mut progress)?;
     for (sc, metric, c, other, v, ok) in &run.coupled_best {
         println!(
             "{sc} {metric}: coupled {c:.3}, best other {other} {v:.3}: {}",

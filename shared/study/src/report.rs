@@ -90,6 +90,7 @@ pub fn run_study(
     seed: u64,
     config: &MethodConfig,
     command: &str,
+    progress: &mut dyn FnMut(&str),
 ) -> Result<StudyRun, StudyError> {
     let start = Instant::now();
     std::fs::create_dir_all(out).map_err(|source| StudyError::Io {
@@ -105,7 +106,15 @@ pub fn run_study(
     );
 
     // The comparative study (Figs. 5–6).
-    let compared = comparative_study(calibration, out, samples, seed, config, &mut md, &mut files)?;
+    let compared = comparative_study(
+        calibration,
+        out,
+        config,
+        (samples, seed),
+        &mut md,
+        &mut files,
+        progress,
+    )?;
     let rows = summarise(&compared.results);
     write(out, "study.csv", &csv(&rows), &mut files)?;
     write(out, "study_samples.csv", &compared.sample_csv, &mut files)?;
@@ -121,6 +130,7 @@ pub fn run_study(
 
     // Personalised predictions (Fig. 7), also with the person nearer the table.
     let mut bounds = compared.bounds.clone();
+    progress(&format!("personalised predictions ({:.1} s)", start.elapsed().as_secs_f64()));
     bounds.extend(personal::personalised_section(
         calibration,
         out,
@@ -132,6 +142,10 @@ pub fn run_study(
     bounds_section(&mut md, &bounds);
 
     // Divergent against coupled tree (Fig. 8).
+    progress(&format!(
+        "divergent against coupled tree ({:.1} s)",
+        start.elapsed().as_secs_f64()
+    ));
     divergent_section(calibration, out, config, &mut md, &mut files)?;
 
     let wall_s = start.elapsed().as_secs_f64();
@@ -176,15 +190,17 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
 /// Runs every method on the compared scenarios: adds one line per scenario to `md`, writes the bar
 /// charts and the pictures of sample 0 into `out` (listed in `files`), and returns the results with
 /// the c₂ table and `study_samples.csv`.
+/// `(samples, seed)` sample the base poses; `progress` hears of every sample.
 fn comparative_study(
     calibration: &Path,
     out: &Path,
-    samples: usize,
-    seed: u64,
     config: &MethodConfig,
+    (samples, seed): (usize, u64),
     md: &mut String,
     files: &mut Vec<String>,
+    progress: &mut dyn FnMut(&str),
 ) -> Result<Comparative, StudyError> {
+    let start = Instant::now();
     let mut compared = Comparative {
         results: Vec::new(),
         c2_table: String::from("| scenario | method | c₂ (the optimised ergonomic cost) |\n|---|---|---|\n"),
@@ -206,7 +222,11 @@ fn comparative_study(
         if (0..scn.graph.len()).any(|k| scn.graph.children(k).count() > 1) {
             compared.trees.push(name.to_owned());
         }
-        let (results, mut first) = compare_methods(&scn, samples, seed, config)?;
+        let mut on_sample = |i: usize| {
+            let t = start.elapsed().as_secs_f64();
+            progress(&format!("{name}: sample {}/{samples} done ({t:.1} s)", i + 1));
+        };
+        let (results, mut first) = compare_methods(&scn, samples, seed, config, &mut on_sample)?;
         c2_rows(&mut compared.c2_table, name, &results);
         sample_rows(&mut compared.sample_csv, &results);
         let infeasible = results.iter().filter(|r| !r.feasible).count();

@@ -63,11 +63,13 @@ pub type Comparison = (Vec<SampleResult>, Vec<MethodOutcome>);
 /// Runs every method on `samples` base poses (seeded) of `scn`: None, First and Average, then
 /// Coupled from its headings and from the heuristics' feasible solutions (points of its problem),
 /// so that its local search is not left behind a heuristic's basin.
+/// `on_sample(i)` is called after sample i (from 0) is done.
 pub fn compare_methods(
     scn: &Scenario,
     samples: usize,
     seed: u64,
     config: &MethodConfig,
+    on_sample: &mut dyn FnMut(usize),
 ) -> Result<Comparison, StudyError> {
     let mut results = Vec::new();
     let mut first = Vec::new();
@@ -102,6 +104,7 @@ pub fn compare_methods(
         if i == 0 {
             first = outcomes;
         }
+        on_sample(i);
     }
     Ok((results, first))
 }

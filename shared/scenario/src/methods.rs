@@ -131,7 +131,7 @@ impl Scenario {
 
     /// Runs `method` from the sensed state; Coupled also from each of `extra` (full states of every
     /// keyframe, e.g. the heuristics' solutions, which are feasible points of its problem), keeping
-    /// the feasible solution of least cost over all starts.
+    /// the feasible solution of least c₂ over all starts.
     pub fn solve_method_from(
         &self,
         sensed: &KeyframeState,
@@ -141,18 +141,21 @@ impl Scenario {
     ) -> Result<MethodOutcome, ScenarioError> {
         let opts = BuildOptions::default();
         let (kept, iterations) = match method {
-            Method::Coupled => self.solve_multistart(self.build(sensed, opts)?, method, config, extra)?,
+            Method::Coupled => {
+                let built = self.build(sensed, opts)?;
+                self.solve_multistart(built, method, config, extra, Keep::LeastC2)?
+            }
             Method::NoIntervention => {
                 let no = BuildOptions {
                     interventions: false,
                     ..opts
                 };
-                self.solve_multistart(self.build(sensed, no)?, method, config, &[])?
+                self.solve_multistart(self.build(sensed, no)?, method, config, &[], Keep::LeastC2)?
             }
             Method::First | Method::Average => {
                 let (poses, it1) = self.heuristic_poses(sensed, method, config)?;
                 let built = self.build_with_poses(sensed, opts, &poses)?;
-                let (second, it2) = self.solve_multistart(built, method, config, &[])?;
+                let (second, it2) = self.solve_multistart(built, method, config, &[], Keep::LeastC2)?;
                 (second, it1 + it2)
             }
         };
@@ -212,7 +215,7 @@ impl Scenario {
                         ..BuildOptions::default()
                     },
                 )?;
-                let (kept, it) = alone.solve_multistart(built, method, config, &[])?;
+                let (kept, it) = alone.solve_multistart(built, method, config, &[], Keep::LeastCost)?;
                 iterations += it;
                 alone_poses.push(kept.solver.states()[1].objects[o]);
             }
@@ -240,13 +243,15 @@ impl Scenario {
     /// Solves `built` from `config.starts` initial guesses that differ in the heading of the
     /// intervened objects' unknown poses (turned about their own vertical axis by 360°/starts
     /// steps; one start if there are no such unknowns), then from each of `extra` (full states);
-    /// keeps the feasible solution of least cost. Returns it and the iterations of all starts.
+    /// keeps the feasible solution that `keep` prefers. Returns it and the iterations of all
+    /// starts.
     fn solve_multistart(
         &self,
         built: Built,
         method: Method,
         config: &MethodConfig,
         extra: &[&[KeyframeState]],
+        keep: Keep,
     ) -> Result<(Kept, usize), ScenarioError> {
         let free = self.intervened_unknowns(&built.problem);
         let headings = if free.is_empty() { 1 } else { config.starts.max(1) };
@@ -274,7 +279,11 @@ impl Scenario {
                 None => true,
                 Some((b, _)) => {
                     let (bf, f) = (b.report().max_error_ratio <= 1.0, r.max_error_ratio <= 1.0);
-                    (f && !bf) || (f == bf && r.cost.total < b.report().cost.total)
+                    let lower = match keep {
+                        Keep::LeastC2 => r.cost.ergonomic < b.report().cost.ergonomic,
+                        Keep::LeastCost => r.cost.total < b.report().cost.total,
+                    };
+                    (f && !bf) || (f == bf && lower)
                 }
             };
             if better {
@@ -291,6 +300,18 @@ impl Scenario {
             iterations,
         ))
     }
+}
+
+/// Which of a multistart solve's feasible solutions is kept.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Keep {
+    /// The least c₂: a method's final answer (the ergonomic cost the study compares; each solve
+    /// minimises w₁c₁ + w₂c₂, and of its local solutions the one best for the person is kept, so
+    /// that Coupled's extra starts from the heuristics' solutions do what they are for).
+    LeastC2,
+    /// The least w₁c₁ + w₂c₂, what the solve minimises: the heuristics' keyframes solved alone (a
+    /// step of the heuristic, the keyframe's own optimum).
+    LeastCost,
 }
 
 /// The solution a multistart solve kept, and where it started.

@@ -130,7 +130,10 @@ pub fn run_study(
 
     // Personalised predictions (Fig. 7), also with the person nearer the table.
     let mut bounds = compared.bounds.clone();
-    progress(&format!("personalised predictions ({:.1} s)", start.elapsed().as_secs_f64()));
+    progress(&format!(
+        "personalised predictions ({:.1} s)",
+        start.elapsed().as_secs_f64()
+    ));
     bounds.extend(personal::personalised_section(
         calibration,
         out,
@@ -338,9 +341,10 @@ fn comparative_section(
            method: `<scenario>_<method>.{svg,png}` (green: the intervened object, grey: where it was measured).\n\n";
     *md += "\nThe objective all methods optimise, c₂ (mean ± std over the samples). Coupled solves from the measured \
            state with 4 initial headings of the intervened object and from the feasible solutions of First and Average \
-           (points of its problem: the local solver is not left in a worse basin than theirs); it keeps the feasible \
-           solution of least cost (w₁c₁ + w₂c₂), so a heuristic can still end with a lower c₂ alone; the last row of \
-           each scenario says where the kept solutions started.\n\n";
+           (points of its problem: the local solver is not left in a worse basin than theirs); every method keeps the \
+           feasible solution of least c₂ over its starts (each solve minimises w₁c₁ + w₂c₂, so a solve from a \
+           heuristic's solution can still end a little higher in c₂ than that solution); the last row of each \
+           scenario says where the kept solutions started.\n\n";
     *md += &compared.c2_table;
     *md += "\n";
     let best = coupled_is_best(rows, |sc| compared.trees.iter().any(|t| t == sc));

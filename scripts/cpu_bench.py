@@ -74,7 +74,8 @@ def idle(args):
 
 
 def busy(args):
-    status = json.loads(subprocess.check_output([args.assistctl, "status", "--json"]))
+    # Not check_output: status exits non-zero when a daemon is degraded (the JSON comes all the same).
+    status = json.loads(subprocess.run([args.assistctl, "status", "--json"], capture_output=True, text=True).stdout)
     pids = {d["daemon"]: d["pid"] for d in status if d.get("pid")}
     if not pids:
         sys.exit("cpu_bench: no daemon of the set is alive")

@@ -26,7 +26,7 @@ target/release/assistctl down > /dev/null 2>&1 || true
 trap 'target/release/assistctl down' EXIT
 target/release/assistctl up
 target/release/assistctl record --out out/live/run.mcap --seconds 25
-target/release/assistctl status
+target/release/assistctl status || echo "assistctl status: exit $? (1 degraded, 2 not answering, 3 not running)"
 target/release/assistctl down
 trap - EXIT
 echo "== the live run's report (out/live/report.md, pictures of the predictions)"

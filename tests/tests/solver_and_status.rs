@@ -48,7 +48,13 @@ fn assistctl_reports_the_running_solver() {
                 .env(ROOT_ENV, dom.root_str())
                 .output()
                 .unwrap();
-            assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+            // Only the solver of the set runs here: exit 3 (a daemon not running), the JSON all the same.
+            assert_eq!(
+                out.status.code(),
+                Some(3),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
             let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
             let s = v
                 .as_array()

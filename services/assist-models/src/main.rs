@@ -13,7 +13,7 @@ use assist_model::human::generator::{human_urdf, HumanParameters};
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(about = "Model tools of the assistive-robot TCC service")]
+#[command(version, about = "Model tools of the assistive-robot TCC service")]
 struct Cli {
     #[command(subcommand)]
     command: Command,

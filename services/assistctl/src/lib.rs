@@ -1,7 +1,9 @@
 //! The operator's tool: [`supervisor`] runs the daemon set of `calibration/daemons.toml`
 //! (`assistctl up`, `down`, `supervise`), [`estop`] the latched e-stop, [`units`] the systemd units
-//! of the same daemon set; the binary adds status, recording and cleanup.
+//! of the same daemon set, [`status`] what `assistctl status` reports and its exit code; the binary
+//! adds recording and cleanup.
 
 pub mod estop;
+pub mod status;
 pub mod supervisor;
 pub mod units;

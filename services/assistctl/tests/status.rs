@@ -1,4 +1,4 @@
-//! `assistctl status --json` against a stand-in daemon in a private iceoryx2 domain.
+//! `assistctl status --json` against a stand-in daemon in a private iceoryx2 domain, and its exit code.
 
 use std::process::Command;
 use std::time::Duration;
@@ -42,7 +42,13 @@ fn status_reports_a_live_daemon_and_the_absent_ones() {
         .unwrap();
     stop_tx.send(()).unwrap();
     fake.join().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // Three daemons of the set are not running: exit 3, the report printed all the same.
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let daemons = v.as_array().unwrap();
     assert_eq!(daemons.len(), 4);

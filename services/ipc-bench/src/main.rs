@@ -24,6 +24,7 @@ use iceoryx2::waitset::WaitSetRunResult;
 use serde::{Deserialize, Serialize};
 
 #[derive(Parser)]
+#[command(version)]
 struct Cli {
     #[command(subcommand)]
     command: Cmd,

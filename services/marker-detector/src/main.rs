@@ -47,7 +47,7 @@ fn parse_grid(s: &str) -> Result<(usize, usize), String> {
 }
 
 #[derive(Parser)]
-#[command(about = "Object poses from AprilTag markers")]
+#[command(version, about = "Object poses from AprilTag markers")]
 struct Cli {
     /// The calibration folder (camera.yml, tags.toml, camera_extrinsics.toml, objects, scenarios).
     #[arg(long, default_value = "calibration")]

@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand};
 use robot_adapter::AdapterOptions;
 
 #[derive(Parser)]
-#[command(about = "Intervention goals to bimanual robot motions")]
+#[command(version, about = "Intervention goals to bimanual robot motions")]
 struct Cli {
     /// The calibration folder (scenarios, robot, objects).
     #[arg(long, default_value = "calibration")]

@@ -12,7 +12,7 @@ use clap::{Parser, Subcommand};
 use skeleton_adapter::retarget_cmd;
 
 #[derive(Parser)]
-#[command(about = "Azure Kinect skeletons onto the human model")]
+#[command(version, about = "Azure Kinect skeletons onto the human model")]
 struct Cli {
     /// The calibration folder (subjects, scenarios, kinect.toml).
     #[arg(long, default_value = "calibration")]

@@ -11,7 +11,7 @@ use clap::{Parser, Subcommand};
 use tcc_solver::{bench, export, live_report, synthesize, work};
 
 #[derive(Parser)]
-#[command(about = "The Tree-Consistent-Constraint solver")]
+#[command(version, about = "The Tree-Consistent-Constraint solver")]
 struct Cli {
     /// The calibration folder (models, subjects, scenarios).
     #[arg(long, default_value = "calibration")]

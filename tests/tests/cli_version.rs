@@ -1,0 +1,30 @@
+//! Every binary of the workspace answers `--version` with its name and the workspace version.
+
+use std::process::Command;
+
+use assist_test_support::workspace_binary;
+
+#[test]
+fn every_binary_prints_its_version() {
+    for name in [
+        "assistctl",
+        "tcc-solver",
+        "marker-detector",
+        "skeleton-adapter",
+        "robot-adapter",
+        "ipc-bench",
+        "assist-models",
+    ] {
+        let out = Command::new(workspace_binary(name))
+            .arg("--version")
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{name}: {out:?}");
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert_eq!(
+            text.trim(),
+            format!("{name} {}", env!("CARGO_PKG_VERSION")),
+            "{name}"
+        );
+    }
+}

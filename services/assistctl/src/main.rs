@@ -191,6 +191,7 @@ fn hold_cpu_latency(us: i32) -> Result<()> {
 }
 
 fn main() -> Result<()> {
+    assist_ipc::logging::init();
     let cli = Cli::parse();
     let domain = Domain::from_env()?;
     match cli.command {

@@ -123,7 +123,7 @@ struct Slot {
 }
 
 fn log(line: &str) {
-    eprintln!("assist-supervisor: {line}");
+    tracing::info!("{line}");
 }
 
 fn spawn(bin_dir: &Path, spec: &DaemonSpec, log_dir: &Path) -> Result<Child> {

@@ -93,7 +93,22 @@ fn up_restarts_a_killed_daemon_and_down_stops_the_set() {
     );
     a_killed_daemon_is_restarted(&dom);
     let log = std::fs::read_to_string(dir.join("logs/robot-adapter.log")).unwrap();
-    assert_eq!(log.matches("robot-adapter: scenario").count(), 2, "{log}");
+    // Started twice (restarted once), each start logged as one line with its time and level.
+    let starts: Vec<&str> = log
+        .lines()
+        .filter(|l| l.contains(" INFO scenario") && l.ends_with("daemon=\"robot-adapter\""))
+        .collect();
+    assert_eq!(starts.len(), 2, "{log}");
+    for line in starts {
+        let stamp = line.split_whitespace().next().unwrap_or_default();
+        assert!(
+            stamp.len() >= 20
+                && stamp.starts_with("20")
+                && stamp.as_bytes()[10] == b'T'
+                && stamp.ends_with('Z'),
+            "no RFC 3339 time: {line}"
+        );
+    }
     let out = ctl(&["down"]);
     assert!(
         out.status.success(),

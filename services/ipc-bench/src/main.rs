@@ -307,6 +307,7 @@ fn publish<T: Payload>(kind: &str, count: usize, rate_hz: f64) -> Result<Latency
 }
 
 fn main() -> Result<()> {
+    assist_ipc::logging::init();
     match Cli::parse().command {
         Cmd::Subscriber {
             kind,

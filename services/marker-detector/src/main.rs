@@ -200,6 +200,7 @@ enum Command {
 }
 
 fn main() -> Result<()> {
+    assist_ipc::logging::init();
     let cli = Cli::parse();
     let options = DetectorOptions {
         decimate: cli.decimate,

@@ -133,10 +133,7 @@ impl SimCamera {
                 .iter()
                 .map(|(n, p)| format!("{n} ({:.3}, {:.3})", p.translation.x, p.translation.y))
                 .collect();
-            eprintln!(
-                "marker-detector: simulated camera: rendering {}",
-                world.join(", ")
-            );
+            tracing::info!("simulated camera: rendering {}", world.join(", "));
             if let Some(tx) = &self.to_render {
                 let _ = tx.send(self.world.clone());
             }

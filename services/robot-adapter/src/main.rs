@@ -74,6 +74,7 @@ enum Command {
 }
 
 fn main() -> Result<()> {
+    assist_ipc::logging::init();
     let cli = Cli::parse();
     let scenario = assist_world::scenario_file(&cli.calibration, &cli.scenario);
     let config = cli.calibration.join(&cli.config);

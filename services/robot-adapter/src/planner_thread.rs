@@ -37,7 +37,7 @@ impl PlannerThread {
             .spawn(move || {
                 // Planning is background work: the camera's and the solver's loops go first.
                 if let Err(e) = assist_ipc::priority::lower_this_thread(PLANNER_NICE) {
-                    eprintln!("robot-adapter: the planner thread keeps its priority: {e}");
+                    tracing::warn!("the planner thread keeps its priority: {e}");
                 }
                 let mut ws = PlannerData::new(&planner);
                 // Ends when the daemon drops its sender (or stops listening).

@@ -99,6 +99,7 @@ enum Command {
 }
 
 fn main() -> Result<()> {
+    assist_ipc::logging::init();
     let cli = Cli::parse();
     match cli.command {
         Command::Retarget {

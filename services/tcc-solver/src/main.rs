@@ -162,7 +162,12 @@ enum Command {
 }
 
 fn main() -> Result<()> {
-    let cli = Cli::parse();
+    assist_ipc::logging::init();
+    dispatch(Cli::parse())
+}
+
+/// Runs the subcommand.
+fn dispatch(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Solve {
             scenario,
@@ -258,7 +263,7 @@ fn run_daemon(
     budget_ms_given: bool,
 ) -> Result<()> {
     if budget_ms_given {
-        eprintln!("tcc-solver: --budget-ms is ignored: the solver iterates as measurements arrive");
+        tracing::warn!("--budget-ms is ignored: the solver iterates as measurements arrive");
     }
     tcc_solver::run(
         calibration,

@@ -72,9 +72,10 @@ impl Problems {
     pub fn note(&mut self, kind: &str, message: impl Into<String>) {
         let message = message.into();
         if self.logged.insert(kind.to_owned()) {
-            eprintln!(
-                "{}: {message} (further ones of this kind only counted)",
-                self.daemon
+            tracing::warn!(
+                daemon = self.daemon,
+                kind,
+                "{message} (further ones of this kind only counted)"
             );
         }
         self.last_error = message;
@@ -90,7 +91,7 @@ impl Problems {
     /// logged every time (the caller logs it once per change).
     pub fn report(&mut self, message: impl Into<String>) {
         let message = message.into();
-        eprintln!("{}: {message}", self.daemon);
+        tracing::warn!(daemon = self.daemon, "{message}");
         self.last_error = message;
     }
 
@@ -103,7 +104,7 @@ impl Problems {
 
     /// A state change of the daemon: always logged, one line.
     pub fn log(&self, message: impl Display) {
-        eprintln!("{}: {message}", self.daemon);
+        tracing::info!(daemon = self.daemon, "{message}");
     }
 }
 
@@ -174,8 +175,9 @@ impl DaemonCore {
         let domain = Domain::from_env()?;
         let node = domain.node(name)?;
         let status = StatusServer::new(&node, name)?;
-        eprintln!(
-            "{name}: domain prefix {}, pid {}",
+        tracing::info!(
+            daemon = name,
+            "domain prefix {}, pid {}",
             domain.prefix,
             std::process::id()
         );

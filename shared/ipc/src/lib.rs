@@ -19,6 +19,7 @@
 pub mod daemon;
 pub mod exit_fd;
 pub mod latch;
+pub mod logging;
 pub mod meter;
 pub mod priority;
 mod status;

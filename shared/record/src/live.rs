@@ -162,7 +162,7 @@ pub fn record(opts: &RecordOptions) -> Result<BTreeMap<String, u64>> {
 pub fn replay(opts: &ReplayOptions) -> Result<u64> {
     let (inputs, skipped) = read_inputs(&opts.input)?;
     if let Some(first) = skipped.first() {
-        eprintln!(
+        tracing::warn!(
             "replay: {} recorded message(s) do not decode and are left out; the first: {first}",
             skipped.len()
         );

@@ -1,4 +1,6 @@
-//! Every binary of the workspace answers `--version` with its name and the workspace version.
+//! The daemons and `assistctl` answer `--version` with their name and the workspace version (the
+//! tools without integration tests of their own, ipc-bench and assist-models, check theirs in
+//! their own `tests/version.rs`: `cargo test` builds a package's binaries only for its own tests).
 
 use std::process::Command;
 
@@ -12,8 +14,6 @@ fn every_binary_prints_its_version() {
         "marker-detector",
         "skeleton-adapter",
         "robot-adapter",
-        "ipc-bench",
-        "assist-models",
     ] {
         let out = Command::new(workspace_binary(name))
             .arg("--version")

@@ -231,12 +231,27 @@ fn main() -> Result<()> {
             }
         }
         Command::Record { out, seconds } => {
-            let counts = assist_record::record(&assist_record::RecordOptions {
+            let opts = assist_record::RecordOptions {
                 out: out.clone(),
                 duration: seconds.map(Duration::from_secs_f64),
-            })?;
-            let total: u64 = counts.values().sum();
-            println!("recorded {total} messages to {}: {counts:?}", out.display());
+            };
+            // A progress line on a terminal; in a log file only the summary.
+            let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
+            let mut progress = |t: f64, n: u64| {
+                if tty {
+                    eprint!("\rrecording to {}: {t:.0} s, {n} messages", out.display());
+                }
+            };
+            let summary = assist_record::record(&opts, &mut progress)?;
+            if tty {
+                eprintln!();
+            }
+            println!(
+                "recorded {:.1} s to {}\n{}",
+                summary.seconds,
+                out.display(),
+                summary.table()
+            );
         }
         Command::Replay { mcap, repeat } => {
             let sent = assist_record::replay(&assist_record::ReplayOptions { input: mcap, repeat })?;

@@ -9,4 +9,4 @@ pub mod json;
 pub mod live;
 
 pub use file::{read_inputs, read_messages, McapRecorder, Recorded, RecordedInput, TimedInput};
-pub use live::{record, replay, RecordOptions, ReplayOptions};
+pub use live::{record, replay, RecordOptions, RecordSummary, ReplayOptions};

@@ -124,9 +124,35 @@ impl Topics {
     }
 }
 
-/// Records until the duration is over or a signal comes; returns the messages written per topic.
-/// Event-driven: one WaitSet over the topics' listeners, each message logged when it arrives.
-pub fn record(opts: &RecordOptions) -> Result<BTreeMap<String, u64>> {
+/// What [`record`] wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordSummary {
+    /// Messages written per topic.
+    pub counts: BTreeMap<String, u64>,
+    /// How long it recorded, s.
+    pub seconds: f64,
+}
+
+impl RecordSummary {
+    /// The summary table: one row per topic with its messages and mean rate, then the total.
+    pub fn table(&self) -> String {
+        let mut s = format!("{:<28} {:>9} {:>9}\n", "topic", "messages", "rate Hz");
+        for (topic, n) in &self.counts {
+            s += &format!("{topic:<28} {n:>9} {:>9.1}\n", *n as f64 / self.seconds.max(1e-9));
+        }
+        let total: u64 = self.counts.values().sum();
+        s + &format!(
+            "{:<28} {total:>9} {:>9.1}\n",
+            "total",
+            total as f64 / self.seconds.max(1e-9)
+        )
+    }
+}
+
+/// Records until the duration is over or a signal comes; returns what it wrote. Event-driven: one
+/// WaitSet over the topics' listeners, each message logged when it arrives. `progress(elapsed_s,
+/// messages)` is called about once a second.
+pub fn record(opts: &RecordOptions, progress: &mut dyn FnMut(f64, u64)) -> Result<RecordSummary> {
     let domain = Domain::from_env()?;
     let node = domain.node(&format!("assist-recorder-{}", std::process::id()))?;
     let topics = Topics::new(&node)?;
@@ -140,19 +166,32 @@ pub fn record(opts: &RecordOptions) -> Result<BTreeMap<String, u64>> {
         waitset.attach_notification(&topics.command.listener)?,
         waitset.attach_notification(&topics.state.listener)?,
     ];
-    let end = opts.duration.map(|d| Instant::now() + d);
+    let start = Instant::now();
+    let end = opts.duration.map(|d| start + d);
+    let mut next_progress = start + Duration::from_secs(1);
     loop {
-        let timeout = end.map_or(Duration::MAX, |t| t.saturating_duration_since(Instant::now()));
+        // Until the end or the next progress line, whichever comes first.
+        let until = end.map_or(next_progress, |t| t.min(next_progress));
+        let timeout = until.saturating_duration_since(Instant::now());
         let run = waitset.wait_and_process_once_with_timeout(|_| CallbackProgression::Continue, timeout)?;
         topics.drain_into(&mut out)?;
-        let over = end.is_some_and(|t| Instant::now() >= t);
+        let now = Instant::now();
+        if now >= next_progress {
+            progress((now - start).as_secs_f64(), out.counts.values().sum());
+            next_progress = now + Duration::from_secs(1);
+        }
+        let over = end.is_some_and(|t| now >= t);
         if over
             || matches!(
                 run,
                 WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt
             )
         {
-            return out.finish();
+            let seconds = start.elapsed().as_secs_f64();
+            return Ok(RecordSummary {
+                counts: out.finish()?,
+                seconds,
+            });
         }
     }
 }
@@ -210,5 +249,24 @@ pub fn replay(opts: &ReplayOptions) -> Result<u64> {
         if !opts.repeat {
             return Ok(sent);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RecordSummary;
+
+    #[test]
+    fn the_summary_lists_each_topic_with_its_rate_and_the_total() {
+        let summary = RecordSummary {
+            counts: [("assist/a".to_owned(), 10), ("assist/b".to_owned(), 30)].into(),
+            seconds: 2.0,
+        };
+        let table = summary.table();
+        let rows: Vec<Vec<&str>> = table.lines().map(|l| l.split_whitespace().collect()).collect();
+        assert_eq!(rows[0], ["topic", "messages", "rate", "Hz"]);
+        assert_eq!(rows[1], ["assist/a", "10", "5.0"]);
+        assert_eq!(rows[2], ["assist/b", "30", "15.0"]);
+        assert_eq!(rows[3], ["total", "40", "20.0"]);
     }
 }

@@ -72,7 +72,7 @@ enum Command {
         #[arg(long)]
         pinocchio_cpp_bin: Option<PathBuf>,
         /// Output folder.
-        #[arg(long, default_value = "docs/bench")]
+        #[arg(long, default_value = "out/bench")]
         out_dir: PathBuf,
     },
 }

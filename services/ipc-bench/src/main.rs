@@ -35,7 +35,7 @@ enum Cmd {
     /// Measures every type and writes `ipc.json` and `ipc.md` into `--out`.
     Run {
         /// Output folder.
-        #[arg(long, default_value = "docs/bench")]
+        #[arg(long, default_value = "out/bench")]
         out: PathBuf,
         /// Messages per type.
         #[arg(long, default_value_t = 2000)]

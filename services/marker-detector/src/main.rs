@@ -188,7 +188,7 @@ enum Command {
     /// Detection time (1 and 2 threads) and frame-to-message latency; writes perception.{json,md}.
     Bench {
         /// Output folder.
-        #[arg(long, default_value = "docs/bench")]
+        #[arg(long, default_value = "out/bench")]
         out: PathBuf,
         /// A PNG recording to time on (default: 60 frames rendered here, `bench::BENCH_MOTION`).
         #[arg(long)]

@@ -58,7 +58,7 @@ enum Command {
         #[arg(long, default_value = "glass")]
         object: String,
         /// Output folder.
-        #[arg(long, default_value = "docs/bench")]
+        #[arg(long, default_value = "out/bench")]
         out: PathBuf,
         /// Goals per repeat.
         #[arg(long, default_value_t = 50)]

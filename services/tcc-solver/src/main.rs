@@ -72,7 +72,7 @@ enum Command {
         #[arg(long, default_value_t = 7)]
         seed: u64,
         /// Output folder.
-        #[arg(long, default_value = "docs/results")]
+        #[arg(long, default_value = "out/results")]
         out: PathBuf,
         /// How c₁ and c₂ enter the step: "projected" (default) or "paper" (eq. 8).
         #[arg(long, default_value = "projected", value_parser = Hierarchy::parse)]
@@ -82,7 +82,7 @@ enum Command {
     /// writes solver.json and solver.md into `--out`.
     Bench {
         /// Output folder.
-        #[arg(long, default_value = "docs/bench")]
+        #[arg(long, default_value = "out/bench")]
         out: PathBuf,
         /// Base-pose samples per paper scenario.
         #[arg(long, default_value_t = 10)]

@@ -41,6 +41,7 @@ from perf_common import (  # noqa: E402 (scripts/ is on sys.path when run as a s
     vs_paper,
 )
 from perf_live import section_live  # noqa: E402
+from perf_variants import section_variants  # noqa: E402
 
 
 def section_solver(bench, paper):
@@ -232,31 +233,7 @@ def section_solver(bench, paper):
         if any(ok(a) and ok(b) and b < a for a, b in zip(fac, fac[1:])):
             GAPS.append(("Solver", "solver_parts.json is not monotone (factorisation per keyframe %s µs at %s keyframes): single unrepeated timings on a shared 2-core box" % (
                 " / ".join(n(x) for x in fac), " / ".join(str(p["keyframes"]) for p in parts))))
-    policies, rsrc = load(bench, "solver_release.json")
-    if policies:
-        out.append("### When released rows take effect (`SolverConfig::release`)\n")
-        reference = {c["scenario"]: c["total_ms"] for c in policies if c["policy"] == "AtOnce"}
-        out.append(table(["scenario", "policy", "converged", "iterations", "factorisations / it.", "mean c₂ (the solves converged under every policy)",
-                          "time vs AtOnce"],
-                         [(c["scenario"], c["policy"], "%d/%d" % (c["converged"], c["solves"]), c["iterations"],
-                           n(div(c.get("factorizations", c.get("factorisations")), c["iterations"])),
-                           "%s (%s)" % (n(c.get("c2_mean")), c.get("converged_under_all", "–")), r(div(c["total_ms"], reference.get(c["scenario"]))))
-                          for c in policies]))
-        out.append(rsrc + " The same solves under each policy, interleaved, their order rotated (every sampled base pose with and without the interventions): "
-                   "Afresh decides the released rows afresh and factorises again when it releases one, AtOnce keeps them and factorises "
-                   "again when the set changes, NextIteration (the default) applies a change from the next iteration on.\n")
-    hier, hsrc = load(bench, "solver_hierarchy.json")
-    if hier:
-        out.append("### The hierarchies (`SolverConfig::hierarchy`)\n")
-        reference = {c["scenario"]: c["total_ms"] for c in hier if c["hierarchy"] == "projected"}
-        out.append(table(["scenario", "hierarchy", "converged", "iterations (median over the solves converged under both)", "mean c₂", "mean c₁",
-                          "time vs projected"],
-                         [(c["scenario"], c["hierarchy"], "%d/%d" % (c["converged"], c["solves"]),
-                           n(statistics.median(c["iterations_per_solve"])) if c["iterations_per_solve"] else "–",
-                           n(c.get("c2_mean")), n(c.get("c1_mean")), r(div(c["total_ms"], reference.get(c["scenario"]))))
-                          for c in hier]))
-        out.append(hsrc + " The same solves under each hierarchy, interleaved as for the policies: projected (the default) projects c₁ and the "
-                   "selected c₂ into the null space of the active rows; paper is eq. 8 (c₁ re-projected into the rows' targets, A after P).\n")
+    out += section_variants(bench)
     # Scaling in branches, per unknown keyframe as for the chains (the trees share keyframe 0, the measurement).
     trees = sorted((c for c in d if re.fullmatch(r"linear_pour_tree\d+", c["scenario"])), key=lambda c: c["branches"])
     if trees and chains:

@@ -2,9 +2,7 @@
 //! tools without integration tests of their own, ipc-bench and assist-models, check theirs in
 //! their own `tests/version.rs`: `cargo test` builds a package's binaries only for its own tests).
 
-use std::process::Command;
-
-use assist_test_support::workspace_binary;
+use assist_test_support::{assert_prints_version, workspace_binary};
 
 #[test]
 fn every_binary_prints_its_version() {
@@ -15,16 +13,6 @@ fn every_binary_prints_its_version() {
         "skeleton-adapter",
         "robot-adapter",
     ] {
-        let out = Command::new(workspace_binary(name))
-            .arg("--version")
-            .output()
-            .unwrap();
-        assert!(out.status.success(), "{name}: {out:?}");
-        let text = String::from_utf8(out.stdout).unwrap();
-        assert_eq!(
-            text.trim(),
-            format!("{name} {}", env!("CARGO_PKG_VERSION")),
-            "{name}"
-        );
+        assert_prints_version(&workspace_binary(name), name);
     }
 }

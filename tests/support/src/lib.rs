@@ -122,6 +122,21 @@ impl Drop for Guarded {
     }
 }
 
+/// Runs `binary --version` and asserts it prints `name` and the workspace version.
+pub fn assert_prints_version(binary: &std::path::Path, name: &str) {
+    let out = std::process::Command::new(binary)
+        .arg("--version")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{name}: {out:?}");
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(
+        text.trim(),
+        format!("{name} {}", env!("CARGO_PKG_VERSION")),
+        "{name}"
+    );
+}
+
 /// Sends SIGTERM to the child and waits (at most `timeout`) for it to exit; returns its status.
 pub fn terminate(child: &mut Child, timeout: std::time::Duration) -> std::process::ExitStatus {
     let pid = child.id().to_string();

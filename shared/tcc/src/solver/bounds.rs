@@ -30,32 +30,8 @@ impl SolverData {
     /// the projected hierarchy. Allocates the result (not for the hot loop); leaves the rows and
     /// kinematics describing the current solution (the next iteration linearises afresh).
     pub fn active_bounds(&mut self, model: &SolverModel) -> Result<Vec<ActiveBound>, SolverError> {
+        self.evaluate_with_derivatives(model)?;
         let problem = &model.problem;
-        self.kin
-            .update(&problem.world, &self.states)
-            .map_err(|e| SolverError::Diverged(e.to_string()))?;
-        problem.evaluate(
-            &self.kin,
-            &self.states,
-            &mut self.values,
-            Some(&mut self.jacobian),
-            &mut self.eval,
-        );
-        model.cost.evaluate(
-            problem,
-            &self.kin,
-            &self.states,
-            &mut self.cost_data,
-            Some(&mut self.gradient),
-        );
-        for ((w, base), curv) in self
-            .metric
-            .iter_mut()
-            .zip(&problem.layout.metric)
-            .zip(&self.cost_data.curvature)
-        {
-            *w = model.config.metric_floor * base + curv;
-        }
         let lambda = model.config.lambda_min;
         hierarchical_step(
             &mut self.normal,

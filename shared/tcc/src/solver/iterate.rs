@@ -48,39 +48,13 @@ impl SolverData {
     /// Linearises at the current solution and computes the hierarchical step (with the released
     /// rows updated: [`crate::release`]), capped; its merit, cost and feasibility.
     fn linearise(&mut self, model: &SolverModel) -> Result<Linearisation, SolverError> {
-        self.kin
-            .update(&model.problem.world, &self.states)
-            .map_err(|e| SolverError::Diverged(e.to_string()))?;
-        model.problem.evaluate(
-            &self.kin,
-            &self.states,
-            &mut self.values,
-            Some(&mut self.jacobian),
-            &mut self.eval,
-        );
-        let c0 = model.cost.evaluate(
-            &model.problem,
-            &self.kin,
-            &self.states,
-            &mut self.cost_data,
-            Some(&mut self.gradient),
-        );
+        let c0 = self.evaluate_with_derivatives(model)?;
         let phi0 = merit(&self.values);
         if !phi0.is_finite() || !c0.total.is_finite() || self.gradient.iter().any(|g| !g.is_finite()) {
             return Err(SolverError::Diverged(format!(
                 "non-finite merit {phi0}, cost {} or cost gradient at iteration {}",
                 c0.total, self.report.iteration
             )));
-        }
-        // W = the layout's metric (a floor) + the cost's curvature: LM damping and the secondary
-        // step's metric both see how expensive each dimension is.
-        for ((w, base), curv) in self
-            .metric
-            .iter_mut()
-            .zip(&model.problem.layout.metric)
-            .zip(&self.cost_data.curvature)
-        {
-            *w = model.config.metric_floor * base + curv;
         }
         if model.config.release == Release::Afresh {
             self.released.clear();
@@ -271,6 +245,42 @@ impl SolverData {
             )));
         }
         Ok((phi, max_error_ratio(&model.problem, &self.values), c))
+    }
+
+    /// Kinematics, row values, the Jacobian, the cost with its gradient and the metric W at the
+    /// current solution; returns the cost.
+    pub(super) fn evaluate_with_derivatives(
+        &mut self,
+        model: &SolverModel,
+    ) -> Result<CostValue, SolverError> {
+        self.kin
+            .update(&model.problem.world, &self.states)
+            .map_err(|e| SolverError::Diverged(e.to_string()))?;
+        model.problem.evaluate(
+            &self.kin,
+            &self.states,
+            &mut self.values,
+            Some(&mut self.jacobian),
+            &mut self.eval,
+        );
+        let c = model.cost.evaluate(
+            &model.problem,
+            &self.kin,
+            &self.states,
+            &mut self.cost_data,
+            Some(&mut self.gradient),
+        );
+        // W = the layout's metric (a floor) + the cost's curvature: LM damping and the secondary
+        // step's metric both see how expensive each dimension is.
+        for ((w, base), curv) in self
+            .metric
+            .iter_mut()
+            .zip(&model.problem.layout.metric)
+            .zip(&self.cost_data.curvature)
+        {
+            *w = model.config.metric_floor * base + curv;
+        }
+        Ok(c)
     }
 
     /// Kinematics and row values (no Jacobian) at the trial or at the current solution.

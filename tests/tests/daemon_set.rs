@@ -58,7 +58,9 @@ fn the_daemon_set_closes_the_loop_and_survives_sigkill_of_each_daemon() {
     let mcap = dir.join("run.mcap");
     let mut recorder = Guarded(
         Command::new(assist_test_support::workspace_binary("assistctl"))
-            .args(["record", "--out"])
+            .args(["record", "--scenario", SCENARIO, "--calibration"])
+            .arg(&cal)
+            .arg("--out")
             .arg(&mcap)
             .env(PREFIX_ENV, &dom.prefix)
             .env(ROOT_ENV, dom.root_str())

@@ -1,8 +1,8 @@
 //! `assistctl`: `status` (every daemon alive or dead, pid, uptime, inputs, solver timing, goals,
 //! robot mode and goal counters, marker detection counts and latency, errors; `--json` for scripts), `estop [--release]` (halt all robot
 //! motion, latched until released: [`assistctl::estop`]), `up` / `down` (the daemon set of `calibration/daemons.toml`, supervised: logs per
-//! daemon, crashed daemons restarted), `supervise` (the supervisor in the foreground), `record` /
-//! `replay` (MCAP, `assist-record`) and `cleanup` (remove what dead nodes left behind). Talks in the
+//! daemon, crashed daemons restarted), `supervise` (the supervisor in the foreground), `record`
+//! and `view` (Foxglove MCAP and live WebSocket view, `assist-viz`), `replay` (`assist-record`) and `cleanup` (remove what dead nodes left behind). Talks in the
 //! iceoryx2 domain of ASSIST_IOX2_PREFIX / ASSIST_IOX2_ROOT.
 
 use std::time::Duration;
@@ -13,6 +13,7 @@ use assist_msgs::services::daemons;
 use assistctl::estop;
 use assistctl::status::{print_table, report, Health};
 use assistctl::supervisor::{self, DaemonSetConfig};
+use assistctl::view;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -85,8 +86,10 @@ enum Command {
         #[arg(long, default_value_t = 1000)]
         timeout_ms: u64,
     },
-    /// Records every topic to an MCAP file (JSON messages; Foxglove and other MCAP viewers open
-    /// it) until `--seconds` are over or SIGINT/SIGTERM.
+    /// Records every topic to an MCAP file until `--seconds` are over or SIGINT/SIGTERM: the 3-D
+    /// scene (frames of the person, the robot and the objects; predicted keyframes, goals, the
+    /// planned path), joint states, and every message as JSON with its schema; the URDFs, the
+    /// scenario and the calibration attached (Foxglove opens it).
     Record {
         /// The MCAP file to write.
         #[arg(long)]
@@ -94,6 +97,24 @@ enum Command {
         /// Stop after this many seconds.
         #[arg(long)]
         seconds: Option<f64>,
+        #[command(flatten)]
+        scene: SceneArgs,
+    },
+    /// The live view: the same channels as `record`, served over the Foxglove WebSocket protocol
+    /// on 127.0.0.1 (open `ws://127.0.0.1:PORT` in Foxglove; `docs/foxglove/assist.json` is the
+    /// layout), until `--seconds` are over or SIGINT/SIGTERM.
+    View {
+        /// The port (0: any free one, printed).
+        #[arg(long, default_value_t = 8765)]
+        port: u16,
+        /// Also record to this MCAP file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Stop after this many seconds.
+        #[arg(long)]
+        seconds: Option<f64>,
+        #[command(flatten)]
+        scene: SceneArgs,
     },
     /// Holds a CPU wake-up latency request (PM QoS, /dev/cpu_dma_latency; root) until SIGTERM or
     /// SIGINT: the robot PC's `assist-cpu-latency.service`.
@@ -112,6 +133,30 @@ enum Command {
         #[arg(long = "loop")]
         repeat: bool,
     },
+}
+
+/// The scene the recording and the live view draw.
+#[derive(clap::Args)]
+struct SceneArgs {
+    /// The calibration folder (models, scenarios, sensor calibration).
+    #[arg(long, default_value = "calibration")]
+    calibration: PathBuf,
+    /// The scenario (name or .toml path); default: the tcc-solver's in `--config`.
+    #[arg(long)]
+    scenario: Option<String>,
+    /// The daemon set whose tcc-solver names the scenario.
+    #[arg(long, default_value = "calibration/daemons.toml")]
+    config: PathBuf,
+}
+
+impl SceneArgs {
+    fn source(self) -> view::SceneSource {
+        view::SceneSource {
+            calibration: self.calibration,
+            scenario: self.scenario,
+            daemons: self.config,
+        }
+    }
 }
 
 /// The folder of this executable (the daemons are built beside it).
@@ -230,28 +275,23 @@ fn main() -> Result<()> {
                 std::process::exit(2);
             }
         }
-        Command::Record { out, seconds } => {
-            let opts = assist_record::RecordOptions {
-                out: out.clone(),
-                duration: seconds.map(Duration::from_secs_f64),
-            };
-            // A progress line on a terminal; in a log file only the summary.
-            let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
-            let mut progress = |t: f64, n: u64| {
-                if tty {
-                    eprint!("\rrecording to {}: {t:.0} s, {n} messages", out.display());
-                }
-            };
-            let summary = assist_record::record(&opts, &mut progress)?;
-            if tty {
-                eprintln!();
-            }
+        Command::Record { out, seconds, scene } => {
+            let summary = view::run(&scene.source(), Some(out.clone()), None, seconds)?;
             println!(
                 "recorded {:.1} s to {}\n{}",
                 summary.seconds,
                 out.display(),
                 summary.table()
             );
+        }
+        Command::View {
+            port,
+            out,
+            seconds,
+            scene,
+        } => {
+            let summary = view::run(&scene.source(), out, Some(port), seconds)?;
+            println!("viewed {:.1} s\n{}", summary.seconds, summary.table());
         }
         Command::Replay { mcap, repeat } => {
             let sent = assist_record::replay(&assist_record::ReplayOptions { input: mcap, repeat })?;

@@ -1,6 +1,6 @@
 //! Forward kinematics: joint and frame placements in the world.
 
-use nalgebra::{Point3, Rotation3, Translation3};
+use nalgebra::{Point3, Rotation3, Translation3, Vector3};
 
 use crate::data::Data;
 use crate::error::Result;
@@ -81,4 +81,29 @@ pub fn frame_placement(model: &Model, data: &Data, frame: FrameId) -> Pose {
 #[inline]
 pub fn point_in_world(model: &Model, data: &Data, frame: FrameId, p_frame_m: &Point3<f64>) -> Point3<f64> {
     frame_placement(model, data, frame) * p_frame_m
+}
+
+/// The stick figure of a model (world frame, m; call after forward kinematics): one segment from
+/// each joint to its parent joint and from each frame to the joint that carries it, without the
+/// zero-length ones (coincident joints of a floating base or a spherical joint).
+pub fn stick_figure(model: &Model, data: &Data) -> Vec<[Vector3<f64>; 2]> {
+    let mut out = Vec::new();
+    for (j, joint) in model.joints.iter().enumerate() {
+        if let Some(p) = joint.parent {
+            out.push([
+                data.t_world_joint[p].translation.vector,
+                data.t_world_joint[j].translation.vector,
+            ]);
+        }
+    }
+    for (f, frame) in model.frames.iter().enumerate() {
+        if let Some(j) = frame.parent {
+            out.push([
+                data.t_world_joint[j].translation.vector,
+                frame_placement(model, data, f).translation.vector,
+            ]);
+        }
+    }
+    out.retain(|[a, b]| (a - b).norm() > 1e-6);
+    out
 }

@@ -26,7 +26,7 @@ pub use error::{ModelError, Result};
 pub use jacobian::{frame_jacobian, point_jacobian};
 pub use kinematics::{
     forward_kinematics, forward_kinematics_subtree, forward_kinematics_with_base, frame_placement,
-    point_in_world, update_frame_placements,
+    point_in_world, stick_figure, update_frame_placements,
 };
 pub use model::{Frame, FrameId, FrameKind, Joint, JointId, JointKind, JointLimits, Model};
 pub use spatial::{

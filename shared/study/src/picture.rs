@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use assist_model::{frame_placement, Data, Model};
+use assist_model::{frame_placement, stick_figure, Data, Model};
 use assist_scenario::Scenario;
 use assist_tcc::solver::TccSolver;
 use nalgebra::Vector3;
@@ -36,29 +36,6 @@ impl View {
             View::Front => (p.y, p.z),
         }
     }
-}
-
-/// Segments (world frame) of a model's stick figure: joint to child joint, joint to frame.
-fn skeleton(model: &Model, data: &Data) -> Vec<[Vector3<f64>; 2]> {
-    let mut out = Vec::new();
-    for (j, joint) in model.joints.iter().enumerate() {
-        if let Some(p) = joint.parent {
-            out.push([
-                data.t_world_joint[p].translation.vector,
-                data.t_world_joint[j].translation.vector,
-            ]);
-        }
-    }
-    for (f, frame) in model.frames.iter().enumerate() {
-        if let Some(j) = frame.parent {
-            out.push([
-                data.t_world_joint[j].translation.vector,
-                frame_placement(model, data, f).translation.vector,
-            ]);
-        }
-    }
-    out.retain(|[a, b]| (a - b).norm() > 1e-6);
-    out
 }
 
 /// Height of an object's highest frame above its root (its drawn length), m.
@@ -102,14 +79,14 @@ fn draw_panel<DB: DrawingBackend>(
     let scene = &scn.world;
     chart
         .draw_series(
-            skeleton(&scene.robot, &kin.robot)
+            stick_figure(&scene.robot, &kin.robot)
                 .iter()
                 .map(|[a, b]| segment(view, a, b, ROBOT.stroke_width(2))),
         )
         .map_err(e)?;
     chart
         .draw_series(
-            skeleton(&scene.subject.model, &kin.human)
+            stick_figure(&scene.subject.model, &kin.human)
                 .iter()
                 .map(|[a, b]| segment(view, a, b, HUMAN.stroke_width(2))),
         )

@@ -2,7 +2,8 @@
 """Reads a recording of `assistctl record` / `view --out` with the Python `mcap` library and the
 Foxglove protobuf schemas (an implementation independent of ours) and checks what a viewer relies
 on: every channel has a schema and the chunks are compressed; the attachments (URDFs, scenario) and
-the metadata (commit) are there; each JSON message validates against its channel's JSON schema;
+the metadata (commit) are there; the last camera image decodes to the calibrated size and
+pupil-apriltags finds the annotated tags at the annotated corners; each JSON message validates against its channel's JSON schema;
 the protobuf messages decode; the transforms on /tf form one tree rooted at `table`; and, with
 --grasp, in a converged prediction the person's hand frame is at the object's grasp frame (on
 its axis, within the grasp's 2 cm slip along it).
@@ -14,8 +15,12 @@ Exit 0 when every check passes; each failure is printed."""
 import argparse
 import json
 
+import io
+
 import jsonschema
 import numpy as np
+import pupil_apriltags
+from PIL import Image
 from mcap.reader import make_reader
 from mcap.stream_reader import StreamReader
 from mcap.records import Message
@@ -81,7 +86,7 @@ def check_tree(tf_messages):
     roots = {p for p in parent_of.values() if p not in parent_of}
     check(roots == {"table"}, f"one tree: the only root is `table` (roots {sorted(roots)})")
     bodies = {f.split("/")[0] for f in parent_of}
-    check({"human", "robot"} <= bodies, f"the person, the robot and the objects are in it ({sorted(bodies)})")
+    check({"human", "robot", "camera"} <= bodies, f"the person, the robot, the objects and the camera are in it ({sorted(bodies)})")
 
 
 def check_grasp(spec, predictions, prediction_tf):
@@ -110,6 +115,35 @@ def check_grasp(spec, predictions, prediction_tf):
               f"and {100 * along:.2f} cm along it (at most 2 + 0.1), {100 * float(np.linalg.norm(d)):.2f} cm apart")
 
 
+def check_camera(images, tags, calibrations):
+    """The last shared frame: a JPEG of the calibrated size whose tags, found again by
+    pupil-apriltags in the decoded image, match the annotated corners."""
+    check(bool(images), f"{len(images)} camera images")
+    if not images:
+        return
+    log_time, image = images[-1]
+    check(image.format == "jpeg" and image.frame_id == "camera", f"image format {image.format}, frame {image.frame_id}")
+    pixels = np.asarray(Image.open(io.BytesIO(image.data)).convert("L"))
+    calibration = calibrations.get(log_time)
+    check(calibration is not None and pixels.shape == (calibration.height, calibration.width),
+          f"the JPEG decodes to {pixels.shape[1]}x{pixels.shape[0]} px, the calibration's size")
+    annotated = tags.get(log_time)
+    check(annotated is not None and len(annotated.points) > 0,
+          f"{len(annotated.points) if annotated else 0} tags annotated on the last image")
+    if not annotated:
+        return
+    found = pupil_apriltags.Detector(families="tag36h11").detect(pixels)
+    ours = {int(t.text): p for t, p in zip(annotated.texts, annotated.points)}
+    worst = 0.0
+    for d in found:
+        if d.tag_id in ours:
+            mine = np.array([[q.x, q.y] for q in ours[d.tag_id].points])
+            worst = max(worst, float(np.abs(mine - d.corners).max()))
+    matched = sum(d.tag_id in ours for d in found)
+    check(matched == len(ours) and worst <= 2.0,
+          f"pupil-apriltags finds {matched} of the {len(ours)} annotated tags in the JPEG, corners within {worst:.2f} px (at most 2)")
+
+
 def check_complete(path, grasp):
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory(), JsonDecoderFactory()])
@@ -128,6 +162,7 @@ def check_complete(path, grasp):
         check("assist" in meta and len(meta["assist"].get("commit", "")) > 0, f"metadata {meta.get('assist')}")
         validators = {}
         counts, tf, predictions, prediction_tf, scenes = {}, [], [], {}, 0
+        images, image_tags, calibrations = [], {}, {}
         for schema, channel, message, decoded in reader.iter_decoded_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
             if channel.message_encoding == "json" and counts[channel.topic] <= 50:
@@ -141,6 +176,12 @@ def check_complete(path, grasp):
                 prediction_tf[message.log_time] = decoded
             elif channel.topic == "assist/prediction":
                 predictions.append((message.log_time, decoded))
+            elif channel.topic == "/camera/image":
+                images.append((message.log_time, decoded))
+            elif channel.topic == "/camera/tags":
+                image_tags[message.log_time] = decoded
+            elif channel.topic == "/camera/calibration":
+                calibrations[message.log_time] = decoded
             elif channel.topic == "/prediction/keyframes":
                 scenes += 1
                 assert all(e.frame_id == "table" for e in decoded.entities)
@@ -149,6 +190,7 @@ def check_complete(path, grasp):
         check(not FAILURES, "every JSON message checked validates against its schema")
         check(scenes > 0, f"{scenes} keyframe scene updates decode as foxglove.SceneUpdate")
         check_tree(tf)
+        check_camera(images, image_tags, calibrations)
         if grasp:
             check_grasp(grasp, predictions, prediction_tf)
 

@@ -43,7 +43,7 @@ async def run(url, timeout_s):
         while len(got) < len(subs) and loop.time() < deadline:
             try:
                 frame = await asyncio.wait_for(ws.recv(), deadline - loop.time())
-            except asyncio.TimeoutError:
+            except (asyncio.TimeoutError, websockets.ConnectionClosed):
                 break
             if isinstance(frame, bytes) and frame[0] == 0x01:
                 sub, log_time = struct.unpack_from("<IQ", frame, 1)

@@ -30,6 +30,7 @@ use assist_stats::Window;
 use assist_wire::{check_object_poses, pose_msg};
 
 use crate::frame::Next;
+use crate::image_out::{ImageOptions, ImageOut};
 use crate::source::Source;
 
 /// How often a calibration that fails to load is tried again.
@@ -78,6 +79,8 @@ struct State {
     frames_taken: u64,
     /// The simulated robot's ObjectPoses (simulated camera only).
     world_in: InputMeter,
+    /// The processed frames for observers (none at rate 0).
+    images: Option<ImageOut>,
     problems: Problems,
 }
 
@@ -89,6 +92,7 @@ pub fn run(
     source: Source,
     options: DetectorOptions,
     tracking: Option<TrackingOptions>,
+    image_options: ImageOptions,
 ) -> Result<()> {
     let core = DaemonCore::new(daemons::MARKER_DETECTOR)?;
     let out = TopicPublisher::<ObjectPoses>::new(&core.node, services::OBJECT_POSES)?;
@@ -114,6 +118,7 @@ pub fn run(
         frames_in: InputMeter::new("camera frames"),
         frames_taken: 0,
         world_in: InputMeter::new(services::OBJECT_POSES),
+        images: ImageOut::new(&core, image_options)?,
         problems: Problems::new(daemons::MARKER_DETECTOR),
     };
     let waitset = core.waitset()?;
@@ -250,6 +255,10 @@ impl State {
         self.counts.objects_seen = r.objects.len() as u32;
         self.detect_ms.push(r.detect_ms);
         self.counts.full_frames += u64::from(r.full_frame);
+        if let Some(images) = self.images.as_mut() {
+            let header = Header::from_source(0, acquired_ns, self.frames_taken);
+            images.offer(img, &r, header, &mut self.problems);
+        }
         if r.objects.is_empty() {
             return;
         }

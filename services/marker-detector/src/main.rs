@@ -127,6 +127,13 @@ enum Command {
         /// Overlap of the sweep's tiles, px: the largest tag (corner box side) a tile contains whole.
         #[arg(long, default_value_t = SweepGrid::default().overlap_px)]
         sweep_overlap_px: usize,
+        /// Processed frames shared as JPEG with their tags on `assist/camera_image` (the live view,
+        /// recordings), at most this many per second; 0: none.
+        #[arg(long, default_value_t = 5.0)]
+        image_rate_hz: f64,
+        /// Their JPEG quality, 0–100.
+        #[arg(long, default_value_t = 80)]
+        jpeg_quality: i32,
     },
     /// Detects the tags of one image: one line (or JSON object) per tag.
     Detect {
@@ -199,17 +206,22 @@ enum Command {
     },
 }
 
-fn main() -> Result<()> {
-    assist_ipc::logging::init();
-    let cli = Cli::parse();
-    let options = DetectorOptions {
+/// libapriltag's options of the command line.
+fn detector_options(cli: &Cli) -> DetectorOptions {
+    DetectorOptions {
         decimate: cli.decimate,
         threads: cli.threads,
         sigma: cli.sigma,
         refine_edges: !cli.no_refine_edges,
         decode_sharpening: cli.decode_sharpening,
         max_hamming: cli.max_hamming.clamp(0, 3),
-    };
+    }
+}
+
+fn main() -> Result<()> {
+    assist_ipc::logging::init();
+    let cli = Cli::parse();
+    let options = detector_options(&cli);
     match cli.command {
         Command::Run {
             images,
@@ -226,6 +238,8 @@ fn main() -> Result<()> {
             full_search,
             sweep_grid: (cols, rows),
             sweep_overlap_px,
+            image_rate_hz,
+            jpeg_quality,
         } => {
             let tracking = TrackingOptions {
                 full_frame_every,
@@ -248,7 +262,11 @@ fn main() -> Result<()> {
                 tags,
                 extrinsics: (extrinsics != "none").then(|| PathBuf::from(extrinsics)),
             };
-            marker_detector::run(&cli.calibration, &files, source, options, Some(tracking))
+            let images = marker_detector::ImageOptions {
+                rate_hz: image_rate_hz,
+                jpeg_quality,
+            };
+            marker_detector::run(&cli.calibration, &files, source, options, Some(tracking), images)
         }
         Command::Detect {
             image,

@@ -18,10 +18,12 @@ pub mod services;
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of every payload layout in this crate; bump it on any change.
-pub const SCHEMA_VERSION: u32 = 8;
+pub const SCHEMA_VERSION: u32 = 9;
 
+mod camera;
 mod status;
 mod text;
+pub use camera::{CameraImage, ImageTag, MAX_IMAGE_TAGS, MAX_JPEG_BYTES};
 pub use status::{DaemonStatus, InputStatus, MarkerDetectorStatus, RobotAdapterStatus, StatusQuery};
 pub use text::{fixed_text, text_of};
 
@@ -450,6 +452,7 @@ macro_rules! payload {
 }
 
 payload!(
+    CameraImage,
     ObjectPoses,
     BodySkeleton,
     HumanPosture,

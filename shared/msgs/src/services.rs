@@ -3,6 +3,9 @@
 
 /// Marker detector → solver: [`crate::ObjectPoses`].
 pub const OBJECT_POSES: &str = "assist/object_poses";
+/// Marker detector → observers: [`crate::CameraImage`] (the processed frame as JPEG and its tags, at
+/// a limited rate).
+pub const CAMERA_IMAGE: &str = "assist/camera_image";
 /// Skeleton adapter (raw): [`crate::BodySkeleton`].
 pub const BODY_SKELETON: &str = "assist/body_skeleton";
 /// Skeleton adapter → solver: [`crate::HumanPosture`].

@@ -181,6 +181,24 @@ impl GrayImage {
         m.try_clone().cv("image")
     }
 
+    /// The image as JPEG of `quality` (0–100) into `out` (replacing what it held).
+    pub fn encode_jpeg(&self, quality: i32, out: &mut Vec<u8>) -> Result<()> {
+        let params =
+            opencv::core::Vector::<i32>::from_slice(&[opencv::imgcodecs::IMWRITE_JPEG_QUALITY, quality]);
+        let mut buf = opencv::core::Vector::<u8>::new();
+        let mat =
+            Mat::new_rows_cols_with_data(self.height as i32, self.width as i32, &self.data).cv("image")?;
+        let ok = opencv::imgcodecs::imencode(".jpg", &mat, &mut buf, &params).cv("JPEG")?;
+        if !ok {
+            return Err(PerceptionError::Insufficient(
+                "the image did not encode as JPEG".into(),
+            ));
+        }
+        out.clear();
+        out.extend_from_slice(buf.as_slice());
+        Ok(())
+    }
+
     /// Writes the image (format from the extension; PNG is lossless).
     pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
         let file = path.as_ref().display().to_string();

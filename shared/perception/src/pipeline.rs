@@ -31,8 +31,10 @@ pub struct ObjectObservation {
 pub struct FrameResult {
     /// Objects seen (not the table).
     pub objects: Vec<ObjectObservation>,
-    /// Tags detected.
+    /// Tags detected (every id, in the map or not).
     pub detections: usize,
+    /// Their ids and corners (px), for drawing.
+    pub tags: Vec<(i32, [[f64; 2]; 4])>,
     /// Detected ids not in the map.
     pub unknown_ids: Vec<i32>,
     /// The camera's pose came from this frame's table tags (there are no extrinsics).
@@ -111,6 +113,7 @@ impl Pipeline {
         let from_tags = est.table().map(|t| t.t_camera_object.inverse());
         let mut out = FrameResult {
             detections: dets.len(),
+            tags: dets.iter().map(|d| (d.id, d.corners)).collect(),
             unknown_ids: est.unknown_ids.clone(),
             detect_ms,
             full_frame,

@@ -11,6 +11,7 @@
 //! | `/robot/plan` | `foxglove.SceneUpdate` | RobotCommand |
 //! | `/table` (latched) | `foxglove.SceneUpdate` | the scenario |
 //! | `/human_description`, `/robot_description`, `/{object}_description` (latched) | `std_msgs/String` (JSON) | the URDFs |
+//! | `/camera/image`, `/camera/tags`, `/camera/calibration` | `foxglove.CompressedImage`, `ImageAnnotations`, `CameraCalibration` | CameraImage ([`camera`]; the frame `camera` on `/tf`) |
 //! | `/view/ergonomics`, `/view/latency` | JSON schema | drawn predictions, goals ([`metrics`]) |
 //! | `assist/…` (the iceoryx2 names) | `assist.<Type>` (JSON schema) | each message as recorded |
 //!
@@ -24,14 +25,19 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use anyhow::Result;
-use assist_msgs::{HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotCommand, RobotState};
+use assist_msgs::{
+    CameraImage, HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotCommand, RobotState,
+};
 use assist_record::json;
-use foxglove::messages::{FrameTransforms, JointStates, SceneUpdate};
+use foxglove::messages::{
+    CameraCalibration, CompressedImage, FrameTransforms, ImageAnnotations, JointStates, SceneUpdate,
+};
 use foxglove::{Channel, ChannelId, Context, Encode, PartialMetadata, RawChannel, Schema, SinkId};
 use serde_json::Value;
 
+use crate::convert::timestamp;
 use crate::scene::{self, SceneData, SceneModel};
-use crate::{entities, metrics, schema};
+use crate::{camera, entities, metrics, schema};
 
 /// A topic whose one message every subscriber gets, however late.
 pub struct Latched {
@@ -95,6 +101,10 @@ pub struct Channels {
     keyframe_tf: Channel<FrameTransforms>,
     goals: Channel<SceneUpdate>,
     plan: Channel<SceneUpdate>,
+    /// The shared camera frames, their tags and the camera's calibration.
+    image: Channel<CompressedImage>,
+    image_tags: Channel<ImageAnnotations>,
+    calibration: Channel<CameraCalibration>,
     /// REBA of the drawn predictions.
     ergonomics: Arc<RawChannel>,
     /// The goals' input ages.
@@ -155,6 +165,9 @@ impl Channels {
             robot_joints: typed("/robot/joint_states").build(),
             keyframes: typed("/prediction/keyframes").build(),
             keyframe_tf: typed("/prediction/tf").build(),
+            image: typed("/camera/image").build(),
+            image_tags: typed("/camera/tags").build(),
+            calibration: typed("/camera/calibration").build(),
             goals: typed("/goals").build(),
             plan: typed("/robot/plan").build(),
             ergonomics: json_channel(
@@ -283,6 +296,27 @@ impl Channels {
         match entities::goals(model, data, m) {
             Ok(u) => self.goals.log_with_time(&u, log_ns),
             Err(e) => self.failed(INTERVENTION_GOALS, e),
+        }
+    }
+
+    /// A shared camera frame: the image, its tags, the calibration and the camera's frame.
+    pub fn camera_image(&mut self, model: &SceneModel, m: &CameraImage, log_ns: u64) {
+        use assist_msgs::services::CAMERA_IMAGE;
+        *self.counts.entry(CAMERA_IMAGE.to_owned()).or_default() += 1;
+        match camera::image(m) {
+            Ok((image, tags)) => {
+                self.image.log_with_time(&image, log_ns);
+                self.image_tags.log_with_time(&tags, log_ns);
+                if let Some(c) = &model.camera {
+                    let stamp = timestamp(m.header.stamp_ns);
+                    self.calibration.log_with_time(&c.calibration(stamp), log_ns);
+                    let tf = FrameTransforms {
+                        transforms: vec![c.transform(stamp)],
+                    };
+                    self.tf.log_with_time(&tf, log_ns);
+                }
+            }
+            Err(e) => self.failed(CAMERA_IMAGE, e),
         }
     }
 

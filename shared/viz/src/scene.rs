@@ -16,6 +16,7 @@ use assist_scenario::Scenario;
 use assist_wire::{check_object_poses, check_posture, check_robot_state};
 use foxglove::messages::{FrameTransforms, JointState, JointStates, Timestamp};
 
+use crate::camera::CameraModel;
 use crate::convert::timestamp;
 use crate::frames::BodyFrames;
 
@@ -70,6 +71,8 @@ pub struct SceneModel {
     pub object_names: Vec<String>,
     /// How REBA scores the person's postures (seated or standing, the cane arm supported).
     pub posture: PostureContext,
+    /// The scene camera, when the calibration has one.
+    pub camera: Option<CameraModel>,
 }
 
 fn read(path: &Path) -> Result<String> {
@@ -132,6 +135,7 @@ impl SceneModel {
             floor_z_m: w.table.floor_z_m,
             attachments,
             posture: crate::metrics::posture_context(scn.seated(), w.subject.profile.cane.is_some()),
+            camera: CameraModel::load(calibration)?,
         })
     }
 }

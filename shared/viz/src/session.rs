@@ -15,7 +15,9 @@ use std::time::{Duration, Instant};
 use anyhow::{Context as _, Result};
 use assist_ipc::{now_ns, Domain, Ipc, TopicSubscriber};
 use assist_msgs::services;
-use assist_msgs::{HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotCommand, RobotState};
+use assist_msgs::{
+    CameraImage, HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotCommand, RobotState,
+};
 use foxglove::websocket::{ChannelView, Client, ServerListener};
 use foxglove::{Context, McapAttachment, McapWriteOptions, McapWriterHandle, WebSocketServerHandle};
 use iceoryx2::prelude::*;
@@ -79,6 +81,7 @@ struct Topics {
     goals: TopicSubscriber<InterventionGoals>,
     command: TopicSubscriber<RobotCommand>,
     state: TopicSubscriber<RobotState>,
+    camera: TopicSubscriber<CameraImage>,
 }
 
 impl Topics {
@@ -90,6 +93,7 @@ impl Topics {
             goals: TopicSubscriber::new(node, services::INTERVENTION_GOALS)?,
             command: TopicSubscriber::new(node, services::ROBOT_COMMAND)?,
             state: TopicSubscriber::new(node, services::ROBOT_STATE)?,
+            camera: TopicSubscriber::new(node, services::CAMERA_IMAGE)?,
         })
     }
 
@@ -103,6 +107,7 @@ impl Topics {
         self.prediction.drain(|m| ch.prediction(m, now_ns()))?;
         self.goals.drain(|m| ch.goals(model, data, m, now_ns()))?;
         self.command.drain(|m| ch.command(model, data, m, now_ns()))?;
+        self.camera.drain(|m| ch.camera_image(model, m, now_ns()))?;
         ch.draw_prediction(model, data, now_ns());
         Ok(())
     }
@@ -183,6 +188,41 @@ pub fn run(
         l.send_to(None);
     }
     started(server.as_ref().map(|s| s.port()));
+    let start = Instant::now();
+    serve(
+        &topics,
+        &mut channels,
+        model,
+        &mut data,
+        mcap.as_ref(),
+        opts.duration,
+        progress,
+    )?;
+    if let Some(m) = mcap {
+        m.close().context("finishing the MCAP file")?;
+    }
+    if let Some(s) = server {
+        s.stop().wait_blocking();
+    }
+    Ok(SessionSummary {
+        counts: channels.counts,
+        errors: channels.errors,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// The session's loop: one WaitSet over the topics, each wake-up draining them into the
+/// channels; the MCAP file flushed every [`FLUSH_PERIOD`], progress every second, until
+/// `duration` is over or a signal comes.
+fn serve(
+    topics: &Topics,
+    channels: &mut Channels,
+    model: &SceneModel,
+    data: &mut SceneData,
+    mcap: Option<&Mcap>,
+    duration: Option<Duration>,
+    progress: &mut dyn FnMut(f64, u64),
+) -> Result<()> {
     let waitset = WaitSetBuilder::new().create::<Ipc>()?;
     let _guards = [
         waitset.attach_notification(&topics.objects.listener)?,
@@ -191,9 +231,10 @@ pub fn run(
         waitset.attach_notification(&topics.goals.listener)?,
         waitset.attach_notification(&topics.command.listener)?,
         waitset.attach_notification(&topics.state.listener)?,
+        waitset.attach_notification(&topics.camera.listener)?,
     ];
     let start = Instant::now();
-    let end = opts.duration.map(|d| start + d);
+    let end = duration.map(|d| start + d);
     let (mut next_progress, mut next_flush) = (start + Duration::from_secs(1), start + FLUSH_PERIOD);
     loop {
         let mut until = end
@@ -204,10 +245,10 @@ pub fn run(
         }
         let timeout = until.saturating_duration_since(Instant::now());
         let run = waitset.wait_and_process_once_with_timeout(|_| CallbackProgression::Continue, timeout)?;
-        topics.drain(&mut channels, model, &mut data)?;
+        topics.drain(channels, model, data)?;
         let now = Instant::now();
         if now >= next_flush {
-            if let Some(m) = &mcap {
+            if let Some(m) = mcap {
                 m.flush()?;
             }
             next_flush = now + FLUSH_PERIOD;
@@ -223,20 +264,9 @@ pub fn run(
                 WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt
             )
         {
-            break;
+            return Ok(());
         }
     }
-    if let Some(m) = mcap {
-        m.close().context("finishing the MCAP file")?;
-    }
-    if let Some(s) = server {
-        s.stop().wait_blocking();
-    }
-    Ok(SessionSummary {
-        counts: channels.counts,
-        errors: channels.errors,
-        seconds: start.elapsed().as_secs_f64(),
-    })
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 //! robot mode and goal counters, marker detection counts and latency, errors; `--json` for scripts), `estop [--release]` (halt all robot
 //! motion, latched until released: [`assistctl::estop`]), `up` / `down` (the daemon set of `calibration/daemons.toml`, supervised: logs per
 //! daemon, crashed daemons restarted), `supervise` (the supervisor in the foreground), `record`
-//! and `view` (Foxglove MCAP and live WebSocket view, `assist-viz`), `replay` (`assist-record`) and `cleanup` (remove what dead nodes left behind). Talks in the
+//! and `view` (Foxglove MCAP and live WebSocket view, `assist-viz`), `topics`, `echo`, `hz`, `replay` (`assist-record`) and `cleanup` (remove what dead nodes left behind). Talks in the
 //! iceoryx2 domain of ASSIST_IOX2_PREFIX / ASSIST_IOX2_ROOT.
 
 use std::time::Duration;
@@ -13,7 +13,7 @@ use assist_msgs::services::daemons;
 use assistctl::estop;
 use assistctl::status::{print_table, report, Health};
 use assistctl::supervisor::{self, DaemonSetConfig};
-use assistctl::view;
+use assistctl::{topics, view};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -115,6 +115,29 @@ enum Command {
         seconds: Option<f64>,
         #[command(flatten)]
         scene: SceneArgs,
+    },
+    /// Our topics: type, producer, nodes attached (`-`: the service does not exist yet), and any
+    /// other topic of the domain.
+    Topics,
+    /// Prints each message of a topic as one JSON line.
+    Echo {
+        /// The topic (`assistctl topics` lists them), e.g. assist/intervention_goals.
+        topic: String,
+        /// Stop after this many messages.
+        #[arg(long)]
+        count: Option<u64>,
+        /// Stop after this many seconds.
+        #[arg(long)]
+        seconds: Option<f64>,
+    },
+    /// The rate of a topic: a line each second (mean rate, min/max interval, stamp age), until
+    /// `--seconds` are over or SIGINT.
+    Hz {
+        /// The topic.
+        topic: String,
+        /// Stop after this many seconds.
+        #[arg(long)]
+        seconds: Option<f64>,
     },
     /// Holds a CPU wake-up latency request (PM QoS, /dev/cpu_dma_latency; root) until SIGTERM or
     /// SIGINT: the robot PC's `assist-cpu-latency.service`.
@@ -235,6 +258,25 @@ fn hold_cpu_latency(us: i32) -> Result<()> {
     Ok(())
 }
 
+/// `assistctl record`: the session to an MCAP file, then its summary.
+fn record(out: PathBuf, seconds: Option<f64>, scene: SceneArgs) -> Result<()> {
+    let summary = view::run(&scene.source(), Some(out.clone()), None, seconds)?;
+    println!(
+        "recorded {:.1} s to {}\n{}",
+        summary.seconds,
+        out.display(),
+        summary.table()
+    );
+    Ok(())
+}
+
+/// `assistctl view`: the session served live (and recorded with `out`), then its summary.
+fn live_view(port: u16, out: Option<PathBuf>, seconds: Option<f64>, scene: SceneArgs) -> Result<()> {
+    let summary = view::run(&scene.source(), out, Some(port), seconds)?;
+    println!("viewed {:.1} s\n{}", summary.seconds, summary.table());
+    Ok(())
+}
+
 fn main() -> Result<()> {
     assist_ipc::logging::init();
     let cli = Cli::parse();
@@ -275,27 +317,29 @@ fn main() -> Result<()> {
                 std::process::exit(2);
             }
         }
-        Command::Record { out, seconds, scene } => {
-            let summary = view::run(&scene.source(), Some(out.clone()), None, seconds)?;
-            println!(
-                "recorded {:.1} s to {}\n{}",
-                summary.seconds,
-                out.display(),
-                summary.table()
-            );
-        }
+        Command::Record { out, seconds, scene } => record(out, seconds, scene)?,
         Command::View {
             port,
             out,
             seconds,
             scene,
-        } => {
-            let summary = view::run(&scene.source(), out, Some(port), seconds)?;
-            println!("viewed {:.1} s\n{}", summary.seconds, summary.table());
-        }
+        } => live_view(port, out, seconds, scene)?,
         Command::Replay { mcap, repeat } => {
             let sent = assist_record::replay(&assist_record::ReplayOptions { input: mcap, repeat })?;
             println!("replayed {sent} messages");
+        }
+        Command::Topics => print!("{}", topics::list(&domain)?),
+        Command::Echo {
+            topic,
+            count,
+            seconds,
+        } => {
+            let listen = topics::Listen { seconds, count };
+            topics::listen(&domain, &topic, listen, &mut |_, v| println!("{v}"))?;
+        }
+        Command::Hz { topic, seconds } => {
+            let rate = topics::hz(&domain, &topic, seconds)?;
+            println!("{}", rate.line());
         }
         Command::Units { config, out, check } => units(&config, &out, check)?,
         Command::HoldCpuLatency { us } => hold_cpu_latency(us)?,

@@ -350,7 +350,35 @@ pub struct NodeInfo {
     pub alive: bool,
 }
 
+/// A publish-subscribe service (a topic) of the domain as the service list shows it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TopicInfo {
+    /// Service name (`assist/object_poses`).
+    pub name: String,
+    /// Nodes attached to it (publishers' and subscribers').
+    pub nodes: usize,
+}
+
 impl Domain {
+    /// Every publish-subscribe service of the domain.
+    pub fn list_topics(&self) -> Result<Vec<TopicInfo>> {
+        use iceoryx2::service::static_config::messaging_pattern::MessagingPattern;
+        let mut out = Vec::new();
+        ipc::Service::list(&self.config, |svc| {
+            let s = &svc.static_details;
+            if matches!(s.messaging_pattern(), MessagingPattern::PublishSubscribe(_)) {
+                out.push(TopicInfo {
+                    name: s.name().as_str().to_owned(),
+                    nodes: svc.dynamic_details.as_ref().map_or(0, |d| d.nodes.len()),
+                });
+            }
+            CallbackProgression::Continue
+        })
+        .map_err(|e| IpcError::new("listing services", e))?;
+        out.sort_by(|a, b| a.name.cmp(&b.name));
+        Ok(out)
+    }
+
     /// Every node of the domain, alive or dead.
     pub fn list_nodes(&self) -> Result<Vec<NodeInfo>> {
         use iceoryx2::node::NodeView;

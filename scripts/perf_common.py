@@ -141,9 +141,9 @@ def paper_figures(bench):
     return None
 
 
-def readme_results():
-    """Test-only figures that README.md's Results quote (no JSON exists for them)."""
-    path = os.path.join(ROOT, "README.md")
+def guide_results():
+    """Test-only figures that docs/GUIDE.md's Results quote (no JSON exists for them)."""
+    path = os.path.join(ROOT, "docs", "GUIDE.md")
     t = open(path, encoding="utf-8").read() if os.path.isfile(path) else ""
     t = re.sub(r"\s+", " ", t)
     pin = re.search(r"Pinocchio cross-check .*? at (\d+) random configurations each agree to ≤ ([\d.e+-]+) \(tolerance ([\d.e+-]+)\)", t)

@@ -2,7 +2,7 @@
 """Writes docs/PERFORMANCE.md from the bench outputs in docs/bench/ (called by scripts/bench.sh).
 
 Plain python3, standard library only. Every number in the report is read from a file (the bench
-JSONs, docs/bench/live/runs/run*.json or docs/bench/live/report.json when present, README.md's Results
+JSONs, docs/bench/live/runs/run*.json or docs/bench/live/report.json when present, docs/GUIDE.md's Results
 for the test-only figures, the paper for its own figures); a missing file gives "not measured (... absent)",
 not a failure, and a bench JSON in an older layout (without the spreads) gives its medians with "median only".
 Usage: python3 scripts/performance.py [--bench-dir docs/bench] [--out docs/PERFORMANCE.md]
@@ -31,7 +31,7 @@ from perf_common import (  # noqa: E402 (scripts/ is on sys.path when run as a s
     table,
     cpu,
     paper_figures,
-    readme_results,
+    guide_results,
     IT,
     CV,
     it_ms,
@@ -332,7 +332,7 @@ def section_kinematics(bench, pin):
         GAPS.append(("Kinematics", "ours and Pinocchio C++ alternate as two processes over %d rounds, not within one process" % d.get("rounds", 1)))
     c, _ = load(bench, "casadi.json")
     if pin:
-        out.append("Correctness (`scripts/pinocchio/check_models.py`, run by `scripts/test.sh`; quoted from README.md Results, no JSON): frame poses, frame Jacobians "
+        out.append("Correctness (`scripts/pinocchio/check_models.py`, run by `scripts/test.sh`; quoted from docs/GUIDE.md Results, no JSON): frame poses, frame Jacobians "
                    "and gravity torques at %s random configurations each agree to ≤ %s (tolerance %s).\n" % (pin[1], pin[2], pin[3]))
     if c:
         fk = max(max(s["check_fk_vs_pinocchio_max_abs"].values()) for s in c["samples"])
@@ -347,7 +347,7 @@ def section_perception(bench, pupil):
     d, src = load(bench, "perception.json")
     out = ["## AprilTag detection (against pupil-apriltags)\n"]
     if pupil:
-        out.append("Correctness (`shared/perception/tests/detect.rs`, in CI; quoted from README.md Results, no JSON): %s tags on the pupil reference images "
+        out.append("Correctness (`shared/perception/tests/detect.rs`, in CI; quoted from docs/GUIDE.md Results, no JSON): %s tags on the pupil reference images "
                    "in %s image × setting cases, the same tags as pupil-apriltags and every corner within %s px.\n" % (pupil[1], pupil[2], pupil[3]))
     if d is None:
         GAPS.append(("Perception", src))
@@ -546,7 +546,7 @@ def main():
     a = ap.parse_args()
     bench = os.path.abspath(a.bench_dir)
     paper = paper_figures(bench)
-    pin, pupil = readme_results()
+    pin, pupil = guide_results()
     name, cores, mhz = cpu()
     solver, lp = section_solver(bench, paper)
     casadi, cas = section_casadi(bench)

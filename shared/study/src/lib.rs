@@ -11,6 +11,7 @@ pub mod paired;
 pub mod personal;
 pub mod picture;
 pub mod plot;
+pub mod render;
 pub mod report;
 pub mod study;
 

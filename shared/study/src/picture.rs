@@ -92,7 +92,57 @@ fn draw_panel<DB: DrawingBackend>(
         )
         .map_err(e)?;
     draw_cane(&mut chart, scn, &kin.human, view)?;
-    draw_objects(&mut chart, scn, solver, k, view)
+    draw_objects(&mut chart, scn, solver, k, view)?;
+    draw_scale_bar(&mut chart, (h0, t.floor_z_m))
+}
+
+/// A 0.5 m scale bar above the floor at the panel's left.
+fn draw_scale_bar<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    (h0, floor): (f64, f64),
+) -> Result<(), String> {
+    let (x, y) = (h0 + 0.05, floor + 0.08);
+    let bar = [
+        vec![(x, y), (x + 0.5, y)],
+        vec![(x, y - 0.02), (x, y + 0.02)],
+        vec![(x + 0.5, y - 0.02), (x + 0.5, y + 0.02)],
+    ];
+    chart
+        .draw_series(
+            bar.into_iter()
+                .map(|p| PathElement::new(p, BLACK.stroke_width(2))),
+        )
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(std::iter::once(Text::new(
+            "0.5 m",
+            (x + 0.12, y + 0.17),
+            ("sans-serif", 12),
+        )))
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// The colours' legend in one row.
+fn draw_legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    let items = [
+        (HUMAN, "person"),
+        (ROBOT, "robot"),
+        (BLACK, "cane"),
+        (OBJECT, "object"),
+        (MOVED, "object the robot moves (at its target)"),
+        (GHOST, "its measured pose"),
+        (TABLE, "table, floor"),
+    ];
+    let mut x = 20;
+    for (colour, label) in items {
+        area.draw(&Rectangle::new([(x, 8), (x + 22, 20)], colour.filled()))
+            .map_err(|e| e.to_string())?;
+        area.draw(&Text::new(label, (x + 28, 6), ("sans-serif", 13)))
+            .map_err(|e| e.to_string())?;
+        x += 40 + 7 * label.len() as i32;
+    }
+    Ok(())
 }
 
 /// The line from `a` to `b` (world frame, m) projected by `view`.
@@ -128,28 +178,27 @@ fn draw_table<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Draws the subject's cane, if it has one, from the grasping hand (kinematics `human`) along the
-/// shaft for its length.
+/// The subject's cane, if it has one: from the grasping hand (kinematics `human`) along the
+/// shaft for its length (table frame, m).
+pub(crate) fn cane_segment(scn: &Scenario, human: &Data) -> Option<[Vector3<f64>; 2]> {
+    let c = scn.world.subject.profile.cane.as_ref()?;
+    let model = &scn.world.subject.model;
+    let f = model.frame_id(&format!("{}_power_grasp", c.hand.prefix())).ok()?;
+    let g = frame_placement(model, human, f);
+    let tip = g * nalgebra::Point3::from(c.tip_in_grasp_m());
+    Some([g.translation.vector, tip.coords])
+}
+
+/// Draws the subject's cane, if it has one.
 fn draw_cane<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
     scn: &Scenario,
     human: &Data,
     view: View,
 ) -> Result<(), String> {
-    let Some(c) = &scn.world.subject.profile.cane else {
-        return Ok(());
-    };
-    let model = &scn.world.subject.model;
-    if let Ok(f) = model.frame_id(&format!("{}_power_grasp", c.hand.prefix())) {
-        let g = frame_placement(model, human, f);
-        let tip = g * nalgebra::Point3::from(c.tip_in_grasp_m());
+    if let Some([a, b]) = cane_segment(scn, human) {
         chart
-            .draw_series(std::iter::once(segment(
-                view,
-                &g.translation.vector,
-                &tip.coords,
-                BLACK.stroke_width(2),
-            )))
+            .draw_series(std::iter::once(segment(view, &a, &b, BLACK.stroke_width(2))))
             .map_err(|e| e.to_string())?;
     }
     Ok(())
@@ -196,6 +245,8 @@ fn draw<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let (top, body) = root.split_vertically(36);
     top.titled(title, ("sans-serif", 18)).map_err(|e| e.to_string())?;
+    let (body, legend) = body.split_vertically(body.dim_in_pixel().1 - 30);
+    draw_legend(&legend)?;
     let cells = body.split_evenly((2, keyframes.len()));
     for (c, &k) in keyframes.iter().enumerate() {
         let name = &solver.problem().graph.keyframes()[k].name;
@@ -222,7 +273,7 @@ pub fn keyframes_picture(
 ) -> Result<(), StudyError> {
     let mut keyframes = vec![0];
     keyframes.extend(&scn.evaluated);
-    let size = (300 * keyframes.len() as u32, 640);
+    let size = ((300 * keyframes.len() as u32).max(1000), 670);
     let err = |p: &Path| {
         let path = p.display().to_string();
         move |message| StudyError::Draw { path, message }

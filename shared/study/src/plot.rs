@@ -59,6 +59,17 @@ const METHOD_COLOURS: [RGBColor; 4] = [
     RGBColor(0, 158, 115),
 ];
 
+/// A metric's name and the unit of its axis.
+fn metric_label(metric: &str) -> (&'static str, &'static str) {
+    match metric {
+        "reba_minus_1" => ("REBA − 1", "REBA score − 1"),
+        "static_effort_nm2" => ("static effort", "Σ τ² of the hand load, (N·m)²"),
+        "spine_loading_nm2" => ("spine loading", "Σ τ² over the spine, (N·m)²"),
+        "joint_limit_violation_rad" => ("joint-limit violation", "Σ beyond the ranges, rad"),
+        _ => ("?", ""),
+    }
+}
+
 fn draw_bars<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
@@ -80,12 +91,13 @@ fn draw_bars<DB: DrawingBackend>(
             .collect();
         let ymax = of.iter().map(|r| interval(r).1).fold(1e-9, f64::max) * 1.15;
         let n = of.first().map_or(0, |r| r.n);
-        let caption = format!("{metric} (n = {n}, 95 % interval)");
+        let (name, unit) = metric_label(metric);
+        let caption = format!("{name} (n = {n}; mean, 95 % interval)");
         let mut chart = ChartBuilder::on(panel)
             .caption(caption, ("sans-serif", 14))
             .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(55)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
             .build_cartesian_2d(-0.5f64..(methods.len() as f64 - 0.5), 0.0..ymax)
             .map_err(|e| e.to_string())?;
         chart
@@ -101,6 +113,9 @@ fn draw_bars<DB: DrawingBackend>(
                 }
             })
             .label_style(("sans-serif", 12))
+            .x_desc("method")
+            .y_desc(unit)
+            .axis_desc_style(("sans-serif", 13))
             .draw()
             .map_err(|e| e.to_string())?;
         for (i, r) in of.iter().enumerate() {
@@ -114,11 +129,18 @@ fn draw_bars<DB: DrawingBackend>(
                 .map_err(|e| e.to_string())?;
             let (lo, hi) = interval(r);
             let lo = lo.max(0.0);
+            // The whisker with its caps.
+            let whisker = [
+                vec![(x, lo), (x, hi)],
+                vec![(x - 0.1, lo), (x + 0.1, lo)],
+                vec![(x - 0.1, hi), (x + 0.1, hi)],
+            ];
             chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(x, lo), (x, hi)],
-                    BLACK.stroke_width(2),
-                )))
+                .draw_series(
+                    whisker
+                        .into_iter()
+                        .map(|p| PathElement::new(p, BLACK.stroke_width(2))),
+                )
                 .map_err(|e| e.to_string())?;
         }
     }

@@ -15,7 +15,7 @@ use crate::study::{
     compare_methods, coupled_is_best, csv, divergent_vs_coupled, markdown_table, summarise, SampleResult,
     SummaryRow,
 };
-use crate::{personal, picture, plot, StudyError};
+use crate::{personal, picture, plot, render, StudyError};
 use assist_scenario::Method;
 
 /// The subjects of the personalised predictions (the paper's Fig. 7).
@@ -251,6 +251,13 @@ fn comparative_study(
             let stem = format!("{name}_{}", o.method.name());
             let title = format!("{name}: {} (sample 0)", o.method.name());
             picture_files(out, &stem, &title, &scn, &o.solver, files)?;
+            if o.method.name() == "coupled" {
+                // One shaded perspective view of the first evaluated keyframe (the README's).
+                let png = format!("render_{stem}.png");
+                let k = scn.evaluated.first().copied().unwrap_or(0);
+                render::keyframe_render(&out.join(&png), &scn, &o.solver, k, (900, 600))?;
+                files.push(png);
+            }
         }
         for o in &mut first {
             let case = format!("{name}, sample 0");

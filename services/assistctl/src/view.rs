@@ -9,7 +9,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use assist_viz::{SceneModel, SessionOptions, SessionSummary};
 
 use crate::supervisor::DaemonSetConfig;
@@ -37,7 +37,12 @@ impl SceneSource {
     pub fn load(&self) -> Result<SceneModel> {
         let scenario = match &self.scenario {
             Some(s) => s.clone(),
-            None => match solver_scenario(&DaemonSetConfig::load(&self.daemons)?) {
+            None => match solver_scenario(&DaemonSetConfig::load(&self.daemons).with_context(|| {
+                format!(
+                    "no --scenario given, and the daemon set {} (whose tcc-solver names it) does not read",
+                    self.daemons.display()
+                )
+            })?) {
                 Some(s) => s,
                 None => bail!(
                     "{}: the tcc-solver has no --scenario; name one with --scenario",
@@ -109,7 +114,12 @@ pub fn run(
         .map_or("viewing".to_owned(), |p| format!("recording to {}", p.display()));
     let mut progress = |t: f64, n: u64| {
         if tty {
-            eprint!("\r{what}: {t:.0} s, {n} messages");
+            // A bar when the duration is known.
+            let bar = seconds.map_or(String::new(), |s| {
+                let filled = ((20.0 * t / s.max(1e-9)) as usize).min(20);
+                format!("[{}{}] ", "#".repeat(filled), ".".repeat(20 - filled))
+            });
+            eprint!("\r{what}: {bar}{t:.0} s, {n} messages");
         }
     };
     let summary = assist_viz::run(&model, &opts, &mut started, &mut progress)?;

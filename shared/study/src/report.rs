@@ -180,6 +180,12 @@ pub(crate) fn picture_files(
     Ok(())
 }
 
+/// A 20-character bar of `done` out of `total`: `[#####...............]`.
+fn progress_bar(done: usize, total: usize) -> String {
+    let filled = (20 * done).checked_div(total).unwrap_or(20).min(20);
+    format!("[{}{}]", "#".repeat(filled), ".".repeat(20 - filled))
+}
+
 /// Mean and sample standard deviation of `v` (the deviation divides by `n − 1`, at least 1).
 fn mean_std(v: &[f64]) -> (f64, f64) {
     let n = v.len() as f64;
@@ -227,7 +233,11 @@ fn comparative_study(
         }
         let mut on_sample = |i: usize| {
             let t = start.elapsed().as_secs_f64();
-            progress(&format!("{name}: sample {}/{samples} done ({t:.1} s)", i + 1));
+            let bar = progress_bar(i + 1, samples);
+            progress(&format!(
+                "{name}: {bar} sample {}/{samples} done ({t:.1} s)",
+                i + 1
+            ));
         };
         let (results, mut first) = compare_methods(&scn, samples, seed, config, &mut on_sample)?;
         c2_rows(&mut compared.c2_table, name, &results);

@@ -378,8 +378,11 @@ fn measure(count: usize, rate_hz: f64, runs: usize) -> Result<Vec<Summary>> {
             let u = with_payload!(kind, uds::publish(kind, count, rate_hz))?;
             drop(held);
             DEFAULT_SYSTEM.apply()?;
+            let (done_cells, all) = (run * cells + c + 1, runs * cells);
+            let filled = 20 * done_cells / all;
             eprintln!(
-                "run {run}, {:8}: {:18} {:6} B: p50 {:7.1} µs, p99 {:7.1} µs ({} received); Unix socket p50 {:7.1} µs, p99 {:7.1} µs",
+                "[{}{}] {done_cells:2}/{all} run {run}, {:8}: {:18} {:6} B: p50 {:7.1} µs, p99 {:7.1} µs ({} received); Unix socket p50 {:7.1} µs, p99 {:7.1} µs",
+                "#".repeat(filled), ".".repeat(20 - filled),
                 system.configuration, r.message, r.payload_bytes, r.p50_us, r.p99_us, r.received, u.p50_us, u.p99_us
             );
             done.push(r);

@@ -5,6 +5,7 @@
 //! |---|---|---|
 //! | `/tf` | `foxglove.FrameTransforms` | HumanPosture, RobotState, ObjectPoses |
 //! | `/human/joint_states`, `/robot/joint_states` | `foxglove.JointStates` | HumanPosture, RobotState |
+//! | `/human/figure` | `foxglove.SceneUpdate` | HumanPosture (the measured person's stick figure) |
 //! | `/prediction/keyframes` | `foxglove.SceneUpdate` | Prediction |
 //! | `/prediction/tf` | `foxglove.FrameTransforms` (under `keyframe/{name}/`) | Prediction |
 //! | `/goals` | `foxglove.SceneUpdate` | InterventionGoals |
@@ -96,6 +97,7 @@ pub const KEYFRAME_VIEW_PERIOD_NS: u64 = 100_000_000;
 pub struct Channels {
     tf: Channel<FrameTransforms>,
     human_joints: Channel<JointStates>,
+    person: Channel<SceneUpdate>,
     robot_joints: Channel<JointStates>,
     keyframes: Channel<SceneUpdate>,
     keyframe_tf: Channel<FrameTransforms>,
@@ -162,6 +164,7 @@ impl Channels {
         Ok(Self {
             tf: typed("/tf").build(),
             human_joints: typed("/human/joint_states").build(),
+            person: typed("/human/figure").build(),
             robot_joints: typed("/robot/joint_states").build(),
             keyframes: typed("/prediction/keyframes").build(),
             keyframe_tf: typed("/prediction/tf").build(),
@@ -220,6 +223,8 @@ impl Channels {
             Ok((tf, joints)) => {
                 self.tf.log_with_time(&tf, log_ns);
                 self.human_joints.log_with_time(&joints, log_ns);
+                let figure = entities::measured_person(model, data, timestamp(m.header.stamp_ns));
+                self.person.log_with_time(&figure, log_ns);
             }
             Err(e) => self.failed(HUMAN_POSTURE, e),
         }

@@ -111,6 +111,16 @@ pub fn table(model: &SceneModel, stamp: Timestamp) -> SceneUpdate {
     replacing(stamp, vec![e])
 }
 
+/// The measured person as an opaque stick figure, from `data.human` after the posture's forward
+/// kinematics (the human URDF has no visuals: its layer shows frames only).
+pub fn measured_person(model: &SceneModel, data: &SceneData, stamp: Timestamp) -> SceneUpdate {
+    let mut e = entity("person".into(), stamp);
+    let mut line = figure(&model.human, &data.human, color(HUMAN, 1.0));
+    line.thickness = 2.0 * FIGURE_THICKNESS_M;
+    e.lines.push(line);
+    replacing(stamp, vec![e])
+}
+
 /// The predicted keyframes of `msg` (checked against the person's joint count) as entities, and
 /// their frames: each keyframe's person, robot and objects under `keyframe/{name}/` (for a URDF
 /// layer with that frame prefix, and for checks of what was predicted).

@@ -72,7 +72,7 @@ def check_tree(tf_messages):
             p = parent_of.setdefault(t.child_frame_id, t.parent_frame_id)
             if p != t.parent_frame_id:
                 conflicts.add(t.child_frame_id)
-    check(len(parent_of) > 0, f"/tf names {len(parent_of)} frames")
+    check(len(parent_of) > 0, f"/tf and /camera/tf name {len(parent_of)} frames")
     check(not conflicts, f"every frame keeps one parent (changed: {sorted(conflicts)[:5]})")
     unrooted = []
     for frame in parent_of:
@@ -124,7 +124,8 @@ def check_camera(images, tags, calibrations):
     log_time, image = images[-1]
     check(image.format == "jpeg" and image.frame_id == "camera", f"image format {image.format}, frame {image.frame_id}")
     pixels = np.asarray(Image.open(io.BytesIO(image.data)).convert("L"))
-    calibration = calibrations.get(log_time)
+    # The calibration is latched: logged once, at the start.
+    calibration = next(iter(calibrations.values()), None)
     check(calibration is not None and pixels.shape == (calibration.height, calibration.width),
           f"the JPEG decodes to {pixels.shape[1]}x{pixels.shape[0]} px, the calibration's size")
     annotated = tags.get(log_time)
@@ -170,7 +171,7 @@ def check_complete(path, grasp):
                 errors = list(v.iter_errors(decoded))
                 if errors:
                     check(False, f"{channel.topic}: message {counts[channel.topic]} against its schema: {errors[0].message}")
-            if channel.topic == "/tf":
+            if channel.topic in ("/tf", "/camera/tf"):
                 tf.append(decoded)
             elif channel.topic == "/prediction/tf":
                 prediction_tf[message.log_time] = decoded

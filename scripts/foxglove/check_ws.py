@@ -3,7 +3,8 @@
 `websockets` library speaking the server's subprotocol (foxglove.sdk.v1), and checks: the server
 advertises the view's channels with schemas; subscribed, it streams a SceneUpdate of the predicted
 keyframes and FrameTransforms that decode with the Foxglove protobuf schemas; and the latched
-/robot_description reaches this client although it subscribes long after the message was logged.
+/robot_description and /camera/calibration reach this client although it subscribes long after
+they were logged.
 Exit 0 when every check passes."""
 import argparse
 import asyncio
@@ -11,12 +12,14 @@ import json
 import struct
 
 import websockets
+from foxglove_schemas_protobuf.CameraCalibration_pb2 import CameraCalibration
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 
 from checks import check, finish
 
-WANTED = {"/tf": FrameTransforms, "/prediction/keyframes": SceneUpdate, "/robot_description": None}
+WANTED = {"/tf": FrameTransforms, "/prediction/keyframes": SceneUpdate, "/robot_description": None,
+          "/camera/calibration": CameraCalibration}
 
 
 async def run(url, timeout_s):
@@ -63,6 +66,10 @@ async def run(url, timeout_s):
         if scene is not None:
             check(any(len(e.lines) > 0 for e in scene.entities), "the keyframes carry the person's figure")
         check(urdf is not None and "<robot" in urdf.get("data", ""), "the latched /robot_description reached a late subscriber")
+        calibration = got.get("/camera/calibration")
+        check(calibration is not None and calibration.width > 0 and len(calibration.K) == 9,
+              "the latched /camera/calibration reached a late subscriber"
+              + (f" ({calibration.width}x{calibration.height}, fx {calibration.K[0]:.1f})" if calibration else ""))
 
 
 def main():

@@ -18,29 +18,7 @@ fn a_recording_draws_good_poses_and_keeps_the_bad_ones() {
     let dom = assist_test_support::TestDomain::new("record");
     let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
     let stop = Arc::new(AtomicBool::new(false));
-    let publisher = {
-        let (stop, domain) = (stop.clone(), domain.clone());
-        std::thread::spawn(move || {
-            let node = domain.node("stand-in-detector").unwrap();
-            let out = TopicPublisher::<ObjectPoses>::new(&node, OBJECT_POSES).unwrap();
-            let mut k = 0u64;
-            while !stop.load(Ordering::Relaxed) {
-                out.publish(|m| {
-                    m.header = Header::from_source(out.next_seq(), now_ns(), k);
-                    m.count = 1;
-                    m.objects[0].name = Name::new("glass");
-                    m.objects[0].pose.quaternion_xyzw = [0.0, 0.0, 0.0, 1.0];
-                    // Every tenth pose is garbage.
-                    let x = if k % 10 == 9 { f64::NAN } else { -0.5 };
-                    m.objects[0].pose.position_m = [x, 0.1, 0.0];
-                })
-                .unwrap();
-                k += 1;
-                // Kept: the stand-in's 50 Hz pacing.
-                std::thread::sleep(Duration::from_millis(20));
-            }
-        })
-    };
+    let publisher = stand_in_detector(&domain, &stop);
     let dir = std::env::temp_dir().join(format!("assist-record-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mcap = dir.join("run.mcap");
@@ -73,7 +51,56 @@ fn a_recording_draws_good_poses_and_keeps_the_bad_ones() {
         "the NaN poses are counted: {text}"
     );
 
-    let bytes = std::fs::read(&mcap).unwrap();
+    let tf_messages = check_file(&mcap);
+    let recorded = assist_record::read_messages(&mcap).unwrap();
+    let nan = recorded
+        .iter()
+        .filter(|r| r.message["objects"][0]["pose"]["position_m"][0].is_null())
+        .count();
+    assert!(
+        recorded.len() >= 50 && nan >= 5,
+        "{} recorded, {nan} with the NaN pose",
+        recorded.len()
+    );
+    assert!(
+        tf_messages >= 40 && tf_messages + nan == recorded.len(),
+        "{tf_messages} /tf for {} poses",
+        recorded.len()
+    );
+    drop(domain);
+    dom.assert_no_leftovers();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Publishes ObjectPoses of the glass at 50 Hz until `stop`, every tenth with a NaN position.
+fn stand_in_detector(domain: &Domain, stop: &Arc<AtomicBool>) -> std::thread::JoinHandle<()> {
+    let (stop, domain) = (stop.clone(), domain.clone());
+    std::thread::spawn(move || {
+        let node = domain.node("stand-in-detector").unwrap();
+        let out = TopicPublisher::<ObjectPoses>::new(&node, OBJECT_POSES).unwrap();
+        let mut k = 0u64;
+        while !stop.load(Ordering::Relaxed) {
+            out.publish(|m| {
+                m.header = Header::from_source(out.next_seq(), now_ns(), k);
+                m.count = 1;
+                m.objects[0].name = Name::new("glass");
+                m.objects[0].pose.quaternion_xyzw = [0.0, 0.0, 0.0, 1.0];
+                // Every tenth pose is garbage.
+                let x = if k % 10 == 9 { f64::NAN } else { -0.5 };
+                m.objects[0].pose.position_m = [x, 0.1, 0.0];
+            })
+            .unwrap();
+            k += 1;
+            // Kept: the stand-in's 50 Hz pacing.
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    })
+}
+
+/// Checks the file's summary (schemas, zstd, channels, attachments); returns its /tf messages,
+/// each of which holds a glass frame.
+fn check_file(mcap: &std::path::Path) -> usize {
+    let bytes = std::fs::read(mcap).unwrap();
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
     assert!(summary
         .channels
@@ -99,11 +126,11 @@ fn a_recording_draws_good_poses_and_keeps_the_bad_ones() {
     for a in ["human.urdf", "robot.urdf", "glass.urdf", "scenario.toml"] {
         assert!(attachments.iter().any(|n| n == a), "{a} in {attachments:?}");
     }
-    let mut tf_frames = 0;
+    let mut tf_messages = 0;
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         if m.channel.topic == "/tf" {
-            tf_frames += 1;
+            tf_messages += 1;
             // The child frame ids are plain strings in the protobuf bytes.
             assert!(
                 m.data.windows(5).any(|w| w == b"glass"),
@@ -111,22 +138,5 @@ fn a_recording_draws_good_poses_and_keeps_the_bad_ones() {
             );
         }
     }
-    let recorded = assist_record::read_messages(&mcap).unwrap();
-    let nan = recorded
-        .iter()
-        .filter(|r| r.message["objects"][0]["pose"]["position_m"][0].is_null())
-        .count();
-    assert!(
-        recorded.len() >= 50 && nan >= 5,
-        "{} recorded, {nan} with the NaN pose",
-        recorded.len()
-    );
-    assert!(
-        tf_frames >= 40 && tf_frames + nan == recorded.len(),
-        "{tf_frames} /tf for {} poses",
-        recorded.len()
-    );
-    drop(domain);
-    dom.assert_no_leftovers();
-    let _ = std::fs::remove_dir_all(&dir);
+    tf_messages
 }

@@ -12,7 +12,8 @@
 //! | `/robot/plan` | `foxglove.SceneUpdate` | RobotCommand |
 //! | `/table` (latched) | `foxglove.SceneUpdate` | the scenario |
 //! | `/human_description`, `/robot_description`, `/{object}_description` (latched) | `std_msgs/String` (JSON) | the URDFs |
-//! | `/camera/image`, `/camera/tags`, `/camera/calibration` | `foxglove.CompressedImage`, `ImageAnnotations`, `CameraCalibration` | CameraImage ([`camera`]; the frame `camera` on `/tf`) |
+//! | `/camera/image`, `/camera/tags` | `foxglove.CompressedImage`, `ImageAnnotations` | CameraImage ([`camera`]) |
+//! | `/camera/calibration`, `/camera/tf` (latched) | `foxglove.CameraCalibration`, `FrameTransforms` (`table` → `camera`) | the calibration |
 //! | `/view/ergonomics`, `/view/latency` | JSON schema | drawn predictions, goals ([`metrics`]) |
 //! | `assist/…` (the iceoryx2 names) | `assist.<Type>` (JSON schema) | each message as recorded |
 //!
@@ -25,7 +26,7 @@ use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
-use anyhow::Result;
+use anyhow::{Context as _, Result};
 use assist_msgs::{
     CameraImage, HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotCommand, RobotState,
 };
@@ -93,6 +94,45 @@ const STRING_SCHEMA: &str = r#"{"$schema":"http://json-schema.org/draft-07/schem
 /// topic).
 pub const KEYFRAME_VIEW_PERIOD_NS: u64 = 100_000_000;
 
+/// The one-shot topics: the table, the URDFs, and (with a calibrated camera) the camera's
+/// calibration and its frame.
+fn latched_topics(ctx: &Arc<Context>, model: &SceneModel, now_ns: u64) -> Result<Vec<Latched>> {
+    let stamp = timestamp(now_ns);
+    let mut latched = Vec::new();
+    let mut encoded = |topic: &str, channel: Arc<RawChannel>, msg: &dyn Fn(&mut Vec<u8>) -> Result<()>| {
+        let mut payload = Vec::new();
+        msg(&mut payload).with_context(|| format!("encoding {topic}"))?;
+        latched.push(Latched { channel, payload });
+        anyhow::Ok(())
+    };
+    let table = entities::table(model, stamp);
+    encoded("/table", protobuf_channel::<SceneUpdate>(ctx, "/table")?, &|b| {
+        Ok(table.encode(b)?)
+    })?;
+    if let Some(c) = &model.camera {
+        let calibration = c.calibration(stamp);
+        let channel = protobuf_channel::<CameraCalibration>(ctx, "/camera/calibration")?;
+        encoded("/camera/calibration", channel, &|b| Ok(calibration.encode(b)?))?;
+        let tf = FrameTransforms {
+            transforms: vec![c.transform(stamp)],
+        };
+        let channel = protobuf_channel::<FrameTransforms>(ctx, "/camera/tf")?;
+        encoded("/camera/tf", channel, &|b| Ok(tf.encode(b)?))?;
+    }
+    for a in model.attachments.iter().filter(|a| a.name.ends_with(".urdf")) {
+        let body = a.name.trim_end_matches(".urdf");
+        let channel = json_channel(
+            ctx,
+            &format!("/{body}_description"),
+            "std_msgs/String",
+            STRING_SCHEMA.as_bytes(),
+        )?;
+        let payload = serde_json::to_vec(&serde_json::json!({ "data": a.text }))?;
+        latched.push(Latched { channel, payload });
+    }
+    Ok(latched)
+}
+
 /// The channels and what was logged.
 pub struct Channels {
     tf: Channel<FrameTransforms>,
@@ -103,10 +143,9 @@ pub struct Channels {
     keyframe_tf: Channel<FrameTransforms>,
     goals: Channel<SceneUpdate>,
     plan: Channel<SceneUpdate>,
-    /// The shared camera frames, their tags and the camera's calibration.
+    /// The shared camera frames and their tags.
     image: Channel<CompressedImage>,
     image_tags: Channel<ImageAnnotations>,
-    calibration: Channel<CameraCalibration>,
     /// REBA of the drawn predictions.
     ergonomics: Arc<RawChannel>,
     /// The goals' input ages.
@@ -140,27 +179,7 @@ impl Channels {
                 json_channel(ctx, topic, name, serde_json::to_vec_pretty(&s)?)?,
             );
         }
-        let mut latched = Vec::new();
-        let table = entities::table(model, crate::convert::timestamp(now_ns));
-        let mut payload = Vec::new();
-        table.encode(&mut payload)?;
-        latched.push(Latched {
-            channel: protobuf_channel::<SceneUpdate>(ctx, "/table")?,
-            payload,
-        });
-        for a in model.attachments.iter().filter(|a| a.name.ends_with(".urdf")) {
-            let body = a.name.trim_end_matches(".urdf");
-            let channel = json_channel(
-                ctx,
-                &format!("/{body}_description"),
-                "std_msgs/String",
-                STRING_SCHEMA.as_bytes(),
-            )?;
-            latched.push(Latched {
-                channel,
-                payload: serde_json::to_vec(&serde_json::json!({ "data": a.text }))?,
-            });
-        }
+        let latched = latched_topics(ctx, model, now_ns)?;
         Ok(Self {
             tf: typed("/tf").build(),
             human_joints: typed("/human/joint_states").build(),
@@ -170,7 +189,6 @@ impl Channels {
             keyframe_tf: typed("/prediction/tf").build(),
             image: typed("/camera/image").build(),
             image_tags: typed("/camera/tags").build(),
-            calibration: typed("/camera/calibration").build(),
             goals: typed("/goals").build(),
             plan: typed("/robot/plan").build(),
             ergonomics: json_channel(
@@ -304,22 +322,15 @@ impl Channels {
         }
     }
 
-    /// A shared camera frame: the image, its tags, the calibration and the camera's frame.
-    pub fn camera_image(&mut self, model: &SceneModel, m: &CameraImage, log_ns: u64) {
+    /// A shared camera frame: the image and its tags (the calibration and the camera's frame are
+    /// latched).
+    pub fn camera_image(&mut self, m: &CameraImage, log_ns: u64) {
         use assist_msgs::services::CAMERA_IMAGE;
         *self.counts.entry(CAMERA_IMAGE.to_owned()).or_default() += 1;
         match camera::image(m) {
             Ok((image, tags)) => {
                 self.image.log_with_time(&image, log_ns);
                 self.image_tags.log_with_time(&tags, log_ns);
-                if let Some(c) = &model.camera {
-                    let stamp = timestamp(m.header.stamp_ns);
-                    self.calibration.log_with_time(&c.calibration(stamp), log_ns);
-                    let tf = FrameTransforms {
-                        transforms: vec![c.transform(stamp)],
-                    };
-                    self.tf.log_with_time(&tf, log_ns);
-                }
             }
             Err(e) => self.failed(CAMERA_IMAGE, e),
         }

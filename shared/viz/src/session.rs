@@ -107,7 +107,7 @@ impl Topics {
         self.prediction.drain(|m| ch.prediction(m, now_ns()))?;
         self.goals.drain(|m| ch.goals(model, data, m, now_ns()))?;
         self.command.drain(|m| ch.command(model, data, m, now_ns()))?;
-        self.camera.drain(|m| ch.camera_image(model, m, now_ns()))?;
+        self.camera.drain(|m| ch.camera_image(m, now_ns()))?;
         ch.draw_prediction(model, data, now_ns());
         Ok(())
     }

@@ -14,7 +14,8 @@ use assist_msgs::{
     RobotCommand, RobotState,
 };
 use assist_record::json;
-use iceoryx2::prelude::Node;
+use iceoryx2::prelude::*;
+use iceoryx2::waitset::WaitSetRunResult;
 use serde_json::{json, Value};
 
 /// Our topics: name, payload type, who publishes it.
@@ -77,22 +78,31 @@ fn each<T: Payload>(
     let end = listen
         .seconds
         .map(|s| Instant::now() + Duration::from_secs_f64(s));
+    // One WaitSet on the topic's event: a message wakes it, SIGINT/SIGTERM end it.
+    let waitset = WaitSetBuilder::new().create::<Ipc>()?;
+    let _guard = waitset.attach_notification(&sub.listener)?;
     let mut n = 0u64;
     loop {
-        let left = end.map_or(Duration::from_millis(500), |e| {
-            e.saturating_duration_since(Instant::now())
-                .min(Duration::from_millis(500))
-        });
-        sub.wait_drain(left, |m: &T| {
+        sub.drain(|m: &T| {
             if listen.count.is_none_or(|c| n < c) {
                 f(m.header(), to_json(m));
                 n += 1;
             }
         })?;
-        let done = listen.count.is_some_and(|c| n >= c) || end.is_some_and(|e| Instant::now() >= e);
-        // Kept: a 500 ms bound on each wait only to notice SIGINT/SIGTERM (the node's wait
-        // returns an error then); messages wake it at once.
-        if done || node.wait(Duration::ZERO).is_err() {
+        if listen.count.is_some_and(|c| n >= c) || end.is_some_and(|e| Instant::now() >= e) {
+            return Ok(());
+        }
+        let run = match end {
+            Some(e) => waitset.wait_and_process_once_with_timeout(
+                |_| CallbackProgression::Continue,
+                e.saturating_duration_since(Instant::now()),
+            )?,
+            None => waitset.wait_and_process_once(|_| CallbackProgression::Continue)?,
+        };
+        if matches!(
+            run,
+            WaitSetRunResult::TerminationRequest | WaitSetRunResult::Interrupt
+        ) {
             return Ok(());
         }
     }
@@ -167,10 +177,7 @@ impl Rate {
             return format!("{} message(s): no rate yet", self.messages);
         }
         let mean = self.intervals_s.iter().sum::<f64>() / self.intervals_s.len() as f64;
-        let (lo, hi) = self
-            .intervals_s
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+        let assist_stats::Spread { min: lo, max: hi, .. } = assist_stats::Spread::of(&self.intervals_s);
         let [p50, p99] = [0.5, 0.99].map(|q| assist_stats::quantile_of(&self.ages_s, q));
         format!(
             "average rate {:.2} Hz over {} messages; interval min {:.1} ms, max {:.1} ms; stamp age p50 {:.1} ms, p99 {:.1} ms",

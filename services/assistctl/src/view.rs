@@ -116,8 +116,7 @@ pub fn run(
         if tty {
             // A bar when the duration is known.
             let bar = seconds.map_or(String::new(), |s| {
-                let filled = ((20.0 * t / s.max(1e-9)) as usize).min(20);
-                format!("[{}{}] ", "#".repeat(filled), ".".repeat(20 - filled))
+                assist_stats::progress_bar(t / s.max(1e-9)) + " "
             });
             eprint!("\r{what}: {bar}{t:.0} s, {n} messages");
         }

@@ -379,10 +379,9 @@ fn measure(count: usize, rate_hz: f64, runs: usize) -> Result<Vec<Summary>> {
             drop(held);
             DEFAULT_SYSTEM.apply()?;
             let (done_cells, all) = (run * cells + c + 1, runs * cells);
-            let filled = 20 * done_cells / all;
             eprintln!(
-                "[{}{}] {done_cells:2}/{all} run {run}, {:8}: {:18} {:6} B: p50 {:7.1} µs, p99 {:7.1} µs ({} received); Unix socket p50 {:7.1} µs, p99 {:7.1} µs",
-                "#".repeat(filled), ".".repeat(20 - filled),
+                "{} {done_cells:2}/{all} run {run}, {:8}: {:18} {:6} B: p50 {:7.1} µs, p99 {:7.1} µs ({} received); Unix socket p50 {:7.1} µs, p99 {:7.1} µs",
+                assist_stats::progress_bar(done_cells as f64 / all as f64),
                 system.configuration, r.message, r.payload_bytes, r.p50_us, r.p99_us, r.received, u.p50_us, u.p99_us
             );
             done.push(r);

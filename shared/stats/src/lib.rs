@@ -11,9 +11,16 @@
 //!
 //! - [`quantile`] on sorted values, [`quantile_of`] on unsorted ones (NaN for none);
 //! - [`Spread`]: median, minimum and maximum of repeated figures (runs of a benchmark);
-//! - [`Window`]: the last values of a timing, for the percentiles a daemon's status reports.
+//! - [`Window`]: the last values of a timing, for the percentiles a daemon's status reports;
+//! - [`progress_bar`]: how far a count or a duration has come, for the tools' progress lines.
 
 use std::collections::VecDeque;
+
+/// `fraction` (clamped to 0..=1; NaN counts as 0) as a 20-character bar: `[#####...............]`.
+pub fn progress_bar(fraction: f64) -> String {
+    let filled = (20.0 * fraction.clamp(0.0, 1.0)) as usize;
+    format!("[{}{}]", "#".repeat(filled), ".".repeat(20 - filled))
+}
 
 use serde::Serialize;
 
@@ -136,5 +143,19 @@ mod tests {
             "the oldest value left the window"
         );
         assert_eq!(w.last(), Some(3.0));
+    }
+}
+
+#[cfg(test)]
+mod progress_tests {
+    #[test]
+    fn the_bar_fills_in_twentieths_and_clamps() {
+        assert_eq!(super::progress_bar(0.0), format!("[{}]", ".".repeat(20)));
+        assert_eq!(
+            super::progress_bar(0.5),
+            format!("[{}{}]", "#".repeat(10), ".".repeat(10))
+        );
+        assert_eq!(super::progress_bar(2.0), format!("[{}]", "#".repeat(20)));
+        assert_eq!(super::progress_bar(f64::NAN), format!("[{}]", ".".repeat(20)));
     }
 }

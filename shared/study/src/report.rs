@@ -180,12 +180,6 @@ pub(crate) fn picture_files(
     Ok(())
 }
 
-/// A 20-character bar of `done` out of `total`: `[#####...............]`.
-fn progress_bar(done: usize, total: usize) -> String {
-    let filled = (20 * done).checked_div(total).unwrap_or(20).min(20);
-    format!("[{}{}]", "#".repeat(filled), ".".repeat(20 - filled))
-}
-
 /// Mean and sample standard deviation of `v` (the deviation divides by `n − 1`, at least 1).
 fn mean_std(v: &[f64]) -> (f64, f64) {
     let n = v.len() as f64;
@@ -233,7 +227,7 @@ fn comparative_study(
         }
         let mut on_sample = |i: usize| {
             let t = start.elapsed().as_secs_f64();
-            let bar = progress_bar(i + 1, samples);
+            let bar = assist_stats::progress_bar((i + 1) as f64 / samples.max(1) as f64);
             progress(&format!(
                 "{name}: {bar} sample {}/{samples} done ({t:.1} s)",
                 i + 1

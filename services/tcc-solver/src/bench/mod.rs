@@ -200,10 +200,9 @@ pub fn run(calibration: &Path, out: &Path, samples: usize, synthetic_samples: us
     let total = Hierarchy::ALL.len() * 4 + 1 + 4 + 3 + 1;
     let mut push = |c: Case| {
         let done = cases.len() + 1;
-        let filled = (20 * done / total).min(20);
         eprintln!(
-            "[{}{}] {done:2}/{total} {:24} {:6} {:9} kf {:3} br {} n {:5}: iteration {:.3} ms (p90 {:.3}), converge {:.1} ms in {} iterations ({}/{}), {:.2} trials/iteration",
-            "#".repeat(filled), ".".repeat(20 - filled),
+            "{} {done:2}/{total} {:24} {:6} {:9} kf {:3} br {} n {:5}: iteration {:.3} ms (p90 {:.3}), converge {:.1} ms in {} iterations ({}/{}), {:.2} trials/iteration",
+            assist_stats::progress_bar(done as f64 / total as f64),
             c.scenario, c.backend, c.hierarchy, c.keyframes, c.branches, c.variables, c.iteration_ms_median, c.iteration_ms_p90,
             c.convergence_ms_median, c.iterations_to_converge, c.converged, c.samples, c.trials_per_iteration
         );

@@ -222,8 +222,13 @@ impl Channels {
         *self.counts.entry(topic.to_owned()).or_default() += 1;
     }
 
-    /// Counts a message that did not convert, and reports the first of each topic.
-    fn failed(&mut self, topic: &str, e: anyhow::Error) {
+    /// The converted message, or `None` for one that did not convert: counted, and the first of
+    /// each topic reported.
+    fn converted<V>(&mut self, topic: &str, r: Result<V>) -> Option<V> {
+        let e = match r {
+            Ok(v) => return Some(v),
+            Err(e) => e,
+        };
         self.errors += 1;
         if !self.reported.iter().any(|t| t == topic) {
             tracing::warn!(
@@ -231,20 +236,18 @@ impl Channels {
             );
             self.reported.push(topic.to_owned());
         }
+        None
     }
 
     /// A posture: the person's frames and joint states.
     pub fn posture(&mut self, model: &SceneModel, data: &mut SceneData, m: &HumanPosture, log_ns: u64) {
         use assist_msgs::services::HUMAN_POSTURE;
         self.ours(HUMAN_POSTURE, &json::human_posture(m), log_ns);
-        match scene::posture(model, data, m) {
-            Ok((tf, joints)) => {
-                self.tf.log_with_time(&tf, log_ns);
-                self.human_joints.log_with_time(&joints, log_ns);
-                let figure = entities::measured_person(model, data, timestamp(m.header.stamp_ns));
-                self.person.log_with_time(&figure, log_ns);
-            }
-            Err(e) => self.failed(HUMAN_POSTURE, e),
+        if let Some((tf, joints)) = self.converted(HUMAN_POSTURE, scene::posture(model, data, m)) {
+            self.tf.log_with_time(&tf, log_ns);
+            self.human_joints.log_with_time(&joints, log_ns);
+            let figure = entities::measured_person(model, data, timestamp(m.header.stamp_ns));
+            self.person.log_with_time(&figure, log_ns);
         }
     }
 
@@ -252,12 +255,9 @@ impl Channels {
     pub fn robot_state(&mut self, model: &SceneModel, data: &mut SceneData, m: &RobotState, log_ns: u64) {
         use assist_msgs::services::ROBOT_STATE;
         self.ours(ROBOT_STATE, &json::robot_state(m), log_ns);
-        match scene::robot_state(model, data, m) {
-            Ok((tf, joints)) => {
-                self.tf.log_with_time(&tf, log_ns);
-                self.robot_joints.log_with_time(&joints, log_ns);
-            }
-            Err(e) => self.failed(ROBOT_STATE, e),
+        if let Some((tf, joints)) = self.converted(ROBOT_STATE, scene::robot_state(model, data, m)) {
+            self.tf.log_with_time(&tf, log_ns);
+            self.robot_joints.log_with_time(&joints, log_ns);
         }
     }
 
@@ -265,9 +265,8 @@ impl Channels {
     pub fn object_poses(&mut self, model: &SceneModel, data: &mut SceneData, m: &ObjectPoses, log_ns: u64) {
         use assist_msgs::services::OBJECT_POSES;
         self.ours(OBJECT_POSES, &json::object_poses(m), log_ns);
-        match scene::object_poses(model, data, m) {
-            Ok(tf) => self.tf.log_with_time(&tf, log_ns),
-            Err(e) => self.failed(OBJECT_POSES, e),
+        if let Some(tf) = self.converted(OBJECT_POSES, scene::object_poses(model, data, m)) {
+            self.tf.log_with_time(&tf, log_ns);
         }
     }
 
@@ -298,16 +297,14 @@ impl Channels {
         }
         self.pending_log_ns = None;
         self.drawn_ns = Some(now_ns);
-        match entities::prediction(model, data, &self.pending) {
-            Ok((u, tf)) => {
-                self.keyframes.log_with_time(&u, log_ns);
-                self.keyframe_tf.log_with_time(&tf, log_ns);
-                match metrics::ergonomics(model, data, &self.pending) {
-                    Ok(v) => log_json(&self.ergonomics, &v, log_ns),
-                    Err(e) => self.failed(PREDICTION, e),
-                }
+        let drawn = entities::prediction(model, data, &self.pending);
+        if let Some((u, tf)) = self.converted(PREDICTION, drawn) {
+            self.keyframes.log_with_time(&u, log_ns);
+            self.keyframe_tf.log_with_time(&tf, log_ns);
+            let ergonomics = metrics::ergonomics(model, data, &self.pending);
+            if let Some(v) = self.converted(PREDICTION, ergonomics) {
+                log_json(&self.ergonomics, &v, log_ns);
             }
-            Err(e) => self.failed(PREDICTION, e),
         }
     }
 
@@ -316,9 +313,8 @@ impl Channels {
         use assist_msgs::services::INTERVENTION_GOALS;
         self.ours(INTERVENTION_GOALS, &json::intervention_goals(m), log_ns);
         log_json(&self.latency, &metrics::latency(m, log_ns), log_ns);
-        match entities::goals(model, data, m) {
-            Ok(u) => self.goals.log_with_time(&u, log_ns),
-            Err(e) => self.failed(INTERVENTION_GOALS, e),
+        if let Some(u) = self.converted(INTERVENTION_GOALS, entities::goals(model, data, m)) {
+            self.goals.log_with_time(&u, log_ns);
         }
     }
 
@@ -327,12 +323,9 @@ impl Channels {
     pub fn camera_image(&mut self, m: &CameraImage, log_ns: u64) {
         use assist_msgs::services::CAMERA_IMAGE;
         *self.counts.entry(CAMERA_IMAGE.to_owned()).or_default() += 1;
-        match camera::image(m) {
-            Ok((image, tags)) => {
-                self.image.log_with_time(&image, log_ns);
-                self.image_tags.log_with_time(&tags, log_ns);
-            }
-            Err(e) => self.failed(CAMERA_IMAGE, e),
+        if let Some((image, tags)) = self.converted(CAMERA_IMAGE, camera::image(m)) {
+            self.image.log_with_time(&image, log_ns);
+            self.image_tags.log_with_time(&tags, log_ns);
         }
     }
 
@@ -340,9 +333,8 @@ impl Channels {
     pub fn command(&mut self, model: &SceneModel, data: &mut SceneData, m: &RobotCommand, log_ns: u64) {
         use assist_msgs::services::ROBOT_COMMAND;
         self.ours(ROBOT_COMMAND, &json::robot_command(m), log_ns);
-        match entities::plan(model, data, m) {
-            Ok(u) => self.plan.log_with_time(&u, log_ns),
-            Err(e) => self.failed(ROBOT_COMMAND, e),
+        if let Some(u) = self.converted(ROBOT_COMMAND, entities::plan(model, data, m)) {
+            self.plan.log_with_time(&u, log_ns);
         }
     }
 }

@@ -61,10 +61,8 @@ pub struct SceneModel {
     pub robot_frames: BodyFrames,
     /// The objects, in the scenario's order.
     pub objects: Vec<SceneObject>,
-    /// Table half extents (x, y) and floor height, m, table frame (top at z = 0).
+    /// Table half extents (x, y), m, table frame (top at z = 0).
     pub table_half_m: [f64; 2],
-    /// The floor's height in the table frame, m.
-    pub floor_z_m: f64,
     /// The URDFs (person, robot, objects) and the scenario file.
     pub attachments: Vec<Attachment>,
     /// The objects' names, in order (for the message checks).
@@ -132,7 +130,6 @@ impl SceneModel {
             object_names: objects.iter().map(|o| o.name.clone()).collect(),
             objects,
             table_half_m: [w.table.half_x_m, w.table.half_y_m],
-            floor_z_m: w.table.floor_z_m,
             attachments,
             posture: crate::metrics::posture_context(scn.seated(), w.subject.profile.cane.is_some()),
             camera: CameraModel::load(calibration)?,

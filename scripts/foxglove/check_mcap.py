@@ -16,6 +16,7 @@ import argparse
 import json
 
 import io
+import os
 
 import jsonschema
 import numpy as np
@@ -163,9 +164,10 @@ def check_complete(path, grasp):
         check("assist" in meta and len(meta["assist"].get("commit", "")) > 0, f"metadata {meta.get('assist')}")
         validators = {}
         counts, tf, predictions, prediction_tf, scenes = {}, [], [], {}, 0
-        images, image_tags, calibrations = [], {}, {}
+        images, image_tags, calibrations, sizes = [], {}, {}, {}
         for schema, channel, message, decoded in reader.iter_decoded_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            sizes[channel.topic] = sizes.get(channel.topic, 0) + len(message.data)
             if channel.message_encoding == "json" and counts[channel.topic] <= 50:
                 v = validators.setdefault(channel.id, jsonschema.Draft7Validator(json.loads(schema.data)))
                 errors = list(v.iter_errors(decoded))
@@ -186,8 +188,13 @@ def check_complete(path, grasp):
             elif channel.topic == "/prediction/keyframes":
                 scenes += 1
                 assert all(e.frame_id == "table" for e in decoded.entities)
+        stats = summary.statistics
+        span_s = (stats.message_end_time - stats.message_start_time) * 1e-9
+        size_mb = os.path.getsize(path) / 1e6
+        print(f"     {size_mb:.1f} MB over {span_s:.1f} s ({size_mb / max(span_s, 1e-9):.2f} MB/s), "
+              f"{sum(c.uncompressed_size for c in summary.chunk_indexes) / 1e6:.1f} MB before compression")
         for topic, n in sorted(counts.items()):
-            print(f"     {topic:<28} {n:>7}")
+            print(f"     {topic:<28} {n:>7} messages {sizes[topic] / 1e6:7.2f} MB before compression")
         check(not FAILURES, "every JSON message checked validates against its schema")
         check(scenes > 0, f"{scenes} keyframe scene updates decode as foxglove.SceneUpdate")
         check_tree(tf)

@@ -5,7 +5,8 @@ use iceoryx2::prelude::ZeroCopySend;
 
 use crate::Header;
 
-/// Bytes of the JPEG of one [`CameraImage`] (a 1280×720 gray frame at quality 80 is ~100–250 kB).
+/// Bytes of the JPEG of one [`CameraImage`] (a rendered 1280×720 gray frame at quality 80 is ~45 kB,
+/// `docs/foxglove/check_output.txt`; a real camera's noisier frames are larger).
 pub const MAX_JPEG_BYTES: usize = 512 * 1024;
 /// Tags of one [`CameraImage`].
 pub const MAX_IMAGE_TAGS: usize = 32;

@@ -89,9 +89,9 @@ fn log_json(channel: &RawChannel, value: &Value, log_ns: u64) {
 
 const STRING_SCHEMA: &str = r#"{"$schema":"http://json-schema.org/draft-07/schema#","title":"std_msgs/String","type":"object","properties":{"data":{"type":"string","description":"the URDF (XML)"}},"required":["data"]}"#;
 
-/// The predicted keyframes are drawn at most this often, ns (10 Hz: the solver publishes up to
-/// 100 Hz, and each drawing is ~90 kB of entities and frames, `docs/foxglove/check_output.txt`; every prediction stays on its JSON
-/// topic).
+/// The predicted keyframes are drawn at most this often, ns (10 Hz: the solver published ~118
+/// predictions a second and each drawing is ~90 kB of entities and frames in
+/// `docs/foxglove/check_output.txt`; every prediction stays on its JSON topic).
 pub const KEYFRAME_VIEW_PERIOD_NS: u64 = 100_000_000;
 
 /// The one-shot topics: the table, the URDFs, and (with a calibrated camera) the camera's

@@ -111,7 +111,7 @@ fn each<T: Payload>(
 fn camera_json(m: &CameraImage) -> Value {
     let n = (m.n_tags as usize).min(m.tags.len());
     json!({
-        "header": { "seq": m.header.seq, "stamp_ns": m.header.stamp_ns, "source_seq": m.header.source_seq },
+        "header": json::header(&m.header),
         "width": m.width, "height": m.height, "jpeg_bytes": m.jpeg_len,
         "tags": m.tags[..n].iter().map(|t| json!({ "id": t.id, "corners_px": t.corners_px })).collect::<Vec<_>>(),
     })
@@ -119,7 +119,7 @@ fn camera_json(m: &CameraImage) -> Value {
 
 fn skeleton_json(m: &BodySkeleton) -> Value {
     json!({
-        "header": { "seq": m.header.seq, "stamp_ns": m.header.stamp_ns, "source_seq": m.header.source_seq },
+        "header": json::header(&m.header),
         "body_id": m.body_id,
         "joints_m": m.joints.iter().map(|j| j.position_m).collect::<Vec<_>>(),
     })

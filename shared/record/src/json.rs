@@ -12,7 +12,8 @@ use assist_msgs::{
 };
 use serde_json::{json, Value};
 
-fn header(h: &Header) -> Value {
+/// A header as JSON.
+pub fn header(h: &Header) -> Value {
     json!({ "schema_version": h.schema_version, "seq": h.seq, "stamp_ns": h.stamp_ns, "source_seq": h.source_seq })
 }
 

@@ -20,6 +20,7 @@
 use std::path::Path;
 
 use assist_ergonomics::objectives::ErgonomicObjective;
+use assist_ergonomics::reba_angles::PostureContext;
 use assist_model::human::profile::Hand;
 use assist_model::Pose;
 use assist_tcc::cost::CostModel;
@@ -229,6 +230,17 @@ impl Scenario {
                 planar_pose(&p)
             })
             .collect()
+    }
+
+    /// How REBA scores this scenario's person (the study and the view alike): seated if the
+    /// sensed keyframe seats them, the left arm supported when they use a cane.
+    pub fn reba_context(&self) -> PostureContext {
+        PostureContext {
+            sitting: self.seated(),
+            // A cane user leans on the cane with that arm.
+            left_arm_supported: self.world.subject.profile.cane.is_some(),
+            ..PostureContext::default()
+        }
     }
 
     /// Whether the sensed keyframe's tasks seat the subject.

@@ -3,7 +3,7 @@
 //! violation (rad, summed over the joints beyond their range).
 
 use assist_ergonomics::reba::RebaConfig;
-use assist_ergonomics::reba_angles::{reba_score, PostureContext};
+use assist_ergonomics::reba_angles::reba_score;
 use assist_model::{center_of_mass, forward_kinematics, update_frame_placements, Data};
 use assist_scenario::Scenario;
 use assist_tcc::solver::TccSolver;
@@ -49,12 +49,7 @@ pub fn keyframe_metrics(scn: &Scenario, solver: &TccSolver, k: usize) -> Result<
     forward_kinematics(model, &mut data, q).map_err(|e| e.to_string())?;
     update_frame_placements(model, &mut data);
     center_of_mass(model, &mut data);
-    let context = PostureContext {
-        sitting: scn.seated(),
-        // A cane user leans on the cane with that arm.
-        left_arm_supported: scn.world.subject.profile.cane.is_some(),
-        ..PostureContext::default()
-    };
+    let context = scn.reba_context();
     let reba = reba_score(model, &data, &context, &RebaConfig::default()).map_err(|e| e.to_string())?;
     let mut od = solver.cost().ergonomic.data(model);
     let terms = solver.cost().ergonomic.evaluate(model, &data, q, &mut od, None);

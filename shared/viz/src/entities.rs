@@ -21,7 +21,7 @@ use nalgebra::{Translation3, UnitQuaternion, Vector3};
 
 use crate::convert::{color, point, pose, timestamp, vector, HUMAN, MOVED, OBJECT, ROBOT, TABLE};
 use crate::frames::ROOT_FRAME;
-use crate::scene::{SceneData, SceneModel, SceneObject};
+use crate::scene::{rejected, SceneData, SceneModel, SceneObject};
 
 /// Opacity of a predicted keyframe's figures.
 const KEYFRAME_ALPHA: f64 = 0.35;
@@ -129,7 +129,7 @@ pub fn prediction(
     data: &mut SceneData,
     msg: &Prediction,
 ) -> Result<(SceneUpdate, FrameTransforms)> {
-    check_prediction(msg, model.human.nq()).map_err(|r| anyhow::anyhow!("{} ({})", r.message, r.kind))?;
+    check_prediction(msg, model.human.nq()).map_err(rejected)?;
     let stamp = timestamp(msg.header.stamp_ns);
     let robot = &model.robot;
     let mut entities = Vec::new();
@@ -217,8 +217,7 @@ fn arrow(from: &Vector3<f64>, to: &Vector3<f64>, rgba: Color) -> ArrowPrimitive 
 /// The goals of `msg`: each an arrow from its object's last measured pose to the target and the
 /// object at the target (green when valid, grey while not).
 pub fn goals(model: &SceneModel, data: &SceneData, msg: &InterventionGoals) -> Result<SceneUpdate> {
-    let goals =
-        check_goals(msg, &model.object_names).map_err(|r| anyhow::anyhow!("{} ({})", r.message, r.kind))?;
+    let goals = check_goals(msg, &model.object_names).map_err(rejected)?;
     let stamp = timestamp(msg.header.stamp_ns);
     let entities = goals
         .iter()

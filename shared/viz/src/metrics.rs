@@ -7,7 +7,7 @@
 
 use anyhow::Result;
 use assist_ergonomics::reba::RebaConfig;
-use assist_ergonomics::reba_angles::{reba_score, PostureContext};
+use assist_ergonomics::reba_angles::reba_score;
 use assist_model::{center_of_mass, forward_kinematics, update_frame_placements};
 use assist_msgs::{InterventionGoals, Prediction};
 use serde_json::{json, Value};
@@ -19,15 +19,6 @@ pub const ERGONOMICS_SCHEMA: &str = r#"{"$schema":"http://json-schema.org/draft-
 
 /// JSON schema of `/view/latency`.
 pub const LATENCY_SCHEMA: &str = r#"{"$schema":"http://json-schema.org/draft-07/schema#","title":"assist.view.Latency","type":"object","required":["objects_age_ms","posture_age_ms"],"properties":{"objects_age_ms":{"type":["number","null"],"description":"age of the camera frame the goals used when they arrived, ms"},"posture_age_ms":{"type":["number","null"],"description":"age of the Kinect frame the goals used when they arrived, ms"}}}"#;
-
-/// How the study scores a posture of this scenario's person.
-pub fn posture_context(seated: bool, cane: bool) -> PostureContext {
-    PostureContext {
-        sitting: seated,
-        left_arm_supported: cane,
-        ..PostureContext::default()
-    }
-}
 
 /// The ergonomics of a (checked) prediction.
 pub fn ergonomics(model: &SceneModel, data: &mut SceneData, msg: &Prediction) -> Result<Value> {

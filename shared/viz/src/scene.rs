@@ -131,7 +131,7 @@ impl SceneModel {
             objects,
             table_half_m: [w.table.half_x_m, w.table.half_y_m],
             attachments,
-            posture: crate::metrics::posture_context(scn.seated(), w.subject.profile.cane.is_some()),
+            posture: scn.reba_context(),
             camera: CameraModel::load(calibration)?,
         })
     }
@@ -164,7 +164,8 @@ impl SceneData {
     }
 }
 
-fn rejected(r: Rejection) -> anyhow::Error {
+/// A message check's rejection as an error (its message and kind).
+pub(crate) fn rejected(r: Rejection) -> anyhow::Error {
     anyhow::anyhow!("{} ({})", r.message, r.kind)
 }
 

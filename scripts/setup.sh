@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-PACKAGES=(build-essential pkg-config clang libclang-dev libopencv-dev libapriltag-dev python3-venv python3-pip fonts-dejavu-core valgrind libeigen3-dev systemd)
+PACKAGES=(build-essential pkg-config clang libclang-dev libopencv-dev libapriltag-dev python3-venv python3-pip fonts-dejavu-core valgrind libeigen3-dev systemd iproute2 util-linux)
 missing=()
 for p in "${PACKAGES[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -25,7 +25,7 @@ if [ ! -x "$VENV/bin/python" ]; then
 fi
 # Installed once per version of scripts/requirements.txt (a copy in the venv records what it holds).
 if ! cmp -s scripts/requirements.txt "$VENV/.assist-requirements.txt" \
-    || ! "$VENV/bin/python" -c "import pinocchio, numpy, casadi, pupil_apriltags, PIL, mcap_protobuf, foxglove_schemas_protobuf, websockets, jsonschema" 2>/dev/null; then
+    || ! "$VENV/bin/python" -c "import pinocchio, numpy, casadi, pupil_apriltags, PIL, mcap_protobuf, foxglove_schemas_protobuf, websockets, jsonschema, cyclonedds" 2>/dev/null; then
     echo "setup: installing scripts/requirements.txt (Pinocchio, CasADi, pupil-apriltags, ...) into $VENV"
     "$VENV/bin/pip" install -q --disable-pip-version-check -r scripts/requirements.txt
     cp scripts/requirements.txt "$VENV/.assist-requirements.txt"

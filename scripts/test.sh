@@ -24,6 +24,8 @@ cargo build --release -p assist-models
     calibration/objects/glass.urdf:floating calibration/objects/mug.urdf:floating
 echo "== Foxglove: the live view and a recording, checked with Python websockets, mcap and the Foxglove schemas"
 scripts/foxglove/check.sh
+echo "== ROS 2: the robot driver on the wire against Cyclone DDS, in a loopback-only network namespace"
+scripts/ros2/check.sh
 echo "== valgrind: the AprilTag wrapper frees everything (a rendered frame, detection and per-tag poses)"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 target/release/marker-detector --calibration calibration record --out "$tmp/rec" --frames 1 > /dev/null

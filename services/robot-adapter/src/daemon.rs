@@ -1,6 +1,8 @@
 //! `robot-adapter run`: the daemon. Subscribes InterventionGoals, ObjectPoses, Prediction and
 //! HumanPosture (the person, for separation monitoring and the watchdog);
-//! plans and executes goals through the simulated robot ([`assist_robot::driver::SimDriver`]);
+//! plans and executes goals through its driver: the simulated robot
+//! ([`assist_robot::driver::SimDriver`]) or the arms' ROS 2 controllers
+//! ([`assist_ros2::Ros2Driver`], `--driver ros2`: bad feedback is counted in the status);
 //! publishes each RobotCommand as it starts, RobotState at `state_rate_hz`, and (simulation) the
 //! poses of the objects it moved on ObjectPoses, so that the solver sees the result; halts on the
 //! e-stop event service (`assist/estop`: id 1 halt, 2 release; halt wins if both are pending).
@@ -28,7 +30,7 @@ use assist_msgs::{
     robot_mode, HumanPosture, InterventionGoals, ObjectPoses, Prediction, RobotCommand, RobotState,
     MAX_ROBOT_JOINTS,
 };
-use assist_robot::driver::SimDriver;
+use assist_robot::driver::{Driver, SimDriver};
 use assist_robot::{Planner, PlannerConfig};
 use assist_wire::{check_goals, check_object_poses, check_posture, check_prediction, check_stamp};
 use assist_world::World;
@@ -39,9 +41,20 @@ use crate::journal::Journal;
 use crate::messages::{command_msg, moved_objects_msg, state_msg};
 use crate::planner_thread::PlannerThread;
 
+/// Which robot the daemon drives.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DriverChoice {
+    /// The simulated robot (it also moves the simulated objects).
+    Sim,
+    /// The arms' ROS 2 joint trajectory controllers, configured by this file.
+    Ros2(PathBuf),
+}
+
 /// Options of the daemon.
 #[derive(Debug, Clone)]
 pub struct AdapterOptions {
+    /// The robot driven.
+    pub driver: DriverChoice,
     /// Control tick: the driver is advanced this often.
     pub tick: Duration,
     /// RobotState (and simulated object poses) publication rate, Hz.
@@ -91,7 +104,7 @@ impl Ports {
 
 /// The daemon's state between wake-ups.
 struct State {
-    adapter: Adapter<SimDriver>,
+    adapter: Adapter<Box<dyn Driver>>,
     names: Vec<String>,
     /// The persistent e-stop, and whether it is set.
     latch: EstopLatch,
@@ -183,8 +196,14 @@ pub fn run(calibration: &Path, scenario: &Path, config: &Path, opts: AdapterOpti
 impl State {
     fn new(world: &World, planner: Planner, opts: &AdapterOptions) -> Result<Self> {
         let names = world.object_names();
-        let sim = SimDriver::new(planner.robot.clone(), names.len());
-        let mut adapter = Adapter::new(planner, sim, names.clone(), world.subject.model.clone());
+        let driver: Box<dyn Driver> = match &opts.driver {
+            DriverChoice::Sim => Box::new(SimDriver::new(planner.robot.clone(), names.len())),
+            DriverChoice::Ros2(path) => {
+                let config = assist_ros2::Ros2Config::from_file(path)?;
+                Box::new(assist_ros2::Ros2Driver::new(planner.robot.clone(), &config)?)
+            }
+        };
+        let mut adapter = Adapter::new(planner, driver, names.clone(), world.subject.model.clone());
         for (o, p) in world.object_poses().iter().enumerate() {
             adapter.observe_object(o, p);
         }
@@ -387,6 +406,9 @@ impl State {
         self.cycles += 1;
         let (ev, job) = self.adapter.step_deferred(self.now_s());
         self.log.extend(ev.log);
+        for p in self.adapter.driver.take_problems() {
+            self.problems.error("driver", p);
+        }
         if let Some(job) = job {
             if let Err(e) = planner.submit(job) {
                 // The goal stays "being planned": no motion until a restart.

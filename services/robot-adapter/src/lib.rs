@@ -14,4 +14,4 @@ pub mod journal;
 mod messages;
 pub mod planner_thread;
 
-pub use daemon::{run, AdapterOptions};
+pub use daemon::{run, AdapterOptions, DriverChoice};

@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
-use robot_adapter::AdapterOptions;
+use robot_adapter::{AdapterOptions, DriverChoice};
 
 #[derive(Parser)]
 #[command(version, about = "Intervention goals to bimanual robot motions")]
@@ -27,8 +27,14 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// The daemon, with the simulated robot; until SIGINT/SIGTERM.
+    /// The daemon; until SIGINT/SIGTERM.
     Run {
+        /// The robot: `sim` (simulated) or `ros2` (the arms' ROS 2 controllers, `--ros2-config`).
+        #[arg(long, default_value = "sim", value_parser = ["sim", "ros2"])]
+        driver: String,
+        /// The ROS 2 edge's configuration, relative to the calibration folder.
+        #[arg(long, default_value = "robot/ros2.toml")]
+        ros2_config: PathBuf,
         /// Control tick, ms.
         #[arg(long, default_value_t = 10)]
         tick_ms: u64,
@@ -80,6 +86,8 @@ fn main() -> Result<()> {
     let config = cli.calibration.join(&cli.config);
     match cli.command {
         Command::Run {
+            driver,
+            ros2_config,
             tick_ms,
             state_rate_hz,
             no_object_poses,
@@ -91,6 +99,11 @@ fn main() -> Result<()> {
             &scenario,
             &config,
             AdapterOptions {
+                driver: if driver == "ros2" {
+                    DriverChoice::Ros2(cli.calibration.join(ros2_config))
+                } else {
+                    DriverChoice::Sim
+                },
                 tick: Duration::from_millis(tick_ms.max(1)),
                 state_rate_hz,
                 publish_object_poses: !no_object_poses,

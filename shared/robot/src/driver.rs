@@ -81,11 +81,65 @@ pub trait Driver {
     /// Scales the speed along the running command's path, 0 (hold still) to 1 (as planned); the
     /// path does not change (a real arm: the controller's speed override). Held until changed.
     fn set_speed_scale(&mut self, scale: f64);
+    /// Largest difference between a command's first point and the measured positions it accepts
+    /// (rad or m): a plan made from positions that moved less than half of it still starts.
+    fn start_tolerance(&self) -> f64 {
+        START_TOLERANCE
+    }
+    /// Why the driver is in [`DriverMode::Fault`] (the controller did not follow, feedback
+    /// stopped); it has stopped the arm. Cleared by [`Driver::release`].
+    fn fault(&self) -> Option<&str> {
+        None
+    }
+    /// Bad input the driver received since the last call (one line each), for the status.
+    fn take_problems(&mut self) -> Vec<String> {
+        Vec::new()
+    }
     /// Tells the driver where an object is (perception). Real drivers ignore it.
     fn observe_object(&mut self, _object: usize, _t_table_object: &Pose) {}
     /// Objects the driver itself has moved, with their poses (simulation only; real drivers: none).
     fn moved_objects(&self) -> Vec<(usize, Pose)> {
         Vec::new()
+    }
+}
+
+/// A boxed driver is a driver (the daemon picks the simulated or a real one at start).
+impl<D: Driver + ?Sized> Driver for Box<D> {
+    fn joint_positions(&self) -> &[f64] {
+        (**self).joint_positions()
+    }
+    fn start(&mut self, command: ArmCommand, now_s: f64) -> Result<(), String> {
+        (**self).start(command, now_s)
+    }
+    fn update(&mut self, now_s: f64) -> DriverStatus {
+        (**self).update(now_s)
+    }
+    fn halt(&mut self) {
+        (**self).halt();
+    }
+    fn release(&mut self) {
+        (**self).release();
+    }
+    fn abort(&mut self) {
+        (**self).abort();
+    }
+    fn set_speed_scale(&mut self, scale: f64) {
+        (**self).set_speed_scale(scale);
+    }
+    fn start_tolerance(&self) -> f64 {
+        (**self).start_tolerance()
+    }
+    fn fault(&self) -> Option<&str> {
+        (**self).fault()
+    }
+    fn take_problems(&mut self) -> Vec<String> {
+        (**self).take_problems()
+    }
+    fn observe_object(&mut self, object: usize, t_table_object: &Pose) {
+        (**self).observe_object(object, t_table_object);
+    }
+    fn moved_objects(&self) -> Vec<(usize, Pose)> {
+        (**self).moved_objects()
     }
 }
 
@@ -144,8 +198,9 @@ impl SimDriver {
     }
 }
 
-/// Cubic Hermite interpolation of the command's points at time `t` s.
-fn interpolate(points: &[(f64, Axes, Axes)], t: f64) -> Axes {
+/// Cubic Hermite interpolation of a command's points (time from start s, positions, velocities)
+/// at time `t` s; before the first point its positions, after the last the last's.
+pub fn interpolate(points: &[(f64, Axes, Axes)], t: f64) -> Axes {
     let last = points.len() - 1;
     if t <= points[0].0 {
         return points[0].1;

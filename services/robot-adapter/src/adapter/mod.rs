@@ -374,6 +374,13 @@ impl<D: Driver> Adapter<D> {
             self.abort(why, &mut ev.log);
         }
         let st = self.driver.update(now_s);
+        if st.mode == DriverMode::Fault {
+            if let Some((id, ..)) = self.active.take() {
+                // The driver has stopped the arm; the goal is not tried again.
+                let why = format!("controller fault: {}", self.driver.fault().unwrap_or("?"));
+                self.ended_early(id, why, &mut ev.log);
+            }
+        }
         if let Some(id) = st.finished {
             self.counters.completed += 1;
             self.executed.insert(id);
@@ -416,6 +423,8 @@ impl<D: Driver> Adapter<D> {
         let mut s = self.counters;
         s.mode = if self.halted {
             robot_mode::HALTED
+        } else if self.driver.fault().is_some() {
+            robot_mode::FAULT
         } else if self.active.is_some() {
             robot_mode::EXECUTING
         } else if self.planning.is_some() {

@@ -151,12 +151,14 @@ impl<D: Driver> Adapter<D> {
             ));
             return ev;
         }
+        // A real arm's measurement jitters: "moved" is more than half the start tolerance.
+        let still = 0.5 * self.driver.start_tolerance();
         let moved = self
             .driver
             .joint_positions()
             .iter()
             .zip(&p.robot_q)
-            .any(|(a, b)| (a - b).abs() > 1e-9);
+            .any(|(a, b)| (a - b).abs() > still);
         if moved {
             ev.log.push(format!(
                 "goal {}: plan dropped, the robot moved while planning",

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# The ROS 2 edges on the wire against Eclipse Cyclone DDS (issue 25): every test in its own DDS
+# domain, all inside a network namespace with only `lo` (discovery cannot leave the machine; the
+# recipe of ../shared/reference/ros2-dds-interop.md). Needs root (or unprivileged user namespaces:
+# `unshare -rn`), the release test binaries and the venv of scripts/setup.sh.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+export ASSIST_VENV="$(realpath "${ASSIST_VENV:-.venv}")"
+export CYCLONEDDS_URI="$(cat scripts/ros2/cyclonedds_lo.xml)"
+netns="unshare -n"
+[ "$(id -u)" = 0 ] || netns="unshare -rn"
+$netns sh -c 'ip link set lo up && cargo test --release -p assist-ros2 --test wire -- --ignored --test-threads 2'

@@ -1,0 +1,19 @@
+//! The ROS 2 edges of the system: DDS through a pure-Rust ROS 2 client (ros2-client over RustDDS,
+//! no ROS installation), verified on the wire against Eclipse Cyclone DDS (`scripts/ros2/`).
+//! The iceoryx2 topics stay the system's inside; ROS 2 is its edge to hardware and other machines.
+//!
+//! - [`messages`]: the ROS 2 messages we speak, in their CDR layout;
+//! - [`config`]: `calibration/robot/ros2.toml` (domain, networks, topics, tolerances);
+//! - [`node`]: our participant and node, with the ROS 2 default QoS;
+//! - [`arm_link`]: one arm's controller topics, joint names learned from its JointState;
+//! - [`driver`]: [`driver::Ros2Driver`], the robot adapter's driver for joint trajectory
+//!   controllers.
+
+pub mod arm_link;
+pub mod config;
+pub mod driver;
+pub mod messages;
+pub mod node;
+
+pub use config::Ros2Config;
+pub use driver::Ros2Driver;

@@ -1,0 +1,133 @@
+//! The ROS 2 messages on our edges, as their CDR layout: serde structs with the fields in the
+//! order of their `.msg` files (CDR carries no names; a wrong order or width shifts every later
+//! field). Sources: ros2/common_interfaces (`std_msgs`, `sensor_msgs`, `trajectory_msgs`,
+//! `visualization_msgs`, Humble and later), ros2/rcl_interfaces (`builtin_interfaces`).
+
+use serde::{Deserialize, Serialize};
+
+/// `builtin_interfaces/Time`: seconds and nanoseconds since the Unix epoch (the sender's clock).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Time {
+    /// Whole seconds.
+    pub sec: i32,
+    /// Nanoseconds within the second, 0..1e9.
+    pub nanosec: u32,
+}
+
+impl Time {
+    /// From nanoseconds since the Unix epoch.
+    pub fn from_unix_ns(ns: u64) -> Self {
+        Self {
+            sec: (ns / 1_000_000_000) as i32,
+            nanosec: (ns % 1_000_000_000) as u32,
+        }
+    }
+
+    /// Nanoseconds since the Unix epoch (negative times are 0).
+    pub fn unix_ns(&self) -> u64 {
+        (i64::from(self.sec) * 1_000_000_000 + i64::from(self.nanosec)).max(0) as u64
+    }
+}
+
+/// `builtin_interfaces/Duration`: a signed span.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Duration {
+    /// Whole seconds.
+    pub sec: i32,
+    /// Nanoseconds added to `sec`, 0..1e9.
+    pub nanosec: u32,
+}
+
+impl Duration {
+    /// From seconds (rounded to the nanosecond; negative spans are 0).
+    pub fn from_secs_f64(s: f64) -> Self {
+        let ns = (s.max(0.0) * 1e9).round() as u64;
+        Self {
+            sec: (ns / 1_000_000_000) as i32,
+            nanosec: (ns % 1_000_000_000) as u32,
+        }
+    }
+
+    /// In seconds.
+    pub fn as_secs_f64(&self) -> f64 {
+        f64::from(self.sec) + f64::from(self.nanosec) * 1e-9
+    }
+}
+
+/// `std_msgs/Header`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// Acquisition time (zero: "now" for a trajectory).
+    pub stamp: Time,
+    /// The frame the data is expressed in.
+    pub frame_id: String,
+}
+
+/// `sensor_msgs/JointState`: positions (rad or m), velocities (per s) and efforts (N·m or N) by
+/// name; velocity and effort may be empty.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct JointState {
+    /// Stamp of the measurement.
+    pub header: Header,
+    /// Joint names.
+    pub name: Vec<String>,
+    /// Positions, as `name`.
+    pub position: Vec<f64>,
+    /// Velocities, as `name` or empty.
+    pub velocity: Vec<f64>,
+    /// Efforts, as `name` or empty.
+    pub effort: Vec<f64>,
+}
+
+/// `trajectory_msgs/JointTrajectoryPoint`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct JointTrajectoryPoint {
+    /// Positions, as the trajectory's joint names (rad or m).
+    pub positions: Vec<f64>,
+    /// Velocities (per s), as the names or empty.
+    pub velocities: Vec<f64>,
+    /// Accelerations (per s²), as the names or empty.
+    pub accelerations: Vec<f64>,
+    /// Efforts, as the names or empty.
+    pub effort: Vec<f64>,
+    /// When to be there, from the trajectory's start.
+    pub time_from_start: Duration,
+}
+
+/// `trajectory_msgs/JointTrajectory`; a zero stamp starts it on arrival.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct JointTrajectory {
+    /// Start time (zero: now).
+    pub header: Header,
+    /// The joints the points move.
+    pub joint_names: Vec<String>,
+    /// The points, by increasing `time_from_start`.
+    pub points: Vec<JointTrajectoryPoint>,
+}
+
+impl ros2_client::Message for JointState {}
+impl ros2_client::Message for JointTrajectory {}
+
+/// The ROS 2 type names of these messages (package, type), as `MessageTypeName` takes them.
+pub mod type_names {
+    /// `sensor_msgs/JointState`.
+    pub const JOINT_STATE: (&str, &str) = ("sensor_msgs", "JointState");
+    /// `trajectory_msgs/JointTrajectory`.
+    pub const JOINT_TRAJECTORY: (&str, &str) = ("trajectory_msgs", "JointTrajectory");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_round_trip() {
+        let t = Time::from_unix_ns(1_766_000_000_123_456_789);
+        assert_eq!(t.unix_ns(), 1_766_000_000_123_456_789);
+        assert_eq!(t.nanosec, 123_456_789);
+        let d = Duration::from_secs_f64(2.25);
+        assert_eq!((d.sec, d.nanosec), (2, 250_000_000));
+        assert!((d.as_secs_f64() - 2.25).abs() < 1e-12);
+        assert_eq!(Duration::from_secs_f64(-1.0), Duration::default());
+    }
+}

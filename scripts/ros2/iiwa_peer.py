@@ -93,7 +93,7 @@ class Controller:
         order = [list(m.joint_names).index(j) for j in self.joints] if set(m.joint_names) == set(self.joints) else None
         problem = self.check(m, now)
         entry = {
-            "received_s": now, "joint_names": list(m.joint_names), "points": len(m.points),
+            "received_s": now, "received_unix_s": time.time(), "joint_names": list(m.joint_names), "points": len(m.points),
             "duration_s": rt.seconds(m.points[-1].time_from_start) if m.points else 0.0,
             "first": [m.points[0].positions[k] for k in order] if order and m.points and problem is None else None,
             "last": [m.points[-1].positions[k] for k in order] if order and m.points and problem is None else None,
@@ -170,7 +170,9 @@ def main():
         for arm, s in arms.items():
             for reader, ctl in ((s["traj"], s["ctl"]), (s["gtraj"], s["grip"])):
                 for m in reader.take(N=100):
-                    ctl.on_trajectory(m, now, frozen)
+                    # Disposals and unregistrations (a writer that left) come as InvalidSample.
+                    if isinstance(m, rt.JointTrajectory):
+                        ctl.on_trajectory(m, now, frozen)
                 ctl.advance(now)
             first = [r["received_s"] for r in s["ctl"].received]
             if a.silent_after_trajectory_s is not None and first and now - first[0] > a.silent_after_trajectory_s:

@@ -81,6 +81,12 @@ pub trait Driver {
     /// Scales the speed along the running command's path, 0 (hold still) to 1 (as planned); the
     /// path does not change (a real arm: the controller's speed override). Held until changed.
     fn set_speed_scale(&mut self, scale: f64);
+    /// The configuration the driver commands now, model order (rad, m): the setpoints along the
+    /// running command (they follow the speed scale at once; a real arm's measurement lags
+    /// them). Without a command, or in the simulator, the measured one.
+    fn commanded_positions(&self) -> &[f64] {
+        self.joint_positions()
+    }
     /// Largest difference between a command's first point and the measured positions it accepts
     /// (rad or m): a plan made from positions that moved less than half of it still starts.
     fn start_tolerance(&self) -> f64 {
@@ -125,6 +131,9 @@ impl<D: Driver + ?Sized> Driver for Box<D> {
     }
     fn set_speed_scale(&mut self, scale: f64) {
         (**self).set_speed_scale(scale);
+    }
+    fn commanded_positions(&self) -> &[f64] {
+        (**self).commanded_positions()
     }
     fn start_tolerance(&self) -> f64 {
         (**self).start_tolerance()

@@ -84,12 +84,13 @@ impl ArmLink {
         self.names.as_ref()
     }
 
-    /// Takes every JointState that arrived (at `now_s`); each bad one adds a reason to `problems`.
-    pub fn poll(&mut self, now_s: f64, problems: &mut Vec<String>) {
+    /// Takes every JointState that arrived, stamped with `clock()` (s) when taken; each bad one
+    /// adds a reason to `problems`.
+    pub fn poll(&mut self, clock: impl Fn() -> f64, problems: &mut Vec<String>) {
         loop {
             match self.states.take() {
                 Ok(Some((m, _))) => {
-                    if let Err(e) = self.on_state(&m, now_s, true) {
+                    if let Err(e) = self.on_state(&m, clock(), true) {
                         problems.push(format!(
                             "JointState on {}: {e}; ignored",
                             self.topics.joint_states
@@ -116,7 +117,7 @@ impl ArmLink {
             }
         }
         for m in taken {
-            if let Err(e) = self.on_state(&m, now_s, false) {
+            if let Err(e) = self.on_state(&m, clock(), false) {
                 problems.push(format!("gripper JointState: {e}; ignored"));
             }
         }

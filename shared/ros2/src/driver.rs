@@ -18,6 +18,8 @@
 //!   e-stop circuit is). A speed-scale change re-times the rest of the motion and sends it again.
 //! - The gripper is not checked for tracking: fingers stop at the object they grasp.
 
+use std::time::Instant;
+
 use anyhow::Result;
 use assist_robot::arm::{Arm, AXES};
 use assist_robot::driver::{interpolate, Driver, DriverMode, DriverStatus};
@@ -36,6 +38,10 @@ struct Active {
     last_s: f64,
     /// The speed scale the controller's trajectory was timed with.
     sent_scale: f64,
+    /// Positions the arm may also be at until a time on the driver's clock (s), whatever the
+    /// path says: where it was when a re-timed rest was sent (the controller splines from there),
+    /// and the stop point while held at speed 0.
+    transition: Vec<([f64; AXES], f64)>,
 }
 
 /// The driver (see the module documentation).
@@ -45,6 +51,8 @@ pub struct Ros2Driver {
     links: [Option<ArmLink>; 2],
     /// Measured configuration, model order (rad, m); home until the first feedback.
     q: Vec<f64>,
+    /// `q` with the active arm at its setpoint along the command.
+    q_commanded: Vec<f64>,
     mode: DriverMode,
     fault: Option<String>,
     active: Option<Active>,
@@ -69,6 +77,7 @@ impl Ros2Driver {
         }
         Ok(Self {
             q: robot.home_q.clone(),
+            q_commanded: robot.home_q.clone(),
             robot,
             follow: config.follow.clone(),
             links,
@@ -84,23 +93,30 @@ impl Ros2Driver {
     /// Whether a command for `arm` could start at `now_s`: fresh feedback with the joints' names
     /// learned and every controller's subscription matched (else why not).
     pub fn ready(&mut self, arm: Arm, now_s: f64) -> Result<(), String> {
-        self.poll(now_s);
+        let now_s = self.poll(now_s);
         self.fresh(arm, now_s)?;
         self.link(arm)?.matched(&self.node).map_err(|e| format!("{e:#}"))
     }
 
-    /// Takes the feedback that arrived; the measured arms' joints go into `q`.
-    fn poll(&mut self, now_s: f64) {
+    /// Takes the feedback that arrived; the measured arms' joints go into `q`. Returns the time
+    /// after it (a take can be delayed, and `now_s` was read before): `now_s` plus what it took.
+    fn poll(&mut self, now_s: f64) -> f64 {
+        let began = Instant::now();
+        let clock = || now_s + began.elapsed().as_secs_f64();
         for arm in Arm::BOTH {
             let Some(link) = self.links[arm.index()].as_mut() else {
                 continue;
             };
-            link.poll(now_s, &mut self.problems);
+            link.poll(clock, &mut self.problems);
             let gripper = self.robot.axes(arm, &self.q)[7];
             if let Some(m) = link.measured(gripper) {
                 self.robot.set_axes(arm, &m.axes, &mut self.q);
             }
         }
+        if self.active.is_none() {
+            self.q_commanded.copy_from_slice(&self.q);
+        }
+        clock()
     }
 
     /// The fresh measurement of `arm` at `now_s`, or why there is none.
@@ -130,20 +146,67 @@ impl Ros2Driver {
         let Some(a) = self.active.as_mut() else {
             return Ok(());
         };
-        let scale = self.speed_scale;
+        let (scale, was) = (self.speed_scale, a.sent_scale);
         a.sent_scale = scale;
-        let (arm, path_s) = (a.cmd.arm, a.path_s);
+        let (arm, path_s, now_s) = (a.cmd.arm, a.path_s, a.last_s);
+        let settle_s = now_s + self.follow.stop_time_s + 2.0 * self.follow.feedback_latency_s;
+        // Held points stay allowed until the controller has had time to leave them.
+        for (_, until) in a.transition.iter_mut() {
+            *until = until.min(settle_s);
+        }
+        let gripper = self.robot.axes(arm, &self.q)[7];
+        if let Some(m) = self.links[arm.index()].as_ref().and_then(|l| l.measured(gripper)) {
+            a.transition.push((m.axes, settle_s));
+        }
         if scale <= 0.0 {
             let (p, v) = path_state(&a.cmd.points, path_s);
-            return self.send_stop(arm, p, v);
+            let stop = self.send_stop(arm, p, v.map(|x| x * was))?;
+            if let Some(a) = self.active.as_mut() {
+                a.transition.push((stop, f64::INFINITY));
+            }
+            return Ok(());
         }
-        let points: Vec<_> = a
+        // A motion sent again (re-timed) starts at its first point at least a feedback latency
+        // ahead: the controller splines there from where it is, which lags the path by about
+        // that much (a nearer point would ask for a jump).
+        let lead_s = if path_s > 0.0 {
+            self.follow.feedback_latency_s
+        } else {
+            0.0
+        };
+        let mut points: Vec<_> = a
             .cmd
             .points
             .iter()
-            .filter(|p| p.0 > path_s + 1e-6)
             .map(|(t, p, v)| ((t - path_s) / scale, *p, v.map(|x| x * scale)))
+            .filter(|p| p.0 > lead_s.max(1e-6))
             .collect();
+        if points.is_empty() {
+            // Within the lead of the end: the end, a lead from now.
+            let (_, p, _) = a.cmd.points[a.cmd.points.len() - 1];
+            points.push((lead_s.max(1e-3), p, [0.0; AXES]));
+        }
+        if path_s > 0.0 {
+            // The controller splines from where the arm is (behind the path, or at a stop point) to
+            // the first point: it must be far enough ahead for the planning speeds; the points
+            // before it are dropped (the arm joins the path there).
+            let limits = &self.robot.arm(arm).limits;
+            if let Some(from) = self.links[arm.index()].as_ref().and_then(|l| l.measured(gripper)) {
+                let needed_s = |p: &[f64; AXES]| {
+                    (0..7)
+                        .map(|k| (p[k] - from.axes[k]).abs() / limits.velocity[k])
+                        .fold(0.0, f64::max)
+                };
+                let feasible = points.iter().position(|(t, p, _)| *t >= needed_s(p));
+                match feasible {
+                    Some(i) => drop(points.drain(..i)),
+                    None => {
+                        let (_, p, _) = points[points.len() - 1];
+                        points = vec![(needed_s(&p).max(lead_s), p, [0.0; AXES])];
+                    }
+                }
+            }
+        }
         self.link(arm)?
             .send(&self.node, &points)
             .map_err(|e| format!("{e:#}"))
@@ -155,8 +218,13 @@ impl Ros2Driver {
             .ok_or_else(|| format!("the {} arm has no controller", arm.name()))
     }
 
-    /// One point where decelerating linearly from `velocity` at `position` ends.
-    fn send_stop(&self, arm: Arm, position: [f64; AXES], velocity: [f64; AXES]) -> Result<(), String> {
+    /// Sends one point where decelerating linearly from `velocity` at `position` ends; returns it.
+    fn send_stop(
+        &self,
+        arm: Arm,
+        position: [f64; AXES],
+        velocity: [f64; AXES],
+    ) -> Result<[f64; AXES], String> {
         let t = self.follow.stop_time_s;
         let limits = &self.robot.arm(arm).limits;
         let stop: [f64; AXES] = std::array::from_fn(|k| {
@@ -164,7 +232,8 @@ impl Ros2Driver {
         });
         self.link(arm)?
             .send(&self.node, &[(t, stop, [0.0; AXES])])
-            .map_err(|e| format!("{e:#}"))
+            .map_err(|e| format!("{e:#}"))?;
+        Ok(stop)
     }
 
     /// Stops every arm: the active one from its commanded path, the others from their measurement.
@@ -174,10 +243,10 @@ impl Ros2Driver {
             let Some(link) = self.links[arm.index()].as_ref() else {
                 continue;
             };
-            let from_path = active
-                .as_ref()
-                .filter(|a| a.cmd.arm == arm)
-                .map(|a| path_state(&a.cmd.points, a.path_s));
+            let from_path = active.as_ref().filter(|a| a.cmd.arm == arm).map(|a| {
+                let (p, v) = path_state(&a.cmd.points, a.path_s);
+                (p, v.map(|x| x * a.sent_scale))
+            });
             let gripper = self.robot.axes(arm, &self.q)[7];
             let (p, v) = match (from_path, link.measured(gripper)) {
                 (Some(pv), _) => pv,
@@ -224,14 +293,23 @@ impl Ros2Driver {
                 )
             })
             .collect();
+        let held = a
+            .transition
+            .iter()
+            .filter(|(_, until)| a.last_s <= *until)
+            .map(|(p, _)| p);
+        let allowed: Vec<&[f64; AXES]> = samples.iter().chain(held).collect();
         for k in 0..7 {
-            let lo = samples.iter().map(|s| s[k]).fold(f64::INFINITY, f64::min);
-            let hi = samples.iter().map(|s| s[k]).fold(f64::NEG_INFINITY, f64::max);
+            let lo = allowed.iter().map(|s| s[k]).fold(f64::INFINITY, f64::min);
+            let hi = allowed.iter().map(|s| s[k]).fold(f64::NEG_INFINITY, f64::max);
             let err = (lo - m.axes[k]).max(m.axes[k] - hi).max(0.0);
             if err > f.tracking_error_rad {
                 return Err(format!(
-                    "joint {} is {err:.3} rad off the commanded path (bound {:.3} rad): the controller does not follow",
-                    names[k], f.tracking_error_rad
+                    "joint {} is {err:.3} rad off the commanded path {:.2} s into it (bound {:.3} rad, feedback {:.0} ms old): the controller does not follow",
+                    names[k],
+                    a.path_s,
+                    f.tracking_error_rad,
+                    (a.last_s - m.arrived_s) * 1e3
                 ));
             }
         }
@@ -275,7 +353,7 @@ impl Driver for Ros2Driver {
             DriverMode::Fault => return Err(format!("in fault: {}", self.fault.as_deref().unwrap_or("?"))),
             DriverMode::Idle => {}
         }
-        self.poll(now_s);
+        let now_s = self.poll(now_s);
         let arm = command.arm;
         let m = self.fresh(arm, now_s)?;
         let Some(first) = command.points.first() else {
@@ -300,6 +378,7 @@ impl Driver for Ros2Driver {
             path_s: 0.0,
             last_s: now_s,
             sent_scale: self.speed_scale,
+            transition: Vec::new(),
         });
         if let Err(e) = self.send_rest() {
             self.active = None;
@@ -310,7 +389,7 @@ impl Driver for Ros2Driver {
     }
 
     fn update(&mut self, now_s: f64) -> DriverStatus {
-        self.poll(now_s);
+        let now_s = self.poll(now_s);
         let Some(mut a) = self.active.take() else {
             return DriverStatus {
                 mode: self.mode,
@@ -320,6 +399,10 @@ impl Driver for Ros2Driver {
         };
         a.path_s += self.speed_scale * (now_s - a.last_s).max(0.0);
         a.last_s = now_s;
+        a.transition.retain(|(_, until)| *until >= now_s);
+        self.q_commanded.copy_from_slice(&self.q);
+        let setpoint = interpolate(&a.cmd.points, a.path_s);
+        self.robot.set_axes(a.cmd.arm, &setpoint, &mut self.q_commanded);
         let goal_id = a.cmd.goal_id;
         let end = a.cmd.points.last().map_or(0.0, |p| p.0);
         let m = match self.fresh(a.cmd.arm, now_s) {
@@ -386,6 +469,10 @@ impl Driver for Ros2Driver {
         } else {
             0.0
         };
+    }
+
+    fn commanded_positions(&self) -> &[f64] {
+        &self.q_commanded
     }
 
     fn start_tolerance(&self) -> f64 {

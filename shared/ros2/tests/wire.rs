@@ -214,6 +214,8 @@ fn a_controller_that_does_not_follow_faults_and_stops() {
     assert!(after_s < 1.2, "the fault took {after_s:.2} s");
     let refused = driver.start(move_a1(&robot, &driver, Arm::Left, 0.1, 1.0), clock.now());
     assert!(refused.unwrap_err().contains("in fault"));
+    // The stop is on its way: let the peer's 100 Hz loop take it.
+    std::thread::sleep(Duration::from_millis(300));
     let report = peer.finish();
     let sent = trajectories(&report, "left", "trajectories");
     assert_eq!(sent.len(), 2, "the motion and the stop: {sent:?}");

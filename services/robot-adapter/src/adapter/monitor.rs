@@ -164,10 +164,22 @@ impl<D: Driver> Adapter<D> {
         }
         let capsules = arm_capsules(robot, data, arm, &self.planner.config);
         let d = separation_m(&capsules, &person.capsules);
+        // The arm's full speed from its setpoints: they follow the speed scale at once, a real
+        // arm's measurement only after the controller's lag (the simulator: the same).
+        let (measured, commanded) = (self.driver.joint_positions(), self.driver.commanded_positions());
+        let setpoint_capsules = if commanded == measured {
+            capsules
+        } else if forward_kinematics_with_base(&robot.model, data, &robot.t_table_robot, commanded).is_ok() {
+            arm_capsules(robot, data, arm, &self.planner.config)
+        } else {
+            capsules
+        };
         let age = now_s - person.acquired_s;
         let sep = &self.planner.config.separation;
         let m = &mut self.monitor;
-        let full_speed = m.measure_speed(&capsules, now_s).unwrap_or(sep.robot_speed_mps);
+        let full_speed = m
+            .measure_speed(&setpoint_capsules, now_s)
+            .unwrap_or(sep.robot_speed_mps);
         let mut scale = sep.speed_scale(d, age, full_speed);
         // Held still, the arm resumes only beyond a hysteresis band (a noisy posture near the stop
         // distance would start and stop it at every cycle).

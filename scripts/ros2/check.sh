@@ -9,7 +9,7 @@ export ASSIST_VENV="$(realpath "${ASSIST_VENV:-.venv}")"
 export CYCLONEDDS_URI="$(cat scripts/ros2/cyclonedds_lo.xml)"
 netns="unshare -n"
 [ "$(id -u)" = 0 ] || netns="unshare -rn"
-echo "-- the driver against the Cyclone DDS controllers (domains 61-64)"
-$netns sh -c 'ip link set lo up && cargo test --release -p assist-ros2 --test wire -- --ignored --test-threads 2'
+echo "-- the driver against the Cyclone DDS controllers (domains 61-64), the body tracking input (65)"
+$netns sh -c 'ip link set lo up && cargo test --release -p assist-ros2 --test wire --test kinect_wire -- --ignored --test-threads 2'
 echo "-- the daemon set with the ROS 2 robot edge, end to end (domain 70)"
 $netns sh -c 'ip link set lo up && scripts/ros2/e2e.sh 70'

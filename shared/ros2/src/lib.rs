@@ -7,11 +7,13 @@
 //! - [`node`]: our participant and node, with the ROS 2 default QoS;
 //! - [`arm_link`]: one arm's controller topics, joint names learned from its JointState;
 //! - [`driver`]: [`driver::Ros2Driver`], the robot adapter's driver for joint trajectory
-//!   controllers.
+//!   controllers;
+//! - [`kinect`]: the Azure Kinect ROS driver's body tracking as Kinect frames.
 
 pub mod arm_link;
 pub mod config;
 pub mod driver;
+pub mod kinect;
 pub mod messages;
 pub mod node;
 

@@ -1,7 +1,8 @@
 //! The ROS 2 messages on our edges, as their CDR layout: serde structs with the fields in the
 //! order of their `.msg` files (CDR carries no names; a wrong order or width shifts every later
 //! field). Sources: ros2/common_interfaces (`std_msgs`, `sensor_msgs`, `trajectory_msgs`,
-//! `visualization_msgs`, Humble and later), ros2/rcl_interfaces (`builtin_interfaces`).
+//! `visualization_msgs`, `geometry_msgs`, Humble and later), ros2/rcl_interfaces
+//! (`builtin_interfaces`).
 
 use serde::{Deserialize, Serialize};
 
@@ -105,8 +106,135 @@ pub struct JointTrajectory {
     pub points: Vec<JointTrajectoryPoint>,
 }
 
+/// `geometry_msgs/Point` (m).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Point {
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+    /// z.
+    pub z: f64,
+}
+
+/// `geometry_msgs/Quaternion` (x, y, z, w on the wire).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Quaternion {
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+    /// z.
+    pub z: f64,
+    /// w.
+    pub w: f64,
+}
+
+/// `geometry_msgs/Pose`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    /// Position, m.
+    pub position: Point,
+    /// Orientation.
+    pub orientation: Quaternion,
+}
+
+/// `std_msgs/ColorRGBA` (0..1).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct ColorRgba {
+    /// Red.
+    pub r: f32,
+    /// Green.
+    pub g: f32,
+    /// Blue.
+    pub b: f32,
+    /// Opacity.
+    pub a: f32,
+}
+
+/// `sensor_msgs/CompressedImage`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct CompressedImage {
+    /// Acquisition stamp and camera frame.
+    pub header: Header,
+    /// `jpeg` or `png` (the Kinect driver: `bgra8; jpeg compressed bgr8`).
+    pub format: String,
+    /// The encoded image.
+    pub data: Vec<u8>,
+}
+
+/// `visualization_msgs/UVCoordinate`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct UvCoordinate {
+    /// u.
+    pub u: f32,
+    /// v.
+    pub v: f32,
+}
+
+/// `visualization_msgs/MeshFile`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct MeshFile {
+    /// File name (extension gives the format).
+    pub filename: String,
+    /// Its bytes.
+    pub data: Vec<u8>,
+}
+
+/// `visualization_msgs/Marker` as of Humble (Foxy lacks the texture, UV and mesh-file fields).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Marker {
+    /// Stamp and frame of `pose`.
+    pub header: Header,
+    /// Namespace.
+    pub ns: String,
+    /// Id within the namespace (the Kinect driver: body id × 100 + joint).
+    pub id: i32,
+    /// Shape (2: sphere).
+    #[serde(rename = "type")]
+    pub kind: i32,
+    /// 0 add/modify, 2 delete, 3 delete all.
+    pub action: i32,
+    /// Pose in `header.frame_id`.
+    pub pose: Pose,
+    /// Size, m.
+    pub scale: Point,
+    /// Colour.
+    pub color: ColorRgba,
+    /// How long the marker stays (0: forever).
+    pub lifetime: Duration,
+    /// Re-transformed with its frame.
+    pub frame_locked: bool,
+    /// Points of line and list shapes.
+    pub points: Vec<Point>,
+    /// Their colours.
+    pub colors: Vec<ColorRgba>,
+    /// Texture resource.
+    pub texture_resource: String,
+    /// Texture.
+    pub texture: CompressedImage,
+    /// Texture coordinates.
+    pub uv_coordinates: Vec<UvCoordinate>,
+    /// Text of text markers.
+    pub text: String,
+    /// Mesh resource.
+    pub mesh_resource: String,
+    /// Embedded mesh.
+    pub mesh_file: MeshFile,
+    /// Use the mesh's materials.
+    pub mesh_use_embedded_materials: bool,
+}
+
+/// `visualization_msgs/MarkerArray`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct MarkerArray {
+    /// The markers.
+    pub markers: Vec<Marker>,
+}
+
 impl ros2_client::Message for JointState {}
 impl ros2_client::Message for JointTrajectory {}
+impl ros2_client::Message for MarkerArray {}
 
 /// The ROS 2 type names of these messages (package, type), as `MessageTypeName` takes them.
 pub mod type_names {
@@ -114,6 +242,8 @@ pub mod type_names {
     pub const JOINT_STATE: (&str, &str) = ("sensor_msgs", "JointState");
     /// `trajectory_msgs/JointTrajectory`.
     pub const JOINT_TRAJECTORY: (&str, &str) = ("trajectory_msgs", "JointTrajectory");
+    /// `visualization_msgs/MarkerArray`.
+    pub const MARKER_ARRAY: (&str, &str) = ("visualization_msgs", "MarkerArray");
 }
 
 #[cfg(test)]

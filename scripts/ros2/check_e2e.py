@@ -19,12 +19,14 @@ def echo(ctl, topic, seconds, count=1):
     return json.loads(out.splitlines()[-1]) if out else None
 
 
-def adapter_status(ctl):
+def daemon_status(ctl, name):
     out = subprocess.run([ctl, "status", "--json"], capture_output=True, text=True).stdout
-    for d in json.loads(out):
-        if d["daemon"] == "robot-adapter" and d["robot"]:
-            return d["robot"]
-    return None
+    return next((d for d in json.loads(out) if d["daemon"] == name and d["answered"]), None)
+
+
+def adapter_status(ctl):
+    d = daemon_status(ctl, "robot-adapter")
+    return d["robot"] if d else None
 
 
 def wait(a):
@@ -61,7 +63,8 @@ def wait(a):
     if goal not in state["done_goals"]:
         sys.exit(f"FAIL: goal {goal} is not among RobotState's done goals {state['done_goals']}")
     print(f"RobotState: goal {goal} among the done goals, mode {state['mode']}")
-    a.out.write_text(json.dumps({"command": cmd, "state": state, "commands": len(cmds)}))
+    skeleton = daemon_status(a.ctl, "skeleton-adapter")
+    a.out.write_text(json.dumps({"command": cmd, "state": state, "commands": len(cmds), "skeleton": skeleton}))
 
 
 def compare(a):
@@ -102,9 +105,28 @@ def compare(a):
               f"(command ends at {end['gripper_m']:.4f} m)")
         if abs(report[arm]["final_finger_m"] - end["gripper_m"]) > 1e-6:
             fails.append("the gripper did not end where the command does")
+    if a.kinect_report:
+        fails += check_kinect(seen["skeleton"], json.loads(a.kinect_report.read_text()))
     if fails:
         sys.exit("FAIL: " + "; ".join(fails))
     print("end to end: goal -> RobotCommand -> JointTrajectory on the wire -> JointState back -> RobotState done: OK")
+
+
+def check_kinect(skeleton, sent):
+    """The skeleton adapter fed by the Kinect driver's MarkerArrays: every 50th malformed one
+    refused, the rest fitted."""
+    frames = next(i for i in skeleton["inputs"] if i["topic"] == "kinect frames")
+    got, refused = frames["received"], frames["rejected"]
+    print(f"skeleton adapter: {got} MarkerArrays fitted, {refused} refused (the peer: {sent['sent']} sent, "
+          f"{sent['bad']} malformed, every 50th), last error: {skeleton['last_error']}")
+    fails = []
+    if got < 100:
+        fails.append(f"only {got} Kinect frames fitted")
+    if abs(refused - (got + refused) / 50) > 2 or refused == 0:
+        fails.append(f"{refused} MarkerArrays refused of {got + refused}, every 50th was malformed")
+    if got + refused > sent["sent"]:
+        fails.append("more frames than the peer sent")
+    return fails
 
 
 def main():
@@ -113,7 +135,8 @@ def main():
     ap.add_argument("--ctl", default="target/release/assistctl")
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--report", type=Path)
-    ap.add_argument("--timeout-s", type=float, default=150.0)
+    ap.add_argument("--kinect-report", type=Path)
+    ap.add_argument("--timeout-s", type=float, default=60.0)
     a = ap.parse_args()
     wait(a) if a.phase == "wait" else compare(a)
 

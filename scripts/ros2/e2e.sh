@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# The daemon set of calibration/daemons_ros2.toml (the robot adapter with `--driver ros2`) against
-# the Cyclone DDS peer playing both iiwa controllers (scripts/ros2/iiwa_peer.py), in a private
+# The daemon set of calibration/daemons_ros2.toml (the skeleton adapter with `--ros2`, the robot
+# adapter with `--driver ros2`) against Cyclone DDS peers playing the Azure Kinect ROS driver
+# (scripts/ros2/kinect_peer.py) and both iiwa controllers (scripts/ros2/iiwa_peer.py), in a private
 # iceoryx2 domain and DDS domain $1; run by check.sh inside a loopback-only network namespace. The
 # synthesized person stands still for 30 s (the robot's time to act; the default 10 s lets them walk
 # into the arm's way, which the separation monitor answers by holding and aborting, as in simulation).
+# The watchdog's deadline is 300 ms here, not 200: the two Python DDS peers share the 2 cores with
+# the daemons, and a posture 205 ms old was seen to abort a motion (1 run in 4).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 domain="$1"
@@ -12,32 +15,41 @@ tmp=$(mktemp -d)
 export ASSIST_IOX2_PREFIX="assist_ros2e2e_$$_" ASSIST_IOX2_ROOT="$tmp/iox2" ASSIST_STATE_DIR="$tmp/state"
 ctl=target/release/assistctl
 peer=""
+kinect=""
 cleanup() {
     status=$?
     if [ "$status" != 0 ] && [ -d "$tmp/logs" ]; then
         echo "-- failed ($status): the robot adapter's log"
-        tail -n 30 "$tmp"/logs/robot-adapter* || true
+        tail -n 30 "$tmp"/logs/robot-adapter* "$tmp"/logs/skeleton-adapter* || true
     fi
     "$ctl" down --config "$tmp/daemons.toml" > /dev/null 2>&1 || true
-    [ -n "$peer" ] && kill "$peer" 2>/dev/null || true
+    for p in $peer $kinect; do kill "$p" 2>/dev/null || true; wait "$p" 2>/dev/null || true; done
     rm -rf "$tmp"
     rm -f /dev/shm/"$ASSIST_IOX2_PREFIX"* 2>/dev/null || true
 }
 trap cleanup EXIT
 target/release/skeleton-adapter --calibration calibration synthesize \
     --scenario linear_pour_live --hold-s 30 --out "$tmp/kinect.json" > /dev/null
-sed -e "s|domain_id = 0|domain_id = $domain|; s|networks = \[\]|networks = [\"127.0.0.1\"]|" \
-    calibration/robot/ros2.toml > "$tmp/ros2.toml"
-sed -e "s|out/logs|$tmp/logs|; s|out/run|$tmp/run|g; s|out/recordings/kinect.json|$tmp/kinect.json|; s|robot/ros2.toml|$tmp/ros2.toml|" \
+for f in robot/ros2.toml kinect_ros2.toml; do
+    sed -e "s|domain_id = 0|domain_id = $domain|; s|networks = \[\]|networks = [\"127.0.0.1\"]|" \
+        "calibration/$f" > "$tmp/$(basename "$f")"
+done
+sed -e "s|out/logs|$tmp/logs|; s|out/run|$tmp/run|g; s|out/recordings/kinect.json|$tmp/kinect.json|; s|robot/ros2.toml|$tmp/ros2.toml|; s|\"kinect_ros2.toml\"|\"$tmp/kinect_ros2.toml\"|; s|\"run\", \"--driver\"|\"run\", \"--deadline-ms\", \"300\", \"--driver\"|" \
     calibration/daemons_ros2.toml > "$tmp/daemons.toml"
 "$VENV/bin/python" scripts/ros2/iiwa_peer.py --domain "$domain" --report "$tmp/peer.json" &
 peer=$!
+# The Kinect ROS driver: the recording as MarkerArrays, every 50th one malformed (31 joints).
+"$VENV/bin/python" scripts/ros2/kinect_peer.py --domain "$domain" --recording "$tmp/kinect.json" --loop \
+    --bad-every 50 --report "$tmp/kinect_peer.json" &
+kinect=$!
 "$ctl" up --config "$tmp/daemons.toml"
 "$VENV/bin/python" scripts/ros2/check_e2e.py wait --ctl "$ctl" --out "$tmp/seen.json"
 "$ctl" status || true
-kill -TERM "$peer"
-wait "$peer"
+kill -TERM "$peer" "$kinect"
+wait "$peer" "$kinect"
 peer=""
-"$VENV/bin/python" scripts/ros2/check_e2e.py compare --out "$tmp/seen.json" --report "$tmp/peer.json"
+kinect=""
+"$VENV/bin/python" scripts/ros2/check_e2e.py compare --out "$tmp/seen.json" --report "$tmp/peer.json" \
+    --kinect-report "$tmp/kinect_peer.json"
 "$ctl" down --config "$tmp/daemons.toml"
 "$ctl" cleanup > /dev/null

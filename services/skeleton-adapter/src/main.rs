@@ -57,7 +57,8 @@ enum Command {
         args: Vec<String>,
     },
     /// The daemon: retargets every frame of `--input` (replayed at its timestamps, or as fast as
-    /// possible with `--fast`) or of live JSON frames on `--udp`, publishes each new fit as
+    /// possible with `--fast`), of live JSON frames on `--udp` or of the Kinect ROS driver's body
+    /// tracking (`--ros2`), publishes each new fit as
     /// HumanPosture, at most `--rate-hz` times a second; until SIGINT/SIGTERM (or the end of the file without `--loop`).
     Run {
         /// Recording to replay.
@@ -67,6 +68,10 @@ enum Command {
         /// (`host:port`, or a port on 127.0.0.1; a non-loopback address needs `--allow-peer`).
         #[arg(long)]
         udp: Option<String>,
+        /// Live input from ROS 2: the Azure Kinect ROS driver's body tracking (MarkerArray), as
+        /// configured in this file (relative to the calibration folder, e.g. kinect_ros2.toml).
+        #[arg(long)]
+        ros2: Option<PathBuf>,
         /// A peer allowed to send frames besides loopback (the body-tracking PC; repeat for more).
         #[arg(long)]
         allow_peer: Vec<std::net::IpAddr>,
@@ -123,6 +128,7 @@ fn main() -> Result<()> {
         Command::Run {
             input,
             udp,
+            ros2,
             allow_peer,
             max_frame_rate_hz,
             fast,
@@ -133,7 +139,13 @@ fn main() -> Result<()> {
             orientation_weight,
         } => skeleton_adapter::run(
             &cli.calibration,
-            &skeleton_adapter::Source::from_args(input, udp, (allow_peer, max_frame_rate_hz), fast, repeat)?,
+            &skeleton_adapter::Source::from_args(
+                input,
+                udp,
+                ros2.map(|p| cli.calibration.join(p)),
+                (allow_peer, max_frame_rate_hz),
+                (fast, repeat),
+            )?,
             rate_hz,
             &skeleton_adapter::subject_file(&cli.calibration, subject, scenario.as_deref())?,
             orientation_weight,

@@ -29,6 +29,9 @@ use crate::arm_link::{ArmLink, Measured};
 use crate::config::{FollowConfig, Ros2Config};
 use crate::node::Ros2Node;
 
+/// A trajectory point: time s, axes, axis velocities.
+type Point = (f64, [f64; AXES], [f64; AXES]);
+
 /// The motion being executed.
 struct Active {
     cmd: ArmCommand,
@@ -141,75 +144,95 @@ impl Ros2Driver {
     }
 
     /// Sends the rest of the active motion from its path time, timed for the speed scale (scale 0:
-    /// a stop).
+    /// a stop); the arm's way from where it is to the new motion becomes part of what it may do.
     fn send_rest(&mut self) -> Result<(), String> {
-        let Some(a) = self.active.as_mut() else {
+        let Some(a) = self.active.as_ref() else {
             return Ok(());
         };
-        let (scale, was) = (self.speed_scale, a.sent_scale);
-        a.sent_scale = scale;
-        let (arm, path_s, now_s) = (a.cmd.arm, a.path_s, a.last_s);
-        let settle_s = now_s + self.follow.stop_time_s + 2.0 * self.follow.feedback_latency_s;
-        // Held points stay allowed until the controller has had time to leave them.
-        for (_, until) in a.transition.iter_mut() {
-            *until = until.min(settle_s);
-        }
+        let (arm, path_s, now_s, was, scale) =
+            (a.cmd.arm, a.path_s, a.last_s, a.sent_scale, self.speed_scale);
         let gripper = self.robot.axes(arm, &self.q)[7];
-        if let Some(m) = self.links[arm.index()].as_ref().and_then(|l| l.measured(gripper)) {
-            a.transition.push((m.axes, settle_s));
-        }
+        let from = self.links[arm.index()]
+            .as_ref()
+            .and_then(|l| l.measured(gripper))
+            .map(|m| m.axes);
+        let latency_s = self.follow.feedback_latency_s;
+        let mut allowed = Vec::new();
         if scale <= 0.0 {
             let (p, v) = path_state(&a.cmd.points, path_s);
             let stop = self.send_stop(arm, p, v.map(|x| x * was))?;
-            if let Some(a) = self.active.as_mut() {
-                a.transition.push((stop, f64::INFINITY));
+            allowed.push((stop, f64::INFINITY));
+            allowed.extend(from.map(|f| (f, now_s + self.follow.stop_time_s + latency_s)));
+        } else {
+            let points = self.rest_points(arm, &a.cmd.points, path_s, scale, from);
+            if path_s > 0.0 {
+                // The controller splines from where the arm is to the first point.
+                let until = now_s + points[0].0 + latency_s;
+                allowed.extend(from.map(|f| (f, until)));
+                allowed.push((points[0].1, until));
             }
-            return Ok(());
+            self.link(arm)?
+                .send(&self.node, &points)
+                .map_err(|e| format!("{e:#}"))?;
         }
-        // A motion sent again (re-timed) starts at its first point at least a feedback latency
-        // ahead: the controller splines there from where it is, which lags the path by about
-        // that much (a nearer point would ask for a jump).
+        let settle_s = allowed
+            .iter()
+            .map(|x| x.1)
+            .filter(|t| t.is_finite())
+            .fold(now_s + latency_s, f64::max);
+        if let Some(a) = self.active.as_mut() {
+            a.sent_scale = scale;
+            // What an earlier stop held is left once the arm is on its new way.
+            a.transition
+                .iter_mut()
+                .for_each(|(_, until)| *until = until.min(settle_s));
+            a.transition.extend(allowed);
+        }
+        Ok(())
+    }
+
+    /// The points of `points` after path time `path_s`, re-timed for speed `scale` (time from now,
+    /// s). Sent again (`path_s` > 0), the first is at least a feedback latency ahead and far
+    /// enough from the arm's measurement `from` for the planning speeds (the points before it
+    /// are dropped: the arm joins the path there).
+    fn rest_points(
+        &self,
+        arm: Arm,
+        points: &[Point],
+        path_s: f64,
+        scale: f64,
+        from: Option<[f64; AXES]>,
+    ) -> Vec<Point> {
         let lead_s = if path_s > 0.0 {
             self.follow.feedback_latency_s
         } else {
             0.0
         };
-        let mut points: Vec<_> = a
-            .cmd
-            .points
+        let last = points[points.len() - 1].1;
+        let mut rest: Vec<_> = points
             .iter()
             .map(|(t, p, v)| ((t - path_s) / scale, *p, v.map(|x| x * scale)))
             .filter(|p| p.0 > lead_s.max(1e-6))
             .collect();
-        if points.is_empty() {
-            // Within the lead of the end: the end, a lead from now.
-            let (_, p, _) = a.cmd.points[a.cmd.points.len() - 1];
-            points.push((lead_s.max(1e-3), p, [0.0; AXES]));
+        if rest.is_empty() {
+            rest.push((lead_s.max(1e-3), last, [0.0; AXES]));
         }
-        if path_s > 0.0 {
-            // The controller splines from where the arm is (behind the path, or at a stop point) to
-            // the first point: it must be far enough ahead for the planning speeds; the points
-            // before it are dropped (the arm joins the path there).
-            let limits = &self.robot.arm(arm).limits;
-            if let Some(from) = self.links[arm.index()].as_ref().and_then(|l| l.measured(gripper)) {
-                let needed_s = |p: &[f64; AXES]| {
-                    (0..7)
-                        .map(|k| (p[k] - from.axes[k]).abs() / limits.velocity[k])
-                        .fold(0.0, f64::max)
-                };
-                let feasible = points.iter().position(|(t, p, _)| *t >= needed_s(p));
-                match feasible {
-                    Some(i) => drop(points.drain(..i)),
-                    None => {
-                        let (_, p, _) = points[points.len() - 1];
-                        points = vec![(needed_s(&p).max(lead_s), p, [0.0; AXES])];
-                    }
-                }
+        let (Some(from), true) = (from, path_s > 0.0) else {
+            return rest;
+        };
+        let limits = &self.robot.arm(arm).limits;
+        let needed_s = |p: &[f64; AXES]| {
+            (0..7)
+                .map(|k| (p[k] - from[k]).abs() / limits.velocity[k])
+                .fold(0.0, f64::max)
+        };
+        match rest.iter().position(|(t, p, _)| *t >= needed_s(p)) {
+            Some(i) => {
+                rest.drain(..i);
+                rest
             }
+            None => vec![(needed_s(&last).max(lead_s), last, [0.0; AXES])],
         }
-        self.link(arm)?
-            .send(&self.node, &points)
-            .map_err(|e| format!("{e:#}"))
     }
 
     fn link(&self, arm: Arm) -> Result<&ArmLink, String> {
@@ -305,11 +328,13 @@ impl Ros2Driver {
             let err = (lo - m.axes[k]).max(m.axes[k] - hi).max(0.0);
             if err > f.tracking_error_rad {
                 return Err(format!(
-                    "joint {} is {err:.3} rad off the commanded path {:.2} s into it (bound {:.3} rad, feedback {:.0} ms old): the controller does not follow",
+                    "joint {} is {err:.3} rad off the commanded path {:.2} s into it (at {:.3} rad, the path allows {lo:.3}..{hi:.3}; bound {:.3} rad, feedback {:.0} ms old, speed {:.2}): the controller does not follow",
                     names[k],
                     a.path_s,
+                    m.axes[k],
                     f.tracking_error_rad,
-                    (a.last_s - m.arrived_s) * 1e3
+                    (a.last_s - m.arrived_s) * 1e3,
+                    a.sent_scale
                 ));
             }
         }

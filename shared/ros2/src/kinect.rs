@@ -55,10 +55,19 @@ pub fn frame_from_markers(m: &MarkerArray, index: usize, max_bodies: usize) -> R
     }
     let mut bodies: Vec<(Body, [bool; JOINT_COUNT])> = Vec::new();
     for marker in &m.markers {
-        anyhow::ensure!(marker.action == 0, "marker {} has action {}, not add (0)", marker.id, marker.action);
+        anyhow::ensure!(
+            marker.action == 0,
+            "marker {} has action {}, not add (0)",
+            marker.id,
+            marker.action
+        );
         anyhow::ensure!(marker.id >= 0, "marker id {} is negative", marker.id);
         let (id, joint) = ((marker.id / 100) as u32, (marker.id % 100) as usize);
-        anyhow::ensure!(joint < JOINT_COUNT, "marker {}: joint {joint} is not one of 0..{JOINT_COUNT}", marker.id);
+        anyhow::ensure!(
+            joint < JOINT_COUNT,
+            "marker {}: joint {joint} is not one of 0..{JOINT_COUNT}",
+            marker.id
+        );
         let p = marker.pose.position;
         let o = marker.pose.orientation;
         anyhow::ensure!(
@@ -91,7 +100,11 @@ pub fn frame_from_markers(m: &MarkerArray, index: usize, max_bodies: usize) -> R
     }
     for (b, seen) in &bodies {
         let n = seen.iter().filter(|s| **s).count();
-        anyhow::ensure!(n == JOINT_COUNT, "body {} has {n} joints, not {JOINT_COUNT}", b.id);
+        anyhow::ensure!(
+            n == JOINT_COUNT,
+            "body {} has {n} joints, not {JOINT_COUNT}",
+            b.id
+        );
     }
     let stamp = m.markers[0].header.stamp;
     Ok(Some(Frame {
@@ -117,7 +130,8 @@ impl BodyTrackingInput {
     /// Joins the configured domain and subscribes (reliable, keep last 10: the driver's QoS).
     pub fn open(config: &BodyTrackingConfig) -> Result<Self> {
         let mut node = Ros2Node::new(&config.dds)?;
-        let mut subscription = node.subscription(&config.topic, type_names::MARKER_ARRAY, &system_default_qos())?;
+        let mut subscription =
+            node.subscription(&config.topic, type_names::MARKER_ARRAY, &system_default_qos())?;
         let poll = mio1::Poll::new()?;
         poll.registry()
             .register(&mut subscription, mio1::Token(0), mio1::Interest::READABLE)?;
@@ -172,9 +186,26 @@ mod tests {
     fn body_markers(body: i32, joints: std::ops::Range<i32>) -> Vec<Marker> {
         joints
             .map(|j| {
-                let mut m = Marker { id: body * 100 + j, kind: 2, ..Default::default() };
-                m.header.stamp = Time { sec: 10, nanosec: 500_000 };
-                m.pose = Pose { position: crate::messages::Point { x: 0.01 * f64::from(j), y: 0.0, z: 2.0 }, orientation: Q { w: 1.0, ..Default::default() } };
+                let mut m = Marker {
+                    id: body * 100 + j,
+                    kind: 2,
+                    ..Default::default()
+                };
+                m.header.stamp = Time {
+                    sec: 10,
+                    nanosec: 500_000,
+                };
+                m.pose = Pose {
+                    position: crate::messages::Point {
+                        x: 0.01 * f64::from(j),
+                        y: 0.0,
+                        z: 2.0,
+                    },
+                    orientation: Q {
+                        w: 1.0,
+                        ..Default::default()
+                    },
+                };
                 m
             })
             .collect()
@@ -184,17 +215,25 @@ mod tests {
     fn ids_decode_into_bodies_and_joints() {
         let mut markers = body_markers(1, 0..32);
         markers.extend(body_markers(3, 0..32));
-        let f = frame_from_markers(&MarkerArray { markers }, 5, 6).unwrap().unwrap();
+        let f = frame_from_markers(&MarkerArray { markers }, 5, 6)
+            .unwrap()
+            .unwrap();
         assert_eq!(f.bodies.len(), 2);
         assert_eq!((f.bodies[0].id, f.bodies[1].id), (1, 3));
         assert!((f.bodies[1].positions_m[31].x - 0.31).abs() < 1e-12);
         assert_eq!(f.timestamp_us, 10_000_500);
-        assert!(frame_from_markers(&MarkerArray::default(), 6, 6).unwrap().is_none());
+        assert!(frame_from_markers(&MarkerArray::default(), 6, 6)
+            .unwrap()
+            .is_none());
     }
 
     #[test]
     fn wrong_arrays_say_what_is_wrong() {
-        let e = |markers: Vec<Marker>| frame_from_markers(&MarkerArray { markers }, 1, 1).unwrap_err().to_string();
+        let e = |markers: Vec<Marker>| {
+            frame_from_markers(&MarkerArray { markers }, 1, 1)
+                .unwrap_err()
+                .to_string()
+        };
         assert!(e(body_markers(1, 0..31)).contains("has 31 joints"));
         let mut twice = body_markers(1, 0..32);
         twice.push(body_markers(1, 4..5).remove(0));

@@ -28,13 +28,23 @@ fn recording(frames: usize) -> String {
                 let pos: Vec<String> = (0..32)
                     .map(|j| {
                         let x = 0.1 * f as f64 + j as f64 * 13.7 + f64::from(id);
-                        format!("[{:.3}, {:.3}, {:.3}]", x - 200.0, -300.0 + 7.31 * j as f64, 2100.5 + x / 3.0)
+                        format!(
+                            "[{:.3}, {:.3}, {:.3}]",
+                            x - 200.0,
+                            -300.0 + 7.31 * j as f64,
+                            2100.5 + x / 3.0
+                        )
                     })
                     .collect();
                 let ori: Vec<String> = (0..32)
                     .map(|j| {
                         let a = 0.05 * j as f64 + 0.01 * f as f64;
-                        format!("[{}, {}, 0.0, {}]", (a / 2.0).cos(), (a / 2.0).sin() * 0.6, (a / 2.0).sin() * 0.8)
+                        format!(
+                            "[{}, {}, 0.0, {}]",
+                            (a / 2.0).cos(),
+                            (a / 2.0).sin() * 0.6,
+                            (a / 2.0).sin() * 0.8
+                        )
                     })
                     .collect();
                 format!(
@@ -55,7 +65,11 @@ fn recording(frames: usize) -> String {
 
 /// Waits until `fd` is readable, at most `ms`.
 fn readable(fd: i32, ms: i32) -> bool {
-    let mut p = libc::pollfd { fd, events: libc::POLLIN, revents: 0 };
+    let mut p = libc::pollfd {
+        fd,
+        events: libc::POLLIN,
+        revents: 0,
+    };
     // SAFETY: one valid pollfd, its count, a timeout; no memory is retained.
     unsafe { libc::poll(&mut p, 1, ms) > 0 }
 }
@@ -76,7 +90,10 @@ fn marker_arrays_arrive_as_the_recordings_frames_and_bad_ones_are_refused() {
             .arg(&file)
             .arg("--report")
             .arg(&report)
-            .env("CYCLONEDDS_URI", include_str!("../../../scripts/ros2/cyclonedds_lo.xml"))
+            .env(
+                "CYCLONEDDS_URI",
+                include_str!("../../../scripts/ros2/cyclonedds_lo.xml"),
+            )
             .stdout(Stdio::null())
             .spawn()
             .expect("start the Cyclone DDS peer"),
@@ -114,8 +131,15 @@ fn marker_arrays_arrive_as_the_recordings_frames_and_bad_ones_are_refused() {
     assert_eq!(sent["sent"].as_u64(), Some(n as u64));
     assert_eq!(frames.len() + refused.len(), n, "every array arrived, once");
     assert_eq!(refused.len() as u64, sent["bad"].as_u64().unwrap());
-    assert!(refused.iter().all(|e| e.contains("has 31 joints, not 32")), "{refused:?}");
-    assert!(wakeups >= frames.len() / 2, "the descriptor woke {wakeups} times for {} frames", frames.len());
+    assert!(
+        refused.iter().all(|e| e.contains("has 31 joints, not 32")),
+        "{refused:?}"
+    );
+    assert!(
+        wakeups >= frames.len() / 2,
+        "the descriptor woke {wakeups} times for {} frames",
+        frames.len()
+    );
     for f in &frames {
         // The recording's frame with the same first joint (frames differ in every position).
         let e = expected
@@ -130,7 +154,11 @@ fn marker_arrays_arrive_as_the_recordings_frames_and_bad_ones_are_refused() {
             // serde_json parses decimals to within an ulp, Python exactly: 1e-15.
             let (o, eo) = (b.orientations.unwrap(), eb.orientations.unwrap());
             for (q, eq) in o.iter().zip(&eo) {
-                assert!((q.coords - eq.coords).amax() < 1e-15, "orientation of body {}: {q:?} vs {eq:?}", b.id);
+                assert!(
+                    (q.coords - eq.coords).amax() < 1e-15,
+                    "orientation of body {}: {q:?} vs {eq:?}",
+                    b.id
+                );
             }
         }
     }

@@ -1,12 +1,13 @@
 //! `skeleton-adapter run`: the daemon. Frames come from a recording (replayed at their timestamps,
-//! or as fast as possible) or live from a body-tracking bridge: one offline_processor frame object
+//! or as fast as possible), from the Azure Kinect ROS driver's body tracking over ROS 2
+//! ([`assist_ros2::kinect`]), or live from a body-tracking bridge: one offline_processor frame object
 //! (`{"timestamp_usec": …, "bodies": [{"body_id": …, "joint_positions": [[x,y,z] ×32 mm], …}]}`) per
 //! UDP datagram on loopback, since the Kinect SDK is not available here. Every frame is retargeted
 //! (warm start, `fit`); each new fit is published as HumanPosture (with its residual per joint and
 //! its frame's stamp) as soon as it is made, at most `rate_hz` times a second; the status reports the input rate, rejected frames and the REBA score of the newest
 //! posture. Malformed frames are logged once per kind and counted. SIGINT/SIGTERM stop it.
 //!
-//! One WaitSet: the status service, the UDP socket, and the next replayed frame (or a fit held
+//! One WaitSet: the status service, the UDP socket or the ROS 2 subscription's descriptor, and the next replayed frame (or a fit held
 //! back by the rate limit) as the wake-up deadline.
 
 mod fit;
@@ -20,6 +21,7 @@ use anyhow::{bail, Result};
 use assist_ipc::{now_ns, DaemonCore, ExternalFd, InputMeter, Problems, TopicPublisher};
 use assist_msgs::services::{self, daemons};
 use assist_msgs::{DaemonStatus, Header, HumanPosture};
+use assist_ros2::kinect::{BodyTrackingConfig, BodyTrackingInput};
 use assist_skeleton::clock::DeviceClock;
 use assist_skeleton::recording::{Frame, Recording};
 
@@ -38,22 +40,25 @@ pub enum Source {
     },
     /// Live frames on UDP: the address (`host:port` or a port on loopback) and who may send.
     Udp(String, udp::UdpPolicy),
+    /// Live frames from the Azure Kinect ROS driver, configured by this file.
+    Ros2(PathBuf),
 }
 
 impl Source {
-    /// From the command line: exactly one of `input` and `udp` (with the peers allowed besides
-    /// loopback and the most frames a second).
+    /// From the command line: exactly one of `input`, `udp` (with the peers allowed besides
+    /// loopback and the most frames a second) and `ros2`; `(fast, repeat)` for a recording.
     pub fn from_args(
         input: Option<PathBuf>,
         udp: Option<String>,
+        ros2: Option<PathBuf>,
         (allowed, max_rate_hz): (Vec<std::net::IpAddr>, f64),
-        fast: bool,
-        repeat: bool,
+        (fast, repeat): (bool, bool),
     ) -> Result<Self> {
-        match (input, udp) {
-            (Some(path), None) => Ok(Source::File { path, fast, repeat }),
-            (None, Some(addr)) => Ok(Source::Udp(addr, udp::UdpPolicy { allowed, max_rate_hz })),
-            _ => bail!("give exactly one of --input FILE and --udp ADDRESS"),
+        match (input, udp, ros2) {
+            (Some(path), None, None) => Ok(Source::File { path, fast, repeat }),
+            (None, Some(addr), None) => Ok(Source::Udp(addr, udp::UdpPolicy { allowed, max_rate_hz })),
+            (None, None, Some(config)) => Ok(Source::Ros2(config)),
+            _ => bail!("give exactly one of --input FILE, --udp ADDRESS and --ros2 CONFIG"),
         }
     }
 }
@@ -146,7 +151,7 @@ pub fn run(
             fast: *fast,
             repeat: *repeat,
         }),
-        Source::Udp(..) => None,
+        Source::Udp(..) | Source::Ros2(_) => None,
     };
     let recording = replay.as_ref().map(|r| &r.recording);
     let fitter = Fitter::new(calibration, subject, recording, orientation_weight, &problems)?;
@@ -154,7 +159,11 @@ pub fn run(
     let posture_pub = TopicPublisher::<HumanPosture>::new(&core.node, services::HUMAN_POSTURE)?;
     let mut socket = match source {
         Source::Udp(addr, policy) => Some(udp::UdpInput::bind(addr, policy.clone())?),
-        Source::File { .. } => None,
+        Source::File { .. } | Source::Ros2(_) => None,
+    };
+    let mut body_tracking = match source {
+        Source::Ros2(config) => Some(BodyTrackingInput::open(&BodyTrackingConfig::from_file(config)?)?),
+        _ => None,
     };
     let mut d = State {
         fitter,
@@ -175,10 +184,18 @@ pub fn run(
         .as_ref()
         .map(|fd| waitset.attach_notification(fd))
         .transpose()?;
+    let ros2_fd = body_tracking.as_ref().map(ExternalFd::of).transpose()?;
+    let _ros2 = ros2_fd
+        .as_ref()
+        .map(|fd| waitset.attach_notification(fd))
+        .transpose()?;
     let mut fired = Vec::new();
     while core.wait(&waitset, d.next_due(), &mut fired)? {
         if let Some(s) = socket.as_mut() {
             d.on_datagrams(s);
+        }
+        if let Some(input) = body_tracking.as_mut() {
+            d.on_marker_arrays(input);
         }
         if d.replay.is_some() && !d.on_replay() {
             break;
@@ -258,6 +275,29 @@ impl State {
                     self.frames_in.reject();
                     self.problems
                         .note("json", format!("rejected a UDP datagram: {e}"));
+                }
+            }
+        }
+    }
+
+    /// Fits every MarkerArray that arrived from the Kinect ROS driver (an empty one: nobody
+    /// tracked, nothing to fit); a malformed one is refused, counted and noted.
+    fn on_marker_arrays(&mut self, input: &mut BodyTrackingInput) {
+        for r in input.take() {
+            match r {
+                Ok(Some(frame)) => {
+                    let stamp_ns = self.device_clock.acquired_ns(frame.timestamp_us, now_ns());
+                    self.fit(&frame, stamp_ns);
+                }
+                Ok(None) => self
+                    .problems
+                    .note("empty", format!("nobody tracked on {}", input.topic())),
+                Err(e) => {
+                    self.frames_in.reject();
+                    self.problems.note(
+                        "markers",
+                        format!("rejected a MarkerArray on {}: {e:#}", input.topic()),
+                    );
                 }
             }
         }

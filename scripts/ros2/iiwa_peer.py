@@ -121,6 +121,40 @@ class Controller:
         self.position, self.velocity = p, [(b - a) / 1e-3 for a, b in zip(p, q)]
 
 
+def echo(a, arms, stop):
+    """The latency bench's controller: a trajectory's last point is reported at once (a JointState
+    written as soon as the trajectory is taken, woken by a Cyclone DDS waitset), and every 10 ms as
+    the broadcaster would. Writes each receipt's time (Unix s) to --report."""
+    from cyclonedds.core import ReadCondition, SampleState, ViewState, InstanceState, WaitSet
+    from cyclonedds.util import duration
+    s = arms[a.arms.split(",")[0]]
+    ws = WaitSet(s["traj"].participant)
+    ws.attach(ReadCondition(s["traj"], SampleState.Any | ViewState.Any | InstanceState.Any))
+    received, next_broadcast = [], time.monotonic()
+
+    def publish():
+        js = rt.JointState(header=rt.Header(stamp=rt.now_time()))
+        js.name = s["ctl"].joints + s["grip"].joints
+        js.position = list(s["ctl"].position) + list(s["grip"].position)
+        js.velocity = [0.0] * len(js.name)
+        s["states"].write(js)
+
+    while not stop:
+        ws.wait(duration(milliseconds=10))
+        for m in s["traj"].take(N=100):
+            if isinstance(m, rt.JointTrajectory) and m.points:
+                received.append(time.time())
+                order = [list(m.joint_names).index(j) for j in s["ctl"].joints]
+                s["ctl"].position = [m.points[-1].positions[k] for k in order]
+                publish()
+        for m in s["gtraj"].take(N=100):
+            pass
+        if time.monotonic() >= next_broadcast:
+            next_broadcast += 0.01
+            publish()
+    a.report.write_text(json.dumps({"received_unix_s": received}))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--domain", type=int, required=True)
@@ -134,6 +168,7 @@ def main():
     ap.add_argument("--freeze", action="store_true")
     ap.add_argument("--silent-after-trajectory-s", type=float)
     ap.add_argument("--bad-every", type=int, default=0)
+    ap.add_argument("--echo", action="store_true", help="the latency bench's controller (see echo())")
     ap.add_argument("--report", type=Path, required=True)
     ap.add_argument("--seconds", type=float, default=600.0)
     a = ap.parse_args()
@@ -160,6 +195,8 @@ def main():
     stop = []
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
     signal.signal(signal.SIGINT, lambda *_: stop.append(1))
+    if a.echo:
+        return echo(a, arms, stop)
     start = time.monotonic()
     period = 1.0 / a.rate_hz
     next_t = start

@@ -77,6 +77,26 @@ enum Command {
         #[arg(long)]
         recording: Vec<PathBuf>,
     },
+    /// What the ROS 2 edge adds to a command, beside the simulated driver: writes `ros2.json` and
+    /// `ros2.md` (needs the controller peer of scripts/ros2/bench.sh on `--domain`).
+    BenchRos2 {
+        /// The ROS 2 configuration (its domain replaced by `--domain`), relative to the calibration
+        /// folder.
+        #[arg(long, default_value = "robot/ros2.toml")]
+        ros2_config: PathBuf,
+        /// The DDS domain of the peer.
+        #[arg(long)]
+        domain: u16,
+        /// Commands timed per run.
+        #[arg(long, default_value_t = 500)]
+        commands: usize,
+        /// Runs.
+        #[arg(long, default_value_t = 3)]
+        runs: usize,
+        /// Output folder.
+        #[arg(long, default_value = "out/bench")]
+        out: PathBuf,
+    },
 }
 
 fn main() -> Result<()> {
@@ -111,6 +131,21 @@ fn main() -> Result<()> {
                 max_input_age: Duration::from_secs_f64(max_input_age_s.max(0.0)),
                 deadline: Duration::from_millis(deadline_ms.max(1)),
             },
+        ),
+        Command::BenchRos2 {
+            ros2_config,
+            domain,
+            commands,
+            runs,
+            out,
+        } => robot_adapter::bench::ros2::run(
+            &cli.calibration,
+            &scenario,
+            &config,
+            &cli.calibration.join(ros2_config),
+            domain,
+            (commands, runs),
+            &out,
         ),
         Command::Bench {
             object,

@@ -3,6 +3,7 @@
 //! the goals the system really sends ([`recorded`]).
 
 pub mod recorded;
+pub mod ros2;
 
 use std::path::Path;
 use std::time::Instant;

@@ -43,12 +43,20 @@ peer=$!
     --bad-every 50 --report "$tmp/kinect_peer.json" &
 kinect=$!
 "$ctl" up --config "$tmp/daemons.toml"
-"$VENV/bin/python" scripts/ros2/check_e2e.py wait --ctl "$ctl" --out "$tmp/seen.json"
+waited=0
+"$VENV/bin/python" scripts/ros2/check_e2e.py wait --ctl "$ctl" --out "$tmp/seen.json" || waited=$?
 "$ctl" status || true
 kill -TERM "$peer" "$kinect"
 wait "$peer" "$kinect"
 peer=""
 kinect=""
+if [ "$waited" != 0 ]; then
+    "$VENV/bin/python" -c 'import json, sys
+for arm, s in json.load(open(sys.argv[1])).items():
+    for t in s["trajectories"] + s["gripper_trajectories"]:
+        if t["rejected"]: print(arm, "controller rejected:", t["rejected"])' "$tmp/peer.json"
+    exit "$waited"
+fi
 "$VENV/bin/python" scripts/ros2/check_e2e.py compare --out "$tmp/seen.json" --report "$tmp/peer.json" \
     --kinect-report "$tmp/kinect_peer.json"
 "$ctl" down --config "$tmp/daemons.toml"

@@ -87,6 +87,9 @@ pub trait Driver {
     fn commanded_positions(&self) -> &[f64] {
         self.joint_positions()
     }
+    /// The speed scale the setpoints move at now (the last one set, unless the driver applies
+    /// changes later, e.g. only when they are large enough to re-send the motion).
+    fn applied_speed_scale(&self) -> f64;
     /// Largest difference between a command's first point and the measured positions it accepts
     /// (rad or m): a plan made from positions that moved less than half of it still starts.
     fn start_tolerance(&self) -> f64 {
@@ -134,6 +137,9 @@ impl<D: Driver + ?Sized> Driver for Box<D> {
     }
     fn commanded_positions(&self) -> &[f64] {
         (**self).commanded_positions()
+    }
+    fn applied_speed_scale(&self) -> f64 {
+        (**self).applied_speed_scale()
     }
     fn start_tolerance(&self) -> f64 {
         (**self).start_tolerance()
@@ -332,6 +338,10 @@ impl Driver for SimDriver {
         } else {
             0.0
         };
+    }
+
+    fn applied_speed_scale(&self) -> f64 {
+        self.speed_scale
     }
 
     fn observe_object(&mut self, object: usize, t_table_object: &Pose) {

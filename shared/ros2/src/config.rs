@@ -78,6 +78,8 @@ pub struct FollowConfig {
     pub stop_time_s: f64,
     /// A speed-scale change larger than this re-times the rest of the motion and re-sends it.
     pub rescale_step: f64,
+    /// A faster speed is re-sent only this long after the last re-send (slower ones at once), s.
+    pub faster_after_s: f64,
 }
 
 /// The whole file.
@@ -143,6 +145,7 @@ impl Ros2Config {
             ("settle_timeout_s", f.settle_timeout_s),
             ("stop_time_s", f.stop_time_s),
             ("rescale_step", f.rescale_step),
+            ("faster_after_s", f.faster_after_s),
         ] {
             anyhow::ensure!(v.is_finite() && v > 0.0, "follow.{name} = {v}: must be > 0");
         }

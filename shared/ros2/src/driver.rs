@@ -39,8 +39,10 @@ struct Active {
     path_s: f64,
     /// The driver's clock at the last update, s.
     last_s: f64,
-    /// The speed scale the controller's trajectory was timed with.
+    /// The speed scale the controller's trajectory was timed with, and when it was sent (driver
+    /// clock, s).
     sent_scale: f64,
+    sent_at_s: f64,
     /// Positions the arm may also be at until a time on the driver's clock (s), whatever the
     /// path says: where it was when a re-timed rest was sent (the controller splines from there),
     /// and the stop point while held at speed 0.
@@ -182,6 +184,7 @@ impl Ros2Driver {
             .fold(now_s + latency_s, f64::max);
         if let Some(a) = self.active.as_mut() {
             a.sent_scale = scale;
+            a.sent_at_s = now_s;
             // What an earlier stop held is left once the arm is on its new way.
             a.transition
                 .iter_mut()
@@ -403,6 +406,7 @@ impl Driver for Ros2Driver {
             path_s: 0.0,
             last_s: now_s,
             sent_scale: self.speed_scale,
+            sent_at_s: now_s,
             transition: Vec::new(),
         });
         if let Err(e) = self.send_rest() {
@@ -422,7 +426,8 @@ impl Driver for Ros2Driver {
                 finished: None,
             };
         };
-        a.path_s += self.speed_scale * (now_s - a.last_s).max(0.0);
+        // The path runs at the speed the controller was sent (a smaller change is not re-sent).
+        a.path_s += a.sent_scale * (now_s - a.last_s).max(0.0);
         a.last_s = now_s;
         a.transition.retain(|(_, until)| *until >= now_s);
         self.q_commanded.copy_from_slice(&self.q);
@@ -440,8 +445,11 @@ impl Driver for Ros2Driver {
         // Past the end, the path time is wall time since the end at full speed.
         let late = (a.path_s > end).then_some(a.path_s - end);
         let verdict = self.follows(&a, &m, late);
-        let rescale = (self.speed_scale - a.sent_scale).abs() > self.follow.rescale_step
-            || ((self.speed_scale <= 0.0) != (a.sent_scale <= 0.0));
+        // Slower (and a stop) at once; faster only once the last re-send has had its time.
+        let change = self.speed_scale - a.sent_scale;
+        let rescale = ((self.speed_scale <= 0.0) != (a.sent_scale <= 0.0))
+            || change < -self.follow.rescale_step
+            || (change > self.follow.rescale_step && now_s - a.sent_at_s >= self.follow.faster_after_s);
         self.active = Some(a);
         match verdict {
             Err(why) => self.enter_fault(why),
@@ -498,6 +506,10 @@ impl Driver for Ros2Driver {
 
     fn commanded_positions(&self) -> &[f64] {
         &self.q_commanded
+    }
+
+    fn applied_speed_scale(&self) -> f64 {
+        self.active.as_ref().map_or(self.speed_scale, |a| a.sent_scale)
     }
 
     fn start_tolerance(&self) -> f64 {

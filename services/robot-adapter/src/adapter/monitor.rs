@@ -167,6 +167,9 @@ impl<D: Driver> Adapter<D> {
         // The arm's full speed from its setpoints: they follow the speed scale at once, a real
         // arm's measurement only after the controller's lag (the simulator: the same).
         let (measured, commanded) = (self.driver.joint_positions(), self.driver.commanded_positions());
+        // The speed the setpoints moved at since the last cycle (a driver may apply a scale
+        // change later than it was asked for).
+        let applied_scale = self.driver.applied_speed_scale();
         let setpoint_capsules = if commanded == measured {
             capsules
         } else if forward_kinematics_with_base(&robot.model, data, &robot.t_table_robot, commanded).is_ok() {
@@ -178,7 +181,7 @@ impl<D: Driver> Adapter<D> {
         let sep = &self.planner.config.separation;
         let m = &mut self.monitor;
         let full_speed = m
-            .measure_speed(&setpoint_capsules, now_s)
+            .measure_speed(&setpoint_capsules, now_s, applied_scale)
             .unwrap_or(sep.robot_speed_mps);
         let mut scale = sep.speed_scale(d, age, full_speed);
         // Held still, the arm resumes only beyond a hysteresis band (a noisy posture near the stop
@@ -223,7 +226,12 @@ impl Monitor {
     /// The arm's speed at full scale from its capsules' end points now (at `now_s`) and at the
     /// previous cycle, m/s: increases are taken at once, decreases decay by 20 % a cycle (a
     /// plan slows and speeds up again). `None` until measured.
-    fn measure_speed(&mut self, capsules: &[Capsule; ARM_CAPSULES], now_s: f64) -> Option<f64> {
+    fn measure_speed(
+        &mut self,
+        capsules: &[Capsule; ARM_CAPSULES],
+        now_s: f64,
+        applied_scale: f64,
+    ) -> Option<f64> {
         let points: [Point3<f64>; 2 * ARM_CAPSULES] = std::array::from_fn(|k| {
             if k % 2 == 0 {
                 capsules[k / 2].a
@@ -234,13 +242,13 @@ impl Monitor {
         if let Some((before, then)) = self.previous {
             let dt = now_s - then;
             // Held still (or nearly): the motion tells nothing about its full speed.
-            if dt > 0.0 && self.speed_scale > 0.05 {
+            if dt > 0.0 && applied_scale > 0.05 {
                 let moved = points
                     .iter()
                     .zip(&before)
                     .map(|(p, q)| (p - q).norm())
                     .fold(0.0, f64::max);
-                let v = moved / dt / self.speed_scale;
+                let v = moved / dt / applied_scale;
                 self.full_speed_mps = Some(self.full_speed_mps.map_or(v, |old| v.max(0.8 * old)));
             }
         }

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 
 use assist_ros2::config::DdsConfig;
 use assist_ros2::kinect::{BodyTrackingConfig, BodyTrackingInput};
-use assist_skeleton::recording::Recording;
+use assist_skeleton::recording::{Frame, Recording};
 use assist_test_support::{terminate, Guarded};
 use std::os::fd::AsRawFd;
 
@@ -74,22 +74,16 @@ fn readable(fd: i32, ms: i32) -> bool {
     unsafe { libc::poll(&mut p, 1, ms) > 0 }
 }
 
-#[test]
-#[ignore = "needs a loopback-only network namespace and the venv's cyclonedds: scripts/ros2/check.sh"]
-fn marker_arrays_arrive_as_the_recordings_frames_and_bad_ones_are_refused() {
-    let dir = std::env::temp_dir().join(format!("assist_kinect_wire_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let (file, report) = (dir.join("rec.json"), dir.join("report.json"));
-    let n = 40;
-    std::fs::write(&file, recording(n)).unwrap();
+/// The Kinect driver's stand-in, playing `file` on domain 65 (every 7th array malformed).
+fn start_peer(file: &Path, report: &Path) -> Guarded {
     let venv = std::env::var("ASSIST_VENV").unwrap_or_else(|_| repo().join(".venv").display().to_string());
-    let mut peer = Guarded(
+    Guarded(
         Command::new(Path::new(&venv).join("bin/python"))
             .arg(repo().join("scripts/ros2/kinect_peer.py"))
             .args(["--domain", "65", "--bad-every", "7", "--recording"])
-            .arg(&file)
+            .arg(file)
             .arg("--report")
-            .arg(&report)
+            .arg(report)
             .env(
                 "CYCLONEDDS_URI",
                 include_str!("../../../scripts/ros2/cyclonedds_lo.xml"),
@@ -97,19 +91,12 @@ fn marker_arrays_arrive_as_the_recordings_frames_and_bad_ones_are_refused() {
             .stdout(Stdio::null())
             .spawn()
             .expect("start the Cyclone DDS peer"),
-    );
-    let config = BodyTrackingConfig {
-        dds: DdsConfig {
-            domain_id: 65,
-            networks: vec!["127.0.0.1".parse().unwrap()],
-            node_namespace: "/assist".into(),
-            node_name: "skeleton_adapter".into(),
-        },
-        topic: "/body_tracking_data".into(),
-        max_bodies: 6,
-    };
-    let mut input = BodyTrackingInput::open(&config).unwrap();
-    let expected = Recording::load(&file).unwrap();
+    )
+}
+
+/// What arrives for up to 20 s, until `n` arrays: the frames, the refusals, and how often the
+/// descriptor woke the reader.
+fn collect(input: &mut BodyTrackingInput, n: usize) -> (Vec<Frame>, Vec<String>, usize) {
     let (mut frames, mut refused, mut wakeups) = (Vec::new(), Vec::new(), 0);
     let start = Instant::now();
     while frames.len() + refused.len() < n && start.elapsed() < Duration::from_secs(20) {
@@ -124,6 +111,31 @@ fn marker_arrays_arrive_as_the_recordings_frames_and_bad_ones_are_refused() {
             }
         }
     }
+    (frames, refused, wakeups)
+}
+
+#[test]
+#[ignore = "needs a loopback-only network namespace and the venv's cyclonedds: scripts/ros2/check.sh"]
+fn marker_arrays_arrive_as_the_recordings_frames_and_bad_ones_are_refused() {
+    let dir = std::env::temp_dir().join(format!("assist_kinect_wire_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (file, report) = (dir.join("rec.json"), dir.join("report.json"));
+    let n = 40;
+    std::fs::write(&file, recording(n)).unwrap();
+    let mut peer = start_peer(&file, &report);
+    let config = BodyTrackingConfig {
+        dds: DdsConfig {
+            domain_id: 65,
+            networks: vec!["127.0.0.1".parse().unwrap()],
+            node_namespace: "/assist".into(),
+            node_name: "skeleton_adapter".into(),
+        },
+        topic: "/body_tracking_data".into(),
+        max_bodies: 6,
+    };
+    let mut input = BodyTrackingInput::open(&config).unwrap();
+    let expected = Recording::load(&file).unwrap();
+    let (frames, refused, wakeups) = collect(&mut input, n);
     let status = terminate(&mut peer.0, Duration::from_secs(10));
     assert!(status.success());
     let sent: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();

@@ -96,6 +96,7 @@ fn wait_ready(driver: &mut Ros2Driver, arm: Arm, clock: &Clock) {
             Ok(()) => return,
             Err(e) => last = e,
         }
+        // Kept: discovery raises no event the test can wait on.
         std::thread::sleep(Duration::from_millis(20));
     }
     panic!("no ROS 2 link to the {} arm within 15 s: {last}", arm.name());
@@ -133,6 +134,7 @@ fn run(driver: &mut Ros2Driver, clock: &Clock, limit_s: f64) -> (DriverMode, Opt
         if st.finished.is_some() || st.mode == DriverMode::Fault {
             return (st.mode, st.finished);
         }
+        // Kept: the test plays the adapter's 10 ms control tick.
         std::thread::sleep(Duration::from_millis(10));
     }
     (driver.update(clock.now()).mode, None)
@@ -214,7 +216,7 @@ fn a_controller_that_does_not_follow_faults_and_stops() {
     assert!(after_s < 1.2, "the fault took {after_s:.2} s");
     let refused = driver.start(move_a1(&robot, &driver, Arm::Left, 0.1, 1.0), clock.now());
     assert!(refused.unwrap_err().contains("in fault"));
-    // The stop is on its way: let the peer's 100 Hz loop take it.
+    // Kept: the stop is on its way; the peer's 100 Hz loop takes it.
     std::thread::sleep(Duration::from_millis(300));
     let report = peer.finish();
     let sent = trajectories(&report, "left", "trajectories");
@@ -263,11 +265,13 @@ fn the_estop_stops_the_arm_short_of_its_target_and_holds() {
         .unwrap();
     while clock.now() - started < 0.5 {
         driver.update(clock.now());
+        // Kept: the 10 ms control tick, as above.
         std::thread::sleep(Duration::from_millis(10));
     }
     driver.halt();
     let refused = driver.start(move_a1(&robot, &driver, Arm::Left, 0.1, 1.0), clock.now());
     assert!(refused.unwrap_err().contains("halted"));
+    // Kept: the arm's stop (0.1 s) and the feedback of where it ended.
     std::thread::sleep(Duration::from_millis(600));
     driver.update(clock.now());
     let a1 = robot.axes(Arm::Left, driver.joint_positions())[0] - a1_start;

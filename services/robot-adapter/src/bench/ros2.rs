@@ -134,6 +134,7 @@ pub fn run(
             clock.elapsed() < Duration::from_secs(15),
             "no controller on domain {domain}: {e}"
         );
+        // Kept: discovery raises no event the bench can wait on.
         std::thread::sleep(Duration::from_millis(20));
     }
     let q = |v: &[f64], p: f64| quantile_of(v, p);

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# The ROS 2 edges on the wire against Eclipse Cyclone DDS (issue 25): every test in its own DDS
+# The ROS 2 edges on the wire against Eclipse Cyclone DDS (issue 25): the robot driver and the
+# Kinect input (Rust wire tests), the camera input (camera.sh), the daemon set end to end
+# (e2e.sh); every test in its own DDS
 # domain, all inside a network namespace with only `lo` (discovery cannot leave the machine; the
 # recipe of ../shared/reference/ros2-dds-interop.md). Needs root (or unprivileged user namespaces:
 # `unshare -rn`), the release test binaries and the venv of scripts/setup.sh.
@@ -11,5 +13,7 @@ netns="unshare -n"
 [ "$(id -u)" = 0 ] || netns="unshare -rn"
 echo "-- the driver against the Cyclone DDS controllers (domains 61-64), the body tracking input (65)"
 $netns sh -c 'ip link set lo up && cargo test --release -p assist-ros2 --test wire --test kinect_wire -- --ignored --test-threads 2'
+echo "-- the marker detector on a ROS 2 camera topic, raw and compressed (domains 71, 72)"
+$netns sh -c 'ip link set lo up && scripts/ros2/camera.sh 71'
 echo "-- the daemon set with the ROS 2 robot edge, end to end (domain 70)"
 $netns sh -c 'ip link set lo up && scripts/ros2/e2e.sh 70'

@@ -127,8 +127,9 @@ pub fn run(
         .as_ref()
         .map(|w| waitset.attach_notification(&w.listener))
         .transpose()?;
-    // A camera device's frames arrive on their thread's descriptor.
-    let camera_fd = d.source.wake_fd().map(ExternalFd::of).transpose()?;
+    // A camera device's frames arrive on their thread's descriptor, a ROS 2 topic's on its
+    // subscription's.
+    let camera_fd = d.source.wake_fd().map(|fd| ExternalFd::of(&fd)).transpose()?;
     let g_camera = camera_fd
         .as_ref()
         .map(|fd| waitset.attach_notification(fd))

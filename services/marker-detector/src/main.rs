@@ -76,7 +76,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// The daemon: frames from exactly one of `--images`, `--video`, `--device`, `--simulate`;
+    /// The daemon: frames from exactly one of `--images`, `--video`, `--device`, `--ros2`, `--simulate`;
     /// ObjectPoses out.
     Run {
         /// A PNG sequence folder (with `timestamps.txt`), replayed at its times.
@@ -85,6 +85,10 @@ enum Command {
         /// A video file (FFV1 is lossless).
         #[arg(long)]
         video: Option<PathBuf>,
+        /// A ROS 2 image topic, as configured in this file (relative to the calibration folder,
+        /// e.g. camera_ros2.toml): sensor_msgs/Image or CompressedImage.
+        #[arg(long)]
+        ros2: Option<PathBuf>,
         /// A V4L2 camera device, e.g. /dev/video0.
         #[arg(long)]
         device: Option<PathBuf>,
@@ -227,6 +231,7 @@ fn main() -> Result<()> {
             images,
             video,
             device,
+            ros2,
             simulate,
             fps,
             fast,
@@ -246,15 +251,16 @@ fn main() -> Result<()> {
                 search: full_search.with(cols, rows, sweep_overlap_px),
                 ..TrackingOptions::default()
             };
-            let source = match (images, video, device, simulate) {
-                (Some(d), None, None, None) => Source::images(d, fast, repeat)?,
-                (None, Some(v), None, None) => Source::video(v),
-                (None, None, Some(d), None) => Source::device(d)?,
-                (None, None, None, Some(s)) => {
+            let source = match (images, video, device, ros2, simulate) {
+                (Some(d), None, None, None, None) => Source::images(d, fast, repeat)?,
+                (None, Some(v), None, None, None) => Source::video(v),
+                (None, None, Some(d), None, None) => Source::device(d)?,
+                (None, None, None, Some(c), None) => Source::ros2(&cli.calibration.join(c))?,
+                (None, None, None, None, Some(s)) => {
                     Source::Simulated(Box::new(SimCamera::new(&cli.calibration, &s, fps)?))
                 }
                 _ => anyhow::bail!(
-                    "give exactly one of --images DIR, --video FILE, --device PATH, --simulate SCENARIO"
+                    "give exactly one of --images DIR, --video FILE, --device PATH, --ros2 CONFIG, --simulate SCENARIO"
                 ),
             };
             let files = CalibrationFiles {

@@ -1,12 +1,16 @@
 //! Where frames come from: a PNG sequence (replayed at its timestamps, or as fast as possible), a
 //! video file, a V4L2 camera device (read on its own thread, [`crate::capture_thread`]; reopened
-//! every second while it is gone), or the simulated camera of runs with the simulated robot.
+//! every second while it is gone), a ROS 2 image topic ([`assist_ros2::camera`]), or the simulated
+//! camera of runs with the simulated robot.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+use std::os::fd::{AsFd, BorrowedFd};
+
 use assist_perception::camera::GrayImage;
 use assist_perception::recording::ImageSequence;
+use assist_ros2::camera::{CameraConfig, CameraImage, CameraInput};
 use opencv::prelude::*;
 use opencv::videoio::{VideoCapture, CAP_ANY};
 
@@ -25,6 +29,8 @@ pub enum Source {
     Device(Box<CaptureThread>),
     /// The simulated camera ([`SimCamera`]).
     Simulated(Box<SimCamera>),
+    /// A ROS 2 image topic; its images wake the daemon through [`Source::wake_fd`].
+    Ros2(Box<CameraInput>),
 }
 
 /// A PNG sequence replayed at its timestamps (or as fast as it is processed).
@@ -75,6 +81,13 @@ impl Source {
         })
     }
 
+    /// A ROS 2 image topic, as configured in `config`.
+    pub fn ros2(config: &std::path::Path) -> anyhow::Result<Self> {
+        Ok(Source::Ros2(Box::new(CameraInput::open(
+            &CameraConfig::from_file(config)?,
+        )?)))
+    }
+
     /// A V4L2 camera device, read on its own thread.
     pub fn device(path: PathBuf) -> std::io::Result<Self> {
         Ok(Source::Device(Box::new(CaptureThread::spawn(path, true)?)))
@@ -85,15 +98,17 @@ impl Source {
     pub fn dropped(&self) -> u64 {
         match self {
             Source::Device(thread) => thread.dropped(),
+            Source::Ros2(input) => input.dropped(),
             _ => 0,
         }
     }
 
     /// The descriptor that wakes the daemon when the source has a frame, for sources that are
-    /// not read when a frame is due (a camera device).
-    pub fn wake_fd(&self) -> Option<&std::os::unix::net::UnixStream> {
+    /// not read when a frame is due (a camera device, a ROS 2 topic).
+    pub fn wake_fd(&self) -> Option<BorrowedFd<'_>> {
         match self {
-            Source::Device(thread) => Some(thread.wake_fd()),
+            Source::Device(thread) => Some(thread.wake_fd().as_fd()),
+            Source::Ros2(input) => Some(input.as_fd()),
             _ => None,
         }
     }
@@ -107,7 +122,7 @@ impl Source {
             Source::Simulated(camera) => camera.next_due(),
             Source::Images(replay) => replay.next_due(),
             Source::Capture(capture) => capture.next_due(),
-            Source::Device(_) => Instant::now() + Duration::from_secs(3600),
+            Source::Device(_) | Source::Ros2(_) => Instant::now() + Duration::from_secs(3600),
         }
     }
 
@@ -118,6 +133,7 @@ impl Source {
             Source::Images(replay) => replay.next_frame(),
             Source::Capture(capture) => capture.next_frame(),
             Source::Device(thread) => thread.take(),
+            Source::Ros2(input) => ros2_frame(input),
         }
     }
 }
@@ -205,6 +221,28 @@ impl Capture {
                 Err(e) => Next::Failed(e),
             },
             _ => Next::End,
+        }
+    }
+}
+
+/// The newest image of a ROS 2 topic as a gray frame stamped with its header (decoded here if it
+/// came compressed); one that does not convert or decode fails with the reason.
+fn ros2_frame(input: &mut CameraInput) -> Next {
+    let topic = input.topic().to_owned();
+    match input.take_newest() {
+        None => Next::NotYet,
+        Some(Err(e)) => Next::Failed(format!("{topic}: {e:#}")),
+        Some(Ok(frame)) => {
+            let image = match frame.image {
+                CameraImage::Gray { width, height, data } => Ok(GrayImage { width, height, data }),
+                CameraImage::Encoded { format, data } => {
+                    GrayImage::decode(&data, &format!("{topic} ({format})")).map_err(|e| e.to_string())
+                }
+            };
+            match image {
+                Ok(img) => Next::Frame(img, frame.stamp_ns),
+                Err(e) => Next::Failed(e),
+            }
         }
     }
 }

@@ -129,7 +129,7 @@ fn the_capture_thread_hands_over_frames_in_order_and_counts_the_dropped() {
 #[test]
 fn a_missing_camera_device_is_reported_and_retried_later() {
     let mut source = Source::device(PathBuf::from("/dev/assist-no-such-camera")).unwrap();
-    let fd = source.wake_fd().unwrap().try_clone().unwrap();
+    let fd = source.wake_fd().unwrap().try_clone_to_owned().unwrap();
     assert!(
         readable(&fd, Duration::from_secs(5)),
         "no report of the missing device"

@@ -154,6 +154,20 @@ impl GrayImage {
         Self::from_mat(&m)
     }
 
+    /// Decodes an encoded image (JPEG, PNG: OpenCV `imdecode`) as gray; bytes that do not decode
+    /// are an error naming `what`.
+    pub fn decode(bytes: &[u8], what: &str) -> Result<Self> {
+        let buf = opencv::core::Vector::<u8>::from_slice(bytes);
+        let m = opencv::imgcodecs::imdecode(&buf, opencv::imgcodecs::IMREAD_GRAYSCALE).cv(what)?;
+        if m.empty() {
+            return Err(PerceptionError::Insufficient(format!(
+                "{what}: {} bytes that do not decode as an image",
+                bytes.len()
+            )));
+        }
+        Self::from_mat(&m)
+    }
+
     /// Copies a single-channel 8-bit Mat.
     pub fn from_mat(m: &Mat) -> Result<Self> {
         if m.typ() != opencv::core::CV_8UC1 {

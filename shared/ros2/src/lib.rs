@@ -8,9 +8,11 @@
 //! - [`arm_link`]: one arm's controller topics, joint names learned from its JointState;
 //! - [`driver`]: [`driver::Ros2Driver`], the robot adapter's driver for joint trajectory
 //!   controllers;
-//! - [`kinect`]: the Azure Kinect ROS driver's body tracking as Kinect frames.
+//! - [`kinect`]: the Azure Kinect ROS driver's body tracking as Kinect frames;
+//! - [`camera`]: camera images (Image, CompressedImage, CameraInfo) as the marker detector's frames.
 
 pub mod arm_link;
+pub mod camera;
 pub mod config;
 pub mod driver;
 pub mod kinect;

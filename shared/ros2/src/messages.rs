@@ -232,6 +232,70 @@ pub struct MarkerArray {
     pub markers: Vec<Marker>,
 }
 
+/// `sensor_msgs/Image`: raw pixels, rows of `step` bytes.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Image {
+    /// Acquisition stamp and camera frame.
+    pub header: Header,
+    /// Rows, px.
+    pub height: u32,
+    /// Columns, px.
+    pub width: u32,
+    /// Pixel layout (`mono8`, `rgb8`, `bgr8`, `rgba8`, `bgra8`, …).
+    pub encoding: String,
+    /// 1 if multi-byte values are big-endian.
+    pub is_bigendian: u8,
+    /// Bytes per row.
+    pub step: u32,
+    /// `step × height` bytes.
+    pub data: Vec<u8>,
+}
+
+/// `sensor_msgs/RegionOfInterest`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct RegionOfInterest {
+    /// Left column, px.
+    pub x_offset: u32,
+    /// Top row, px.
+    pub y_offset: u32,
+    /// Rows, px.
+    pub height: u32,
+    /// Columns, px.
+    pub width: u32,
+    /// Whether to rectify the region.
+    pub do_rectify: bool,
+}
+
+/// `sensor_msgs/CameraInfo`: the camera's calibration as ROS holds it.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct CameraInfo {
+    /// Stamp and camera frame.
+    pub header: Header,
+    /// Rows of the calibrated images, px.
+    pub height: u32,
+    /// Columns, px.
+    pub width: u32,
+    /// `plumb_bob`, `rational_polynomial`, `equidistant`.
+    pub distortion_model: String,
+    /// Distortion coefficients.
+    pub d: Vec<f64>,
+    /// Intrinsic matrix, row-major (fx 0 cx; 0 fy cy; 0 0 1).
+    pub k: [f64; 9],
+    /// Rectification rotation, row-major.
+    pub r: [f64; 9],
+    /// Projection matrix, row-major 3 × 4.
+    pub p: [f64; 12],
+    /// Horizontal binning.
+    pub binning_x: u32,
+    /// Vertical binning.
+    pub binning_y: u32,
+    /// Region of interest.
+    pub roi: RegionOfInterest,
+}
+
+impl ros2_client::Message for Image {}
+impl ros2_client::Message for CompressedImage {}
+impl ros2_client::Message for CameraInfo {}
 impl ros2_client::Message for JointState {}
 impl ros2_client::Message for JointTrajectory {}
 impl ros2_client::Message for MarkerArray {}
@@ -244,6 +308,12 @@ pub mod type_names {
     pub const JOINT_TRAJECTORY: (&str, &str) = ("trajectory_msgs", "JointTrajectory");
     /// `visualization_msgs/MarkerArray`.
     pub const MARKER_ARRAY: (&str, &str) = ("visualization_msgs", "MarkerArray");
+    /// `sensor_msgs/Image`.
+    pub const IMAGE: (&str, &str) = ("sensor_msgs", "Image");
+    /// `sensor_msgs/CompressedImage`.
+    pub const COMPRESSED_IMAGE: (&str, &str) = ("sensor_msgs", "CompressedImage");
+    /// `sensor_msgs/CameraInfo`.
+    pub const CAMERA_INFO: (&str, &str) = ("sensor_msgs", "CameraInfo");
 }
 
 #[cfg(test)]

@@ -11,7 +11,12 @@
 //! - reports measured positions on every [`Driver::update`] and when the command has finished;
 //! - [`Driver::halt`]s at once on an e-stop (controlled stop of category 1 on a real arm) and
 //!   refuses commands until [`Driver::release`];
-//! - ignores [`ArmCommand::contact`], which only the simulator needs (a real arm moves real objects).
+//! - ignores [`ArmCommand::contact`], which only the simulator needs (a real arm moves real objects);
+//! - reports its start tolerance (a real measurement jitters), its setpoints
+//!   ([`Driver::commanded_positions`]) and the speed scale it applies, a fault that stopped the arm
+//!   ([`Driver::fault`]) and the bad input it refused ([`Driver::take_problems`]).
+//!
+//! `assist_ros2::Ros2Driver` (`shared/ros2`) is the driver for ROS 2 joint trajectory controllers.
 
 use assist_model::{forward_kinematics_with_base, frame_placement, Data, Pose};
 use assist_world::on_table_top;

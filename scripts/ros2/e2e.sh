@@ -45,6 +45,15 @@ kinect=$!
 "$ctl" up --config "$tmp/daemons.toml"
 waited=0
 "$VENV/bin/python" scripts/ros2/check_e2e.py wait --ctl "$ctl" --out "$tmp/seen.json" || waited=$?
+if [ "$waited" = 0 ]; then
+    # The loop's state out to ROS 2, read by a Cyclone DDS listener (RViz's place).
+    sed -e "s|domain_id = 0|domain_id = $domain|; s|networks = \[\]|networks = [\"127.0.0.1\"]|" \
+        calibration/ros2_out.toml > "$tmp/ros2_out.toml"
+    "$VENV/bin/python" scripts/ros2/listener.py --domain "$domain" --seconds 7 &
+    listener=$!
+    "$ctl" ros2-out --ros2-config "$tmp/ros2_out.toml" --seconds 5 --scenario linear_pour_live --config "$tmp/daemons.toml"
+    wait "$listener" || waited=$?
+fi
 "$ctl" status || true
 kill -TERM "$peer" "$kinect"
 wait "$peer" "$kinect"

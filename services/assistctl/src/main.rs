@@ -13,9 +13,9 @@ use assist_msgs::services::daemons;
 use assistctl::estop;
 use assistctl::status::{print_table, report, Health};
 use assistctl::supervisor::{self, DaemonSetConfig};
-use assistctl::{topics, view};
+use assistctl::{ros2_out, topics, view};
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
 #[command(version, about = "Status of the assistive-robot daemons")]
@@ -110,6 +110,18 @@ enum Command {
         /// Also record to this MCAP file.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Stop after this many seconds.
+        #[arg(long)]
+        seconds: Option<f64>,
+        #[command(flatten)]
+        scene: SceneArgs,
+    },
+    /// The person, the goals and the prediction out to ROS 2 (JointState, PoseArray, MarkerArray
+    /// in the table frame; docs/ROS2.md), until `--seconds` are over or SIGINT/SIGTERM.
+    Ros2Out {
+        /// The outputs' configuration.
+        #[arg(long, default_value = "calibration/ros2_out.toml")]
+        ros2_config: PathBuf,
         /// Stop after this many seconds.
         #[arg(long)]
         seconds: Option<f64>,
@@ -277,6 +289,20 @@ fn live_view(port: u16, out: Option<PathBuf>, seconds: Option<f64>, scene: Scene
     Ok(())
 }
 
+/// `assistctl ros2-out`: forwards, then says how much went out.
+fn ros2_out_cmd(config: &Path, seconds: Option<f64>, scene: SceneArgs) -> Result<()> {
+    let p = ros2_out::run(&scene.source(), config, seconds)?;
+    let [posture, goals, prediction] = p.counts;
+    println!(
+        "ros2-out: {posture} JointState, {goals} PoseArray, {prediction} MarkerArray published, {} failed{}",
+        p.failed,
+        p.first_failure
+            .map(|f| format!(" (first: {f})"))
+            .unwrap_or_default()
+    );
+    Ok(())
+}
+
 fn main() -> Result<()> {
     assist_ipc::logging::init();
     let cli = Cli::parse();
@@ -328,6 +354,11 @@ fn main() -> Result<()> {
             let sent = assist_record::replay(&assist_record::ReplayOptions { input: mcap, repeat })?;
             println!("replayed {sent} messages");
         }
+        Command::Ros2Out {
+            ros2_config,
+            seconds,
+            scene,
+        } => ros2_out_cmd(&ros2_config, seconds, scene)?,
         Command::Topics => print!("{}", topics::list(&domain)?),
         Command::Echo {
             topic,

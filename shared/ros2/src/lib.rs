@@ -9,7 +9,8 @@
 //! - [`driver`]: [`driver::Ros2Driver`], the robot adapter's driver for joint trajectory
 //!   controllers;
 //! - [`kinect`]: the Azure Kinect ROS driver's body tracking as Kinect frames;
-//! - [`camera`]: camera images (Image, CompressedImage, CameraInfo) as the marker detector's frames.
+//! - [`camera`]: camera images (Image, CompressedImage, CameraInfo) as the marker detector's frames;
+//! - [`outputs`]: the person, the goals and the prediction out to ROS 2 (`assistctl ros2-out`).
 
 pub mod arm_link;
 pub mod camera;
@@ -18,6 +19,7 @@ pub mod driver;
 pub mod kinect;
 pub mod messages;
 pub mod node;
+pub mod outputs;
 
 pub use config::Ros2Config;
 pub use driver::Ros2Driver;

@@ -225,6 +225,15 @@ pub struct Marker {
     pub mesh_use_embedded_materials: bool,
 }
 
+/// `geometry_msgs/PoseArray`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PoseArray {
+    /// Stamp and the poses' frame.
+    pub header: Header,
+    /// The poses.
+    pub poses: Vec<Pose>,
+}
+
 /// `visualization_msgs/MarkerArray`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct MarkerArray {
@@ -299,6 +308,7 @@ impl ros2_client::Message for CameraInfo {}
 impl ros2_client::Message for JointState {}
 impl ros2_client::Message for JointTrajectory {}
 impl ros2_client::Message for MarkerArray {}
+impl ros2_client::Message for PoseArray {}
 
 /// The ROS 2 type names of these messages (package, type), as `MessageTypeName` takes them.
 pub mod type_names {
@@ -308,6 +318,8 @@ pub mod type_names {
     pub const JOINT_TRAJECTORY: (&str, &str) = ("trajectory_msgs", "JointTrajectory");
     /// `visualization_msgs/MarkerArray`.
     pub const MARKER_ARRAY: (&str, &str) = ("visualization_msgs", "MarkerArray");
+    /// `geometry_msgs/PoseArray`.
+    pub const POSE_ARRAY: (&str, &str) = ("geometry_msgs", "PoseArray");
     /// `sensor_msgs/Image`.
     pub const IMAGE: (&str, &str) = ("sensor_msgs", "Image");
     /// `sensor_msgs/CompressedImage`.

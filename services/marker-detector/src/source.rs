@@ -239,7 +239,17 @@ fn ros2_frame(input: &mut CameraInput) -> Next {
                     GrayImage::decode(&data, &format!("{topic} ({format})")).map_err(|e| e.to_string())
                 }
             };
+            // The driver's CameraInfo must describe the images it sends (our calibration is the
+            // one used; the pipeline checks the size against it).
+            let info = input.camera_info().map(|i| (i.width as usize, i.height as usize));
             match image {
+                Ok(img) if info.is_some_and(|wh| wh != (img.width, img.height)) => Next::Failed(format!(
+                    "{topic}: a {}×{} image, its CameraInfo says {}×{} (size)",
+                    img.width,
+                    img.height,
+                    info.map_or(0, |i| i.0),
+                    info.map_or(0, |i| i.1)
+                )),
                 Ok(img) => Next::Frame(img, frame.stamp_ns),
                 Err(e) => Next::Failed(e),
             }

@@ -116,7 +116,8 @@ mod tests {
         assert!(wait_for_exits(&[], Duration::from_millis(100)).unwrap());
         assert!(t0.elapsed() >= Duration::from_millis(100));
         // `ExitFd::wait`: at the timeout while the process runs, at once when it has exited (it
-        // blocks in poll on the pidfd: the event, not a polling loop).
+        // blocks in poll on the pidfd: the event, not a polling loop). Kept: this tests that very
+        // wait, in a one-off test, not a daemon.
         let mut child = std::process::Command::new("sleep").arg("0.3").spawn().unwrap();
         let exit = ExitFd::of(child.id()).unwrap();
         assert!(!exit.wait(Duration::from_millis(50)), "exited before its time");

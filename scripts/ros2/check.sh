@@ -13,7 +13,7 @@ netns="unshare -n"
 [ "$(id -u)" = 0 ] || netns="unshare -rn"
 echo "-- the driver against the Cyclone DDS controllers (domains 61-64), the body tracking input (65)"
 $netns sh -c 'ip link set lo up && cargo test --release -p assist-ros2 --test wire --test kinect_wire -- --ignored --test-threads 2'
-echo "-- the marker detector on a ROS 2 camera topic, raw and compressed (domains 71, 72)"
+echo "-- the marker detector on a ROS 2 camera topic: raw, compressed, a CameraInfo of another camera (domains 71-73)"
 $netns sh -c 'ip link set lo up && scripts/ros2/camera.sh 71'
 echo "-- the daemon set with the ROS 2 robot edge, end to end (domain 70)"
 $netns sh -c 'ip link set lo up && scripts/ros2/e2e.sh 70'

@@ -1,6 +1,7 @@
 """The marker detector fed by a ROS 2 camera topic, checked from outside: the ObjectPoses it
 published (`assistctl echo`) against the recording's ground truth, and its status against what the
-Cyclone DDS camera peer sent (every K-th image the wrong size: refused and counted)."""
+Cyclone DDS camera peer sent (every K-th image the wrong size: refused and counted); or, with
+--expect-refused, that a CameraInfo unlike our calibration had every image refused."""
 
 import argparse
 import json
@@ -16,6 +17,7 @@ def main():
     ap.add_argument("--report", type=Path, required=True, help="the peer's report")
     ap.add_argument("--bad-every", type=int, required=True)
     ap.add_argument("--label", required=True)
+    ap.add_argument("--expect-refused", metavar="TEXT", help="every image refused, the last error containing TEXT")
     a = ap.parse_args()
     status = next(d for d in json.loads(a.status.read_text()) if d["daemon"] == "marker-detector")
     frames = next(i for i in status["inputs"] if i["topic"] == "camera frames")
@@ -36,6 +38,10 @@ def main():
     got, refused = frames["received"], frames["rejected"]
     print(f"{a.label}: {got} frames processed, {refused} refused (the peer: {sent['sent']} sent, {sent['bad']} of the wrong size); "
           f"{len(poses)} ObjectPoses with {sorted(seen)}, worst position error {worst * 1e3:.2f} mm; last error: {status['last_error']}")
+    if a.expect_refused is not None:
+        if poses or got > 0 or refused < 20 or a.expect_refused not in (status["last_error"] or ""):
+            sys.exit(f"FAIL ({a.label}): expected every image refused for '{a.expect_refused}'")
+        return
     if not poses or seen != set(truth):
         fails.append(f"objects seen {sorted(seen)}, the scene has {sorted(truth)}")
     if worst > 0.005:

@@ -228,7 +228,18 @@ impl State {
             }
             Next::Frame(img, stamp_ns) => {
                 self.frames_taken += 1;
-                self.process(&img, stamp_ns, out)
+                // A camera that describes itself otherwise than our calibration gives wrong poses.
+                let camera = self
+                    .pipeline
+                    .as_ref()
+                    .map(|p| self.source.check_camera(p.camera()));
+                match camera {
+                    Some(Err(e)) => {
+                        self.frames_in.reject();
+                        self.problems.note("camera info", e);
+                    }
+                    _ => self.process(&img, stamp_ns, out),
+                }
             }
         }
         true

@@ -8,9 +8,9 @@ use std::time::{Duration, Instant};
 
 use std::os::fd::{AsFd, BorrowedFd};
 
-use assist_perception::camera::GrayImage;
+use assist_perception::camera::{GrayImage, Intrinsics};
 use assist_perception::recording::ImageSequence;
-use assist_ros2::camera::{CameraConfig, CameraImage, CameraInput};
+use assist_ros2::camera::{check_camera_info, CameraConfig, CameraImage, CameraInput, Pinhole};
 use opencv::prelude::*;
 use opencv::videoio::{VideoCapture, CAP_ANY};
 
@@ -124,6 +124,31 @@ impl Source {
             Source::Capture(capture) => capture.next_due(),
             Source::Device(_) | Source::Ros2(_) => Instant::now() + Duration::from_secs(3600),
         }
+    }
+
+    /// Whether the source's own description of its camera (a ROS 2 driver's newest CameraInfo)
+    /// agrees with our calibration `camera`; sources without one agree; one whose CameraInfo
+    /// topic is configured and has sent nothing yet does not. An error says which value differs.
+    pub fn check_camera(&self, camera: &Intrinsics) -> Result<(), String> {
+        let Source::Ros2(input) = self else {
+            return Ok(());
+        };
+        let info = match (input.camera_info(), &input.config().camera_info_topic) {
+            (Some(info), _) => info,
+            (None, None) => return Ok(()),
+            (None, Some(topic)) => return Err(format!("{topic}: no CameraInfo yet to compare")),
+        };
+        let ours = Pinhole {
+            fx: camera.fx,
+            fy: camera.fy,
+            cx: camera.cx,
+            cy: camera.cy,
+            width: camera.width,
+            height: camera.height,
+        };
+        check_camera_info(info, &ours, &input.config().camera_info)
+            .map(|_| ())
+            .map_err(|e| format!("{}: {e}", input.topic()))
     }
 
     /// The next frame if one is due.

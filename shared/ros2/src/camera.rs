@@ -1,6 +1,6 @@
 //! Camera images from ROS 2 as the marker detector's frames: `sensor_msgs/Image` (converted to 8-bit
 //! gray here) or `sensor_msgs/CompressedImage` (JPEG or PNG, passed on for the detector to decode),
-//! with `sensor_msgs/CameraInfo` kept for comparison with our calibration. Image topics are read
+//! with `sensor_msgs/CameraInfo` compared with our calibration ([`check_camera_info`]). Image topics are read
 //! best-effort (it matches reliable and best-effort camera drivers alike), newest frame first: the
 //! older ones waiting are dropped and counted, as a camera device's are.
 
@@ -30,6 +30,102 @@ pub struct CameraConfig {
     /// The CameraInfo topic, if any.
     #[serde(default)]
     pub camera_info_topic: Option<String>,
+    /// How far the driver's CameraInfo may be from our calibration.
+    #[serde(default)]
+    pub camera_info: InfoTolerance,
+}
+
+/// How far the driver's CameraInfo may differ from our calibration before its images are refused
+/// (`[camera_info]` of `camera_ros2.toml`): the two must describe the same camera, or our poses
+/// from its images would be wrong.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InfoTolerance {
+    /// fx and fy, relative to ours (0.02: 2 %).
+    pub focal: f64,
+    /// cx and cy, px.
+    pub principal_point_px: f64,
+}
+
+impl Default for InfoTolerance {
+    fn default() -> Self {
+        Self {
+            focal: 0.02,
+            principal_point_px: 10.0,
+        }
+    }
+}
+
+/// Our calibration's pinhole, to compare a CameraInfo with (px).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pinhole {
+    /// Focal lengths and principal point, px.
+    pub fx: f64,
+    /// See `fx`.
+    pub fy: f64,
+    /// See `fx`.
+    pub cx: f64,
+    /// See `fx`.
+    pub cy: f64,
+    /// Image size, px.
+    pub width: u32,
+    /// See `width`.
+    pub height: u32,
+}
+
+/// What a CameraInfo says of our calibration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InfoCheck {
+    /// The same camera, within the tolerances.
+    Agrees,
+    /// The driver has no calibration (K all zero, as uncalibrated drivers send): nothing to
+    /// compare; ours is the one used anyway.
+    Uncalibrated,
+}
+
+/// Compares the driver's CameraInfo with our calibration: the same image size, no binning or
+/// region of interest (our calibration is of full frames), fx, fy, cx, cy within `tolerance`. An
+/// error names the first field that differs and both values. Distortion is not compared (two
+/// calibrations of one lens spread their coefficients differently).
+pub fn check_camera_info(
+    info: &CameraInfo,
+    ours: &Pinhole,
+    tolerance: &InfoTolerance,
+) -> std::result::Result<InfoCheck, String> {
+    if (info.width, info.height) != (ours.width, ours.height) {
+        return Err(format!(
+            "CameraInfo is of {}×{} images, our calibration of {}×{}",
+            info.width, info.height, ours.width, ours.height
+        ));
+    }
+    if info.binning_x > 1 || info.binning_y > 1 || info.roi.width > 0 || info.roi.height > 0 {
+        return Err(format!(
+            "CameraInfo has binning {}×{} or a region of interest {}×{}: our calibration is of full frames",
+            info.binning_x, info.binning_y, info.roi.width, info.roi.height
+        ));
+    }
+    if info.k.iter().all(|v| *v == 0.0) {
+        return Ok(InfoCheck::Uncalibrated);
+    }
+    let [fx, _, cx, _, fy, cy, ..] = info.k;
+    let focal = [("fx", fx, ours.fx), ("fy", fy, ours.fy)];
+    for (name, theirs, mine) in focal {
+        if !((theirs - mine).abs() <= tolerance.focal * mine) {
+            return Err(format!(
+                "CameraInfo {name} = {theirs} px, ours {mine} px (more than {} % apart)",
+                tolerance.focal * 100.0
+            ));
+        }
+    }
+    for (name, theirs, mine) in [("cx", cx, ours.cx), ("cy", cy, ours.cy)] {
+        if !((theirs - mine).abs() <= tolerance.principal_point_px) {
+            return Err(format!(
+                "CameraInfo {name} = {theirs} px, ours {mine} px (more than {} px apart)",
+                tolerance.principal_point_px
+            ));
+        }
+    }
+    Ok(InfoCheck::Agrees)
 }
 
 impl CameraConfig {
@@ -182,6 +278,11 @@ impl CameraInput {
         self.dropped
     }
 
+    /// The configuration it was opened with.
+    pub fn config(&self) -> &CameraConfig {
+        &self.config
+    }
+
     /// The newest CameraInfo, if one came.
     pub fn camera_info(&self) -> Option<&CameraInfo> {
         self.camera_info.as_ref()
@@ -280,6 +381,50 @@ mod tests {
                 data: vec![1, 2, 3]
             }
         );
+    }
+
+    #[test]
+    fn camera_info_is_compared_with_our_calibration() {
+        let ours = Pinhole {
+            fx: 900.0,
+            fy: 900.0,
+            cx: 640.0,
+            cy: 360.0,
+            width: 1280,
+            height: 720,
+        };
+        let info = |k: [f64; 4], w: u32| CameraInfo {
+            width: w,
+            height: 720,
+            k: [k[0], 0.0, k[2], 0.0, k[1], k[3], 0.0, 0.0, 1.0],
+            ..Default::default()
+        };
+        let tol = InfoTolerance::default();
+        let check = |i: CameraInfo| check_camera_info(&i, &ours, &tol);
+        assert_eq!(
+            check(info([910.0, 890.0, 645.0, 352.0], 1280)),
+            Ok(InfoCheck::Agrees)
+        );
+        assert!(check(info([950.0, 900.0, 640.0, 360.0], 1280))
+            .unwrap_err()
+            .contains("fx = 950"));
+        assert!(check(info([900.0, 870.0, 640.0, 360.0], 1280))
+            .unwrap_err()
+            .contains("fy = 870"));
+        assert!(check(info([900.0, 900.0, 640.0, 371.0], 1280))
+            .unwrap_err()
+            .contains("cy = 371"));
+        assert!(check(info([f64::NAN, 900.0, 640.0, 360.0], 1280))
+            .unwrap_err()
+            .contains("fx = NaN"));
+        assert!(check(info([900.0, 900.0, 640.0, 360.0], 640))
+            .unwrap_err()
+            .contains("640×720"));
+        let mut zero = info([0.0; 4], 1280);
+        zero.k = [0.0; 9];
+        assert_eq!(check(zero.clone()), Ok(InfoCheck::Uncalibrated));
+        zero.binning_x = 2;
+        assert!(check(zero).unwrap_err().contains("binning 2×0"));
     }
 
     #[test]

@@ -110,7 +110,7 @@ pub fn check_camera_info(
     let [fx, _, cx, _, fy, cy, ..] = info.k;
     let focal = [("fx", fx, ours.fx), ("fy", fy, ours.fy)];
     for (name, theirs, mine) in focal {
-        if !((theirs - mine).abs() <= tolerance.focal * mine) {
+        if !within(theirs, mine, tolerance.focal * mine) {
             return Err(format!(
                 "CameraInfo {name} = {theirs} px, ours {mine} px (more than {} % apart)",
                 tolerance.focal * 100.0
@@ -118,7 +118,7 @@ pub fn check_camera_info(
         }
     }
     for (name, theirs, mine) in [("cx", cx, ours.cx), ("cy", cy, ours.cy)] {
-        if !((theirs - mine).abs() <= tolerance.principal_point_px) {
+        if !within(theirs, mine, tolerance.principal_point_px) {
             return Err(format!(
                 "CameraInfo {name} = {theirs} px, ours {mine} px (more than {} px apart)",
                 tolerance.principal_point_px
@@ -126,6 +126,11 @@ pub fn check_camera_info(
         }
     }
     Ok(InfoCheck::Agrees)
+}
+
+/// `a` within `tolerance` of `b` (false for NaN).
+fn within(a: f64, b: f64, tolerance: f64) -> bool {
+    (a - b).abs() <= tolerance
 }
 
 impl CameraConfig {

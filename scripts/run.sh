@@ -33,4 +33,5 @@ echo "== the live run's report (out/live/report.md, pictures of the predictions)
 target/release/tcc-solver --calibration calibration live-report --mcap out/live/run.mcap --out out/live
 
 target/release/tcc-solver --calibration calibration study --samples 10 --seed 7 --out out/results
-echo "== the live run: out/live/report.md; the study: out/results/study.md; daemon logs: out/logs/"
+target/release/tcc-solver --calibration calibration belief --out out/results/belief
+echo "== the live run: out/live/report.md; the study: out/results/study.md; the branch belief: out/results/belief/belief.md; daemon logs: out/logs/"

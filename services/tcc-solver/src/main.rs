@@ -62,6 +62,10 @@ enum Command {
         #[arg(long, hide = true)]
         budget_ms: Option<u64>,
     },
+    /// The branch belief evaluated (issue 26): synthetic runs along each branch of `--within` (and
+    /// one hesitating), repetitions with the prior across runs on `--prior`; belief.md, CSVs and
+    /// a plot into `--out`.
+    Belief(BeliefArgs),
     /// The paper's evaluation: the four-method study on the linear and the tree scenario, the
     /// personalised predictions and the divergent tree; tables, plots and pictures into `--out`.
     Study {
@@ -161,6 +165,29 @@ enum Command {
     },
 }
 
+/// `tcc-solver belief`'s arguments.
+#[derive(clap::Args)]
+struct BeliefArgs {
+    /// A tree whose intervention follows the branching.
+    #[arg(long, default_value = "tree_pour")]
+    within: String,
+    /// A tree whose intervention precedes the branching.
+    #[arg(long, default_value = "tree_mug")]
+    prior: String,
+    /// Repetitions of the prior's evaluation.
+    #[arg(long, default_value_t = 10)]
+    repetitions: usize,
+    /// Share of the repetitions in which the person takes the first branch.
+    #[arg(long, default_value_t = 0.8)]
+    share: f64,
+    /// Seed of the repetitions and of the recordings' noise.
+    #[arg(long, default_value_t = 7)]
+    seed: u64,
+    /// Output folder.
+    #[arg(long, default_value = "out/results/belief")]
+    out: PathBuf,
+}
+
 fn main() -> Result<()> {
     assist_ipc::logging::init();
     dispatch(Cli::parse())
@@ -203,6 +230,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             out,
             hierarchy,
         } => study(&cli.calibration, samples, seed, hierarchy, &out)?,
+        Command::Belief(args) => belief(&cli.calibration, &args)?,
         Command::Bench {
             out,
             samples,
@@ -355,6 +383,36 @@ fn run_work(calibration: &Path, keyframes: usize, units: Option<usize>, solve: O
         _ => anyhow::bail!("work: give one of --units N or --solve N"),
     };
     work::run(calibration, keyframes, work)
+}
+
+/// `belief`: the branch belief's evaluation into `a.out`.
+fn belief(calibration: &Path, a: &BeliefArgs) -> Result<()> {
+    let command = format!(
+        "tcc-solver --calibration {} belief --within {} --prior {} --repetitions {} --share {} --seed {} --out {}",
+        calibration.display(),
+        a.within,
+        a.prior,
+        a.repetitions,
+        a.share,
+        a.seed,
+        a.out.display()
+    );
+    let config = assist_study::belief::BeliefEvalConfig {
+        repetitions: a.repetitions,
+        branch0_share: a.share,
+        seed: a.seed,
+        ..Default::default()
+    };
+    assist_study::belief_report::run_belief_eval(
+        calibration,
+        &a.within,
+        &a.prior,
+        &a.out,
+        &config,
+        &command,
+    )?;
+    println!("wrote {}", a.out.join("belief.md").display());
+    Ok(())
 }
 
 /// `study`: runs the paper's evaluation with `samples` base poses per scenario from `seed` into

@@ -151,6 +151,16 @@ impl Scenario {
         calibration_dir: &Path,
     ) -> Result<Self, ScenarioError> {
         let world = World::from_spec(&spec.world, source_name, calibration_dir)?;
+        Self::from_world(spec, source_name, world)
+    }
+
+    /// A scenario of `spec`'s keyframes and interventions in the loaded cell `world` (a changed
+    /// copy of a scenario: [`crate::branches`]).
+    pub fn from_world(spec: ScenarioSpec, source_name: &str, world: World) -> Result<Self, ScenarioError> {
+        spec.belief.check().map_err(|problem| ScenarioError::Invalid {
+            context: format!("scenario {source_name}"),
+            problem,
+        })?;
         let graph = build_graph(&spec, source_name)?;
         let sites = Sites::new(&world);
         let mut all_tasks = Vec::new();

@@ -7,9 +7,10 @@
 //!   no skeleton is available (a small solve that stands the subject at a base pose);
 //!   [`links`]: the same-time-slice links across branches, derived from the interventions at a
 //!   branching (`[[link]]` overrides); [`synthetic`]: longer chains and wider trees for the
-//!   scaling benchmarks.
+//!   scaling benchmarks; [`branches`]: a tree's branches weighted by a belief or pruned (issue 26).
 
 pub mod alone;
+pub mod branches;
 pub mod build;
 pub mod compile;
 pub mod error;
@@ -23,6 +24,7 @@ pub mod synthetic;
 pub mod tasks;
 pub mod variant;
 
+pub use branches::Branching;
 pub use build::{BuildOptions, Built, Scenario};
 pub use compile::topological_order;
 pub use error::ScenarioError;

@@ -12,7 +12,7 @@ use crate::error::ScenarioError;
 
 /// The top-level keys of a scenario file that describe its tasks (the others, [`WORLD_KEYS`],
 /// describe the cell). Keep in step with [`ScenarioSpec`]'s fields.
-pub const TASK_KEYS: [&str; 9] = [
+pub const TASK_KEYS: [&str; 10] = [
     "name",
     "description",
     "hand_load_kg",
@@ -22,6 +22,7 @@ pub const TASK_KEYS: [&str; 9] = [
     "intervention",
     "link",
     "evaluate",
+    "belief",
 ];
 
 /// A whole scenario: the cell ([`WorldSpec`], read by [`assist_world`]) and the tasks.
@@ -56,6 +57,9 @@ pub struct ScenarioSpec {
     /// sensed one.
     #[serde(default)]
     pub evaluate: Vec<String>,
+    /// The branch belief's parameters (`[belief]`; defaults when absent).
+    #[serde(default)]
+    pub belief: assist_belief::BeliefParams,
 }
 
 impl ScenarioSpec {

@@ -5,6 +5,8 @@
 //! [`report`] writes everything into one folder, with [`personal`] (the personalised predictions'
 //! section) and [`bounds`] (the active bounds and their multipliers).
 
+pub mod belief;
+pub mod belief_report;
 pub mod bounds;
 pub mod metrics;
 pub mod paired;

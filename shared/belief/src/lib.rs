@@ -1,0 +1,30 @@
+//! Which branch of a keyframe tree the person is taking (issue 26): a belief over the branches of
+//! a tree's branching, from two sources of evidence, both explicit and with their parameters in
+//! the scenario file (`[belief]`, [`BeliefParams`]):
+//!
+//! - **Within a run** ([`BranchBelief`]): the sensed positions of a few body frames (the hands by
+//!   default; table frame, m) against each branch's predicted next keyframe. While the person
+//!   rests, a rest position follows the sensed one. From the moment a frame has moved `onset_m`
+//!   from it (motion onset), each branch is a straight path in the space of the frames'
+//!   positions, from the rest position to where its next keyframe puts them; the likelihood of a
+//!   sensed position under a branch is a Gaussian (`sigma_m`) of its distance from that path
+//!   (the nearest point of the segment). Successive frames are not independent (the same motion
+//!   seen 30 times a second): each frame adds `dt / evidence_time_s` of its log-likelihood. No
+//!   branch falls below `floor` times the most likely one, so a person who changes their mind is
+//!   followed within a bounded time.
+//! - **Across runs** ([`BranchPrior`]): a Dirichlet count per branch of the branches this person
+//!   took before in this scenario (stored per subject and scenario in the state folder), with
+//!   `prior_count` pseudo-counts each; its mean is the within-run belief's prior.
+//!
+//! Frames: every position is in the table frame (the human model's root at the table origin, as
+//! the TCC problem has it). Times are seconds on the caller's clock (the sensor stamps).
+
+mod features;
+mod params;
+mod prior;
+mod within;
+
+pub use features::Features;
+pub use params::BeliefParams;
+pub use prior::{BranchPrior, PriorError};
+pub use within::{BeliefData, BranchBelief};

@@ -1,0 +1,290 @@
+//! The belief within a run: evidence from the sensed motion (the crate's documentation has the
+//! model). [`BranchBelief`] is immutable (parameters, each branch's target positions),
+//! [`BeliefData`] the state one run updates at the sensor rate without allocating.
+
+use crate::params::BeliefParams;
+
+/// The model: per branch, where its next keyframe puts the evidence frames (table frame, m).
+#[derive(Debug, Clone)]
+pub struct BranchBelief {
+    /// Parameters.
+    pub params: BeliefParams,
+    targets: Vec<Vec<f64>>,
+}
+
+/// One run's belief.
+#[derive(Debug, Clone)]
+pub struct BeliefData {
+    log_prior: Vec<f64>,
+    log_evidence: Vec<f64>,
+    belief: Vec<f64>,
+    smoothed: Vec<f64>,
+    rest: Vec<f64>,
+    last_s: Option<f64>,
+    onset_s: Option<f64>,
+}
+
+impl BranchBelief {
+    /// The model for branches whose next keyframes put the frames at `targets` (one vector of
+    /// equal length per branch, ≥ 2 branches).
+    pub fn new(params: BeliefParams, targets: Vec<Vec<f64>>) -> Result<Self, String> {
+        params.check()?;
+        let n = targets.first().map_or(0, Vec::len);
+        if targets.len() < 2 || n == 0 || targets.iter().any(|t| t.len() != n) {
+            return Err(format!(
+                "belief: {} branch targets of lengths {:?}; need ≥ 2 of one length",
+                targets.len(),
+                targets.iter().map(Vec::len).collect::<Vec<_>>()
+            ));
+        }
+        Ok(Self { params, targets })
+    }
+
+    /// Branches.
+    pub fn branches(&self) -> usize {
+        self.targets.len()
+    }
+
+    /// A run's state with the prior `prior` (one probability per branch, e.g.
+    /// [`crate::BranchPrior::mean`]), before any observation.
+    pub fn data(&self, prior: &[f64]) -> Result<BeliefData, String> {
+        if prior.len() != self.branches() || prior.iter().any(|p| !(p.is_finite() && *p > 0.0)) {
+            return Err(format!(
+                "belief: prior {prior:?} for {} branches",
+                self.branches()
+            ));
+        }
+        let sum: f64 = prior.iter().sum();
+        let n = self.targets[0].len();
+        Ok(BeliefData {
+            log_prior: prior.iter().map(|p| (p / sum).ln()).collect(),
+            log_evidence: vec![0.0; self.branches()],
+            belief: prior.iter().map(|p| p / sum).collect(),
+            smoothed: vec![0.0; n],
+            rest: vec![0.0; n],
+            last_s: None,
+            onset_s: None,
+        })
+    }
+
+    /// Takes the sensed positions `features` at time `t_s` (s, increasing) and returns the
+    /// belief (one probability per branch). An observation out of order or of another length is
+    /// ignored (the belief unchanged).
+    pub fn observe<'d>(&self, data: &'d mut BeliefData, t_s: f64, features: &[f64]) -> &'d [f64] {
+        let p = &self.params;
+        if features.len() != data.smoothed.len() || features.iter().any(|v| !v.is_finite()) {
+            return &data.belief;
+        }
+        let Some(last) = data.last_s else {
+            data.smoothed.copy_from_slice(features);
+            data.rest.copy_from_slice(features);
+            data.last_s = Some(t_s);
+            return &data.belief;
+        };
+        if t_s <= last {
+            return &data.belief;
+        }
+        data.last_s = Some(t_s);
+        let dt = (t_s - last).min(p.max_gap_s);
+        let a = (dt / p.smoothing_s).min(1.0);
+        data.smoothed
+            .iter_mut()
+            .zip(features)
+            .for_each(|(s, f)| *s += a * (f - *s));
+        if data.onset_s.is_none() {
+            if max_frame_distance(&data.smoothed, &data.rest) > p.onset_m {
+                data.onset_s = Some(t_s);
+            } else {
+                let r = (dt / p.rest_s).min(1.0);
+                data.rest
+                    .iter_mut()
+                    .zip(&data.smoothed)
+                    .for_each(|(x, s)| *x += r * (s - *x));
+                return &data.belief;
+            }
+        }
+        let weight = dt / p.evidence_time_s;
+        for (b, target) in self.targets.iter().enumerate() {
+            let r2 = distance_to_segment_sq(&data.smoothed, &data.rest, target);
+            data.log_evidence[b] -= weight * r2 / (2.0 * p.sigma_m * p.sigma_m);
+        }
+        normalise(data, p.floor.ln());
+        &data.belief
+    }
+}
+
+impl BeliefData {
+    /// The current belief, one probability per branch.
+    pub fn belief(&self) -> &[f64] {
+        &self.belief
+    }
+
+    /// When the motion began (s), if it did.
+    pub fn onset_s(&self) -> Option<f64> {
+        self.onset_s
+    }
+}
+
+/// Posterior ∝ prior × evidence, each branch at least `ln_floor` (log) below the best; the
+/// evidence keeps the clamp.
+fn normalise(data: &mut BeliefData, ln_floor: f64) {
+    let best = data
+        .log_prior
+        .iter()
+        .zip(&data.log_evidence)
+        .map(|(p, e)| p + e)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let mut sum = 0.0;
+    for ((p, e), b) in data
+        .log_prior
+        .iter()
+        .zip(&mut data.log_evidence)
+        .zip(&mut data.belief)
+    {
+        let rel = (*p + *e - best).max(ln_floor);
+        *e = rel - p;
+        *b = rel.exp();
+        sum += *b;
+    }
+    data.belief.iter_mut().for_each(|b| *b /= sum);
+}
+
+/// The largest distance between corresponding frames (x y z triples) of `a` and `b`, m.
+fn max_frame_distance(a: &[f64], b: &[f64]) -> f64 {
+    a.chunks_exact(3)
+        .zip(b.chunks_exact(3))
+        .map(|(x, y)| {
+            x.iter()
+                .zip(y)
+                .map(|(u, v)| (u - v) * (u - v))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Squared distance from `x` to the segment `from`–`to`, m².
+fn distance_to_segment_sq(x: &[f64], from: &[f64], to: &[f64]) -> f64 {
+    let (mut vd, mut dd) = (0.0, 0.0);
+    for ((xi, fi), ti) in x.iter().zip(from).zip(to) {
+        vd += (xi - fi) * (ti - fi);
+        dd += (ti - fi) * (ti - fi);
+    }
+    let s = if dd > 0.0 { (vd / dd).clamp(0.0, 1.0) } else { 0.0 };
+    x.iter()
+        .zip(from)
+        .zip(to)
+        .map(|((xi, fi), ti)| {
+            let e = xi - (fi + s * (ti - fi));
+            e * e
+        })
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two branches: the right hand (first triple) moves 0.3 m forward, or the left one does.
+    fn model() -> BranchBelief {
+        let rest = [0.0, -0.2, 0.0, 0.0, 0.2, 0.0];
+        let mut right = rest.to_vec();
+        right[0] = 0.3;
+        let mut left = rest.to_vec();
+        left[3] = 0.3;
+        BranchBelief::new(BeliefParams::default(), vec![right, left]).unwrap()
+    }
+
+    /// The hand `h` (0 right, 1 left) at fraction `s` of its way, plus `wobble` m sideways.
+    fn at(h: usize, s: f64, wobble: f64) -> Vec<f64> {
+        let mut f = vec![0.0, -0.2, 0.0, 0.0, 0.2, 0.0];
+        f[3 * h] = 0.3 * s;
+        f[3 * h + 1] += wobble;
+        f
+    }
+
+    #[test]
+    fn resting_gives_no_evidence_and_the_prior_stays() {
+        let m = model();
+        let mut d = m.data(&[0.7, 0.3]).unwrap();
+        for i in 0..90 {
+            let wobble = 0.01 * ((i as f64) * 1.3).sin();
+            m.observe(&mut d, i as f64 / 30.0, &at(0, 0.0, wobble));
+        }
+        assert!(d.onset_s().is_none());
+        assert!((d.belief()[0] - 0.7).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_reach_identifies_its_branch_soon_after_onset() {
+        let m = model();
+        for truth in 0..2 {
+            let mut d = m.data(&[0.5, 0.5]).unwrap();
+            let mut decided = None;
+            for i in 0..60 {
+                let t = i as f64 / 30.0;
+                // Rest for 0.5 s, then 1.5 s to the target.
+                let s = ((t - 0.5) / 1.5).clamp(0.0, 1.0);
+                let b = m.observe(&mut d, t, &at(truth, s, 0.0))[truth];
+                if decided.is_none() && b > 0.9 {
+                    decided = Some(t);
+                }
+            }
+            let onset = d.onset_s().expect("an onset");
+            let after = decided.expect("decided") - onset;
+            assert!(
+                (0.0..0.5).contains(&after),
+                "branch {truth}: {after} s after onset"
+            );
+            assert!(d.belief()[truth] > 0.98);
+        }
+    }
+
+    #[test]
+    fn a_changed_mind_is_followed() {
+        let m = model();
+        let mut d = m.data(&[0.5, 0.5]).unwrap();
+        let mut t = 0.0;
+        let mut step = |h: usize, s: f64, d: &mut BeliefData| {
+            t += 1.0 / 30.0;
+            m.observe(d, t, &at(h, s, 0.0))[0]
+        };
+        step(0, 0.0, &mut d);
+        // Half way with the right hand, back to rest, then all the way with the left.
+        for i in 0..=20 {
+            step(0, 0.5 * i as f64 / 20.0, &mut d);
+        }
+        assert!(d.belief()[0] > 0.9);
+        for i in (0..=20).rev() {
+            step(0, 0.5 * i as f64 / 20.0, &mut d);
+        }
+        for i in 0..=30 {
+            step(1, i as f64 / 30.0, &mut d);
+        }
+        assert!(d.belief()[1] > 0.9, "{:?}", d.belief());
+        // Never below the floor relative to the best.
+        assert!(d.belief()[0] >= 0.0099);
+    }
+
+    #[test]
+    fn bad_observations_are_ignored_and_bad_models_refused() {
+        let m = model();
+        let mut d = m.data(&[0.5, 0.5]).unwrap();
+        m.observe(&mut d, 0.0, &at(0, 0.0, 0.0));
+        let before = d.clone();
+        m.observe(&mut d, 0.1, &[f64::NAN; 6]);
+        m.observe(&mut d, 0.1, &[0.0; 3]);
+        m.observe(&mut d, -1.0, &at(0, 1.0, 0.0));
+        assert_eq!(d.smoothed, before.smoothed);
+        assert!(m.data(&[0.5]).is_err());
+        assert!(m.data(&[1.0, 0.0]).is_err());
+        assert!(BranchBelief::new(BeliefParams::default(), vec![vec![0.0; 6]]).is_err());
+        let bad = BeliefParams {
+            sigma_m: 0.0,
+            ..Default::default()
+        };
+        assert!(BranchBelief::new(bad, vec![vec![0.0; 6]; 2])
+            .unwrap_err()
+            .contains("sigma_m"));
+    }
+}

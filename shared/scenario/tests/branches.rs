@@ -1,0 +1,97 @@
+//! A tree's branches for the branch belief (issue 26): the first branching, a branch pruned away
+//! with its keyframes, interventions and links, the branches weighted by a belief, and the
+//! belief's targets from a solve.
+
+mod common;
+
+use assist_scenario::{BuildOptions, Method, MethodConfig};
+
+#[test]
+fn the_first_branching_and_each_keyframes_branch() {
+    let scn = common::load("tree_pour");
+    let br = scn.branching().expect("a tree");
+    assert_eq!(br.at, 0);
+    assert_eq!(scn.branch_names(&br), ["pick_right", "pick_left"]);
+    let id = |n: &str| scn.graph.id(n).unwrap();
+    assert_eq!(scn.branch_of(&br, id("pour_right")), Some(0));
+    assert_eq!(scn.branch_of(&br, id("pour_left")), Some(1));
+    assert_eq!(scn.branch_of(&br, 0), None);
+    assert!(common::load("linear_pour").branching().is_none());
+    let chain = common::load("linear_pour");
+    assert!(chain.pruned(&[true]).unwrap_err().to_string().contains("chain"));
+}
+
+#[test]
+fn pruning_removes_the_branch_its_interventions_and_its_links() {
+    let scn = common::load("tree_pour");
+    assert_eq!(scn.links.len(), 1, "the file links the glass across the pours");
+    let right = scn.pruned(&[true, false]).unwrap();
+    let names: Vec<&str> = right.graph.keyframes().iter().map(|k| k.name.as_str()).collect();
+    assert_eq!(names, ["sensed", "pick_right", "pour_right"]);
+    assert_eq!(right.interventions.len(), 1);
+    assert!(right.links.is_empty(), "a link left with one keyframe is dropped");
+    assert_eq!(right.spec.evaluate, ["pour_right"]);
+    assert!(scn.pruned(&[false, false]).is_err());
+    assert!(scn.pruned(&[true]).is_err());
+    // The pruned problem is a relaxation of the tree's for its branch: no worse for it.
+    let sensed = scn.sensed_state(&scn.world.t_table_pelvis).unwrap();
+    let config = MethodConfig::default();
+    let tree = scn.solve_method(&sensed, Method::Coupled, &config).unwrap();
+    let alone = right
+        .solve_method_from(&sensed, Method::Coupled, &config, &[&tree.solver.states()[..3]])
+        .unwrap();
+    assert!(alone.feasible);
+    let w = &tree.solver.cost().ergonomic.weights;
+    let c2 = |s: &assist_tcc::solver::TccSolver, ks: &[usize]| -> f64 {
+        ks.iter().map(|&k| s.ergonomic_terms()[k].weighted(w)).sum()
+    };
+    assert!(c2(&alone.solver, &[1, 2]) <= c2(&tree.solver, &[1, 2]) + 1e-9);
+}
+
+#[test]
+fn weights_follow_the_belief_and_must_be_probabilities() {
+    let scn = common::load("tree_mug");
+    let w = scn.weighted(&[0.8, 0.2]).unwrap();
+    let sensed = scn.sensed_state(&scn.world.t_table_pelvis).unwrap();
+    let cost = w.build(&sensed, BuildOptions::default()).unwrap().cost;
+    let by_name = |n: &str| cost.keyframe_weight[w.graph.id(n).unwrap()];
+    assert_eq!(by_name("sensed"), 0.0);
+    assert!((by_name("power_right") - 0.8).abs() < 1e-12);
+    assert!((by_name("handover_to_left") - 0.8).abs() < 1e-12);
+    assert!((by_name("power_left") - 0.2).abs() < 1e-12);
+    assert!((by_name("handover_to_right") - 0.2).abs() < 1e-12);
+    assert_eq!(w.links, scn.links, "weighting keeps the links");
+    for bad in [vec![0.5], vec![1.0, 0.0], vec![f64::NAN, 0.5]] {
+        assert!(scn.weighted(&bad).is_err(), "{bad:?}");
+    }
+}
+
+#[test]
+fn the_beliefs_targets_are_where_each_branch_puts_the_hands() {
+    let scn = common::load("tree_pour");
+    let sensed = scn.sensed_state(&scn.world.t_table_pelvis).unwrap();
+    let tree = scn
+        .solve_method(&sensed, Method::Coupled, &MethodConfig::default())
+        .unwrap();
+    let (belief, features) = scn.branch_belief(tree.solver.states()).unwrap();
+    assert_eq!((belief.branches(), features.len()), (2, 6));
+    // At rest, then the right hand 0.2 m of the way to its target: branch 0 gains.
+    let model = &scn.world.subject.model;
+    let mut md = assist_model::Data::new(model);
+    let mut rest = vec![0.0; 6];
+    features
+        .values(model, &mut md, &tree.solver.states()[0].human_q, &mut rest)
+        .unwrap();
+    let mut right = vec![0.0; 6];
+    features
+        .values(model, &mut md, &tree.solver.states()[1].human_q, &mut right)
+        .unwrap();
+    let mut data = belief.data(&[0.5, 0.5]).unwrap();
+    for i in 0..30 {
+        let s = (i as f64 / 29.0) * 0.5;
+        let f: Vec<f64> = rest.iter().zip(&right).map(|(a, b)| a + s * (b - a)).collect();
+        belief.observe(&mut data, i as f64 / 30.0, &f);
+    }
+    assert!(data.belief()[0] > 0.9, "{:?}", data.belief());
+    assert!(scn.branch_belief(&tree.solver.states()[..2]).is_err());
+}

@@ -1,0 +1,252 @@
+//! The branch belief evaluated (issue 26): on a tree scenario, the hedged coupled solution (the
+//! file's fixed probabilities), each branch's divergent optimum (the tree pruned to it), and
+//!
+//! - **within a run** ([`run_within`]): synthetic Kinect recordings of the person moving along
+//!   each branch of the hedged prediction, and one where they start towards another branch,
+//!   return and then take the true one (`assist_skeleton::synthetic`, 8 mm joint noise), each
+//!   frame retargeted onto the subject's model as the skeleton adapter does and fed to the
+//!   belief; when a branch is decided (every other below `prune_below`), the pruned problem is
+//!   solved warm-started from the hedged solution (the goal switch), timed;
+//! - **across runs** ([`run_prior`]): repetitions of a person who takes one branch with a given
+//!   share; before each, the Dirichlet prior's mean weights the branches (or prunes those below
+//!   `prune_below`), and the executed branch's c₂ is compared with the hedged and the divergent
+//!   solutions.
+//!
+//! c₂ of a branch: Σ over its keyframes of the subject's weighted ergonomic terms (unweighted by
+//! probability); REBA − 1: their mean.
+
+mod prior;
+mod within;
+
+pub use prior::{run_prior, Repetition};
+pub use within::{run_within, Switch, Timeline, Trace};
+
+use assist_model::Pose;
+use assist_scenario::{Branching, Method, MethodConfig, Scenario};
+use assist_tcc::solver::TccSolver;
+use assist_tcc::state::KeyframeState;
+
+use crate::metrics::keyframe_metrics;
+use crate::study::MAX_ITERATIONS;
+use crate::StudyError;
+
+/// What the evaluation runs.
+#[derive(Debug, Clone)]
+pub struct BeliefEvalConfig {
+    /// Seconds per keyframe transition of the synthetic motions.
+    pub seconds: f64,
+    /// Rest before the motion, s.
+    pub hold_s: f64,
+    /// Kinect frame rate, Hz.
+    pub rate_hz: f64,
+    /// Joint position noise, mm (standard deviation per coordinate).
+    pub noise_mm: f64,
+    /// How far towards the other branch the hesitating person starts (fraction of the way).
+    pub hesitation: f64,
+    /// How long before the person reaches the intervention's keyframe the robot must start, s:
+    /// the belief's decision at that moment is what the robot executes (an assumption of the
+    /// evaluation, not a measured motion time).
+    pub robot_lead_s: f64,
+    /// Repetitions of the prior's evaluation.
+    pub repetitions: usize,
+    /// Share of the repetitions in which the simulated person takes branch 0.
+    pub branch0_share: f64,
+    /// Seed of the repetitions' branches.
+    pub seed: u64,
+    /// Solves.
+    pub method: MethodConfig,
+}
+
+impl Default for BeliefEvalConfig {
+    fn default() -> Self {
+        Self {
+            seconds: 2.0,
+            hold_s: 1.0,
+            rate_hz: 30.0,
+            noise_mm: 8.0,
+            hesitation: 0.4,
+            robot_lead_s: 1.5,
+            repetitions: 10,
+            branch0_share: 0.8,
+            seed: 7,
+            method: MethodConfig::default(),
+        }
+    }
+}
+
+/// c₂ and REBA − 1 of one branch in one solution.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BranchCost {
+    /// Σ of the weighted ergonomic terms over the branch's keyframes.
+    pub c2: f64,
+    /// Mean REBA − 1 over them.
+    pub reba_minus_1: f64,
+}
+
+/// The solutions every comparison uses.
+pub struct Baselines {
+    /// The tree's first branching.
+    pub branching: Branching,
+    /// The branches' names (their first keyframes).
+    pub names: Vec<String>,
+    /// The sensed state (nominal base pose).
+    pub sensed: KeyframeState,
+    /// The hedged coupled solve (the file's probabilities).
+    pub hedged: TccSolver,
+    /// The states its extra start came from (every weighted or pruned copy is solved from them
+    /// too, so that equal weights give back the hedged solution).
+    pub hedged_start: Vec<KeyframeState>,
+    /// Each branch's cost in the hedged solution.
+    pub hedged_cost: Vec<BranchCost>,
+    /// Each branch's divergent optimum (the tree pruned to it).
+    pub divergent_cost: Vec<BranchCost>,
+}
+
+/// The keyframe names of branch `b` of `scn`.
+fn branch_keyframes(scn: &Scenario, br: &Branching, b: usize) -> Vec<String> {
+    (0..scn.graph.len())
+        .filter(|&k| scn.branch_of(br, k) == Some(b))
+        .map(|k| scn.graph.keyframes()[k].name.clone())
+        .collect()
+}
+
+/// The cost of the keyframes named `names` in `solver`'s solution of `scn`.
+pub fn branch_cost(scn: &Scenario, solver: &TccSolver, names: &[String]) -> Result<BranchCost, StudyError> {
+    let weights = &solver.cost().ergonomic.weights;
+    let mut cost = BranchCost::default();
+    let mut n = 0.0f64;
+    for (k, kf) in scn.graph.keyframes().iter().enumerate() {
+        if names.contains(&kf.name) {
+            cost.c2 += solver.ergonomic_terms()[k].weighted(weights);
+            cost.reba_minus_1 += keyframe_metrics(scn, solver, k)
+                .map_err(StudyError::Metric)?
+                .reba_minus_1;
+            n += 1.0;
+        }
+    }
+    cost.reba_minus_1 /= n.max(1.0);
+    Ok(cost)
+}
+
+/// Only branch `b` kept.
+fn only(branches: usize, b: usize) -> Vec<bool> {
+    (0..branches).map(|i| i == b).collect()
+}
+
+/// Solves the hedged tree and every branch's divergent optimum at the nominal base pose.
+pub fn baselines(scn: &Scenario, config: &BeliefEvalConfig) -> Result<Baselines, StudyError> {
+    let branching = scn
+        .branching()
+        .ok_or_else(|| StudyError::Solve(format!("{}: not a tree", scn.spec.name)))?;
+    let names = scn.branch_names(&branching);
+    let sensed = scn.sensed_state(&scn.world.t_table_pelvis)?;
+    // Solved as every comparison below is ([`solve_warm`]): the multistart with the first
+    // multistart's solution as one more start, settled; equal weights give back exactly this.
+    let first = scn.solve_method(&sensed, Method::Coupled, &config.method)?.solver;
+    let hedged = settle(
+        scn.solve_method_from(&sensed, Method::Coupled, &config.method, &[first.states()])?
+            .solver,
+        config,
+    )?;
+    let mut hedged_cost = Vec::new();
+    for b in 0..branching.roots.len() {
+        let kfs = branch_keyframes(scn, &branching, b);
+        hedged_cost.push(branch_cost(scn, &hedged, &kfs)?);
+    }
+    let mut base = Baselines {
+        branching,
+        names,
+        sensed,
+        hedged,
+        hedged_start: first.states().to_vec(),
+        hedged_cost,
+        divergent_cost: Vec::new(),
+    };
+    for b in 0..base.branching.roots.len() {
+        let pruned = scn.pruned(&only(base.branching.roots.len(), b))?;
+        let div = solve_warm(scn, &base, &pruned, config)?;
+        let kfs = branch_keyframes(scn, &base.branching, b);
+        base.divergent_cost.push(branch_cost(&pruned, &div, &kfs)?);
+    }
+    Ok(base)
+}
+
+/// `changed` (a weighted or pruned copy of `scn`) solved as the hedged one was: the multistart
+/// and the hedged solve's extra start (a feasible point of every such copy).
+fn solve_warm(
+    scn: &Scenario,
+    base: &Baselines,
+    changed: &Scenario,
+    config: &BeliefEvalConfig,
+) -> Result<TccSolver, StudyError> {
+    let warm = warm_states(scn, &base.hedged_start, changed);
+    settle(
+        changed
+            .solve_method_from(&base.sensed, Method::Coupled, &config.method, &[&warm])?
+            .solver,
+        config,
+    )
+}
+
+/// Rounds of [`settle`] at most.
+const SETTLE_ROUNDS: usize = 5;
+
+/// A converged solve restarted from its own solution (fresh damping) while that lowers c₂ and
+/// stays feasible, at most [`SETTLE_ROUNDS`] times: the solver stops when the cost is stationary
+/// for a few iterations, which is not always a local optimum.
+fn settle(mut solver: TccSolver, config: &BeliefEvalConfig) -> Result<TccSolver, StudyError> {
+    for _ in 0..SETTLE_ROUNDS {
+        let mut again = TccSolver::from_model(solver.model.clone(), solver.states().to_vec())
+            .map_err(|e| StudyError::Solve(e.to_string()))?;
+        let r = again
+            .solve(config.method.max_iterations)
+            .map_err(|e| StudyError::Solve(e.to_string()))?;
+        if !(r.max_error_ratio <= 1.0 && r.cost.ergonomic < solver.report().cost.ergonomic - 1e-9) {
+            break;
+        }
+        solver = again;
+    }
+    Ok(solver)
+}
+
+/// `states` of `scn`'s keyframes mapped onto the keyframes of `changed` by name.
+fn warm_states(scn: &Scenario, states: &[KeyframeState], changed: &Scenario) -> Vec<KeyframeState> {
+    changed
+        .graph
+        .keyframes()
+        .iter()
+        .map(|kf| {
+            let k = scn.graph.id(&kf.name).expect("a pruned keyframe is in the tree");
+            states[k].clone()
+        })
+        .collect()
+}
+
+/// The true branch's cost after the robot served branch `decided` (`pruned`, `solver`).
+fn executed_cost(
+    scn: &Scenario,
+    base: &Baselines,
+    truth: usize,
+    decided: usize,
+    pruned: &Scenario,
+    solver: &TccSolver,
+    config: &BeliefEvalConfig,
+) -> Result<BranchCost, StudyError> {
+    let kfs = branch_keyframes(scn, &base.branching, truth);
+    if truth == decided {
+        return branch_cost(pruned, solver, &kfs);
+    }
+    // The intervened objects where the wrong branch's intervention put them.
+    let poses: Vec<(usize, Pose)> = pruned
+        .interventions
+        .iter()
+        .map(|&(o, k, _)| (o, solver.states()[k].objects[o]))
+        .collect();
+    let right = scn.pruned(&only(base.branching.roots.len(), truth))?;
+    let built = right.build_with_poses(&base.sensed, assist_scenario::BuildOptions::default(), &poses)?;
+    let mut s = TccSolver::new(built.problem, built.cost, built.states, config.method.solver)
+        .map_err(|e| StudyError::Solve(e.to_string()))?;
+    s.solve(MAX_ITERATIONS)
+        .map_err(|e| StudyError::Solve(e.to_string()))?;
+    branch_cost(&right, &s, &kfs)
+}

@@ -1,0 +1,64 @@
+//! The branch belief's evaluation (issue 26) on the bundled trees: synthetic recordings through
+//! the Kinect synthesizer and the retargeting identify the branch soon after the motion starts,
+//! the hesitating person is followed back, and the prior's equal weights give the hedge back.
+
+use std::path::PathBuf;
+
+use assist_scenario::Scenario;
+use assist_study::belief::{baselines, run_prior, run_within, BeliefEvalConfig};
+
+fn calibration() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../calibration")
+}
+
+#[test]
+fn the_belief_finds_the_branch_within_half_a_second_and_follows_a_changed_mind() {
+    let cal = calibration();
+    let scn = Scenario::load_named(&cal, "tree_pour").unwrap();
+    let config = BeliefEvalConfig::default();
+    let base = baselines(&scn, &config).unwrap();
+    let traces = run_within(&scn, &base, &config, &cal).unwrap();
+    assert_eq!(traces.len(), 3);
+    for t in &traces[..2] {
+        let found = t.true_above_09_s.expect("the true branch found") - t.motion_start_s;
+        assert!(
+            found > 0.0 && found <= 0.5,
+            "{}: {found} s after the motion began",
+            t.label
+        );
+        assert_eq!(t.decided.map(|d| d.1), Some(t.truth), "{}", t.label);
+        assert_eq!(t.changes.len(), 1, "{}: {:?}", t.label, t.changes);
+    }
+    let hesitating = &traces[2];
+    // It first looks like the other branch, then the belief follows the person back.
+    assert_eq!(hesitating.decided.map(|d| d.1), Some(1 - hesitating.truth));
+    assert_eq!(hesitating.committed, Some(hesitating.truth));
+    for t in &traces {
+        assert_eq!(t.committed, Some(t.truth), "{}", t.label);
+        let (h, d) = (base.hedged_cost[t.truth].c2, base.divergent_cost[t.truth].c2);
+        assert!(d <= h + 1e-9, "{}: divergent {d} above hedged {h}", t.label);
+        assert!(t.switch.is_some_and(|s| s.converged), "{}", t.label);
+    }
+}
+
+#[test]
+fn the_prior_starts_at_the_hedge_and_learns_the_preferred_branch() {
+    let cal = calibration();
+    let scn = Scenario::load_named(&cal, "tree_mug").unwrap();
+    let config = BeliefEvalConfig {
+        repetitions: 4,
+        branch0_share: 1.0,
+        ..Default::default()
+    };
+    let base = baselines(&scn, &config).unwrap();
+    let reps = run_prior(&scn, &base, &config).unwrap();
+    assert_eq!(reps[0].prior, vec![0.5, 0.5]);
+    assert_eq!(
+        reps[0].with_prior.c2, base.hedged_cost[0].c2,
+        "equal weights are the hedge"
+    );
+    let p: Vec<f64> = reps.iter().map(|r| r.prior[0]).collect();
+    assert_eq!(p, vec![0.5, 2.0 / 3.0, 0.75, 0.8]);
+    // Pruned to the likelier branch it is that branch's divergent optimum.
+    assert_eq!(reps[1].if_pruned.c2, base.divergent_cost[0].c2);
+}

@@ -76,6 +76,37 @@ pub struct DaemonReport {
     goals: Vec<GoalReport>,
     robot: Option<RobotReport>,
     marker: Option<MarkerReport>,
+    /// Solver on a tree: the branch belief.
+    belief: Option<BeliefReport>,
+}
+
+/// The solver's branch belief (issue 26).
+#[derive(Serialize)]
+struct BeliefReport {
+    branches: Vec<String>,
+    belief: Vec<f64>,
+    /// The branch weights the coupled solve uses (0: pruned).
+    weights: Vec<f64>,
+    /// Runs in which this person took each branch before.
+    taken_before: Vec<u32>,
+    onset: bool,
+    decided: Option<String>,
+}
+
+fn belief_report(b: &assist_msgs::BeliefStatus) -> Option<BeliefReport> {
+    let n = (b.n_branches as usize).min(assist_msgs::MAX_BRANCHES);
+    let names: Vec<String> = b.names[..n]
+        .iter()
+        .map(|x| x.as_str().unwrap_or("?").to_owned())
+        .collect();
+    (n > 0).then(|| BeliefReport {
+        decided: names.get(b.decided as usize).cloned(),
+        belief: b.belief[..n].to_vec(),
+        weights: b.weights[..n].to_vec(),
+        taken_before: b.taken_before[..n].to_vec(),
+        onset: b.onset != 0,
+        branches: names,
+    })
 }
 
 #[derive(Serialize)]
@@ -211,6 +242,9 @@ pub fn report(daemon: &str, nodes: &[assist_ipc::NodeInfo], status: Option<Daemo
         robot: s
             .filter(|_| daemon == daemons::ROBOT_ADAPTER)
             .map(|s| robot_report(&s.robot)),
+        belief: s
+            .filter(|_| daemon == daemons::TCC_SOLVER)
+            .and_then(|s| belief_report(&s.belief)),
         marker: s.filter(|_| daemon == daemons::MARKER_DETECTOR).map(|s| {
             let m = &s.marker;
             MarkerReport {
@@ -306,6 +340,24 @@ fn print_solver(r: &DaemonReport) {
             r.max_error_ratio.unwrap_or(0.0),
             r.goals_valid.unwrap_or(0),
             r.start.unwrap_or(0)
+        );
+    }
+    if let Some(b) = &r.belief {
+        let each: Vec<String> = (0..b.branches.len())
+            .map(|i| {
+                format!(
+                    "{} {:.3} (weight {:.3}, taken {}×)",
+                    b.branches[i], b.belief[i], b.weights[i], b.taken_before[i]
+                )
+            })
+            .collect();
+        println!(
+            "    belief: {}; {}, {}",
+            each.join(", "),
+            if b.onset { "moving" } else { "at rest" },
+            b.decided
+                .as_deref()
+                .map_or("undecided".to_owned(), |d| format!("decided {d}"))
         );
     }
     for g in &r.goals {

@@ -30,6 +30,9 @@ pub struct BeliefParams {
     /// Longest gap between two observations that is taken as evidence, s (a sensor outage does
     /// not become one large step).
     pub max_gap_s: f64,
+    /// An intervention inside a branch (after its first keyframe) waits until that branch is
+    /// decided (every other pruned); false sends it at once, hedged, as the paper does.
+    pub wait_for_decision: bool,
 }
 
 impl Default for BeliefParams {
@@ -45,6 +48,7 @@ impl Default for BeliefParams {
             prune_below: 0.1,
             prior_count: 1.0,
             max_gap_s: 0.2,
+            wait_for_decision: true,
         }
     }
 }

@@ -27,7 +27,7 @@ pub mod timer;
 
 pub use daemon::{fired_from, receive_checked, DaemonCore, ExternalFd, Problems};
 pub use exit_fd::{wait_for_exits, ExitFd};
-pub use latch::{EstopLatch, STATE_DIR_ENV};
+pub use latch::{state_dir, EstopLatch, STATE_DIR_ENV};
 pub use meter::InputMeter;
 pub(crate) use status::status_reply;
 pub use status::{query_status, StatusServer};

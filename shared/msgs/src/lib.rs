@@ -18,13 +18,15 @@ pub mod services;
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of every payload layout in this crate; bump it on any change.
-pub const SCHEMA_VERSION: u32 = 9;
+pub const SCHEMA_VERSION: u32 = 10;
 
 mod camera;
 mod status;
 mod text;
 pub use camera::{CameraImage, ImageTag, MAX_IMAGE_TAGS, MAX_JPEG_BYTES};
-pub use status::{DaemonStatus, InputStatus, MarkerDetectorStatus, RobotAdapterStatus, StatusQuery};
+pub use status::{
+    BeliefStatus, DaemonStatus, InputStatus, MarkerDetectorStatus, RobotAdapterStatus, StatusQuery,
+};
 pub use text::{fixed_text, text_of};
 
 /// Objects per [`ObjectPoses`] and per keyframe of a [`Prediction`].
@@ -48,6 +50,8 @@ pub const SAME_TARGET_RAD: f64 = 2.0 * std::f64::consts::PI / 180.0;
 pub const KINECT_JOINTS: usize = 32;
 /// Points of a [`RobotCommand`] trajectory.
 pub const MAX_TRAJECTORY_POINTS: usize = 512;
+/// Branches of a tree's first branching the solver's [`BeliefStatus`] reports.
+pub const MAX_BRANCHES: usize = 4;
 /// Inputs described in a [`DaemonStatus`].
 pub const MAX_STATUS_INPUTS: usize = 4;
 
@@ -231,6 +235,9 @@ pub struct KeyframeMsg {
     pub objects: [PoseMsg; MAX_OBJECTS],
     /// Weighted ergonomic cost of this keyframe.
     pub c2: f64,
+    /// Weight of this keyframe in c₂: its branch's probability in the scenario file, or the
+    /// branch belief's (0 for keyframe 0; dimensionless).
+    pub weight: f64,
 }
 
 /// All keyframes of all branches of the current solution.

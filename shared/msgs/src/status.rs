@@ -3,7 +3,30 @@
 
 use iceoryx2::prelude::ZeroCopySend;
 
-use crate::{Header, InterventionGoal, Name, MAX_GOALS, MAX_STATUS_INPUTS};
+use crate::{Header, InterventionGoal, Name, MAX_BRANCHES, MAX_GOALS, MAX_STATUS_INPUTS};
+
+/// The solver's branch belief (issue 26), part of its [`DaemonStatus`]: which branch of the
+/// scenario's first branching the person is taking.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct BeliefStatus {
+    /// Branches (0: the scenario is a chain, no belief).
+    pub n_branches: u32,
+    /// 1 once the person's motion began (the evidence counts from then on).
+    pub onset: u32,
+    /// The branch every other has been pruned against (`u32::MAX`: undecided).
+    pub decided: u32,
+    /// 1 while a branch is pruned from the solved problem.
+    pub pruned: u32,
+    /// Each branch's first keyframe.
+    pub names: [Name; MAX_BRANCHES],
+    /// The belief now, per branch.
+    pub belief: [f64; MAX_BRANCHES],
+    /// The branch weights the coupled solve uses now.
+    pub weights: [f64; MAX_BRANCHES],
+    /// Runs in which this person took each branch before (the prior's counts).
+    pub taken_before: [u32; MAX_BRANCHES],
+}
 
 /// The robot adapter's part of its [`DaemonStatus`].
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
@@ -155,4 +178,6 @@ pub struct DaemonStatus {
     pub robot: RobotAdapterStatus,
     /// Marker detector only (zero elsewhere).
     pub marker: MarkerDetectorStatus,
+    /// Solver only: the branch belief (zero elsewhere).
+    pub belief: BeliefStatus,
 }

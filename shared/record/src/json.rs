@@ -96,6 +96,7 @@ pub fn prediction(m: &Prediction) -> Value {
             "robot_q": &k.robot_q[..rq.min(k.robot_q.len())],
             "objects": k.objects[..no.min(k.objects.len())].iter().map(pose).collect::<Vec<_>>(),
             "c2": k.c2,
+            "weight": k.weight,
         })).collect::<Vec<_>>(),
     })
 }
@@ -285,6 +286,11 @@ pub fn prediction_from(v: &Value) -> Result<Box<Prediction>> {
             *d = pose_msg_of_json(o).with_context(what)?;
         }
         slot.c2 = f64_of(j, "c2").with_context(what)?;
+        // Recordings before schema 10 have no weight: their keyframes count fully.
+        slot.weight = match j.get("weight") {
+            None => 1.0,
+            Some(_) => f64_of(j, "weight").with_context(what)?,
+        };
         if k == 0 {
             (m.nq, m.robot_nq, m.n_objects) = (nq as u32, rq as u32, objects.len() as u32);
         }

@@ -57,6 +57,17 @@ impl Scenario {
             .collect()
     }
 
+    /// Per branch, per object: whether the branch's first keyframe grasps it (what the person
+    /// reaches for when the motion towards that branch begins).
+    pub fn first_grasps(&self, branching: &Branching) -> Vec<Vec<bool>> {
+        let held = self.held();
+        branching
+            .roots
+            .iter()
+            .map(|&r| held[r].iter().map(|hands| !hands.is_empty()).collect())
+            .collect()
+    }
+
     fn branching_or_err(&self) -> Result<Branching, ScenarioError> {
         self.branching().ok_or_else(|| ScenarioError::Invalid {
             context: format!("scenario {}", self.source_name),
@@ -90,7 +101,8 @@ impl Scenario {
 
     /// This scenario without the branches whose `keep` is false: their keyframes, the
     /// interventions before them, their names in links and `evaluate` (a link left with one
-    /// keyframe is dropped: the object is free). At least one branch must be kept.
+    /// keyframe is dropped: the object is free); the kept branches' probabilities divided by
+    /// their sum (one branch left: certain). At least one branch must be kept.
     pub fn pruned(&self, keep: &[bool]) -> Result<Scenario, ScenarioError> {
         let br = self.branching_or_err()?;
         if keep.len() != br.roots.len() || !keep.iter().any(|&k| k) {
@@ -105,6 +117,16 @@ impl Scenario {
             .collect();
         let kept = |n: &String| !gone.contains(n);
         let mut spec = self.spec.clone();
+        // The kept branches share the whole probability: each keyframe's over their sum.
+        let total: f64 = (0..br.roots.len())
+            .filter(|&b| keep[b])
+            .map(|b| self.spec.keyframes[br.roots[b]].probability)
+            .sum();
+        for (k, kf) in spec.keyframes.iter_mut().enumerate() {
+            if self.branch_of(&br, k).is_some() {
+                kf.probability = (kf.probability / total).min(1.0);
+            }
+        }
         spec.keyframes.retain(|kf| kept(&kf.name));
         spec.interventions.retain(|iv| kept(&iv.before));
         spec.evaluate.retain(kept);

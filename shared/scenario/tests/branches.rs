@@ -31,6 +31,10 @@ fn pruning_removes_the_branch_its_interventions_and_its_links() {
     assert_eq!(right.interventions.len(), 1);
     assert!(right.links.is_empty(), "a link left with one keyframe is dropped");
     assert_eq!(right.spec.evaluate, ["pour_right"]);
+    assert!(
+        right.graph.keyframes()[1..].iter().all(|k| k.probability == 1.0),
+        "one branch left is certain"
+    );
     assert!(scn.pruned(&[false, false]).is_err());
     assert!(scn.pruned(&[true]).is_err());
     // The pruned problem is a relaxation of the tree's for its branch: no worse for it.

@@ -147,6 +147,10 @@ pub fn prediction(
                 key: "branch".into(),
                 value: kf.branch.to_string(),
             },
+            KeyValuePair {
+                key: "weight".into(),
+                value: format!("{:.3}", kf.weight),
+            },
         ];
         forward_kinematics(&model.human, &mut data.human, &kf.human_q[..model.human.nq()])?;
         model
@@ -159,9 +163,15 @@ pub fn prediction(
             .flat_map(|s| *s)
             .max_by(|a, b| a.z.total_cmp(&b.z))
             .unwrap_or_default();
+        // A branch's keyframe says how likely it is (the file's probability or the belief).
+        let label = if kf.weight > 0.0 && kf.weight < 1.0 {
+            format!("{name} (p {:.2})", kf.weight)
+        } else {
+            name
+        };
         e.texts.push(text(
             &(head + Vector3::new(0.0, 0.0, 0.15)),
-            name,
+            label,
             color(HUMAN, 1.0),
         ));
         if msg.robot_nq as usize == robot.model.nq() {

@@ -39,6 +39,7 @@ pub const DESCRIPTIONS: &[(&str, &str)] = &[
     ("keyframes", "predicted keyframes, parents before children"),
     ("parent", "index of the parent keyframe (4294967295 for the first)"),
     ("branch", "branch label of the keyframe"),
+    ("weight", "weight of the keyframe in c2: its branch's probability, or the branch belief's (dimensionless)"),
     ("human_q", "the person's joint positions in model order: rad; m for the floating base's position, table frame"),
     ("robot_q", "the robot's joint positions in model order: rad; m for the fingers"),
     ("goals", "intervention goals"),

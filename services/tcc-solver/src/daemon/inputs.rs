@@ -77,6 +77,9 @@ impl Daemon {
         );
         // Only the newest enters (it replaces one still being projected).
         if let Some((q, header)) = postures.into_iter().max_by_key(|(_, h)| h.stamp_ns) {
+            if let Some(b) = &mut self.belief {
+                b.observe(header.stamp_ns, &q);
+            }
             self.start_projection(q, header);
         }
         if n > 0 {

@@ -18,6 +18,9 @@ pub(super) struct Loaded {
     pub coupled: TccSolver,
     pub none: TccSolver,
     pub projector: TccSolver,
+    /// The coupled solve run to its end once at the nominal pose: where the branch belief's
+    /// targets come from.
+    pub solved: Vec<KeyframeState>,
 }
 
 fn load(calibration: &Path, scenario: &Path) -> Result<Loaded> {
@@ -36,14 +39,20 @@ fn load(calibration: &Path, scenario: &Path) -> Result<Loaded> {
     };
     let (coupled, none) = (solver(true)?, solver(false)?);
     let projector = scn.measurement_projector(&measured)?;
+    let mut first = TccSolver::from_model(coupled.model.clone(), coupled.states().to_vec())?;
+    first.solve(SOLVE_ITERATIONS)?;
     Ok(Loaded {
         scn,
         measured,
         coupled,
         none,
         projector,
+        solved: first.states().to_vec(),
     })
 }
+
+/// Iterations of the solve the belief's targets come from.
+const SOLVE_ITERATIONS: usize = 600;
 
 /// How often a scenario that fails to load is tried again.
 const RELOAD_PERIOD: Duration = Duration::from_secs(2);

@@ -20,6 +20,7 @@
 //! and the next iteration or publication as its timeout; `inputs` holds what is received,
 //! `project` the postures' projection, `solve` the solving, `publish` what is published.
 
+mod belief;
 mod input_stats;
 mod inputs;
 mod load;
@@ -27,6 +28,7 @@ mod project;
 mod publish;
 mod solve;
 mod starts;
+mod switch;
 
 use std::collections::HashSet;
 use std::path::Path;
@@ -42,10 +44,12 @@ use assist_tcc::solver::TccSolver;
 use assist_tcc::state::KeyframeState;
 use iceoryx2::prelude::*;
 
+use belief::BeliefTrack;
 use input_stats::InputStats;
 use load::{wait_for_scenario, Loaded};
 use project::Projection;
 use starts::Starts;
+use switch::goal_ids;
 
 /// Iterations allowed for projecting one measured posture onto the sensed keyframe's tasks.
 const PROJECTION_ITERATIONS: usize = 40;
@@ -75,7 +79,12 @@ impl Default for DaemonOptions {
 
 /// The daemon's state between wake-ups.
 struct Daemon {
+    /// The scenario solved now: the file's, or its copy weighted or pruned by the branch belief.
     scn: Scenario,
+    /// The branch belief of a tree scenario ([`belief`]).
+    belief: Option<BeliefTrack>,
+    /// Goal id of each intervention of `scn` (from the file's keyframes: stable across prunings).
+    goal_ids: Vec<u64>,
     /// The cell's object names (the order of ObjectPoses checks and goals).
     names: Vec<String>,
     coupled: TccSolver,
@@ -164,7 +173,7 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
         problems.log("stopping before the scenario loaded");
         return Ok(());
     };
-    let mut d = Daemon::new(loaded, problems, opts);
+    let mut d = Daemon::new(loaded, problems, opts)?;
     let ports = Ports::new(&core.node)?;
     let waitset = core.waitset()?;
     // Each input with a deadline: a topic silent for longer than the allowed age wakes the loop,
@@ -200,13 +209,17 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
         let served = core.answer_status(&d, |d| &d.problems, Daemon::status);
         d.problems.count("status", served);
     }
+    if let Some(b) = &mut d.belief {
+        b.finish(&mut d.problems);
+    }
     d.problems
         .log(format_args!("stopping after {} iterations", d.iterations));
     Ok(())
 }
 
 impl Daemon {
-    fn new(l: Loaded, problems: Problems, opts: DaemonOptions) -> Self {
+    fn new(l: Loaded, mut problems: Problems, opts: DaemonOptions) -> Result<Self> {
+        let belief = BeliefTrack::new(&l.scn, &l.solved, &mut problems)?;
         problems.log(format_args!(
             "scenario {} ({} keyframes, {} unknowns)",
             l.scn.spec.name,
@@ -214,8 +227,10 @@ impl Daemon {
             l.coupled.problem().layout.n()
         ));
         let starts = Starts::new(&l.scn, &l.coupled);
-        Self {
+        Ok(Self {
             names: l.scn.world.object_names(),
+            goal_ids: goal_ids(&l.scn, &l.scn),
+            belief,
             scn: l.scn,
             coupled: l.coupled,
             none: l.none,
@@ -243,7 +258,7 @@ impl Daemon {
             measurement_pending: false,
             publishing: Fresh::Published,
             opts,
-        }
+        })
     }
 
     /// What the loop does after each wake-up: the measurements that arrived enter (both solves,
@@ -262,6 +277,7 @@ impl Daemon {
             self.projection_turn = false;
             self.share_cpu(t.elapsed());
         }
+        self.follow_belief();
         if self.measurement_pending {
             self.measurement_pending = false;
             self.apply_measurement();

@@ -59,6 +59,7 @@ impl Daemon {
                 *d = pose_msg(v);
             }
             m.c2 = s.ergonomic_terms()[k].weighted(weights);
+            m.weight = s.cost().keyframe_weight[k];
         }
     }
 
@@ -73,6 +74,12 @@ impl Daemon {
         let ids: Vec<u64> = self.goal_ids().collect();
         for (i, (&(o, k, arm), id)) in self.scn.interventions.iter().zip(ids).take(MAX_GOALS).enumerate() {
             let done = self.done.contains(&id);
+            // The belief's rules: not for an object the person may be reaching for, not inside an
+            // undecided branch (the id's low bits are the keyframe in the file's scenario).
+            let allowed = self
+                .belief
+                .as_ref()
+                .is_none_or(|b| b.allows(o, (id & 0xffff) as usize));
             g.goals[i] = InterventionGoal {
                 id,
                 object: Name::new(&self.names[o]),
@@ -84,7 +91,7 @@ impl Daemon {
                 }),
                 before_keyframe: Name::new(&s.problem().graph.keyframes()[k].name),
                 arm: u32::from(arm == Hand::Right),
-                valid: u32::from(valid && !done),
+                valid: u32::from(valid && !done && allowed),
                 done: u32::from(done),
                 expected_gain: if done { 0.0 } else { gain },
             };
@@ -121,5 +128,8 @@ impl Daemon {
         st.goals = goals.goals;
         st.n_goals = goals.count;
         st.start = self.starts.current as u32;
+        if let Some(b) = &self.belief {
+            b.status(&mut st.belief);
+        }
     }
 }

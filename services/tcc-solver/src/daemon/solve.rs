@@ -80,12 +80,9 @@ impl Daemon {
         self.goal_ids().all(|id| self.done.contains(&id))
     }
 
-    /// Goal id of each intervention: the object and keyframe (stable across restarts).
+    /// Goal id of each intervention of the solved scenario (see [`super::goal_ids`]).
     pub(super) fn goal_ids(&self) -> impl Iterator<Item = u64> + '_ {
-        self.scn
-            .interventions
-            .iter()
-            .map(|&(o, k, _)| ((o as u64 + 1) << 16) | k as u64)
+        self.goal_ids.iter().copied()
     }
 
     /// The solve whose prediction is published (0 coupled, 1 no intervention).

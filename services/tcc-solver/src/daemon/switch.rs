@@ -1,0 +1,88 @@
+//! The solved problem follows the branch belief ([`super::belief`]): when the belief asks for
+//! other weights or other branches, both solves (coupled and the no-intervention reference) are
+//! rebuilt from the weighted or pruned scenario around the current measurement, warm from their
+//! current solutions (keyframes matched by name; a branch that comes back starts from the
+//! scenario's initial guess), and the coupled solve's starts begin anew.
+
+use std::time::Instant;
+
+use anyhow::Result;
+use assist_scenario::{BuildOptions, Scenario};
+use assist_tcc::solver::{SolverConfig, TccSolver};
+
+use super::belief::Change;
+use super::Daemon;
+
+/// Goal id of each intervention of `active` (the solved scenario): its object and its keyframe's
+/// index in `full` (the file's scenario), so that an id stays the same whatever is pruned.
+pub(super) fn goal_ids(active: &Scenario, full: &Scenario) -> Vec<u64> {
+    active
+        .interventions
+        .iter()
+        .map(|&(o, k, _)| {
+            let name = &active.graph.keyframes()[k].name;
+            let k_full = full.graph.id(name).unwrap_or(k);
+            ((o as u64 + 1) << 16) | k_full as u64
+        })
+        .collect()
+}
+
+impl Daemon {
+    /// Switches the solved problem when the belief asks for it.
+    pub(super) fn follow_belief(&mut self) {
+        let now = Instant::now();
+        let Some(b) = self.belief.as_mut() else {
+            return;
+        };
+        let change = b.change(now);
+        if change == Change::None {
+            return;
+        }
+        let active = match b.take(now) {
+            Ok(s) => s,
+            Err(e) => return self.problems.error("belief", format!("belief: {e:#}")),
+        };
+        let (kept, weights) = (b.kept.clone(), b.weights.clone());
+        let full_names = b.full.graph.keyframes().len();
+        match self.switch_to(active) {
+            Ok(()) if change == Change::Prune => self.problems.log(format_args!(
+                "belief {weights:.3?}: solving the branches {kept:?} ({} of {full_names} keyframes)",
+                self.scn.graph.len()
+            )),
+            Ok(()) => {}
+            Err(e) => self
+                .problems
+                .error("belief", format!("belief: switching the problem: {e:#}")),
+        }
+    }
+
+    /// Both solves rebuilt from `active`, warm.
+    fn switch_to(&mut self, active: Scenario) -> Result<()> {
+        let solver = |interventions: bool, warm: &TccSolver| -> Result<TccSolver> {
+            let opts = BuildOptions {
+                interventions,
+                ..BuildOptions::default()
+            };
+            let mut b = active.build(&self.measured, opts)?;
+            for (kf, st) in active.graph.keyframes().iter().zip(&mut b.states) {
+                if let Ok(k) = self.scn.graph.id(&kf.name) {
+                    st.clone_from(&warm.states()[k]);
+                }
+            }
+            let mut s = TccSolver::new(b.problem, b.cost, b.states, SolverConfig::default())?;
+            s.set_measurement(&self.measured)?;
+            Ok(s)
+        };
+        let coupled = solver(true, &self.coupled)?;
+        let none = solver(false, &self.none)?;
+        let full = self.belief.as_ref().map_or(&self.scn, |b| &b.full);
+        self.goal_ids = goal_ids(&active, full);
+        self.starts = super::starts::Starts::new(&active, &coupled);
+        self.starts_exhausted = false;
+        (self.coupled, self.none, self.scn) = (coupled, none, active);
+        self.settled = [false; 2];
+        self.dirty = true;
+        self.next_iteration = Instant::now();
+        Ok(())
+    }
+}

@@ -1,0 +1,211 @@
+//! The solver daemon follows the person's branch (issue 26): on `tree_pour` the glass goal waits
+//! while the person rests, the belief decides the branch soon after a reach with the right hand
+//! begins, the tree is pruned and the right pour's goal becomes valid; the decided branch is
+//! counted in the subject's prior when the daemon stops. On `tree_mug` the mug goal is valid at
+//! rest and withdrawn once the person reaches for the mug. Each test in its own iceoryx2 domain
+//! and state folder.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use assist_ipc::{
+    query_status, Domain, TopicPublisher, TopicSubscriber, PREFIX_ENV, ROOT_ENV, STATE_DIR_ENV,
+};
+use assist_msgs::services::{self, daemons};
+use assist_msgs::{DaemonStatus, HumanPosture, InterventionGoals, ObjectPoses, Prediction};
+use assist_scenario::{Method, MethodConfig, Scenario};
+use assist_test_support::{object_poses_msg, posture_msg, terminate, Guarded, TestDomain};
+
+fn calibration() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../calibration")
+}
+
+/// The sensors of the test: the scenario's objects and a posture per call, and the daemon's goals.
+struct Sensors {
+    objects: TopicPublisher<ObjectPoses>,
+    human: TopicPublisher<HumanPosture>,
+    goals: TopicSubscriber<InterventionGoals>,
+    newest: Option<InterventionGoals>,
+}
+
+impl Sensors {
+    fn new(node: &iceoryx2::prelude::Node<assist_ipc::Ipc>) -> Self {
+        Self {
+            objects: TopicPublisher::new(node, services::OBJECT_POSES).unwrap(),
+            human: TopicPublisher::new(node, services::HUMAN_POSTURE).unwrap(),
+            goals: TopicSubscriber::new(node, services::INTERVENTION_GOALS).unwrap(),
+            newest: None,
+        }
+    }
+
+    /// One frame: the objects, the posture `q`, the goals that came; ~30 Hz.
+    fn frame(&mut self, scn: &Scenario, q: &[f64]) {
+        self.objects
+            .send(&object_poses_msg(&scn.world, self.objects.next_seq(), None))
+            .unwrap();
+        self.human.send(&posture_msg(q, self.human.next_seq())).unwrap();
+        let newest = &mut self.newest;
+        self.goals.drain(|g| *newest = Some(*g)).unwrap();
+        // Kept: the test is the sensors, sending at 30 Hz (nothing raises an event for it).
+        std::thread::sleep(Duration::from_millis(33));
+    }
+}
+
+/// The daemon on `scenario` with its state in `state`, and the test's ports in its domain.
+fn start(dom: &TestDomain, scenario: &str, state: &Path) -> (Guarded, Domain) {
+    let daemon = Guarded(
+        Command::new(env!("CARGO_BIN_EXE_tcc-solver"))
+            .arg("--calibration")
+            .arg(calibration())
+            .args(["run", "--scenario", scenario])
+            .env(PREFIX_ENV, &dom.prefix)
+            .env(ROOT_ENV, dom.root_str())
+            .env(STATE_DIR_ENV, state)
+            .spawn()
+            .expect("start tcc-solver run"),
+    );
+    (daemon, Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap())
+}
+
+/// The hedged prediction's rest posture and branch `b`'s first keyframe posture.
+fn rest_and_reach(scn: &Scenario, b: usize) -> (Vec<f64>, Vec<f64>) {
+    let sensed = scn.sensed_state(&scn.world.t_table_pelvis).unwrap();
+    let tree = scn
+        .solve_method(&sensed, Method::Coupled, &MethodConfig::default())
+        .unwrap();
+    let root = scn.branching().unwrap().roots[b];
+    (
+        tree.solver.states()[0].human_q.clone(),
+        tree.solver.states()[root].human_q.clone(),
+    )
+}
+
+fn lerp(a: &[f64], b: &[f64], s: f64) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect()
+}
+
+fn status(domain: &Domain) -> DaemonStatus {
+    let node = domain.node("belief-status").unwrap();
+    query_status(&node, daemons::TCC_SOLVER, Duration::from_secs(2))
+        .unwrap()
+        .expect("the daemon answers its status")
+}
+
+#[test]
+fn the_glass_waits_for_the_hand_and_the_decided_branch_is_counted() {
+    let dom = TestDomain::new("belief_pour");
+    let state = dom.root.join("state");
+    let scn = Scenario::load_named(&calibration(), "tree_pour").unwrap();
+    let (rest, reach) = rest_and_reach(&scn, 0);
+    let (mut daemon, domain) = start(&dom, "tree_pour", &state);
+    {
+        let node = domain.node("belief-test").unwrap();
+        let mut s = Sensors::new(&node);
+        let predictions = TopicSubscriber::<Prediction>::new(&node, services::PREDICTION).unwrap();
+        // At rest for 3 s: goals for both pours, none valid (the hand is not known).
+        let t0 = Instant::now();
+        while t0.elapsed() < Duration::from_secs(3) {
+            s.frame(&scn, &rest);
+        }
+        let g = s.newest.expect("goals while resting");
+        assert_eq!(g.count, 2, "a glass goal per pour");
+        assert!(
+            g.goals[..2].iter().all(|g| g.valid == 0),
+            "a goal valid before the hand is known"
+        );
+        let st = status(&domain);
+        assert_eq!(
+            (st.belief.n_branches, st.belief.onset, st.belief.decided),
+            (2, 0, u32::MAX)
+        );
+        assert!((st.belief.belief[0] - 0.5).abs() < 1e-9);
+        // The right hand reaches for the bottle over 1.5 s, then holds there.
+        let mut valid_after = None;
+        let t1 = Instant::now();
+        while t1.elapsed() < Duration::from_secs(4) && valid_after.is_none() {
+            let share = (t1.elapsed().as_secs_f64() / 1.5).min(1.0);
+            s.frame(&scn, &lerp(&rest, &reach, share));
+            let g = s.newest.unwrap();
+            if g.count == 1 && g.goals[0].valid == 1 {
+                valid_after = Some(t1.elapsed());
+            }
+        }
+        let after = valid_after.expect("no valid goal after the reach began");
+        let g = s.newest.unwrap();
+        assert_eq!(g.goals[0].before_keyframe.as_str(), Some("pour_right"));
+        let k = scn.graph.id("pour_right").unwrap() as u64;
+        assert_eq!(
+            g.goals[0].id & 0xffff,
+            k,
+            "the goal id counts the file's keyframes"
+        );
+        let st = status(&domain);
+        eprintln!(
+            "valid {:.2} s after the reach began; belief {:?}",
+            after.as_secs_f64(),
+            &st.belief.belief[..2]
+        );
+        assert_eq!((st.belief.decided, st.belief.pruned), (0, 1));
+        assert!(st.belief.belief[0] > 0.9);
+        // The prediction is the right branch alone, certain.
+        let mut newest: Option<Box<Prediction>> = None;
+        for _ in 0..60 {
+            if newest.as_ref().is_some_and(|p| p.n_keyframes == 3) {
+                break;
+            }
+            s.frame(&scn, &reach);
+            predictions.drain(|p| newest = Some(Box::new(*p))).unwrap();
+        }
+        let p = newest.expect("no prediction after the decision");
+        let weights: Vec<f64> = p.keyframes[..p.n_keyframes as usize]
+            .iter()
+            .map(|k| k.weight)
+            .collect();
+        assert_eq!(weights, [0.0, 1.0, 1.0]);
+        assert_eq!(p.keyframes[2].name.as_str(), Some("pour_right"));
+    }
+    assert!(terminate(&mut daemon.0, Duration::from_secs(10)).success());
+    let prior =
+        std::fs::read_to_string(state.join("belief/wheelchair.tree_pour.toml")).expect("the prior saved");
+    assert!(prior.contains("taken = [1, 0]"), "{prior}");
+    assert!(dom.leftovers().is_empty());
+}
+
+#[test]
+fn the_mug_is_not_moved_once_the_person_reaches_for_it() {
+    let dom = TestDomain::new("belief_mug");
+    let state = dom.root.join("state");
+    let scn = Scenario::load_named(&calibration(), "tree_mug").unwrap();
+    let (rest, reach) = rest_and_reach(&scn, 1);
+    let (mut daemon, domain) = start(&dom, "tree_mug", &state);
+    {
+        let node = domain.node("belief-test").unwrap();
+        let mut s = Sensors::new(&node);
+        // At rest: the hedged mug goal becomes valid (the robot acts before the person chooses).
+        let t0 = Instant::now();
+        let mut valid = false;
+        while t0.elapsed() < Duration::from_secs(20) && !valid {
+            s.frame(&scn, &rest);
+            valid = s.newest.is_some_and(|g| g.count > 0 && g.goals[0].valid == 1);
+        }
+        assert!(valid, "no valid mug goal at rest within 20 s");
+        // The left hand starts towards the mug: from the onset on, no goal is valid.
+        let t1 = Instant::now();
+        while t1.elapsed() < Duration::from_secs(1) {
+            s.frame(
+                &scn,
+                &lerp(&rest, &reach, (t1.elapsed().as_secs_f64() / 1.5).min(1.0)),
+            );
+        }
+        let st = status(&domain);
+        assert_eq!(st.belief.onset, 1, "no motion onset seen");
+        let g = s.newest.unwrap();
+        assert!(
+            g.goals[..g.count as usize].iter().all(|g| g.valid == 0),
+            "a mug goal stays valid while the person reaches for the mug"
+        );
+    }
+    assert!(terminate(&mut daemon.0, Duration::from_secs(10)).success());
+    assert!(dom.leftovers().is_empty());
+}

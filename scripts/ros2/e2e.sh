@@ -16,6 +16,8 @@ export ASSIST_IOX2_PREFIX="assist_ros2e2e_$$_" ASSIST_IOX2_ROOT="$tmp/iox2" ASSI
 ctl=target/release/assistctl
 peer=""
 kinect=""
+ros2_out=""
+listener=""
 cleanup() {
     status=$?
     if [ "$status" != 0 ] && [ -d "$tmp/logs" ]; then
@@ -23,7 +25,7 @@ cleanup() {
         tail -n 30 "$tmp"/logs/robot-adapter* "$tmp"/logs/skeleton-adapter* || true
     fi
     "$ctl" down --config "$tmp/daemons.toml" > /dev/null 2>&1 || true
-    for p in $peer $kinect; do kill "$p" 2>/dev/null || true; wait "$p" 2>/dev/null || true; done
+    for p in $peer $kinect $ros2_out $listener; do kill "$p" 2>/dev/null || true; wait "$p" 2>/dev/null || true; done
     rm -rf "$tmp"
     rm -f /dev/shm/"$ASSIST_IOX2_PREFIX"* 2>/dev/null || true
 }
@@ -43,17 +45,22 @@ peer=$!
     --bad-every 50 --report "$tmp/kinect_peer.json" &
 kinect=$!
 "$ctl" up --config "$tmp/daemons.toml"
+# The loop's state out to ROS 2 while the goal is valid and the arm moves, read by a Cyclone DDS
+# listener (RViz's place): at least one PoseArray carries the goal.
+sed -e "s|domain_id = 0|domain_id = $domain|; s|networks = \[\]|networks = [\"127.0.0.1\"]|" \
+    calibration/ros2_out.toml > "$tmp/ros2_out.toml"
+"$VENV/bin/python" scripts/ros2/listener.py --domain "$domain" --seconds 20 --min-poses 1 > "$tmp/listener.log" 2>&1 &
+listener=$!
+"$ctl" ros2-out --ros2-config "$tmp/ros2_out.toml" --seconds 18 --scenario linear_pour_live \
+    --config "$tmp/daemons.toml" > "$tmp/ros2_out.log" 2>&1 &
+ros2_out=$!
 waited=0
 "$VENV/bin/python" scripts/ros2/check_e2e.py wait --ctl "$ctl" --out "$tmp/seen.json" || waited=$?
-if [ "$waited" = 0 ]; then
-    # The loop's state out to ROS 2, read by a Cyclone DDS listener (RViz's place).
-    sed -e "s|domain_id = 0|domain_id = $domain|; s|networks = \[\]|networks = [\"127.0.0.1\"]|" \
-        calibration/ros2_out.toml > "$tmp/ros2_out.toml"
-    "$VENV/bin/python" scripts/ros2/listener.py --domain "$domain" --seconds 7 &
-    listener=$!
-    "$ctl" ros2-out --ros2-config "$tmp/ros2_out.toml" --seconds 5 --scenario linear_pour_live --config "$tmp/daemons.toml"
-    wait "$listener" || waited=$?
-fi
+wait "$ros2_out" || waited=$?
+wait "$listener" || waited=$?
+ros2_out=""
+listener=""
+cat "$tmp/ros2_out.log" "$tmp/listener.log"
 "$ctl" status || true
 kill -TERM "$peer" "$kinect"
 wait "$peer" "$kinect"

@@ -1,6 +1,7 @@
 """Plays RViz on another PC with Eclipse Cyclone DDS: subscribes to `assistctl ros2-out`'s topics
 for --seconds and checks what arrives: the person as JointState (names and finite positions of
-the same length, at least --min-joints), the goals as PoseArray, the prediction as MarkerArray (a
+the same length, at least --min-joints), the goals as PoseArray (one with at least --min-poses
+goals), the prediction as MarkerArray (a
 DELETEALL, then one cylinder per object and keyframe, a namespace per keyframe), every header in
 frame `table` with a stamp at most 2 s old."""
 
@@ -31,6 +32,7 @@ def main():
     ap.add_argument("--domain", type=int, required=True)
     ap.add_argument("--seconds", type=float, default=6.0)
     ap.add_argument("--min-joints", type=int, default=20)
+    ap.add_argument("--min-poses", type=int, default=0, help="a PoseArray with at least this many goals")
     a = ap.parse_args()
     dp = DomainParticipant(a.domain)
     qos = rt.QOS_SYSTEM_DEFAULT
@@ -61,8 +63,11 @@ def main():
         header_ok("JointState", m.header)
         if len(m.name) != len(m.position) or len(m.name) < a.min_joints or not all(math.isfinite(x) for x in m.position):
             fails.append(f"JointState with {len(m.name)} names, {len(m.position)} positions")
+    most = max((len(m.poses) for m in got["goals"]), default=0)
     if got["goals"]:
         header_ok("PoseArray", got["goals"][-1].header)
+        if most < a.min_poses:
+            fails.append(f"at most {most} poses in a PoseArray, expected {a.min_poses}")
     if got["prediction"]:
         m = got["prediction"][-1]
         header_ok("MarkerArray", m.markers[0].header)
@@ -72,7 +77,7 @@ def main():
             fails.append(f"MarkerArray of {len(m.markers)} markers, namespaces {sorted(spaces)}")
     last = got["prediction"][-1].markers[1:] if got["prediction"] else []
     print(f"listener: {len(got['posture'])} JointState ({len(got['posture'][-1].name) if got['posture'] else 0} joints), "
-          f"{len(got['goals'])} PoseArray ({len(got['goals'][-1].poses) if got['goals'] else 0} poses), "
+          f"{len(got['goals'])} PoseArray (at most {most} poses, {len(got['goals'][-1].poses) if got['goals'] else 0} in the last), "
           f"{len(got['prediction'])} MarkerArray ({len(last)} cylinders in {len({x.ns for x in last})} keyframes)")
     if fails:
         sys.exit("FAIL: " + "; ".join(fails))

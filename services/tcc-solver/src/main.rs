@@ -148,6 +148,9 @@ enum Command {
         /// Noise per coordinate, mm.
         #[arg(long, default_value_t = 8.0)]
         noise_mm: f64,
+        /// On a tree, the branch the person takes (the keyframes' `branch` label).
+        #[arg(long, default_value_t = 0)]
+        branch: u32,
     },
     /// The report of a live run from its MCAP recording (`assistctl record`): timeline, rates,
     /// frame-to-goal latency, predicted ergonomics with and without the intervention, pictures;
@@ -261,15 +264,17 @@ fn dispatch(cli: Cli) -> Result<()> {
             hold_s,
             rate_hz,
             noise_mm,
-        } => synthesize::run(
-            &cli.calibration,
-            &scenario,
-            &out,
-            seconds_per_keyframe,
-            hold_s,
-            rate_hz,
-            noise_mm,
-        )?,
+            branch,
+        } => {
+            let opts = synthesize::Options {
+                seconds: seconds_per_keyframe,
+                hold_s,
+                rate_hz,
+                noise_mm,
+                branch,
+            };
+            synthesize::run(&cli.calibration, &scenario, &out, &opts)?
+        }
         Command::LiveReport { mcap, scenario, out } => live(&cli.calibration, &mcap, &scenario, &out)?,
     }
     Ok(())

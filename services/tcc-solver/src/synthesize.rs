@@ -9,26 +9,40 @@ use assist_scenario::{Method, MethodConfig, Scenario};
 use assist_skeleton::camera::KinectCalibration;
 use assist_skeleton::synthetic::synthesize;
 
+/// What the recording plays.
+#[derive(Debug, Clone, Copy)]
+pub struct Options {
+    /// Seconds per keyframe transition.
+    pub seconds: f64,
+    /// Seconds the person first stands still in the sensed keyframe.
+    pub hold_s: f64,
+    /// Frame rate, Hz.
+    pub rate_hz: f64,
+    /// Joint noise per coordinate, mm.
+    pub noise_mm: f64,
+    /// On a tree, the branch taken (the keyframes' `branch` label).
+    pub branch: u32,
+}
+
 /// Writes the recording to `out`: the person stands still in the sensed keyframe for `hold_s`,
-/// then moves through the keyframes, `seconds` per transition.
-pub fn run(
-    calibration: &Path,
-    scenario: &str,
-    out: &Path,
-    seconds: f64,
-    hold_s: f64,
-    rate_hz: f64,
-    noise_mm: f64,
-) -> Result<()> {
+/// then moves through the keyframes of the chosen branch, `seconds` per transition.
+pub fn run(calibration: &Path, scenario: &str, out: &Path, opts: &Options) -> Result<()> {
+    let Options {
+        seconds,
+        hold_s,
+        rate_hz,
+        noise_mm,
+        branch,
+    } = *opts;
     let scn = Scenario::load_named(calibration, scenario)?;
     let sensed = scn.sensed_state(&scn.world.t_table_pelvis)?;
     let outcome = scn.solve_method(&sensed, Method::Coupled, &MethodConfig::default())?;
-    // The script follows the first branch (keyframes along parent links from the deepest one).
+    // The script follows the chosen branch (keyframes along parent links from its deepest one).
     let graph = &outcome.solver.problem().graph;
     let leaf = (0..graph.len())
-        .filter(|&k| graph.branch_count() <= 1 || graph.keyframes()[k].branch == 0)
+        .filter(|&k| graph.branch_count() <= 1 || graph.keyframes()[k].branch == branch)
         .max_by_key(|&k| graph.keyframes()[k].time_slice)
-        .context("no keyframes")?;
+        .with_context(|| format!("{scenario}: no keyframe of branch {branch}"))?;
     let mut chain = vec![leaf];
     while let Some(p) = graph.parent(*chain.last().expect("non-empty")) {
         chain.push(p);

@@ -7,7 +7,8 @@
 //! branch still in the problem grasps it first), and with `wait_for_decision` an intervention
 //! inside a branch (after its first keyframe) waits until that branch is decided. A goal the
 //! robot already executes is not changed by any of this (the robot adapter never changes a
-//! started motion). The prior across runs is this subject's count of branches taken in this
+//! started motion). The targets (where each branch's next keyframe puts the hands) come from the
+//! coupled solve, again each time it converges while the person rests. The prior across runs is this subject's count of branches taken in this
 //! scenario (`$ASSIST_STATE_DIR/belief/`); the run's decided branch is counted when the daemon
 //! stops.
 
@@ -115,6 +116,18 @@ impl BeliefTrack {
             prior_path,
             last_change: None,
         }))
+    }
+
+    /// New targets from `states`, a converged solve of the full tree (all branches kept), while
+    /// the person rests: the prediction follows the measured scene, and so does where each
+    /// branch's next keyframe puts the hands. Once the motion began, the targets stay (the
+    /// evidence so far was weighed against them).
+    pub fn retarget(&mut self, states: &[KeyframeState]) -> Result<()> {
+        if self.data.onset_s().is_some() || self.kept.iter().any(|k| !k) {
+            return Ok(());
+        }
+        self.model = self.full.branch_belief(states)?.0;
+        Ok(())
     }
 
     /// The sensed posture `q` acquired at `stamp_ns` as evidence.

@@ -191,6 +191,13 @@ impl Daemon {
             self.iterations += 1;
             self.iteration_ms.push(t.elapsed().as_secs_f64() * 1e3);
         }
+        if which == 0 && r.converged && !was.converged && r.max_error_ratio <= 1.0 {
+            if let Some(b) = self.belief.as_mut() {
+                if let Err(e) = b.retarget(self.coupled.states()) {
+                    self.problems.error("belief", format!("belief targets: {e:#}"));
+                }
+            }
+        }
         r.accepted || r.converged != was.converged || r.stalled != was.stalled
     }
 }

@@ -186,6 +186,10 @@ struct BeliefArgs {
     /// Seed of the repetitions and of the recordings' noise.
     #[arg(long, default_value_t = 7)]
     seed: u64,
+    /// Rate of the synthetic postures, Hz (the Kinect's 30; the skeleton adapter publishes 5 by
+    /// default).
+    #[arg(long, default_value_t = 30.0)]
+    rate_hz: f64,
     /// Output folder.
     #[arg(long, default_value = "out/results/belief")]
     out: PathBuf,
@@ -393,19 +397,21 @@ fn run_work(calibration: &Path, keyframes: usize, units: Option<usize>, solve: O
 /// `belief`: the branch belief's evaluation into `a.out`.
 fn belief(calibration: &Path, a: &BeliefArgs) -> Result<()> {
     let command = format!(
-        "tcc-solver --calibration {} belief --within {} --prior {} --repetitions {} --share {} --seed {} --out {}",
+        "tcc-solver --calibration {} belief --within {} --prior {} --repetitions {} --share {} --seed {} --rate-hz {} --out {}",
         calibration.display(),
         a.within,
         a.prior,
         a.repetitions,
         a.share,
         a.seed,
+        a.rate_hz,
         a.out.display()
     );
     let config = assist_study::belief::BeliefEvalConfig {
         repetitions: a.repetitions,
         branch0_share: a.share,
         seed: a.seed,
+        rate_hz: a.rate_hz,
         ..Default::default()
     };
     assist_study::belief_report::run_belief_eval(

@@ -30,7 +30,7 @@ pub fn run_belief_eval(
     let p = Scenario::load_named(calibration, prior)?;
     let pb = baselines(&p, config)?;
     let reps = run_prior(&p, &pb, config)?;
-    let mut md = format!("# The branch belief (issue 26)\n\nWritten by `{command}`. The model is in `shared/belief/src/lib.rs`; the evaluation in `shared/study/src/belief.rs`.\n\n");
+    let mut md = format!("# The branch belief (issue 26)\n\nWritten by `{command}`. The model is in `shared/belief/src/lib.rs`; the evaluation in `shared/study/src/belief/`.\n\n");
     within_section(&mut md, &w, &wb, &traces, config);
     prior_section(&mut md, &p, &pb, &reps, config);
     write(out, "belief.md", &md)?;

@@ -209,3 +209,38 @@ fn the_mug_is_not_moved_once_the_person_reaches_for_it() {
     assert!(terminate(&mut daemon.0, Duration::from_secs(10)).success());
     assert!(dom.leftovers().is_empty());
 }
+
+#[test]
+fn a_corrupt_prior_is_reported_and_left_alone() {
+    let dom = TestDomain::new("belief_prior");
+    let state = dom.root.join("state");
+    let file = state.join("belief/wheelchair.tree_pour.toml");
+    std::fs::create_dir_all(file.parent().unwrap()).unwrap();
+    std::fs::write(&file, "taken = \"three\"\n").unwrap();
+    let (mut daemon, domain) = start(&dom, "tree_pour", &state);
+    let t0 = Instant::now();
+    let mut st = None;
+    while st.is_none() && t0.elapsed() < Duration::from_secs(10) {
+        let node = domain.node("belief-status").unwrap();
+        st = query_status(&node, daemons::TCC_SOLVER, Duration::from_millis(500)).unwrap();
+    }
+    let st = st.expect("the daemon answers its status");
+    let last = assist_msgs::text_of(&st.last_error);
+    assert!(
+        last.contains("branch prior") && last.contains("wheelchair.tree_pour.toml"),
+        "{last}"
+    );
+    assert!(st.errors >= 1);
+    assert_eq!(
+        (st.belief.n_branches, st.belief.taken_before[0]),
+        (2, 0),
+        "the belief runs from no run"
+    );
+    assert!(terminate(&mut daemon.0, Duration::from_secs(10)).success());
+    assert_eq!(
+        std::fs::read_to_string(&file).unwrap(),
+        "taken = \"three\"\n",
+        "the file was touched"
+    );
+    assert!(dom.leftovers().is_empty());
+}

@@ -129,29 +129,7 @@ enum Command {
     },
     /// Writes a synthetic Kinect recording (offline_processor JSON) of a scenario's coupled
     /// prediction played as a motion (also reached as `skeleton-adapter synthesize`).
-    Synthesize {
-        /// Scenario whose coupled prediction is the script.
-        #[arg(long, default_value = "linear_pour")]
-        scenario: String,
-        /// Output file.
-        #[arg(long)]
-        out: PathBuf,
-        /// Seconds per keyframe transition.
-        #[arg(long, default_value_t = 2.0)]
-        seconds_per_keyframe: f64,
-        /// Seconds the person first stands still in the sensed keyframe (the robot's time to act).
-        #[arg(long, default_value_t = 10.0)]
-        hold_s: f64,
-        /// Frame rate, Hz.
-        #[arg(long, default_value_t = 30.0)]
-        rate_hz: f64,
-        /// Noise per coordinate, mm.
-        #[arg(long, default_value_t = 8.0)]
-        noise_mm: f64,
-        /// On a tree, the branch the person takes (the keyframes' `branch` label).
-        #[arg(long, default_value_t = 0)]
-        branch: u32,
-    },
+    Synthesize(SynthesizeArgs),
     /// The report of a live run from its MCAP recording (`assistctl record`): timeline, rates,
     /// frame-to-goal latency, predicted ergonomics with and without the intervention, pictures;
     /// `report.md`, `report.json` and PNG/SVG pictures into `--out`.
@@ -166,6 +144,32 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+}
+
+/// `tcc-solver synthesize`'s arguments.
+#[derive(clap::Args)]
+struct SynthesizeArgs {
+    /// Scenario whose coupled prediction is the script.
+    #[arg(long, default_value = "linear_pour")]
+    scenario: String,
+    /// Output file.
+    #[arg(long)]
+    out: PathBuf,
+    /// Seconds per keyframe transition.
+    #[arg(long, default_value_t = 2.0)]
+    seconds_per_keyframe: f64,
+    /// Seconds the person first stands still in the sensed keyframe (the robot's time to act).
+    #[arg(long, default_value_t = 10.0)]
+    hold_s: f64,
+    /// Frame rate, Hz.
+    #[arg(long, default_value_t = 30.0)]
+    rate_hz: f64,
+    /// Noise per coordinate, mm.
+    #[arg(long, default_value_t = 8.0)]
+    noise_mm: f64,
+    /// On a tree, the branch the person takes (the keyframes' `branch` label).
+    #[arg(long, default_value_t = 0)]
+    branch: u32,
 }
 
 /// `tcc-solver belief`'s arguments.
@@ -261,24 +265,18 @@ fn dispatch(cli: Cli) -> Result<()> {
             };
             export::run(&cli.calibration, &opts, &out)?
         }
-        Command::Synthesize {
-            scenario,
-            out,
-            seconds_per_keyframe,
-            hold_s,
-            rate_hz,
-            noise_mm,
-            branch,
-        } => {
-            let opts = synthesize::Options {
-                seconds: seconds_per_keyframe,
-                hold_s,
-                rate_hz,
-                noise_mm,
-                branch,
-            };
-            synthesize::run(&cli.calibration, &scenario, &out, &opts)?
-        }
+        Command::Synthesize(a) => synthesize::run(
+            &cli.calibration,
+            &a.scenario,
+            &a.out,
+            &synthesize::Options {
+                seconds: a.seconds_per_keyframe,
+                hold_s: a.hold_s,
+                rate_hz: a.rate_hz,
+                noise_mm: a.noise_mm,
+                branch: a.branch,
+            },
+        )?,
         Command::LiveReport { mcap, scenario, out } => live(&cli.calibration, &mcap, &scenario, &out)?,
     }
     Ok(())

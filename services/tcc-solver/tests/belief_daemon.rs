@@ -244,3 +244,41 @@ fn a_corrupt_prior_is_reported_and_left_alone() {
     );
     assert!(dom.leftovers().is_empty());
 }
+
+#[test]
+fn a_prior_that_prunes_a_branch_releases_nothing_before_the_motion() {
+    let dom = TestDomain::new("belief_biased");
+    let state = dom.root.join("state");
+    let file = state.join("belief/wheelchair.tree_pour.toml");
+    std::fs::create_dir_all(file.parent().unwrap()).unwrap();
+    std::fs::write(
+        &file,
+        "branches = [\"pick_right\", \"pick_left\"]\ntaken = [9, 0]\n",
+    )
+    .unwrap();
+    let scn = Scenario::load_named(&calibration(), "tree_pour").unwrap();
+    let (rest, _) = rest_and_reach(&scn, 0);
+    let (mut daemon, domain) = start(&dom, "tree_pour", &state);
+    {
+        let node = domain.node("belief-test").unwrap();
+        let mut s = Sensors::new(&node);
+        let t0 = Instant::now();
+        while t0.elapsed() < Duration::from_secs(3) {
+            s.frame(&scn, &rest);
+        }
+        let st = status(&domain);
+        // The prior (10/11 against 1/11, below prune_below) is applied: the left branch pruned.
+        assert_eq!((st.belief.pruned, st.belief.decided, st.belief.onset), (1, 0, 0));
+        assert_eq!(&st.belief.weights[..2], &[1.0, 0.0]);
+        let g = s.newest.expect("goals");
+        assert_eq!(g.count, 1);
+        assert_eq!(g.goals[0].valid, 0, "the prior alone released the glass goal");
+    }
+    assert!(terminate(&mut daemon.0, Duration::from_secs(10)).success());
+    let prior = std::fs::read_to_string(&file).unwrap();
+    assert!(
+        prior.contains("taken = [9, 0]"),
+        "a run without motion was counted: {prior}"
+    );
+    assert!(dom.leftovers().is_empty());
+}

@@ -54,6 +54,13 @@ impl Default for BeliefParams {
 }
 
 impl BeliefParams {
+    /// Whether branch `b` stays in the problem under `belief`: at least `prune_below`, or the
+    /// likeliest (the first of equals), so that one branch always stays.
+    pub fn keeps(&self, belief: &[f64], b: usize) -> bool {
+        let best = (0..belief.len()).max_by(|&i, &j| belief[i].total_cmp(&belief[j]).then(j.cmp(&i)));
+        belief[b] >= self.prune_below || best == Some(b)
+    }
+
     /// Every value in its range, or what is not.
     pub fn check(&self) -> Result<(), String> {
         let positive = [
@@ -72,6 +79,12 @@ impl BeliefParams {
             if !(v > 0.0 && v < 1.0) {
                 return Err(format!("belief: {name} = {v}, must be in (0, 1)"));
             }
+        }
+        if self.floor >= self.prune_below {
+            return Err(format!(
+                "belief: floor = {} is not below prune_below = {}: no branch could ever be decided",
+                self.floor, self.prune_below
+            ));
         }
         if self.frames.is_empty() {
             return Err("belief: frames is empty".into());

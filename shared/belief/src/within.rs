@@ -22,6 +22,8 @@ pub struct BeliefData {
     rest: Vec<f64>,
     last_s: Option<f64>,
     onset_s: Option<f64>,
+    /// Time the frames have been back near the rest position since the onset, s.
+    still_s: f64,
 }
 
 impl BranchBelief {
@@ -29,6 +31,14 @@ impl BranchBelief {
     /// equal length per branch, ≥ 2 branches).
     pub fn new(params: BeliefParams, targets: Vec<Vec<f64>>) -> Result<Self, String> {
         params.check()?;
+        if params.prune_below * targets.len() as f64 >= 1.0 {
+            return Err(format!(
+                "belief: prune_below = {} prunes every branch of {} at equal belief; it must be below {:.3}",
+                params.prune_below,
+                targets.len(),
+                1.0 / targets.len() as f64
+            ));
+        }
         let n = targets.first().map_or(0, Vec::len);
         if targets.len() < 2 || n == 0 || targets.iter().any(|t| t.len() != n) {
             return Err(format!(
@@ -38,6 +48,18 @@ impl BranchBelief {
             ));
         }
         Ok(Self { params, targets })
+    }
+
+    /// Branch `b`'s target replaced by `values` (the prediction moved); another length is
+    /// refused.
+    pub fn set_target(&mut self, b: usize, values: &[f64]) -> Result<(), String> {
+        match self.targets.get_mut(b) {
+            Some(t) if t.len() == values.len() => {
+                t.copy_from_slice(values);
+                Ok(())
+            }
+            _ => Err(format!("belief: no target {b} of length {}", values.len())),
+        }
     }
 
     /// Branches.
@@ -64,15 +86,19 @@ impl BranchBelief {
             rest: vec![0.0; n],
             last_s: None,
             onset_s: None,
+            still_s: 0.0,
         })
     }
 
     /// Takes the sensed positions `features` at time `t_s` (s, increasing) and returns the
-    /// belief (one probability per branch). An observation out of order or of another length is
-    /// ignored (the belief unchanged).
+    /// belief (one probability per branch). An observation out of order, at a time that is not a
+    /// number, of another length or with a value that is not finite is ignored (the belief
+    /// unchanged). The onset ends when the frames have been back within half `onset_m` of the
+    /// rest position for `rest_s` (a glitch, or a motion given up); the evidence stays.
     pub fn observe<'d>(&self, data: &'d mut BeliefData, t_s: f64, features: &[f64]) -> &'d [f64] {
         let p = &self.params;
-        if features.len() != data.smoothed.len() || features.iter().any(|v| !v.is_finite()) {
+        let bad = !t_s.is_finite() || features.iter().any(|v| !v.is_finite());
+        if bad || features.len() != data.smoothed.len() {
             return &data.belief;
         }
         let Some(last) = data.last_s else {
@@ -91,8 +117,19 @@ impl BranchBelief {
             .iter_mut()
             .zip(features)
             .for_each(|(s, f)| *s += a * (f - *s));
+        let moved = max_frame_distance(&data.smoothed, &data.rest);
+        if data.onset_s.is_some() {
+            data.still_s = if moved < 0.5 * p.onset_m {
+                data.still_s + dt
+            } else {
+                0.0
+            };
+            if data.still_s >= p.rest_s {
+                (data.onset_s, data.still_s) = (None, 0.0);
+            }
+        }
         if data.onset_s.is_none() {
-            if max_frame_distance(&data.smoothed, &data.rest) > p.onset_m {
+            if moved > p.onset_m {
                 data.onset_s = Some(t_s);
             } else {
                 let r = (dt / p.rest_s).min(1.0);
@@ -119,9 +156,31 @@ impl BeliefData {
         &self.belief
     }
 
-    /// When the motion began (s), if it did.
+    /// When the motion began (s), while it goes on.
     pub fn onset_s(&self) -> Option<f64> {
         self.onset_s
+    }
+
+    /// The branch the evidence alone decides (every other below `prune` under a uniform prior),
+    /// if any: a decision of the prior is no evidence of this run.
+    pub fn evidence_decides(&self, prune: f64) -> Option<usize> {
+        let best = self
+            .log_evidence
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        let sum: f64 = self.log_evidence.iter().map(|e| (e - best).exp()).sum();
+        let mut decided = None;
+        for (b, e) in self.log_evidence.iter().enumerate() {
+            let p = (e - best).exp() / sum;
+            if p >= prune {
+                if decided.is_some() {
+                    return None;
+                }
+                decided = Some(b);
+            }
+        }
+        decided
     }
 }
 
@@ -267,6 +326,30 @@ mod tests {
     }
 
     #[test]
+    fn a_glitch_ends_its_onset_and_the_evidence_alone_decides() {
+        let m = model();
+        let mut d = m.data(&[0.95, 0.05]).unwrap();
+        m.observe(&mut d, 0.0, &at(0, 0.0, 0.0));
+        assert_eq!(
+            d.evidence_decides(0.1),
+            None,
+            "no evidence yet, whatever the prior"
+        );
+        // One frame 6 cm off, then rest again: the onset ends after rest_s.
+        m.observe(&mut d, 0.2, &at(1, 0.2, 0.0));
+        assert!(d.onset_s().is_some());
+        for i in 2..12 {
+            m.observe(&mut d, 0.2 * i as f64, &at(0, 0.0, 0.0));
+        }
+        assert!(d.onset_s().is_none(), "a glitch latched the onset");
+        // A reach with the left hand: the evidence decides it, against the prior.
+        for i in 0..15 {
+            m.observe(&mut d, 3.0 + i as f64 / 30.0, &at(1, i as f64 / 15.0 * 0.6, 0.0));
+        }
+        assert_eq!(d.evidence_decides(0.1), Some(1));
+    }
+
+    #[test]
     fn bad_observations_are_ignored_and_bad_models_refused() {
         let m = model();
         let mut d = m.data(&[0.5, 0.5]).unwrap();
@@ -275,7 +358,9 @@ mod tests {
         m.observe(&mut d, 0.1, &[f64::NAN; 6]);
         m.observe(&mut d, 0.1, &[0.0; 3]);
         m.observe(&mut d, -1.0, &at(0, 1.0, 0.0));
+        m.observe(&mut d, f64::NAN, &at(0, 1.0, 0.0));
         assert_eq!(d.smoothed, before.smoothed);
+        assert_eq!(d.last_s, before.last_s);
         assert!(m.data(&[0.5]).is_err());
         assert!(m.data(&[1.0, 0.0]).is_err());
         assert!(BranchBelief::new(BeliefParams::default(), vec![vec![0.0; 6]]).is_err());
@@ -286,5 +371,11 @@ mod tests {
         assert!(BranchBelief::new(bad, vec![vec![0.0; 6]; 2])
             .unwrap_err()
             .contains("sigma_m"));
+        let prunes_all = BeliefParams {
+            prune_below: 0.4,
+            ..Default::default()
+        };
+        let three = BranchBelief::new(prunes_all, vec![vec![0.0; 6]; 3]);
+        assert!(three.unwrap_err().contains("0.333"));
     }
 }

@@ -55,9 +55,15 @@ fn write(out: &Path, name: &str, text: &str) -> Result<(), StudyError> {
     std::fs::write(&path, text).map_err(io(&path))
 }
 
-/// Share of the hedge's gap to the divergent optimum that `with` closes (1: all of it).
-pub fn gap_closed(hedged: f64, with: f64, divergent: f64) -> f64 {
-    (hedged - with) / (hedged - divergent)
+/// Share of the hedge's gap to the divergent optimum that `with` closes (1: all of it), as
+/// text; "no gap" where the hedge is the divergent optimum.
+pub fn gap_closed(hedged: f64, with: f64, divergent: f64) -> String {
+    let gap = hedged - divergent;
+    if gap.abs() < 1e-12 {
+        "no gap".into()
+    } else {
+        format!("{:.2}", (hedged - with) / gap)
+    }
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -122,7 +128,7 @@ fn within_section(
 
 fn cost_row(label: &str, h: BranchCost, w: BranchCost, d: BranchCost) -> String {
     format!(
-        "| {label} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} | {:.2} |\n",
+        "| {label} | {:.3} | {:.3} | {:.3} | {} | {:.2} | {:.2} | {:.2} |\n",
         h.c2,
         w.c2,
         d.c2,
@@ -154,7 +160,7 @@ fn prior_section(
         }
         let _ = writeln!(
             md,
-            "| {} | {:.3?} | {} | {:?} | {:.3} | {:.3} | {:.3} | {:.2} | {:.3} | {:.2} |",
+            "| {} | {:.3?} | {} | {:?} | {:.3} | {:.3} | {:.3} | {} | {:.3} | {} |",
             i + 1,
             r.prior,
             base.names[r.truth],
@@ -169,7 +175,7 @@ fn prior_section(
     }
     let _ = writeln!(
         md,
-        "\nOver the repetitions: Σ c₂ hedged {:.3}, with the prior {:.3}, divergent {:.3}: the prior closes {:.2} of the summed gap; had the likeliest branch alone been kept every time, {:.3} ({:.2} of the gap).\n",
+        "\nOver the repetitions: Σ c₂ hedged {:.3}, with the prior {:.3}, divergent {:.3}: the prior closes {} of the summed gap; had the likeliest branch alone been kept every time, {:.3} ({} of the gap).\n",
         sums[0],
         sums[1],
         sums[2],
@@ -180,35 +186,40 @@ fn prior_section(
 }
 
 fn traces_csv(traces: &[Trace]) -> String {
-    let mut s = String::from("run,truth,t_s,belief_0,belief_1\n");
+    let n = traces
+        .iter()
+        .flat_map(|t| t.samples.first())
+        .map(|s| s.1.len())
+        .max()
+        .unwrap_or(0);
+    let mut s = String::from("run,truth,t_s");
+    (0..n).for_each(|b| s.push_str(&format!(",belief_{b}")));
+    s.push('\n');
     for t in traces {
         for (time, b) in &t.samples {
-            let _ = writeln!(
-                s,
-                "\"{}\",{},{time:.4},{:.6},{:.6}",
-                t.label,
-                t.truth,
-                b[0],
-                b.get(1).copied().unwrap_or(0.0)
-            );
+            let _ = write!(s, "\"{}\",{},{time:.4}", t.label, t.truth);
+            b.iter().for_each(|v| s.push_str(&format!(",{v:.6}")));
+            s.push('\n');
         }
     }
     s
 }
 
 fn prior_csv(base: &Baselines, reps: &[Repetition]) -> String {
-    let mut s = String::from("repetition,prior_0,prior_1,taken,c2_hedged,c2_with_prior,c2_divergent\n");
+    let mut s = String::from("repetition");
+    (0..base.names.len()).for_each(|b| s.push_str(&format!(",prior_{b}")));
+    s.push_str(",taken,c2_hedged,c2_with_prior,c2_divergent,c2_if_pruned\n");
     for (i, r) in reps.iter().enumerate() {
+        let _ = write!(s, "{}", i + 1);
+        r.prior.iter().for_each(|p| s.push_str(&format!(",{p:.6}")));
         let _ = writeln!(
             s,
-            "{},{:.6},{:.6},{},{:.6},{:.6},{:.6}",
-            i + 1,
-            r.prior[0],
-            r.prior.get(1).copied().unwrap_or(0.0),
+            ",{},{:.6},{:.6},{:.6},{:.6}",
             base.names[r.truth],
             base.hedged_cost[r.truth].c2,
             r.with_prior.c2,
-            base.divergent_cost[r.truth].c2
+            base.divergent_cost[r.truth].c2,
+            r.if_pruned.c2
         );
     }
     s

@@ -60,6 +60,18 @@ pub(super) struct BeliefTrack {
     /// Their weights in the solved problem.
     pub weights: Vec<f64>,
     last_change: Option<Instant>,
+    /// The last switch that failed (tried again after [`REWEIGHT_PERIOD`]).
+    failed_at: Option<Instant>,
+}
+
+/// A switch the belief asks for: the scenario to solve and what it keeps, not yet taken.
+pub(super) struct Plan {
+    /// The weighted or pruned scenario.
+    pub scenario: Scenario,
+    /// Branches kept.
+    pub kept: Vec<bool>,
+    /// Their weights (0 for the pruned).
+    pub weights: Vec<f64>,
 }
 
 impl BeliefTrack {
@@ -99,13 +111,20 @@ impl BeliefTrack {
             prior.taken
         ));
         let data = model.data(&mean).map_err(anyhow::Error::msg)?;
-        let model_ref = &full.world.subject.model;
+        // The weights the first solve uses: the file's probabilities (the first change applies
+        // the prior's).
+        let file: Vec<f64> = branching
+            .roots
+            .iter()
+            .map(|&r| full.spec.keyframes[r].probability)
+            .collect();
+        let total: f64 = file.iter().sum();
         Ok(Some(Self {
-            md: Data::new(model_ref),
+            md: Data::new(&full.world.subject.model),
             values: vec![0.0; features.len()],
             grasps: full.first_grasps(&branching),
             kept: vec![true; names.len()],
-            weights: mean,
+            weights: file.iter().map(|p| p / total).collect(),
             full: full.clone(),
             branching,
             names,
@@ -115,6 +134,7 @@ impl BeliefTrack {
             prior,
             prior_path,
             last_change: None,
+            failed_at: None,
         }))
     }
 
@@ -126,7 +146,19 @@ impl BeliefTrack {
         if self.data.onset_s().is_some() || self.kept.iter().any(|k| !k) {
             return Ok(());
         }
-        self.model = self.full.branch_belief(states)?.0;
+        let model = &self.full.world.subject.model;
+        for (b, &r) in self.branching.roots.iter().enumerate() {
+            let q = &states
+                .get(r)
+                .ok_or_else(|| anyhow::anyhow!("no state of keyframe {r}"))?
+                .human_q;
+            self.features
+                .values(model, &mut self.md, q, &mut self.values)
+                .map_err(anyhow::Error::msg)?;
+            self.model
+                .set_target(b, &self.values)
+                .map_err(anyhow::Error::msg)?;
+        }
         Ok(())
     }
 
@@ -143,18 +175,24 @@ impl BeliefTrack {
         }
     }
 
-    /// What the belief asks of the solved problem now.
+    /// What the belief asks of the solved problem now: other branches (at once), other weights
+    /// (the renormalised belief of the kept branches moved by [`REWEIGHT_STEP`], at most every
+    /// [`REWEIGHT_PERIOD`]); nothing within [`REWEIGHT_PERIOD`] of a failed switch.
     pub fn change(&self, now: Instant) -> Change {
-        let prune = self.full.spec.belief.prune_below;
+        if self.failed_at.is_some_and(|t| now < t + REWEIGHT_PERIOD) {
+            return Change::None;
+        }
+        let params = &self.full.spec.belief;
         let belief = self.data.belief();
-        if belief.iter().zip(&self.kept).any(|(b, k)| (*b >= prune) != *k) {
+        if (0..belief.len()).any(|b| params.keeps(belief, b) != self.kept[b]) {
             return Change::Prune;
         }
-        let moved = belief
-            .iter()
-            .zip(&self.weights)
-            .zip(&self.kept)
-            .any(|((b, w), k)| *k && (b - w).abs() > REWEIGHT_STEP);
+        let total: f64 = (0..belief.len())
+            .filter(|&b| self.kept[b])
+            .map(|b| belief[b])
+            .sum();
+        let moved = (0..belief.len())
+            .any(|b| self.kept[b] && (belief[b] / total - self.weights[b]).abs() > REWEIGHT_STEP);
         let due = self.last_change.is_none_or(|t| now >= t + REWEIGHT_PERIOD);
         if moved && due && self.kept.iter().filter(|k| **k).count() > 1 {
             Change::Reweight
@@ -163,41 +201,43 @@ impl BeliefTrack {
         }
     }
 
-    /// Takes the belief into the solved problem: the scenario to solve now (pruned to the
-    /// branches above `prune_below`, weighted by their renormalised belief).
-    pub fn take(&mut self, now: Instant) -> Result<Scenario> {
-        let prune = self.full.spec.belief.prune_below;
+    /// The switch the belief asks for: the branches it keeps ([`assist_belief::BeliefParams::keeps`]),
+    /// weighted by their renormalised belief; taken only by [`Self::commit`].
+    pub fn plan(&self) -> Result<Plan> {
+        let params = &self.full.spec.belief;
         let belief = self.data.belief();
-        self.kept = belief.iter().map(|b| *b >= prune).collect();
-        if !self.kept.iter().any(|k| *k) {
-            // Cannot happen with the belief's floor below prune_below · best; keep the best.
-            let best = (0..belief.len())
-                .max_by(|&i, &j| belief[i].total_cmp(&belief[j]))
-                .unwrap_or(0);
-            self.kept[best] = true;
-        }
-        let total: f64 = belief
-            .iter()
-            .zip(&self.kept)
-            .filter(|(_, k)| **k)
-            .map(|(b, _)| b)
-            .sum();
-        self.weights = belief
-            .iter()
-            .zip(&self.kept)
-            .map(|(b, k)| if *k { b / total } else { 0.0 })
+        let kept: Vec<bool> = (0..belief.len()).map(|b| params.keeps(belief, b)).collect();
+        let total: f64 = (0..belief.len()).filter(|&b| kept[b]).map(|b| belief[b]).sum();
+        let weights: Vec<f64> = (0..belief.len())
+            .map(|b| if kept[b] { belief[b] / total } else { 0.0 })
             .collect();
-        self.last_change = Some(now);
-        if self.kept.iter().all(|k| *k) {
-            return Ok(self.full.weighted(&self.weights)?);
-        }
-        let pruned = self.full.pruned(&self.kept)?;
-        let kept_weights: Vec<f64> = self.weights.iter().copied().filter(|w| *w > 0.0).collect();
-        Ok(if kept_weights.len() > 1 {
-            pruned.weighted(&kept_weights)?
+        let scenario = if kept.iter().all(|k| *k) {
+            self.full.weighted(&weights)?
         } else {
-            pruned
+            let pruned = self.full.pruned(&kept)?;
+            let kept_weights: Vec<f64> = weights.iter().copied().filter(|w| *w > 0.0).collect();
+            if kept_weights.len() > 1 {
+                pruned.weighted(&kept_weights)?
+            } else {
+                pruned
+            }
+        };
+        Ok(Plan {
+            scenario,
+            kept,
+            weights,
         })
+    }
+
+    /// The solve switched to `plan`'s branches and weights.
+    pub fn commit(&mut self, kept: Vec<bool>, weights: Vec<f64>, now: Instant) {
+        (self.kept, self.weights) = (kept, weights);
+        (self.last_change, self.failed_at) = (Some(now), None);
+    }
+
+    /// The switch failed: tried again after [`REWEIGHT_PERIOD`].
+    pub fn failed(&mut self, now: Instant) {
+        self.failed_at = Some(now);
     }
 
     /// The one branch left in the problem, if the others are pruned.
@@ -210,8 +250,8 @@ impl BeliefTrack {
     }
 
     /// Whether a goal on object `o` before keyframe `k_full` (of the file's scenario) may be
-    /// executed: not while the person may be reaching for `o`, and (with `wait_for_decision`) not
-    /// inside a branch before that branch is decided.
+    /// started: not while the person may be reaching for `o`, and (with `wait_for_decision`) not
+    /// inside a branch before this run's evidence has decided that branch.
     pub fn allows(&self, o: usize, k_full: usize) -> bool {
         let onset = self.data.onset_s().is_some();
         let reaching = (0..self.kept.len()).any(|b| self.kept[b] && self.grasps[b][o]);
@@ -220,7 +260,10 @@ impl BeliefTrack {
         }
         let branch = self.full.branch_of(&self.branching, k_full);
         let inside = branch.is_some() && !self.branching.roots.contains(&k_full);
-        !(self.full.spec.belief.wait_for_decision && inside && self.decided() != branch)
+        // Decided by this run's evidence, not by the prior alone.
+        let evidence = self.data.evidence_decides(self.full.spec.belief.prune_below);
+        let decided = self.decided() == branch && evidence == branch;
+        !(self.full.spec.belief.wait_for_decision && inside && !decided)
     }
 
     /// At the end of the run: the branch the person's motion decided counted in the prior and

@@ -1,6 +1,6 @@
-//! Loading the daemon's scenario: the scenario, the sensed state and the three solvers (coupled,
-//! no intervention, the measurement projector); a scenario that fails to load is reported in the
-//! status and tried again.
+//! Loading the daemon's scenario: the scenario, the sensed state, the three solvers (coupled, no
+//! intervention, the measurement projector) and a tree's branch belief; a scenario that fails to
+//! load (a bad `[belief]` too) is reported in the status and tried again.
 
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -11,6 +11,8 @@ use assist_scenario::{BuildOptions, Scenario};
 use assist_tcc::solver::{SolverConfig, TccSolver};
 use assist_tcc::state::KeyframeState;
 
+use super::belief::BeliefTrack;
+
 /// The scenario and its solvers, ready for the loop.
 pub(super) struct Loaded {
     pub scn: Scenario,
@@ -18,12 +20,12 @@ pub(super) struct Loaded {
     pub coupled: TccSolver,
     pub none: TccSolver,
     pub projector: TccSolver,
-    /// The coupled solve run to its end once at the nominal pose: where the branch belief's
-    /// targets come from.
-    pub solved: Vec<KeyframeState>,
+    /// The branch belief of a tree scenario (its targets from the coupled solve run to its end
+    /// once at the nominal pose).
+    pub belief: Option<BeliefTrack>,
 }
 
-fn load(calibration: &Path, scenario: &Path) -> Result<Loaded> {
+fn load(calibration: &Path, scenario: &Path, problems: &mut Problems) -> Result<Loaded> {
     let scn = Scenario::load(scenario, calibration)?;
     let measured = scn.sensed_state(&scn.world.t_table_pelvis)?;
     let config = SolverConfig::default();
@@ -41,13 +43,14 @@ fn load(calibration: &Path, scenario: &Path) -> Result<Loaded> {
     let projector = scn.measurement_projector(&measured)?;
     let mut first = TccSolver::from_model(coupled.model.clone(), coupled.states().to_vec())?;
     first.solve(SOLVE_ITERATIONS)?;
+    let belief = BeliefTrack::new(&scn, first.states(), problems)?;
     Ok(Loaded {
         scn,
         measured,
         coupled,
         none,
         projector,
-        solved: first.states().to_vec(),
+        belief,
     })
 }
 
@@ -70,7 +73,7 @@ pub(super) fn wait_for_scenario(
     let _status = waitset.attach_notification(&core.status.listener)?;
     let mut fired = Vec::new();
     loop {
-        match load(calibration, scenario) {
+        match load(calibration, scenario, problems) {
             Ok(l) => return Ok(Some(l)),
             Err(e) => {
                 let message = format!("scenario {}: {e:#}", scenario.display());

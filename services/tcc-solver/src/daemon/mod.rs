@@ -44,7 +44,6 @@ use assist_tcc::solver::TccSolver;
 use assist_tcc::state::KeyframeState;
 use iceoryx2::prelude::*;
 
-use belief::BeliefTrack;
 use input_stats::InputStats;
 use load::{wait_for_scenario, Loaded};
 use project::Projection;
@@ -82,9 +81,11 @@ struct Daemon {
     /// The scenario solved now: the file's, or its copy weighted or pruned by the branch belief.
     scn: Scenario,
     /// The branch belief of a tree scenario ([`belief`]).
-    belief: Option<BeliefTrack>,
+    belief: Option<belief::BeliefTrack>,
     /// Goal id of each intervention of `scn` (from the file's keyframes: stable across prunings).
     goal_ids: Vec<u64>,
+    /// The keyframe of each in the file's scenario.
+    goal_keyframes: Vec<usize>,
     /// The cell's object names (the order of ObjectPoses checks and goals).
     names: Vec<String>,
     coupled: TccSolver,
@@ -218,8 +219,8 @@ pub fn run(calibration: &Path, scenario: &Path, opts: DaemonOptions) -> Result<(
 }
 
 impl Daemon {
-    fn new(l: Loaded, mut problems: Problems, opts: DaemonOptions) -> Result<Self> {
-        let belief = BeliefTrack::new(&l.scn, &l.solved, &mut problems)?;
+    fn new(l: Loaded, problems: Problems, opts: DaemonOptions) -> Result<Self> {
+        let (goal_ids, goal_keyframes) = goal_ids(&l.scn, &l.scn)?.into_iter().unzip();
         problems.log(format_args!(
             "scenario {} ({} keyframes, {} unknowns)",
             l.scn.spec.name,
@@ -229,8 +230,9 @@ impl Daemon {
         let starts = Starts::new(&l.scn, &l.coupled);
         Ok(Self {
             names: l.scn.world.object_names(),
-            goal_ids: goal_ids(&l.scn, &l.scn),
-            belief,
+            goal_ids,
+            goal_keyframes,
+            belief: l.belief,
             scn: l.scn,
             coupled: l.coupled,
             none: l.none,

@@ -71,15 +71,17 @@ impl Daemon {
         let gain = self.none.report().cost.ergonomic - s.report().cost.ergonomic;
         g.header = Header::new(seq, self.newest_stamp_ns());
         g.inputs = self.inputs;
-        let ids: Vec<u64> = self.goal_ids().collect();
-        for (i, (&(o, k, arm), id)) in self.scn.interventions.iter().zip(ids).take(MAX_GOALS).enumerate() {
+        let goals = self
+            .scn
+            .interventions
+            .iter()
+            .zip(&self.goal_ids)
+            .zip(&self.goal_keyframes);
+        for (i, ((&(o, k, arm), &id), &k_full)) in goals.take(MAX_GOALS).enumerate() {
             let done = self.done.contains(&id);
             // The belief's rules: not for an object the person may be reaching for, not inside an
-            // undecided branch (the id's low bits are the keyframe in the file's scenario).
-            let allowed = self
-                .belief
-                .as_ref()
-                .is_none_or(|b| b.allows(o, (id & 0xffff) as usize));
+            // undecided branch.
+            let allowed = self.belief.as_ref().is_none_or(|b| b.allows(o, k_full));
             g.goals[i] = InterventionGoal {
                 id,
                 object: Name::new(&self.names[o]),

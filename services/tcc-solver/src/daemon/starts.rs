@@ -61,6 +61,11 @@ impl Starts {
         self.rejected = rejected;
     }
 
+    /// The rejections `old` knows (the robot's, by goal id), until the next RobotState.
+    pub fn carry_rejected(&mut self, old: &Starts) {
+        self.rejected.clone_from(&old.rejected);
+    }
+
     /// The first goal whose target is among the rejected ones: `targets` yields (goal id, target).
     pub fn rejected_goal<'a>(&self, targets: impl IntoIterator<Item = (u64, &'a Pose)>) -> Option<u64> {
         targets.into_iter().find_map(|(id, t)| {

@@ -13,50 +13,61 @@ use assist_tcc::solver::{SolverConfig, TccSolver};
 use super::belief::Change;
 use super::Daemon;
 
-/// Goal id of each intervention of `active` (the solved scenario): its object and its keyframe's
-/// index in `full` (the file's scenario), so that an id stays the same whatever is pruned.
-pub(super) fn goal_ids(active: &Scenario, full: &Scenario) -> Vec<u64> {
+/// Goal id of each intervention of `active` (the solved scenario) and its keyframe in `full`
+/// (the file's scenario): the id is the object and that keyframe's index, so that it stays the
+/// same whatever is pruned.
+pub(super) fn goal_ids(active: &Scenario, full: &Scenario) -> Result<Vec<(u64, usize)>> {
     active
         .interventions
         .iter()
         .map(|&(o, k, _)| {
             let name = &active.graph.keyframes()[k].name;
-            let k_full = full.graph.id(name).unwrap_or(k);
-            ((o as u64 + 1) << 16) | k_full as u64
+            let k_full = full
+                .graph
+                .id(name)
+                .map_err(|_| anyhow::anyhow!("keyframe {name} is not in {}", full.source_name))?;
+            Ok((((o as u64 + 1) << 16) | k_full as u64, k_full))
         })
         .collect()
 }
 
 impl Daemon {
-    /// Switches the solved problem when the belief asks for it.
+    /// Switches the solved problem when the belief asks for it; the belief takes the switch
+    /// only once both solves are rebuilt (a failed one is tried again later).
     pub(super) fn follow_belief(&mut self) {
         let now = Instant::now();
-        let Some(b) = self.belief.as_mut() else {
+        let Some(b) = self.belief.as_ref() else {
             return;
         };
         let change = b.change(now);
         if change == Change::None {
             return;
         }
-        let active = match b.take(now) {
-            Ok(s) => s,
-            Err(e) => return self.problems.error("belief", format!("belief: {e:#}")),
-        };
-        let (kept, weights) = (b.kept.clone(), b.weights.clone());
-        let full_names = b.full.graph.keyframes().len();
-        match self.switch_to(active) {
-            Ok(()) if change == Change::Prune => self.problems.log(format_args!(
-                "belief {weights:.3?}: solving the branches {kept:?} ({} of {full_names} keyframes)",
-                self.scn.graph.len()
-            )),
-            Ok(()) => {}
-            Err(e) => self
-                .problems
-                .error("belief", format!("belief: switching the problem: {e:#}")),
+        let switched = b.plan().and_then(|plan| {
+            let (kept, weights) = (plan.kept, plan.weights);
+            self.switch_to(plan.scenario).map(|()| (kept, weights))
+        });
+        let b = self.belief.as_mut().expect("checked above");
+        match switched {
+            Ok((kept, weights)) => {
+                if change == Change::Prune {
+                    self.problems.log(format_args!(
+                        "belief {weights:.3?}: solving the branches {kept:?} ({} of {} keyframes)",
+                        self.scn.graph.len(),
+                        b.full.graph.len()
+                    ));
+                }
+                b.commit(kept, weights, now);
+            }
+            Err(e) => {
+                b.failed(now);
+                self.problems
+                    .error("belief", format!("belief: switching the problem: {e:#}"));
+            }
         }
     }
 
-    /// Both solves rebuilt from `active`, warm.
+    /// Both solves rebuilt from `active`, warm; the robot's rejections carried over.
     fn switch_to(&mut self, active: Scenario) -> Result<()> {
         let solver = |interventions: bool, warm: &TccSolver| -> Result<TccSolver> {
             let opts = BuildOptions {
@@ -76,8 +87,11 @@ impl Daemon {
         let coupled = solver(true, &self.coupled)?;
         let none = solver(false, &self.none)?;
         let full = self.belief.as_ref().map_or(&self.scn, |b| &b.full);
-        self.goal_ids = goal_ids(&active, full);
-        self.starts = super::starts::Starts::new(&active, &coupled);
+        let ids = goal_ids(&active, full)?;
+        let mut starts = super::starts::Starts::new(&active, &coupled);
+        starts.carry_rejected(&self.starts);
+        (self.goal_ids, self.goal_keyframes) = ids.into_iter().unzip();
+        self.starts = starts;
         self.starts_exhausted = false;
         (self.coupled, self.none, self.scn) = (coupled, none, active);
         self.settled = [false; 2];

@@ -26,6 +26,11 @@ echo "== Foxglove: the live view and a recording, checked with Python websockets
 scripts/foxglove/check.sh
 echo "== ROS 2: the robot driver on the wire against Cyclone DDS, in a loopback-only network namespace"
 scripts/ros2/check.sh
+echo "== the branch belief through the live pipeline (skeleton adapter replay -> solver daemon), each branch decided"
+live_md=$(mktemp)
+scripts/belief_live.sh "$live_md" > /dev/null
+cat "$live_md"
+rm -f "$live_md"
 echo "== valgrind: the AprilTag wrapper frees everything (a rendered frame, detection and per-tag poses)"
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 target/release/marker-detector --calibration calibration record --out "$tmp/rec" --frames 1 > /dev/null

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# The branch belief through the live pipeline (docs/BELIEF.md): for each branch of tree_pour, a
+# synthesized Kinect recording along it (3 s at rest, 2 s per keyframe transition, 8 mm noise)
+# replayed by the skeleton adapter (its default posture rate), the solver daemon on tree_pour, and
+# `assistctl status --json` polled every 50 ms for the belief's onset and decision. No camera and
+# no robot: the goals stay not valid (no ObjectPoses), only the belief is timed. Its own iceoryx2
+# domain and state folder; writes docs/results/belief/live.md (or the file given as $1).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out="${1:-docs/results/belief/live.md}"
+tmp=$(mktemp -d)
+export ASSIST_IOX2_PREFIX="assist_belieflive_$$_" ASSIST_IOX2_ROOT="$tmp/iox" ASSIST_STATE_DIR="$tmp/state"
+pids=""
+cleanup() {
+    for p in $pids; do kill "$p" 2>/dev/null || true; wait "$p" 2>/dev/null || true; done
+    target/release/assistctl cleanup > /dev/null 2>&1 || true
+    rm -rf "$tmp"
+    rm -f /dev/shm/"$ASSIST_IOX2_PREFIX"* 2>/dev/null || true
+}
+trap cleanup EXIT
+{
+    echo "# The branch belief through the live pipeline"
+    echo
+    echo "Written by \`scripts/belief_live.sh\` on $(date -u +%Y-%m-%d): the skeleton adapter replays a synthesized"
+    echo "\`tree_pour\` recording along one branch (the motion starts 3.0 s after the adapter), the solver"
+    echo "daemon follows the belief; times are seconds since the adapter started, from \`assistctl status\`"
+    echo "polled every 50 ms (±0.05 s)."
+    echo
+    echo "| branch taken | onset seen s | decided s | branch decided | decided after the motion start s |"
+    echo "|---|---|---|---|---|"
+} > "$tmp/live.md"
+for b in 0 1; do
+    target/release/tcc-solver --calibration calibration synthesize --scenario tree_pour --branch "$b" \
+        --hold-s 3 --out "$tmp/rec$b.json" 2> /dev/null
+    target/release/tcc-solver --calibration calibration run --scenario tree_pour > "$tmp/solver$b.log" 2>&1 &
+    solver=$!
+    pids="$solver"
+    # The solver's status answers once it has loaded (it solves the tree once for the targets).
+    for _ in $(seq 50); do target/release/assistctl status --json > /dev/null 2>&1 && break || sleep 0.1; done
+    target/release/skeleton-adapter --calibration calibration run --input "$tmp/rec$b.json" \
+        --scenario tree_pour > "$tmp/skeleton$b.log" 2>&1 &
+    pids="$solver $!"
+    python3 - "$b" >> "$tmp/live.md" <<'PY'
+import json, subprocess, sys, time
+b = int(sys.argv[1]); t0 = time.time(); onset = decided = None
+while time.time() - t0 < 8 and decided is None:
+    out = subprocess.run(["target/release/assistctl", "status", "--json"], capture_output=True, text=True).stdout
+    try:
+        belief = [x for x in json.loads(out) if x["daemon"] == "tcc-solver"][0]["belief"]
+    except (ValueError, IndexError, KeyError, TypeError):
+        belief = None
+    t = time.time() - t0
+    if belief and belief["onset"] and onset is None:
+        onset = t
+    if belief and belief["decided"]:
+        decided = (t, belief["decided"])
+    time.sleep(0.05)
+name = ["pick_right", "pick_left"][b]
+fmt = lambda v: "never" if v is None else f"{v:.2f}"
+print(f"| {name} | {fmt(onset)} | {fmt(decided and decided[0])} | {decided[1] if decided else '–'} | "
+      f"{fmt(decided and decided[0] - 3.0)} |")
+if not decided or decided[1] != name:
+    sys.exit(f"FAIL: {name}: decided {decided}")
+PY
+    for p in $pids; do kill "$p" 2>/dev/null || true; wait "$p" 2>/dev/null || true; done
+    pids=""
+done
+cp "$tmp/live.md" "$out"
+cat "$out"

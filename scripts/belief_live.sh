@@ -22,9 +22,9 @@ trap cleanup EXIT
     echo "# The branch belief through the live pipeline"
     echo
     echo "Written by \`scripts/belief_live.sh\` on $(date -u +%Y-%m-%d): the skeleton adapter replays a synthesized"
-    echo "\`tree_pour\` recording along one branch (the motion starts 3.0 s after the adapter), the solver"
-    echo "daemon follows the belief; times are seconds since the adapter started, from \`assistctl status\`"
-    echo "polled every 50 ms (±0.05 s)."
+    echo "\`tree_pour\` recording along one branch (the motion starts at 3.0 s of the recording), the solver"
+    echo "daemon follows the belief; times are seconds since the solver received the replay's first posture"
+    echo "(the recording's time 0), from \`assistctl status\` polled every 50 ms (±0.05 s)."
     echo
     echo "| branch taken | onset seen s | decided s | branch decided | decided after the motion start s |"
     echo "|---|---|---|---|---|"
@@ -36,20 +36,28 @@ for b in 0 1; do
     solver=$!
     pids="$solver"
     # The solver's status answers once it has loaded (it solves the tree once for the targets).
-    for _ in $(seq 50); do target/release/assistctl status --json > /dev/null 2>&1 && break || sleep 0.1; done
+    for _ in $(seq 50); do
+        target/release/assistctl status --json 2> /dev/null | python3 -c 'import json, sys
+sys.exit(not any(d["daemon"] == "tcc-solver" and d["answered"] for d in json.load(sys.stdin)))' && break
+        sleep 0.1
+    done
     target/release/skeleton-adapter --calibration calibration run --input "$tmp/rec$b.json" \
         --scenario tree_pour > "$tmp/skeleton$b.log" 2>&1 &
     pids="$solver $!"
     python3 - "$b" >> "$tmp/live.md" <<'PY'
 import json, subprocess, sys, time
-b = int(sys.argv[1]); t0 = time.time(); onset = decided = None
-while time.time() - t0 < 8 and decided is None:
+b = int(sys.argv[1]); start = time.time(); t0 = onset = decided = None
+while time.time() - start < 12 and decided is None:
     out = subprocess.run(["target/release/assistctl", "status", "--json"], capture_output=True, text=True).stdout
     try:
-        belief = [x for x in json.loads(out) if x["daemon"] == "tcc-solver"][0]["belief"]
+        solver = [x for x in json.loads(out) if x["daemon"] == "tcc-solver"][0]
+        belief, postures = solver["belief"], solver["inputs"][1]["received"]
     except (ValueError, IndexError, KeyError, TypeError):
-        belief = None
-    t = time.time() - t0
+        belief, postures = None, 0
+    now = time.time()
+    if t0 is None and postures > 0:
+        t0 = now  # the replay's first posture arrived (within one poll)
+    t = None if t0 is None else now - t0
     if belief and belief["onset"] and onset is None:
         onset = t
     if belief and belief["decided"]:

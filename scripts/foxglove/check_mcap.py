@@ -6,7 +6,7 @@ the metadata (commit) are there; the last camera image decodes to the calibrated
 pupil-apriltags finds the annotated tags at the annotated corners; each JSON message validates against its channel's JSON schema;
 the protobuf messages decode; the transforms on /tf form one tree rooted at `table`; and, with
 --grasp, in a converged prediction the person's hand frame is at the object's grasp frame (on
-its axis, within the grasp's 2 cm slip along it).
+its axis, within the grasp's 2 cm along it, to the rows' tolerances).
 
 With --killed-at (a recording whose recorder got SIGKILL at that time, ns since the Unix epoch), the
 file is read as a stream up to its torn end and the newest message must be at most --max-loss-s
@@ -108,12 +108,15 @@ def check_grasp(spec, predictions, prediction_tf):
     check(a is not None and b is not None, f"keyframe {keyframe}: frames {hand} and {grasp} reach table")
     if a is not None and b is not None:
         # The grasp task (shared/scenario/src/tasks/objects.rs): the hand's grasp frame on the
-        # object's axis, sliding at most 2 cm along it; each row met to 1 mm.
+        # object's axis, sliding at most 2 cm along it; each row met to 1 mm. In a keyframe whose
+        # parent holds the object in the same hand (the pour after the pick), Algorithm 1 replaces
+        # the task by "constant from its parent", met to 1 mm too: per axis at most one tolerance
+        # more than the parent's (across: 2 mm per axis, along: 2 cm + 2 mm).
         d = b[:3, :3].T @ (a[:3, 3] - b[:3, 3])
         across, along = float(np.hypot(d[0], d[1])), float(abs(d[2]))
-        check(across <= 0.0015 and along <= 0.021,
-              f"keyframe {keyframe}: {hand} is {1000 * across:.2f} mm off the axis of {grasp} (at most 1.5) "
-              f"and {100 * along:.2f} cm along it (at most 2 + 0.1), {100 * float(np.linalg.norm(d)):.2f} cm apart")
+        check(across <= 0.002 * np.sqrt(2) and along <= 0.022,
+              f"keyframe {keyframe}: {hand} is {1000 * across:.2f} mm off the axis of {grasp} (at most 2.8) "
+              f"and {100 * along:.2f} cm along it (at most 2 + 0.2), {100 * float(np.linalg.norm(d)):.2f} cm apart")
 
 
 def check_camera(images, tags, calibrations):

@@ -5,11 +5,13 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::belief::{
     baselines, run_prior, run_within, Baselines, BeliefEvalConfig, BranchCost, Repetition, Trace,
 };
+use crate::plot::{draw_legend, legend_line, write_figure, Figure};
 use crate::StudyError;
 use assist_scenario::Scenario;
 
@@ -37,10 +39,7 @@ pub fn run_belief_eval(
     write(out, "belief_traces.csv", &traces_csv(&traces))?;
     write(out, "belief_prior.csv", &prior_csv(&pb, &reps))?;
     crate::plot::register_font()?;
-    for ext in ["png", "svg"] {
-        plot(&out.join(format!("belief.{ext}")), &traces)?;
-    }
-    Ok(())
+    write_figure(out, "belief", (900, 420), &Traces(&traces))
 }
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> StudyError + '_ {
@@ -228,28 +227,21 @@ fn prior_csv(base: &Baselines, reps: &[Repetition]) -> String {
 const COLOURS: [RGBColor; 3] = [RGBColor(0, 114, 178), RGBColor(213, 94, 0), RGBColor(0, 158, 115)];
 
 /// Belief in the true branch over time, one line per run.
-fn plot(path: &Path, traces: &[Trace]) -> Result<(), StudyError> {
-    let err = |message: String| StudyError::Draw {
-        path: path.display().to_string(),
-        message,
-    };
-    if path.extension().is_some_and(|e| e == "svg") {
-        draw_traces(SVGBackend::new(path, (900, 420)).into_drawing_area(), traces).map_err(err)
-    } else {
-        draw_traces(BitMapBackend::new(path, (900, 420)).into_drawing_area(), traces).map_err(err)
+struct Traces<'a>(&'a [Trace]);
+
+impl Figure for Traces<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw_traces(root, self.0)
     }
 }
 
-fn draw_traces<DB: DrawingBackend>(
-    root: DrawingArea<DB, plotters::coord::Shift>,
-    traces: &[Trace],
-) -> Result<(), String> {
+fn draw_traces<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, traces: &[Trace]) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let t_max = traces
         .iter()
         .filter_map(|t| t.samples.last().map(|s| s.0))
         .fold(1.0, f64::max);
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(root)
         .caption("belief in the branch the person takes", ("sans-serif", 20))
         .margin(12)
         .x_label_area_size(40)
@@ -272,7 +264,7 @@ fn draw_traces<DB: DrawingBackend>(
             ))
             .map_err(|e| e.to_string())?
             .label(t.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            .legend(legend_line(c));
     }
     chart
         .draw_series(DashedLineSeries::new(
@@ -282,13 +274,6 @@ fn draw_traces<DB: DrawingBackend>(
             BLACK.stroke_width(1),
         ))
         .map_err(|e| e.to_string())?;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
+    draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
     root.present().map_err(|e| e.to_string())
 }

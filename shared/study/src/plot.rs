@@ -52,6 +52,54 @@ fn interval(r: &SummaryRow) -> (f64, f64) {
     (r.mean - half, r.mean + half)
 }
 
+/// A figure drawn the same way into any backend (SVG and PNG).
+pub(crate) trait Figure {
+    /// Draws the whole figure into `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+/// Writes `<stem>.svg` and `<stem>.png` of `figure` into `dir`, `size` in pixels.
+pub(crate) fn write_figure(
+    dir: &Path,
+    stem: &str,
+    size: (u32, u32),
+    figure: &impl Figure,
+) -> Result<(), StudyError> {
+    let err = |p: &Path| {
+        let path = p.display().to_string();
+        move |message| StudyError::Draw { path, message }
+    };
+    let svg = dir.join(format!("{stem}.svg"));
+    figure
+        .draw(&SVGBackend::new(&svg, size).into_drawing_area())
+        .map_err(err(&svg))?;
+    let png = dir.join(format!("{stem}.png"));
+    figure
+        .draw(&BitMapBackend::new(&png, size).into_drawing_area())
+        .map_err(err(&png))?;
+    Ok(())
+}
+
+/// The legend's mark for a line series: a 20 px stroke of `colour`.
+pub(crate) fn legend_line(colour: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+}
+
+/// Draws the series' legend at `position` on a translucent white box with a black border.
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 const METHOD_COLOURS: [RGBColor; 4] = [
     RGBColor(150, 150, 150),
     RGBColor(230, 159, 0),
@@ -147,6 +195,19 @@ fn draw_bars<DB: DrawingBackend>(
     root.present().map_err(|e| e.to_string())
 }
 
+/// One scenario's bars, drawn by [`draw_bars`].
+struct Bars<'a> {
+    title: &'a str,
+    scenario: &'a str,
+    rows: &'a [SummaryRow],
+}
+
+impl Figure for Bars<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw_bars(root, self.title, self.scenario, self.rows)
+    }
+}
+
 /// Writes `<stem>.svg` and `<stem>.png` for one scenario's rows.
 pub fn bar_chart(
     dir: &Path,
@@ -155,28 +216,12 @@ pub fn bar_chart(
     scenario: &str,
     rows: &[SummaryRow],
 ) -> Result<(), StudyError> {
-    let size = (1400, 420);
-    let svg = dir.join(format!("{stem}.svg"));
-    let err = |p: &Path| {
-        let path = p.display().to_string();
-        move |message| StudyError::Draw { path, message }
+    let bars = Bars {
+        title,
+        scenario,
+        rows,
     };
-    draw_bars(
-        &SVGBackend::new(&svg, size).into_drawing_area(),
-        title,
-        scenario,
-        rows,
-    )
-    .map_err(err(&svg))?;
-    let png = dir.join(format!("{stem}.png"));
-    draw_bars(
-        &BitMapBackend::new(&png, size).into_drawing_area(),
-        title,
-        scenario,
-        rows,
-    )
-    .map_err(err(&png))?;
-    Ok(())
+    write_figure(dir, stem, (1400, 420), &bars)
 }
 
 /// A scatter plot of `points` (x, y) with its axis labels and, if given, dashed horizontal lines
@@ -236,32 +281,23 @@ fn draw_scatter<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &Scatter) 
             ))
             .map_err(|e| e.to_string())?
             .label(label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+            .legend(legend_line(colour));
     }
     if !s.targets.is_empty() {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(|e| e.to_string())?;
+        draw_legend(&mut chart, SeriesLabelPosition::MiddleRight)?;
     }
     root.present().map_err(|e| e.to_string())
 }
 
+impl Figure for Scatter<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw_scatter(root, self)
+    }
+}
+
 /// Writes `<stem>.svg` and `<stem>.png` of scatter plot `s` into `dir`.
 pub fn scatter_chart(dir: &Path, stem: &str, s: &Scatter) -> Result<(), StudyError> {
-    let size = (1000, 420);
-    let err = |p: &Path| {
-        let path = p.display().to_string();
-        move |message| StudyError::Draw { path, message }
-    };
-    let svg = dir.join(format!("{stem}.svg"));
-    draw_scatter(&SVGBackend::new(&svg, size).into_drawing_area(), s).map_err(err(&svg))?;
-    let png = dir.join(format!("{stem}.png"));
-    draw_scatter(&BitMapBackend::new(&png, size).into_drawing_area(), s).map_err(err(&png))?;
-    Ok(())
+    write_figure(dir, stem, (1000, 420), s)
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@
 //! rest and withdrawn once the person reaches for the mug. Each test in its own iceoryx2 domain
 //! and state folder.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
@@ -50,22 +50,73 @@ impl Sensors {
         // Kept: the test is the sensors, sending at 30 Hz (nothing raises an event for it).
         std::thread::sleep(Duration::from_millis(33));
     }
+
+    /// Frames with the posture `q` for `secs` seconds.
+    fn hold(&mut self, scn: &Scenario, q: &[f64], secs: u64) {
+        let t0 = Instant::now();
+        while t0.elapsed() < Duration::from_secs(secs) {
+            self.frame(scn, q);
+        }
+    }
 }
 
-/// The daemon on `scenario` with its state in `state`, and the test's ports in its domain.
-fn start(dom: &TestDomain, scenario: &str, state: &Path) -> (Guarded, Domain) {
-    let daemon = Guarded(
-        Command::new(env!("CARGO_BIN_EXE_tcc-solver"))
-            .arg("--calibration")
-            .arg(calibration())
-            .args(["run", "--scenario", scenario])
-            .env(PREFIX_ENV, &dom.prefix)
-            .env(ROOT_ENV, dom.root_str())
-            .env(STATE_DIR_ENV, state)
-            .spawn()
-            .expect("start tcc-solver run"),
-    );
-    (daemon, Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap())
+/// One test's daemon on its scenario, in its own iceoryx2 domain, with its state (and the
+/// branch prior) in the test's folder.
+struct Run {
+    dom: TestDomain,
+    daemon: Guarded,
+    domain: Domain,
+}
+
+impl Run {
+    /// Starts the daemon on `scenario`; `prior`, if given, is written first as the subject's
+    /// prior file for `tree_pour`.
+    fn start(name: &str, scenario: &str, prior: Option<&str>) -> Self {
+        let dom = TestDomain::new(name);
+        if let Some(text) = prior {
+            let file = prior_file(&dom);
+            std::fs::create_dir_all(file.parent().unwrap()).unwrap();
+            std::fs::write(&file, text).unwrap();
+        }
+        let daemon = Guarded(
+            Command::new(env!("CARGO_BIN_EXE_tcc-solver"))
+                .arg("--calibration")
+                .arg(calibration())
+                .args(["run", "--scenario", scenario])
+                .env(PREFIX_ENV, &dom.prefix)
+                .env(ROOT_ENV, dom.root_str())
+                .env(STATE_DIR_ENV, dom.root.join("state"))
+                .spawn()
+                .expect("start tcc-solver run"),
+        );
+        let domain = Domain::new(&dom.prefix, Some(&dom.root_str())).unwrap();
+        Self { dom, daemon, domain }
+    }
+
+    /// The daemon's status, asked for until it answers (10 s at most).
+    fn status(&self) -> DaemonStatus {
+        let t0 = Instant::now();
+        while t0.elapsed() < Duration::from_secs(10) {
+            let node = self.domain.node("belief-status").unwrap();
+            if let Some(st) = query_status(&node, daemons::TCC_SOLVER, Duration::from_millis(500)).unwrap() {
+                return st;
+            }
+        }
+        panic!("the daemon does not answer its status");
+    }
+
+    /// Stops the daemon (it must exit cleanly) and checks nothing is left behind; returns the
+    /// test's folder for the files the daemon wrote.
+    fn stop(mut self) -> TestDomain {
+        assert!(terminate(&mut self.daemon.0, Duration::from_secs(10)).success());
+        assert!(self.dom.leftovers().is_empty());
+        self.dom
+    }
+}
+
+/// The subject's prior file for `tree_pour` in the test's state folder.
+fn prior_file(dom: &TestDomain) -> PathBuf {
+    dom.root.join("state/belief/wheelchair.tree_pour.toml")
 }
 
 /// The hedged prediction's rest posture and branch `b`'s first keyframe posture.
@@ -85,36 +136,24 @@ fn lerp(a: &[f64], b: &[f64], s: f64) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect()
 }
 
-fn status(domain: &Domain) -> DaemonStatus {
-    let node = domain.node("belief-status").unwrap();
-    query_status(&node, daemons::TCC_SOLVER, Duration::from_secs(2))
-        .unwrap()
-        .expect("the daemon answers its status")
-}
-
 #[test]
 fn the_glass_waits_for_the_hand_and_the_decided_branch_is_counted() {
-    let dom = TestDomain::new("belief_pour");
-    let state = dom.root.join("state");
     let scn = Scenario::load_named(&calibration(), "tree_pour").unwrap();
     let (rest, reach) = rest_and_reach(&scn, 0);
-    let (mut daemon, domain) = start(&dom, "tree_pour", &state);
+    let run = Run::start("belief_pour", "tree_pour", None);
     {
-        let node = domain.node("belief-test").unwrap();
+        let node = run.domain.node("belief-test").unwrap();
         let mut s = Sensors::new(&node);
         let predictions = TopicSubscriber::<Prediction>::new(&node, services::PREDICTION).unwrap();
         // At rest for 3 s: goals for both pours, none valid (the hand is not known).
-        let t0 = Instant::now();
-        while t0.elapsed() < Duration::from_secs(3) {
-            s.frame(&scn, &rest);
-        }
+        s.hold(&scn, &rest, 3);
         let g = s.newest.expect("goals while resting");
         assert_eq!(g.count, 2, "a glass goal per pour");
         assert!(
             g.goals[..2].iter().all(|g| g.valid == 0),
             "a goal valid before the hand is known"
         );
-        let st = status(&domain);
+        let st = run.status();
         assert_eq!(
             (st.belief.n_branches, st.belief.onset, st.belief.decided),
             (2, 0, u32::MAX)
@@ -140,7 +179,7 @@ fn the_glass_waits_for_the_hand_and_the_decided_branch_is_counted() {
             k,
             "the goal id counts the file's keyframes"
         );
-        let st = status(&domain);
+        let st = run.status();
         eprintln!(
             "valid {:.2} s after the reach began; belief {:?}",
             after.as_secs_f64(),
@@ -165,22 +204,18 @@ fn the_glass_waits_for_the_hand_and_the_decided_branch_is_counted() {
         assert_eq!(weights, [0.0, 1.0, 1.0]);
         assert_eq!(p.keyframes[2].name.as_str(), Some("pour_right"));
     }
-    assert!(terminate(&mut daemon.0, Duration::from_secs(10)).success());
-    let prior =
-        std::fs::read_to_string(state.join("belief/wheelchair.tree_pour.toml")).expect("the prior saved");
+    let dom = run.stop();
+    let prior = std::fs::read_to_string(prior_file(&dom)).expect("the prior saved");
     assert!(prior.contains("taken = [1, 0]"), "{prior}");
-    assert!(dom.leftovers().is_empty());
 }
 
 #[test]
 fn the_mug_is_not_moved_once_the_person_reaches_for_it() {
-    let dom = TestDomain::new("belief_mug");
-    let state = dom.root.join("state");
     let scn = Scenario::load_named(&calibration(), "tree_mug").unwrap();
     let (rest, reach) = rest_and_reach(&scn, 1);
-    let (mut daemon, domain) = start(&dom, "tree_mug", &state);
+    let run = Run::start("belief_mug", "tree_mug", None);
     {
-        let node = domain.node("belief-test").unwrap();
+        let node = run.domain.node("belief-test").unwrap();
         let mut s = Sensors::new(&node);
         // At rest: the hedged mug goal becomes valid (the robot acts before the person chooses).
         let t0 = Instant::now();
@@ -198,7 +233,7 @@ fn the_mug_is_not_moved_once_the_person_reaches_for_it() {
                 &lerp(&rest, &reach, (t1.elapsed().as_secs_f64() / 1.5).min(1.0)),
             );
         }
-        let st = status(&domain);
+        let st = run.status();
         assert_eq!(st.belief.onset, 1, "no motion onset seen");
         let g = s.newest.unwrap();
         assert!(
@@ -206,25 +241,14 @@ fn the_mug_is_not_moved_once_the_person_reaches_for_it() {
             "a mug goal stays valid while the person reaches for the mug"
         );
     }
-    assert!(terminate(&mut daemon.0, Duration::from_secs(10)).success());
-    assert!(dom.leftovers().is_empty());
+    run.stop();
 }
 
 #[test]
 fn a_corrupt_prior_is_reported_and_left_alone() {
-    let dom = TestDomain::new("belief_prior");
-    let state = dom.root.join("state");
-    let file = state.join("belief/wheelchair.tree_pour.toml");
-    std::fs::create_dir_all(file.parent().unwrap()).unwrap();
-    std::fs::write(&file, "taken = \"three\"\n").unwrap();
-    let (mut daemon, domain) = start(&dom, "tree_pour", &state);
-    let t0 = Instant::now();
-    let mut st = None;
-    while st.is_none() && t0.elapsed() < Duration::from_secs(10) {
-        let node = domain.node("belief-status").unwrap();
-        st = query_status(&node, daemons::TCC_SOLVER, Duration::from_millis(500)).unwrap();
-    }
-    let st = st.expect("the daemon answers its status");
+    const CORRUPT: &str = "taken = \"three\"\n";
+    let run = Run::start("belief_prior", "tree_pour", Some(CORRUPT));
+    let st = run.status();
     let last = assist_msgs::text_of(&st.last_error);
     assert!(
         last.contains("branch prior") && last.contains("wheelchair.tree_pour.toml"),
@@ -236,37 +260,25 @@ fn a_corrupt_prior_is_reported_and_left_alone() {
         (2, 0),
         "the belief runs from no run"
     );
-    assert!(terminate(&mut daemon.0, Duration::from_secs(10)).success());
+    let dom = run.stop();
     assert_eq!(
-        std::fs::read_to_string(&file).unwrap(),
-        "taken = \"three\"\n",
+        std::fs::read_to_string(prior_file(&dom)).unwrap(),
+        CORRUPT,
         "the file was touched"
     );
-    assert!(dom.leftovers().is_empty());
 }
 
 #[test]
 fn a_prior_that_prunes_a_branch_releases_nothing_before_the_motion() {
-    let dom = TestDomain::new("belief_biased");
-    let state = dom.root.join("state");
-    let file = state.join("belief/wheelchair.tree_pour.toml");
-    std::fs::create_dir_all(file.parent().unwrap()).unwrap();
-    std::fs::write(
-        &file,
-        "branches = [\"pick_right\", \"pick_left\"]\ntaken = [9, 0]\n",
-    )
-    .unwrap();
     let scn = Scenario::load_named(&calibration(), "tree_pour").unwrap();
     let (rest, _) = rest_and_reach(&scn, 0);
-    let (mut daemon, domain) = start(&dom, "tree_pour", &state);
+    let biased = "branches = [\"pick_right\", \"pick_left\"]\ntaken = [9, 0]\n";
+    let run = Run::start("belief_biased", "tree_pour", Some(biased));
     {
-        let node = domain.node("belief-test").unwrap();
+        let node = run.domain.node("belief-test").unwrap();
         let mut s = Sensors::new(&node);
-        let t0 = Instant::now();
-        while t0.elapsed() < Duration::from_secs(3) {
-            s.frame(&scn, &rest);
-        }
-        let st = status(&domain);
+        s.hold(&scn, &rest, 3);
+        let st = run.status();
         // The prior (10/11 against 1/11, below prune_below) is applied: the left branch pruned.
         assert_eq!((st.belief.pruned, st.belief.decided, st.belief.onset), (1, 0, 0));
         assert_eq!(&st.belief.weights[..2], &[1.0, 0.0]);
@@ -274,11 +286,10 @@ fn a_prior_that_prunes_a_branch_releases_nothing_before_the_motion() {
         assert_eq!(g.count, 1);
         assert_eq!(g.goals[0].valid, 0, "the prior alone released the glass goal");
     }
-    assert!(terminate(&mut daemon.0, Duration::from_secs(10)).success());
-    let prior = std::fs::read_to_string(&file).unwrap();
+    let dom = run.stop();
+    let prior = std::fs::read_to_string(prior_file(&dom)).unwrap();
     assert!(
         prior.contains("taken = [9, 0]"),
         "a run without motion was counted: {prior}"
     );
-    assert!(dom.leftovers().is_empty());
 }

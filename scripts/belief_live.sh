@@ -8,16 +8,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-docs/results/belief/live.md}"
-tmp=$(mktemp -d)
-export ASSIST_IOX2_PREFIX="assist_belieflive_$$_" ASSIST_IOX2_ROOT="$tmp/iox" ASSIST_STATE_DIR="$tmp/state"
-pids=""
-cleanup() {
-    for p in $pids; do kill "$p" 2>/dev/null || true; wait "$p" 2>/dev/null || true; done
-    target/release/assistctl cleanup > /dev/null 2>&1 || true
-    rm -rf "$tmp"
-    rm -f /dev/shm/"$ASSIST_IOX2_PREFIX"* 2>/dev/null || true
-}
-trap cleanup EXIT
+source scripts/lib/private_domain.sh belieflive
+on_exit() { target/release/assistctl cleanup > /dev/null 2>&1; }
 {
     echo "# The branch belief through the live pipeline"
     echo
@@ -70,8 +62,7 @@ print(f"| {name} | {fmt(onset)} | {fmt(decided and decided[0])} | {decided[1] if
 if not decided or decided[1] != name:
     sys.exit(f"FAIL: {name}: decided {decided}")
 PY
-    for p in $pids; do kill "$p" 2>/dev/null || true; wait "$p" 2>/dev/null || true; done
-    pids=""
+    stop_pids
 done
 cp "$tmp/live.md" "$out"
 cat "$out"

@@ -13,15 +13,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 VENV="${ASSIST_VENV:-.venv}"
-tmp=$(mktemp -d)
-export ASSIST_IOX2_PREFIX="assist_fgcheck_$$_" ASSIST_IOX2_ROOT="$tmp/iox2" ASSIST_STATE_DIR="$tmp/state"
+source scripts/lib/private_domain.sh fgcheck
 ctl=target/release/assistctl
-cleanup() {
-    "$ctl" down --config "$tmp/daemons.toml" > /dev/null 2>&1 || true
-    rm -rf "$tmp"
-    rm -f /dev/shm/"$ASSIST_IOX2_PREFIX"* 2>/dev/null || true
-}
-trap cleanup EXIT
+on_exit() { "$ctl" down --config "$tmp/daemons.toml" > /dev/null 2>&1; }
 target/release/skeleton-adapter --calibration calibration synthesize \
     --scenario linear_pour_live --out "$tmp/kinect.json" > /dev/null
 sed -e "s|out/logs|$tmp/logs|; s|out/run|$tmp/run|g; s|out/recordings/kinect.json|$tmp/kinect.json|" \

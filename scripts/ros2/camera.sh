@@ -9,15 +9,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 base="$1"
 VENV="${ASSIST_VENV:-.venv}"
-tmp=$(mktemp -d)
-export ASSIST_IOX2_PREFIX="assist_ros2cam_$$_" ASSIST_IOX2_ROOT="$tmp/iox2" ASSIST_STATE_DIR="$tmp/state"
-pids=""
-cleanup() {
-    for p in $pids; do kill "$p" 2>/dev/null || true; wait "$p" 2>/dev/null || true; done
-    rm -rf "$tmp"
-    rm -f /dev/shm/"$ASSIST_IOX2_PREFIX"* 2>/dev/null || true
-}
-trap cleanup EXIT
+source scripts/lib/private_domain.sh ros2cam
 target/release/marker-detector --calibration calibration record --out "$tmp/rec" --frames 30 > /dev/null
 k=0
 for mode in bgr8 compressed wrong_k; do

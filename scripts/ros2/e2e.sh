@@ -11,25 +11,15 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 domain="$1"
 VENV="${ASSIST_VENV:-.venv}"
-tmp=$(mktemp -d)
-export ASSIST_IOX2_PREFIX="assist_ros2e2e_$$_" ASSIST_IOX2_ROOT="$tmp/iox2" ASSIST_STATE_DIR="$tmp/state"
+source scripts/lib/private_domain.sh ros2e2e
 ctl=target/release/assistctl
-peer=""
-kinect=""
-ros2_out=""
-listener=""
-cleanup() {
-    status=$?
-    if [ "$status" != 0 ] && [ -d "$tmp/logs" ]; then
-        echo "-- failed ($status): the robot adapter's log"
+on_exit() {
+    if [ "$1" != 0 ] && [ -d "$tmp/logs" ]; then
+        echo "-- failed ($1): the robot adapter's log"
         tail -n 30 "$tmp"/logs/robot-adapter* "$tmp"/logs/skeleton-adapter* || true
     fi
-    "$ctl" down --config "$tmp/daemons.toml" > /dev/null 2>&1 || true
-    for p in $peer $kinect $ros2_out $listener; do kill "$p" 2>/dev/null || true; wait "$p" 2>/dev/null || true; done
-    rm -rf "$tmp"
-    rm -f /dev/shm/"$ASSIST_IOX2_PREFIX"* 2>/dev/null || true
+    "$ctl" down --config "$tmp/daemons.toml" > /dev/null 2>&1
 }
-trap cleanup EXIT
 target/release/skeleton-adapter --calibration calibration synthesize \
     --scenario linear_pour_live --hold-s 30 --out "$tmp/kinect.json" > /dev/null
 for f in robot/ros2.toml kinect_ros2.toml; do
@@ -40,10 +30,12 @@ sed -e "s|out/logs|$tmp/logs|; s|out/run|$tmp/run|g; s|out/recordings/kinect.jso
     calibration/daemons_ros2.toml > "$tmp/daemons.toml"
 "$VENV/bin/python" scripts/ros2/iiwa_peer.py --domain "$domain" --report "$tmp/peer.json" &
 peer=$!
+pids="$peer"
 # The Kinect ROS driver: the recording as MarkerArrays, every 50th one malformed (31 joints).
 "$VENV/bin/python" scripts/ros2/kinect_peer.py --domain "$domain" --recording "$tmp/kinect.json" --loop \
     --bad-every 50 --report "$tmp/kinect_peer.json" &
 kinect=$!
+pids="$pids $kinect"
 "$ctl" up --config "$tmp/daemons.toml"
 # The loop's state out to ROS 2 while the goal is valid and the arm moves, read by a Cyclone DDS
 # listener (RViz's place): at least one PoseArray carries the goal.
@@ -51,21 +43,21 @@ sed -e "s|domain_id = 0|domain_id = $domain|; s|networks = \[\]|networks = [\"12
     calibration/ros2_out.toml > "$tmp/ros2_out.toml"
 "$VENV/bin/python" scripts/ros2/listener.py --domain "$domain" --seconds 20 --min-poses 1 > "$tmp/listener.log" 2>&1 &
 listener=$!
+pids="$pids $listener"
 "$ctl" ros2-out --ros2-config "$tmp/ros2_out.toml" --seconds 18 --scenario linear_pour_live \
     --config "$tmp/daemons.toml" > "$tmp/ros2_out.log" 2>&1 &
 ros2_out=$!
+pids="$pids $ros2_out"
 waited=0
 "$VENV/bin/python" scripts/ros2/check_e2e.py wait --ctl "$ctl" --out "$tmp/seen.json" || waited=$?
 wait "$ros2_out" || waited=$?
 wait "$listener" || waited=$?
-ros2_out=""
-listener=""
+pids="$peer $kinect"
 cat "$tmp/ros2_out.log" "$tmp/listener.log"
 "$ctl" status || true
 kill -TERM "$peer" "$kinect"
 wait "$peer" "$kinect"
-peer=""
-kinect=""
+pids=""
 if [ "$waited" != 0 ]; then
     "$VENV/bin/python" -c 'import json, sys
 for arm, s in json.load(open(sys.argv[1])).items():

@@ -10,4 +10,4 @@ cargo build --release -p tcc-solver
 target/release/tcc-solver --calibration calibration study --samples 10 --seed 7 --out docs/results
 target/release/tcc-solver --calibration calibration study --samples 50 --seed 7 --out docs/results/samples50
 target/release/tcc-solver --calibration calibration belief --out docs/results/belief
-target/release/tcc-solver --calibration calibration belief --rate-hz 5 --out docs/results/belief/rate5
+target/release/tcc-solver --calibration calibration belief --rate-hz 10 --out docs/results/belief/rate10

@@ -2,7 +2,8 @@
 //! while the person rests, the belief decides the branch soon after a reach with the right hand
 //! begins, the tree is pruned and the right pour's goal becomes valid; the decided branch is
 //! counted in the subject's prior when the daemon stops. On `tree_mug` the mug goal is valid at
-//! rest and withdrawn once the person reaches for the mug. Each test in its own iceoryx2 domain
+//! rest and withdrawn once the person reaches for the mug; a prior that prunes releases nothing,
+//! and a habitual branch is still decided by the evidence. Each test in its own iceoryx2 domain
 //! and state folder.
 
 use std::path::PathBuf;
@@ -49,6 +50,20 @@ impl Sensors {
         self.goals.drain(|g| *newest = Some(*g)).unwrap();
         // Kept: the test is the sensors, sending at 30 Hz (nothing raises an event for it).
         std::thread::sleep(Duration::from_millis(33));
+    }
+
+    /// A reach from `rest` to `reach` over 1.5 s, then held, until the one goal left is valid
+    /// (4 s at most): how long after the reach began.
+    fn reach_until_valid(&mut self, scn: &Scenario, rest: &[f64], reach: &[f64]) -> Option<Duration> {
+        let t0 = Instant::now();
+        while t0.elapsed() < Duration::from_secs(4) {
+            let share = (t0.elapsed().as_secs_f64() / 1.5).min(1.0);
+            self.frame(scn, &lerp(rest, reach, share));
+            if self.newest.is_some_and(|g| g.count == 1 && g.goals[0].valid == 1) {
+                return Some(t0.elapsed());
+            }
+        }
+        None
     }
 
     /// Frames with the posture `q` for `secs` seconds.
@@ -160,17 +175,9 @@ fn the_glass_waits_for_the_hand_and_the_decided_branch_is_counted() {
         );
         assert!((st.belief.belief[0] - 0.5).abs() < 1e-9);
         // The right hand reaches for the bottle over 1.5 s, then holds there.
-        let mut valid_after = None;
-        let t1 = Instant::now();
-        while t1.elapsed() < Duration::from_secs(4) && valid_after.is_none() {
-            let share = (t1.elapsed().as_secs_f64() / 1.5).min(1.0);
-            s.frame(&scn, &lerp(&rest, &reach, share));
-            let g = s.newest.unwrap();
-            if g.count == 1 && g.goals[0].valid == 1 {
-                valid_after = Some(t1.elapsed());
-            }
-        }
-        let after = valid_after.expect("no valid goal after the reach began");
+        let after = s
+            .reach_until_valid(&scn, &rest, &reach)
+            .expect("no valid goal after the reach began");
         let g = s.newest.unwrap();
         assert_eq!(g.goals[0].before_keyframe.as_str(), Some("pour_right"));
         let k = scn.graph.id("pour_right").unwrap() as u64;
@@ -292,4 +299,30 @@ fn a_prior_that_prunes_a_branch_releases_nothing_before_the_motion() {
         prior.contains("taken = [9, 0]"),
         "a run without motion was counted: {prior}"
     );
+}
+
+#[test]
+fn a_habitual_branch_is_still_decided_by_the_evidence() {
+    let scn = Scenario::load_named(&calibration(), "tree_pour").unwrap();
+    let (rest, reach) = rest_and_reach(&scn, 0);
+    // Eleven runs of the right-hand branch before: the prior (12/13) prunes the left one.
+    let habitual = "branches = [\"pick_right\", \"pick_left\"]\ntaken = [11, 0]\n";
+    let run = Run::start("belief_habit", "tree_pour", Some(habitual));
+    {
+        let node = run.domain.node("belief-test").unwrap();
+        let mut s = Sensors::new(&node);
+        s.hold(&scn, &rest, 2);
+        assert_eq!(s.newest.expect("goals").goals[0].valid, 0);
+        let after = s
+            .reach_until_valid(&scn, &rest, &reach)
+            .expect("the evidence never decided the habitual branch");
+        eprintln!("valid {:.2} s after the reach began", after.as_secs_f64());
+        assert_eq!(
+            s.newest.unwrap().goals[0].before_keyframe.as_str(),
+            Some("pour_right")
+        );
+    }
+    let dom = run.stop();
+    let prior = std::fs::read_to_string(prior_file(&dom)).unwrap();
+    assert!(prior.contains("taken = [12, 0]"), "{prior}");
 }

@@ -3,15 +3,17 @@
 //! the scenario file (`[belief]`, [`BeliefParams`]):
 //!
 //! - **Within a run** ([`BranchBelief`]): the sensed positions of a few body frames (the hands by
-//!   default; table frame, m) against each branch's predicted next keyframe. While the person
-//!   rests, a rest position follows the sensed one. From the moment a frame has moved `onset_m`
+//!   default; table frame, m) against each branch's predicted next keyframe. The rest position
+//!   is where the frames last stayed still (within half `onset_m` for `rest_s`), so that a reach
+//!   however slow leaves it. From the moment a frame has moved `onset_m`
 //!   from it (motion onset), each branch is a straight path in the space of the frames'
 //!   positions, from the rest position to where its next keyframe puts them; the likelihood of a
 //!   sensed position under a branch is a Gaussian (`sigma_m`) of its distance from that path
 //!   (the nearest point of the segment). Successive frames are not independent (the same motion
 //!   seen 30 times a second): each frame adds `dt / evidence_time_s` of its log-likelihood. No
 //!   branch falls below `floor` times the most likely one, so a person who changes their mind is
-//!   followed within a bounded time.
+//!   followed within a bounded time; whether this run's evidence alone decides a branch is kept
+//!   apart from the prior, so that no prior, however strong, keeps the evidence from deciding.
 //! - **Across runs** ([`BranchPrior`]): a Dirichlet count per branch of the branches this person
 //!   took before in this scenario (stored per subject and scenario in the state folder), with
 //!   `prior_count` pseudo-counts each; its mean is the within-run belief's prior.

@@ -16,7 +16,9 @@ pub struct BeliefParams {
     pub evidence_time_s: f64,
     /// Motion onset: a frame this far from its rest position, m.
     pub onset_m: f64,
-    /// Time constant of the rest position following the sensed one before the onset, s.
+    /// How long the frames must stay within half `onset_m` of one place for it to count as a
+    /// rest: the rest position moves there (before the onset), or the onset ends (back at the
+    /// rest position), s.
     pub rest_s: f64,
     /// Time constant of the low-pass on the sensed positions, s.
     pub smoothing_s: f64,

@@ -16,13 +16,19 @@ pub struct BranchBelief {
 #[derive(Debug, Clone)]
 pub struct BeliefData {
     log_prior: Vec<f64>,
+    /// The evidence as the posterior uses it (clamped with the prior at `floor`).
     log_evidence: Vec<f64>,
+    /// This run's evidence alone (clamped at `floor` relative to its own best), for
+    /// [`Self::evidence_decides`]: a strong prior does not cap it.
+    log_likelihood: Vec<f64>,
     belief: Vec<f64>,
     smoothed: Vec<f64>,
     rest: Vec<f64>,
+    /// Where the frames were when they last came to rest (within half `onset_m`).
+    anchor: Vec<f64>,
     last_s: Option<f64>,
     onset_s: Option<f64>,
-    /// Time the frames have been back near the rest position since the onset, s.
+    /// Time the frames have stayed within half `onset_m` of `anchor`, s.
     still_s: f64,
 }
 
@@ -81,9 +87,11 @@ impl BranchBelief {
         Ok(BeliefData {
             log_prior: prior.iter().map(|p| (p / sum).ln()).collect(),
             log_evidence: vec![0.0; self.branches()],
+            log_likelihood: vec![0.0; self.branches()],
             belief: prior.iter().map(|p| p / sum).collect(),
             smoothed: vec![0.0; n],
             rest: vec![0.0; n],
+            anchor: vec![0.0; n],
             last_s: None,
             onset_s: None,
             still_s: 0.0,
@@ -93,8 +101,12 @@ impl BranchBelief {
     /// Takes the sensed positions `features` at time `t_s` (s, increasing) and returns the
     /// belief (one probability per branch). An observation out of order, at a time that is not a
     /// number, of another length or with a value that is not finite is ignored (the belief
-    /// unchanged). The onset ends when the frames have been back within half `onset_m` of the
-    /// rest position for `rest_s` (a glitch, or a motion given up); the evidence stays.
+    /// unchanged). The rest position moves only to where the frames stayed (within half
+    /// `onset_m`) for `rest_s` before the onset, so a reach however slow is an onset. The onset
+    /// ends when the frames have been back within half `onset_m` of the rest position for
+    /// `rest_s` (a glitch, or a motion given up); the evidence stays. Frames that come to rest
+    /// elsewhere (a reach completed, a posture shifted) keep the onset: the person may hold what
+    /// they reached for.
     pub fn observe<'d>(&self, data: &'d mut BeliefData, t_s: f64, features: &[f64]) -> &'d [f64] {
         let p = &self.params;
         let bad = !t_s.is_finite() || features.iter().any(|v| !v.is_finite());
@@ -104,6 +116,7 @@ impl BranchBelief {
         let Some(last) = data.last_s else {
             data.smoothed.copy_from_slice(features);
             data.rest.copy_from_slice(features);
+            data.anchor.copy_from_slice(features);
             data.last_s = Some(t_s);
             return &data.belief;
         };
@@ -117,33 +130,34 @@ impl BranchBelief {
             .iter_mut()
             .zip(features)
             .for_each(|(s, f)| *s += a * (f - *s));
+        if max_frame_distance(&data.smoothed, &data.anchor) < 0.5 * p.onset_m {
+            data.still_s += dt;
+        } else {
+            data.anchor.copy_from_slice(&data.smoothed);
+            data.still_s = 0.0;
+        }
+        let settled = data.still_s >= p.rest_s;
         let moved = max_frame_distance(&data.smoothed, &data.rest);
-        if data.onset_s.is_some() {
-            data.still_s = if moved < 0.5 * p.onset_m {
-                data.still_s + dt
-            } else {
-                0.0
-            };
-            if data.still_s >= p.rest_s {
-                (data.onset_s, data.still_s) = (None, 0.0);
-            }
+        if data.onset_s.is_some() && settled && max_frame_distance(&data.anchor, &data.rest) < 0.5 * p.onset_m
+        {
+            data.onset_s = None;
         }
         if data.onset_s.is_none() {
             if moved > p.onset_m {
                 data.onset_s = Some(t_s);
             } else {
-                let r = (dt / p.rest_s).min(1.0);
-                data.rest
-                    .iter_mut()
-                    .zip(&data.smoothed)
-                    .for_each(|(x, s)| *x += r * (s - *x));
+                if settled {
+                    data.rest.copy_from_slice(&data.anchor);
+                }
                 return &data.belief;
             }
         }
         let weight = dt / p.evidence_time_s;
         for (b, target) in self.targets.iter().enumerate() {
             let r2 = distance_to_segment_sq(&data.smoothed, &data.rest, target);
-            data.log_evidence[b] -= weight * r2 / (2.0 * p.sigma_m * p.sigma_m);
+            let ll = weight * r2 / (2.0 * p.sigma_m * p.sigma_m);
+            data.log_evidence[b] -= ll;
+            data.log_likelihood[b] -= ll;
         }
         normalise(data, p.floor.ln());
         &data.belief
@@ -161,19 +175,24 @@ impl BeliefData {
         self.onset_s
     }
 
-    /// The branch the evidence alone decides (every other below `prune` under a uniform prior),
-    /// if any: a decision of the prior is no evidence of this run.
-    pub fn evidence_decides(&self, prune: f64) -> Option<usize> {
+    /// Branch `b`'s probability under this run's evidence alone (a uniform prior).
+    pub fn evidence_probability(&self, b: usize) -> f64 {
         let best = self
-            .log_evidence
+            .log_likelihood
             .iter()
             .copied()
             .fold(f64::NEG_INFINITY, f64::max);
-        let sum: f64 = self.log_evidence.iter().map(|e| (e - best).exp()).sum();
+        let sum: f64 = self.log_likelihood.iter().map(|e| (e - best).exp()).sum();
+        self.log_likelihood.get(b).map_or(0.0, |e| (e - best).exp() / sum)
+    }
+
+    /// The branch the evidence alone decides (every other below `prune` under a uniform prior),
+    /// if any: a decision of the prior is no evidence of this run, and a prior however strong
+    /// does not keep the evidence from deciding.
+    pub fn evidence_decides(&self, prune: f64) -> Option<usize> {
         let mut decided = None;
-        for (b, e) in self.log_evidence.iter().enumerate() {
-            let p = (e - best).exp() / sum;
-            if p >= prune {
+        for b in 0..self.log_likelihood.len() {
+            if self.evidence_probability(b) >= prune {
                 if decided.is_some() {
                     return None;
                 }
@@ -206,6 +225,14 @@ fn normalise(data: &mut BeliefData, ln_floor: f64) {
         sum += *b;
     }
     data.belief.iter_mut().for_each(|b| *b /= sum);
+    let best = data
+        .log_likelihood
+        .iter()
+        .copied()
+        .fold(f64::NEG_INFINITY, f64::max);
+    for l in &mut data.log_likelihood {
+        *l = l.max(best + ln_floor);
+    }
 }
 
 /// The largest distance between corresponding frames (x y z triples) of `a` and `b`, m.
@@ -347,6 +374,63 @@ mod tests {
             m.observe(&mut d, 3.0 + i as f64 / 30.0, &at(1, i as f64 / 15.0 * 0.6, 0.0));
         }
         assert_eq!(d.evidence_decides(0.1), Some(1));
+    }
+
+    #[test]
+    fn a_slow_reach_is_an_onset() {
+        let m = model();
+        let mut d = m.data(&[0.5, 0.5]).unwrap();
+        // 3 cm/s with the right hand (the rest position must not follow it).
+        for i in 0..=300 {
+            let t = i as f64 / 30.0;
+            m.observe(&mut d, t, &at(0, (0.03 * t / 0.3).min(1.0), 0.0));
+        }
+        assert!(d.onset_s().is_some_and(|t| t < 2.0), "{:?}", d.onset_s());
+        assert_eq!(d.evidence_decides(0.1), Some(0));
+    }
+
+    #[test]
+    fn a_strong_prior_does_not_keep_the_evidence_from_deciding() {
+        let m = model();
+        // Eleven runs of the right-hand branch before (Dirichlet mean 12/13).
+        for truth in 0..2 {
+            let mut d = m.data(&[12.0, 1.0]).unwrap();
+            for i in 0..60 {
+                let t = i as f64 / 30.0;
+                let s = ((t - 0.5) / 1.5).clamp(0.0, 1.0);
+                m.observe(&mut d, t, &at(truth, s, 0.0));
+            }
+            assert_eq!(d.evidence_decides(0.1), Some(truth));
+            assert!(d.evidence_probability(1 - truth) < 0.02);
+            assert!(d.belief()[truth] > 0.9, "{:?}", d.belief());
+        }
+    }
+
+    #[test]
+    fn the_rest_moves_to_a_new_still_posture_and_a_held_reach_keeps_its_onset() {
+        let m = model();
+        let mut d = m.data(&[0.5, 0.5]).unwrap();
+        // Both hands 3 cm further left, held still for 2 s (under onset_m): the new rest.
+        let mut shifted = at(0, 0.0, 0.0);
+        shifted[1] += 0.03;
+        shifted[4] += 0.03;
+        for i in 0..60 {
+            m.observe(&mut d, i as f64 / 30.0, &shifted);
+        }
+        assert!(d.onset_s().is_none());
+        assert_eq!(d.rest, shifted);
+        // A reach to the target, then held there for 3 s: the onset stays.
+        for i in 60..240 {
+            let t = i as f64 / 30.0;
+            let mut f = at(0, ((t - 2.0) / 1.0).clamp(0.0, 1.0), 0.0);
+            f[1] += 0.03;
+            f[4] += 0.03;
+            m.observe(&mut d, t, &f);
+        }
+        assert!(
+            d.onset_s().is_some(),
+            "the onset ended while the hand holds the reach"
+        );
     }
 
     #[test]

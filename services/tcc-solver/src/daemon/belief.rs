@@ -60,6 +60,8 @@ pub(super) struct BeliefTrack {
     /// Their weights in the solved problem.
     pub weights: Vec<f64>,
     last_change: Option<Instant>,
+    /// The branch this run's evidence decided last (counted in the prior at the end).
+    run_decided: Option<usize>,
     /// The last switch that failed (tried again after [`REWEIGHT_PERIOD`]).
     failed_at: Option<Instant>,
 }
@@ -134,6 +136,7 @@ impl BeliefTrack {
             prior,
             prior_path,
             last_change: None,
+            run_decided: None,
             failed_at: None,
         }))
     }
@@ -172,6 +175,10 @@ impl BeliefTrack {
         {
             self.model
                 .observe(&mut self.data, stamp_ns as f64 * 1e-9, &self.values);
+            let prune = self.full.spec.belief.prune_below;
+            if let Some(b) = self.data.evidence_decides(prune) {
+                self.run_decided = Some(b);
+            }
         }
     }
 
@@ -250,26 +257,31 @@ impl BeliefTrack {
     }
 
     /// Whether a goal on object `o` before keyframe `k_full` (of the file's scenario) may be
-    /// started: not while the person may be reaching for `o`, and (with `wait_for_decision`) not
-    /// inside a branch before this run's evidence has decided that branch.
+    /// started: not while the person may be reaching for `o` (after the onset, a branch this
+    /// run's evidence has not excluded grasps it first, pruned from the solve or not: the prior
+    /// alone excludes nothing), and (with `wait_for_decision`) not inside a branch before this
+    /// run's evidence has decided that branch.
     pub fn allows(&self, o: usize, k_full: usize) -> bool {
+        let prune = self.full.spec.belief.prune_below;
         let onset = self.data.onset_s().is_some();
-        let reaching = (0..self.kept.len()).any(|b| self.kept[b] && self.grasps[b][o]);
+        let reaching =
+            (0..self.grasps.len()).any(|b| self.grasps[b][o] && self.data.evidence_probability(b) >= prune);
         if onset && reaching {
             return false;
         }
         let branch = self.full.branch_of(&self.branching, k_full);
         let inside = branch.is_some() && !self.branching.roots.contains(&k_full);
         // Decided by this run's evidence, not by the prior alone.
-        let evidence = self.data.evidence_decides(self.full.spec.belief.prune_below);
+        let evidence = self.data.evidence_decides(prune);
         let decided = self.decided() == branch && evidence == branch;
         !(self.full.spec.belief.wait_for_decision && inside && !decided)
     }
 
-    /// At the end of the run: the branch the person's motion decided counted in the prior and
-    /// saved (nothing when the motion never began: a decision of the prior alone is no evidence).
+    /// At the end of the run: the branch this run's evidence decided last counted in the prior
+    /// and saved (nothing when it decided none: a decision of the prior alone is no evidence,
+    /// and a person back at rest still counts).
     pub fn finish(&mut self, problems: &mut Problems) {
-        let (Some(b), Some(path), Some(_)) = (self.decided(), &self.prior_path, self.data.onset_s()) else {
+        let (Some(b), Some(path)) = (self.run_decided, &self.prior_path) else {
             return;
         };
         self.prior.record(b);

@@ -41,9 +41,14 @@ fn load(calibration: &Path, scenario: &Path, problems: &mut Problems) -> Result<
     };
     let (coupled, none) = (solver(true)?, solver(false)?);
     let projector = scn.measurement_projector(&measured)?;
-    let mut first = TccSolver::from_model(coupled.model.clone(), coupled.states().to_vec())?;
-    first.solve(SOLVE_ITERATIONS)?;
-    let belief = BeliefTrack::new(&scn, first.states(), problems)?;
+    // A tree's belief needs its targets from a solve; a chain has none.
+    let belief = if scn.branching().is_some() {
+        let mut first = TccSolver::from_model(coupled.model.clone(), coupled.states().to_vec())?;
+        first.solve(SOLVE_ITERATIONS)?;
+        BeliefTrack::new(&scn, first.states(), problems)?
+    } else {
+        None
+    };
     Ok(Loaded {
         scn,
         measured,

@@ -3,7 +3,6 @@
 
 use std::time::Instant;
 
-use assist_belief::BeliefData;
 use assist_model::{Data, Pose};
 use assist_scenario::Scenario;
 use assist_skeleton::recording::Recording;
@@ -33,7 +32,7 @@ pub struct Trace {
     pub truth: usize,
     /// Frame times, s since the recording's start, and the belief after each.
     pub samples: Timeline,
-    /// Motion onset the belief detected, s.
+    /// The first motion onset the belief detected, s.
     pub onset_s: Option<f64>,
     /// When the true branch's belief first exceeded 0.9, s.
     pub true_above_09_s: Option<f64>,
@@ -158,14 +157,14 @@ fn deadline(scn: &Scenario, reached: &[(usize, f64)]) -> f64 {
         .map_or(0.0, |r| r.1)
 }
 
-/// The belief over one synthetic recording of `script`.
+/// The belief over one synthetic recording of `script`, and the first motion onset it saw (s).
 fn observe_recording(
     scn: &Scenario,
     base: &Baselines,
     script: &[(f64, Vec<f64>)],
     config: &BeliefEvalConfig,
     calibration: &std::path::Path,
-) -> Result<(Timeline, BeliefData), StudyError> {
+) -> Result<(Timeline, Option<f64>), StudyError> {
     let model = &scn.world.subject.model;
     let t_table_camera = kinect_pose(calibration)?;
     let text = synthesize(
@@ -188,6 +187,7 @@ fn observe_recording(
     let mut f = vec![0.0; features.len()];
     let mut q: Option<Vec<f64>> = None;
     let mut samples = Vec::new();
+    let mut onset = None;
     let t0 = rec.frames.first().map_or(0, |fr| fr.timestamp_us);
     for frame in &rec.frames {
         let Some(body) = frame.bodies.first() else {
@@ -203,9 +203,10 @@ fn observe_recording(
         let t = (frame.timestamp_us - t0) as f64 * 1e-6;
         let b = belief.observe(&mut data, t, &f).to_vec();
         samples.push((t, b));
+        onset = onset.or(data.onset_s());
         q = Some(qf);
     }
-    Ok((samples, data))
+    Ok((samples, onset))
 }
 
 /// The Kinect's pose in the table frame from `calibration/kinect.toml`.
@@ -250,7 +251,7 @@ fn trace_of(
     let n = base.branching.roots.len();
     let prune = scn.spec.belief.prune_below;
     let (s, reached) = script(scn, base, truth, hesitate, config);
-    let (samples, data) = observe_recording(scn, base, &s, config, calibration)?;
+    let (samples, onset_s) = observe_recording(scn, base, &s, config, calibration)?;
     let true_above_09_s = samples.iter().find(|(_, b)| b[truth] > 0.9).map(|s| s.0);
     let changes = decisions(&samples, prune);
     let decided = changes.first().and_then(|&(t, d)| d.map(|b| (t, b)));
@@ -274,7 +275,7 @@ fn trace_of(
         label,
         truth,
         samples,
-        onset_s: data.onset_s(),
+        onset_s,
         true_above_09_s,
         decided,
         changes,

@@ -53,12 +53,18 @@ impl Sensors {
     }
 
     /// A reach from `rest` to `reach` over 1.5 s, then held, until the one goal left is valid
-    /// (4 s at most): how long after the reach began.
-    fn reach_until_valid(&mut self, scn: &Scenario, rest: &[f64], reach: &[f64]) -> Option<Duration> {
+    /// (4 s at most), `each_frame` called after every frame: how long after the reach began.
+    fn reach_until_valid(
+        &mut self,
+        scn: &Scenario,
+        (rest, reach): (&[f64], &[f64]),
+        mut each_frame: impl FnMut(),
+    ) -> Option<Duration> {
         let t0 = Instant::now();
         while t0.elapsed() < Duration::from_secs(4) {
             let share = (t0.elapsed().as_secs_f64() / 1.5).min(1.0);
             self.frame(scn, &lerp(rest, reach, share));
+            each_frame();
             if self.newest.is_some_and(|g| g.count == 1 && g.goals[0].valid == 1) {
                 return Some(t0.elapsed());
             }
@@ -174,10 +180,16 @@ fn the_glass_waits_for_the_hand_and_the_decided_branch_is_counted() {
             (2, 0, u32::MAX)
         );
         assert!((st.belief.belief[0] - 0.5).abs() < 1e-9);
-        // The right hand reaches for the bottle over 1.5 s, then holds there.
+        // The right hand reaches for the bottle over 1.5 s, then holds there; on the way the
+        // solve is re-weighted (both branches kept, the weights in use moved) before the prune.
+        let mut reweighted = false;
         let after = s
-            .reach_until_valid(&scn, &rest, &reach)
+            .reach_until_valid(&scn, (&rest, &reach), || {
+                let b = run.status().belief;
+                reweighted |= b.pruned == 0 && (0.6..0.99).contains(&b.weights[0]);
+            })
             .expect("no valid goal after the reach began");
+        assert!(reweighted, "no re-weighting seen before the prune");
         let g = s.newest.unwrap();
         assert_eq!(g.goals[0].before_keyframe.as_str(), Some("pour_right"));
         let k = scn.graph.id("pour_right").unwrap() as u64;
@@ -314,7 +326,7 @@ fn a_habitual_branch_is_still_decided_by_the_evidence() {
         s.hold(&scn, &rest, 2);
         assert_eq!(s.newest.expect("goals").goals[0].valid, 0);
         let after = s
-            .reach_until_valid(&scn, &rest, &reach)
+            .reach_until_valid(&scn, (&rest, &reach), || ())
             .expect("the evidence never decided the habitual branch");
         eprintln!("valid {:.2} s after the reach began", after.as_secs_f64());
         assert_eq!(

@@ -282,14 +282,18 @@ impl Scenario {
             w_ergonomic: c.ergonomic,
             w_barrier: c.barrier,
             ergonomic,
-            keyframe_weight: self
-                .graph
-                .keyframes()
-                .iter()
-                .enumerate()
-                .map(|(k, kf)| if k == 0 { 0.0 } else { kf.probability })
-                .collect(),
+            keyframe_weight: self.keyframe_weights(),
         })
+    }
+
+    /// Each keyframe's weight in c₂: its probability (0 for keyframe 0, the measurement).
+    pub fn keyframe_weights(&self) -> Vec<f64> {
+        self.graph
+            .keyframes()
+            .iter()
+            .enumerate()
+            .map(|(k, kf)| if k == 0 { 0.0 } else { kf.probability })
+            .collect()
     }
 
     /// The measured state of keyframe 0 with `human_q` as the sensed posture.

@@ -70,6 +70,46 @@ fn weights_follow_the_belief_and_must_be_probabilities() {
     }
 }
 
+/// Re-weighting a solver in place (the daemon's re-weight) gives the cost of a solver built from
+/// the weighted scenario (the same value at the same states), keeps its damping (so its
+/// iterations differ from a fresh solve's) and converges again from its solution.
+#[test]
+fn weights_set_in_place_give_the_weighted_scenarios_cost() {
+    let scn = common::load("tree_mug");
+    let sensed = scn.sensed_state(&scn.world.t_table_pelvis).unwrap();
+    let mut tree = scn
+        .solve_method(&sensed, Method::Coupled, &MethodConfig::default())
+        .unwrap()
+        .solver;
+    let w = scn.weighted(&[0.8, 0.2]).unwrap();
+    let built = w.build(&sensed, BuildOptions::default()).unwrap();
+    let rebuilt = assist_tcc::solver::TccSolver::new(
+        built.problem,
+        built.cost,
+        tree.states().to_vec(),
+        tree.model.config,
+    )
+    .unwrap();
+    let shared = tree.model.clone();
+    tree.set_keyframe_weights(&w.keyframe_weights()).unwrap();
+    assert_eq!(
+        shared.cost.keyframe_weight,
+        scn.keyframe_weights(),
+        "a shared model was changed"
+    );
+    assert_eq!(tree.cost().keyframe_weight, rebuilt.cost().keyframe_weight);
+    assert_eq!(tree.report().cost.total, rebuilt.report().cost.total);
+    assert!(!tree.report().converged, "the convergence test was not restarted");
+    let start = tree.report().cost.total;
+    let r = tree.solve(600).unwrap();
+    assert!(r.converged && r.max_error_ratio <= 1.0, "{r:?}");
+    assert!(r.cost.total <= start, "{} after {start}", r.cost.total);
+    let bad = [vec![0.5; 2], vec![f64::NAN; 5], vec![-1.0; 5]];
+    for b in bad {
+        assert!(tree.set_keyframe_weights(&b).is_err(), "{b:?}");
+    }
+}
+
 #[test]
 fn the_beliefs_targets_are_where_each_branch_puts_the_hands() {
     let scn = common::load("tree_pour");

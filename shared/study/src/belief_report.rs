@@ -117,6 +117,16 @@ fn within_section(
         });
         let _ = writeln!(md, "| {} | {sw} | {c2} | {ms} |", t.label);
     }
+    md.push_str("\nThe re-weighting before it, as the daemon makes it when the belief first moves by 0.05 from the hedge's weights (both branches kept): the hedged solve takes the weighted keyframe weights in place (its solution and damping kept) and iterates until it converges:\n\n| run | at s | true branch's belief | weights set and converged ms | iterations | converged |\n|---|---|---|---|---|---|\n");
+    for t in traces {
+        let row = t.reweight.map_or("– | – | – | – | –".into(), |r| {
+            format!(
+                "{:.2} | {:.3} | {:.1} | {} | {}",
+                r.at_s, r.belief, r.solve_ms, r.iterations, r.converged
+            )
+        });
+        let _ = writeln!(md, "| {} | {row} |", t.label);
+    }
     md.push_str("\nThe executed branch (the one the person takes) with the belief, against the hedged coupled solution (fixed probabilities) and the branch's divergent optimum (the tree pruned to it, multistart and the hedged start); gap closed = (hedged − belief) / (hedged − divergent) in c₂. A right decision by the time the robot starts executes the divergent optimum, by construction (the pruned problem is the divergent one); what the belief decides is whether, and in time:\n\n| run | c₂ hedged | c₂ with the belief | c₂ divergent | gap closed | REBA−1 hedged | with the belief | divergent |\n|---|---|---|---|---|---|---|---|\n");
     for t in traces {
         let (h, d) = (base.hedged_cost[t.truth], base.divergent_cost[t.truth]);

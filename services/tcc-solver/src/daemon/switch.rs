@@ -1,7 +1,9 @@
 //! The solved problem follows the branch belief ([`super::belief`]): when the belief asks for
-//! other weights or other branches, both solves (coupled and the no-intervention reference) are
-//! rebuilt from the weighted or pruned scenario around the current measurement, warm from their
-//! current solutions (keyframes matched by name; a branch that comes back starts from the
+//! other weights of the same branches, both solves (coupled and the no-intervention reference)
+//! take the weighted scenario's keyframe weights in place (their solutions, damping and starts
+//! kept: the rows are the same, so the goals stay as valid as they were); when it asks for other
+//! branches, both are rebuilt from the pruned scenario around the current measurement, warm from
+//! their current solutions (keyframes matched by name; a branch that comes back starts from the
 //! scenario's initial guess), and the coupled solve's starts begin anew.
 
 use std::time::Instant;
@@ -45,7 +47,11 @@ impl Daemon {
         }
         let switched = b.plan().and_then(|plan| {
             let (kept, weights) = (plan.kept, plan.weights);
-            self.switch_to(plan.scenario).map(|()| (kept, weights))
+            match change {
+                Change::Reweight => self.reweight(plan.scenario),
+                _ => self.switch_to(plan.scenario),
+            }
+            .map(|()| (kept, weights))
         });
         let b = self.belief.as_mut().expect("checked above");
         match switched {
@@ -65,6 +71,26 @@ impl Daemon {
                     .error("belief", format!("belief: switching the problem: {e:#}"));
             }
         }
+    }
+
+    /// Both solves take `active`'s keyframe weights (the same keyframes as the solved scenario's,
+    /// other weights): the cost changes, the rows do not.
+    fn reweight(&mut self, active: Scenario) -> Result<()> {
+        let same = active.graph.len() == self.scn.graph.len()
+            && (0..active.graph.len())
+                .all(|k| active.graph.keyframes()[k].name == self.scn.graph.keyframes()[k].name);
+        anyhow::ensure!(
+            same,
+            "re-weighting {} changes its keyframes",
+            self.scn.source_name
+        );
+        let weights = active.keyframe_weights();
+        self.coupled.set_keyframe_weights(&weights)?;
+        self.none.set_keyframe_weights(&weights)?;
+        self.scn = active;
+        self.dirty = true;
+        self.next_iteration = Instant::now();
+        Ok(())
     }
 
     /// Both solves rebuilt from `active`, warm; the robot's rejections carried over.

@@ -19,7 +19,7 @@ mod prior;
 mod within;
 
 pub use prior::{run_prior, Repetition};
-pub use within::{run_within, Switch, Timeline, Trace};
+pub use within::{run_within, Reweight, Switch, Timeline, Trace};
 
 use assist_model::Pose;
 use assist_scenario::{Branching, Method, MethodConfig, Scenario};

@@ -51,6 +51,8 @@ pub struct Trace {
     pub deadline_s: f64,
     /// The goal switch after the decision.
     pub switch: Option<Switch>,
+    /// The re-weighting at the belief's first move (before any decision).
+    pub reweight: Option<Reweight>,
     /// The true branch's cost in the first switch's solution (what is ready 1 solve after the
     /// first decision), if that decision was right.
     pub switch_cost: Option<BranchCost>,
@@ -74,6 +76,63 @@ pub struct Switch {
     pub converged: bool,
     /// The pruned problem's multistart with the hedged start (the divergent optimum), ms.
     pub multistart_ms: f64,
+}
+
+/// The re-weighting the daemon makes when the belief first moves by [`REWEIGHT_STEP`] from the
+/// hedge's weights: the hedged solve takes the weighted keyframe weights in place and iterates
+/// until it converges.
+#[derive(Debug, Clone, Copy)]
+pub struct Reweight {
+    /// When, s since the recording's start.
+    pub at_s: f64,
+    /// The true branch's belief then.
+    pub belief: f64,
+    /// Weights set and the solve converged, ms.
+    pub solve_ms: f64,
+    /// Iterations.
+    pub iterations: usize,
+    /// Converged within tolerance.
+    pub converged: bool,
+}
+
+/// The daemon's re-weighting step (`services/tcc-solver/src/daemon/belief.rs`).
+const REWEIGHT_STEP: f64 = 0.05;
+
+/// The re-weighting at the first sample whose belief is [`REWEIGHT_STEP`] from the hedge's.
+fn reweight_at(
+    scn: &Scenario,
+    base: &Baselines,
+    samples: &[(f64, Vec<f64>)],
+    truth: usize,
+) -> Result<Option<Reweight>, StudyError> {
+    let roots: Vec<f64> = base
+        .branching
+        .roots
+        .iter()
+        .map(|&r| scn.spec.keyframes[r].probability)
+        .collect();
+    let total: f64 = roots.iter().sum();
+    let Some((at_s, belief)) = samples.iter().find(|(_, b)| {
+        b.iter()
+            .zip(&roots)
+            .any(|(b, r)| (b - r / total).abs() > REWEIGHT_STEP)
+    }) else {
+        return Ok(None);
+    };
+    let err = |e: assist_tcc::solver::SolverError| StudyError::Solve(e.to_string());
+    let model = std::sync::Arc::new((*base.hedged.model).clone());
+    let mut solver = TccSolver::from_model(model, base.hedged.states().to_vec()).map_err(err)?;
+    let t0 = Instant::now();
+    let weights = scn.weighted(belief)?.keyframe_weights();
+    solver.set_keyframe_weights(&weights).map_err(err)?;
+    let r = solver.solve(MAX_ITERATIONS).map_err(err)?;
+    Ok(Some(Reweight {
+        at_s: *at_s,
+        belief: belief[truth],
+        solve_ms: t0.elapsed().as_secs_f64() * 1e3,
+        iterations: r.iteration,
+        converged: r.converged && r.max_error_ratio <= 1.0,
+    }))
 }
 
 /// The goal switch to branch `b` alone, and the pruned solver.
@@ -271,6 +330,7 @@ fn trace_of(
             executed_cost(scn, base, truth, b, &pruned, &s, config)?
         }
     };
+    let reweight = reweight_at(scn, base, &samples, truth)?;
     let mut trace = Trace {
         label,
         truth,
@@ -284,6 +344,7 @@ fn trace_of(
         motion_start_s: config.hold_s,
         deadline_s,
         switch: None,
+        reweight,
         switch_cost: None,
         executed,
     };

@@ -215,6 +215,19 @@ impl SolverData {
         Ok(())
     }
 
+    /// The cost changed ([`super::TccSolver::set_keyframe_weights`]): the current solution's
+    /// cost measured again and the convergence test started anew.
+    pub(super) fn restart_convergence(&mut self, model: &SolverModel) -> Result<(), SolverError> {
+        let (merit, ratio, cost) = self.measure_current(model)?;
+        self.stationary = 0;
+        self.rejections = 0;
+        self.report.converged = false;
+        self.report.merit = merit;
+        self.report.max_error_ratio = ratio;
+        self.report.cost = cost;
+        Ok(())
+    }
+
     /// Runs iterations until convergence, a stall, or `max_iterations`; returns the last report.
     pub fn solve(
         &mut self,

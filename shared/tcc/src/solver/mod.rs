@@ -93,6 +93,7 @@ pub struct IterationReport {
 /// The immutable part of a solve (Pinocchio's `Model`): the problem, the secondary cost and the
 /// tunables. Several solves of one problem share one through an [`Arc`] (the solver daemon's
 /// restarts from another initial guess).
+#[derive(Clone)]
 pub struct SolverModel {
     /// The problem.
     pub problem: Problem,
@@ -183,6 +184,24 @@ impl TccSolver {
     /// Replaces the measurement (keyframe 0): [`SolverData::set_measurement`].
     pub fn set_measurement(&mut self, measured: &KeyframeState) -> Result<(), SolverError> {
         self.data.set_measurement(&self.model, measured)
+    }
+
+    /// Replaces the keyframes' probabilities in c₂ (one per keyframe, keyframe 0's ignored: it is
+    /// the measurement) and restarts the convergence test, keeping the solution, the damping and
+    /// the released rows: the rows do not change, so a solution within tolerance stays so. The
+    /// model is copied first if another solve shares it. A count other than the keyframes', or a
+    /// weight that is negative or not finite, is refused and changes nothing.
+    pub fn set_keyframe_weights(&mut self, weights: &[f64]) -> Result<(), SolverError> {
+        let n = self.model.cost.keyframe_weight.len();
+        if weights.len() != n || weights.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
+            return Err(SolverError::WrongModel(format!(
+                "keyframe weights {weights:?} for {n} keyframes"
+            )));
+        }
+        let model = Arc::make_mut(&mut self.model);
+        model.cost.keyframe_weight.copy_from_slice(weights);
+        model.cost.keyframe_weight[0] = 0.0;
+        self.data.restart_convergence(&self.model)
     }
 
     /// Runs iterations until convergence, a stall, or `max_iterations`; returns the last report.

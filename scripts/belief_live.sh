@@ -38,7 +38,7 @@ sys.exit(not any(d["daemon"] == "tcc-solver" and d["answered"] for d in json.loa
     pids="$solver $!"
     python3 - "$b" >> "$tmp/live.md" <<'PY'
 import json, subprocess, sys, time
-b = int(sys.argv[1]); start = time.time(); t0 = onset = decided = None
+b = int(sys.argv[1]); start = time.time(); t0 = onset = decided = None; names = None
 while time.time() - start < 12 and decided is None:
     out = subprocess.run(["target/release/assistctl", "status", "--json"], capture_output=True, text=True).stdout
     try:
@@ -50,12 +50,14 @@ while time.time() - start < 12 and decided is None:
     if t0 is None and postures > 0:
         t0 = now  # the replay's first posture arrived (within one poll)
     t = None if t0 is None else now - t0
+    if belief:
+        names = belief["branches"]
     if belief and belief["onset"] and onset is None:
         onset = t
     if belief and belief["decided"]:
         decided = (t, belief["decided"])
     time.sleep(0.05)
-name = ["pick_right", "pick_left"][b]
+name = names[b] if names else f"branch {b}"  # the synthesized branch b, in the status's order
 fmt = lambda v: "never" if v is None else f"{v:.2f}"
 print(f"| {name} | {fmt(onset)} | {fmt(decided and decided[0])} | {decided[1] if decided else '–'} | "
       f"{fmt(decided and decided[0] - 3.0)} |")

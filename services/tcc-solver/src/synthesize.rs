@@ -20,7 +20,8 @@ pub struct Options {
     pub rate_hz: f64,
     /// Joint noise per coordinate, mm.
     pub noise_mm: f64,
-    /// On a tree, the branch taken (the keyframes' `branch` label).
+    /// On a tree, the branch taken: its index among the first branching's branches, in the
+    /// file's order (as the branch belief and `assistctl status` list them).
     pub branch: u32,
 }
 
@@ -37,17 +38,8 @@ pub fn run(calibration: &Path, scenario: &str, out: &Path, opts: &Options) -> Re
     let scn = Scenario::load_named(calibration, scenario)?;
     let sensed = scn.sensed_state(&scn.world.t_table_pelvis)?;
     let outcome = scn.solve_method(&sensed, Method::Coupled, &MethodConfig::default())?;
-    // The script follows the chosen branch (keyframes along parent links from its deepest one).
-    let graph = &outcome.solver.problem().graph;
-    let leaf = (0..graph.len())
-        .filter(|&k| graph.branch_count() <= 1 || graph.keyframes()[k].branch == branch)
-        .max_by_key(|&k| graph.keyframes()[k].time_slice)
-        .with_context(|| format!("{scenario}: no keyframe of branch {branch}"))?;
-    let mut chain = vec![leaf];
-    while let Some(p) = graph.parent(*chain.last().expect("non-empty")) {
-        chain.push(p);
-    }
-    chain.reverse();
+    // The script follows the chosen branch.
+    let chain = scn.branch_path(scn.branching().as_ref(), branch as usize)?;
     let q_of = |k: usize| outcome.solver.states()[k].human_q.clone();
     let script: Vec<(f64, Vec<f64>)> = std::iter::once((0.0, q_of(chain[0])))
         .chain(

@@ -7,8 +7,7 @@ use crate::params::BeliefParams;
 /// The model: per branch, where its next keyframe puts the evidence frames (table frame, m).
 #[derive(Debug, Clone)]
 pub struct BranchBelief {
-    /// Parameters.
-    pub params: BeliefParams,
+    params: BeliefParams,
     targets: Vec<Vec<f64>>,
 }
 
@@ -46,6 +45,9 @@ impl BranchBelief {
             ));
         }
         let n = targets.first().map_or(0, Vec::len);
+        if targets.iter().flatten().any(|v| !v.is_finite()) {
+            return Err("belief: a branch target that is not finite".into());
+        }
         if targets.len() < 2 || n == 0 || targets.iter().any(|t| t.len() != n) {
             return Err(format!(
                 "belief: {} branch targets of lengths {:?}; need ≥ 2 of one length",
@@ -56,11 +58,11 @@ impl BranchBelief {
         Ok(Self { params, targets })
     }
 
-    /// Branch `b`'s target replaced by `values` (the prediction moved); another length is
-    /// refused.
+    /// Branch `b`'s target replaced by `values` (the prediction moved); another length, or a
+    /// value that is not finite, is refused.
     pub fn set_target(&mut self, b: usize, values: &[f64]) -> Result<(), String> {
         match self.targets.get_mut(b) {
-            Some(t) if t.len() == values.len() => {
+            Some(t) if t.len() == values.len() && values.iter().all(|v| v.is_finite()) => {
                 t.copy_from_slice(values);
                 Ok(())
             }
@@ -448,6 +450,9 @@ mod tests {
         assert!(m.data(&[0.5]).is_err());
         assert!(m.data(&[1.0, 0.0]).is_err());
         assert!(BranchBelief::new(BeliefParams::default(), vec![vec![0.0; 6]]).is_err());
+        assert!(BranchBelief::new(BeliefParams::default(), vec![vec![f64::NAN; 6]; 2]).is_err());
+        let mut m = m;
+        assert!(m.set_target(0, &[f64::INFINITY; 6]).is_err());
         let bad = BeliefParams {
             sigma_m: 0.0,
             ..Default::default()

@@ -48,6 +48,38 @@ impl Scenario {
         None
     }
 
+    /// The keyframes a person taking branch `b` goes through: from keyframe 0 to the branching,
+    /// then from the branch's first keyframe on, the first child at each further branching, to
+    /// a leaf. On a chain (`None`), all of it.
+    pub fn branch_path(
+        &self,
+        branching: Option<&Branching>,
+        b: usize,
+    ) -> Result<Vec<KeyframeId>, ScenarioError> {
+        let mut path = Vec::new();
+        let mut next = match branching {
+            Some(br) => {
+                let root = *br.roots.get(b).ok_or_else(|| ScenarioError::Invalid {
+                    context: format!("scenario {}", self.source_name),
+                    problem: format!("no branch {b}: the first branching has {}", br.roots.len()),
+                })?;
+                let mut k = Some(br.at);
+                while let Some(j) = k {
+                    path.push(j);
+                    k = self.graph.parent(j);
+                }
+                path.reverse();
+                Some(root)
+            }
+            None => Some(0),
+        };
+        while let Some(k) = next {
+            path.push(k);
+            next = self.graph.children(k).next();
+        }
+        Ok(path)
+    }
+
     /// The names of the branches' first keyframes (what a prior file counts).
     pub fn branch_names(&self, branching: &Branching) -> Vec<String> {
         branching

@@ -44,7 +44,6 @@ pub(super) struct BeliefTrack {
     /// The scenario as its file has it; the daemon solves a weighted or pruned copy.
     pub full: Scenario,
     branching: Branching,
-    names: Vec<String>,
     model: BranchBelief,
     features: Features,
     data: BeliefData,
@@ -55,10 +54,8 @@ pub(super) struct BeliefTrack {
     prior: BranchPrior,
     /// Where the prior is kept (`None`: its file was unreadable, and is left alone).
     prior_path: Option<PathBuf>,
-    /// Branches in the solved problem.
-    pub kept: Vec<bool>,
-    /// Their weights in the solved problem.
-    pub weights: Vec<f64>,
+    /// Each branch's weight in the solved problem (0: pruned).
+    weights: Vec<f64>,
     last_change: Option<Instant>,
     /// The branch this run's evidence decided last (counted in the prior at the end).
     run_decided: Option<usize>,
@@ -70,9 +67,7 @@ pub(super) struct BeliefTrack {
 pub(super) struct Plan {
     /// The weighted or pruned scenario.
     pub scenario: Scenario,
-    /// Branches kept.
-    pub kept: Vec<bool>,
-    /// Their weights (0 for the pruned).
+    /// Each branch's weight (0 for the pruned).
     pub weights: Vec<f64>,
 }
 
@@ -125,11 +120,9 @@ impl BeliefTrack {
             md: Data::new(&full.world.subject.model),
             values: vec![0.0; features.len()],
             grasps: full.first_grasps(&branching),
-            kept: vec![true; names.len()],
             weights: file.iter().map(|p| p / total).collect(),
             full: full.clone(),
             branching,
-            names,
             model,
             features,
             data,
@@ -146,7 +139,7 @@ impl BeliefTrack {
     /// branch's next keyframe puts the hands. Once the motion began, the targets stay (the
     /// evidence so far was weighed against them).
     pub fn retarget(&mut self, states: &[KeyframeState]) -> Result<()> {
-        if self.data.onset_s().is_some() || self.kept.iter().any(|k| !k) {
+        if self.data.onset_s().is_some() || (0..self.weights.len()).any(|b| !self.kept(b)) {
             return Ok(());
         }
         let model = &self.full.world.subject.model;
@@ -191,17 +184,17 @@ impl BeliefTrack {
         }
         let params = &self.full.spec.belief;
         let belief = self.data.belief();
-        if (0..belief.len()).any(|b| params.keeps(belief, b) != self.kept[b]) {
+        if (0..belief.len()).any(|b| params.keeps(belief, b) != self.kept(b)) {
             return Change::Prune;
         }
         let total: f64 = (0..belief.len())
-            .filter(|&b| self.kept[b])
+            .filter(|&b| self.kept(b))
             .map(|b| belief[b])
             .sum();
         let moved = (0..belief.len())
-            .any(|b| self.kept[b] && (belief[b] / total - self.weights[b]).abs() > REWEIGHT_STEP);
+            .any(|b| self.kept(b) && (belief[b] / total - self.weights[b]).abs() > REWEIGHT_STEP);
         let due = self.last_change.is_none_or(|t| now >= t + REWEIGHT_PERIOD);
-        if moved && due && self.kept.iter().filter(|k| **k).count() > 1 {
+        if moved && due && (0..belief.len()).filter(|&b| self.kept(b)).count() > 1 {
             Change::Reweight
         } else {
             Change::None
@@ -229,16 +222,12 @@ impl BeliefTrack {
                 pruned
             }
         };
-        Ok(Plan {
-            scenario,
-            kept,
-            weights,
-        })
+        Ok(Plan { scenario, weights })
     }
 
     /// The solve switched to `plan`'s branches and weights.
-    pub fn commit(&mut self, kept: Vec<bool>, weights: Vec<f64>, now: Instant) {
-        (self.kept, self.weights) = (kept, weights);
+    pub fn commit(&mut self, weights: Vec<f64>, now: Instant) {
+        self.weights = weights;
         (self.last_change, self.failed_at) = (Some(now), None);
     }
 
@@ -247,9 +236,14 @@ impl BeliefTrack {
         self.failed_at = Some(now);
     }
 
+    /// Whether branch `b` is in the solved problem.
+    fn kept(&self, b: usize) -> bool {
+        self.weights[b] > 0.0
+    }
+
     /// The one branch left in the problem, if the others are pruned.
     pub fn decided(&self) -> Option<usize> {
-        let mut kept = (0..self.kept.len()).filter(|&b| self.kept[b]);
+        let mut kept = (0..self.weights.len()).filter(|&b| self.kept(b));
         match (kept.next(), kept.next()) {
             (Some(b), None) => Some(b),
             _ => None,
@@ -288,7 +282,7 @@ impl BeliefTrack {
         match self.prior.save(path) {
             Ok(()) => problems.log(format_args!(
                 "branch {} counted in {}",
-                self.names[b],
+                self.prior.branches[b],
                 path.display()
             )),
             Err(e) => problems.error("belief prior", e.to_string()),
@@ -297,11 +291,11 @@ impl BeliefTrack {
 
     /// The belief's part of the status.
     pub fn status(&self, st: &mut BeliefStatus) {
-        st.n_branches = self.names.len() as u32;
+        st.n_branches = self.prior.branches.len() as u32;
         st.onset = u32::from(self.data.onset_s().is_some());
         st.decided = self.decided().map_or(u32::MAX, |b| b as u32);
-        st.pruned = u32::from(self.kept.iter().any(|k| !k));
-        for (b, name) in self.names.iter().enumerate() {
+        st.pruned = u32::from((0..self.weights.len()).any(|b| !self.kept(b)));
+        for (b, name) in self.prior.branches.iter().enumerate() {
             st.names[b] = Name::new(name);
             st.belief[b] = self.data.belief()[b];
             st.weights[b] = self.weights[b];

@@ -46,24 +46,24 @@ impl Daemon {
             return;
         }
         let switched = b.plan().and_then(|plan| {
-            let (kept, weights) = (plan.kept, plan.weights);
             match change {
                 Change::Reweight => self.reweight(plan.scenario),
                 _ => self.switch_to(plan.scenario),
             }
-            .map(|()| (kept, weights))
+            .map(|()| plan.weights)
         });
         let b = self.belief.as_mut().expect("checked above");
         match switched {
-            Ok((kept, weights)) => {
+            Ok(weights) => {
                 if change == Change::Prune {
+                    let kept: Vec<bool> = weights.iter().map(|w| *w > 0.0).collect();
                     self.problems.log(format_args!(
                         "belief {weights:.3?}: solving the branches {kept:?} ({} of {} keyframes)",
                         self.scn.graph.len(),
                         b.full.graph.len()
                     ));
                 }
-                b.commit(kept, weights, now);
+                b.commit(weights, now);
             }
             Err(e) => {
                 b.failed(now);

@@ -175,7 +175,7 @@ fn script(
     truth: usize,
     hesitate: Hesitation,
     config: &BeliefEvalConfig,
-) -> (Timeline, Vec<(usize, f64)>) {
+) -> Result<(Timeline, Vec<(usize, f64)>), StudyError> {
     let q = |k: usize| base.hedged.states()[k].human_q.clone();
     let rest = q(base.branching.at);
     let mut s = vec![(0.0, rest.clone()), (config.hold_s, rest.clone())];
@@ -192,18 +192,14 @@ fn script(
         t += share * config.seconds;
         s.push((t, rest));
     }
-    let mut k = base.branching.roots[truth];
     let mut reached = Vec::new();
-    loop {
+    let path = scn.branch_path(Some(&base.branching), truth)?;
+    for &k in path.iter().skip_while(|&&k| k != base.branching.roots[truth]) {
         t += config.seconds;
         s.push((t, q(k)));
         reached.push((k, t));
-        match scn.graph.children(k).next() {
-            Some(c) => k = c,
-            None => break,
-        }
     }
-    (s, reached)
+    Ok((s, reached))
 }
 
 /// When the person reaches the first keyframe of `reached` that an intervention must precede
@@ -309,7 +305,7 @@ fn trace_of(
 ) -> Result<Trace, StudyError> {
     let n = base.branching.roots.len();
     let prune = scn.spec.belief.prune_below;
-    let (s, reached) = script(scn, base, truth, hesitate, config);
+    let (s, reached) = script(scn, base, truth, hesitate, config)?;
     let (samples, onset_s) = observe_recording(scn, base, &s, config, calibration)?;
     let true_above_09_s = samples.iter().find(|(_, b)| b[truth] > 0.9).map(|s| s.0);
     let changes = decisions(&samples, prune);

@@ -116,10 +116,10 @@ mod tests {
         assert!(wait_for_exits(&[], Duration::from_millis(100)).unwrap());
         assert!(t0.elapsed() >= Duration::from_millis(100));
         // `ExitFd::wait`: at the timeout while the process runs, at once when it has exited (it
-        // blocks in poll on the pidfd: the event, not a polling loop). Kept: this tests that very
-        // wait, in a one-off test, not a daemon.
+        // blocks in poll on the pidfd: the event, not a polling loop).
         let mut child = std::process::Command::new("sleep").arg("0.3").spawn().unwrap();
         let exit = ExitFd::of(child.id()).unwrap();
+        // Kept: these test that very wait, in a one-off test, not a daemon.
         assert!(!exit.wait(Duration::from_millis(50)), "exited before its time");
         assert!(exit.wait(Duration::from_secs(10)), "not seen exiting");
         assert!(child.try_wait().unwrap().is_some());

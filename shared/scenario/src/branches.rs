@@ -181,6 +181,14 @@ impl Scenario {
             context: format!("belief of {}", self.source_name),
             problem,
         };
+        if br.at != 0 {
+            return Err(invalid(format!(
+                "the first branching is at keyframe {}, after the sensed one; the belief weighs the \
+                 motion from the sensed posture against each branch's first keyframe, and the \
+                 person's progress to the branching is not tracked",
+                self.graph.keyframes()[br.at].name
+            )));
+        }
         if states.len() != self.graph.len() {
             return Err(invalid(format!(
                 "{} states for {} keyframes",

@@ -139,3 +139,41 @@ fn the_beliefs_targets_are_where_each_branch_puts_the_hands() {
     assert!(data.belief()[0] > 0.9, "{:?}", data.belief());
     assert!(scn.branch_belief(&tree.solver.states()[..2]).is_err());
 }
+
+/// A tree that branches after a common keyframe: the person's first motion goes to that keyframe,
+/// not towards a branch, so the belief (which weighs the motion from the sensed posture) is
+/// refused with the reason.
+#[test]
+fn a_branching_after_the_sensed_keyframe_has_no_belief() {
+    let calibration = common::calibration();
+    let text = std::fs::read_to_string(calibration.join("scenarios/tree_pour.toml")).unwrap();
+    // pick_left after pick_right (the pours are then in different time slices: no link).
+    let late = text
+        .replacen(
+            "name = \"pick_left\"\nparent = \"sensed\"",
+            "name = \"pick_left\"\nparent = \"pick_right\"",
+            1,
+        )
+        .replacen(
+            "[[link]]\nobject = \"glass\"\nkeyframes = [\"pour_right\", \"pour_left\"]",
+            "",
+            1,
+        );
+    assert_ne!(late, text);
+    let dir = std::env::temp_dir().join(format!("assist-late-branching-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("late_branching.toml");
+    std::fs::write(&path, late).unwrap();
+    let scn = assist_scenario::Scenario::load(&path, &calibration);
+    std::fs::remove_dir_all(&dir).unwrap();
+    let scn = scn.unwrap();
+    let br = scn.branching().expect("a tree");
+    assert_eq!(scn.graph.keyframes()[br.at].name, "pick_right");
+    let sensed = scn.sensed_state(&scn.world.t_table_pelvis).unwrap();
+    let states = scn.build(&sensed, BuildOptions::default()).unwrap().states;
+    let err = scn.branch_belief(&states).unwrap_err().to_string();
+    assert!(
+        err.contains("pick_right") && err.contains("after the sensed"),
+        "{err}"
+    );
+}

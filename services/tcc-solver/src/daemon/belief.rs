@@ -72,13 +72,20 @@ pub(super) struct Plan {
 }
 
 impl BeliefTrack {
-    /// The belief of `full` (`None` for a chain or a tree of more than [`MAX_BRANCHES`]
-    /// branches, logged), its targets from `states` (the initial solve), the prior from the state
+    /// The belief of `full` (`None` for a chain, a tree of more than [`MAX_BRANCHES`] branches or
+    /// one whose first branching is after the sensed keyframe, the last two logged), its targets from `states` (the initial solve), the prior from the state
     /// folder.
     pub fn new(full: &Scenario, states: &[KeyframeState], problems: &mut Problems) -> Result<Option<Self>> {
         let Some(branching) = full.branching() else {
             return Ok(None);
         };
+        if branching.at != 0 {
+            problems.log(format_args!(
+                "the first branching is at keyframe {} (not the sensed one): no branch belief, fixed probabilities",
+                full.graph.keyframes()[branching.at].name
+            ));
+            return Ok(None);
+        }
         let names = full.branch_names(&branching);
         if names.len() > MAX_BRANCHES {
             problems.log(format_args!(

@@ -39,6 +39,27 @@ struct Report {
     added_ms_p99_median_of_runs: f64,
     target_added_ms_p99: f64,
     domain_id: u16,
+    /// `Driver::start` alone (the JointTrajectory built, serialised and written), ms.
+    ros2_start_ms_p50: f64,
+    ros2_start_ms_p99: f64,
+    /// Each timed command's start, Unix time s (CLOCK_REALTIME, as the peer's receipts): matched
+    /// with the peer's report by `scripts/ros2/bench_legs.py` to split the round trip.
+    command_start_unix_s: Vec<f64>,
+    /// Each timed command's round trip, ms (in the order of `command_start_unix_s`).
+    ros2_round_trip_ms: Vec<f64>,
+}
+
+/// One timed command: its start (Unix s), `Driver::start`'s duration and the round trip (ms).
+struct Timed {
+    start_unix_s: f64,
+    start_ms: f64,
+    round_trip_ms: f64,
+}
+
+fn unix_now_s() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64())
 }
 
 /// A 20 ms move of `arm`'s joint 1 by `delta` from `start`.
@@ -53,15 +74,15 @@ fn nudge(start: [f64; AXES], arm: Arm, delta: f64, goal_id: u64) -> ArmCommand {
     }
 }
 
-/// Times `n` commands on the ROS 2 driver (ms each): from start until its measured joint 1 is
-/// within 1e-4 rad of the target (the echoing controller's JointState), then until the command has
-/// finished.
-fn time_commands(driver: &mut Ros2Driver, robot: &Robot, n: usize) -> Result<Vec<f64>> {
+/// Times `n` commands on the ROS 2 driver: from start until its measured joint 1 is within 1e-4
+/// rad of the target (the echoing controller's JointState), then until the command has finished.
+fn time_commands(driver: &mut Ros2Driver, robot: &Robot, n: usize) -> Result<Vec<Timed>> {
     let clock = Instant::now();
     let mut out = Vec::with_capacity(n);
     for i in 0..n {
         let start = robot.axes(Arm::Left, driver.joint_positions());
         let delta = if i % 2 == 0 { 0.01 } else { -0.01 };
+        let start_unix_s = unix_now_s();
         let began = Instant::now();
         driver
             .start(
@@ -69,6 +90,7 @@ fn time_commands(driver: &mut Ros2Driver, robot: &Robot, n: usize) -> Result<Vec
                 clock.elapsed().as_secs_f64(),
             )
             .map_err(|e| anyhow::anyhow!("command {i}: {e}"))?;
+        let start_ms = began.elapsed().as_secs_f64() * 1e3;
         let mut reached = None;
         while began.elapsed() < Duration::from_secs(2) {
             let st = driver.update(clock.elapsed().as_secs_f64());
@@ -85,7 +107,12 @@ fn time_commands(driver: &mut Ros2Driver, robot: &Robot, n: usize) -> Result<Vec
             // Kept: a bench's polling loop, yielding the core to DDS's threads and the peer.
             std::thread::sleep(Duration::from_micros(50));
         }
-        out.push(reached.with_context(|| format!("command {i} was not seen done within 2 s"))?);
+        let round_trip_ms = reached.with_context(|| format!("command {i} was not seen done within 2 s"))?;
+        out.push(Timed {
+            start_unix_s,
+            start_ms,
+            round_trip_ms,
+        });
     }
     Ok(out)
 }
@@ -139,12 +166,15 @@ pub fn run(
     }
     let q = |v: &[f64], p: f64| quantile_of(v, p);
     let simulated = time_simulated(&robot, n)?;
-    let mut ros = Vec::new();
+    let (mut ros, mut starts, mut start_ms) = (Vec::new(), Vec::new(), Vec::new());
     let mut per_run = Vec::new();
     for _ in 0..runs.max(1) {
         let run = time_commands(&mut driver, &robot, n)?;
-        per_run.push(q(&run, 0.99));
-        ros.extend(run);
+        let trips: Vec<f64> = run.iter().map(|t| t.round_trip_ms).collect();
+        per_run.push(q(&trips, 0.99));
+        ros.extend(trips);
+        starts.extend(run.iter().map(|t| t.start_unix_s));
+        start_ms.extend(run.iter().map(|t| t.start_ms));
     }
     let added: Vec<f64> = per_run.iter().map(|p| p - q(&simulated, 0.99)).collect();
     let r = Report {
@@ -160,6 +190,10 @@ pub fn run(
         added_ms_p99_median_of_runs: q(&added, 0.5),
         target_added_ms_p99: 2.0,
         domain_id: domain,
+        ros2_start_ms_p50: q(&start_ms, 0.5),
+        ros2_start_ms_p99: q(&start_ms, 0.99),
+        command_start_unix_s: starts,
+        ros2_round_trip_ms: ros.clone(),
     };
     std::fs::create_dir_all(out)?;
     std::fs::write(out.join("ros2.json"), serde_json::to_string_pretty(&r)? + "\n")?;
@@ -174,7 +208,8 @@ pub fn run(
          | ROS 2 (round trip) | {:.3} | {:.3} | {:.3} |\n| simulated | {:.4} | {:.4} | |\n\n\
          Added at p99: {:.3} ms over all commands; per run the ROS 2 p99 was {} ms, added at p99 \
          **{:.3} ms** (median of the runs; target ≤ 2 ms). The round trip includes the Python peer's \
-         own reaction, so the edge itself adds less.\n",
+         own reaction, so the edge itself adds less. `Driver::start` alone (the JointTrajectory \
+         built, serialised and written): p50 {:.3} ms, p99 {:.3} ms.\n",
         r.runs,
         r.ros2_round_trip_ms_p50,
         r.ros2_round_trip_ms_p99,
@@ -183,7 +218,9 @@ pub fn run(
         r.sim_ms_p99,
         r.added_ms_p99,
         per_run.iter().map(|p| format!("{p:.3}")).collect::<Vec<_>>().join(", "),
-        r.added_ms_p99_median_of_runs
+        r.added_ms_p99_median_of_runs,
+        r.ros2_start_ms_p50,
+        r.ros2_start_ms_p99
     );
     std::fs::write(out.join("ros2.md"), md)?;
     println!(

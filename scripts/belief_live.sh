@@ -22,6 +22,8 @@ on_exit() { target/release/assistctl cleanup > /dev/null 2>&1; }
     echo "|---|---|---|---|---|"
 } > "$tmp/live.md"
 for b in 0 1; do
+    # Each branch from no run before (the first run's prior count would bias the second).
+    rm -rf "$ASSIST_STATE_DIR"
     target/release/tcc-solver --calibration calibration synthesize --scenario tree_pour --branch "$b" \
         --hold-s 3 --out "$tmp/rec$b.json" 2> /dev/null
     target/release/tcc-solver --calibration calibration run --scenario tree_pour > "$tmp/solver$b.log" 2>&1 &

@@ -520,9 +520,9 @@ def section_ros2(bench):
     out.append(src + " A command's start until the driver reports the commanded position, through RustDDS and a Cyclone DDS peer (Python) that "
                "echoes the trajectory's end in a JointState at once; loopback in its own network namespace; the simulated driver beside it.\n")
     if "out_leg_ms_p99" in d:
-        out.append("Split with the peer's receipts (this machine's clock on both sides, %d commands matched): out (start → the Python peer took the "
+        out.append("Split with the peer's receipts (this machine's clock on both sides, %d commands matched, pooled over the runs): out (start → the Python peer took the "
                    "trajectory) p50 %s ms, p99 %s ms; back (→ our driver took the JointState) p50 %s ms, p99 %s ms; `Driver::start` alone "
-                   "(build, serialise, write) p50 %s ms, p99 %s ms.\n" % (d["legs_matched"], n(d["out_leg_ms_p50"]), n(d["out_leg_ms_p99"]),
+                   "(feedback taken, matching checked, two trajectories written) p50 %s ms, p99 %s ms.\n" % (d["legs_matched"], n(d["out_leg_ms_p50"]), n(d["out_leg_ms_p99"]),
                    n(d["back_leg_ms_p50"]), n(d["back_leg_ms_p99"]), n(d["ros2_start_ms_p50"]), n(d["ros2_start_ms_p99"])))
     added = d.get("added_ms_p99_median_of_runs", d["added_ms_p99"])
     if added > d["target_added_ms_p99"] or any(x - d["sim_ms_p99"] > d["target_added_ms_p99"] for x in runs):

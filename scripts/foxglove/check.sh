@@ -25,11 +25,13 @@ sed -e "s|out/logs|$tmp/logs|; s|out/run|$tmp/run|g; s|out/recordings/kinect.jso
 echo "-- the live view, with a Python websockets client"
 "$ctl" view --port 0 --out "$tmp/run.mcap" --seconds 20 --config "$tmp/daemons.toml" > "$tmp/view.out" &
 view=$!
+pids="$view"
 for _ in $(seq 100); do grep -q "ws://" "$tmp/view.out" && break; sleep 0.1; done
 url=$(grep -o "ws://127.0.0.1:[0-9]*" "$tmp/view.out")
 sleep 3 # the one-shot topics were logged at the start: this client subscribes late
 "$VENV/bin/python" scripts/foxglove/check_ws.py "$url"
 wait "$view"
+pids=""
 cat "$tmp/view.out"
 
 echo "-- the recording, with the Python mcap library"
@@ -39,10 +41,12 @@ echo "-- the recording, with the Python mcap library"
 echo "-- a recorder killed with SIGKILL"
 "$ctl" record --out "$tmp/killed.mcap" --config "$tmp/daemons.toml" > /dev/null &
 recorder=$!
+pids="$recorder"
 sleep 6
 killed_at=$(date +%s%N)
 kill -9 "$recorder"
 wait "$recorder" 2>/dev/null || true
+pids=""
 "$VENV/bin/python" scripts/foxglove/check_mcap.py "$tmp/killed.mcap" --killed-at "$killed_at" --max-loss-s 1.0
 "$ctl" down --config "$tmp/daemons.toml"
 "$ctl" cleanup > /dev/null

@@ -11,8 +11,12 @@ from pathlib import Path
 
 
 def quantile(v, p):
+    """Linear interpolation between order statistics (type 7), as `assist_stats::quantile_of`."""
     s = sorted(v)
-    return s[min(len(s) - 1, max(0, round(p * (len(s) - 1))))]
+    h = p * (len(s) - 1)
+    lo = int(h)
+    hi = min(lo + 1, len(s) - 1)
+    return s[lo] + (h - lo) * (s[hi] - s[lo])
 
 
 def main():
@@ -43,7 +47,7 @@ def main():
     md = (out / "ros2.md").read_text()
     md += (
         "\nThe round trip split with the peer's receipts (`scripts/ros2/bench_legs.py`; {legs_matched} of {n} "
-        "commands matched, this machine's clock on both sides): **out** (start → the Python peer took the "
+        "commands matched, this machine's clock on both sides; quantiles pooled over the runs): **out** (start → the Python peer took the "
         "JointTrajectory: our build, serialisation and write, RustDDS, loopback, Cyclone DDS and the peer's "
         "wake-up) p50 {out_leg_ms_p50:.3} ms, p99 {out_leg_ms_p99:.3} ms; **back** (the peer took it → our "
         "driver has taken the JointState: the peer's reply and serialisation, Cyclone DDS, loopback, RustDDS, our "

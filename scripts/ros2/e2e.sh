@@ -6,7 +6,10 @@
 # synthesized person stands still for 30 s (the robot's time to act; the default 10 s lets them walk
 # into the arm's way, which the separation monitor answers by holding and aborting, as in simulation).
 # The watchdog's deadline is 300 ms here, not 200: the two Python DDS peers share the 2 cores with
-# the daemons, and a posture 205 ms old was seen to abort a motion (1 run in 4).
+# the daemons, and a posture 205 ms old was seen to abort a motion (1 run in 4). For the same reason
+# the driver's feedback timeout is 300 ms here, not 100: the iiwa peer's JointState was seen 110 ms
+# apart once (1 run in 3 on 2026-12-24), which faults the controller and aborts the motion, as it
+# should on a real arm (the wire tests check that fault with the real 100 ms).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 domain="$1"
@@ -26,6 +29,8 @@ for f in robot/ros2.toml kinect_ros2.toml; do
     sed -e "s|domain_id = 0|domain_id = $domain|; s|networks = \[\]|networks = [\"127.0.0.1\"]|" \
         "calibration/$f" > "$tmp/$(basename "$f")"
 done
+sed -i "s|feedback_timeout_s = 0.1|feedback_timeout_s = 0.3|" "$tmp/ros2.toml"
+grep -q "feedback_timeout_s = 0.3" "$tmp/ros2.toml"
 sed -e "s|out/logs|$tmp/logs|; s|out/run|$tmp/run|g; s|out/recordings/kinect.json|$tmp/kinect.json|; s|robot/ros2.toml|$tmp/ros2.toml|; s|\"kinect_ros2.toml\"|\"$tmp/kinect_ros2.toml\"|; s|\"run\", \"--driver\"|\"run\", \"--deadline-ms\", \"300\", \"--driver\"|" \
     calibration/daemons_ros2.toml > "$tmp/daemons.toml"
 "$VENV/bin/python" scripts/ros2/iiwa_peer.py --domain "$domain" --report "$tmp/peer.json" &

@@ -20,10 +20,14 @@ pub struct BeliefData {
     /// This run's evidence alone (clamped at `floor` relative to its own best), for
     /// [`Self::evidence_decides`]: a strong prior does not cap it.
     log_likelihood: Vec<f64>,
+    /// The evidence of the current onset alone (reset when a motion begins), for
+    /// [`Self::reach_excluded`].
+    onset_likelihood: Vec<f64>,
     belief: Vec<f64>,
     smoothed: Vec<f64>,
     rest: Vec<f64>,
-    /// Where the frames were when they last came to rest (within half `onset_m`).
+    /// Where the frames were when they last left a ball of half `onset_m` (the centre of the
+    /// current still window).
     anchor: Vec<f64>,
     last_s: Option<f64>,
     onset_s: Option<f64>,
@@ -90,6 +94,7 @@ impl BranchBelief {
             log_prior: prior.iter().map(|p| (p / sum).ln()).collect(),
             log_evidence: vec![0.0; self.branches()],
             log_likelihood: vec![0.0; self.branches()],
+            onset_likelihood: vec![0.0; self.branches()],
             belief: prior.iter().map(|p| p / sum).collect(),
             smoothed: vec![0.0; n],
             rest: vec![0.0; n],
@@ -103,12 +108,13 @@ impl BranchBelief {
     /// Takes the sensed positions `features` at time `t_s` (s, increasing) and returns the
     /// belief (one probability per branch). An observation out of order, at a time that is not a
     /// number, of another length or with a value that is not finite is ignored (the belief
-    /// unchanged). The rest position moves only to where the frames stayed (within half
-    /// `onset_m`) for `rest_s` before the onset, so a reach however slow is an onset. The onset
-    /// ends when the frames have been back within half `onset_m` of the rest position for
-    /// `rest_s` (a glitch, or a motion given up); the evidence stays. Frames that come to rest
-    /// elsewhere (a reach completed, a posture shifted) keep the onset: the person may hold what
-    /// they reached for.
+    /// unchanged). Before the onset the rest position moves only to where the frames stay (within
+    /// half `onset_m` for `rest_s`), so a reach faster than `onset_m / 2 / rest_s` (2 cm/s by
+    /// default) is an onset however slow otherwise. The onset ends when the frames have stayed
+    /// within half `onset_m` of the rest position for `rest_s` (a glitch, or a motion given up);
+    /// the evidence stays. Frames that come to rest elsewhere (a reach completed, a posture
+    /// shifted) keep the onset: the person may hold what they reached for. An observation whose
+    /// likelihood is not finite (a position absurdly far) adds no evidence.
     pub fn observe<'d>(&self, data: &'d mut BeliefData, t_s: f64, features: &[f64]) -> &'d [f64] {
         let p = &self.params;
         let bad = !t_s.is_finite() || features.iter().any(|v| !v.is_finite());
@@ -140,26 +146,33 @@ impl BranchBelief {
         }
         let settled = data.still_s >= p.rest_s;
         let moved = max_frame_distance(&data.smoothed, &data.rest);
-        if data.onset_s.is_some() && settled && max_frame_distance(&data.anchor, &data.rest) < 0.5 * p.onset_m
-        {
+        if data.onset_s.is_some() && settled && moved < 0.5 * p.onset_m {
             data.onset_s = None;
         }
         if data.onset_s.is_none() {
             if moved > p.onset_m {
                 data.onset_s = Some(t_s);
+                data.onset_likelihood.fill(0.0);
             } else {
                 if settled {
-                    data.rest.copy_from_slice(&data.anchor);
+                    data.rest.copy_from_slice(&data.smoothed);
                 }
                 return &data.belief;
             }
         }
         let weight = dt / p.evidence_time_s;
+        let ll = |target: &Vec<f64>| {
+            weight * distance_to_segment_sq(&data.smoothed, &data.rest, target)
+                / (2.0 * p.sigma_m * p.sigma_m)
+        };
+        if !self.targets.iter().all(|t| ll(t).is_finite()) {
+            return &data.belief;
+        }
         for (b, target) in self.targets.iter().enumerate() {
-            let r2 = distance_to_segment_sq(&data.smoothed, &data.rest, target);
-            let ll = weight * r2 / (2.0 * p.sigma_m * p.sigma_m);
-            data.log_evidence[b] -= ll;
-            data.log_likelihood[b] -= ll;
+            let l = ll(target);
+            data.log_evidence[b] -= l;
+            data.log_likelihood[b] -= l;
+            data.onset_likelihood[b] -= l;
         }
         normalise(data, p.floor.ln());
         &data.belief
@@ -179,13 +192,14 @@ impl BeliefData {
 
     /// Branch `b`'s probability under this run's evidence alone (a uniform prior).
     pub fn evidence_probability(&self, b: usize) -> f64 {
-        let best = self
-            .log_likelihood
-            .iter()
-            .copied()
-            .fold(f64::NEG_INFINITY, f64::max);
-        let sum: f64 = self.log_likelihood.iter().map(|e| (e - best).exp()).sum();
-        self.log_likelihood.get(b).map_or(0.0, |e| (e - best).exp() / sum)
+        share(&self.log_likelihood, b)
+    }
+
+    /// Whether the evidence of the current motion alone (since its onset) puts branch `b` below
+    /// `prune`: the person is not reaching for what `b` grasps first. False while no motion goes
+    /// on, and false for a value that is not a number (fail closed).
+    pub fn reach_excluded(&self, b: usize, prune: f64) -> bool {
+        self.onset_s.is_some() && share(&self.onset_likelihood, b) < prune
     }
 
     /// The branch the evidence alone decides (every other below `prune` under a uniform prior),
@@ -194,7 +208,9 @@ impl BeliefData {
     pub fn evidence_decides(&self, prune: f64) -> Option<usize> {
         let mut decided = None;
         for b in 0..self.log_likelihood.len() {
-            if self.evidence_probability(b) >= prune {
+            // A value that is not a number counts as not excluded (fail closed).
+            let excluded = self.evidence_probability(b) < prune;
+            if !excluded {
                 if decided.is_some() {
                     return None;
                 }
@@ -227,14 +243,23 @@ fn normalise(data: &mut BeliefData, ln_floor: f64) {
         sum += *b;
     }
     data.belief.iter_mut().for_each(|b| *b /= sum);
-    let best = data
-        .log_likelihood
-        .iter()
-        .copied()
-        .fold(f64::NEG_INFINITY, f64::max);
-    for l in &mut data.log_likelihood {
-        *l = l.max(best + ln_floor);
+    floor_relative(&mut data.log_likelihood, ln_floor);
+    floor_relative(&mut data.onset_likelihood, ln_floor);
+}
+
+/// `log` shifted so that its best is 0, each entry at least `ln_floor`.
+fn floor_relative(log: &mut [f64], ln_floor: f64) {
+    let best = log.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    for l in log {
+        *l = (*l - best).max(ln_floor);
     }
+}
+
+/// Entry `b`'s share of the probabilities whose logs are `log` (0 for no such entry).
+fn share(log: &[f64], b: usize) -> f64 {
+    let best = log.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let sum: f64 = log.iter().map(|e| (e - best).exp()).sum();
+    log.get(b).map_or(0.0, |e| (e - best).exp() / sum)
 }
 
 /// The largest distance between corresponding frames (x y z triples) of `a` and `b`, m.
@@ -412,19 +437,23 @@ mod tests {
     fn the_rest_moves_to_a_new_still_posture_and_a_held_reach_keeps_its_onset() {
         let m = model();
         let mut d = m.data(&[0.5, 0.5]).unwrap();
-        // Both hands 3 cm further left, held still for 2 s (under onset_m): the new rest.
+        // At rest for 1.5 s, then both hands 3 cm further left (under onset_m), held for 2 s:
+        // the new rest is where they are.
+        for i in 0..45 {
+            m.observe(&mut d, i as f64 / 30.0, &at(0, 0.0, 0.0));
+        }
         let mut shifted = at(0, 0.0, 0.0);
         shifted[1] += 0.03;
         shifted[4] += 0.03;
-        for i in 0..60 {
+        for i in 45..105 {
             m.observe(&mut d, i as f64 / 30.0, &shifted);
         }
         assert!(d.onset_s().is_none());
-        assert_eq!(d.rest, shifted);
+        assert!(max_frame_distance(&d.rest, &shifted) < 1e-9, "{:?}", d.rest);
         // A reach to the target, then held there for 3 s: the onset stays.
-        for i in 60..240 {
+        for i in 105..285 {
             let t = i as f64 / 30.0;
-            let mut f = at(0, ((t - 2.0) / 1.0).clamp(0.0, 1.0), 0.0);
+            let mut f = at(0, ((t - 3.5) / 1.0).clamp(0.0, 1.0), 0.0);
             f[1] += 0.03;
             f[4] += 0.03;
             m.observe(&mut d, t, &f);
@@ -433,6 +462,97 @@ mod tests {
             d.onset_s().is_some(),
             "the onset ended while the hand holds the reach"
         );
+    }
+
+    #[test]
+    fn hands_back_near_the_rest_end_the_onset_and_add_no_evidence() {
+        let m = model();
+        let mut d = m.data(&[0.5, 0.5]).unwrap();
+        for i in 0..30 {
+            m.observe(&mut d, i as f64 / 30.0, &at(0, 0.0, 0.0));
+        }
+        // Half way with the right hand, then back to 1 cm from the rest, towards branch 0.
+        for i in 30..60 {
+            let s = 0.5 * (i - 30) as f64 / 30.0;
+            m.observe(&mut d, i as f64 / 30.0, &at(0, s, 0.0));
+        }
+        assert!(d.onset_s().is_some());
+        for i in 60..90 {
+            let s = 0.5 - (0.5 - 0.033) * (i - 60) as f64 / 30.0;
+            m.observe(&mut d, i as f64 / 30.0, &at(0, s, 0.0));
+        }
+        for i in 90..150 {
+            m.observe(&mut d, i as f64 / 30.0, &at(0, 0.033, 0.0));
+        }
+        assert!(d.onset_s().is_none(), "back near the rest, the onset goes on");
+        let before = d.belief().to_vec();
+        for i in 150..450 {
+            m.observe(&mut d, i as f64 / 30.0, &at(0, 0.033, 0.0));
+        }
+        assert_eq!(d.belief(), &before[..], "evidence added at rest");
+    }
+
+    #[test]
+    fn a_new_reach_protects_every_branch_until_its_own_evidence_excludes_one() {
+        let m = model();
+        let mut d = m.data(&[0.5, 0.5]).unwrap();
+        let mut t = 0.0;
+        let mut at_t = |f: Vec<f64>, d: &mut BeliefData| {
+            t += 1.0 / 30.0;
+            m.observe(d, t, &f);
+        };
+        for _ in 0..30 {
+            at_t(at(0, 0.0, 0.0), &mut d);
+        }
+        // A whole reach with the right hand decides branch 0; back to rest, long enough to end it.
+        for i in 0..=30 {
+            at_t(at(0, i as f64 / 30.0, 0.0), &mut d);
+        }
+        assert_eq!(d.evidence_decides(0.1), Some(0));
+        for i in (0..=30).rev() {
+            at_t(at(0, i as f64 / 30.0, 0.0), &mut d);
+        }
+        for _ in 0..45 {
+            at_t(at(0, 0.0, 0.0), &mut d);
+        }
+        assert!(d.onset_s().is_none());
+        assert!(!d.reach_excluded(1, 0.1), "no motion, nothing excluded");
+        // The left hand starts: from its onset on, branch 1 (the run's evidence still at the
+        // floor for it) is not excluded.
+        let mut first = None;
+        for i in 0..=20 {
+            at_t(at(1, 0.5 * i as f64 / 20.0, 0.0), &mut d);
+            if d.onset_s().is_some() && first.is_none() {
+                first = Some(i);
+                assert!(
+                    d.evidence_probability(1) < 0.1,
+                    "the run's evidence moved already"
+                );
+                assert!(
+                    !d.reach_excluded(1, 0.1),
+                    "the new reach's branch excluded at its onset"
+                );
+            }
+        }
+        assert!(first.is_some());
+        assert!(
+            d.reach_excluded(0, 0.1),
+            "the right hand's branch not excluded by the left reach"
+        );
+    }
+
+    #[test]
+    fn an_absurd_position_adds_no_evidence() {
+        let m = model();
+        let mut d = m.data(&[0.5, 0.5]).unwrap();
+        m.observe(&mut d, 0.0, &at(0, 0.0, 0.0));
+        let mut far = at(0, 0.0, 0.0);
+        far[0] = 1e200;
+        for i in 1..10 {
+            m.observe(&mut d, 0.1 * i as f64, &far);
+        }
+        assert!(d.belief().iter().all(|b| b.is_finite()));
+        assert!((d.evidence_probability(0) - 0.5).abs() < 1e-12);
     }
 
     #[test]

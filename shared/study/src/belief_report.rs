@@ -117,7 +117,7 @@ fn within_section(
         });
         let _ = writeln!(md, "| {} | {sw} | {c2} | {ms} |", t.label);
     }
-    md.push_str("\nThe re-weighting before it, as the daemon makes it when the belief first moves by 0.05 from the hedge's weights (both branches kept): the hedged solve takes the weighted keyframe weights in place (its solution and damping kept) and iterates until it converges:\n\n| run | at s | true branch's belief | weights set and converged ms | iterations | converged |\n|---|---|---|---|---|---|\n");
+    md.push_str("\nThe re-weighting before it, as the daemon makes it when the belief first moves by 0.05 from the hedge's weights (both branches kept): a solve from the hedged solution takes the weighted keyframe weights (`set_keyframe_weights`, as the daemon does; here with a fresh damping, the daemon keeps its own) and iterates until it converges:\n\n| run | at s | true branch's belief | weights set and converged ms | iterations | converged |\n|---|---|---|---|---|---|\n");
     for t in traces {
         let row = t.reweight.map_or("– | – | – | – | –".into(), |r| {
             format!(

@@ -39,7 +39,8 @@ struct Report {
     added_ms_p99_median_of_runs: f64,
     target_added_ms_p99: f64,
     domain_id: u16,
-    /// `Driver::start` alone (the JointTrajectory built, serialised and written), ms.
+    /// `Driver::start` alone (the feedback taken, its freshness and the controllers' matching
+    /// checked, the arm's and the gripper's JointTrajectory built, serialised and written), ms.
     ros2_start_ms_p50: f64,
     ros2_start_ms_p99: f64,
     /// Each timed command's start, Unix time s (CLOCK_REALTIME, as the peer's receipts): matched
@@ -195,11 +196,21 @@ pub fn run(
         command_start_unix_s: starts,
         ros2_round_trip_ms: ros.clone(),
     };
+    write_reports(out, &r, &per_run)?;
+    println!(
+        "ros2: p50 {:.3} ms, p99 {:.3} ms (runs {per_run:.3?}; sim p99 {:.4} ms): added {:.3} ms at p99 (median of runs)",
+        r.ros2_round_trip_ms_p50, r.ros2_round_trip_ms_p99, r.sim_ms_p99, r.added_ms_p99_median_of_runs
+    );
+    Ok(())
+}
+
+/// `ros2.json` and `ros2.md` of `r` (with each run's p99, `per_run`) into `out`.
+fn write_reports(out: &Path, r: &Report, per_run: &[f64]) -> Result<()> {
     std::fs::create_dir_all(out)?;
-    std::fs::write(out.join("ros2.json"), serde_json::to_string_pretty(&r)? + "\n")?;
+    std::fs::write(out.join("ros2.json"), serde_json::to_string_pretty(r)? + "\n")?;
     let md = format!(
         "# The ROS 2 edge's latency (robot-adapter bench-ros2)\n\n\
-         {} runs of {n} commands (joint 1 of the left arm ±0.01 rad in 20 ms), timed from `Driver::start` until the \
+         {} runs of {} commands (joint 1 of the left arm ±0.01 rad in 20 ms), timed from `Driver::start` until the \
          driver reports the commanded position. ROS 2: JointTrajectory out over RustDDS, the Cyclone DDS \
          peer (`scripts/ros2/iiwa_peer.py --echo`, Python) reports the last point in a JointState as soon \
          as it takes the trajectory, our take; loopback in a network namespace of its own \
@@ -208,9 +219,11 @@ pub fn run(
          | ROS 2 (round trip) | {:.3} | {:.3} | {:.3} |\n| simulated | {:.4} | {:.4} | |\n\n\
          Added at p99: {:.3} ms over all commands; per run the ROS 2 p99 was {} ms, added at p99 \
          **{:.3} ms** (median of the runs; target ≤ 2 ms). The round trip includes the Python peer's \
-         own reaction, so the edge itself adds less. `Driver::start` alone (the JointTrajectory \
-         built, serialised and written): p50 {:.3} ms, p99 {:.3} ms.\n",
+         own reaction, so the edge itself adds less. `Driver::start` alone (the feedback \
+         taken, its freshness and the controllers' matching checked, the arm's and the gripper's \
+         JointTrajectory built, serialised and written): p50 {:.3} ms, p99 {:.3} ms.\n",
         r.runs,
+        r.commands,
         r.ros2_round_trip_ms_p50,
         r.ros2_round_trip_ms_p99,
         r.ros2_round_trip_ms_max,
@@ -223,9 +236,5 @@ pub fn run(
         r.ros2_start_ms_p99
     );
     std::fs::write(out.join("ros2.md"), md)?;
-    println!(
-        "ros2: p50 {:.3} ms, p99 {:.3} ms (runs {per_run:.3?}; sim p99 {:.4} ms): added {:.3} ms at p99 (median of runs)",
-        r.ros2_round_trip_ms_p50, r.ros2_round_trip_ms_p99, r.sim_ms_p99, r.added_ms_p99_median_of_runs
-    );
     Ok(())
 }

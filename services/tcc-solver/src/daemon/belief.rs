@@ -57,8 +57,6 @@ pub(super) struct BeliefTrack {
     /// Each branch's weight in the solved problem (0: pruned).
     weights: Vec<f64>,
     last_change: Option<Instant>,
-    /// The branch this run's evidence decided last (counted in the prior at the end).
-    run_decided: Option<usize>,
     /// The last switch that failed (tried again after [`REWEIGHT_PERIOD`]).
     failed_at: Option<Instant>,
 }
@@ -136,7 +134,6 @@ impl BeliefTrack {
             prior,
             prior_path,
             last_change: None,
-            run_decided: None,
             failed_at: None,
         }))
     }
@@ -175,10 +172,6 @@ impl BeliefTrack {
         {
             self.model
                 .observe(&mut self.data, stamp_ns as f64 * 1e-9, &self.values);
-            let prune = self.full.spec.belief.prune_below;
-            if let Some(b) = self.data.evidence_decides(prune) {
-                self.run_decided = Some(b);
-            }
         }
     }
 
@@ -258,15 +251,16 @@ impl BeliefTrack {
     }
 
     /// Whether a goal on object `o` before keyframe `k_full` (of the file's scenario) may be
-    /// started: not while the person may be reaching for `o` (after the onset, a branch this
-    /// run's evidence has not excluded grasps it first, pruned from the solve or not: the prior
-    /// alone excludes nothing), and (with `wait_for_decision`) not inside a branch before this
-    /// run's evidence has decided that branch.
+    /// started: not while the person may be reaching for `o` (during a motion, a branch that
+    /// the motion's own evidence has not excluded grasps it first, pruned from the solve or not:
+    /// neither the prior nor an earlier motion excludes anything), and (with
+    /// `wait_for_decision`) not inside a branch before this run's evidence has decided that
+    /// branch.
     pub fn allows(&self, o: usize, k_full: usize) -> bool {
         let prune = self.full.spec.belief.prune_below;
         let onset = self.data.onset_s().is_some();
         let reaching =
-            (0..self.grasps.len()).any(|b| self.grasps[b][o] && self.data.evidence_probability(b) >= prune);
+            (0..self.grasps.len()).any(|b| self.grasps[b][o] && !self.data.reach_excluded(b, prune));
         if onset && reaching {
             return false;
         }
@@ -278,11 +272,13 @@ impl BeliefTrack {
         !(self.full.spec.belief.wait_for_decision && inside && !decided)
     }
 
-    /// At the end of the run: the branch this run's evidence decided last counted in the prior
-    /// and saved (nothing when it decided none: a decision of the prior alone is no evidence,
-    /// and a person back at rest still counts).
+    /// At the end of the run: the branch this run's evidence decides at the end counted in the
+    /// prior and saved (nothing when it decides none: a decision of the prior alone is no
+    /// evidence, and a motion given up for another branch not yet decided counts neither; the
+    /// evidence stays after a motion, so a person back at rest still counts).
     pub fn finish(&mut self, problems: &mut Problems) {
-        let (Some(b), Some(path)) = (self.run_decided, &self.prior_path) else {
+        let prune = self.full.spec.belief.prune_below;
+        let (Some(b), Some(path)) = (self.data.evidence_decides(prune), &self.prior_path) else {
             return;
         };
         self.prior.record(b);

@@ -85,8 +85,13 @@ impl Daemon {
             self.scn.source_name
         );
         let weights = active.keyframe_weights();
+        let old = self.coupled.cost().keyframe_weight.clone();
         self.coupled.set_keyframe_weights(&weights)?;
-        self.none.set_keyframe_weights(&weights)?;
+        if let Err(e) = self.none.set_keyframe_weights(&weights) {
+            // Both solves keep one set of weights.
+            self.coupled.set_keyframe_weights(&old)?;
+            return Err(e.into());
+        }
         self.scn = active;
         self.dirty = true;
         self.next_iteration = Instant::now();

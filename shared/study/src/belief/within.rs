@@ -79,8 +79,8 @@ pub struct Switch {
 }
 
 /// The re-weighting the daemon makes when the belief first moves by [`REWEIGHT_STEP`] from the
-/// hedge's weights: the hedged solve takes the weighted keyframe weights in place and iterates
-/// until it converges.
+/// hedge's weights: a solve from the hedged solution (a fresh damping; the daemon keeps its own)
+/// takes the weighted keyframe weights and iterates until it converges.
 #[derive(Debug, Clone, Copy)]
 pub struct Reweight {
     /// When, s since the recording's start.

@@ -221,6 +221,7 @@ impl SolverData {
         let (merit, ratio, cost) = self.measure_current(model)?;
         self.stationary = 0;
         self.rejections = 0;
+        self.report.iteration = 0;
         self.report.converged = false;
         self.report.merit = merit;
         self.report.max_error_ratio = ratio;

@@ -91,9 +91,9 @@ fn acknowledged(
         if start.elapsed() >= timeout {
             return Ok(None);
         }
-        // Kept: the adapter answered but has not yet taken the event (it does within one control
-        // cycle); its status raises no event to wait on, so ask again after 10 ms. A one-off
-        // command, not a daemon.
+        // The adapter answered but has not yet taken the event (it does within one control cycle);
+        // its status raises no event to wait on.
+        // Kept: a one-off command, not a daemon, asking again after 10 ms.
         std::thread::sleep(Duration::from_millis(10));
     }
 }

@@ -342,8 +342,8 @@ pub fn up(domain: &assist_ipc::Domain, config: &Path, supervisor: &Path, wait_s:
                 cfg.log_dir.display()
             );
         }
-        // Kept: a node appearing in the domain raises no event to wait on; `up` is a one-off
-        // command, not a daemon.
+        // A node appearing in the domain raises no event to wait on.
+        // Kept: `up` is a one-off command, not a daemon.
         std::thread::sleep(Duration::from_millis(200));
     }
 }

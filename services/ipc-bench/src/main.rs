@@ -292,8 +292,8 @@ fn publish<T: Payload>(kind: &str, count: usize, rate_hz: f64) -> Result<Latency
     let node = domain.node(&format!("ipc-bench-pub-{}", std::process::id()))?;
     let publisher = TopicPublisher::<T>::new(&node, &topic(kind))?;
     let period = Duration::from_secs_f64(1.0 / rate_hz);
-    // Kept: the bench paces its publisher (a settle for the subscriber's connection, then the
-    // rate); the subscriber it measures waits in a WaitSet.
+    // The subscriber the bench measures waits in a WaitSet.
+    // Kept: the bench paces its publisher (a settle for the subscriber's connection, then the rate).
     std::thread::sleep(Duration::from_millis(50));
     for _ in 0..count {
         let seq = publisher.next_seq();

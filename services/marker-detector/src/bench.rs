@@ -256,8 +256,7 @@ fn time_tracking(frames: &[GrayImage], search: FullSearch) -> (Vec<f64>, usize, 
             let got = tracker.detect(&mut d, f);
             ms.push(t0.elapsed().as_secs_f64() * 1e3);
             if background {
-                // Kept: the bench paces the frames as a camera would, so that the search thread
-                // runs between them.
+                // Kept: frames paced as a camera would, so that the search thread runs between them.
                 std::thread::sleep(FRAME_PERIOD.saturating_sub(t0.elapsed()));
             }
             full_searches += usize::from(got.full_frame);

@@ -119,8 +119,9 @@ mod tests {
         // blocks in poll on the pidfd: the event, not a polling loop).
         let mut child = std::process::Command::new("sleep").arg("0.3").spawn().unwrap();
         let exit = ExitFd::of(child.id()).unwrap();
-        // Kept: these test that very wait, in a one-off test, not a daemon.
+        // Kept: this tests that very wait, in a one-off test, not a daemon.
         assert!(!exit.wait(Duration::from_millis(50)), "exited before its time");
+        // Kept: the same wait, now until the process has exited.
         assert!(exit.wait(Duration::from_secs(10)), "not seen exiting");
         assert!(child.try_wait().unwrap().is_some());
     }

@@ -30,3 +30,7 @@ pub use features::Features;
 pub use params::BeliefParams;
 pub use prior::{BranchPrior, PriorError};
 pub use within::{BeliefData, BranchBelief};
+
+/// A belief this far (in any branch, probability) from the weights a solve uses re-weights it:
+/// the solver daemon's rule, and the evaluation's.
+pub const REWEIGHT_STEP: f64 = 0.05;

@@ -80,6 +80,18 @@ impl Scenario {
         Ok(path)
     }
 
+    /// The file's probabilities of the branches' first keyframes, divided by their sum (the
+    /// weights the hedged solve gives the branches).
+    pub fn branch_probabilities(&self, branching: &Branching) -> Vec<f64> {
+        let p: Vec<f64> = branching
+            .roots
+            .iter()
+            .map(|&r| self.spec.keyframes[r].probability)
+            .collect();
+        let total: f64 = p.iter().sum();
+        p.iter().map(|x| x / total).collect()
+    }
+
     /// The names of the branches' first keyframes (what a prior file counts).
     pub fn branch_names(&self, branching: &Branching) -> Vec<String> {
         branching

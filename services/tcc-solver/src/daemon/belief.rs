@@ -16,15 +16,13 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use assist_belief::{BeliefData, BranchBelief, BranchPrior, Features};
+use assist_belief::{BeliefData, BranchBelief, BranchPrior, Features, REWEIGHT_STEP};
 use assist_ipc::Problems;
 use assist_model::Data;
 use assist_msgs::{BeliefStatus, Name, MAX_BRANCHES};
 use assist_scenario::{Branching, Scenario};
 use assist_tcc::state::KeyframeState;
 
-/// A belief this far (in any branch) from the weights in use re-weights the solve.
-pub(super) const REWEIGHT_STEP: f64 = 0.05;
 /// Re-weightings are at least this far apart (prunings are not held back).
 pub(super) const REWEIGHT_PERIOD: Duration = Duration::from_millis(100);
 
@@ -115,17 +113,12 @@ impl BeliefTrack {
         let data = model.data(&mean).map_err(anyhow::Error::msg)?;
         // The weights the first solve uses: the file's probabilities (the first change applies
         // the prior's).
-        let file: Vec<f64> = branching
-            .roots
-            .iter()
-            .map(|&r| full.spec.keyframes[r].probability)
-            .collect();
-        let total: f64 = file.iter().sum();
+        let weights = full.branch_probabilities(&branching);
         Ok(Some(Self {
             md: Data::new(&full.world.subject.model),
             values: vec![0.0; features.len()],
             grasps: full.first_grasps(&branching),
-            weights: file.iter().map(|p| p / total).collect(),
+            weights,
             full: full.clone(),
             branching,
             model,

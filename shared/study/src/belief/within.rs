@@ -3,6 +3,7 @@
 
 use std::time::Instant;
 
+use assist_belief::REWEIGHT_STEP;
 use assist_model::{Data, Pose};
 use assist_scenario::Scenario;
 use assist_skeleton::recording::Recording;
@@ -95,9 +96,6 @@ pub struct Reweight {
     pub converged: bool,
 }
 
-/// The daemon's re-weighting step (`services/tcc-solver/src/daemon/belief.rs`).
-const REWEIGHT_STEP: f64 = 0.05;
-
 /// The re-weighting at the first sample whose belief is [`REWEIGHT_STEP`] from the hedge's.
 fn reweight_at(
     scn: &Scenario,
@@ -105,18 +103,11 @@ fn reweight_at(
     samples: &[(f64, Vec<f64>)],
     truth: usize,
 ) -> Result<Option<Reweight>, StudyError> {
-    let roots: Vec<f64> = base
-        .branching
-        .roots
+    let hedge = scn.branch_probabilities(&base.branching);
+    let Some((at_s, belief)) = samples
         .iter()
-        .map(|&r| scn.spec.keyframes[r].probability)
-        .collect();
-    let total: f64 = roots.iter().sum();
-    let Some((at_s, belief)) = samples.iter().find(|(_, b)| {
-        b.iter()
-            .zip(&roots)
-            .any(|(b, r)| (b - r / total).abs() > REWEIGHT_STEP)
-    }) else {
+        .find(|(_, b)| b.iter().zip(&hedge).any(|(b, h)| (b - h).abs() > REWEIGHT_STEP))
+    else {
         return Ok(None);
     };
     let err = |e: assist_tcc::solver::SolverError| StudyError::Solve(e.to_string());

@@ -5,7 +5,7 @@
 use assist_world::Body;
 
 use super::{Backend, IterationReport, SolverError, SolverModel};
-use crate::cost::CostData;
+use crate::cost::{CostData, CostValue};
 use crate::dense::DenseNormalSolver;
 use crate::kinematics::KinematicsCache;
 use crate::linalg::{NormalSolver, SparseRows};
@@ -195,38 +195,43 @@ impl SolverData {
                 }
             }
         }
-        let (merit, ratio, cost) = self.measure_current(model)?;
+        let measured = self.measure_current(model)?;
         // A measurement that leaves the current solution within tolerance (sensor noise, a person
         // standing still) keeps the convergence state; one that breaks a constraint restarts it.
-        if ratio > 1.0 {
+        if measured.1 > 1.0 {
             // A fresh start: a damping grown past the stall limit would keep it stalled.
             self.lambda = model.config.lambda_initial;
             self.report.stalled = false;
             self.alpha = 1.0;
-            self.stationary = 0;
-            self.rejections = 0;
             self.released.clear();
-            self.report.iteration = 0;
-            self.report.converged = false;
+            self.restart_test();
         }
-        self.report.merit = merit;
-        self.report.max_error_ratio = ratio;
-        self.report.cost = cost;
+        self.report_measured(measured);
         Ok(())
     }
 
     /// The cost changed ([`super::TccSolver::set_keyframe_weights`]): the current solution's
     /// cost measured again and the convergence test started anew.
     pub(super) fn restart_convergence(&mut self, model: &SolverModel) -> Result<(), SolverError> {
-        let (merit, ratio, cost) = self.measure_current(model)?;
+        let measured = self.measure_current(model)?;
+        self.restart_test();
+        self.report_measured(measured);
+        Ok(())
+    }
+
+    /// The convergence test from the start: no stationary or rejected iteration counted yet.
+    fn restart_test(&mut self) {
         self.stationary = 0;
         self.rejections = 0;
         self.report.iteration = 0;
         self.report.converged = false;
+    }
+
+    /// Merit, largest error ratio and cost of the current solution into the report.
+    fn report_measured(&mut self, (merit, ratio, cost): (f64, f64, CostValue)) {
         self.report.merit = merit;
         self.report.max_error_ratio = ratio;
         self.report.cost = cost;
-        Ok(())
     }
 
     /// Runs iterations until convergence, a stall, or `max_iterations`; returns the last report.

@@ -8,7 +8,7 @@
 # The watchdog's deadline is 300 ms here, not 200: the two Python DDS peers share the 2 cores with
 # the daemons, and a posture 205 ms old was seen to abort a motion (1 run in 4). For the same reason
 # the driver's feedback timeout is 300 ms here, not 100: the iiwa peer's JointState was seen 110 ms
-# apart once (1 run in 3 on 2026-12-24), which faults the controller and aborts the motion, as it
+# apart once (in one of four runs on 2026-12-24), which faults the controller and aborts the motion, as it
 # should on a real arm (the wire tests check that fault with the real 100 ms).
 set -euo pipefail
 cd "$(dirname "$0")/../.."

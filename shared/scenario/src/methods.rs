@@ -77,6 +77,9 @@ pub struct MethodOutcome {
     /// (see [`MethodConfig::starts`]), then the extra starts in their order
     /// ([`Scenario::solve_method_from`]).
     pub start: usize,
+    /// The kept solution is extra start `start` itself, unsolved: it was feasible for this
+    /// method's problem and no solve (from it or any other start) ended lower in c₂.
+    pub as_is: bool,
     /// Initial headings tried (1 where no intervened pose is an unknown).
     pub headings: usize,
 }
@@ -131,7 +134,10 @@ impl Scenario {
 
     /// Runs `method` from the sensed state; Coupled also from each of `extra` (full states of every
     /// keyframe, e.g. the heuristics' solutions, which are feasible points of its problem), keeping
-    /// the feasible solution of least c₂ over all starts.
+    /// the feasible solution of least c₂ over all starts. An extra start that is feasible for
+    /// Coupled's problem is itself a candidate beside the solve from it (each solve minimises
+    /// w₁c₁ + w₂c₂ and may trade a little c₂ for less motion), so Coupled never ends higher in c₂
+    /// than a feasible point it was given.
     pub fn solve_method_from(
         &self,
         sensed: &KeyframeState,
@@ -162,6 +168,7 @@ impl Scenario {
         let Kept {
             solver,
             start,
+            as_is,
             headings,
         } = kept;
         let r = solver.report();
@@ -182,6 +189,7 @@ impl Scenario {
             intervention_poses,
             solver,
             start,
+            as_is,
             headings,
         })
     }
@@ -259,7 +267,7 @@ impl Scenario {
             source_name: self.source_name.clone(),
             problem: format!("method {}: {e}", method.name()),
         };
-        let mut best: Option<(TccSolver, usize)> = None;
+        let mut best: Option<Kept> = None;
         let mut iterations = 0;
         for s in 0..headings + extra.len() {
             let mut states = built.states.clone();
@@ -271,34 +279,29 @@ impl Scenario {
                     .zip(extra[s - headings])
                     .for_each(|(st, f)| st.copy_from(f));
             }
-            let mut solver = TccSolver::new(built.problem.clone(), built.cost.clone(), states, config.solver)
-                .map_err(fail)?;
-            let r = solver.solve(config.max_iterations).map_err(fail)?;
-            iterations += r.iteration;
-            let better = match &best {
-                None => true,
-                Some((b, _)) => {
-                    let (bf, f) = (b.report().max_error_ratio <= 1.0, r.max_error_ratio <= 1.0);
-                    let lower = match keep {
-                        Keep::LeastC2 => r.cost.ergonomic < b.report().cost.ergonomic,
-                        Keep::LeastCost => r.cost.total < b.report().cost.total,
-                    };
-                    (f && !bf) || (f == bf && lower)
-                }
+            let new = |states| {
+                TccSolver::new(built.problem.clone(), built.cost.clone(), states, config.solver).map_err(fail)
             };
-            if better {
-                best = Some((solver, s));
+            // An extra start feasible for this problem is a candidate as it is (see
+            // `solve_method_from`).
+            let as_is = match s >= headings {
+                true => Some(new(states.clone())?).filter(|a| a.report().max_error_ratio <= 1.0),
+                false => None,
+            };
+            let mut solver = new(states)?;
+            iterations += solver.solve(config.max_iterations).map_err(fail)?.iteration;
+            for (candidate, unsolved) in std::iter::once((solver, false)).chain(as_is.map(|a| (a, true))) {
+                if best.as_ref().is_none_or(|b| keep.prefers(&candidate, &b.solver)) {
+                    best = Some(Kept {
+                        solver: candidate,
+                        start: s,
+                        as_is: unsolved,
+                        headings,
+                    });
+                }
             }
         }
-        let (solver, start) = best.expect("at least one start");
-        Ok((
-            Kept {
-                solver,
-                start,
-                headings,
-            },
-            iterations,
-        ))
+        Ok((best.expect("at least one start"), iterations))
     }
 }
 
@@ -314,11 +317,27 @@ enum Keep {
     LeastCost,
 }
 
+impl Keep {
+    /// `candidate` is preferred to `kept`: feasible where `kept` is not, or equally feasible and
+    /// lower in what `self` compares.
+    fn prefers(self, candidate: &TccSolver, kept: &TccSolver) -> bool {
+        let (c, k) = (candidate.report(), kept.report());
+        let (cf, kf) = (c.max_error_ratio <= 1.0, k.max_error_ratio <= 1.0);
+        let lower = match self {
+            Keep::LeastC2 => c.cost.ergonomic < k.cost.ergonomic,
+            Keep::LeastCost => c.cost.total < k.cost.total,
+        };
+        (cf && !kf) || (cf == kf && lower)
+    }
+}
+
 /// The solution a multistart solve kept, and where it started.
 struct Kept {
     solver: TccSolver,
     /// Its start: `0..headings` turned headings, then the extra starts.
     start: usize,
+    /// It is extra start `start` itself, unsolved.
+    as_is: bool,
     /// Headings tried.
     headings: usize,
 }

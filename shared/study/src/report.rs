@@ -353,8 +353,9 @@ fn comparative_section(
     *md += "\nThe objective all methods optimise, c₂ (mean ± std over the samples). Coupled solves from the measured \
            state with 4 initial headings of the intervened object and from the feasible solutions of First and Average \
            (points of its problem: the local solver is not left in a worse basin than theirs); every method keeps the \
-           feasible solution of least c₂ over its starts (each solve minimises w₁c₁ + w₂c₂, so a solve from a \
-           heuristic's solution can still end a little higher in c₂ than that solution); the last row of each \
+           feasible solution of least c₂ over its starts, and for Coupled a heuristic's solution, feasible for its \
+           problem, is itself a candidate beside the solve from it (each solve minimises w₁c₁ + w₂c₂ and can trade \
+           a little c₂ for less motion; `<heuristic> as is` where that point was kept); the last row of each \
            scenario says where the kept solutions started.\n\n";
     *md += &compared.c2_table;
     *md += "\n";

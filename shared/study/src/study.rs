@@ -34,8 +34,9 @@ pub struct SampleResult {
     pub feasible: bool,
     /// Iterations over all phases.
     pub iterations: usize,
-    /// Where Coupled's kept solution started (`heading k`, or the heuristic whose solution it
-    /// started from); empty for the other methods.
+    /// Where Coupled's kept solution started (`heading k`, the heuristic whose solution it
+    /// started from, or `<heuristic> as is` where that solution itself was kept); empty for the
+    /// other methods.
     pub start: String,
 }
 
@@ -86,6 +87,7 @@ pub fn compare_methods(
             let start = match out.start.checked_sub(out.headings) {
                 None if method == Method::Coupled => format!("heading {}", out.start),
                 None => String::new(),
+                Some(j) if out.as_is => format!("{} as is", heuristics[j].method.name()),
                 Some(j) => heuristics[j].method.name().to_owned(),
             };
             results.push(SampleResult {

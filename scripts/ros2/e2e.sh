@@ -10,6 +10,10 @@
 # the driver's feedback timeout is 300 ms here, not 100: the iiwa peer's JointState was seen 110 ms
 # apart once (in one of four runs on 2026-12-24), which faults the controller and aborts the motion, as it
 # should on a real arm (the wire tests check that fault with the real 100 ms).
+# Two machines (scripts/ros2/two_hosts.sh): KINECT_PC prefixes the Kinect peer's command (an
+# `ip netns exec` of the Kinect PC's network stack), KINECT_CYCLONEDDS_URI is that peer's Cyclone
+# DDS configuration, ROBOT_PC_ADDR the address the skeleton adapter's DDS uses (its `networks`);
+# by default all three keep everything on this machine's loopback.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 domain="$1"
@@ -25,10 +29,10 @@ on_exit() {
 }
 target/release/skeleton-adapter --calibration calibration synthesize \
     --scenario linear_pour_live --hold-s 30 --out "$tmp/kinect.json" > /dev/null
-for f in robot/ros2.toml kinect_ros2.toml; do
-    sed -e "s|domain_id = 0|domain_id = $domain|; s|networks = \[\]|networks = [\"127.0.0.1\"]|" \
-        "calibration/$f" > "$tmp/$(basename "$f")"
-done
+sed -e "s|domain_id = 0|domain_id = $domain|; s|networks = \[\]|networks = [\"127.0.0.1\"]|" \
+    calibration/robot/ros2.toml > "$tmp/ros2.toml"
+sed -e "s|domain_id = 0|domain_id = $domain|; s|networks = \[\]|networks = [\"${ROBOT_PC_ADDR:-127.0.0.1}\"]|" \
+    calibration/kinect_ros2.toml > "$tmp/kinect_ros2.toml"
 sed -i "s|feedback_timeout_s = 0.1|feedback_timeout_s = 0.3|" "$tmp/ros2.toml"
 grep -q "feedback_timeout_s = 0.3" "$tmp/ros2.toml"
 sed -e "s|out/logs|$tmp/logs|; s|out/run|$tmp/run|g; s|out/recordings/kinect.json|$tmp/kinect.json|; s|robot/ros2.toml|$tmp/ros2.toml|; s|\"kinect_ros2.toml\"|\"$tmp/kinect_ros2.toml\"|; s|\"run\", \"--driver\"|\"run\", \"--deadline-ms\", \"300\", \"--driver\"|" \
@@ -37,7 +41,8 @@ sed -e "s|out/logs|$tmp/logs|; s|out/run|$tmp/run|g; s|out/recordings/kinect.jso
 peer=$!
 pids="$peer"
 # The Kinect ROS driver: the recording as MarkerArrays, every 50th one malformed (31 joints).
-"$VENV/bin/python" scripts/ros2/kinect_peer.py --domain "$domain" --recording "$tmp/kinect.json" --loop \
+CYCLONEDDS_URI="${KINECT_CYCLONEDDS_URI:-${CYCLONEDDS_URI:-}}" ${KINECT_PC:-} "$VENV/bin/python" \
+    scripts/ros2/kinect_peer.py --domain "$domain" --recording "$tmp/kinect.json" --loop \
     --bad-every 50 --report "$tmp/kinect_peer.json" &
 kinect=$!
 pids="$pids $kinect"

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use assist_model::human::profile::SubjectProfile;
-use assist_skeleton::calibration::calibrate;
+use assist_skeleton::calibration::{calibrate, LiveCalibration, CALIBRATION_BODIES};
 use assist_skeleton::camera::KinectCalibration;
 use assist_skeleton::joints::JOINT_NAMES;
 use assist_skeleton::recording::Recording;
@@ -44,6 +44,50 @@ struct Summary {
     ms_per_frame_p95: f64,
     /// Median ms per frame of each repeated pass over the recording (the first pass is the one reported).
     ms_per_frame_median_per_repeat: Vec<f64>,
+    /// The live calibration window ([`LiveCalibration`]) fed the recording's tracked bodies
+    /// (repeated up to its 150): the longest single push, ms — what one frame of a live stream
+    /// waits for at most.
+    live_calibration_push_ms_max: f64,
+    /// Its median push, ms.
+    live_calibration_push_ms_p50: f64,
+    /// The same 150 bodies calibrated in one call ([`calibrate`], as the live window did in its
+    /// last push until 2026-12-24), ms.
+    calibration_batch_ms: f64,
+    /// The window calibrated (the bodies are plausible for the fitted subject).
+    live_calibration_done: bool,
+}
+
+/// The live calibration window against one batch call on the same bodies (see [`Summary`]):
+/// (longest push ms, median push ms, batch ms, calibrated).
+fn live_calibration_bench(
+    retargeter: &Retargeter,
+    rec: &Recording,
+    track_id: u32,
+) -> Result<(f64, f64, f64, bool)> {
+    let bodies: Vec<_> = rec
+        .frames
+        .iter()
+        .filter_map(|f| Recording::select(f, Some(track_id), None))
+        .collect();
+    let window: Vec<_> = bodies.iter().copied().cycle().take(CALIBRATION_BODIES).collect();
+    let mut live = Retargeter::new(retargeter.model().clone(), retargeter.t_table_camera)?;
+    let weight = retargeter.orientations().map_or(0.0, |t| t.weight_m_per_rad);
+    let t = Instant::now();
+    calibrate(&live, &window, weight)?;
+    let batch_ms = t.elapsed().as_secs_f64() * 1e3;
+    let mut calibration = LiveCalibration::new(weight);
+    let (mut push_ms, mut done) = (Vec::new(), false);
+    for body in &window {
+        let t = Instant::now();
+        done |= calibration.push(&mut live, body)?;
+        push_ms.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    Ok((
+        quantile_of(&push_ms, 1.0),
+        quantile_of(&push_ms, 0.5),
+        batch_ms,
+        done,
+    ))
 }
 
 /// The retargeter for a recording, with the subject fitted to its tracked body.
@@ -115,6 +159,7 @@ pub fn run(
     for _ in 1..repeats {
         per_repeat.push(quantile_of(&fit_pass(&rec, &retargeter, track_id)?.frame_ms, 0.5));
     }
+    let (push_max, push_p50, batch_ms, calibrated) = live_calibration_bench(&retargeter, &rec, track_id)?;
     print_frames(&rec, &pass.reports, json)?;
     for (i, why) in &rec.skipped {
         eprintln!("skeleton-adapter: skipped frame {i}: {why}");
@@ -133,6 +178,10 @@ pub fn run(
         ms_per_frame: quantile_of(&pass.frame_ms, 0.5),
         ms_per_frame_p95: quantile_of(&pass.frame_ms, 0.95),
         ms_per_frame_median_per_repeat: per_repeat,
+        live_calibration_push_ms_max: push_max,
+        live_calibration_push_ms_p50: push_p50,
+        calibration_batch_ms: batch_ms,
+        live_calibration_done: calibrated,
     };
     if let Some(dir) = bench_out {
         write_bench(&dir, input, &summary)?;
@@ -231,6 +280,18 @@ fn write_bench(dir: &Path, input: &Path, summary: &Summary) -> Result<()> {
         summary.orientation_residual_deg_median,
         summary.fitted_stature_m,
         summary.segment_scale
+    ) + &format!(
+        "\nThe live calibration window (`LiveCalibration`, a live stream's first {CALIBRATION_BODIES} plausible bodies; here \
+         the recording's, repeated): one position-only fit and sum per frame, against the same bodies calibrated in one \
+         call (what its last push did until 2026-12-24, a stall of the skeleton adapter's loop that once let a posture \
+         age past the robot's 300 ms watchdog in `scripts/ros2/two_hosts.sh`).\n\n\
+         | pushes | calibrated | push ms median | push ms max | one call ms | max push / one call |\n\
+         |---|---|---|---|---|---|\n| {CALIBRATION_BODIES} | {} | {:.2} | {:.2} | {:.1} | {:.3} |\n",
+        summary.live_calibration_done,
+        summary.live_calibration_push_ms_p50,
+        summary.live_calibration_push_ms_max,
+        summary.calibration_batch_ms,
+        summary.live_calibration_push_ms_max / summary.calibration_batch_ms
     );
     std::fs::write(dir.join("skeleton.md"), md)?;
     Ok(())

@@ -3,7 +3,7 @@
 //! `R_table_frameᵀ · R_table_kinect` after a position-only fit; from a recording ([`calibrate`]) or
 //! from a live stream's first bodies ([`LiveCalibration`]).
 
-use assist_model::{frame_placement, Data};
+use assist_model::{frame_placement, Data, FrameId};
 use nalgebra::{Quaternion, UnitQuaternion, Vector4};
 
 use crate::joints::joint_index;
@@ -35,18 +35,11 @@ pub fn calibrate_targets(
     weight_m_per_rad: f64,
     targets: &[(&str, &str)],
 ) -> Result<Option<OrientationTerms>, SkeletonError> {
-    let joints: Vec<usize> = targets
-        .iter()
-        .map(|(k, _)| joint_index(k).ok_or_else(|| SkeletonError::Model(format!("{k} is not a K4ABT joint"))))
-        .collect::<Result<_, _>>()?;
+    let joints = kinect_joints(targets)?;
     let with: Vec<&Body> = bodies
         .iter()
         .copied()
-        .filter(|b| {
-            b.orientations
-                .as_ref()
-                .is_some_and(|o| joints.iter().all(|&k| usable(&o[k])))
-        })
+        .filter(|b| has_orientations(b, &joints))
         .take(CALIBRATION_BODIES)
         .collect();
     if weight_m_per_rad <= 0.0 {
@@ -55,43 +48,97 @@ pub fn calibrate_targets(
     let Some(first) = with.first() else {
         return Ok(None);
     };
-    let model = retargeter.model();
-    let frames = targets
-        .iter()
-        .map(|(_, f)| model.frame_id(f).map_err(|e| SkeletonError::Model(e.to_string())))
-        .collect::<Result<Vec<_>, _>>()?;
-    let kinect = joints;
-    let r_table_camera = UnitQuaternion::from_rotation_matrix(&retargeter.t_table_camera.rotation);
-    let mut sums = vec![Vector4::zeros(); frames.len()];
-    let mut references: Vec<Option<Vector4<f64>>> = vec![None; frames.len()];
-    let mut data = Data::new(model);
-    let mut q = retargeter.initial_guess(first);
+    let mut acc = OrientationSums::new(retargeter, first, targets)?;
     for body in &with {
-        retargeter.fit_positions(body, &mut q, &mut data)?;
-        let o = body.orientations.as_ref().expect("filtered");
-        for (i, (&f, &k)) in frames.iter().zip(&kinect).enumerate() {
+        acc.add(retargeter, body)?;
+    }
+    Ok(Some(acc.finish(weight_m_per_rad)))
+}
+
+/// The K4ABT joint index of each term's Kinect joint.
+fn kinect_joints(targets: &[(&str, &str)]) -> Result<Vec<usize>, SkeletonError> {
+    targets
+        .iter()
+        .map(|(k, _)| joint_index(k).ok_or_else(|| SkeletonError::Model(format!("{k} is not a K4ABT joint"))))
+        .collect()
+}
+
+/// `body` carries a unit quaternion for each of `joints`.
+fn has_orientations(body: &Body, joints: &[usize]) -> bool {
+    body.orientations
+        .as_ref()
+        .is_some_and(|o| joints.iter().all(|&k| usable(&o[k])))
+}
+
+/// The running sums of a calibration: per term the sum of `R_table_frameᵀ · R_table_kinect` (as
+/// quaternions aligned with the first sample) over the bodies added, each after a position-only
+/// fit warm-started from the previous one. One body per [`Self::add`], so a live stream spreads
+/// the work over its frames (a batch of 150 fits stalled the skeleton adapter for ~0.3 s).
+#[derive(Debug, Clone)]
+struct OrientationSums {
+    frames: Vec<FrameId>,
+    kinect: Vec<usize>,
+    sums: Vec<Vector4<f64>>,
+    references: Vec<Option<Vector4<f64>>>,
+    data: Data,
+    q: Vec<f64>,
+    added: usize,
+}
+
+impl OrientationSums {
+    /// Empty sums for `targets`, the first fit starting from `first`'s initial guess.
+    fn new(retargeter: &Retargeter, first: &Body, targets: &[(&str, &str)]) -> Result<Self, SkeletonError> {
+        let model = retargeter.model();
+        let frames = targets
+            .iter()
+            .map(|(_, f)| model.frame_id(f).map_err(|e| SkeletonError::Model(e.to_string())))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self {
+            sums: vec![Vector4::zeros(); frames.len()],
+            references: vec![None; frames.len()],
+            kinect: kinect_joints(targets)?,
+            frames,
+            data: Data::new(model),
+            q: retargeter.initial_guess(first),
+            added: 0,
+        })
+    }
+
+    /// Fits `body` (positions only; it must carry the terms' orientations) and adds its samples.
+    fn add(&mut self, retargeter: &Retargeter, body: &Body) -> Result<(), SkeletonError> {
+        retargeter.fit_positions(body, &mut self.q, &mut self.data)?;
+        let model = retargeter.model();
+        let r_table_camera = UnitQuaternion::from_rotation_matrix(&retargeter.t_table_camera.rotation);
+        let o = body.orientations.as_ref().expect("checked by the caller");
+        for (i, (&f, &k)) in self.frames.iter().zip(&self.kinect).enumerate() {
             let r_table_frame =
-                UnitQuaternion::from_rotation_matrix(&frame_placement(model, &data, f).rotation);
+                UnitQuaternion::from_rotation_matrix(&frame_placement(model, &self.data, f).rotation);
             let sample = r_table_frame.inverse() * r_table_camera * UnitQuaternion::from_quaternion(o[k]);
             let mut v = sample.quaternion().coords;
             // q and −q are one rotation: align every sample with the first before summing.
-            let reference = *references[i].get_or_insert(v);
+            let reference = *self.references[i].get_or_insert(v);
             if v.dot(&reference) < 0.0 {
                 v = -v;
             }
-            sums[i] += v;
+            self.sums[i] += v;
+        }
+        self.added += 1;
+        Ok(())
+    }
+
+    /// The terms: each offset the normalised sum, of weight `weight_m_per_rad`.
+    fn finish(self, weight_m_per_rad: f64) -> OrientationTerms {
+        OrientationTerms {
+            r_frame_kinect: self
+                .sums
+                .into_iter()
+                .map(|s| UnitQuaternion::from_quaternion(Quaternion::from(s)))
+                .collect(),
+            frames: self.frames,
+            kinect: self.kinect,
+            weight_m_per_rad,
         }
     }
-    let r_frame_kinect = sums
-        .into_iter()
-        .map(|s| UnitQuaternion::from_quaternion(Quaternion::from(s)))
-        .collect();
-    Ok(Some(OrientationTerms {
-        frames,
-        kinect,
-        r_frame_kinect,
-        weight_m_per_rad,
-    }))
 }
 
 /// Bone lengths within this factor of the subject's (either way) make a body plausible.
@@ -110,11 +157,12 @@ pub fn plausible(model: &assist_model::Model, body: &Body) -> bool {
 }
 
 /// The calibration window of a live stream: the first [`CALIBRATION_BODIES`] plausible bodies with
-/// orientations are kept, and once there are that many the retargeter gets its orientation terms
-/// (until then it fits positions only).
+/// orientations are fitted and summed one per [`Self::push`], and once there are that many the
+/// retargeter gets its orientation terms (until then it fits positions only). The result is
+/// [`calibrate`]'s on the same bodies.
 #[derive(Debug, Clone)]
 pub struct LiveCalibration {
-    bodies: Vec<Body>,
+    sums: Option<OrientationSums>,
     weight_m_per_rad: f64,
     done: bool,
 }
@@ -123,34 +171,33 @@ impl LiveCalibration {
     /// A window for terms of weight `weight_m_per_rad` (not positive: never calibrates).
     pub fn new(weight_m_per_rad: f64) -> Self {
         Self {
-            bodies: Vec::new(),
+            sums: None,
             weight_m_per_rad,
             done: weight_m_per_rad <= 0.0,
         }
     }
 
-    /// Adds a live body; on the [`CALIBRATION_BODIES`]-th with usable orientations, calibrates and
-    /// sets `retargeter`'s terms (once: after a failed attempt it stays on positions). Returns
-    /// whether it calibrated now.
+    /// Adds a live body (one position-only fit); on the [`CALIBRATION_BODIES`]-th with usable
+    /// orientations, sets `retargeter`'s terms (once: after a failed fit it stays on positions).
+    /// Returns whether it calibrated now.
     pub fn push(&mut self, retargeter: &mut Retargeter, body: &Body) -> Result<bool, SkeletonError> {
         let used = ORIENTATION_TARGETS.map(|(k, _)| joint_index(k).expect("a K4ABT joint name"));
-        let ok = body
-            .orientations
-            .as_ref()
-            .is_some_and(|o| used.iter().all(|&k| usable(&o[k])))
-            && plausible(retargeter.model(), body);
-        if self.done || !ok {
+        if self.done || !has_orientations(body, &used) || !plausible(retargeter.model(), body) {
             return Ok(false);
         }
-        self.bodies.push(body.clone());
-        if self.bodies.len() < CALIBRATION_BODIES {
-            return Ok(false);
-        }
-        // One attempt: a failed calibration leaves the fit on positions (the error goes to the caller).
+        // One attempt: a failed fit leaves the fit on positions (the error goes to the caller).
         self.done = true;
-        let bodies = std::mem::take(&mut self.bodies);
-        let refs: Vec<&Body> = bodies.iter().collect();
-        retargeter.set_orientations(calibrate(retargeter, &refs, self.weight_m_per_rad)?);
+        let mut sums = match self.sums.take() {
+            Some(s) => s,
+            None => OrientationSums::new(retargeter, body, &ORIENTATION_TARGETS)?,
+        };
+        sums.add(retargeter, body)?;
+        if sums.added < CALIBRATION_BODIES {
+            self.sums = Some(sums);
+            self.done = false;
+            return Ok(false);
+        }
+        retargeter.set_orientations(Some(sums.finish(self.weight_m_per_rad)));
         Ok(true)
     }
 }

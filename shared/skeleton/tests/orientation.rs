@@ -331,6 +331,7 @@ fn a_live_stream_gets_its_orientation_terms_after_the_calibration_window() {
     .unwrap();
     let rec = Recording::parse(&text, "synthetic").unwrap();
     assert!(rec.frames.len() > CALIBRATION_BODIES);
+    let batch = Retargeter::new(model.clone(), cam.t_table_camera()).unwrap();
     let mut r = Retargeter::new(model, cam.t_table_camera()).unwrap();
     let mut never = LiveCalibration::new(0.0);
     let mut live = LiveCalibration::new(DEFAULT_WEIGHT_M_PER_RAD);
@@ -354,6 +355,13 @@ fn a_live_stream_gets_its_orientation_terms_after_the_calibration_window() {
         );
         residuals.extend(fit.orientation_residual_rad.iter().map(|e| e.to_degrees()));
     }
+    // One fit per push, summed as it goes: the terms of one call on the same bodies, exactly.
+    let window: Vec<_> = rec.frames[..CALIBRATION_BODIES]
+        .iter()
+        .map(|f| &f.bodies[0])
+        .collect();
+    let at_once = assist_skeleton::calibration::calibrate(&batch, &window, DEFAULT_WEIGHT_M_PER_RAD).unwrap();
+    assert!(at_once.is_some() && r.orientations() == at_once.as_ref());
     // The synthetic orientations are the model's own frames, noise-free: once calibrated the fit
     // agrees with them within what the 5 mm position noise leaves.
     let (m, worst) = (median(&residuals), residuals.iter().copied().fold(0.0, f64::max));

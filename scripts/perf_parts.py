@@ -238,7 +238,19 @@ def section_ros2(bench):
                    "(feedback taken, matching checked, two trajectories written) p50 %s ms, p99 %s ms.\n" % (d["legs_matched"], n(d["out_leg_ms_p50"]), n(d["out_leg_ms_p99"]),
                    n(d["back_leg_ms_p50"]), n(d["back_leg_ms_p99"]), n(d["ros2_start_ms_p50"]), n(d["ros2_start_ms_p99"])))
     added = d.get("added_ms_p99_median_of_runs", d["added_ms_p99"])
-    if added > d["target_added_ms_p99"] or any(x - d["sim_ms_p99"] > d["target_added_ms_p99"] for x in runs):
+    rt, rt_src = load(bench, "ros2_realtime/ros2.json")
+    if rt is not None:
+        rt_added = rt.get("added_ms_p99_median_of_runs", rt["added_ms_p99"])
+        out.append(rt_src + " The same bench in the robot PC's configuration (the adapter at SCHED_FIFO 70, the controller peer at 50, the CPU "
+                   "latency request of 0 µs held): added at p99 %s ms (median of %d runs) against the ≤ %s ms target; legs p99 out %s ms, back %s ms; "
+                   "`Driver::start` p99 %s ms.\n" % (n(rt_added), rt.get("runs", 1), n(rt["target_added_ms_p99"]), n(rt["out_leg_ms_p99"]),
+                                                      n(rt["back_leg_ms_p99"]), n(rt["ros2_start_ms_p99"])))
+        if rt_added > rt["target_added_ms_p99"]:
+            GAPS.append(("ROS 2", "in the robot PC's configuration the edge adds %s ms at p99 against the ≤ %s ms target" % (n(rt_added), n(rt["target_added_ms_p99"]))))
+        if added > d["target_added_ms_p99"]:
+            GAPS.append(("ROS 2", "with every process SCHED_OTHER the edge adds %s ms at p99 (median of %d runs; per run %s ms; in the robot PC's "
+                                   "configuration %s ms)" % (n(added), len(runs), ", ".join(n(x) for x in runs), n(rt_added))))
+    elif added > d["target_added_ms_p99"] or any(x - d["sim_ms_p99"] > d["target_added_ms_p99"] for x in runs):
         legs = (" (out leg p99 %s ms, back leg p99 %s ms)" % (n(d["out_leg_ms_p99"]), n(d["back_leg_ms_p99"]))) if "out_leg_ms_p99" in d else ", and no one-way time was taken"
         GAPS.append(("ROS 2", "the edge adds %s ms at p99 (median of %d runs; per run %s ms) against the ≤ %s ms target; the round trip includes the Python "
                                "peer's reaction%s" % (n(added), len(runs), ", ".join(n(x) for x in runs), n(d["target_added_ms_p99"]), legs)))

@@ -6,7 +6,8 @@
 //! expected gain, without intervention) before their next iteration. The solves iterate while they
 //! need to, within a share of a core (`cpu_share`); Prediction and InterventionGoals, carrying the
 //! stamps of the measurements they used, are published as soon as the published solve has iterated
-//! on a new measurement, and otherwise whenever they changed, at most at `max_rate_hz`. Goals are
+//! on a new measurement, and otherwise whenever they changed, together at most at `max_rate_hz`
+//! (`budget`: a change never takes the token a measurement's publication needs). Goals are
 //! valid only while those measurements are fresh by their stamps and the
 //! solve meets its tolerances. RobotState's executed goals mark interventions done: from then on the
 //! published prediction is the no-intervention one (the objects where the robot put them). A
@@ -21,6 +22,7 @@
 //! `project` the postures' projection, `solve` the solving, `publish` what is published.
 
 mod belief;
+mod budget;
 mod input_stats;
 mod inputs;
 mod load;
@@ -103,9 +105,10 @@ struct Daemon {
     inputs: InputStamps,
     /// The prediction or the goals changed since they were last published.
     dirty: bool,
-    /// Not before then: the next iteration (the CPU share), the next publication (the rate).
+    /// Not before then: the next iteration (the CPU share).
     next_iteration: Instant,
-    next_publish: Instant,
+    /// The publication rate limit.
+    budget: budget::PublishBudget,
     /// Iterations done, for sharing them between the two solves.
     turns: u64,
     /// Coupled and reference solves have converged at least once.
@@ -247,7 +250,7 @@ impl Daemon {
             inputs: InputStamps::default(),
             dirty: true,
             next_iteration: Instant::now(),
-            next_publish: Instant::now(),
+            budget: budget::PublishBudget::new(opts.max_rate_hz, Instant::now()),
             turns: 0,
             settled: [false; 2],
             projection: None,
@@ -303,13 +306,21 @@ impl Daemon {
             self.publishing = Fresh::Solved;
         }
         let measured = self.inputs.objects_stamp_ns > 0 && self.inputs.posture_stamp_ns > 0;
-        let due = self.publishing == Fresh::Solved || Instant::now() >= self.next_publish;
-        if self.dirty && measured && due {
+        let now = Instant::now();
+        if self.dirty && measured && self.budget.ready_at(self.cause(), now) <= now {
             self.dirty = false;
             self.publishing = Fresh::Published;
-            self.next_publish =
-                Instant::now() + Duration::from_secs_f64(1.0 / self.opts.max_rate_hz.max(0.1));
+            self.budget.take(now);
             self.publish(ports);
+        }
+    }
+
+    /// What the pending publication is for.
+    fn cause(&self) -> budget::Cause {
+        if self.publishing == Fresh::Solved {
+            budget::Cause::Measurement
+        } else {
+            budget::Cause::Change
         }
     }
 
@@ -318,12 +329,7 @@ impl Daemon {
     fn next_due(&self) -> Option<Instant> {
         let iterate = (self.working() || self.projection.is_some()).then_some(self.next_iteration);
         let measured = self.inputs.objects_stamp_ns > 0 && self.inputs.posture_stamp_ns > 0;
-        let publish_at = if self.publishing == Fresh::Solved {
-            Instant::now()
-        } else {
-            self.next_publish
-        };
-        let publish = (self.dirty && measured).then_some(publish_at);
+        let publish = (self.dirty && measured).then(|| self.budget.ready_at(self.cause(), Instant::now()));
         iterate.into_iter().chain(publish).min()
     }
 

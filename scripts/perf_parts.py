@@ -245,9 +245,10 @@ def section_ros2(bench):
                    "latency request of 0 µs held): added at p99 %s ms (median of %d runs) against the ≤ %s ms target; legs p99 out %s ms, back %s ms; "
                    "`Driver::start` p99 %s ms.\n" % (n(rt_added), rt.get("runs", 1), n(rt["target_added_ms_p99"]), n(rt["out_leg_ms_p99"]),
                                                       n(rt["back_leg_ms_p99"]), n(rt["ros2_start_ms_p99"])))
-        if rt_added > rt["target_added_ms_p99"]:
+        rt_runs = rt.get("ros2_round_trip_ms_p99_per_run") or []
+        if rt_added > rt["target_added_ms_p99"] or any(x - rt["sim_ms_p99"] > rt["target_added_ms_p99"] for x in rt_runs):
             GAPS.append(("ROS 2", "in the robot PC's configuration the edge adds %s ms at p99 against the ≤ %s ms target" % (n(rt_added), n(rt["target_added_ms_p99"]))))
-        if added > d["target_added_ms_p99"]:
+        if added > d["target_added_ms_p99"] or any(x - d["sim_ms_p99"] > d["target_added_ms_p99"] for x in runs):
             GAPS.append(("ROS 2", "with every process SCHED_OTHER the edge adds %s ms at p99 (median of %d runs; per run %s ms; in the robot PC's "
                                    "configuration %s ms)" % (n(added), len(runs), ", ".join(n(x) for x in runs), n(rt_added))))
     elif added > d["target_added_ms_p99"] or any(x - d["sim_ms_p99"] > d["target_added_ms_p99"] for x in runs):

@@ -24,7 +24,11 @@ bench() {
     out="$1" ours="$2" peer_prio="$3" hold="$4" $netns sh -c '
         ip link set lo up
         holder=""
-        if [ "$hold" = 1 ]; then target/release/assistctl hold-cpu-latency --us 0 & holder=$!; fi
+        if [ "$hold" = 1 ]; then
+            target/release/assistctl hold-cpu-latency --us 0 & holder=$!
+            sleep 0.5
+            kill -0 "$holder" || { echo "ros2 bench: the CPU latency request could not be held"; exit 1; }
+        fi
         $peer_prio "$VENV/bin/python" scripts/ros2/iiwa_peer.py --echo --arms left --domain 80 --report "$tmp/peer.json" &
         peer=$!
         $ours target/release/robot-adapter --calibration calibration bench-ros2 --domain 80 --out "$out"
@@ -38,5 +42,6 @@ bench "$out" "" "" 0
 if [ "$(id -u)" = 0 ]; then
     bench "$out/ros2_realtime" "chrt -f 70" "chrt -f 50" 1
 else
+    rm -rf "$out/ros2_realtime"
     echo "ros2 bench: SKIPPED the realtime configuration (SCHED_FIFO and the PM QoS request need root)"
 fi

@@ -25,18 +25,20 @@ trap cleanup EXIT
 ip netns add "$kpc"
 ip netns add "$rpc"
 ip link add veth_k$$ netns "$kpc" type veth peer name veth_r$$ netns "$rpc"
+netem=""
 for side in "$kpc veth_k$$ 1" "$rpc veth_r$$ 2"; do
     set -- $side
     ip -n "$1" link set lo up
     ip -n "$1" addr add "10.77.$subnet.$3/24" dev "$2"
     ip -n "$1" link set "$2" up
     ip -n "$1" route add 224.0.0.0/4 dev "$2"
-    if ip netns exec "$1" tc qdisc add dev "$2" root netem delay 0.5ms 0.2ms 2> /dev/null; then
-        delay="netem 0.5 ms ± 0.2 ms"
-    else
-        delay="no netem in this kernel: no added delay"
-    fi
+    ip netns exec "$1" tc qdisc add dev "$2" root netem delay 0.5ms 0.2ms 2> /dev/null && netem="$netem+" || netem="$netem-"
 done
+case "$netem" in
+    ++) delay="netem 0.5 ms ± 0.2 ms each way" ;;
+    --) delay="no netem in this kernel: no added delay" ;;
+    *) delay="netem on one side only ($netem)" ;;
+esac
 kinect_addr="10.77.$subnet.1" robot_addr="10.77.$subnet.2"
 case "$discovery" in
     multicast) peers="" allow=true ;;

@@ -44,9 +44,16 @@ struct Summary {
     ms_per_frame_p95: f64,
     /// Median ms per frame of each repeated pass over the recording (the first pass is the one reported).
     ms_per_frame_median_per_repeat: Vec<f64>,
-    /// The live calibration window ([`LiveCalibration`]) fed the recording's tracked bodies
-    /// (repeated up to its 150): the longest single push, ms — what one frame of a live stream
-    /// waits for at most.
+    /// With `--bench-out`: the live calibration window against one call ([`CalibrationBench`]).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    live_calibration: Option<CalibrationBench>,
+}
+
+/// The live calibration window ([`LiveCalibration`]) fed the recording's tracked bodies (repeated
+/// up to its 150) against one batch call on the same bodies.
+#[derive(Serialize)]
+struct CalibrationBench {
+    /// The longest single push, ms: what one frame of a live stream waits for at most.
     live_calibration_push_ms_max: f64,
     /// Its median push, ms.
     live_calibration_push_ms_p50: f64,
@@ -57,13 +64,12 @@ struct Summary {
     live_calibration_done: bool,
 }
 
-/// The live calibration window against one batch call on the same bodies (see [`Summary`]):
-/// (longest push ms, median push ms, batch ms, calibrated).
+/// The live calibration window against one batch call on the same bodies.
 fn live_calibration_bench(
     retargeter: &Retargeter,
     rec: &Recording,
     track_id: u32,
-) -> Result<(f64, f64, f64, bool)> {
+) -> Result<CalibrationBench> {
     let bodies: Vec<_> = rec
         .frames
         .iter()
@@ -82,12 +88,12 @@ fn live_calibration_bench(
         done |= calibration.push(&mut live, body)?;
         push_ms.push(t.elapsed().as_secs_f64() * 1e3);
     }
-    Ok((
-        quantile_of(&push_ms, 1.0),
-        quantile_of(&push_ms, 0.5),
-        batch_ms,
-        done,
-    ))
+    Ok(CalibrationBench {
+        live_calibration_push_ms_max: quantile_of(&push_ms, 1.0),
+        live_calibration_push_ms_p50: quantile_of(&push_ms, 0.5),
+        calibration_batch_ms: batch_ms,
+        live_calibration_done: done,
+    })
 }
 
 /// The retargeter for a recording, with the subject fitted to its tracked body.
@@ -159,7 +165,10 @@ pub fn run(
     for _ in 1..repeats {
         per_repeat.push(quantile_of(&fit_pass(&rec, &retargeter, track_id)?.frame_ms, 0.5));
     }
-    let (push_max, push_p50, batch_ms, calibrated) = live_calibration_bench(&retargeter, &rec, track_id)?;
+    let live_calibration = match bench_out {
+        Some(_) => Some(live_calibration_bench(&retargeter, &rec, track_id)?),
+        None => None,
+    };
     print_frames(&rec, &pass.reports, json)?;
     for (i, why) in &rec.skipped {
         eprintln!("skeleton-adapter: skipped frame {i}: {why}");
@@ -178,10 +187,7 @@ pub fn run(
         ms_per_frame: quantile_of(&pass.frame_ms, 0.5),
         ms_per_frame_p95: quantile_of(&pass.frame_ms, 0.95),
         ms_per_frame_median_per_repeat: per_repeat,
-        live_calibration_push_ms_max: push_max,
-        live_calibration_push_ms_p50: push_p50,
-        calibration_batch_ms: batch_ms,
-        live_calibration_done: calibrated,
+        live_calibration,
     };
     if let Some(dir) = bench_out {
         write_bench(&dir, input, &summary)?;
@@ -255,7 +261,7 @@ fn write_bench(dir: &Path, input: &Path, summary: &Summary) -> Result<()> {
         quantile_of(passes, 0.0),
         quantile_of(passes, 1.0),
     );
-    let md = format!(
+    let mut md = format!(
         "# Retargeting\n\nWritten by `skeleton-adapter retarget --input {} --bench-out ...` (`scripts/bench.sh`): every \
          frame of the recording fitted onto the human model (stature rescaled to the measured segments, then upper arm, \
          forearm, thigh, shank and trunk each to its own) by its joint positions and, unless `--orientation-weight 0`, \
@@ -280,19 +286,22 @@ fn write_bench(dir: &Path, input: &Path, summary: &Summary) -> Result<()> {
         summary.orientation_residual_deg_median,
         summary.fitted_stature_m,
         summary.segment_scale
-    ) + &format!(
+    );
+    if let Some(c) = &summary.live_calibration {
+        md += &format!(
         "\nThe live calibration window (`LiveCalibration`, a live stream's first {CALIBRATION_BODIES} plausible bodies; here \
          the recording's, repeated): one position-only fit and sum per frame, against the same bodies calibrated in one \
          call (what its last push did until 2026-12-24, a stall of the skeleton adapter's loop that once let a posture \
          age past the robot's 300 ms watchdog in `scripts/ros2/two_hosts.sh`).\n\n\
          | pushes | calibrated | push ms median | push ms max | one call ms | max push / one call |\n\
          |---|---|---|---|---|---|\n| {CALIBRATION_BODIES} | {} | {:.2} | {:.2} | {:.1} | {:.3} |\n",
-        summary.live_calibration_done,
-        summary.live_calibration_push_ms_p50,
-        summary.live_calibration_push_ms_max,
-        summary.calibration_batch_ms,
-        summary.live_calibration_push_ms_max / summary.calibration_batch_ms
-    );
+        c.live_calibration_done,
+        c.live_calibration_push_ms_p50,
+        c.live_calibration_push_ms_max,
+        c.calibration_batch_ms,
+        c.live_calibration_push_ms_max / c.calibration_batch_ms
+        );
+    }
     std::fs::write(dir.join("skeleton.md"), md)?;
     Ok(())
 }

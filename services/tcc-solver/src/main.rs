@@ -50,7 +50,8 @@ enum Command {
         /// Share of a core the iterations may take while a solve needs them (0.05–1).
         #[arg(long, default_value_t = 0.8)]
         cpu_share: f64,
-        /// Prediction and goals are published when they change, at most this often, Hz.
+        /// Prediction and goals are published on a new measurement or a change, together at most
+        /// this often (a token bucket of this rate holding two), Hz.
         #[arg(long, default_value_t = 100.0)]
         max_rate_hz: f64,
         /// Inputs acquired longer ago than this (by their stamps) are refused, mark the status

@@ -67,7 +67,8 @@ pub struct MethodOutcome {
     pub solver: TccSolver,
     /// Iterations over all phases.
     pub iterations: usize,
-    /// The final solve converged.
+    /// The final solve converged (false where the kept solution is an extra start kept as it is,
+    /// [`Self::as_is`]: it was not iterated on this problem).
     pub converged: bool,
     /// Every row of the final solve within tolerance.
     pub feasible: bool,
@@ -284,9 +285,10 @@ impl Scenario {
             };
             // An extra start feasible for this problem is a candidate as it is (see
             // `solve_method_from`).
-            let as_is = match s >= headings {
-                true => Some(new(states.clone())?).filter(|a| a.report().max_error_ratio <= 1.0),
-                false => None,
+            let as_is = if s >= headings {
+                Some(new(states.clone())?).filter(|a| a.report().max_error_ratio <= 1.0)
+            } else {
+                None
             };
             let mut solver = new(states)?;
             iterations += solver.solve(config.max_iterations).map_err(fail)?.iteration;

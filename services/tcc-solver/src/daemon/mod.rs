@@ -64,7 +64,8 @@ pub struct DaemonOptions {
     /// Share of a core the iterations may take while a solve needs them (0.05..=1): after each
     /// iteration the loop idles for as long as the rest of the share.
     pub cpu_share: f64,
-    /// Prediction and goals are published when they changed, at most this often, Hz.
+    /// Every publication of prediction and goals (on a new measurement or a change) within a token
+    /// bucket of this rate, Hz, holding two (`budget`).
     pub max_rate_hz: f64,
 }
 

@@ -10,14 +10,17 @@
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
-use assist_ipc::{latch, notify_event, query_status, Domain, EstopLatch};
+use assist_ipc::{latch, notify_event, query_status, Domain, EstopLatch, TopicSubscriber};
 use assist_msgs::services::{self, daemons};
-use assist_msgs::{robot_mode, DaemonStatus};
+use assist_msgs::{robot_mode, DaemonStatus, RobotState};
 
 /// Halts (or with `release`, releases) and waits at most `timeout` for a robot adapter to
 /// acknowledge; `reason` goes to the history. True when acknowledged.
 pub fn run(domain: &Domain, release: bool, reason: &str, timeout: Duration) -> Result<bool> {
     let node = domain.node(&format!("assistctl-{}", std::process::id()))?;
+    // The adapter publishes RobotState in every control cycle, after taking the event: the wake-up
+    // to ask its status again (subscribed before the event is sent).
+    let robot_state = TopicSubscriber::<RobotState>::new(&node, services::ROBOT_STATE)?;
     let latch = EstopLatch::of(domain);
     let who = if reason.is_empty() {
         format!("assistctl, {}", latch::who())
@@ -51,6 +54,7 @@ pub fn run(domain: &Domain, release: bool, reason: &str, timeout: Duration) -> R
                 halted
             }
         },
+        |t| robot_state.wait_drain(t, |_| {}).map(|_| ()),
     )?;
     let what = if release { "released" } else { "halted" };
     match acked {
@@ -74,11 +78,12 @@ pub fn run(domain: &Domain, release: bool, reason: &str, timeout: Duration) -> R
 }
 
 /// Queries the robot adapter's status (`query`, with a timeout) until `ok` holds (at most
-/// `timeout`).
+/// `timeout`), waiting between queries for the adapter's next RobotState (`next`, with a timeout).
 fn acknowledged(
     timeout: Duration,
     query: impl Fn(Duration) -> assist_ipc::Result<Option<DaemonStatus>>,
     ok: impl Fn(&DaemonStatus) -> bool,
+    next: impl Fn(Duration) -> assist_ipc::Result<()>,
 ) -> Result<Option<DaemonStatus>> {
     let start = Instant::now();
     loop {
@@ -91,9 +96,8 @@ fn acknowledged(
         if start.elapsed() >= timeout {
             return Ok(None);
         }
-        // The adapter answered but has not yet taken the event (it does within one control cycle);
-        // its status raises no event to wait on.
-        // Kept: a one-off command, not a daemon, asking again after 10 ms.
-        std::thread::sleep(Duration::from_millis(10));
+        // The adapter answered but has not yet taken the event (it does within one control cycle,
+        // then publishes RobotState).
+        next(timeout.saturating_sub(start.elapsed()).min(Duration::from_millis(200)))?;
     }
 }

@@ -98,6 +98,10 @@ fn acknowledged(
         }
         // The adapter answered but has not yet taken the event (it does within one control cycle,
         // then publishes RobotState).
-        next(timeout.saturating_sub(start.elapsed()).min(Duration::from_millis(200)))?;
+        next(
+            timeout
+                .saturating_sub(start.elapsed())
+                .min(Duration::from_millis(200)),
+        )?;
     }
 }

@@ -51,7 +51,7 @@ def main():
         "JointTrajectory: our build, serialisation and write, RustDDS, loopback, Cyclone DDS and the peer's "
         "wake-up) p50 {out_leg_ms_p50:.3} ms, p99 {out_leg_ms_p99:.3} ms; **back** (the peer took it → our "
         "driver has taken the JointState: the peer's reply and serialisation, Cyclone DDS, loopback, RustDDS, our "
-        "take and the bench's 50 µs polling) p50 {back_leg_ms_p50:.3} ms, "
+        "take, the bench woken by the JointState's arrival) p50 {back_leg_ms_p50:.3} ms, "
         "p99 {back_leg_ms_p99:.3} ms.\n"
     ).format(n=len(starts), **fields)
     (out / "ros2.md").write_text(md)

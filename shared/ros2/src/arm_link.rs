@@ -3,6 +3,7 @@
 
 use anyhow::Result;
 use assist_robot::arm::AXES;
+use ros2_client::dds::rustdds::mio1;
 use ros2_client::{Publisher, Subscription};
 
 use crate::config::ArmTopics;
@@ -67,6 +68,16 @@ impl ArmLink {
             joints: None,
             gripper_m: None,
         })
+    }
+
+    /// Registers the JointState subscriptions with `registry` (readable while one waits).
+    pub fn register(&mut self, registry: &mio1::Registry) -> Result<()> {
+        let token = mio1::Token(0);
+        registry.register(&mut self.states, token, mio1::Interest::READABLE)?;
+        if let Some(g) = self.gripper_states.as_mut() {
+            registry.register(g, token, mio1::Interest::READABLE)?;
+        }
+        Ok(())
     }
 
     /// The arm's JointState topic.

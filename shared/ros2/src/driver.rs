@@ -18,7 +18,7 @@
 //!   e-stop circuit is). A speed-scale change re-times the rest of the motion and sends it again.
 //! - The gripper is not checked for tracking: fingers stop at the object they grasp.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use assist_robot::arm::{Arm, AXES};
@@ -28,6 +28,7 @@ use assist_robot::{ArmCommand, Robot};
 use crate::arm_link::{ArmLink, Measured};
 use crate::config::{FollowConfig, Ros2Config};
 use crate::node::Ros2Node;
+use ros2_client::dds::rustdds::mio1;
 
 /// A trajectory point: time s, axes, axis velocities.
 type Point = (f64, [f64; AXES], [f64; AXES]);
@@ -63,6 +64,10 @@ pub struct Ros2Driver {
     active: Option<Active>,
     speed_scale: f64,
     problems: Vec<String>,
+    /// Ready while a JointState waits to be taken: a mio poll the links' subscriptions are
+    /// registered with ([`Self::wait_feedback`]).
+    feedback: mio1::Poll,
+    events: mio1::Events,
     // Dropped after the links: their readers and writers belong to its participant.
     node: Ros2Node,
 }
@@ -80,6 +85,10 @@ impl Ros2Driver {
             };
             links[arm.index()] = Some(ArmLink::open(&mut node, topics)?);
         }
+        let feedback = mio1::Poll::new()?;
+        for link in links.iter_mut().flatten() {
+            link.register(feedback.registry())?;
+        }
         Ok(Self {
             q: robot.home_q.clone(),
             q_commanded: robot.home_q.clone(),
@@ -91,8 +100,16 @@ impl Ros2Driver {
             active: None,
             speed_scale: 1.0,
             problems: Vec::new(),
+            feedback,
+            events: mio1::Events::with_capacity(4),
             node,
         })
+    }
+
+    /// Blocks until a JointState has arrived since the last take, at most `timeout`; whether one
+    /// has. The next [`Driver::update`] takes it.
+    pub fn wait_feedback(&mut self, timeout: Duration) -> bool {
+        self.feedback.poll(&mut self.events, Some(timeout)).is_ok() && !self.events.is_empty()
     }
 
     /// Whether a command for `arm` could start at `now_s`: fresh feedback with the joints' names
@@ -107,6 +124,8 @@ impl Ros2Driver {
     /// after it (a take can be delayed, and `now_s` was read before): `now_s` plus what it took.
     fn poll(&mut self, now_s: f64) -> f64 {
         let began = Instant::now();
+        // Clears the descriptor's readiness; the JointStates are then taken until none is left.
+        let _ = self.feedback.poll(&mut self.events, Some(Duration::ZERO));
         let clock = || now_s + began.elapsed().as_secs_f64();
         for arm in Arm::BOTH {
             let Some(link) = self.links[arm.index()].as_mut() else {

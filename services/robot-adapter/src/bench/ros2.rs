@@ -105,8 +105,8 @@ fn time_commands(driver: &mut Ros2Driver, robot: &Robot, n: usize) -> Result<Vec
             if st.finished.is_some() && reached.is_some() {
                 break;
             }
-            // Kept: a bench's polling loop, yielding the core to DDS's threads and the peer.
-            std::thread::sleep(Duration::from_micros(50));
+            // The next JointState wakes the bench (woken at once when one already waits).
+            driver.wait_feedback(Duration::from_secs(2).saturating_sub(began.elapsed()));
         }
         let round_trip_ms = reached.with_context(|| format!("command {i} was not seen done within 2 s"))?;
         out.push(Timed {

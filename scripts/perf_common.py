@@ -43,6 +43,13 @@ def load(bench, name):
         return json.load(f), "Source: `%s` (written %s)." % (rel(path), written(path))
 
 
+def missing(area, src, out):
+    """A section's result when its bench JSON is absent (`src` says why): the reason after the
+    section's heading `out`, and as a gap of `area`."""
+    GAPS.append((area, src))
+    return out + [src + "\n"], None
+
+
 def ok(x):
     """A finite number (the benches write NaN, or null, for a figure with no samples, e.g. nothing converged)."""
     return isinstance(x, (int, float)) and x == x and abs(x) != float("inf")

@@ -4,15 +4,14 @@ robot planning and the ROS 2 edge, each from its bench JSON in docs/bench/."""
 import os
 import re
 
-from perf_common import GAPS, SPREAD_NONE, load, md_find, n, ni, ok, r, spread, table, written
+from perf_common import GAPS, SPREAD_NONE, load, md_find, missing, n, ni, ok, r, spread, table, written
 
 
 def section_kinematics(bench, pin):
     d, src = load(bench, "model.json")
     out = ["## Kinematics against Pinocchio\n"]
     if d is None:
-        GAPS.append(("Kinematics", src))
-        return out + [src + "\n"], None
+        return missing("Kinematics", src, out)
     names = {"fk": "FK (all joints)", "fk_two_hand_jacobians": "FK + both hand Jacobians", "fk_gravity": "FK + gravity torques"}
     cpp = d.get("pinocchio_cpp")
     py = lambda x: (n(x["pinocchio_python_us"]), r(x["ours_us_median"] / x["pinocchio_python_us"]))  # noqa: E731
@@ -63,8 +62,7 @@ def section_perception(bench, pupil):
         out.append("Correctness (`shared/perception/tests/detect.rs`, in CI; quoted from docs/GUIDE.md Results, no JSON): %s tags on the pupil reference images "
                    "in %s image × setting cases, the same tags as pupil-apriltags and every corner within %s px.\n" % (pupil[1], pupil[2], pupil[3]))
     if d is None:
-        GAPS.append(("Perception", src))
-        return out + [src + "\n"], None
+        return missing("Perception", src, out)
     p = lambda k: "%s (%s–%s)" % (n(d[k]["median"]), n(d[k]["p10"]), n(d[k]["p90"]))
     out.append("Rendered recording of the pour scene: %d frames, %d×%d px, %s tags per frame; median (p10–p90) over the frames of 3 passes.\n" % (
         d["frames"], d["width"], d["height"], n(d["tags_per_frame"])))
@@ -123,8 +121,7 @@ def section_ipc(bench):
     d, src = load(bench, "ipc.json")
     out = ["## IPC latency\n"]
     if d is None:
-        GAPS.append(("IPC", src))
-        return out + [src + "\n"], None
+        return missing("IPC", src, out)
     for x in d:
         x.setdefault("configuration", "default")
     configs = list(dict.fromkeys(x["configuration"] for x in d))
@@ -178,8 +175,7 @@ def section_skeleton(bench):
     d, src = load(bench, "skeleton.json")
     out = ["## Retargeting\n"]
     if d is None:
-        GAPS.append(("Retargeting", src))
-        return out + [src + "\n"], None
+        return missing("Retargeting", src, out)
     t = md_find(bench, "skeleton.md", r"Target ≤ ([\d.]+) ms per frame \((\d+) Hz leaves (\d+) ms\)")
     tgt, per = (float(t[1]), float(t[3])) if t else (None, None)
     passes = [x for x in d.get("ms_per_frame_median_per_repeat") or [] if ok(x)]
@@ -200,8 +196,7 @@ def section_robot(bench):
     d, src = load(bench, "robot.json")
     out = ["## Robot planning\n"]
     if d is None:
-        GAPS.append(("Robot", src))
-        return out + [src + "\n"], None
+        return missing("Robot", src, out)
     reps = len(d.get("plan_ms_median_per_repeat") or [])
     each = lambda k: ("%s; per repeat %s" % (n(d[k]), spread(d, k + "_per_repeat")) if d.get(k + "_per_repeat") else n(d[k]) + " (median only)")
     out.append(table(["goals planned", "plan ms median / p95 / max (all goals)", "plan ms, median of each repeat: median (min–max)", "push ms: all goals; per repeat",
@@ -223,8 +218,7 @@ def section_ros2(bench):
     d, src = load(bench, "ros2.json")
     out = ["## The ROS 2 edge\n"]
     if d is None:
-        GAPS.append(("ROS 2", src))
-        return out + [src + "\n"], None
+        return missing("ROS 2", src, out)
     runs = d.get("ros2_round_trip_ms_p99_per_run") or []
     out.append(table(["commands × runs", "round trip ms p50 / p99 / max (all)", "p99 of each run, ms", "simulated p99 ms", "added at p99: median of runs / target"],
                      [("%d × %d" % (d["commands"], d.get("runs", 1)), "%s / %s / %s" % (n(d["ros2_round_trip_ms_p50"]), n(d["ros2_round_trip_ms_p99"]), n(d["ros2_round_trip_ms_max"])),

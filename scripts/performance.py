@@ -20,6 +20,7 @@ from perf_common import (  # noqa: E402 (scripts/ is on sys.path when run as a s
     GAPS,
     rel,
     load,
+    missing,
     written,
     ok,
     div,
@@ -56,8 +57,7 @@ def section_solver(bench, paper):
     parts, psrc = load(bench, "solver_parts.json")
     out = ["## 1. Solver\n"]
     if d is None:
-        GAPS.append(("Solver", src))
-        return out + [src + "\n"], None
+        return missing("Solver", src, out)
     # Cases without a hierarchy field come from runs before the paper's hierarchy existed.
     case = {(c["scenario"], c["backend"]): c for c in d if c.get("hierarchy", "projected") == "projected"}
     new = "iteration_ms_p10" in d[0] and "convergence_ms_min" in d[0]
@@ -277,8 +277,7 @@ def section_casadi(bench):
     d, src = load(bench, "casadi.json")
     out = ["## 2. A general NLP solver on the same problem (CasADi + IPOPT)\n"]
     if d is None:
-        GAPS.append(("CasADi", src))
-        return out + [src + "\n"], None
+        return missing("CasADi", src, out)
     rows, ratios, ok = [], [], 0
     for s in d["samples"]:
         o, i = s["ours"], s["ipopt"]

@@ -12,10 +12,12 @@
 //! - [`PeriodicTimer`]: a timerfd for control cycles (a WaitSet's own intervals are ~1 ms
 //!   accurate), attached like any external descriptor; [`ExitFd`] a child's exit (a pidfd), so a
 //!   supervisor wakes when a daemon dies.
+//! - [`TokenBucket`]: a rate limit over time.
 //! - [`EstopLatch`]: the persistent e-stop (a file per domain in `ASSIST_STATE_DIR`).
 //! - SIGINT/SIGTERM: the WaitSet returns `TerminationRequest`/`Interrupt` (iceoryx2's default signal
 //!   handling); the daemons leave their loop and drop their ports, which removes their resources.
 
+pub mod bucket;
 pub mod daemon;
 pub mod exit_fd;
 pub mod latch;
@@ -25,6 +27,7 @@ pub mod priority;
 mod status;
 pub mod timer;
 
+pub use bucket::TokenBucket;
 pub use daemon::{fired_from, receive_checked, DaemonCore, ExternalFd, Problems};
 pub use exit_fd::{wait_for_exits, ExitFd};
 pub use latch::{state_dir, EstopLatch, STATE_DIR_ENV};

@@ -8,6 +8,7 @@ use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
+use assist_ipc::TokenBucket;
 
 /// Largest datagram taken, bytes: a frame of one body with orientations and confidences is about
 /// 3 kB, of six bodies about 18 kB.
@@ -27,8 +28,8 @@ pub struct UdpInput {
     /// The bound socket (non-blocking).
     pub socket: UdpSocket,
     policy: UdpPolicy,
-    tokens: f64,
-    refilled: Instant,
+    /// The rate limit: `max_rate_hz` frames a second, a second's worth at once.
+    rate: TokenBucket,
 }
 
 impl UdpInput {
@@ -54,9 +55,8 @@ impl UdpInput {
         socket.set_nonblocking(true)?;
         Ok(Self {
             socket,
-            tokens: policy.max_rate_hz,
+            rate: TokenBucket::new(policy.max_rate_hz, policy.max_rate_hz, Instant::now()),
             policy,
-            refilled: Instant::now(),
         })
     }
 
@@ -80,17 +80,15 @@ impl UdpInput {
                 format!("a UDP datagram of {len}+ bytes from {peer} (at most {MAX_DATAGRAM_BYTES})"),
             ));
         }
-        let now = Instant::now();
-        let rate = self.policy.max_rate_hz;
-        self.tokens = (self.tokens + now.duration_since(self.refilled).as_secs_f64() * rate).min(rate);
-        self.refilled = now;
-        if self.tokens < 1.0 {
+        if !self.rate.take(Instant::now()) {
             return Err((
                 "rate",
-                format!("UDP frames from {peer} faster than {rate} a second"),
+                format!(
+                    "UDP frames from {peer} faster than {} a second",
+                    self.policy.max_rate_hz
+                ),
             ));
         }
-        self.tokens -= 1.0;
         Ok(())
     }
 }

@@ -5,7 +5,9 @@
 //! `CAPACITY + rate_hz · T` publications go out, and a measurement's publication waits only when
 //! another measurement's went out within the last 1 / `rate_hz` s.
 
-use std::time::{Duration, Instant};
+use std::time::Instant;
+
+use assist_ipc::TokenBucket;
 
 /// Tokens the bucket holds at most.
 pub const CAPACITY: f64 = 2.0;
@@ -31,41 +33,26 @@ impl Cause {
 /// The bucket.
 #[derive(Debug, Clone)]
 pub struct PublishBudget {
-    rate_hz: f64,
-    tokens: f64,
-    at: Instant,
+    bucket: TokenBucket,
 }
 
 impl PublishBudget {
     /// A full bucket at `now`, refilling at `rate_hz` (at least 0.1 Hz).
     pub fn new(rate_hz: f64, now: Instant) -> Self {
         Self {
-            rate_hz: rate_hz.max(0.1),
-            tokens: CAPACITY,
-            at: now,
+            bucket: TokenBucket::new(rate_hz.max(0.1), CAPACITY, now),
         }
     }
 
     /// When a publication for `cause` may go out: `now` if it may now.
     pub fn ready_at(&self, cause: Cause, now: Instant) -> Instant {
-        let missing = cause.tokens() - self.tokens_at(now);
-        if missing <= 0.0 {
-            now
-        } else {
-            now + Duration::from_secs_f64(missing / self.rate_hz)
-        }
+        self.bucket.ready_at(cause.tokens(), now)
     }
 
     /// Spends a publication's token at `now` (call only when [`Self::ready_at`] is `now` or
     /// earlier).
     pub fn take(&mut self, now: Instant) {
-        self.tokens = (self.tokens_at(now) - 1.0).max(0.0);
-        self.at = now;
-    }
-
-    fn tokens_at(&self, now: Instant) -> f64 {
-        let elapsed = now.saturating_duration_since(self.at).as_secs_f64();
-        (self.tokens + elapsed * self.rate_hz).min(CAPACITY)
+        self.bucket.take(now);
     }
 }
 

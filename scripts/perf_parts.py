@@ -214,6 +214,14 @@ def section_robot(bench):
     return out, d
 
 
+def over_target(d):
+    """A ROS 2 bench report's added p99 (the median of its runs) and whether it, or any run, is over the target."""
+    added = d.get("added_ms_p99_median_of_runs", d["added_ms_p99"])
+    runs = d.get("ros2_round_trip_ms_p99_per_run") or []
+    target = d["target_added_ms_p99"]
+    return added, added > target or any(x - d["sim_ms_p99"] > target for x in runs)
+
+
 def section_ros2(bench):
     d, src = load(bench, "ros2.json")
     out = ["## The ROS 2 edge\n"]
@@ -223,7 +231,7 @@ def section_ros2(bench):
     out.append(table(["commands × runs", "round trip ms p50 / p99 / max (all)", "p99 of each run, ms", "simulated p99 ms", "added at p99: median of runs / target"],
                      [("%d × %d" % (d["commands"], d.get("runs", 1)), "%s / %s / %s" % (n(d["ros2_round_trip_ms_p50"]), n(d["ros2_round_trip_ms_p99"]), n(d["ros2_round_trip_ms_max"])),
                        ", ".join(n(x) for x in runs) or SPREAD_NONE, n(d["sim_ms_p99"]),
-                       "%s / ≤ %s ms" % (n(d.get("added_ms_p99_median_of_runs", d["added_ms_p99"])), n(d["target_added_ms_p99"])))]))
+                       "%s / ≤ %s ms" % (n(over_target(d)[0]), n(d["target_added_ms_p99"])))]))
     out.append(src + " A command's start until the driver reports the commanded position, through RustDDS and a Cyclone DDS peer (Python) that "
                "echoes the trajectory's end in a JointState at once; loopback in its own network namespace; the simulated driver beside it.\n")
     if "out_leg_ms_p99" in d:
@@ -231,21 +239,20 @@ def section_ros2(bench):
                    "trajectory) p50 %s ms, p99 %s ms; back (→ our driver took the JointState) p50 %s ms, p99 %s ms; `Driver::start` alone "
                    "(feedback taken, matching checked, two trajectories written) p50 %s ms, p99 %s ms.\n" % (d["legs_matched"], n(d["out_leg_ms_p50"]), n(d["out_leg_ms_p99"]),
                    n(d["back_leg_ms_p50"]), n(d["back_leg_ms_p99"]), n(d["ros2_start_ms_p50"]), n(d["ros2_start_ms_p99"])))
-    added = d.get("added_ms_p99_median_of_runs", d["added_ms_p99"])
+    added, over = over_target(d)
     rt, rt_src = load(bench, "ros2_realtime/ros2.json")
     if rt is not None:
-        rt_added = rt.get("added_ms_p99_median_of_runs", rt["added_ms_p99"])
+        rt_added, rt_over = over_target(rt)
         out.append(rt_src + " The same bench in the robot PC's configuration (the adapter at SCHED_FIFO 70, the controller peer at 50, the CPU "
                    "latency request of 0 µs held): added at p99 %s ms (median of %d runs) against the ≤ %s ms target; legs p99 out %s ms, back %s ms; "
                    "`Driver::start` p99 %s ms.\n" % (n(rt_added), rt.get("runs", 1), n(rt["target_added_ms_p99"]), n(rt["out_leg_ms_p99"]),
                                                       n(rt["back_leg_ms_p99"]), n(rt["ros2_start_ms_p99"])))
-        rt_runs = rt.get("ros2_round_trip_ms_p99_per_run") or []
-        if rt_added > rt["target_added_ms_p99"] or any(x - rt["sim_ms_p99"] > rt["target_added_ms_p99"] for x in rt_runs):
+        if rt_over:
             GAPS.append(("ROS 2", "in the robot PC's configuration the edge adds %s ms at p99 against the ≤ %s ms target" % (n(rt_added), n(rt["target_added_ms_p99"]))))
-        if added > d["target_added_ms_p99"] or any(x - d["sim_ms_p99"] > d["target_added_ms_p99"] for x in runs):
+        if over:
             GAPS.append(("ROS 2", "with every process SCHED_OTHER the edge adds %s ms at p99 (median of %d runs; per run %s ms; in the robot PC's "
                                    "configuration %s ms)" % (n(added), len(runs), ", ".join(n(x) for x in runs), n(rt_added))))
-    elif added > d["target_added_ms_p99"] or any(x - d["sim_ms_p99"] > d["target_added_ms_p99"] for x in runs):
+    elif over:
         legs = (" (out leg p99 %s ms, back leg p99 %s ms)" % (n(d["out_leg_ms_p99"]), n(d["back_leg_ms_p99"]))) if "out_leg_ms_p99" in d else ", and no one-way time was taken"
         GAPS.append(("ROS 2", "the edge adds %s ms at p99 (median of %d runs; per run %s ms) against the ≤ %s ms target; the round trip includes the Python "
                                "peer's reaction%s" % (n(added), len(runs), ", ".join(n(x) for x in runs), n(d["target_added_ms_p99"]), legs)))

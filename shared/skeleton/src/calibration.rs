@@ -181,22 +181,28 @@ impl LiveCalibration {
     /// orientations, sets `retargeter`'s terms (once: after a failed fit it stays on positions).
     /// Returns whether it calibrated now.
     pub fn push(&mut self, retargeter: &mut Retargeter, body: &Body) -> Result<bool, SkeletonError> {
-        let used = ORIENTATION_TARGETS.map(|(k, _)| joint_index(k).expect("a K4ABT joint name"));
+        let used = kinect_joints(&ORIENTATION_TARGETS)?;
         if self.done || !has_orientations(body, &used) || !plausible(retargeter.model(), body) {
             return Ok(false);
         }
-        // One attempt: a failed fit leaves the fit on positions (the error goes to the caller).
-        self.done = true;
-        let mut sums = match self.sums.take() {
-            Some(s) => s,
-            None => OrientationSums::new(retargeter, body, &ORIENTATION_TARGETS)?,
-        };
-        sums.add(retargeter, body)?;
-        if sums.added < CALIBRATION_BODIES {
-            self.sums = Some(sums);
-            self.done = false;
-            return Ok(false);
+        let added = match self.sums.take() {
+            Some(s) => Ok(s),
+            None => OrientationSums::new(retargeter, body, &ORIENTATION_TARGETS),
         }
+        .and_then(|mut s| s.add(retargeter, body).map(|()| s));
+        let sums = match added {
+            Ok(s) if s.added < CALIBRATION_BODIES => {
+                self.sums = Some(s);
+                return Ok(false);
+            }
+            Ok(s) => s,
+            Err(e) => {
+                // One attempt: a failed fit leaves the fit on positions (the error goes to the caller).
+                self.done = true;
+                return Err(e);
+            }
+        };
+        self.done = true;
         retargeter.set_orientations(Some(sums.finish(self.weight_m_per_rad)));
         Ok(true)
     }

@@ -194,9 +194,9 @@ pub fn run(
         ros2_start_ms_p50: q(&start_ms, 0.5),
         ros2_start_ms_p99: q(&start_ms, 0.99),
         command_start_unix_s: starts,
-        ros2_round_trip_ms: ros.clone(),
+        ros2_round_trip_ms: ros,
     };
-    write_reports(out, &r, &per_run)?;
+    write_reports(out, &r)?;
     println!(
         "ros2: p50 {:.3} ms, p99 {:.3} ms (runs {per_run:.3?}; sim p99 {:.4} ms): added {:.3} ms at p99 (median of runs)",
         r.ros2_round_trip_ms_p50, r.ros2_round_trip_ms_p99, r.sim_ms_p99, r.added_ms_p99_median_of_runs
@@ -204,8 +204,9 @@ pub fn run(
     Ok(())
 }
 
-/// `ros2.json` and `ros2.md` of `r` (with each run's p99, `per_run`) into `out`.
-fn write_reports(out: &Path, r: &Report, per_run: &[f64]) -> Result<()> {
+/// `ros2.json` and `ros2.md` of `r` into `out`.
+fn write_reports(out: &Path, r: &Report) -> Result<()> {
+    let per_run = &r.ros2_round_trip_ms_p99_per_run;
     std::fs::create_dir_all(out)?;
     std::fs::write(out.join("ros2.json"), serde_json::to_string_pretty(r)? + "\n")?;
     let md = format!(

@@ -111,6 +111,8 @@ fn reweight_at(
         return Ok(None);
     };
     let err = |e: assist_tcc::solver::SolverError| StudyError::Solve(e.to_string());
+    // The model copied before the clock starts: the daemon's solve owns its model, so its
+    // re-weight (timed here) copies nothing.
     let model = std::sync::Arc::new((*base.hedged.model).clone());
     let mut solver = TccSolver::from_model(model, base.hedged.states().to_vec()).map_err(err)?;
     let t0 = Instant::now();

@@ -9,7 +9,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::belief::{
-    baselines, run_prior, run_within, Baselines, BeliefEvalConfig, BranchCost, Repetition, Trace,
+    baselines, prior_sweep, run_prior, run_within, Baselines, BeliefEvalConfig, BranchCost, PriorSummary,
+    Repetition, Trace,
 };
 use crate::plot::{draw_legend, legend_line, write_figure, Figure};
 use crate::StudyError;
@@ -32,12 +33,15 @@ pub fn run_belief_eval(
     let p = Scenario::load_named(calibration, prior)?;
     let pb = baselines(&p, config)?;
     let reps = run_prior(&p, &pb, config)?;
+    let sweep = prior_sweep(&p, &pb, config, &PERSON_SHARES)?;
     let mut md = format!("# The branch belief (issue 26)\n\nWritten by `{command}`. The model is in `shared/belief/src/lib.rs`; the evaluation in `shared/study/src/belief/`.\n\n");
     within_section(&mut md, &w, &wb, &traces, config);
     prior_section(&mut md, &p, &pb, &reps, config);
+    sweep_section(&mut md, &pb, &sweep, config);
     write(out, "belief.md", &md)?;
     write(out, "belief_traces.csv", &traces_csv(&traces))?;
     write(out, "belief_prior.csv", &prior_csv(&pb, &reps))?;
+    write(out, "belief_prior_shares.csv", &sweep_csv(&sweep))?;
     crate::plot::register_font()?;
     write_figure(out, "belief", (900, 420), &Traces(&traces))
 }
@@ -192,6 +196,42 @@ fn prior_section(
         sums[3],
         gap_closed(sums[0], sums[3], sums[2])
     );
+}
+
+/// The simulated persons of the sweep: the share of their runs on the first branch.
+const PERSON_SHARES: [f64; 6] = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0];
+
+fn sweep_section(md: &mut String, base: &Baselines, sweep: &[PriorSummary], config: &BeliefEvalConfig) {
+    let _ = writeln!(
+        md,
+        "### How consistent the person must be
+
+The same {} repetitions (seed {}) for persons who take `{}` in the given share of their runs (the other branch in the rest). *Realised*: Σ over the repetitions of the taken branch's closed gap over Σ of its gap (as above; which branch the seed draws when decides much of it). *Expected*: the same in expectation over the person's shares at each repetition's solution. *Shares known*: in expectation, the solution weighted by the person's true shares with every branch kept feasible: the Bayes decision of one who knows them, so no intervention chosen before the run closes more in expectation (up to the solver's local optima); the prior's mean approaches it as the runs accumulate. *Pruned*: realised, had every branch but the prior's likeliest been pruned (more where the person keeps to it, less where they do not).
+
+| share of `{}` | realised | expected | shares known | pruned |
+|---|---|---|---|---|",
+        config.repetitions, config.seed, base.names[0], base.names[0]
+    );
+    for s in sweep {
+        let _ = writeln!(
+            md,
+            "| {:.1} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            s.branch0_share, s.realised, s.expected, s.known_shares, s.if_pruned
+        );
+    }
+    md.push('\n');
+}
+
+fn sweep_csv(sweep: &[PriorSummary]) -> String {
+    let mut s = String::from("branch0_share,realised,expected,known_shares,if_pruned\n");
+    for r in sweep {
+        let _ = writeln!(
+            s,
+            "{:.2},{:.6},{:.6},{:.6},{:.6}",
+            r.branch0_share, r.realised, r.expected, r.known_shares, r.if_pruned
+        );
+    }
+    s
 }
 
 fn traces_csv(traces: &[Trace]) -> String {

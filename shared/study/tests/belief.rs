@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use assist_scenario::Scenario;
-use assist_study::belief::{baselines, run_prior, run_within, BeliefEvalConfig};
+use assist_study::belief::{baselines, prior_sweep, run_prior, run_within, BeliefEvalConfig};
 
 fn calibration() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../calibration")
@@ -61,4 +61,26 @@ fn the_prior_starts_at_the_hedge_and_learns_the_preferred_branch() {
     assert_eq!(p, vec![0.5, 2.0 / 3.0, 0.75, 0.8]);
     // Pruned to the likelier branch it is that branch's divergent optimum.
     assert_eq!(reps[1].if_pruned.c2, base.divergent_cost[0].c2);
+    // A larger weight on the branch taken never costs it more: each weighted solve also starts
+    // from the branches' divergent optima (without them the weight 0.75 cost the right branch
+    // 2.054 against the hedge's 1.972).
+    for w in reps.windows(2) {
+        assert!(
+            w[1].with_prior.c2 <= w[0].with_prior.c2 + 1e-9,
+            "prior {:?}: c₂ {} after {} at {:?}",
+            w[1].prior,
+            w[1].with_prior.c2,
+            w[0].with_prior.c2,
+            w[0].prior
+        );
+    }
+    assert!(reps[3].with_prior.c2 < base.hedged_cost[0].c2);
+    // A person who always takes branch 0: the expectation is what happened, and the solution
+    // weighted by the true shares closes at least what any of the priors before did.
+    let s = prior_sweep(&scn, &base, &config, &[1.0]).unwrap()[0];
+    assert!((s.realised - s.expected).abs() < 1e-12, "{s:?}");
+    assert!(
+        s.known_shares >= s.expected && s.known_shares <= 1.0 + 1e-9,
+        "{s:?}"
+    );
 }

@@ -18,7 +18,7 @@
 mod prior;
 mod within;
 
-pub use prior::{run_prior, Repetition};
+pub use prior::{person_shares, prior_sweep, run_prior, summarise, PriorSummary, Repetition};
 pub use within::{run_within, Reweight, Switch, Timeline, Trace};
 
 use assist_model::Pose;
@@ -93,9 +93,12 @@ pub struct Baselines {
     pub sensed: KeyframeState,
     /// The hedged coupled solve (the file's probabilities).
     pub hedged: TccSolver,
-    /// The states its extra start came from (every weighted or pruned copy is solved from them
-    /// too, so that equal weights give back the hedged solution).
-    pub hedged_start: Vec<KeyframeState>,
+    /// The extra starts of its multistart, states of the tree's keyframes: the first
+    /// multistart's solution, then each branch's divergent optimum (the other branches'
+    /// keyframes from the first). Every weighted or pruned copy is solved from them too, so that
+    /// equal weights give back the hedged solution and a weight near 1 can reach the branch's
+    /// own basin (a local solver's weighted optimum is otherwise not monotone in the weight).
+    pub starts: Vec<Vec<KeyframeState>>,
     /// Each branch's cost in the hedged solution.
     pub hedged_cost: Vec<BranchCost>,
     /// Each branch's divergent optimum (the tree pruned to it).
@@ -140,35 +143,59 @@ pub fn baselines(scn: &Scenario, config: &BeliefEvalConfig) -> Result<Baselines,
         .ok_or_else(|| StudyError::Solve(format!("{}: not a tree", scn.spec.name)))?;
     let names = scn.branch_names(&branching);
     let sensed = scn.sensed_state(&scn.world.t_table_pelvis)?;
-    // Solved as every comparison below is ([`solve_warm`]): the multistart with the first
-    // multistart's solution as one more start, settled; equal weights give back exactly this.
+    // Solved as every comparison below is ([`solve_warm`]): the multistart with the extra starts
+    // (the first multistart's solution, each branch's divergent optimum), settled; equal weights
+    // give back exactly this.
     let first = scn.solve_method(&sensed, Method::Coupled, &config.method)?.solver;
-    let hedged = settle(
-        scn.solve_method_from(&sensed, Method::Coupled, &config.method, &[first.states()])?
-            .solver,
-        config,
-    )?;
-    let mut hedged_cost = Vec::new();
-    for b in 0..branching.roots.len() {
-        let kfs = branch_keyframes(scn, &branching, b);
-        hedged_cost.push(branch_cost(scn, &hedged, &kfs)?);
-    }
     let mut base = Baselines {
         branching,
         names,
         sensed,
-        hedged,
-        hedged_start: first.states().to_vec(),
-        hedged_cost,
+        hedged: first,
+        starts: Vec::new(),
+        hedged_cost: Vec::new(),
         divergent_cost: Vec::new(),
     };
+    base.starts.push(base.hedged.states().to_vec());
+    let mut divergent_starts = Vec::new();
     for b in 0..base.branching.roots.len() {
         let pruned = scn.pruned(&only(base.branching.roots.len(), b))?;
         let div = solve_warm(scn, &base, &pruned, config)?;
         let kfs = branch_keyframes(scn, &base.branching, b);
         base.divergent_cost.push(branch_cost(&pruned, &div, &kfs)?);
+        divergent_starts.push(tree_states(scn, &base.starts[0], &pruned, div.states()));
+    }
+    base.starts.extend(divergent_starts);
+    let starts: Vec<&[KeyframeState]> = base.starts.iter().map(Vec::as_slice).collect();
+    base.hedged = settle(
+        scn.solve_method_from(&base.sensed, Method::Coupled, &config.method, &starts)?
+            .solver,
+        config,
+    )?;
+    for b in 0..base.branching.roots.len() {
+        let kfs = branch_keyframes(scn, &base.branching, b);
+        base.hedged_cost.push(branch_cost(scn, &base.hedged, &kfs)?);
     }
     Ok(base)
+}
+
+/// States of every keyframe of `scn`: those of `changed` (a pruned copy) from its `solution`, the
+/// rest from `fallback` (states of `scn`'s keyframes).
+fn tree_states(
+    scn: &Scenario,
+    fallback: &[KeyframeState],
+    changed: &Scenario,
+    solution: &[KeyframeState],
+) -> Vec<KeyframeState> {
+    scn.graph
+        .keyframes()
+        .iter()
+        .enumerate()
+        .map(|(k, kf)| match changed.graph.id(&kf.name) {
+            Ok(c) => solution[c].clone(),
+            Err(_) => fallback[k].clone(),
+        })
+        .collect()
 }
 
 /// `changed` (a weighted or pruned copy of `scn`) solved as the hedged one was: the multistart
@@ -179,10 +206,11 @@ fn solve_warm(
     changed: &Scenario,
     config: &BeliefEvalConfig,
 ) -> Result<TccSolver, StudyError> {
-    let warm = warm_states(scn, &base.hedged_start, changed);
+    let warm: Vec<Vec<KeyframeState>> = base.starts.iter().map(|s| warm_states(scn, s, changed)).collect();
+    let warm: Vec<&[KeyframeState]> = warm.iter().map(Vec::as_slice).collect();
     settle(
         changed
-            .solve_method_from(&base.sensed, Method::Coupled, &config.method, &[&warm])?
+            .solve_method_from(&base.sensed, Method::Coupled, &config.method, &warm)?
             .solver,
         config,
     )

@@ -24,6 +24,9 @@ pub struct Repetition {
     pub pruned: Vec<bool>,
     /// The taken branch's cost in the solution with the prior.
     pub with_prior: BranchCost,
+    /// Every branch's cost in the solution with the prior (for the expectation over the
+    /// person's shares).
+    pub with_prior_all: Vec<BranchCost>,
     /// The taken branch's cost had every branch but the prior's likeliest been pruned (its
     /// divergent optimum if it is the one taken).
     pub if_pruned: BranchCost,
@@ -73,11 +76,106 @@ pub fn run_prior(
             truth,
             pruned: keep.iter().map(|k| !k).collect(),
             with_prior: cache[&key][truth],
+            with_prior_all: cache[&key].clone(),
             if_pruned: cache[&key_pruned][truth],
         });
         prior.record(truth);
     }
     Ok(reps)
+}
+
+/// The share of the gap (hedged − divergent, in c₂) closed by the prior for one simulated
+/// person, [`summarise`]d over their repetitions.
+#[derive(Debug, Clone, Copy)]
+pub struct PriorSummary {
+    /// Share of the repetitions in which the person takes branch 0 (the rest split evenly).
+    pub branch0_share: f64,
+    /// Σ over the repetitions of the taken branch's (hedged − with the prior) over Σ of its
+    /// (hedged − divergent).
+    pub realised: f64,
+    /// The same in expectation over the person's shares at each repetition's solution (the
+    /// sequence of priors as realised): free of which branch the seed drew when.
+    pub expected: f64,
+    /// In expectation, the solution weighted by the person's true shares (every branch kept
+    /// feasible): the Bayes decision of one who knows them, so no intervention chosen before the
+    /// run closes more in expectation (up to the solver's local optima).
+    pub known_shares: f64,
+    /// Σ as `realised`, had every branch but the prior's likeliest been pruned.
+    pub if_pruned: f64,
+}
+
+/// The person's probabilities of the `n` branches: `branch0_share` for branch 0, the rest split
+/// evenly.
+pub fn person_shares(n: usize, branch0_share: f64) -> Vec<f64> {
+    (0..n)
+        .map(|b| {
+            if b == 0 {
+                branch0_share
+            } else {
+                (1.0 - branch0_share) / (n - 1) as f64
+            }
+        })
+        .collect()
+}
+
+/// The least weight the solver takes for a branch of share 0 (weights must be positive): the
+/// branch's rows stay, its c₂ counts one part in a thousand.
+const LEAST_WEIGHT: f64 = 1e-3;
+
+/// [`run_prior`] for a person of each share in `shares`, summarised.
+pub fn prior_sweep(
+    scn: &Scenario,
+    base: &Baselines,
+    config: &BeliefEvalConfig,
+    shares: &[f64],
+) -> Result<Vec<PriorSummary>, StudyError> {
+    let n = base.branching.roots.len();
+    shares
+        .iter()
+        .map(|&share| {
+            let person = BeliefEvalConfig {
+                branch0_share: share,
+                ..config.clone()
+            };
+            let reps = run_prior(scn, base, &person)?;
+            let weights: Vec<f64> = person_shares(n, share)
+                .iter()
+                .map(|p| p.max(LEAST_WEIGHT))
+                .collect();
+            let sum: f64 = weights.iter().sum();
+            let weights: Vec<f64> = weights.iter().map(|w| w / sum).collect();
+            let known = solve_with_prior(scn, base, &weights, &vec![true; n], &person)?;
+            Ok(summarise(base, &reps, &known, share))
+        })
+        .collect()
+}
+
+/// The closures of [`PriorSummary`] from the repetitions `reps` of a person of `branch0_share`,
+/// `known` every branch's cost in the solution weighted by the person's shares.
+pub fn summarise(
+    base: &Baselines,
+    reps: &[Repetition],
+    known: &[BranchCost],
+    branch0_share: f64,
+) -> PriorSummary {
+    let n = base.branching.roots.len();
+    let shares = person_shares(n, branch0_share);
+    let (h, d) = (&base.hedged_cost, &base.divergent_cost);
+    let ratio = |closed: f64, gap: f64| closed / gap;
+    let taken = |f: &dyn Fn(&Repetition) -> f64| reps.iter().map(f).sum::<f64>();
+    let gap_taken = taken(&|r| h[r.truth].c2 - d[r.truth].c2);
+    let expect = |costs: &[BranchCost]| -> f64 { (0..n).map(|b| shares[b] * (h[b].c2 - costs[b].c2)).sum() };
+    let gap_expected: f64 = (0..n).map(|b| shares[b] * (h[b].c2 - d[b].c2)).sum();
+    PriorSummary {
+        branch0_share,
+        realised: ratio(taken(&|r| h[r.truth].c2 - r.with_prior.c2), gap_taken),
+        expected: ratio(
+            taken(&|r| expect(&r.with_prior_all)),
+            gap_expected * reps.len() as f64,
+        ),
+        known_shares: ratio(expect(known), gap_expected),
+        if_pruned: ratio(taken(&|r| h[r.truth].c2 - r.if_pruned.c2), gap_taken),
+    }
 }
 
 /// Every branch's cost in the solution weighted by `mean`, the branches not `keep` pruned (a

@@ -164,16 +164,19 @@ fn prior_section(
         "## Across runs: `{}`\n\nThe robot acts before the branching here, so the belief within a run comes too late; only the prior across runs can help. {} repetitions of a person who takes `{}` with probability {} (seed {}); before each, the Dirichlet mean ({} pseudo-count per branch) weights the branches in c₂ (a branch below {} would be pruned); then the branch taken is counted.\n",
         scn.spec.name, config.repetitions, base.names[0], config.branch0_share, config.seed, scn.spec.belief.prior_count, scn.spec.belief.prune_below
     );
-    md.push_str("| repetition | prior | taken | pruned | c₂ hedged | c₂ with prior | c₂ divergent | gap closed | c₂ had the likeliest alone been kept | its gap closed |\n|---|---|---|---|---|---|---|---|---|---|\n");
-    let mut sums = [0.0; 4];
+    md.push_str("| repetition | prior | taken | pruned | c₂ hedged | c₂ with prior | c₂ divergent | gap closed | c₂ had the likeliest alone been kept | its gap closed | c₂ re-weighted in place | its gap closed |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let mut sums = [0.0; 5];
     for (i, r) in reps.iter().enumerate() {
         let (h, d) = (base.hedged_cost[r.truth], base.divergent_cost[r.truth]);
-        for (s, v) in sums.iter_mut().zip([h.c2, r.with_prior.c2, d.c2, r.if_pruned.c2]) {
+        for (s, v) in sums
+            .iter_mut()
+            .zip([h.c2, r.with_prior.c2, d.c2, r.if_pruned.c2, r.in_place.c2])
+        {
             *s += v;
         }
         let _ = writeln!(
             md,
-            "| {} | {:.3?} | {} | {:?} | {:.3} | {:.3} | {:.3} | {} | {:.3} | {} |",
+            "| {} | {:.3?} | {} | {:?} | {:.3} | {:.3} | {:.3} | {} | {:.3} | {} | {:.3} | {} |",
             i + 1,
             r.prior,
             base.names[r.truth],
@@ -183,18 +186,22 @@ fn prior_section(
             d.c2,
             gap_closed(h.c2, r.with_prior.c2, d.c2),
             r.if_pruned.c2,
-            gap_closed(h.c2, r.if_pruned.c2, d.c2)
+            gap_closed(h.c2, r.if_pruned.c2, d.c2),
+            r.in_place.c2,
+            gap_closed(h.c2, r.in_place.c2, d.c2)
         );
     }
     let _ = writeln!(
         md,
-        "\nOver the repetitions: Σ c₂ hedged {:.3}, with the prior {:.3}, divergent {:.3}: the prior closes {} of the summed gap; had the likeliest branch alone been kept every time, {:.3} ({} of the gap).\n",
+        "\nOver the repetitions: Σ c₂ hedged {:.3}, with the prior {:.3}, divergent {:.3}: the prior closes {} of the summed gap; had the likeliest branch alone been kept every time, {:.3} ({} of the gap); re-weighted in place from the hedged solution, as the solver daemon does (one start, no pruning), {:.3} ({} of the gap).\n",
         sums[0],
         sums[1],
         sums[2],
         gap_closed(sums[0], sums[1], sums[2]),
         sums[3],
-        gap_closed(sums[0], sums[3], sums[2])
+        gap_closed(sums[0], sums[3], sums[2]),
+        sums[4],
+        gap_closed(sums[0], sums[4], sums[2])
     );
 }
 
@@ -257,18 +264,19 @@ fn traces_csv(traces: &[Trace]) -> String {
 fn prior_csv(base: &Baselines, reps: &[Repetition]) -> String {
     let mut s = String::from("repetition");
     (0..base.names.len()).for_each(|b| s.push_str(&format!(",prior_{b}")));
-    s.push_str(",taken,c2_hedged,c2_with_prior,c2_divergent,c2_if_pruned\n");
+    s.push_str(",taken,c2_hedged,c2_with_prior,c2_divergent,c2_if_pruned,c2_in_place\n");
     for (i, r) in reps.iter().enumerate() {
         let _ = write!(s, "{}", i + 1);
         r.prior.iter().for_each(|p| s.push_str(&format!(",{p:.6}")));
         let _ = writeln!(
             s,
-            ",{},{:.6},{:.6},{:.6},{:.6}",
+            ",{},{:.6},{:.6},{:.6},{:.6},{:.6}",
             base.names[r.truth],
             base.hedged_cost[r.truth].c2,
             r.with_prior.c2,
             base.divergent_cost[r.truth].c2,
-            r.if_pruned.c2
+            r.if_pruned.c2,
+            r.in_place.c2
         );
     }
     s

@@ -5,12 +5,14 @@ use std::collections::BTreeMap;
 
 use assist_belief::BranchPrior;
 use assist_scenario::Scenario;
+use assist_tcc::solver::TccSolver;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::{
     branch_cost, branch_keyframes, executed_cost, only, solve_warm, Baselines, BeliefEvalConfig, BranchCost,
 };
+use crate::study::MAX_ITERATIONS;
 use crate::StudyError;
 
 /// One repetition of the prior's evaluation.
@@ -30,6 +32,10 @@ pub struct Repetition {
     /// The taken branch's cost had every branch but the prior's likeliest been pruned (its
     /// divergent optimum if it is the one taken).
     pub if_pruned: BranchCost,
+    /// The taken branch's cost as the solver daemon re-weights: the hedged solution's solve
+    /// given the prior's keyframe weights in place and iterated from there (one start). Where
+    /// the prior prunes, the daemon switches to the pruned problem instead (`if_pruned`).
+    pub in_place: BranchCost,
 }
 
 /// Repetitions of a person who takes branch 0 with `branch0_share`: the prior weights (or
@@ -44,6 +50,7 @@ pub fn run_prior(
     let mut prior = BranchPrior::new(&base.names);
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let mut cache: BTreeMap<Vec<u64>, Vec<BranchCost>> = BTreeMap::new();
+    let mut in_place: BTreeMap<Vec<u64>, Vec<BranchCost>> = BTreeMap::new();
     let mut reps = Vec::new();
     for _ in 0..config.repetitions {
         let truth = if rng.random::<f64>() < config.branch0_share {
@@ -56,6 +63,7 @@ pub fn run_prior(
         let key: Vec<u64> = mean.iter().map(|p| p.to_bits()).collect();
         if !cache.contains_key(&key) {
             cache.insert(key.clone(), solve_with_prior(scn, base, &mean, &keep, config)?);
+            in_place.insert(key.clone(), reweight_in_place(scn, base, &mean)?);
         }
         // Pruned to the likeliest branch (none while two are equally likely: the hedge).
         let top = mean.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -78,6 +86,7 @@ pub fn run_prior(
             with_prior: cache[&key][truth],
             with_prior_all: cache[&key].clone(),
             if_pruned: cache[&key_pruned][truth],
+            in_place: in_place[&key][truth],
         });
         prior.record(truth);
     }
@@ -176,6 +185,22 @@ pub fn summarise(
         known_shares: ratio(expect(known), gap_expected),
         if_pruned: ratio(taken(&|r| h[r.truth].c2 - r.if_pruned.c2), gap_taken),
     }
+}
+
+/// Every branch's cost after the hedged solve took the keyframe weights of `mean` in place
+/// and iterated to convergence from its solution, as the daemon re-weights.
+fn reweight_in_place(scn: &Scenario, base: &Baselines, mean: &[f64]) -> Result<Vec<BranchCost>, StudyError> {
+    let err = |e: assist_tcc::solver::SolverError| StudyError::Solve(e.to_string());
+    let mut solver =
+        TccSolver::from_model(base.hedged.model.clone(), base.hedged.states().to_vec()).map_err(err)?;
+    let weighted = scn.weighted(mean)?;
+    solver
+        .set_keyframe_weights(&weighted.keyframe_weights())
+        .map_err(err)?;
+    solver.solve(MAX_ITERATIONS).map_err(err)?;
+    (0..base.branching.roots.len())
+        .map(|b| branch_cost(&weighted, &solver, &branch_keyframes(scn, &base.branching, b)))
+        .collect()
 }
 
 /// Every branch's cost in the solution weighted by `mean`, the branches not `keep` pruned (a

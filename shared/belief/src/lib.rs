@@ -32,5 +32,29 @@ pub use prior::{BranchPrior, PriorError};
 pub use within::{BeliefData, BranchBelief};
 
 /// A belief this far (in any branch, probability) from the weights a solve uses re-weights it:
-/// the solver daemon's rule, and the evaluation's.
+/// the solver daemon's rule, and the evaluation's ([`moved_from`]).
 pub const REWEIGHT_STEP: f64 = 0.05;
+
+/// Whether `belief` (one probability per branch) moved by more than [`REWEIGHT_STEP`] from the
+/// `weights` a solve uses, in any branch the solve keeps (weight > 0), the belief renormalised
+/// over those branches. The solver daemon re-weights then, and so does the evaluation.
+pub fn moved_from(belief: &[f64], weights: &[f64]) -> bool {
+    let kept = |b: usize| weights[b] > 0.0;
+    let total: f64 = (0..belief.len()).filter(|&b| kept(b)).map(|b| belief[b]).sum();
+    (0..belief.len()).any(|b| kept(b) && (belief[b] / total - weights[b]).abs() > REWEIGHT_STEP)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn moved_from_compares_the_kept_branches_renormalised() {
+        // Within the step, and beyond it.
+        assert!(!moved_from(&[0.54, 0.46], &[0.5, 0.5]));
+        assert!(moved_from(&[0.56, 0.44], &[0.5, 0.5]));
+        // Branch 2 pruned: its belief leaves the comparison, the rest renormalised (0.5 / 0.9).
+        assert!(!moved_from(&[0.5, 0.4, 0.1], &[0.54, 0.46, 0.0]));
+        assert!(moved_from(&[0.5, 0.4, 0.1], &[0.62, 0.38, 0.0]));
+    }
+}

@@ -1,7 +1,7 @@
 //! The branch belief in the daemon (issue 26; the model is `assist_belief`'s): every sensed
 //! posture is evidence of the branch of the scenario's first branching the person is taking;
 //! the coupled solve is switched to the scenario weighted by the belief (when it moved by
-//! [`REWEIGHT_STEP`], at most every [`REWEIGHT_PERIOD`]) or pruned to the branches above
+//! [`assist_belief::REWEIGHT_STEP`], at most every [`REWEIGHT_PERIOD`]) or pruned to the branches above
 //! `prune_below` (at once), warm from the current solution. Two rules keep the goals safe: no
 //! goal is valid for an object the person may be reaching for (after the motion's onset, a
 //! branch still in the problem grasps it first), and with `wait_for_decision` an intervention
@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use assist_belief::{BeliefData, BranchBelief, BranchPrior, Features, REWEIGHT_STEP};
+use assist_belief::{BeliefData, BranchBelief, BranchPrior, Features};
 use assist_ipc::Problems;
 use assist_model::Data;
 use assist_msgs::{BeliefStatus, Name, MAX_BRANCHES};
@@ -169,7 +169,7 @@ impl BeliefTrack {
     }
 
     /// What the belief asks of the solved problem now: other branches (at once), other weights
-    /// (the renormalised belief of the kept branches moved by [`REWEIGHT_STEP`], at most every
+    /// (the renormalised belief of the kept branches moved by [`assist_belief::REWEIGHT_STEP`], at most every
     /// [`REWEIGHT_PERIOD`]); nothing within [`REWEIGHT_PERIOD`] of a failed switch.
     pub fn change(&self, now: Instant) -> Change {
         if self.failed_at.is_some_and(|t| now < t + REWEIGHT_PERIOD) {
@@ -180,12 +180,7 @@ impl BeliefTrack {
         if (0..belief.len()).any(|b| params.keeps(belief, b) != self.kept(b)) {
             return Change::Prune;
         }
-        let total: f64 = (0..belief.len())
-            .filter(|&b| self.kept(b))
-            .map(|b| belief[b])
-            .sum();
-        let moved = (0..belief.len())
-            .any(|b| self.kept(b) && (belief[b] / total - self.weights[b]).abs() > REWEIGHT_STEP);
+        let moved = assist_belief::moved_from(belief, &self.weights);
         let due = self.last_change.is_none_or(|t| now >= t + REWEIGHT_PERIOD);
         if moved && due && (0..belief.len()).filter(|&b| self.kept(b)).count() > 1 {
             Change::Reweight

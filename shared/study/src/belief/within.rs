@@ -3,7 +3,6 @@
 
 use std::time::Instant;
 
-use assist_belief::REWEIGHT_STEP;
 use assist_model::{Data, Pose};
 use assist_scenario::Scenario;
 use assist_skeleton::recording::Recording;
@@ -79,7 +78,7 @@ pub struct Switch {
     pub multistart_ms: f64,
 }
 
-/// The re-weighting the daemon makes when the belief first moves by [`REWEIGHT_STEP`] from the
+/// The re-weighting the daemon makes when the belief first moves by [`assist_belief::REWEIGHT_STEP`] from the
 /// hedge's weights: a solve from the hedged solution (a fresh damping; the daemon keeps its own)
 /// takes the weighted keyframe weights and iterates until it converges.
 #[derive(Debug, Clone, Copy)]
@@ -96,7 +95,7 @@ pub struct Reweight {
     pub converged: bool,
 }
 
-/// The re-weighting at the first sample whose belief is [`REWEIGHT_STEP`] from the hedge's.
+/// The re-weighting at the first sample whose belief is [`assist_belief::REWEIGHT_STEP`] from the hedge's.
 fn reweight_at(
     scn: &Scenario,
     base: &Baselines,
@@ -104,10 +103,7 @@ fn reweight_at(
     truth: usize,
 ) -> Result<Option<Reweight>, StudyError> {
     let hedge = scn.branch_probabilities(&base.branching);
-    let Some((at_s, belief)) = samples
-        .iter()
-        .find(|(_, b)| b.iter().zip(&hedge).any(|(b, h)| (b - h).abs() > REWEIGHT_STEP))
-    else {
+    let Some((at_s, belief)) = samples.iter().find(|(_, b)| assist_belief::moved_from(b, &hedge)) else {
         return Ok(None);
     };
     let err = |e: assist_tcc::solver::SolverError| StudyError::Solve(e.to_string());

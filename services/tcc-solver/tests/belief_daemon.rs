@@ -72,6 +72,19 @@ impl Sensors {
         None
     }
 
+    /// Frames with the posture `rest` until the first goal is valid (20 s at most): whether it
+    /// became valid.
+    fn rest_until_valid(&mut self, scn: &Scenario, rest: &[f64]) -> bool {
+        let t0 = Instant::now();
+        while t0.elapsed() < Duration::from_secs(20) {
+            self.frame(scn, rest);
+            if self.newest.is_some_and(|g| g.count > 0 && g.goals[0].valid == 1) {
+                return true;
+            }
+        }
+        false
+    }
+
     /// Frames with the posture `q` for `secs` seconds.
     fn hold(&mut self, scn: &Scenario, q: &[f64], secs: u64) {
         let t0 = Instant::now();
@@ -91,11 +104,11 @@ struct Run {
 
 impl Run {
     /// Starts the daemon on `scenario`; `prior`, if given, is written first as the subject's
-    /// prior file for `tree_pour`.
+    /// prior file for it.
     fn start(name: &str, scenario: &str, prior: Option<&str>) -> Self {
         let dom = TestDomain::new(name);
         if let Some(text) = prior {
-            let file = prior_file(&dom);
+            let file = prior_file_of(&dom, scenario);
             std::fs::create_dir_all(file.parent().unwrap()).unwrap();
             std::fs::write(&file, text).unwrap();
         }
@@ -137,7 +150,12 @@ impl Run {
 
 /// The subject's prior file for `tree_pour` in the test's state folder.
 fn prior_file(dom: &TestDomain) -> PathBuf {
-    dom.root.join("state/belief/wheelchair.tree_pour.toml")
+    prior_file_of(dom, "tree_pour")
+}
+
+/// The subject's (`wheelchair`) prior file for `scenario` in the test's state folder.
+fn prior_file_of(dom: &TestDomain, scenario: &str) -> PathBuf {
+    dom.root.join(format!("state/belief/wheelchair.{scenario}.toml"))
 }
 
 /// The hedged prediction's rest posture and branch `b`'s first keyframe posture.
@@ -237,13 +255,10 @@ fn the_mug_is_not_moved_once_the_person_reaches_for_it() {
         let node = run.domain.node("belief-test").unwrap();
         let mut s = Sensors::new(&node);
         // At rest: the hedged mug goal becomes valid (the robot acts before the person chooses).
-        let t0 = Instant::now();
-        let mut valid = false;
-        while t0.elapsed() < Duration::from_secs(20) && !valid {
-            s.frame(&scn, &rest);
-            valid = s.newest.is_some_and(|g| g.count > 0 && g.goals[0].valid == 1);
-        }
-        assert!(valid, "no valid mug goal at rest within 20 s");
+        assert!(
+            s.rest_until_valid(&scn, &rest),
+            "no valid mug goal at rest within 20 s"
+        );
         // The left hand starts towards the mug: from the onset on, no goal is valid.
         let t1 = Instant::now();
         while t1.elapsed() < Duration::from_secs(1) {
@@ -259,6 +274,33 @@ fn the_mug_is_not_moved_once_the_person_reaches_for_it() {
             g.goals[..g.count as usize].iter().all(|g| g.valid == 0),
             "a mug goal stays valid while the person reaches for the mug"
         );
+    }
+    run.stop();
+}
+
+#[test]
+fn a_prior_that_weights_the_branches_serves_the_mug_goal_with_its_weights() {
+    let scn = Scenario::load_named(&calibration(), "tree_mug").unwrap();
+    let (rest, _) = rest_and_reach(&scn, 0);
+    let prior = "branches = [\"power_right\", \"power_left\"]\ntaken = [3, 0]\n";
+    let run = Run::start("belief_weights", "tree_mug", Some(prior));
+    {
+        let node = run.domain.node("belief-test").unwrap();
+        let mut s = Sensors::new(&node);
+        // The solve starts where the prior's weights (4/5, 1/5) want it (`weighted_start` at
+        // load) and takes them at the first change: the mug goal is served at rest.
+        assert!(
+            s.rest_until_valid(&scn, &rest),
+            "no valid mug goal at rest within 20 s"
+        );
+        let st = run.status();
+        assert_eq!((st.belief.pruned, st.belief.onset), (0, 0));
+        assert!(
+            (st.belief.weights[0] - 0.8).abs() < 1e-9 && (st.belief.weights[1] - 0.2).abs() < 1e-9,
+            "weights in use {:?}",
+            &st.belief.weights[..2]
+        );
+        assert_eq!(st.errors, 0, "{}", assist_msgs::text_of(&st.last_error));
     }
     run.stop();
 }

@@ -112,7 +112,7 @@ impl Scenario {
             .collect()
     }
 
-    fn branching_or_err(&self) -> Result<Branching, ScenarioError> {
+    pub(crate) fn branching_or_err(&self) -> Result<Branching, ScenarioError> {
         self.branching().ok_or_else(|| ScenarioError::Invalid {
             context: format!("scenario {}", self.source_name),
             problem: "the branch belief needs a tree; this scenario is a chain".into(),

@@ -23,6 +23,7 @@ pub mod spec;
 pub mod synthetic;
 pub mod tasks;
 pub mod variant;
+pub mod weighted_start;
 
 pub use branches::Branching;
 pub use build::{BuildOptions, Built, Scenario};

@@ -37,7 +37,7 @@ pub fn run_belief_eval(
     let mut md = format!("# The branch belief (issue 26)\n\nWritten by `{command}`. The model is in `shared/belief/src/lib.rs`; the evaluation in `shared/study/src/belief/`.\n\n");
     within_section(&mut md, &w, &wb, &traces, config);
     prior_section(&mut md, &p, &pb, &reps, config);
-    sweep_section(&mut md, &pb, &sweep, config);
+    sweep_section(&mut md, &p, &pb, &sweep, config);
     write(out, "belief.md", &md)?;
     write(out, "belief_traces.csv", &traces_csv(&traces))?;
     write(out, "belief_prior.csv", &prior_csv(&pb, &reps))?;
@@ -131,7 +131,7 @@ fn within_section(
         });
         let _ = writeln!(md, "| {} | {row} |", t.label);
     }
-    md.push_str("\nThe executed branch (the one the person takes) with the belief, against the hedged coupled solution (fixed probabilities) and the branch's divergent optimum (the tree pruned to it, multistart and the hedged start); gap closed = (hedged − belief) / (hedged − divergent) in c₂. A right decision by the time the robot starts executes the divergent optimum, by construction (the pruned problem is the divergent one); what the belief decides is whether, and in time:\n\n| run | c₂ hedged | c₂ with the belief | c₂ divergent | gap closed | REBA−1 hedged | with the belief | divergent |\n|---|---|---|---|---|---|---|---|\n");
+    md.push_str("\nThe executed branch (the one the person takes) with the belief, against the hedged coupled solution (fixed probabilities) and the branch's divergent optimum (the tree pruned to it, solved from the multistart and the extra starts); gap closed = (hedged − belief) / (hedged − divergent) in c₂. A right decision by the time the robot starts executes the divergent optimum, by construction (the pruned problem is the divergent one); what the belief decides is whether, and in time:\n\n| run | c₂ hedged | c₂ with the belief | c₂ divergent | gap closed | REBA−1 hedged | with the belief | divergent |\n|---|---|---|---|---|---|---|---|\n");
     for t in traces {
         let (h, d) = (base.hedged_cost[t.truth], base.divergent_cost[t.truth]);
         md.push_str(&cost_row(&t.label, h, t.executed, d));
@@ -164,13 +164,13 @@ fn prior_section(
         "## Across runs: `{}`\n\nThe robot acts before the branching here, so the belief within a run comes too late; only the prior across runs can help. {} repetitions of a person who takes `{}` with probability {} (seed {}); before each, the Dirichlet mean ({} pseudo-count per branch) weights the branches in c₂ (a branch below {} would be pruned); then the branch taken is counted.\n",
         scn.spec.name, config.repetitions, base.names[0], config.branch0_share, config.seed, scn.spec.belief.prior_count, scn.spec.belief.prune_below
     );
-    md.push_str("| repetition | prior | taken | pruned | c₂ hedged | c₂ with prior | c₂ divergent | gap closed | c₂ had the likeliest alone been kept | its gap closed | c₂ re-weighted in place | its gap closed |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("| repetition | prior | taken | pruned | c₂ hedged | c₂ with prior | c₂ divergent | gap closed | c₂ had the likeliest alone been kept | its gap closed | c₂ as the daemon takes it | its gap closed |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     let mut sums = [0.0; 5];
     for (i, r) in reps.iter().enumerate() {
         let (h, d) = (base.hedged_cost[r.truth], base.divergent_cost[r.truth]);
-        for (s, v) in sums
-            .iter_mut()
-            .zip([h.c2, r.with_prior.c2, d.c2, r.if_pruned.c2, r.in_place.c2])
+        for (s, v) in
+            sums.iter_mut()
+                .zip([h.c2, r.taken_with_prior().c2, d.c2, r.if_pruned.c2, r.in_place.c2])
         {
             *s += v;
         }
@@ -182,18 +182,22 @@ fn prior_section(
             base.names[r.truth],
             r.pruned,
             h.c2,
-            r.with_prior.c2,
+            r.taken_with_prior().c2,
             d.c2,
-            gap_closed(h.c2, r.with_prior.c2, d.c2),
+            gap_closed(h.c2, r.taken_with_prior().c2, d.c2),
             r.if_pruned.c2,
             gap_closed(h.c2, r.if_pruned.c2, d.c2),
             r.in_place.c2,
-            gap_closed(h.c2, r.in_place.c2, d.c2)
+            if r.in_place_converged {
+                gap_closed(h.c2, r.in_place.c2, d.c2)
+            } else {
+                "not converged".into()
+            }
         );
     }
     let _ = writeln!(
         md,
-        "\nOver the repetitions: Σ c₂ hedged {:.3}, with the prior {:.3}, divergent {:.3}: the prior closes {} of the summed gap; had the likeliest branch alone been kept every time, {:.3} ({} of the gap); re-weighted in place from the hedged solution, as the solver daemon does (one start, no pruning), {:.3} ({} of the gap).\n",
+        "\nOver the repetitions: Σ c₂ hedged {:.3}, with the prior {:.3}, divergent {:.3}: the prior closes {} of the summed gap; had the likeliest branch alone been kept every time, {:.3} ({} of the gap); as the solver daemon takes the prior at load (started from the best of the hedged solution and the branches' own optima for the prior's weights, `Scenario::weighted_start`, then re-weighted in place; no pruning), {:.3} ({} of the gap).\n",
         sums[0],
         sums[1],
         sums[2],
@@ -208,34 +212,35 @@ fn prior_section(
 /// The simulated persons of the sweep: the share of their runs on the first branch.
 const PERSON_SHARES: [f64; 6] = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0];
 
-fn sweep_section(md: &mut String, base: &Baselines, sweep: &[PriorSummary], config: &BeliefEvalConfig) {
+fn sweep_section(
+    md: &mut String,
+    scn: &Scenario,
+    base: &Baselines,
+    sweep: &[PriorSummary],
+    config: &BeliefEvalConfig,
+) {
     let _ = writeln!(
         md,
-        "### How consistent the person must be
-
-The same {} repetitions (seed {}) for persons who take `{}` in the given share of their runs (the other branch in the rest). *Realised*: Σ over the repetitions of the taken branch's closed gap over Σ of its gap (as above; which branch the seed draws when decides much of it). *Expected*: the same in expectation over the person's shares at each repetition's solution. *Shares known*: in expectation, the solution weighted by the person's true shares with every branch kept feasible: the Bayes decision of one who knows them, so no intervention chosen before the run closes more in expectation (up to the solver's local optima); the prior's mean approaches it as the runs accumulate. *Pruned*: realised, had every branch but the prior's likeliest been pruned (more where the person keeps to it, less where they do not).
-
-| share of `{}` | realised | expected | shares known | pruned |
-|---|---|---|---|---|",
-        config.repetitions, config.seed, base.names[0], base.names[0]
+        "### How consistent the person must be\n\nThe same {} repetitions (seed {}) for persons who take `{}` in the given share of their runs (the other branch in the rest). *Realised*: Σ over the repetitions of the taken branch's closed gap over Σ of its gap (as above; which branch the seed draws when decides much of it). *Expected*: each repetition's solution (the priors as realised) with the branch taken averaged over the person's shares. *Weighted by the true shares*: in expectation, the solution weighted by the person's shares (every branch kept and feasible, no pruning; a share of 1 as 0.999): what weighting alone gives once the prior has learnt the shares; a reference, not a bound (pruning does better for a person who keeps to the branch; the solver minimises w₁c₁ + w₂c₂ from its starts, not c₂ alone). *Pruned*: realised, had every branch but the prior's likeliest been pruned (more where the person keeps to it, less where they do not). The prior itself prunes a branch whose mean falls below {}, so for consistent persons the last repetitions are pruned ones.\n\n| share of `{}` | realised | expected | weighted by the true shares | pruned |\n|---|---|---|---|---|",
+        config.repetitions, config.seed, base.names[0], scn.spec.belief.prune_below, base.names[0]
     );
     for s in sweep {
         let _ = writeln!(
             md,
             "| {:.1} | {:.2} | {:.2} | {:.2} | {:.2} |",
-            s.branch0_share, s.realised, s.expected, s.known_shares, s.if_pruned
+            s.branch0_share, s.realised, s.expected, s.true_shares, s.if_pruned
         );
     }
     md.push('\n');
 }
 
 fn sweep_csv(sweep: &[PriorSummary]) -> String {
-    let mut s = String::from("branch0_share,realised,expected,known_shares,if_pruned\n");
+    let mut s = String::from("branch0_share,realised,expected,true_shares,if_pruned\n");
     for r in sweep {
         let _ = writeln!(
             s,
             "{:.2},{:.6},{:.6},{:.6},{:.6}",
-            r.branch0_share, r.realised, r.expected, r.known_shares, r.if_pruned
+            r.branch0_share, r.realised, r.expected, r.true_shares, r.if_pruned
         );
     }
     s
@@ -273,7 +278,7 @@ fn prior_csv(base: &Baselines, reps: &[Repetition]) -> String {
             ",{},{:.6},{:.6},{:.6},{:.6},{:.6}",
             base.names[r.truth],
             base.hedged_cost[r.truth].c2,
-            r.with_prior.c2,
+            r.taken_with_prior().c2,
             base.divergent_cost[r.truth].c2,
             r.if_pruned.c2,
             r.in_place.c2

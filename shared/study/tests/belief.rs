@@ -54,7 +54,8 @@ fn the_prior_starts_at_the_hedge_and_learns_the_preferred_branch() {
     let reps = run_prior(&scn, &base, &config).unwrap();
     assert_eq!(reps[0].prior, vec![0.5, 0.5]);
     assert_eq!(
-        reps[0].with_prior.c2, base.hedged_cost[0].c2,
+        reps[0].taken_with_prior().c2,
+        base.hedged_cost[0].c2,
         "equal weights are the hedge"
     );
     let p: Vec<f64> = reps.iter().map(|r| r.prior[0]).collect();
@@ -65,22 +66,64 @@ fn the_prior_starts_at_the_hedge_and_learns_the_preferred_branch() {
     // from the branches' divergent optima (without them the weight 0.75 cost the right branch
     // 2.054 against the hedge's 1.972).
     for w in reps.windows(2) {
+        let (a, b) = (w[0].taken_with_prior().c2, w[1].taken_with_prior().c2);
         assert!(
-            w[1].with_prior.c2 <= w[0].with_prior.c2 + 1e-9,
-            "prior {:?}: c₂ {} after {} at {:?}",
+            b <= a + 1e-9,
+            "prior {:?}: c₂ {b} after {a} at {:?}",
             w[1].prior,
-            w[1].with_prior.c2,
-            w[0].with_prior.c2,
             w[0].prior
         );
     }
-    assert!(reps[3].with_prior.c2 < base.hedged_cost[0].c2);
-    // A person who always takes branch 0: the expectation is what happened, and the solution
-    // weighted by the true shares closes at least what any of the priors before did.
+    assert!(reps[3].taken_with_prior().c2 < base.hedged_cost[0].c2);
+    // The solution weighted by the true shares (1: always branch 0) closes at least what each
+    // prior before did.
     let s = prior_sweep(&scn, &base, &config, &[1.0]).unwrap()[0];
-    assert!((s.realised - s.expected).abs() < 1e-12, "{s:?}");
+    let gap = base.hedged_cost[0].c2 - base.divergent_cost[0].c2;
+    for r in &reps {
+        let closed = (base.hedged_cost[0].c2 - r.taken_with_prior().c2) / gap;
+        assert!(
+            s.true_shares >= closed - 1e-9,
+            "{s:?} against {closed} at {:?}",
+            r.prior
+        );
+    }
+}
+
+#[test]
+fn the_prior_sweep_averages_the_person_s_branches() {
+    let cal = calibration();
+    let scn = Scenario::load_named(&cal, "tree_mug").unwrap();
+    let config = BeliefEvalConfig {
+        repetitions: 4,
+        branch0_share: 0.7,
+        seed: 5,
+        ..Default::default()
+    };
+    let base = baselines(&scn, &config).unwrap();
+    let reps = run_prior(&scn, &base, &config).unwrap();
+    let s = prior_sweep(&scn, &base, &config, &[0.7]).unwrap()[0];
+    // By hand: both branches of each repetition's solution, weighted 0.7 and 0.3.
+    let (h, d) = (&base.hedged_cost, &base.divergent_cost);
+    let share = [0.7, 0.3];
+    let closed: f64 = reps
+        .iter()
+        .map(|r| {
+            (0..2)
+                .map(|b| share[b] * (h[b].c2 - r.with_prior[b].c2))
+                .sum::<f64>()
+        })
+        .sum();
+    let gap: f64 = (0..2).map(|b| share[b] * (h[b].c2 - d[b].c2)).sum::<f64>() * reps.len() as f64;
     assert!(
-        s.known_shares >= s.expected && s.known_shares <= 1.0 + 1e-9,
-        "{s:?}"
+        (s.expected - closed / gap).abs() < 1e-12,
+        "{s:?}: {}",
+        closed / gap
+    );
+    let taken: f64 = reps.iter().map(|r| h[r.truth].c2 - r.taken_with_prior().c2).sum();
+    let taken_gap: f64 = reps.iter().map(|r| h[r.truth].c2 - d[r.truth].c2).sum();
+    assert!((s.realised - taken / taken_gap).abs() < 1e-12, "{s:?}");
+    assert!(
+        reps.iter().any(|r| r.truth == 1),
+        "seed 5 draws the other branch too"
     );
 }

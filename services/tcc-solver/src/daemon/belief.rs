@@ -189,6 +189,16 @@ impl BeliefTrack {
         }
     }
 
+    /// The prior's branch weights when the first change will re-weight to them (every branch
+    /// kept, moved by [`assist_belief::REWEIGHT_STEP`] from the file's probabilities): at load,
+    /// before any evidence, the solve can start where those weights want it.
+    pub fn prior_reweight(&self) -> Option<Vec<f64>> {
+        let belief = self.data.belief();
+        let params = &self.full.spec.belief;
+        let all_kept = (0..belief.len()).all(|b| params.keeps(belief, b));
+        (all_kept && assist_belief::moved_from(belief, &self.weights)).then(|| belief.to_vec())
+    }
+
     /// The switch the belief asks for: the branches it keeps ([`assist_belief::BeliefParams::keeps`]),
     /// weighted by their renormalised belief; taken only by [`Self::commit`].
     pub fn plan(&self) -> Result<Plan> {

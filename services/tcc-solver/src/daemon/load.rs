@@ -42,12 +42,25 @@ fn load(calibration: &Path, scenario: &Path, problems: &mut Problems) -> Result<
     let (coupled, none) = (solver(true)?, solver(false)?);
     let projector = scn.measurement_projector(&measured)?;
     // A tree's belief needs its targets from a solve; a chain has none.
-    let belief = if scn.branching().is_some() {
+    let (belief, coupled) = if scn.branching().is_some() {
         let mut first = TccSolver::from_model(coupled.model.clone(), coupled.states().to_vec())?;
         first.solve(SOLVE_ITERATIONS)?;
-        BeliefTrack::new(&scn, first.states(), problems)?
+        let belief = BeliefTrack::new(&scn, first.states(), problems)?;
+        // A prior that re-weights the branches: the solve starts where its weights want it
+        // (the hedge's basin is not always theirs).
+        let coupled = match belief.as_ref().and_then(BeliefTrack::prior_reweight) {
+            Some(w) => {
+                problems.log(format_args!(
+                    "prior weights {w:.3?}: solving from the best of the hedge and the branches' own optima"
+                ));
+                let start = scn.weighted_start(&measured, &first, &w, SOLVE_ITERATIONS)?;
+                TccSolver::from_model(coupled.model.clone(), start)?
+            }
+            None => coupled,
+        };
+        (belief, coupled)
     } else {
-        None
+        (None, coupled)
     };
     Ok(Loaded {
         scn,

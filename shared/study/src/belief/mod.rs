@@ -18,12 +18,12 @@
 mod prior;
 mod within;
 
-pub use prior::{person_shares, prior_sweep, run_prior, summarise, PriorSummary, Repetition};
+pub use prior::{prior_sweep, run_prior, PriorSummary, Repetition};
 pub use within::{run_within, Reweight, Switch, Timeline, Trace};
 
 use assist_model::Pose;
 use assist_scenario::{Branching, Method, MethodConfig, Scenario};
-use assist_tcc::solver::TccSolver;
+use assist_tcc::solver::{IterationReport, TccSolver};
 use assist_tcc::state::KeyframeState;
 
 use crate::metrics::keyframe_metrics;
@@ -96,7 +96,7 @@ pub struct Baselines {
     /// The extra starts of its multistart, states of the tree's keyframes: the first
     /// multistart's solution, then each branch's divergent optimum (the other branches'
     /// keyframes from the first). Every weighted or pruned copy is solved from them too, so that
-    /// equal weights give back the hedged solution and a weight near 1 can reach the branch's
+    /// the file's probabilities give back the hedged solution and a weight near 1 can reach the branch's
     /// own basin (a local solver's weighted optimum is otherwise not monotone in the weight).
     pub starts: Vec<Vec<KeyframeState>>,
     /// Each branch's cost in the hedged solution.
@@ -172,9 +172,14 @@ pub fn baselines(scn: &Scenario, config: &BeliefEvalConfig) -> Result<Baselines,
             .solver,
         config,
     )?;
+    // The divergent optima again, from every start (as each pruned copy below is solved), so no
+    // pruned solve from those starts is below them.
     for b in 0..base.branching.roots.len() {
         let kfs = branch_keyframes(scn, &base.branching, b);
         base.hedged_cost.push(branch_cost(scn, &base.hedged, &kfs)?);
+        let pruned = scn.pruned(&only(base.branching.roots.len(), b))?;
+        let div = solve_warm(scn, &base, &pruned, config)?;
+        base.divergent_cost[b] = branch_cost(&pruned, &div, &kfs)?;
     }
     Ok(base)
 }
@@ -199,7 +204,8 @@ fn tree_states(
 }
 
 /// `changed` (a weighted or pruned copy of `scn`) solved as the hedged one was: the multistart
-/// and the hedged solve's extra start (a feasible point of every such copy).
+/// and the extra starts of [`Baselines::starts`] (not feasible for every copy in general: the
+/// divergent optima put a linked object where one branch wants it).
 fn solve_warm(
     scn: &Scenario,
     base: &Baselines,
@@ -214,6 +220,23 @@ fn solve_warm(
             .solver,
         config,
     )
+}
+
+/// A copy of the hedged solve with its own model (the solver daemon's solve owns its model, so
+/// its re-weighting, [`reweight_in_place`], copies nothing).
+fn hedged_copy(base: &Baselines) -> Result<TccSolver, StudyError> {
+    let model = std::sync::Arc::new((*base.hedged.model).clone());
+    TccSolver::from_model(model, base.hedged.states().to_vec()).map_err(|e| StudyError::Solve(e.to_string()))
+}
+
+/// `solver` given `weighted`'s keyframe weights in place (`set_keyframe_weights`, as the solver
+/// daemon re-weights) and iterated to convergence from its solution.
+fn reweight_in_place(solver: &mut TccSolver, weighted: &Scenario) -> Result<IterationReport, StudyError> {
+    let err = |e: assist_tcc::solver::SolverError| StudyError::Solve(e.to_string());
+    solver
+        .set_keyframe_weights(&weighted.keyframe_weights())
+        .map_err(err)?;
+    solver.solve(MAX_ITERATIONS).map_err(err)
 }
 
 /// Rounds of [`settle`] at most.

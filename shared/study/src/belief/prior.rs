@@ -10,7 +10,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::{
-    branch_cost, branch_keyframes, executed_cost, only, solve_warm, Baselines, BeliefEvalConfig, BranchCost,
+    branch_cost, branch_keyframes, executed_cost, only, reweight_in_place, solve_warm, Baselines,
+    BeliefEvalConfig, BranchCost,
 };
 use crate::study::MAX_ITERATIONS;
 use crate::StudyError;
@@ -24,18 +25,26 @@ pub struct Repetition {
     pub truth: usize,
     /// Branches pruned by the prior.
     pub pruned: Vec<bool>,
-    /// The taken branch's cost in the solution with the prior.
-    pub with_prior: BranchCost,
-    /// Every branch's cost in the solution with the prior (for the expectation over the
-    /// person's shares).
-    pub with_prior_all: Vec<BranchCost>,
+    /// Every branch's cost in the solution with the prior (the prior's weights, or the branches
+    /// it keeps), by branch.
+    pub with_prior: Vec<BranchCost>,
     /// The taken branch's cost had every branch but the prior's likeliest been pruned (its
     /// divergent optimum if it is the one taken).
     pub if_pruned: BranchCost,
-    /// The taken branch's cost as the solver daemon re-weights: the hedged solution's solve
-    /// given the prior's keyframe weights in place and iterated from there (one start). Where
-    /// the prior prunes, the daemon switches to the pruned problem instead (`if_pruned`).
+    /// The taken branch's cost as the solver daemon takes the prior at load: its solve started
+    /// from [`Scenario::weighted_start`], given the prior's keyframe weights in place on every
+    /// branch and iterated from there. Where the prior prunes, the daemon switches to the pruned
+    /// problem instead (as `with_prior` does); this stays the re-weighting.
     pub in_place: BranchCost,
+    /// Whether that solve converged with every row within its tolerance.
+    pub in_place_converged: bool,
+}
+
+impl Repetition {
+    /// The taken branch's cost in the solution with the prior.
+    pub fn taken_with_prior(&self) -> BranchCost {
+        self.with_prior[self.truth]
+    }
 }
 
 /// Repetitions of a person who takes branch 0 with `branch0_share`: the prior weights (or
@@ -50,7 +59,7 @@ pub fn run_prior(
     let mut prior = BranchPrior::new(&base.names);
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let mut cache: BTreeMap<Vec<u64>, Vec<BranchCost>> = BTreeMap::new();
-    let mut in_place: BTreeMap<Vec<u64>, Vec<BranchCost>> = BTreeMap::new();
+    let mut in_place: BTreeMap<Vec<u64>, (Vec<BranchCost>, bool)> = BTreeMap::new();
     let mut reps = Vec::new();
     for _ in 0..config.repetitions {
         let truth = if rng.random::<f64>() < config.branch0_share {
@@ -63,7 +72,7 @@ pub fn run_prior(
         let key: Vec<u64> = mean.iter().map(|p| p.to_bits()).collect();
         if !cache.contains_key(&key) {
             cache.insert(key.clone(), solve_with_prior(scn, base, &mean, &keep, config)?);
-            in_place.insert(key.clone(), reweight_in_place(scn, base, &mean)?);
+            in_place.insert(key.clone(), in_place_costs(scn, base, &mean)?);
         }
         // Pruned to the likeliest branch (none while two are equally likely: the hedge).
         let top = mean.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -83,10 +92,10 @@ pub fn run_prior(
             prior: mean,
             truth,
             pruned: keep.iter().map(|k| !k).collect(),
-            with_prior: cache[&key][truth],
-            with_prior_all: cache[&key].clone(),
+            with_prior: cache[&key].clone(),
             if_pruned: cache[&key_pruned][truth],
-            in_place: in_place[&key][truth],
+            in_place: in_place[&key].0[truth],
+            in_place_converged: in_place[&key].1,
         });
         prior.record(truth);
     }
@@ -94,7 +103,7 @@ pub fn run_prior(
 }
 
 /// The share of the gap (hedged − divergent, in c₂) closed by the prior for one simulated
-/// person, [`summarise`]d over their repetitions.
+/// person, summarised over their repetitions.
 #[derive(Debug, Clone, Copy)]
 pub struct PriorSummary {
     /// Share of the repetitions in which the person takes branch 0 (the rest split evenly).
@@ -102,20 +111,23 @@ pub struct PriorSummary {
     /// Σ over the repetitions of the taken branch's (hedged − with the prior) over Σ of its
     /// (hedged − divergent).
     pub realised: f64,
-    /// The same in expectation over the person's shares at each repetition's solution (the
-    /// sequence of priors as realised): free of which branch the seed drew when.
+    /// The same in expectation over the person's shares: each repetition's solution (the
+    /// sequence of priors as realised, which depends on the earlier draws) with the branch
+    /// taken averaged over the shares.
     pub expected: f64,
-    /// In expectation, the solution weighted by the person's true shares (every branch kept
-    /// feasible): the Bayes decision of one who knows them, so no intervention chosen before the
-    /// run closes more in expectation (up to the solver's local optima).
-    pub known_shares: f64,
+    /// In expectation over the shares, the solution weighted by the person's true shares: every
+    /// branch kept and feasible, no pruning, solved as every weighted copy (the solver's
+    /// w₁c₁ + w₂c₂ from each start, the least c₂ kept). A reference for what weighting alone
+    /// can give once the prior has learnt the shares, not a bound: pruning can do better for a
+    /// consistent person, and a solution with more motion can have a lower expected c₂.
+    pub true_shares: f64,
     /// Σ as `realised`, had every branch but the prior's likeliest been pruned.
     pub if_pruned: f64,
 }
 
 /// The person's probabilities of the `n` branches: `branch0_share` for branch 0, the rest split
 /// evenly.
-pub fn person_shares(n: usize, branch0_share: f64) -> Vec<f64> {
+fn person_shares(n: usize, branch0_share: f64) -> Vec<f64> {
     (0..n)
         .map(|b| {
             if b == 0 {
@@ -128,7 +140,8 @@ pub fn person_shares(n: usize, branch0_share: f64) -> Vec<f64> {
 }
 
 /// The least weight the solver takes for a branch of share 0 (weights must be positive): the
-/// branch's rows stay, its c₂ counts one part in a thousand.
+/// branch's rows stay, its c₂ counts one part in a thousand (a share of 1 is solved as
+/// [0.999, 0.001]).
 const LEAST_WEIGHT: f64 = 1e-3;
 
 /// [`run_prior`] for a person of each share in `shares`, summarised.
@@ -161,7 +174,7 @@ pub fn prior_sweep(
 
 /// The closures of [`PriorSummary`] from the repetitions `reps` of a person of `branch0_share`,
 /// `known` every branch's cost in the solution weighted by the person's shares.
-pub fn summarise(
+fn summarise(
     base: &Baselines,
     reps: &[Repetition],
     known: &[BranchCost],
@@ -170,37 +183,37 @@ pub fn summarise(
     let n = base.branching.roots.len();
     let shares = person_shares(n, branch0_share);
     let (h, d) = (&base.hedged_cost, &base.divergent_cost);
-    let ratio = |closed: f64, gap: f64| closed / gap;
     let taken = |f: &dyn Fn(&Repetition) -> f64| reps.iter().map(f).sum::<f64>();
     let gap_taken = taken(&|r| h[r.truth].c2 - d[r.truth].c2);
     let expect = |costs: &[BranchCost]| -> f64 { (0..n).map(|b| shares[b] * (h[b].c2 - costs[b].c2)).sum() };
     let gap_expected: f64 = (0..n).map(|b| shares[b] * (h[b].c2 - d[b].c2)).sum();
     PriorSummary {
         branch0_share,
-        realised: ratio(taken(&|r| h[r.truth].c2 - r.with_prior.c2), gap_taken),
-        expected: ratio(
-            taken(&|r| expect(&r.with_prior_all)),
-            gap_expected * reps.len() as f64,
-        ),
-        known_shares: ratio(expect(known), gap_expected),
-        if_pruned: ratio(taken(&|r| h[r.truth].c2 - r.if_pruned.c2), gap_taken),
+        realised: taken(&|r| h[r.truth].c2 - r.taken_with_prior().c2) / gap_taken,
+        expected: taken(&|r| expect(&r.with_prior)) / (gap_expected * reps.len() as f64),
+        true_shares: expect(known) / gap_expected,
+        if_pruned: taken(&|r| h[r.truth].c2 - r.if_pruned.c2) / gap_taken,
     }
 }
 
-/// Every branch's cost after the hedged solve took the keyframe weights of `mean` in place
-/// and iterated to convergence from its solution, as the daemon re-weights.
-fn reweight_in_place(scn: &Scenario, base: &Baselines, mean: &[f64]) -> Result<Vec<BranchCost>, StudyError> {
-    let err = |e: assist_tcc::solver::SolverError| StudyError::Solve(e.to_string());
-    let mut solver =
-        TccSolver::from_model(base.hedged.model.clone(), base.hedged.states().to_vec()).map_err(err)?;
+/// Every branch's cost as the solver daemon takes the prior `mean` at load: its solve started
+/// from [`Scenario::weighted_start`] (the best of the hedged solution and the branches' own
+/// optima, for these weights), given the keyframe weights in place and iterated to
+/// convergence; whether it ended converged within every tolerance.
+fn in_place_costs(
+    scn: &Scenario,
+    base: &Baselines,
+    mean: &[f64],
+) -> Result<(Vec<BranchCost>, bool), StudyError> {
+    let start = scn.weighted_start(&base.sensed, &base.hedged, mean, MAX_ITERATIONS)?;
+    let mut solver = TccSolver::from_model(base.hedged.model.clone(), start)
+        .map_err(|e| StudyError::Solve(e.to_string()))?;
     let weighted = scn.weighted(mean)?;
-    solver
-        .set_keyframe_weights(&weighted.keyframe_weights())
-        .map_err(err)?;
-    solver.solve(MAX_ITERATIONS).map_err(err)?;
-    (0..base.branching.roots.len())
+    let r = reweight_in_place(&mut solver, &weighted)?;
+    let costs = (0..base.branching.roots.len())
         .map(|b| branch_cost(&weighted, &solver, &branch_keyframes(scn, &base.branching, b)))
-        .collect()
+        .collect::<Result<_, _>>()?;
+    Ok((costs, r.converged && r.max_error_ratio <= 1.0))
 }
 
 /// Every branch's cost in the solution weighted by `mean`, the branches not `keep` pruned (a

@@ -11,8 +11,8 @@ use assist_skeleton::synthetic::synthesize;
 use assist_tcc::solver::{SolverConfig, TccSolver};
 
 use super::{
-    branch_cost, branch_keyframes, executed_cost, only, solve_warm, warm_states, Baselines, BeliefEvalConfig,
-    BranchCost,
+    branch_cost, branch_keyframes, executed_cost, hedged_copy, only, reweight_in_place, solve_warm,
+    warm_states, Baselines, BeliefEvalConfig, BranchCost,
 };
 use crate::study::MAX_ITERATIONS;
 use crate::StudyError;
@@ -57,7 +57,7 @@ pub struct Trace {
     /// first decision), if that decision was right.
     pub switch_cost: Option<BranchCost>,
     /// The executed branch's cost with the belief: the committed branch's pruned solution
-    /// (multistart and the hedged start: its divergent optimum) if it is the true one, the true
+    /// (the multistart and the extra starts: its divergent optimum) if it is the true one, the true
     /// branch with the intervened objects where the committed one wanted them if not, the hedged
     /// solution if undecided.
     pub executed: BranchCost,
@@ -74,7 +74,7 @@ pub struct Switch {
     pub iterations: usize,
     /// Converged within tolerance.
     pub converged: bool,
-    /// The pruned problem's multistart with the hedged start (the divergent optimum), ms.
+    /// The pruned problem's multistart with the extra starts (the divergent optimum), ms.
     pub multistart_ms: f64,
 }
 
@@ -106,15 +106,10 @@ fn reweight_at(
     let Some((at_s, belief)) = samples.iter().find(|(_, b)| assist_belief::moved_from(b, &hedge)) else {
         return Ok(None);
     };
-    let err = |e: assist_tcc::solver::SolverError| StudyError::Solve(e.to_string());
-    // The model copied before the clock starts: the daemon's solve owns its model, so its
-    // re-weight (timed here) copies nothing.
-    let model = std::sync::Arc::new((*base.hedged.model).clone());
-    let mut solver = TccSolver::from_model(model, base.hedged.states().to_vec()).map_err(err)?;
+    // The model copied before the clock starts.
+    let mut solver = hedged_copy(base)?;
     let t0 = Instant::now();
-    let weights = scn.weighted(belief)?.keyframe_weights();
-    solver.set_keyframe_weights(&weights).map_err(err)?;
-    let r = solver.solve(MAX_ITERATIONS).map_err(err)?;
+    let r = reweight_in_place(&mut solver, &scn.weighted(belief)?)?;
     Ok(Some(Reweight {
         at_s: *at_s,
         belief: belief[truth],

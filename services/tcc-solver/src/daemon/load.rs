@@ -48,14 +48,23 @@ fn load(calibration: &Path, scenario: &Path, problems: &mut Problems) -> Result<
         let belief = BeliefTrack::new(&scn, first.states(), problems)?;
         // A prior that re-weights the branches: the solve starts where its weights want it
         // (the hedge's basin is not always theirs).
+        // A failure here costs only the better start: the solve starts as without a prior.
         let coupled = match belief.as_ref().and_then(BeliefTrack::prior_reweight) {
-            Some(w) => {
-                problems.log(format_args!(
-                    "prior weights {w:.3?}: solving from the best of the hedge and the branches' own optima"
-                ));
-                let start = scn.weighted_start(&measured, &first, &w, SOLVE_ITERATIONS)?;
-                TccSolver::from_model(coupled.model.clone(), start)?
-            }
+            Some(w) => match scn.weighted_start(&measured, &first, &w, SOLVE_ITERATIONS) {
+                Ok(start) => {
+                    problems.log(format_args!(
+                        "prior weights {w:.3?}: solving from the best of the hedge and the branches' own optima"
+                    ));
+                    TccSolver::from_model(coupled.model.clone(), start)?
+                }
+                Err(e) => {
+                    problems.error(
+                        "belief prior",
+                        format!("the prior's start: {e}; solving from the built one"),
+                    );
+                    coupled
+                }
+            },
             None => coupled,
         };
         (belief, coupled)

@@ -1,6 +1,6 @@
 //! Where a tree's solve starts when a belief weights its branches (the prior across runs, before
-//! any motion): the hedge's basin is not always the weighted problem's, so each branch's
-//! divergent optimum is tried as a start beside the hedged solution.
+//! any motion): the hedge's basin is not always the weighted problem's, so each branch's own
+//! optimum is tried as a start beside the hedged solution.
 
 use assist_tcc::solver::{SolverError, TccSolver};
 use assist_tcc::state::KeyframeState;
@@ -9,55 +9,92 @@ use crate::build::BuildOptions;
 use crate::error::ScenarioError;
 use crate::Scenario;
 
+/// What [`Scenario::weighted_start`] found.
+#[derive(Debug, Clone)]
+pub struct WeightedStart {
+    /// The winning candidate: 0 the hedged solution, `b + 1` branch `b`'s own optimum; `None`
+    /// when no candidate's weighted solve converged within every tolerance (then `states` are
+    /// the hedged solution's).
+    pub candidate: Option<usize>,
+    /// The weighted solve's solution from the winning candidate: states of this tree's
+    /// keyframes.
+    pub states: Vec<KeyframeState>,
+    /// The candidates that failed (a build or a solve error), each with its error; they are
+    /// left out.
+    pub failed: Vec<(usize, String)>,
+}
+
 impl Scenario {
-    /// The states of this tree's keyframes to solve from with every branch kept and weighted by
-    /// `belief` (one probability per branch of the first branching, as [`Scenario::weighted`]
-    /// takes it). Candidates: `hedged` (a solution of this scenario with the file's
-    /// probabilities, the `sensed` state in keyframe 0), and for each branch its divergent
-    /// optimum (the tree pruned to it, solved from `hedged`'s states) with the other branches'
-    /// keyframes from `hedged`. Each is solved weighted for at most `max_iterations`; the
-    /// solution that ends within every tolerance with the least c₂ is returned (`hedged`
-    /// itself if none does). The solve's configuration is `hedged`'s.
+    /// Where to solve this tree from with every branch kept and weighted by `belief` (one
+    /// probability per branch of the first branching, as [`Scenario::weighted`] takes it).
+    /// Candidates: `hedged` (a solution of this scenario with the file's probabilities) and,
+    /// for each branch, the tree pruned to it solved once from `hedged`'s states with the
+    /// measurement `sensed` (the other branches' keyframes from `hedged`). Each is solved with
+    /// the weights for at most `max_iterations`; the one that converges within every tolerance
+    /// with the least weighted c₂ wins. The solves use `hedged`'s configuration. An error only
+    /// for a `belief` the scenario refuses.
     pub fn weighted_start(
         &self,
         sensed: &KeyframeState,
         hedged: &TccSolver,
         belief: &[f64],
         max_iterations: usize,
-    ) -> Result<Vec<KeyframeState>, ScenarioError> {
-        let br = self.branching_or_err()?;
-        let fail = |e: SolverError| ScenarioError::Solve {
-            source_name: self.source_name.clone(),
-            problem: format!("the weighted start: {e}"),
-        };
+    ) -> Result<WeightedStart, ScenarioError> {
+        let n = self.branching_or_err()?.roots.len();
         let weights = self.weighted(belief)?.keyframe_weights();
-        let mut best: Option<(f64, Vec<KeyframeState>)> = None;
-        for start in 0..=br.roots.len() {
-            let states = match start {
-                0 => hedged.states().to_vec(),
-                b => self.divergent_start(sensed, hedged, b - 1, max_iterations)?,
-            };
-            let mut s = TccSolver::from_model(hedged.model.clone(), states).map_err(fail)?;
-            s.set_keyframe_weights(&weights).map_err(fail)?;
-            let r = s.solve(max_iterations).map_err(fail)?;
-            let c2 = r.cost.ergonomic;
-            if r.max_error_ratio <= 1.0 && best.as_ref().is_none_or(|(least, _)| c2 < *least) {
-                best = Some((c2, s.states().to_vec()));
+        let mut found = WeightedStart {
+            candidate: None,
+            states: hedged.states().to_vec(),
+            failed: Vec::new(),
+        };
+        // One weighted model for every candidate (setting the weights copies the shared model).
+        let mut weighted = TccSolver::from_model(hedged.model.clone(), hedged.states().to_vec())
+            .map_err(|e| self.start_error(e))?;
+        weighted
+            .set_keyframe_weights(&weights)
+            .map_err(|e| self.start_error(e))?;
+        let mut least = f64::INFINITY;
+        for candidate in 0..=n {
+            let solved = match candidate {
+                0 => Ok(hedged.states().to_vec()),
+                c => self.own_optimum(sensed, hedged, n, c - 1, max_iterations),
+            }
+            .and_then(|states| {
+                let mut s =
+                    TccSolver::from_model(weighted.model.clone(), states).map_err(|e| self.start_error(e))?;
+                let r = s.solve(max_iterations).map_err(|e| self.start_error(e))?;
+                Ok((r, s))
+            });
+            match solved {
+                Ok((r, s)) if r.converged && r.max_error_ratio <= 1.0 && r.cost.ergonomic < least => {
+                    least = r.cost.ergonomic;
+                    found.candidate = Some(candidate);
+                    found.states = s.states().to_vec();
+                }
+                Ok(_) => {}
+                Err(e) => found.failed.push((candidate, e.to_string())),
             }
         }
-        Ok(best.map_or_else(|| hedged.states().to_vec(), |(_, states)| states))
+        Ok(found)
     }
 
-    /// Branch `b`'s divergent optimum solved from `hedged`'s states, as states of this tree's
-    /// keyframes (the other branches' from `hedged`).
-    fn divergent_start(
+    fn start_error(&self, e: SolverError) -> ScenarioError {
+        ScenarioError::Solve {
+            source_name: self.source_name.clone(),
+            problem: format!("the weighted start: {e}"),
+        }
+    }
+
+    /// Branch `b` (of `n`) alone solved once from `hedged`'s states with the measurement
+    /// `sensed`, as states of this tree's keyframes (the other branches' from `hedged`).
+    fn own_optimum(
         &self,
         sensed: &KeyframeState,
         hedged: &TccSolver,
+        n: usize,
         b: usize,
         max_iterations: usize,
     ) -> Result<Vec<KeyframeState>, ScenarioError> {
-        let n = self.branching_or_err()?.roots.len();
         let pruned = self.pruned(&(0..n).map(|i| i == b).collect::<Vec<_>>())?;
         let mut built = pruned.build(sensed, BuildOptions::default())?;
         for (kf, st) in pruned.graph.keyframes().iter().zip(&mut built.states) {
@@ -65,12 +102,10 @@ impl Scenario {
                 st.clone_from(&hedged.states()[k]);
             }
         }
-        let fail = |e: SolverError| ScenarioError::Solve {
-            source_name: pruned.source_name.clone(),
-            problem: format!("the divergent start: {e}"),
-        };
+        let fail = |e: SolverError| pruned.start_error(e);
         let mut s =
             TccSolver::new(built.problem, built.cost, built.states, hedged.model.config).map_err(fail)?;
+        s.set_measurement(sensed).map_err(fail)?;
         s.solve(max_iterations).map_err(fail)?;
         let mut states = hedged.states().to_vec();
         for (c, kf) in pruned.graph.keyframes().iter().enumerate() {

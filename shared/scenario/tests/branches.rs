@@ -178,44 +178,51 @@ fn a_branching_after_the_sensed_keyframe_has_no_belief() {
     );
 }
 
-/// The daemon's start for a prior's weights on `tree_mug`: the hedge solved as the daemon does
-/// at load (600 iterations from the built states), then re-weighted to 0.8 / 0.2 in place (the
-/// daemon's path before) against the same from [`assist_scenario::Scenario::weighted_start`].
+/// The daemon's start for a prior's weights on `tree_mug` (a regression check of these basins):
+/// the hedge solved as the daemon does at load (600 iterations from the built states); the
+/// weighted problem (0.8 / 0.2) solved from the built states (the daemon's path before
+/// [`assist_scenario::Scenario::weighted_start`]), from the hedge, and from the weighted start.
 #[test]
-fn the_weighted_start_reaches_a_better_basin_than_the_hedge_s() {
+fn the_weighted_start_reaches_a_better_basin() {
     use assist_tcc::solver::{SolverConfig, TccSolver};
     let scn = common::load("tree_mug");
     let sensed = scn.sensed_state(&scn.world.t_table_pelvis).unwrap();
     let b = scn.build(&sensed, BuildOptions::default()).unwrap();
+    let built = b.states.clone();
     let mut hedged = TccSolver::new(b.problem, b.cost, b.states, SolverConfig::default()).unwrap();
     hedged.solve(600).unwrap();
-    let belief = [0.8, 0.2];
-    let weights = scn.weighted(&belief).unwrap().keyframe_weights();
-    let solve_from = |states: Vec<_>| {
+    let c2_at = |belief: &[f64], states: Vec<_>| {
+        let weights = scn.weighted(belief).unwrap().keyframe_weights();
         let mut s = TccSolver::from_model(hedged.model.clone(), states).unwrap();
         s.set_keyframe_weights(&weights).unwrap();
         let r = s.solve(600).unwrap();
-        assert!(r.max_error_ratio <= 1.0, "{r:?}");
+        assert!(r.converged && r.max_error_ratio <= 1.0, "{r:?}");
         r.cost.ergonomic
     };
-    let in_place = solve_from(hedged.states().to_vec());
+    let belief = [0.8, 0.2];
+    let from_built = c2_at(&belief, built);
+    let from_hedge = c2_at(&belief, hedged.states().to_vec());
     let t0 = std::time::Instant::now();
-    let start = scn.weighted_start(&sensed, &hedged, &belief, 600).unwrap();
-    println!("weighted_start: {:.1} ms", t0.elapsed().as_secs_f64() * 1e3);
-    let from_start = solve_from(start);
-    assert!(
-        from_start < in_place - 1e-3,
-        "weighted c₂ {from_start} from the weighted start against {in_place} in place"
+    let found = scn.weighted_start(&sensed, &hedged, &belief, 600).unwrap();
+    println!(
+        "weighted_start: {:.1} ms, {found:?}",
+        t0.elapsed().as_secs_f64() * 1e3
     );
-    // Weights the hedge already has: no candidate is worse than the hedged solution's own.
-    let weights_hedged = scn.weighted(&[0.5, 0.5]).unwrap().keyframe_weights();
-    let c2_of = |states: Vec<_>| {
-        let mut s = TccSolver::from_model(hedged.model.clone(), states).unwrap();
-        s.set_keyframe_weights(&weights_hedged).unwrap();
-        s.solve(600).unwrap().cost.ergonomic
-    };
-    let same = c2_of(scn.weighted_start(&sensed, &hedged, &[0.5, 0.5], 600).unwrap());
-    let own = c2_of(hedged.states().to_vec());
-    println!("at the hedge's weights: {same} from the weighted start, {own} from the hedge");
+    assert!(found.failed.is_empty() && found.candidate.is_some());
+    let from_start = c2_at(&belief, found.states);
+    println!("weighted c₂: {from_built} from the built states, {from_hedge} from the hedge, {from_start} from the weighted start");
+    // The daemon's path before: 2.61 against 2.08 (the built states' basin).
+    assert!(from_start < from_built - 0.1, "{from_start} against {from_built}");
+    assert!(
+        from_start <= from_hedge * (1.0 + 1e-6),
+        "{from_start} against {from_hedge}"
+    );
+    // At the hedge's own weights the hedge is a candidate: nothing worse than it comes back.
+    let hedge_weights = [0.5, 0.5];
+    let same = scn.weighted_start(&sensed, &hedged, &hedge_weights, 600).unwrap();
+    let (same, own) = (
+        c2_at(&hedge_weights, same.states),
+        c2_at(&hedge_weights, hedged.states().to_vec()),
+    );
     assert!(same <= own + 1e-6 * own, "{same} against {own}");
 }

@@ -164,14 +164,18 @@ fn prior_section(
         "## Across runs: `{}`\n\nThe robot acts before the branching here, so the belief within a run comes too late; only the prior across runs can help. {} repetitions of a person who takes `{}` with probability {} (seed {}); before each, the Dirichlet mean ({} pseudo-count per branch) weights the branches in c₂ (a branch below {} would be pruned); then the branch taken is counted.\n",
         scn.spec.name, config.repetitions, base.names[0], config.branch0_share, config.seed, scn.spec.belief.prior_count, scn.spec.belief.prune_below
     );
-    md.push_str("| repetition | prior | taken | pruned | c₂ hedged | c₂ with prior | c₂ divergent | gap closed | c₂ had the likeliest alone been kept | its gap closed | c₂ as the daemon takes it | its gap closed |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-    let mut sums = [0.0; 5];
+    md.push_str("| repetition | prior | taken | pruned | c₂ hedged | c₂ with prior | c₂ divergent | gap closed | c₂ had the likeliest alone been kept | its gap closed | c₂ as the daemon takes it | its gap closed from the daemon's own hedge |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let mut sums = [0.0; 6];
     for (i, r) in reps.iter().enumerate() {
         let (h, d) = (base.hedged_cost[r.truth], base.divergent_cost[r.truth]);
-        for (s, v) in
-            sums.iter_mut()
-                .zip([h.c2, r.taken_with_prior().c2, d.c2, r.if_pruned.c2, r.in_place.c2])
-        {
+        for (s, v) in sums.iter_mut().zip([
+            h.c2,
+            r.taken_with_prior().c2,
+            d.c2,
+            r.if_pruned.c2,
+            r.in_place.c2,
+            r.daemon_hedged.c2,
+        ]) {
             *s += v;
         }
         let _ = writeln!(
@@ -189,7 +193,7 @@ fn prior_section(
             gap_closed(h.c2, r.if_pruned.c2, d.c2),
             r.in_place.c2,
             if r.in_place_converged {
-                gap_closed(h.c2, r.in_place.c2, d.c2)
+                gap_closed(r.daemon_hedged.c2, r.in_place.c2, d.c2)
             } else {
                 "not converged".into()
             }
@@ -197,15 +201,16 @@ fn prior_section(
     }
     let _ = writeln!(
         md,
-        "\nOver the repetitions: Σ c₂ hedged {:.3}, with the prior {:.3}, divergent {:.3}: the prior closes {} of the summed gap; had the likeliest branch alone been kept every time, {:.3} ({} of the gap); as the solver daemon takes the prior at load (started from the best of the hedged solution and the branches' own optima for the prior's weights, `Scenario::weighted_start`, then re-weighted in place; no pruning), {:.3} ({} of the gap).\n",
+        "\nOver the repetitions: Σ c₂ hedged {:.3}, with the prior {:.3}, divergent {:.3}: the prior closes {} of the summed gap; had the likeliest branch alone been kept every time, {:.3} ({} of the gap); as the solver daemon takes the prior at load (its own hedge, the multistart it solves at load, Σ {:.3}; then started from the best of that hedge and the branches' own optima for the prior's weights, `Scenario::weighted_start`, and re-weighted in place; no pruning), {:.3}: {} of the gap between its own hedge and the divergent optima.\n",
         sums[0],
         sums[1],
         sums[2],
         gap_closed(sums[0], sums[1], sums[2]),
         sums[3],
         gap_closed(sums[0], sums[3], sums[2]),
+        sums[5],
         sums[4],
-        gap_closed(sums[0], sums[4], sums[2])
+        gap_closed(sums[5], sums[4], sums[2])
     );
 }
 
@@ -269,19 +274,20 @@ fn traces_csv(traces: &[Trace]) -> String {
 fn prior_csv(base: &Baselines, reps: &[Repetition]) -> String {
     let mut s = String::from("repetition");
     (0..base.names.len()).for_each(|b| s.push_str(&format!(",prior_{b}")));
-    s.push_str(",taken,c2_hedged,c2_with_prior,c2_divergent,c2_if_pruned,c2_in_place\n");
+    s.push_str(",taken,c2_hedged,c2_with_prior,c2_divergent,c2_if_pruned,c2_in_place,c2_daemon_hedged\n");
     for (i, r) in reps.iter().enumerate() {
         let _ = write!(s, "{}", i + 1);
         r.prior.iter().for_each(|p| s.push_str(&format!(",{p:.6}")));
         let _ = writeln!(
             s,
-            ",{},{:.6},{:.6},{:.6},{:.6},{:.6}",
+            ",{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
             base.names[r.truth],
             base.hedged_cost[r.truth].c2,
             r.taken_with_prior().c2,
             base.divergent_cost[r.truth].c2,
             r.if_pruned.c2,
-            r.in_place.c2
+            r.in_place.c2,
+            r.daemon_hedged.c2
         );
     }
     s

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use assist_ipc::{DaemonCore, Problems};
-use assist_scenario::{BuildOptions, Scenario};
+use assist_scenario::{BuildOptions, Method, MethodConfig, Scenario};
 use assist_tcc::solver::{SolverConfig, TccSolver};
 use assist_tcc::state::KeyframeState;
 
@@ -17,11 +17,14 @@ use super::belief::BeliefTrack;
 pub(super) struct Loaded {
     pub scn: Scenario,
     pub measured: KeyframeState,
+    /// The coupled solve's built initial guess, in which restarts turn the intervened objects
+    /// (the solve itself may start elsewhere: [`prior_start`]).
+    pub initial: Vec<KeyframeState>,
     pub coupled: TccSolver,
     pub none: TccSolver,
     pub projector: TccSolver,
-    /// The branch belief of a tree scenario (its targets from the coupled solve run to its end
-    /// once at the nominal pose).
+    /// The branch belief of a tree scenario (its targets from the coupled solve's multistart at
+    /// the nominal pose, where a tree's coupled solve starts).
     pub belief: Option<BeliefTrack>,
 }
 
@@ -41,31 +44,20 @@ fn load(calibration: &Path, scenario: &Path, problems: &mut Problems) -> Result<
     };
     let (coupled, none) = (solver(true)?, solver(false)?);
     let projector = scn.measurement_projector(&measured)?;
+    let initial = coupled.states().to_vec();
     // A tree's belief needs its targets from a solve; a chain has none.
     let (belief, coupled) = if scn.branching().is_some() {
-        let mut first = TccSolver::from_model(coupled.model.clone(), coupled.states().to_vec())?;
-        first.solve(SOLVE_ITERATIONS)?;
+        // The hedge as the study solves it (the intervened objects' headings as starts, the
+        // least c₂ kept): one start from the built states can end in a worse basin (tree_mug's
+        // right branch 2.09 against 1.84, docs/BELIEF.md).
+        let first = scn
+            .solve_method(&measured, Method::Coupled, &MethodConfig::default())?
+            .solver;
+        let first = TccSolver::from_model(coupled.model.clone(), first.states().to_vec())?;
         let belief = BeliefTrack::new(&scn, first.states(), problems)?;
-        // A prior that re-weights the branches: the solve starts where its weights want it
-        // (the hedge's basin is not always theirs).
-        // A failure here costs only the better start: the solve starts as without a prior.
         let coupled = match belief.as_ref().and_then(BeliefTrack::prior_reweight) {
-            Some(w) => match scn.weighted_start(&measured, &first, &w, SOLVE_ITERATIONS) {
-                Ok(start) => {
-                    problems.log(format_args!(
-                        "prior weights {w:.3?}: solving from the best of the hedge and the branches' own optima"
-                    ));
-                    TccSolver::from_model(coupled.model.clone(), start)?
-                }
-                Err(e) => {
-                    problems.error(
-                        "belief prior",
-                        format!("the prior's start: {e}; solving from the built one"),
-                    );
-                    coupled
-                }
-            },
-            None => coupled,
+            Some(w) => prior_start(&scn, &measured, first, &w, problems),
+            None => first,
         };
         (belief, coupled)
     } else {
@@ -74,6 +66,7 @@ fn load(calibration: &Path, scenario: &Path, problems: &mut Problems) -> Result<
     Ok(Loaded {
         scn,
         measured,
+        initial,
         coupled,
         none,
         projector,
@@ -81,7 +74,56 @@ fn load(calibration: &Path, scenario: &Path, problems: &mut Problems) -> Result<
     })
 }
 
-/// Iterations of the solve the belief's targets come from.
+/// The coupled solve started where a prior's branch weights `w` want it
+/// ([`Scenario::weighted_start`] from the hedged solve `first`), or `first` itself if no
+/// candidate converges; a failure costs only the better start (counted and logged).
+fn prior_start(
+    scn: &Scenario,
+    measured: &KeyframeState,
+    first: TccSolver,
+    w: &[f64],
+    problems: &mut Problems,
+) -> TccSolver {
+    let found = match scn.weighted_start(measured, &first, w, SOLVE_ITERATIONS) {
+        Ok(found) => found,
+        Err(e) => {
+            problems.error(
+                "belief prior",
+                format!("the prior's start: {e}; solving from the hedge"),
+            );
+            return first;
+        }
+    };
+    for (c, e) in &found.failed {
+        problems.error("belief prior", format!("the prior's start, candidate {c}: {e}"));
+    }
+    let Some(c) = found.candidate else {
+        problems.log(format_args!(
+            "prior weights {w:.3?}: no start converged; solving from the hedge"
+        ));
+        return first;
+    };
+    match TccSolver::from_model(first.model.clone(), found.states) {
+        Ok(s) => {
+            let from = if c == 0 {
+                "the hedge".to_string()
+            } else {
+                format!("branch {}'s own optimum", c - 1)
+            };
+            problems.log(format_args!("prior weights {w:.3?}: solving from {from}"));
+            s
+        }
+        Err(e) => {
+            problems.error(
+                "belief prior",
+                format!("the prior's start: {e}; solving from the hedge"),
+            );
+            first
+        }
+    }
+}
+
+/// Iterations of each solve of the prior's start ([`prior_start`]).
 const SOLVE_ITERATIONS: usize = 600;
 
 /// How often a scenario that fails to load is tried again.

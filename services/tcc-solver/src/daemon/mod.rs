@@ -231,7 +231,7 @@ impl Daemon {
             l.coupled.problem().graph.len(),
             l.coupled.problem().layout.n()
         ));
-        let starts = Starts::new(&l.scn, &l.coupled);
+        let starts = Starts::new(&l.scn, &l.coupled, l.initial);
         Ok(Self {
             names: l.scn.world.object_names(),
             goal_ids,

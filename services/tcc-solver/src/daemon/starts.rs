@@ -34,8 +34,9 @@ pub(super) struct Starts {
 }
 
 impl Starts {
-    /// The starts of `coupled` (a solver fresh from the scenario's initial guess).
-    pub fn new(scn: &Scenario, coupled: &TccSolver) -> Self {
+    /// The starts of `coupled`, turning the objects in `initial` (the scenario's built initial
+    /// guess, or after a switch the warm states it was built from).
+    pub fn new(scn: &Scenario, coupled: &TccSolver, initial: Vec<KeyframeState>) -> Self {
         let unknowns = scn.intervened_unknowns(coupled.problem());
         let count = if unknowns.is_empty() {
             1
@@ -43,7 +44,7 @@ impl Starts {
             MethodConfig::default().starts.max(1)
         };
         Self {
-            initial: coupled.states().to_vec(),
+            initial,
             unknowns,
             current: 0,
             tried: 1,

@@ -119,7 +119,7 @@ impl Daemon {
         let none = solver(false, &self.none)?;
         let full = self.belief.as_ref().map_or(&self.scn, |b| &b.full);
         let ids = goal_ids(&active, full)?;
-        let mut starts = super::starts::Starts::new(&active, &coupled);
+        let mut starts = super::starts::Starts::new(&active, &coupled, coupled.states().to_vec());
         starts.carry_rejected(&self.starts);
         (self.goal_ids, self.goal_keyframes) = ids.into_iter().unzip();
         self.starts = starts;

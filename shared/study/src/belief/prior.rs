@@ -4,8 +4,9 @@
 use std::collections::BTreeMap;
 
 use assist_belief::BranchPrior;
-use assist_scenario::Scenario;
+use assist_scenario::{BuildOptions, Method, MethodConfig, Scenario};
 use assist_tcc::solver::TccSolver;
+use assist_tcc::state::KeyframeState;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -13,7 +14,6 @@ use super::{
     branch_cost, branch_keyframes, executed_cost, only, reweight_in_place, solve_warm, Baselines,
     BeliefEvalConfig, BranchCost,
 };
-use crate::study::MAX_ITERATIONS;
 use crate::StudyError;
 
 /// One repetition of the prior's evaluation.
@@ -31,13 +31,16 @@ pub struct Repetition {
     /// The taken branch's cost had every branch but the prior's likeliest been pruned (its
     /// divergent optimum if it is the one taken).
     pub if_pruned: BranchCost,
-    /// The taken branch's cost as the solver daemon takes the prior at load: its solve started
-    /// from [`Scenario::weighted_start`], given the prior's keyframe weights in place on every
-    /// branch and iterated from there. Where the prior prunes, the daemon switches to the pruned
+    /// The taken branch's cost as the solver daemon takes the prior at load: its own hedge (its
+    /// multistart), its solve started from [`Scenario::weighted_start`] of it,
+    /// given the prior's keyframe weights in place on every branch and iterated from there. Where the prior prunes, the daemon switches to the pruned
     /// problem instead (as `with_prior` does); this stays the re-weighting.
     pub in_place: BranchCost,
     /// Whether that solve converged with every row within its tolerance.
     pub in_place_converged: bool,
+    /// The taken branch's cost in the solver daemon's own hedge (the multistart it solves at
+    /// load with the file's probabilities), against which `in_place` is the daemon's gain.
+    pub daemon_hedged: BranchCost,
 }
 
 impl Repetition {
@@ -60,6 +63,10 @@ pub fn run_prior(
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let mut cache: BTreeMap<Vec<u64>, Vec<BranchCost>> = BTreeMap::new();
     let mut in_place: BTreeMap<Vec<u64>, (Vec<BranchCost>, bool)> = BTreeMap::new();
+    let daemon = daemon_hedge(scn, base)?;
+    let daemon_hedged = (0..n)
+        .map(|b| branch_cost(scn, &daemon.0, &branch_keyframes(scn, &base.branching, b)))
+        .collect::<Result<Vec<_>, _>>()?;
     let mut reps = Vec::new();
     for _ in 0..config.repetitions {
         let truth = if rng.random::<f64>() < config.branch0_share {
@@ -72,7 +79,7 @@ pub fn run_prior(
         let key: Vec<u64> = mean.iter().map(|p| p.to_bits()).collect();
         if !cache.contains_key(&key) {
             cache.insert(key.clone(), solve_with_prior(scn, base, &mean, &keep, config)?);
-            in_place.insert(key.clone(), in_place_costs(scn, base, &mean)?);
+            in_place.insert(key.clone(), in_place_costs(scn, base, &daemon, &mean)?);
         }
         // Pruned to the likeliest branch (none while two are equally likely: the hedge).
         let top = mean.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -96,6 +103,7 @@ pub fn run_prior(
             if_pruned: cache[&key_pruned][truth],
             in_place: in_place[&key].0[truth],
             in_place_converged: in_place[&key].1,
+            daemon_hedged: daemon_hedged[truth],
         });
         prior.record(truth);
     }
@@ -196,18 +204,37 @@ fn summarise(
     }
 }
 
+/// Iterations of the solver daemon's solves at load (`services/tcc-solver/src/daemon/load.rs`).
+const DAEMON_LOAD_ITERATIONS: usize = 600;
+
+/// The solver daemon's hedge: its coupled problem's multistart at the sensed state (the study's
+/// Coupled, as the daemon solves it at load); and the problem's built states.
+fn daemon_hedge(scn: &Scenario, base: &Baselines) -> Result<(TccSolver, Vec<KeyframeState>), StudyError> {
+    let initial = scn.build(&base.sensed, BuildOptions::default())?.states;
+    let first = scn
+        .solve_method(&base.sensed, Method::Coupled, &MethodConfig::default())?
+        .solver;
+    Ok((first, initial))
+}
+
 /// Every branch's cost as the solver daemon takes the prior `mean` at load: its solve started
-/// from [`Scenario::weighted_start`] (the best of the hedged solution and the branches' own
-/// optima, for these weights), given the keyframe weights in place and iterated to
-/// convergence; whether it ended converged within every tolerance.
+/// from [`Scenario::weighted_start`] of its hedge `daemon` (the built states `initial` if no
+/// candidate converges), given the keyframe weights in place and iterated to convergence;
+/// whether it ended converged within every tolerance.
 fn in_place_costs(
     scn: &Scenario,
     base: &Baselines,
+    (daemon, initial): &(TccSolver, Vec<KeyframeState>),
     mean: &[f64],
 ) -> Result<(Vec<BranchCost>, bool), StudyError> {
-    let start = scn.weighted_start(&base.sensed, &base.hedged, mean, MAX_ITERATIONS)?;
-    let mut solver = TccSolver::from_model(base.hedged.model.clone(), start)
-        .map_err(|e| StudyError::Solve(e.to_string()))?;
+    let found = scn.weighted_start(&base.sensed, daemon, mean, DAEMON_LOAD_ITERATIONS)?;
+    let start = if found.candidate.is_some() {
+        found.states
+    } else {
+        initial.clone()
+    };
+    let mut solver =
+        TccSolver::from_model(daemon.model.clone(), start).map_err(|e| StudyError::Solve(e.to_string()))?;
     let weighted = scn.weighted(mean)?;
     let r = reweight_in_place(&mut solver, &weighted)?;
     let costs = (0..base.branching.roots.len())

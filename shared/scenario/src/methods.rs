@@ -15,7 +15,7 @@
 
 use assist_model::Pose;
 use assist_tcc::graph::KeyframeId;
-use assist_tcc::solver::{SolverConfig, TccSolver};
+use assist_tcc::solver::{SolverConfig, SolverError, TccSolver};
 use assist_tcc::state::KeyframeState;
 use std::f64::consts::TAU;
 
@@ -370,6 +370,25 @@ pub struct MethodConfig {
 impl MethodConfig {
     /// Initial headings tried by default (90° apart).
     pub const DEFAULT_STARTS: usize = 4;
+}
+
+/// Rounds of [`settle`] at most.
+pub const SETTLE_ROUNDS: usize = 5;
+
+/// A converged solve restarted from its own solution (fresh damping) while that lowers c₂ and
+/// ends within every tolerance, at most [`SETTLE_ROUNDS`] times, each for at most
+/// `max_iterations`: the solver stops when the cost is stationary for a few iterations, which is
+/// not always a local optimum.
+pub fn settle(mut solver: TccSolver, max_iterations: usize) -> Result<TccSolver, SolverError> {
+    for _ in 0..SETTLE_ROUNDS {
+        let mut again = TccSolver::from_model(solver.model.clone(), solver.states().to_vec())?;
+        let r = again.solve(max_iterations)?;
+        if !(r.max_error_ratio <= 1.0 && r.cost.ergonomic < solver.report().cost.ergonomic - 1e-9) {
+            break;
+        }
+        solver = again;
+    }
+    Ok(solver)
 }
 
 impl Default for MethodConfig {

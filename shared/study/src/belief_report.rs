@@ -201,7 +201,7 @@ fn prior_section(
     }
     let _ = writeln!(
         md,
-        "\nOver the repetitions: Σ c₂ hedged {:.3}, with the prior {:.3}, divergent {:.3}: the prior closes {} of the summed gap; had the likeliest branch alone been kept every time, {:.3} ({} of the gap); as the solver daemon takes the prior at load (its own hedge, the multistart it solves at load, Σ {:.3}; then started from the best of that hedge and the branches' own optima for the prior's weights, `Scenario::weighted_start`, and re-weighted in place; no pruning), {:.3}: {} of the gap between its own hedge and the divergent optima.\n",
+        "\nOver the repetitions: Σ c₂ hedged {:.3}, with the prior {:.3}, divergent {:.3}: the prior closes {} of the summed gap; had the likeliest branch alone been kept every time, {:.3} ({} of the gap); as the solver daemon takes the prior at load (its own hedge, the multistart it solves at load, settled, Σ {:.3}; then started from the best of that hedge and the branches' own optima for the prior's weights, `Scenario::weighted_start`, and re-weighted in place; no pruning), {:.3}: {} of the gap between its own hedge and the divergent optima.\n",
         sums[0],
         sums[1],
         sums[2],

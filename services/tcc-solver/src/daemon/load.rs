@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use assist_ipc::{DaemonCore, Problems};
+use assist_scenario::methods::settle;
 use assist_scenario::{BuildOptions, Method, MethodConfig, Scenario};
 use assist_tcc::solver::{SolverConfig, TccSolver};
 use assist_tcc::state::KeyframeState;
@@ -48,12 +49,14 @@ fn load(calibration: &Path, scenario: &Path, problems: &mut Problems) -> Result<
     // A tree's belief needs its targets from a solve; a chain has none.
     let (belief, coupled) = if scn.branching().is_some() {
         // The hedge as the study solves it (the intervened objects' headings as starts, the
-        // least c₂ kept): one start from the built states can end in a worse basin (tree_mug's
-        // right branch 2.09 against 1.84, docs/BELIEF.md).
-        let first = scn
-            .solve_method(&measured, Method::Coupled, &MethodConfig::default())?
-            .solver;
-        let first = TccSolver::from_model(coupled.model.clone(), first.states().to_vec())?;
+        // least c₂ kept), settled (restarted from its own solution while that lowers c₂): one
+        // start from the built states ends in a worse basin (tree_mug, docs/BELIEF.md).
+        let config = MethodConfig::default();
+        let first = scn.solve_method(&measured, Method::Coupled, &config)?.solver;
+        let first = settle(
+            TccSolver::from_model(coupled.model.clone(), first.states().to_vec())?,
+            config.max_iterations,
+        )?;
         let belief = BeliefTrack::new(&scn, first.states(), problems)?;
         let coupled = match belief.as_ref().and_then(BeliefTrack::prior_reweight) {
             Some(w) => prior_start(&scn, &measured, first, &w, problems),

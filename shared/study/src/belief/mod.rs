@@ -239,25 +239,10 @@ fn reweight_in_place(solver: &mut TccSolver, weighted: &Scenario) -> Result<Iter
     solver.solve(MAX_ITERATIONS).map_err(err)
 }
 
-/// Rounds of [`settle`] at most.
-const SETTLE_ROUNDS: usize = 5;
-
-/// A converged solve restarted from its own solution (fresh damping) while that lowers c₂ and
-/// stays feasible, at most [`SETTLE_ROUNDS`] times: the solver stops when the cost is stationary
-/// for a few iterations, which is not always a local optimum.
-fn settle(mut solver: TccSolver, config: &BeliefEvalConfig) -> Result<TccSolver, StudyError> {
-    for _ in 0..SETTLE_ROUNDS {
-        let mut again = TccSolver::from_model(solver.model.clone(), solver.states().to_vec())
-            .map_err(|e| StudyError::Solve(e.to_string()))?;
-        let r = again
-            .solve(config.method.max_iterations)
-            .map_err(|e| StudyError::Solve(e.to_string()))?;
-        if !(r.max_error_ratio <= 1.0 && r.cost.ergonomic < solver.report().cost.ergonomic - 1e-9) {
-            break;
-        }
-        solver = again;
-    }
-    Ok(solver)
+/// [`assist_scenario::methods::settle`] with the evaluation's iteration limit.
+fn settle(solver: TccSolver, config: &BeliefEvalConfig) -> Result<TccSolver, StudyError> {
+    assist_scenario::methods::settle(solver, config.method.max_iterations)
+        .map_err(|e| StudyError::Solve(e.to_string()))
 }
 
 /// `states` of `scn`'s keyframes mapped onto the keyframes of `changed` by name.

@@ -39,7 +39,7 @@ pub struct Repetition {
     /// Whether that solve converged with every row within its tolerance.
     pub in_place_converged: bool,
     /// The taken branch's cost in the solver daemon's own hedge (the multistart it solves at
-    /// load with the file's probabilities), against which `in_place` is the daemon's gain.
+    /// load with the file's probabilities, settled), against which `in_place` is the daemon's gain.
     pub daemon_hedged: BranchCost,
 }
 
@@ -208,12 +208,13 @@ fn summarise(
 const DAEMON_LOAD_ITERATIONS: usize = 600;
 
 /// The solver daemon's hedge: its coupled problem's multistart at the sensed state (the study's
-/// Coupled, as the daemon solves it at load); and the problem's built states.
+/// Coupled), settled, as the daemon solves it at load; and the problem's built states.
 fn daemon_hedge(scn: &Scenario, base: &Baselines) -> Result<(TccSolver, Vec<KeyframeState>), StudyError> {
     let initial = scn.build(&base.sensed, BuildOptions::default())?.states;
-    let first = scn
-        .solve_method(&base.sensed, Method::Coupled, &MethodConfig::default())?
-        .solver;
+    let config = MethodConfig::default();
+    let first = scn.solve_method(&base.sensed, Method::Coupled, &config)?.solver;
+    let first = assist_scenario::methods::settle(first, config.max_iterations)
+        .map_err(|e| StudyError::Solve(e.to_string()))?;
     Ok((first, initial))
 }
 

@@ -46,10 +46,16 @@ impl Sensors {
             .send(&object_poses_msg(&scn.world, self.objects.next_seq(), None))
             .unwrap();
         self.human.send(&posture_msg(q, self.human.next_seq())).unwrap();
+        // Until the next frame is due, woken by each goal the solver publishes.
+        let next_frame = Instant::now() + Duration::from_millis(33);
         let newest = &mut self.newest;
-        self.goals.drain(|g| *newest = Some(*g)).unwrap();
-        // Kept: the test is the sensors, sending at 30 Hz (nothing raises an event for it).
-        std::thread::sleep(Duration::from_millis(33));
+        loop {
+            let left = next_frame.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                break;
+            }
+            self.goals.wait_drain(left, |g| *newest = Some(*g)).unwrap();
+        }
     }
 
     /// A reach from `rest` to `reach` over 1.5 s, then held, until the one goal left is valid

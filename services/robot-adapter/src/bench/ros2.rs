@@ -162,8 +162,9 @@ pub fn run(
             clock.elapsed() < Duration::from_secs(15),
             "no controller on domain {domain}: {e}"
         );
-        // Kept: discovery raises no event the bench can wait on.
-        std::thread::sleep(Duration::from_millis(20));
+        // Woken by the controllers' JointState (fresh feedback is half of `ready`); the
+        // subscriptions' matching raises no event, so at most 20 ms until it is checked again.
+        driver.wait_feedback(Duration::from_millis(20));
     }
     let q = |v: &[f64], p: f64| quantile_of(v, p);
     let simulated = time_simulated(&robot, n)?;

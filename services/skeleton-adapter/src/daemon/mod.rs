@@ -240,7 +240,7 @@ impl State {
                 Err(e) if e.kind() == ErrorKind::WouldBlock => return,
                 Err(e) => return self.problems.error("udp", format!("receiving on UDP: {e}")),
             };
-            if let Err((kind, why)) = input.admit(&peer, n, self.buf.len()) {
+            if let Err((kind, why)) = input.admit(&peer, n, self.buf.len(), Instant::now()) {
                 self.frames_in.reject();
                 self.problems.note(kind, format!("rejected {why}"));
                 continue;

@@ -60,13 +60,15 @@ impl UdpInput {
         })
     }
 
-    /// Whether a datagram of `len` bytes (of a `buf_len` buffer) from `peer` may be parsed; the
-    /// reason (kind, message naming the peer) when not. Takes a token of the rate limit.
+    /// Whether a datagram of `len` bytes (of a `buf_len` buffer) from `peer`, received at `now`,
+    /// may be parsed; the reason (kind, message naming the peer) when not. Takes a token of the
+    /// rate limit.
     pub fn admit(
         &mut self,
         peer: &SocketAddr,
         len: usize,
         buf_len: usize,
+        now: Instant,
     ) -> Result<(), (&'static str, String)> {
         if !peer.ip().is_loopback() && !self.policy.allowed.contains(&peer.ip()) {
             return Err((
@@ -80,7 +82,7 @@ impl UdpInput {
                 format!("a UDP datagram of {len}+ bytes from {peer} (at most {MAX_DATAGRAM_BYTES})"),
             ));
         }
-        if !self.rate.take(Instant::now()) {
+        if !self.rate.take(now) {
             return Err((
                 "rate",
                 format!(
@@ -110,29 +112,34 @@ mod tests {
             UdpInput::bind("0.0.0.0:0", policy(vec![])).is_err(),
             "a wildcard bind without peers"
         );
+        let t0 = Instant::now();
         let mut input = UdpInput::bind("0", policy(vec!["10.0.0.7".parse().unwrap()])).unwrap();
         assert!(input.socket.local_addr().unwrap().ip().is_loopback());
         let local: SocketAddr = "127.0.0.1:5000".parse().unwrap();
         let allowed: SocketAddr = "10.0.0.7:5000".parse().unwrap();
         let stranger: SocketAddr = "10.0.0.8:5000".parse().unwrap();
-        assert_eq!(input.admit(&stranger, 100, 65536).unwrap_err().0, "peer");
+        assert_eq!(input.admit(&stranger, 100, 65536, t0).unwrap_err().0, "peer");
         assert_eq!(
-            input.admit(&local, MAX_DATAGRAM_BYTES + 1, 65536).unwrap_err().0,
+            input
+                .admit(&local, MAX_DATAGRAM_BYTES + 1, 65536, t0)
+                .unwrap_err()
+                .0,
             "size"
         );
         assert_eq!(
-            input.admit(&local, 100, 100).unwrap_err().0,
+            input.admit(&local, 100, 100, t0).unwrap_err().0,
             "size",
             "a truncated datagram"
         );
         // Five a second: the bucket holds five, the sixth at once is refused.
         for _ in 0..4 {
-            input.admit(&local, 100, 65536).unwrap();
+            input.admit(&local, 100, 65536, t0).unwrap();
         }
-        input.admit(&allowed, 100, 65536).unwrap();
-        assert_eq!(input.admit(&local, 100, 65536).unwrap_err().0, "rate");
-        // Kept: the bucket refills with time (one token per 200 ms at five a second).
-        std::thread::sleep(std::time::Duration::from_millis(250));
-        input.admit(&local, 100, 65536).unwrap();
+        input.admit(&allowed, 100, 65536, t0).unwrap();
+        assert_eq!(input.admit(&local, 100, 65536, t0).unwrap_err().0, "rate");
+        // One token per 200 ms at five a second: 250 ms later the next one passes.
+        let later = t0 + std::time::Duration::from_millis(250);
+        input.admit(&local, 100, 65536, later).unwrap();
+        assert_eq!(input.admit(&local, 100, 65536, later).unwrap_err().0, "rate");
     }
 }

@@ -1,12 +1,14 @@
-//! Where a tree's solve starts when a belief weights its branches (the prior across runs, before
-//! any motion): the hedge's basin is not always the weighted problem's, so each branch's own
-//! optimum is tried as a start beside the hedged solution.
+//! Where a tree's coupled solve starts (the solver daemon at load, and the evaluation of how it
+//! takes a prior): the hedge as the study solves it, and when a belief weights the branches (the
+//! prior across runs, before any motion) the best of the hedge and each branch's own optimum,
+//! since the hedge's basin is not always the weighted problem's.
 
 use assist_tcc::solver::{SolverError, TccSolver};
 use assist_tcc::state::KeyframeState;
 
 use crate::build::BuildOptions;
 use crate::error::ScenarioError;
+use crate::methods::{settle, Method, MethodConfig};
 use crate::Scenario;
 
 /// What [`Scenario::weighted_start`] found.
@@ -25,6 +27,15 @@ pub struct WeightedStart {
 }
 
 impl Scenario {
+    /// The coupled solve with the file's probabilities from the sensed state `sensed`: the
+    /// study's Coupled multistart (the intervened objects' headings as starts, the least c₂
+    /// kept), settled (restarted from its own solution while that lowers c₂). One start from the
+    /// built states can end in a worse basin (`docs/BELIEF.md`, tree_mug).
+    pub fn hedge(&self, sensed: &KeyframeState, config: &MethodConfig) -> Result<TccSolver, ScenarioError> {
+        let first = self.solve_method(sensed, Method::Coupled, config)?.solver;
+        settle(first, config.max_iterations).map_err(|e| self.start_error(e))
+    }
+
     /// Where to solve this tree from with every branch kept and weighted by `belief` (one
     /// probability per branch of the first branching, as [`Scenario::weighted`] takes it).
     /// Candidates: `hedged` (a solution of this scenario with the file's probabilities) and,

@@ -7,8 +7,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use assist_ipc::{DaemonCore, Problems};
-use assist_scenario::methods::settle;
-use assist_scenario::{BuildOptions, Method, MethodConfig, Scenario};
+use assist_scenario::{BuildOptions, MethodConfig, Scenario};
 use assist_tcc::solver::{SolverConfig, TccSolver};
 use assist_tcc::state::KeyframeState;
 
@@ -48,15 +47,7 @@ fn load(calibration: &Path, scenario: &Path, problems: &mut Problems) -> Result<
     let initial = coupled.states().to_vec();
     // A tree's belief needs its targets from a solve; a chain has none.
     let (belief, coupled) = if scn.branching().is_some() {
-        // The hedge as the study solves it (the intervened objects' headings as starts, the
-        // least c₂ kept), settled (restarted from its own solution while that lowers c₂): one
-        // start from the built states ends in a worse basin (tree_mug, docs/BELIEF.md).
-        let config = MethodConfig::default();
-        let first = scn.solve_method(&measured, Method::Coupled, &config)?.solver;
-        let first = settle(
-            TccSolver::from_model(coupled.model.clone(), first.states().to_vec())?,
-            config.max_iterations,
-        )?;
+        let first = scn.hedge(&measured, &MethodConfig::default())?;
         let belief = BeliefTrack::new(&scn, first.states(), problems)?;
         let coupled = match belief.as_ref().and_then(BeliefTrack::prior_reweight) {
             Some(w) => prior_start(&scn, &measured, first, &w, problems),
@@ -78,8 +69,8 @@ fn load(calibration: &Path, scenario: &Path, problems: &mut Problems) -> Result<
 }
 
 /// The coupled solve started where a prior's branch weights `w` want it
-/// ([`Scenario::weighted_start`] from the hedged solve `first`), or `first` itself if no
-/// candidate converges; a failure costs only the better start (counted and logged).
+/// ([`Scenario::weighted_start`] from the hedge `first`, which is its own fallback); a failure
+/// costs only the better start (counted and logged).
 fn prior_start(
     scn: &Scenario,
     measured: &KeyframeState,
@@ -87,47 +78,30 @@ fn prior_start(
     w: &[f64],
     problems: &mut Problems,
 ) -> TccSolver {
-    let found = match scn.weighted_start(measured, &first, w, SOLVE_ITERATIONS) {
-        Ok(found) => found,
-        Err(e) => {
-            problems.error(
-                "belief prior",
-                format!("the prior's start: {e}; solving from the hedge"),
-            );
-            return first;
-        }
-    };
-    for (c, e) in &found.failed {
-        problems.error("belief prior", format!("the prior's start, candidate {c}: {e}"));
-    }
-    let Some(c) = found.candidate else {
-        problems.log(format_args!(
-            "prior weights {w:.3?}: no start converged; solving from the hedge"
-        ));
-        return first;
-    };
-    match TccSolver::from_model(first.model.clone(), found.states) {
-        Ok(s) => {
-            let from = if c == 0 {
-                "the hedge".to_string()
-            } else {
-                format!("branch {}'s own optimum", c - 1)
+    let max_iterations = MethodConfig::default().max_iterations;
+    let started = scn
+        .weighted_start(measured, &first, w, max_iterations)
+        .map_err(anyhow::Error::from)
+        .and_then(|found| {
+            for (c, e) in &found.failed {
+                problems.error("belief prior", format!("the prior's start, candidate {c}: {e}"));
+            }
+            let from = match found.candidate {
+                None => "the hedge (no start converged)".to_string(),
+                Some(0) => "the hedge".to_string(),
+                Some(c) => format!("branch {}'s own optimum", c - 1),
             };
             problems.log(format_args!("prior weights {w:.3?}: solving from {from}"));
-            s
-        }
-        Err(e) => {
-            problems.error(
-                "belief prior",
-                format!("the prior's start: {e}; solving from the hedge"),
-            );
-            first
-        }
-    }
+            Ok(TccSolver::from_model(first.model.clone(), found.states)?)
+        });
+    started.unwrap_or_else(|e| {
+        problems.error(
+            "belief prior",
+            format!("the prior's start: {e:#}; solving from the hedge"),
+        );
+        first
+    })
 }
-
-/// Iterations of each solve of the prior's start ([`prior_start`]).
-const SOLVE_ITERATIONS: usize = 600;
 
 /// How often a scenario that fails to load is tried again.
 const RELOAD_PERIOD: Duration = Duration::from_secs(2);

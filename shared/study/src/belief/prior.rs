@@ -4,9 +4,8 @@
 use std::collections::BTreeMap;
 
 use assist_belief::BranchPrior;
-use assist_scenario::{BuildOptions, Method, MethodConfig, Scenario};
+use assist_scenario::{MethodConfig, Scenario};
 use assist_tcc::solver::TccSolver;
-use assist_tcc::state::KeyframeState;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -31,15 +30,15 @@ pub struct Repetition {
     /// The taken branch's cost had every branch but the prior's likeliest been pruned (its
     /// divergent optimum if it is the one taken).
     pub if_pruned: BranchCost,
-    /// The taken branch's cost as the solver daemon takes the prior at load: its own hedge (its
-    /// multistart), its solve started from [`Scenario::weighted_start`] of it,
+    /// The taken branch's cost as the solver daemon takes the prior at load: its own hedge
+    /// ([`Scenario::hedge`]), its solve started from [`Scenario::weighted_start`] of it,
     /// given the prior's keyframe weights in place on every branch and iterated from there. Where the prior prunes, the daemon switches to the pruned
     /// problem instead (as `with_prior` does); this stays the re-weighting.
     pub in_place: BranchCost,
     /// Whether that solve converged with every row within its tolerance.
     pub in_place_converged: bool,
-    /// The taken branch's cost in the solver daemon's own hedge (the multistart it solves at
-    /// load with the file's probabilities, settled), against which `in_place` is the daemon's gain.
+    /// The taken branch's cost in the solver daemon's own hedge ([`Scenario::hedge`], as it
+    /// solves it at load with the file's probabilities), against which `in_place` is the daemon's gain.
     pub daemon_hedged: BranchCost,
 }
 
@@ -63,9 +62,10 @@ pub fn run_prior(
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let mut cache: BTreeMap<Vec<u64>, Vec<BranchCost>> = BTreeMap::new();
     let mut in_place: BTreeMap<Vec<u64>, (Vec<BranchCost>, bool)> = BTreeMap::new();
-    let daemon = daemon_hedge(scn, base)?;
+    // The solver daemon's hedge, as it solves it at load.
+    let daemon = scn.hedge(&base.sensed, &MethodConfig::default())?;
     let daemon_hedged = (0..n)
-        .map(|b| branch_cost(scn, &daemon.0, &branch_keyframes(scn, &base.branching, b)))
+        .map(|b| branch_cost(scn, &daemon, &branch_keyframes(scn, &base.branching, b)))
         .collect::<Result<Vec<_>, _>>()?;
     let mut reps = Vec::new();
     for _ in 0..config.repetitions {
@@ -204,38 +204,22 @@ fn summarise(
     }
 }
 
-/// Iterations of the solver daemon's solves at load (`services/tcc-solver/src/daemon/load.rs`).
-const DAEMON_LOAD_ITERATIONS: usize = 600;
-
-/// The solver daemon's hedge: its coupled problem's multistart at the sensed state (the study's
-/// Coupled), settled, as the daemon solves it at load; and the problem's built states.
-fn daemon_hedge(scn: &Scenario, base: &Baselines) -> Result<(TccSolver, Vec<KeyframeState>), StudyError> {
-    let initial = scn.build(&base.sensed, BuildOptions::default())?.states;
-    let config = MethodConfig::default();
-    let first = scn.solve_method(&base.sensed, Method::Coupled, &config)?.solver;
-    let first = assist_scenario::methods::settle(first, config.max_iterations)
-        .map_err(|e| StudyError::Solve(e.to_string()))?;
-    Ok((first, initial))
-}
-
-/// Every branch's cost as the solver daemon takes the prior `mean` at load: its solve started
-/// from [`Scenario::weighted_start`] of its hedge `daemon` (the built states `initial` if no
-/// candidate converges), given the keyframe weights in place and iterated to convergence;
-/// whether it ended converged within every tolerance.
+/// Every branch's cost as the solver daemon takes the prior `mean` at load: its hedge
+/// (`hedge`, [`Scenario::hedge`]), its solve started from [`Scenario::weighted_start`] of it (the
+/// hedge itself if no candidate converges), given the keyframe weights in place and iterated to
+/// convergence; whether it ended converged within every tolerance.
 fn in_place_costs(
     scn: &Scenario,
     base: &Baselines,
-    (daemon, initial): &(TccSolver, Vec<KeyframeState>),
+    hedge: &TccSolver,
     mean: &[f64],
 ) -> Result<(Vec<BranchCost>, bool), StudyError> {
-    let found = scn.weighted_start(&base.sensed, daemon, mean, DAEMON_LOAD_ITERATIONS)?;
-    let start = if found.candidate.is_some() {
-        found.states
-    } else {
-        initial.clone()
-    };
+    let max_iterations = MethodConfig::default().max_iterations;
+    let start = scn
+        .weighted_start(&base.sensed, hedge, mean, max_iterations)?
+        .states;
     let mut solver =
-        TccSolver::from_model(daemon.model.clone(), start).map_err(|e| StudyError::Solve(e.to_string()))?;
+        TccSolver::from_model(hedge.model.clone(), start).map_err(|e| StudyError::Solve(e.to_string()))?;
     let weighted = scn.weighted(mean)?;
     let r = reweight_in_place(&mut solver, &weighted)?;
     let costs = (0..base.branching.roots.len())

@@ -11,3 +11,5 @@ target/release/tcc-solver --calibration calibration study --samples 10 --seed 7 
 target/release/tcc-solver --calibration calibration study --samples 50 --seed 7 --out docs/results/samples50
 target/release/tcc-solver --calibration calibration belief --out docs/results/belief
 target/release/tcc-solver --calibration calibration belief --rate-hz 10 --out docs/results/belief/rate10
+# The across-runs evaluation for a person who always takes the first branch.
+target/release/tcc-solver --calibration calibration belief --share 1.0 --out docs/results/belief/share1

@@ -293,8 +293,9 @@ fn a_prior_that_weights_the_branches_serves_the_mug_goal_with_its_weights() {
     {
         let node = run.domain.node("belief-test").unwrap();
         let mut s = Sensors::new(&node);
-        // The solve starts where the prior's weights (4/5, 1/5) want it (`weighted_start` at
-        // load) and takes them at the first change: the mug goal is served at rest.
+        // The prior's weights (4/5, 1/5) reach the solve (through the load's weighted start and
+        // the first change) and the mug goal is served at rest; which start won is checked in
+        // `shared/scenario/tests/branches.rs`, not here.
         assert!(
             s.rest_until_valid(&scn, &rest),
             "no valid mug goal at rest within 20 s"

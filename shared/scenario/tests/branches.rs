@@ -226,3 +226,31 @@ fn the_weighted_start_reaches_a_better_basin() {
     );
     assert!(same <= own + 1e-6 * own, "{same} against {own}");
 }
+
+/// The daemon's hedge at load ([`assist_scenario::Scenario::hedge`]: the multistart, settled)
+/// against one solve from the built states (the daemon's start before) on `tree_mug`, with the
+/// file's probabilities: a lower c₂ (a regression check of these basins).
+#[test]
+fn the_hedge_is_below_one_solve_from_the_built_states() {
+    use assist_scenario::MethodConfig;
+    use assist_tcc::solver::{SolverConfig, TccSolver};
+    let scn = common::load("tree_mug");
+    let sensed = scn.sensed_state(&scn.world.t_table_pelvis).unwrap();
+    let config = MethodConfig::default();
+    let b = scn.build(&sensed, BuildOptions::default()).unwrap();
+    let mut one = TccSolver::new(b.problem, b.cost, b.states, SolverConfig::default()).unwrap();
+    let r = one.solve(config.max_iterations).unwrap();
+    let hedge = scn.hedge(&sensed, &config).unwrap();
+    let h = hedge.report();
+    println!(
+        "c₂ {} from one start, {} the hedge",
+        r.cost.ergonomic, h.cost.ergonomic
+    );
+    assert!(h.max_error_ratio <= 1.0);
+    assert!(
+        h.cost.ergonomic < r.cost.ergonomic - 0.05,
+        "{} against {}",
+        h.cost.ergonomic,
+        r.cost.ergonomic
+    );
+}
